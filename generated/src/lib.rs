@@ -1,0 +1,2 @@
+//! Emitted models.
+#![no_std]

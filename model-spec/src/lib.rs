@@ -1,0 +1,222 @@
+//! The declarative model spec: a rigid carrier with zero or more Kirchhoff plates.
+//!
+//! This crate is the only thing the two sides of the project share: the generator (`derive`)
+//! and the runtime evaluator (`oracle`) both start from a validated [`Spec`]. Parsing and
+//! validation live in [`parse`]; every error is a [`Diagnostic`] that names the file, the
+//! `line:column` and the key.
+
+mod parse;
+
+pub use parse::{Diagnostic, Diagnostics, Severity, load, parse_str};
+
+/// The largest mode count accepted on either axis of a plate's mode grid.
+///
+/// The generated code grows linearly with the number of modal coordinates; 32 x 32 modes on
+/// one plate already give 2048 states. Larger grids are refused before anything is allocated.
+pub const MAX_MODES_PER_AXIS: u32 = 32;
+
+/// How the 3x3 matrix `A` in `A wdot = ...` is formed (see MODEL.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Formulation {
+    /// `A = L = I + J - C`: the plate accelerations eliminated before truncation (the paper).
+    Paper,
+    /// `A = S = I + J - sum_k b_k b_k^T / mu_k`: the Lagrange equations of the truncated model.
+    Consistent,
+}
+
+impl Formulation {
+    /// The spelling used in specs and on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Formulation::Paper => "paper",
+            Formulation::Consistent => "consistent",
+        }
+    }
+
+    /// Parses the spelling used in specs and on the command line.
+    pub fn from_name(name: &str) -> Option<Formulation> {
+        match name {
+            "paper" => Some(Formulation::Paper),
+            "consistent" => Some(Formulation::Consistent),
+            _ => None,
+        }
+    }
+
+    /// Both formulations, in a fixed order.
+    pub const ALL: [Formulation; 2] = [Formulation::Paper, Formulation::Consistent];
+}
+
+impl std::fmt::Display for Formulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The rigid carrier.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Principal moments of inertia `I1, I2, I3` about the body axes `e1, e2, e3`.
+    pub inertia: [f64; 3],
+}
+
+/// Gains of the feedback law `f = -k w + w x K + tau`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Control {
+    /// Damping gain `k`.
+    pub k: f64,
+    /// Attitude weights `alpha_1..3`.
+    pub alpha: [f64; 3],
+}
+
+/// One simply supported rectangular Kirchhoff plate attached to the body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plate {
+    /// A unique name, used in reports and error messages.
+    pub name: String,
+    /// Side lengths `l1, l2` of the domain `[0, l1] x [0, l2]`.
+    pub size: [f64; 2],
+    /// Offset `d` of the plate's corner from the body's centre of mass, in the plate frame.
+    pub offset: [f64; 3],
+    /// The plate axes `e'_1, e'_2, e'_3`, each in body coordinates: `axes[j]` is the column
+    /// `j` of the orthogonal matrix `R_p` (det = -1 allowed).
+    pub axes: [[f64; 3]; 3],
+    /// Area density `rho`.
+    pub density: f64,
+    /// Stiffness `a`, with `a^2 = E h^3 / (12 rho (1 - nu^2))`.
+    pub stiffness: f64,
+    /// Mode grid `m1 x m2` of sine modes.
+    pub modes: [u32; 2],
+}
+
+impl Plate {
+    /// The orientation matrix `R_p` in row-major order: `rotation()[i][j]` is the body
+    /// component `i` of the plate axis `e'_{j+1}`.
+    pub fn rotation(&self) -> [[f64; 3]; 3] {
+        let a = &self.axes;
+        [
+            [a[0][0], a[1][0], a[2][0]],
+            [a[0][1], a[1][1], a[2][1]],
+            [a[0][2], a[1][2], a[2][2]],
+        ]
+    }
+
+    /// Number of modal coordinates `m1 * m2` of this plate.
+    pub fn mode_count(&self) -> usize {
+        self.modes[0] as usize * self.modes[1] as usize
+    }
+
+    /// The mode numbers `(m, n)` in state order: `m` outer, `n` inner, both from 1.
+    pub fn mode_numbers(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        (1..=self.modes[0]).flat_map(move |m| (1..=self.modes[1]).map(move |n| (m, n)))
+    }
+}
+
+/// A validated model spec.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spec {
+    /// A Rust-identifier-friendly model name (lower case, digits, `_`).
+    pub name: String,
+    /// The default formulation of the model.
+    pub formulation: Formulation,
+    /// The rigid carrier.
+    pub body: Body,
+    /// Default feedback gains.
+    pub control: Control,
+    /// The plates, in state order.
+    pub plates: Vec<Plate>,
+}
+
+/// Where each group of coordinates sits in the state vector `X` (MODEL.md's order).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StateLayout {
+    /// Total dimension `12 + 2 N`.
+    pub dim: usize,
+    /// Number of modal coordinates `N` over all plates.
+    pub modal: usize,
+    /// `g~11 .. g~33` start here (always 0).
+    pub attitude: usize,
+    /// `w1, w2, w3` start here (always 9).
+    pub rate: usize,
+    /// `q_1 .. q_N` start here (always 12).
+    pub deflection: usize,
+    /// `qdot_1 .. qdot_N` start here (`12 + N`).
+    pub deflection_rate: usize,
+}
+
+impl Spec {
+    /// Number of modal coordinates `N` over all plates.
+    pub fn modal_count(&self) -> usize {
+        self.plates.iter().map(Plate::mode_count).sum()
+    }
+
+    /// The state dimension `12 + 2 N`.
+    pub fn dim(&self) -> usize {
+        12 + 2 * self.modal_count()
+    }
+
+    /// The index layout of the state vector.
+    pub fn layout(&self) -> StateLayout {
+        let n = self.modal_count();
+        StateLayout {
+            dim: 12 + 2 * n,
+            modal: n,
+            attitude: 0,
+            rate: 9,
+            deflection: 12,
+            deflection_rate: 12 + n,
+        }
+    }
+
+    /// The same spec with every plate's mode grid replaced by `modes`; the name then carries
+    /// the grid (`paper` becomes `paper_3x3`).
+    pub fn with_modes(&self, modes: [u32; 2]) -> Spec {
+        let mut spec = self.clone();
+        spec.name = format!("{}_{}x{}", self.name, modes[0], modes[1]);
+        for plate in &mut spec.plates {
+            plate.modes = modes;
+        }
+        spec
+    }
+
+    /// Names of the state coordinates in order: `g11 .. g33`, `w1 .. w3`, then `q_<plate>_<m>_<n>`
+    /// and `qdot_<plate>_<m>_<n>` with the plate's index from 1.
+    pub fn state_names(&self) -> Vec<String> {
+        let mut names = Vec::with_capacity(self.dim());
+        for i in 1..=3 {
+            for j in 1..=3 {
+                names.push(format!("g{i}{j}"));
+            }
+        }
+        for i in 1..=3 {
+            names.push(format!("w{i}"));
+        }
+        for prefix in ["q", "qdot"] {
+            for (p, plate) in self.plates.iter().enumerate() {
+                for (m, n) in plate.mode_numbers() {
+                    names.push(format!("{prefix}_{}_{m}_{n}", p + 1));
+                }
+            }
+        }
+        names
+    }
+}
+
+/// Parses a mode grid written `MxN` (as in `--modes 3x3`), checking the documented limits.
+pub fn parse_modes(text: &str) -> Result<[u32; 2], String> {
+    let (a, b) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected a mode grid like `3x3`, found `{text}`"))?;
+    let parse_one = |s: &str| -> Result<u32, String> {
+        let v: u32 = s
+            .trim()
+            .parse()
+            .map_err(|_| format!("expected a mode grid like `3x3`, found `{text}`"))?;
+        if v == 0 || v > MAX_MODES_PER_AXIS {
+            return Err(format!(
+                "mode counts must be between 1 and {MAX_MODES_PER_AXIS}, found `{text}`"
+            ));
+        }
+        Ok(v)
+    };
+    Ok([parse_one(a)?, parse_one(b)?])
+}

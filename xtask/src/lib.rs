@@ -1,0 +1,12 @@
+//! The project's command line as a library: one module per task, so that the tests drive
+//! exactly the code paths the CLI runs. `main.rs` only parses arguments and dispatches.
+
+pub mod analyze;
+pub mod bench;
+pub mod eval;
+pub mod failure;
+pub mod generate;
+pub mod simulate;
+pub mod spec;
+
+pub use failure::Failure;
