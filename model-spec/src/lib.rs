@@ -5,15 +5,33 @@
 //! validation live in [`parse`]; every error is a [`Diagnostic`] that names the file, the
 //! `line:column` and the key.
 
+mod check;
+pub mod geometry;
+mod location;
 mod parse;
+mod suggest;
+mod validate;
 
-pub use parse::{Diagnostic, Diagnostics, Severity, load, parse_str};
+pub use geometry::ORTHONORMAL_TOLERANCE;
+pub use parse::{Diagnostic, Diagnostics, MAX_SPEC_BYTES, Severity, load, parse_str};
 
 /// The largest mode count accepted on either axis of a plate's mode grid.
 ///
 /// The generated code grows linearly with the number of modal coordinates; 32 x 32 modes on
 /// one plate already give 2048 states. Larger grids are refused before anything is allocated.
 pub const MAX_MODES_PER_AXIS: u32 = 32;
+
+/// The plate stiffness `a = sqrt(E h^3 / (12 rho (1 - nu^2)))` from Young's modulus `E`, the
+/// thickness `h`, the Poisson ratio `nu` and the area density `rho` (MODEL.md).
+pub fn stiffness_from_material(
+    youngs_modulus: f64,
+    thickness: f64,
+    poisson_ratio: f64,
+    density: f64,
+) -> f64 {
+    let h = thickness;
+    (youngs_modulus * h * h * h / (12.0 * density * (1.0 - poisson_ratio * poisson_ratio))).sqrt()
+}
 
 /// How the 3x3 matrix `A` in `A wdot = ...` is formed (see MODEL.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -98,6 +116,11 @@ impl Plate {
             [a[0][1], a[1][1], a[2][1]],
             [a[0][2], a[1][2], a[2][2]],
         ]
+    }
+
+    /// `det R_p`: +1 for a rotation, -1 for a reflection such as the paper's plate 2.
+    pub fn determinant(&self) -> f64 {
+        geometry::determinant(&self.axes)
     }
 
     /// Number of modal coordinates `m1 * m2` of this plate.

@@ -8,5 +8,6 @@ pub mod failure;
 pub mod generate;
 pub mod simulate;
 pub mod spec;
+pub mod workspace;
 
 pub use failure::Failure;

@@ -1,12 +1,252 @@
-//! `cargo xtask spec` (not implemented yet).
+//! `cargo xtask spec <FILE>`: validate a spec and print its plates, modes and state layout.
+//!
+//! [`load_spec`] is the one way every task reads a spec: it prints warnings to stderr and
+//! turns errors into a [`Failure`] with exit status 2 whose message lists every diagnostic.
 
 use crate::Failure;
+use model_spec::{Formulation, Spec};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 /// Options of `cargo xtask spec`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The spec file (TOML), e.g. `model-spec/paper.toml`.
+    pub file: PathBuf,
+}
 
-/// Runs the task.
-pub fn run(_args: &Args) -> Result<(), Failure> {
-    Err(Failure::other("`cargo xtask spec` is not implemented yet"))
+/// Runs the task: validates the spec and prints the summary to stdout.
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let spec = load_spec(&args.file)?;
+    print!("{}", summary(&spec, &args.file.display().to_string()));
+    Ok(())
+}
+
+/// Loads and validates a spec, printing its warnings to stderr. Errors (with any warnings)
+/// become a [`Failure`] with exit status 2.
+pub fn load_spec(path: &Path) -> Result<Spec, Failure> {
+    let (spec, warnings) = model_spec::load(path)?;
+    for w in &warnings {
+        eprintln!("{w}");
+    }
+    Ok(spec)
+}
+
+/// A number in the shortest form that reads back exactly (`1`, `0.5`, `-0.48`).
+fn num(x: f64) -> String {
+    // `{}` prints f64 without an exponent and round-trips; `-0` is shown as `0`.
+    if x == 0.0 {
+        "0".to_string()
+    } else {
+        format!("{x}")
+    }
+}
+
+/// A computed number, rounded to 12 significant digits so that rounding noise
+/// (`1.5120000000000002`) does not show.
+fn rounded(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return num(x);
+    }
+    let digits = 11 - x.abs().log10().floor() as i32;
+    let text = if digits > 0 {
+        format!("{x:.*}", digits as usize)
+    } else {
+        format!("{x:.0}")
+    };
+    let text = if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    };
+    if text == "-0" { "0".to_string() } else { text }
+}
+
+fn vector(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|&x| num(x)).collect();
+    format!("({})", parts.join(", "))
+}
+
+/// Names of a contiguous range of state coordinates: `a`, or `a .. b`.
+fn name_range(names: &[String], range: std::ops::Range<usize>) -> String {
+    match (names.get(range.start), range.len()) {
+        (_, 0) => "(none)".to_string(),
+        (Some(a), 1) => a.clone(),
+        (Some(a), _) => match names.get(range.end - 1) {
+            Some(b) => format!("{a} .. {b}"),
+            None => a.clone(),
+        },
+        (None, _) => "?".to_string(),
+    }
+}
+
+/// The human-readable summary printed by `cargo xtask spec`.
+pub fn summary(spec: &Spec, file: &str) -> String {
+    let mut out = String::new();
+    let layout = spec.layout();
+    let names = spec.state_names();
+    let a = match spec.formulation {
+        Formulation::Paper => "A = L = I + J - C",
+        Formulation::Consistent => "A = S = I + J - sum_k b_k b_k^T / mu_k",
+    };
+    // Writing to a String cannot fail; the results are ignored deliberately.
+    let _ = writeln!(out, "spec `{}` ({file}): valid", spec.name);
+    let _ = writeln!(out, "  formulation  {} ({a})", spec.formulation);
+    let _ = writeln!(out, "  body         I = diag{}", vector(&spec.body.inertia));
+    let _ = writeln!(
+        out,
+        "  control      k = {}, alpha = {}",
+        num(spec.control.k),
+        vector(&spec.control.alpha)
+    );
+    let _ = writeln!(out, "  plates       {}", spec.plates.len());
+
+    let mut first_q = layout.deflection;
+    for (p, plate) in spec.plates.iter().enumerate() {
+        let count = plate.mode_count();
+        let r = plate.rotation();
+        let rd: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| r[i][j] * plate.offset[j]).sum())
+            .collect();
+        let _ = writeln!(out);
+        let _ = writeln!(out, "  plate[{}] `{}`", p + 1, plate.name);
+        let _ = writeln!(
+            out,
+            "    size       l1 = {}, l2 = {}",
+            num(plate.size[0]),
+            num(plate.size[1])
+        );
+        let _ = writeln!(
+            out,
+            "    offset     d = {} (plate frame), R d = {} (body frame)",
+            vector(&plate.offset),
+            format!(
+                "({})",
+                rd.iter()
+                    .map(|&x| rounded(x))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        );
+        let rows: Vec<Vec<String>> = r
+            .iter()
+            .map(|row| row.iter().map(|&x| num(x)).collect())
+            .collect();
+        let width = rows.iter().flatten().map(String::len).max().unwrap_or(1);
+        for (i, row) in rows.iter().enumerate() {
+            let cells: Vec<String> = row.iter().map(|c| format!("{c:>width$}")).collect();
+            let label = if i == 0 { "R =" } else { "   " };
+            let tail = if i == 0 {
+                format!("   det = {:+}", plate.determinant().round())
+            } else {
+                String::new()
+            };
+            let _ = writeln!(out, "    {label:<10} [ {} ]{tail}", cells.join("  "));
+        }
+        let _ = writeln!(out, "    density    rho = {}", num(plate.density));
+        let _ = writeln!(out, "    stiffness  a = {}", num(plate.stiffness));
+        let _ = writeln!(
+            out,
+            "    modes      {} x {} = {count} modal coordinate{}",
+            plate.modes[0],
+            plate.modes[1],
+            if count == 1 { "" } else { "s" }
+        );
+        let q = first_q..first_q + count;
+        let qd = layout.modal + q.start..layout.modal + q.end;
+        let pairs: Vec<String> = plate
+            .mode_numbers()
+            .map(|(m, n)| format!("({m},{n})"))
+            .collect();
+        let shown = if pairs.len() <= 12 {
+            pairs.join(" ")
+        } else {
+            format!(
+                "{} ... {} (m outer, n inner)",
+                pairs[..6].join(" "),
+                pairs[pairs.len() - 2..].join(" ")
+            )
+        };
+        let _ = writeln!(out, "    (m, n)     {shown}");
+        let _ = writeln!(
+            out,
+            "    q          X[{}..{}]  {}",
+            q.start,
+            q.end,
+            name_range(&names, q.clone())
+        );
+        let _ = writeln!(
+            out,
+            "    qdot       X[{}..{}]  {}",
+            qd.start,
+            qd.end,
+            name_range(&names, qd.clone())
+        );
+        first_q = q.end;
+    }
+
+    let _ = writeln!(out);
+    let _ = writeln!(
+        out,
+        "state: N = {} modal coordinates, dim X = 12 + 2N = {}",
+        layout.modal, layout.dim
+    );
+    let mut rows: Vec<(std::ops::Range<usize>, String)> = vec![
+        (layout.attitude..layout.rate, "g~ (attitude)".to_string()),
+        (
+            layout.rate..layout.deflection,
+            "w (angular velocity)".to_string(),
+        ),
+    ];
+    let mut start = layout.deflection;
+    for plate in &spec.plates {
+        let end = start + plate.mode_count();
+        rows.push((start..end, format!("q of `{}`", plate.name)));
+        start = end;
+    }
+    for plate in &spec.plates {
+        let end = start + plate.mode_count();
+        rows.push((start..end, format!("qdot of `{}`", plate.name)));
+        start = end;
+    }
+    let width = rows
+        .iter()
+        .map(|(r, _)| format!("X[{}..{}]", r.start, r.end).len())
+        .max()
+        .unwrap_or(0);
+    for (range, what) in rows {
+        let r = format!("X[{}..{}]", range.start, range.end);
+        let _ = writeln!(
+            out,
+            "  {r:<width$}  {what:<24} {}",
+            name_range(&names, range)
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_short() {
+        assert_eq!(num(1.0), "1");
+        assert_eq!(num(-0.0), "0");
+        assert_eq!(num(0.36), "0.36");
+        assert_eq!(rounded(1.5120000000000002), "1.512");
+        assert_eq!(rounded(-0.13999999999999996), "-0.14");
+        assert_eq!(rounded(0.4839999999999999), "0.484");
+        assert_eq!(rounded(123456789012345.0), "123456789012345");
+        assert_eq!(rounded(-1e-17), "-0.00000000000000001");
+        assert_eq!(rounded(2.0), "2");
+    }
+
+    #[test]
+    fn name_ranges() {
+        let names: Vec<String> = ["a", "b", "c"].iter().map(|s| s.to_string()).collect();
+        assert_eq!(name_range(&names, 0..1), "a");
+        assert_eq!(name_range(&names, 0..3), "a .. c");
+        assert_eq!(name_range(&names, 2..2), "(none)");
+    }
 }

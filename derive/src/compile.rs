@@ -1,0 +1,119 @@
+//! The chain, spelled out: spec -> mechanics -> lowered programs -> module text and report.
+
+use crate::expr::Arena;
+use crate::lower::{ConstantTable, Lowerer, Operand, Program};
+use crate::mechanics::{self, Mechanics};
+use crate::params::Param;
+use model_spec::Spec;
+use std::collections::BTreeSet;
+
+/// A spec derived and lowered, ready to emit.
+pub struct Compiled {
+    /// The spec (with any mode override applied).
+    pub spec: Spec,
+    /// All expressions.
+    pub arena: Arena,
+    /// The derived mechanics.
+    pub mechanics: Mechanics,
+    /// Offsets fixed at zero.
+    pub structural_zeros: Vec<Param>,
+    /// Parameters read by `Model::new`, sorted.
+    pub used_params: Vec<Param>,
+    /// Entries `(i, j)`, `i <= j`, of `inv(A)` that the constants use.
+    pub used_inverse: Vec<(usize, usize)>,
+    /// Outputs: the upper triangle of `L` (6), then of `S` (6).
+    pub mass: Program,
+    /// The constants hoisted out of the state functions.
+    pub constants: ConstantTable,
+    /// Outputs: the constant slots, from the parameters and `inv(A)`.
+    pub constant_program: Program,
+    /// Open loop `Phi(X)` under `f`.
+    pub rhs: Program,
+    /// The feedback `G(X)`.
+    pub control: Program,
+    /// Closed loop.
+    pub closed_loop: Program,
+    /// The Lyapunov functional.
+    pub lyapunov: Program,
+}
+
+/// The upper triangle of a symmetric 3x3 matrix, in the order used everywhere.
+pub const UPPER: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+
+/// Derives and lowers a spec.
+pub fn compile(spec: &Spec) -> Compiled {
+    let mut arena = Arena::new();
+    let mechanics = mechanics::derive(&mut arena, spec);
+    let mut constants = ConstantTable::default();
+
+    let runtime = |arena: &mut Arena, table: &mut ConstantTable, outputs: &[crate::expr::Id]| {
+        let mut l = Lowerer::runtime(arena, table);
+        for &o in outputs {
+            l.output(o);
+        }
+        l.finish()
+    };
+    let rhs = runtime(&mut arena, &mut constants, &mechanics.rhs);
+    let control = runtime(&mut arena, &mut constants, &mechanics.control);
+    let closed_loop = runtime(&mut arena, &mut constants, &mechanics.closed_loop);
+    let lyapunov = runtime(&mut arena, &mut constants, &[mechanics.lyapunov]);
+
+    let mut l = Lowerer::constants(&mut arena);
+    for &(i, j) in &UPPER {
+        l.output(mechanics.paper_mass[i][j]);
+    }
+    for &(i, j) in &UPPER {
+        l.output(mechanics.schur_complement[i][j]);
+    }
+    let mass = l.finish();
+
+    let mut l = Lowerer::constants(&mut arena);
+    for &slot in &constants.slots {
+        l.output(slot);
+    }
+    let constant_program = l.finish();
+
+    let mut params = BTreeSet::new();
+    let mut inverse = BTreeSet::new();
+    for program in [&mass, &constant_program] {
+        for op in operands(program) {
+            match op {
+                Operand::Param(p) => {
+                    params.insert(p);
+                }
+                Operand::InverseMass(i, j) => {
+                    inverse.insert((i, j));
+                }
+                _ => {}
+            }
+        }
+    }
+    Compiled {
+        spec: spec.clone(),
+        structural_zeros: mechanics.structural_zeros.clone(),
+        arena,
+        mechanics,
+        used_params: params.into_iter().collect(),
+        used_inverse: inverse.into_iter().collect(),
+        mass,
+        constants,
+        constant_program,
+        rhs,
+        control,
+        closed_loop,
+        lyapunov,
+    }
+}
+
+/// Every operand of a program, instructions and outputs.
+pub fn operands(program: &Program) -> impl Iterator<Item = Operand> + '_ {
+    use crate::lower::Instr;
+    program
+        .instrs
+        .iter()
+        .flat_map(|i| match *i {
+            Instr::Add(a, b) | Instr::Sub(a, b) | Instr::Mul(a, b) | Instr::Div(a, b) => vec![a, b],
+            Instr::Neg(a) => vec![a],
+        })
+        .chain(program.outputs.iter().copied())
+}

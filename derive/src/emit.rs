@@ -1,0 +1,463 @@
+//! Emission: Rust tokens for one model module, built with `quote`, checked by parsing with
+//! `syn` and formatted with `prettyplease` (so the output does not depend on rustfmt).
+//!
+//! The module is self-contained (`no_std`, no dependencies, no `unsafe`): constants, the
+//! `Params` of the spec, `Model::new` (closed forms evaluated once) and the allocation-free
+//! state functions on fixed-size arrays.
+
+use crate::compile::Compiled;
+use crate::lower::{Instr, Operand, Program};
+use crate::params::Param;
+use proc_macro2::{Span, TokenStream};
+use quote::{format_ident, quote};
+
+fn literal(v: f64) -> TokenStream {
+    if v == std::f64::consts::PI {
+        return quote!(core::f64::consts::PI);
+    }
+    let lit = syn::LitFloat::new(&format!("{:?}", v.abs()), Span::call_site());
+    if v.is_sign_negative() {
+        quote!((-#lit))
+    } else {
+        quote!(#lit)
+    }
+}
+
+/// How operands that are not temporaries are spelled in one function.
+#[derive(Clone, Copy)]
+enum Context {
+    /// Inside `Model::new`: parameters are locals, `inv(A)` entries are locals.
+    Constructor,
+    /// Inside a state function: constants are `self.c[i]`.
+    StateFunction,
+}
+
+fn operand(op: Operand, prefix: &str, ctx: Context) -> TokenStream {
+    match op {
+        Operand::Temp(i) => {
+            let id = format_ident!("{}{}", prefix, i);
+            quote!(#id)
+        }
+        Operand::State(i) => quote!(x[#i]),
+        Operand::Torque(i) => quote!(f[#i]),
+        Operand::Constant(i) => match ctx {
+            Context::StateFunction => quote!(self.c[#i]),
+            Context::Constructor => {
+                let id = format_ident!("c{}", i);
+                quote!(#id)
+            }
+        },
+        Operand::Param(p) => {
+            let id = format_ident!("{}", p.name());
+            quote!(#id)
+        }
+        Operand::InverseMass(i, j) => {
+            let id = format_ident!("ainv{}{}", i + 1, j + 1);
+            quote!(#id)
+        }
+        Operand::Literal(v) => literal(v),
+    }
+}
+
+/// The `let` statements of a program; returns them and the output expressions.
+fn statements(program: &Program, prefix: &str, ctx: Context) -> (TokenStream, Vec<TokenStream>) {
+    let mut body = TokenStream::new();
+    for (i, instr) in program.instrs.iter().enumerate() {
+        let t = format_ident!("{}{}", prefix, i);
+        let o = |x| operand(x, prefix, ctx);
+        let rhs = match *instr {
+            Instr::Add(a, b) => {
+                let (a, b) = (o(a), o(b));
+                quote!(#a + #b)
+            }
+            Instr::Sub(a, b) => {
+                let (a, b) = (o(a), o(b));
+                quote!(#a - #b)
+            }
+            Instr::Mul(a, b) => {
+                let (a, b) = (o(a), o(b));
+                quote!(#a * #b)
+            }
+            Instr::Div(a, b) => {
+                let (a, b) = (o(a), o(b));
+                quote!(#a / #b)
+            }
+            Instr::Neg(a) => {
+                let a = o(a);
+                quote!(-#a)
+            }
+        };
+        body.extend(quote!(let #t = #rhs;));
+    }
+    let outputs = program
+        .outputs
+        .iter()
+        .map(|&op| operand(op, prefix, ctx))
+        .collect();
+    (body, outputs)
+}
+
+fn param_access(p: Param) -> TokenStream {
+    match p {
+        Param::Inertia(i) => quote!(params.inertia[#i]),
+        Param::Gain => quote!(params.k),
+        Param::Alpha(i) => quote!(params.alpha[#i]),
+        Param::Size { plate, axis } => quote!(params.plates[#plate].size[#axis]),
+        Param::Offset { plate, axis } => quote!(params.plates[#plate].offset[#axis]),
+        Param::Density { plate } => quote!(params.plates[#plate].density),
+        Param::Stiffness { plate } => quote!(params.plates[#plate].stiffness),
+    }
+}
+
+/// The whole module of one model, formatted.
+pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
+    let spec = &c.spec;
+    let dim = spec.dim();
+    let modes = spec.modal_count();
+    let plates = spec.plates.len();
+    let n_constants = c.constants.slots.len();
+    let default_formulation = match spec.formulation {
+        model_spec::Formulation::Paper => quote!(Formulation::Paper),
+        model_spec::Formulation::Consistent => quote!(Formulation::Consistent),
+    };
+    let inertia = spec.body.inertia.map(literal);
+    let k = literal(spec.control.k);
+    let alpha = spec.control.alpha.map(literal);
+    let plate_defaults: Vec<TokenStream> = spec
+        .plates
+        .iter()
+        .map(|p| {
+            let size = p.size.map(literal);
+            let offset = p.offset.map(literal);
+            let density = literal(p.density);
+            let stiffness = literal(p.stiffness);
+            quote!(PlateParams {
+                size: [#(#size),*],
+                offset: [#(#offset),*],
+                density: #density,
+                stiffness: #stiffness,
+            })
+        })
+        .collect();
+
+    // Parameter checks of Model::new.
+    let mut checks = TokenStream::new();
+    for &p in &c.structural_zeros {
+        let access = param_access(p);
+        let what = p.describe(spec);
+        checks.extend(quote! {
+            if #access != 0.0 {
+                return Err(Error::FixedParameter { parameter: #what });
+            }
+        });
+    }
+    for p in Param::all(spec) {
+        if matches!(p, Param::Offset { .. }) {
+            continue;
+        }
+        let access = param_access(p);
+        let what = p.describe(spec);
+        let positive = !matches!(p, Param::Gain | Param::Alpha(_));
+        let ok = if positive {
+            quote!(#access > 0.0 && #access.is_finite())
+        } else {
+            quote!(#access >= 0.0 && #access.is_finite())
+        };
+        checks.extend(quote! {
+            if !(#ok) {
+                return Err(Error::NonPhysical { parameter: #what, value: #access });
+            }
+        });
+    }
+    for p in Param::all(spec) {
+        if matches!(p, Param::Offset { .. }) && !c.structural_zeros.contains(&p) {
+            let access = param_access(p);
+            let what = p.describe(spec);
+            checks.extend(quote! {
+                if !#access.is_finite() {
+                    return Err(Error::NonPhysical { parameter: #what, value: #access });
+                }
+            });
+        }
+    }
+    let used_params: Vec<TokenStream> = c
+        .used_params
+        .iter()
+        .map(|&p| {
+            let id = format_ident!("{}", p.name());
+            let access = param_access(p);
+            quote!(let #id = #access;)
+        })
+        .collect();
+
+    let (mass_body, mass_out) = statements(&c.mass, "m", Context::Constructor);
+    let (paper_a, consistent_a) = mass_out.split_at(6);
+    let inverse_locals: Vec<TokenStream> = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
+        .iter()
+        .enumerate()
+        .filter(|(_, (i, j))| c.used_inverse.contains(&(*i, *j)))
+        .map(|(k, (i, j))| {
+            let id = format_ident!("ainv{}{}", i + 1, j + 1);
+            quote!(let #id = ainv[#k];)
+        })
+        .collect();
+    let (const_body, const_out) = statements(&c.constant_program, "t", Context::Constructor);
+    let const_names: Vec<TokenStream> = (0..n_constants)
+        .map(|i| {
+            let id = format_ident!("c{}", i);
+            quote!(#id)
+        })
+        .collect();
+
+    let (rhs_body, rhs_out) = statements(&c.rhs, "t", Context::StateFunction);
+    let (cl_body, cl_out) = statements(&c.closed_loop, "t", Context::StateFunction);
+    let (ctl_body, ctl_out) = statements(&c.control, "t", Context::StateFunction);
+    let (v_body, v_out) = statements(&c.lyapunov, "t", Context::StateFunction);
+    let rhs_idx = 0..dim;
+    let cl_idx = 0..dim;
+    let v_out = &v_out[0];
+    let ops = |p: &Program| {
+        let n = p.op_count();
+        format!(
+            "Cost per call: {} additions, {} multiplications, {} divisions, {} negations.",
+            n.add, n.mul, n.div, n.neg
+        )
+    };
+    let rhs_ops = ops(&c.rhs);
+    let cl_ops = ops(&c.closed_loop);
+    let ctl_ops = ops(&c.control);
+    let v_ops = ops(&c.lyapunov);
+
+    let tokens = quote! {
+        #![doc = #doc]
+        #![allow(non_snake_case, unused_parens, clippy::all)]
+
+        /// Dimension of the state vector `X = (g~, w, q, qdot)`.
+        pub const DIM: usize = #dim;
+        /// Number of modal coordinates `N` over all plates.
+        pub const MODES: usize = #modes;
+        /// Number of plates.
+        pub const PLATES: usize = #plates;
+        /// Number of precomputed constants of a `Model`.
+        pub const CONSTANTS: usize = #n_constants;
+
+        /// How the 3x3 matrix `A` of `A wdot = ...` is formed.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Formulation {
+            /// `A = L = I + J - C` (the paper's elimination before truncation).
+            Paper,
+            /// `A = S = I + J - sum_k b_k b_k^T / mu_k` (the truncated Lagrange equations).
+            Consistent,
+        }
+
+        impl Formulation {
+            /// The spelling used in specs and on the command line.
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    Formulation::Paper => "paper",
+                    Formulation::Consistent => "consistent",
+                }
+            }
+        }
+
+        /// Why `Model::new` refused a set of parameters.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub enum Error {
+            /// The chosen `A` is not positive definite.
+            NotPositiveDefinite {
+                /// The formulation whose `A` failed.
+                formulation: Formulation,
+                /// The first leading principal minor (1..=3) that is not positive.
+                minor: usize,
+                /// Its value.
+                value: f64,
+            },
+            /// A parameter that was zero in the spec is a structural zero of this model.
+            FixedParameter {
+                /// Which parameter.
+                parameter: &'static str,
+            },
+            /// A parameter is non-finite, or not positive where it must be.
+            NonPhysical {
+                /// Which parameter.
+                parameter: &'static str,
+                /// Its value.
+                value: f64,
+            },
+        }
+
+        impl core::fmt::Display for Error {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                match self {
+                    Error::NotPositiveDefinite { formulation, minor, value } => {
+                        let what = match formulation {
+                            Formulation::Paper => "I + J - C",
+                            Formulation::Consistent => "I + J - sum b b^T / mu",
+                        };
+                        write!(
+                            f,
+                            "A = {} (formulation \"{}\") is not positive definite: leading principal minor {} is {:e}",
+                            what, formulation.as_str(), minor, value
+                        )
+                    }
+                    Error::FixedParameter { parameter } => write!(
+                        f,
+                        "the {} is zero in the spec and a structural zero of this model; regenerate from a spec with a nonzero value to vary it",
+                        parameter
+                    ),
+                    Error::NonPhysical { parameter, value } => {
+                        write!(f, "the {} must be finite and positive, found {:e}", parameter, value)
+                    }
+                }
+            }
+        }
+
+        /// Parameters of one plate.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct PlateParams {
+            /// Sides `l1, l2`.
+            pub size: [f64; 2],
+            /// Offset `d` in the plate frame.
+            pub offset: [f64; 3],
+            /// Area density `rho`.
+            pub density: f64,
+            /// Stiffness `a`.
+            pub stiffness: f64,
+        }
+
+        /// The physical parameters and gains; `Default` gives the spec's values.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Params {
+            /// Which `A` the model uses.
+            pub formulation: Formulation,
+            /// Body inertia `I1, I2, I3`.
+            pub inertia: [f64; 3],
+            /// Feedback gain `k`.
+            pub k: f64,
+            /// Attitude weights `alpha_1..3`.
+            pub alpha: [f64; 3],
+            /// The plates, in state order.
+            pub plates: [PlateParams; PLATES],
+        }
+
+        impl Default for Params {
+            fn default() -> Self {
+                Params {
+                    formulation: #default_formulation,
+                    inertia: [#(#inertia),*],
+                    k: #k,
+                    alpha: [#(#alpha),*],
+                    plates: [#(#plate_defaults),*],
+                }
+            }
+        }
+
+        /// Inverts a symmetric 3x3 matrix given as `(a11, a12, a13, a22, a23, a33)` after checking
+        /// that it is positive definite by its leading principal minors.
+        fn inverse_positive_definite(a: [f64; 6], formulation: Formulation) -> Result<[f64; 6], Error> {
+            let [a11, a12, a13, a22, a23, a33] = a;
+            let c11 = a22 * a33 - a23 * a23;
+            let c12 = a13 * a23 - a12 * a33;
+            let c13 = a12 * a23 - a13 * a22;
+            let minors = [a11, a11 * a22 - a12 * a12, a11 * c11 + a12 * c12 + a13 * c13];
+            let mut i = 0;
+            while i < 3 {
+                if !(minors[i] > 0.0) {
+                    return Err(Error::NotPositiveDefinite { formulation, minor: i + 1, value: minors[i] });
+                }
+                i += 1;
+            }
+            let det = minors[2];
+            let c22 = a11 * a33 - a13 * a13;
+            let c23 = a12 * a13 - a11 * a23;
+            let c33 = a11 * a22 - a12 * a12;
+            Ok([c11 / det, c12 / det, c13 / det, c22 / det, c23 / det, c33 / det])
+        }
+
+        /// A model with its closed forms evaluated for one set of parameters.
+        #[derive(Clone, Debug)]
+        pub struct Model {
+            c: [f64; CONSTANTS],
+            formulation: Formulation,
+        }
+
+        impl Model {
+            /// Evaluates the closed forms once; refuses parameters that are not physical and an
+            /// `A` that is not positive definite.
+            pub fn new(params: &Params) -> Result<Model, Error> {
+                #checks
+                #(#used_params)*
+                #mass_body
+                let a = match params.formulation {
+                    Formulation::Paper => [#(#paper_a),*],
+                    Formulation::Consistent => [#(#consistent_a),*],
+                };
+                let ainv = inverse_positive_definite(a, params.formulation)?;
+                #(#inverse_locals)*
+                #const_body
+                #(let #const_names = #const_out;)*
+                Ok(Model { c: [#(#const_names),*], formulation: params.formulation })
+            }
+
+            /// The formulation this model was built with.
+            pub fn formulation(&self) -> Formulation {
+                self.formulation
+            }
+
+            /// The precomputed constants (see the model's report for their closed forms).
+            pub fn constants(&self) -> &[f64; CONSTANTS] {
+                &self.c
+            }
+
+            #[doc = "Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`."]
+            #[doc = #rhs_ops]
+            pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
+                #rhs_body
+                #(dx[#rhs_idx] = #rhs_out;)*
+            }
+
+            /// Open-loop right-hand side `Phi(X)` under the torque `f`.
+            pub fn rhs(&self, x: &[f64; DIM], f: &[f64; 3]) -> [f64; DIM] {
+                let mut dx = [0.0; DIM];
+                self.rhs_into(x, f, &mut dx);
+                dx
+            }
+
+            #[doc = "The feedback `G(X) = -k w + w x K + tau`."]
+            #[doc = #ctl_ops]
+            pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
+                #ctl_body
+                [#(#ctl_out),*]
+            }
+
+            #[doc = "Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`."]
+            #[doc = #cl_ops]
+            pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
+                #cl_body
+                #(dx[#cl_idx] = #cl_out;)*
+            }
+
+            /// Closed-loop right-hand side `Phi(X)` with `f = G(X)`.
+            pub fn closed_loop(&self, x: &[f64; DIM]) -> [f64; DIM] {
+                let mut dx = [0.0; DIM];
+                self.closed_loop_into(x, &mut dx);
+                dx
+            }
+
+            #[doc = "The Lyapunov functional `V(X)`."]
+            #[doc = #v_ops]
+            pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
+                #v_body
+                #v_out
+            }
+        }
+    };
+    format_file(tokens)
+}
+
+/// Checks tokens by parsing them as a file and formats them.
+pub fn format_file(tokens: TokenStream) -> Result<String, String> {
+    let file: syn::File =
+        syn::parse2(tokens).map_err(|e| format!("emitted code does not parse: {e}"))?;
+    Ok(prettyplease::unparse(&file))
+}

@@ -1,0 +1,438 @@
+//! The mechanics of MODEL.md, derived symbolically: plate geometry, the frozen inertia `J`,
+//! the couplings `b_k`, `C`, the mass-matrix blocks `I + J`, `L` and the Schur complement `S`,
+//! then the right-hand side `Phi(X)` (body, plates, Poisson), the feedback `G(X)` and the
+//! Lyapunov functional `V`.
+//!
+//! The state-dependent expressions are written in terms of the parameter-level closed forms;
+//! lowering later splits out every state-independent subexpression into a constant that
+//! `Model::new` evaluates once.
+
+use crate::expr::{Arena, Id, SymbolKind};
+use crate::integrals;
+use crate::params::Param;
+use crate::poly::{self, PlatePoly, PolyVec};
+use model_spec::Spec;
+
+/// A 3x3 matrix of expressions, row-major.
+pub type Mat3 = [[Id; 3]; 3];
+/// A 3-vector of expressions.
+pub type Vec3 = [Id; 3];
+
+/// The constants of one modal coordinate `q_k`.
+#[derive(Clone, Debug)]
+pub struct Mode {
+    /// Index of the plate in the spec.
+    pub plate: usize,
+    /// Mode numbers `(m, n)`.
+    pub numbers: (u32, u32),
+    /// `mu_k = rho ∫ phi_k^2`.
+    pub modal_mass: Id,
+    /// `kappa_k = rho a^2 ∫ (Delta phi_k)^2`.
+    pub modal_stiffness: Id,
+    /// `b_k = rho ∫ (r0 x n) phi_k`, body coordinates.
+    pub coupling: Vec3,
+}
+
+/// Everything derived from a spec.
+pub struct Mechanics {
+    /// `J`, the inertia of the frozen plates.
+    pub frozen_inertia: Mat3,
+    /// `I + J`.
+    pub total_inertia: Mat3,
+    /// `C = sum_p rho ∫ (r0 x n)(r0 x n)^T`.
+    pub coupling_gram: Mat3,
+    /// `L = I + J - C` (formulation "paper").
+    pub paper_mass: Mat3,
+    /// `S = I + J - sum_k b_k b_k^T / mu_k` (formulation "consistent").
+    pub schur_complement: Mat3,
+    /// `inv(A)`, as symbols evaluated numerically by `Model::new`; structural zeros are 0.
+    pub inverse_mass: Mat3,
+    /// One entry per modal coordinate, in state order.
+    pub modes: Vec<Mode>,
+    /// Offsets that are zero in the spec and therefore structural zeros.
+    pub structural_zeros: Vec<Param>,
+    /// `Phi(X)` in open loop, under the torque symbols `f`.
+    pub rhs: Vec<Id>,
+    /// The feedback `G(X)`.
+    pub control: Vec3,
+    /// `Phi(X)` with `f = G(X)`.
+    pub closed_loop: Vec<Id>,
+    /// The Lyapunov functional `V(X)`.
+    pub lyapunov: Id,
+    /// The state symbols, in state order.
+    pub state: Vec<Id>,
+    /// The torque symbols.
+    pub torque: Vec3,
+}
+
+/// Reads an orientation entry as an exact rational when it is one with a small denominator
+/// (0, ±1, 3/5, ...), so that zeros vanish and products stay exact; otherwise as a named
+/// floating-point literal.
+fn orientation_entry(arena: &mut Arena, value: f64, name: &str) -> Id {
+    for den in 1..=10_000i64 {
+        let num = (value * den as f64).round();
+        if num.abs() < 1e15 && num / den as f64 == value {
+            return arena.rational(num as i64, den);
+        }
+    }
+    arena.symbol(name, SymbolKind::Literal(value))
+}
+
+fn param(arena: &mut Arena, spec: &Spec, p: Param, zeros: &mut Vec<Param>) -> Id {
+    if p.zero_is_structural() && p.value(spec) == 0.0 {
+        zeros.push(p);
+        return arena.int(0);
+    }
+    arena.symbol(&p.name(), SymbolKind::Param(p))
+}
+
+fn mat_add(arena: &mut Arena, a: &Mat3, b: &Mat3, sign: i64) -> Mat3 {
+    let mut out = *a;
+    for i in 0..3 {
+        for j in 0..3 {
+            let t = arena.scale(crate::expr::q(sign, 1), b[i][j]);
+            out[i][j] = arena.add2(a[i][j], t);
+        }
+    }
+    out
+}
+
+fn cross(arena: &mut Arena, u: &Vec3, v: &Vec3) -> Vec3 {
+    let mut out = [u[0]; 3];
+    for i in 0..3 {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        let a = arena.mul2(u[j], v[k]);
+        let b = arena.mul2(u[k], v[j]);
+        out[i] = arena.sub(a, b);
+    }
+    out
+}
+
+fn mat_vec(arena: &mut Arena, m: &Mat3, v: &Vec3) -> Vec3 {
+    let mut out = [v[0]; 3];
+    for i in 0..3 {
+        let terms: Vec<Id> = (0..3).map(|j| arena.mul2(m[i][j], v[j])).collect();
+        out[i] = arena.add(&terms);
+    }
+    out
+}
+
+/// Derives the whole model of a spec.
+pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
+    let mut structural_zeros = Vec::new();
+    let zero = arena.int(0);
+    let mut frozen_inertia = [[zero; 3]; 3];
+    let mut coupling_gram = [[zero; 3]; 3];
+    let mut modes = Vec::new();
+
+    for (p, plate) in spec.plates.iter().enumerate() {
+        let rot = plate.rotation();
+        let mut r = [[zero; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                r[i][j] =
+                    orientation_entry(arena, rot[i][j], &format!("R{}_{}{}", p + 1, i + 1, j + 1));
+            }
+        }
+        let size = [0, 1].map(|axis| {
+            param(
+                arena,
+                spec,
+                Param::Size { plate: p, axis },
+                &mut structural_zeros,
+            )
+        });
+        let offset = [0, 1, 2].map(|axis| {
+            param(
+                arena,
+                spec,
+                Param::Offset { plate: p, axis },
+                &mut structural_zeros,
+            )
+        });
+        let rho = param(
+            arena,
+            spec,
+            Param::Density { plate: p },
+            &mut structural_zeros,
+        );
+        let a = param(
+            arena,
+            spec,
+            Param::Stiffness { plate: p },
+            &mut structural_zeros,
+        );
+
+        // r0(x) = R (d + (x1, x2, 0)) and n = R e3, as polynomials in (x1, x2).
+        let one = arena.int(1);
+        let local: PolyVec = [
+            PlatePoly::constant(arena, offset[0])
+                .add(arena, &PlatePoly::monomial(arena, one, 1, 0)),
+            PlatePoly::constant(arena, offset[1])
+                .add(arena, &PlatePoly::monomial(arena, one, 0, 1)),
+            PlatePoly::constant(arena, offset[2]),
+        ];
+        let mut r0: PolyVec = Default::default();
+        let mut normal: PolyVec = Default::default();
+        for i in 0..3 {
+            for j in 0..3 {
+                let t = local[j].scale(arena, r[i][j]);
+                r0[i] = r0[i].add(arena, &t);
+            }
+            normal[i] = PlatePoly::constant(arena, r[i][2]);
+        }
+        let arm = poly::cross(arena, &r0, &normal); // r0 x n
+        let r0_sq = poly::dot(arena, &r0, &r0);
+        let l = size;
+        for i in 0..3 {
+            for j in 0..3 {
+                // J += rho ∫ (|r0|^2 delta_ij - r0_i r0_j)
+                let minus = arena.int(-1);
+                let mut integrand = r0[i].mul(arena, &r0[j]).scale(arena, minus);
+                if i == j {
+                    integrand = integrand.add(arena, &r0_sq);
+                }
+                let v = integrals::plate_polynomial(arena, &integrand, l);
+                let v = arena.mul2(rho, v);
+                frozen_inertia[i][j] = arena.add2(frozen_inertia[i][j], v);
+                // C += rho ∫ (r0 x n)_i (r0 x n)_j
+                let cc = arm[i].mul(arena, &arm[j]);
+                let v = integrals::plate_polynomial(arena, &cc, l);
+                let v = arena.mul2(rho, v);
+                coupling_gram[i][j] = arena.add2(coupling_gram[i][j], v);
+            }
+        }
+        // mu_k = rho l1 l2 / 4, the same for every mode of the plate.
+        let area = arena.mul2(l[0], l[1]);
+        let quarter = arena.rational(1, 4);
+        let modal_mass = arena.mul(&[quarter, rho, area]);
+        let pi = arena.pi();
+        for (m, n) in plate.mode_numbers() {
+            // beta_k = pi^2 (m^2 / l1^2 + n^2 / l2^2), kappa_k = rho a^2 beta_k^2 l1 l2 / 4.
+            let pi2 = arena.pow(pi, 2);
+            let t1 = arena.pow(l[0], -2);
+            let t1 = arena.scale(crate::expr::q((m * m) as i64, 1), t1);
+            let t2 = arena.pow(l[1], -2);
+            let t2 = arena.scale(crate::expr::q((n * n) as i64, 1), t2);
+            let sum = arena.add2(t1, t2);
+            let beta = arena.mul2(pi2, sum);
+            let beta2 = arena.pow(beta, 2);
+            let a2 = arena.pow(a, 2);
+            let modal_stiffness = arena.mul(&[modal_mass, a2, beta2]);
+            let coupling = [0, 1, 2].map(|i| {
+                let v = integrals::plate_polynomial_mode(arena, &arm[i], l, (m, n));
+                arena.mul2(rho, v)
+            });
+            modes.push(Mode {
+                plate: p,
+                numbers: (m, n),
+                modal_mass,
+                modal_stiffness,
+                coupling,
+            });
+        }
+    }
+
+    let mut body_inertia = [[zero; 3]; 3];
+    for (i, row) in body_inertia.iter_mut().enumerate() {
+        row[i] = param(arena, spec, Param::Inertia(i), &mut structural_zeros);
+    }
+    let total_inertia = mat_add(arena, &body_inertia, &frozen_inertia, 1);
+    let paper_mass = mat_add(arena, &total_inertia, &coupling_gram, -1);
+    // Sum of b_k b_k^T / mu_k over the truncated modes.
+    let mut modal_gram = [[zero; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            let terms: Vec<Id> = modes
+                .iter()
+                .map(|md| {
+                    let inv = arena.pow(md.modal_mass, -1);
+                    arena.mul(&[md.coupling[i], md.coupling[j], inv])
+                })
+                .collect();
+            modal_gram[i][j] = arena.add(&terms);
+        }
+    }
+    let schur_complement = mat_add(arena, &total_inertia, &modal_gram, -1);
+    let inverse_mass = inverse_mass_symbols(arena, &paper_mass, &schur_complement);
+
+    // State and torque symbols.
+    let names = spec.state_names();
+    let state: Vec<Id> = names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| arena.symbol(n, SymbolKind::State(i)))
+        .collect();
+    let torque = [0, 1, 2].map(|i| arena.symbol(&format!("f{}", i + 1), SymbolKind::Torque(i)));
+    let n_modes = modes.len();
+    let w: Vec3 = [state[9], state[10], state[11]];
+    let q: Vec<Id> = state[12..12 + n_modes].to_vec();
+    let qdot: Vec<Id> = state[12 + n_modes..].to_vec();
+
+    // K = (I + J) w + sum_k b_k qdot_k
+    let iw = mat_vec(arena, &total_inertia, &w);
+    let momentum: Vec3 = [0, 1, 2].map(|i| {
+        let mut terms = vec![iw[i]];
+        terms.extend(
+            modes
+                .iter()
+                .zip(&qdot)
+                .map(|(md, &qd)| arena.mul2(md.coupling[i], qd)),
+        );
+        arena.add(&terms)
+    });
+    let gyroscopic = cross(arena, &w, &momentum); // w x K
+    // Elastic restoring torque: sum_k (kappa_k / mu_k) b_k q_k
+    let elastic: Vec3 = [0, 1, 2].map(|i| {
+        let terms: Vec<Id> = modes
+            .iter()
+            .zip(&q)
+            .map(|(md, &qk)| {
+                let inv = arena.pow(md.modal_mass, -1);
+                arena.mul(&[md.modal_stiffness, inv, md.coupling[i], qk])
+            })
+            .collect();
+        arena.add(&terms)
+    });
+    // Attitude torque tau from g~ (row-major g~_ij = X[3(i-1) + (j-1)]).
+    let g = |i: usize, j: usize| state[3 * (i - 1) + (j - 1)];
+    let alpha = [0, 1, 2].map(|i| param(arena, spec, Param::Alpha(i), &mut structural_zeros));
+    let tau_pair = |arena: &mut Arena, a: Id, x: Id, b: Id, y: Id| {
+        let s = arena.mul2(a, x);
+        let t = arena.mul2(b, y);
+        arena.sub(s, t)
+    };
+    let tau: Vec3 = [
+        tau_pair(arena, alpha[1], g(2, 3), alpha[2], g(3, 2)),
+        tau_pair(arena, alpha[2], g(3, 1), alpha[0], g(1, 3)),
+        tau_pair(arena, alpha[0], g(1, 2), alpha[1], g(2, 1)),
+    ];
+    let k = param(arena, spec, Param::Gain, &mut structural_zeros);
+    // G(X): f = -k w + w x K + tau
+    let control: Vec3 = [0, 1, 2].map(|i| {
+        let kw = arena.mul2(k, w[i]);
+        let nkw = arena.neg(kw);
+        arena.add(&[nkw, gyroscopic[i], tau[i]])
+    });
+
+    let phi = |arena: &mut Arena, f: &Vec3| -> Vec<Id> {
+        // A wdot = f - w x K + elastic
+        let net: Vec3 = [0, 1, 2].map(|i| {
+            let gy = arena.neg(gyroscopic[i]);
+            arena.add(&[f[i], gy, elastic[i]])
+        });
+        let wdot = mat_vec(arena, &inverse_mass, &net);
+        let mut out = Vec::with_capacity(state.len());
+        // Poisson: d/dt g~_i = -w x (g~_i + e_i)
+        for i in 0..3 {
+            let mut row = [g(i + 1, 1), g(i + 1, 2), g(i + 1, 3)];
+            let one = arena.int(1);
+            row[i] = arena.add2(row[i], one);
+            let c = cross(arena, &w, &row);
+            out.extend(c.iter().map(|&t| arena.neg(t)));
+        }
+        out.extend(wdot);
+        out.extend(qdot.iter().copied());
+        // Plates: qddot_k = -(kappa_k / mu_k) q_k - (b_k . wdot) / mu_k
+        for (md, &qk) in modes.iter().zip(&q) {
+            let inv = arena.pow(md.modal_mass, -1);
+            let restoring = arena.mul(&[md.modal_stiffness, inv, qk]);
+            let dot: Vec<Id> = (0..3)
+                .map(|i| arena.mul2(md.coupling[i], wdot[i]))
+                .collect();
+            let dot = arena.add(&dot);
+            let inertial = arena.mul2(inv, dot);
+            let s = arena.add2(restoring, inertial);
+            out.push(arena.neg(s));
+        }
+        out
+    };
+    let rhs = phi(arena, &torque);
+    let closed_loop = phi(arena, &control);
+
+    // V = 1/2 [w^T (I+J) w + 2 w . sum b_k qdot_k + sum mu qdot^2 + sum kappa q^2] + 1/2 sum alpha_i g~_ij^2
+    let mut v_terms = Vec::new();
+    let half = arena.rational(1, 2);
+    for i in 0..3 {
+        v_terms.push(arena.mul(&[half, w[i], iw[i]]));
+    }
+    for (md, (&qk, &qd)) in modes.iter().zip(q.iter().zip(&qdot)) {
+        for i in 0..3 {
+            v_terms.push(arena.mul(&[w[i], md.coupling[i], qd]));
+        }
+        let qd2 = arena.pow(qd, 2);
+        v_terms.push(arena.mul(&[half, md.modal_mass, qd2]));
+        let q2 = arena.pow(qk, 2);
+        v_terms.push(arena.mul(&[half, md.modal_stiffness, q2]));
+    }
+    for i in 1..=3 {
+        for j in 1..=3 {
+            let g2 = arena.pow(g(i, j), 2);
+            v_terms.push(arena.mul(&[half, alpha[i - 1], g2]));
+        }
+    }
+    let lyapunov = arena.add(&v_terms);
+
+    Mechanics {
+        frozen_inertia,
+        total_inertia,
+        coupling_gram,
+        paper_mass,
+        schur_complement,
+        inverse_mass,
+        modes,
+        structural_zeros,
+        rhs,
+        control,
+        closed_loop,
+        lyapunov,
+        state,
+        torque,
+    }
+}
+
+/// The entries of `inv(A)` as symbols, with the structural zeros of the adjugate of `A`
+/// (zero where both `L` and `S` are zero) replaced by 0 so that they vanish downstream.
+fn inverse_mass_symbols(arena: &mut Arena, l: &Mat3, s: &Mat3) -> Mat3 {
+    let zero = arena.int(0);
+    let mut pattern = [[zero; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            if !(arena.is_zero(l[i][j]) && arena.is_zero(s[i][j])) {
+                let (a, b) = (i.min(j), i.max(j));
+                pattern[i][j] = arena.symbol(
+                    &format!("A{}{}", a + 1, b + 1),
+                    SymbolKind::InverseMass(9, 9),
+                );
+            }
+        }
+    }
+    let mut out = [[zero; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            // adj(A)_ij = cofactor_ji
+            let cof = cofactor(arena, &pattern, j, i);
+            if !arena.is_zero(cof) {
+                let (a, b) = (i.min(j), i.max(j));
+                out[i][j] = arena.symbol(
+                    &format!("Ainv{}{}", a + 1, b + 1),
+                    SymbolKind::InverseMass(a, b),
+                );
+            }
+        }
+    }
+    out
+}
+
+fn cofactor(arena: &mut Arena, m: &Mat3, i: usize, j: usize) -> Id {
+    let rows: Vec<usize> = (0..3).filter(|&r| r != i).collect();
+    let cols: Vec<usize> = (0..3).filter(|&c| c != j).collect();
+    let a = arena.mul2(m[rows[0]][cols[0]], m[rows[1]][cols[1]]);
+    let b = arena.mul2(m[rows[0]][cols[1]], m[rows[1]][cols[0]]);
+    let minor = arena.sub(a, b);
+    if (i + j) % 2 == 1 {
+        arena.neg(minor)
+    } else {
+        minor
+    }
+}

@@ -1,0 +1,91 @@
+//! The physical parameters that stay symbolic in the derivation and become fields of the
+//! generated `Params`: body inertia, gains, and per plate its size, offset, density and stiffness.
+//!
+//! A parameter whose spec value is exactly zero is not a symbol but a structural zero, so
+//! that it vanishes from the emitted code; the generated `Model::new` refuses a nonzero value
+//! for it with a clear error instead of silently ignoring it.
+
+use model_spec::Spec;
+
+/// One scalar parameter of the model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Param {
+    /// Body inertia `I_{i+1}`.
+    Inertia(usize),
+    /// Feedback gain `k`.
+    Gain,
+    /// Attitude weight `alpha_{i+1}`.
+    Alpha(usize),
+    /// Side `l_{axis+1}` of a plate.
+    Size { plate: usize, axis: usize },
+    /// Offset component `d_{axis+1}` of a plate (plate frame).
+    Offset { plate: usize, axis: usize },
+    /// Area density `rho` of a plate.
+    Density { plate: usize },
+    /// Stiffness `a` of a plate.
+    Stiffness { plate: usize },
+}
+
+impl Param {
+    /// The symbol's name, as printed in reports and used for locals in the emitted code.
+    pub fn name(self) -> String {
+        match self {
+            Param::Inertia(i) => format!("I{}", i + 1),
+            Param::Gain => "k".to_string(),
+            Param::Alpha(i) => format!("alpha{}", i + 1),
+            Param::Size { plate, axis } => format!("l{}_{}", axis + 1, plate + 1),
+            Param::Offset { plate, axis } => format!("d{}_{}", axis + 1, plate + 1),
+            Param::Density { plate } => format!("rho_{}", plate + 1),
+            Param::Stiffness { plate } => format!("a_{}", plate + 1),
+        }
+    }
+
+    /// A description for error messages of the generated code, e.g. `offset d1 of plate-1`.
+    pub fn describe(self, spec: &Spec) -> String {
+        let plate_name = |p: usize| spec.plates[p].name.clone();
+        match self {
+            Param::Inertia(i) => format!("body inertia I{}", i + 1),
+            Param::Gain => "gain k".to_string(),
+            Param::Alpha(i) => format!("attitude weight alpha{}", i + 1),
+            Param::Size { plate, axis } => format!("size l{} of {}", axis + 1, plate_name(plate)),
+            Param::Offset { plate, axis } => {
+                format!("offset d{} of {}", axis + 1, plate_name(plate))
+            }
+            Param::Density { plate } => format!("density rho of {}", plate_name(plate)),
+            Param::Stiffness { plate } => format!("stiffness a of {}", plate_name(plate)),
+        }
+    }
+
+    /// The parameter's value in the spec (the generated `Params::default()`).
+    pub fn value(self, spec: &Spec) -> f64 {
+        match self {
+            Param::Inertia(i) => spec.body.inertia[i],
+            Param::Gain => spec.control.k,
+            Param::Alpha(i) => spec.control.alpha[i],
+            Param::Size { plate, axis } => spec.plates[plate].size[axis],
+            Param::Offset { plate, axis } => spec.plates[plate].offset[axis],
+            Param::Density { plate } => spec.plates[plate].density,
+            Param::Stiffness { plate } => spec.plates[plate].stiffness,
+        }
+    }
+
+    /// Whether a zero value in the spec makes this parameter a structural zero. Only offsets
+    /// are: every other parameter is positive or a gain that may be tuned at run time.
+    pub fn zero_is_structural(self) -> bool {
+        matches!(self, Param::Offset { .. })
+    }
+
+    /// Every parameter of a spec, in the order of the generated `Params`.
+    pub fn all(spec: &Spec) -> Vec<Param> {
+        let mut out: Vec<Param> = (0..3).map(Param::Inertia).collect();
+        out.push(Param::Gain);
+        out.extend((0..3).map(Param::Alpha));
+        for plate in 0..spec.plates.len() {
+            out.extend((0..2).map(|axis| Param::Size { plate, axis }));
+            out.extend((0..3).map(|axis| Param::Offset { plate, axis }));
+            out.push(Param::Density { plate });
+            out.push(Param::Stiffness { plate });
+        }
+        out
+    }
+}

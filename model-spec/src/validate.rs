@@ -1,0 +1,677 @@
+//! The spec schema: checks a parsed document key by key and builds a [`Spec`].
+//!
+//! Rules (see the crate docs and MODEL.md):
+//! - top level: `name` (`[a-z][a-z0-9_]*`, at most 64 characters, not a Rust keyword),
+//!   `formulation` (`paper` or `consistent`), tables `[body]`, `[control]`, zero or more
+//!   `[[plate]]`; nothing else;
+//! - `body.inertia`: three finite numbers > 0;
+//! - `control.k` and `control.alpha[i]`: finite and >= 0; 0 is a warning;
+//! - each plate: a unique non-blank `name`; `size` two numbers > 0; `offset` three finite
+//!   numbers; exactly one of `axes` (orthonormal within [`ORTHONORMAL_TOLERANCE`], det = -1
+//!   allowed), `orientation` (a preset name) or `axis_angle = { axis, degrees }`;
+//!   `density` > 0; either `stiffness` > 0 or all of `youngs_modulus` > 0, `thickness` > 0,
+//!   `poisson_ratio` in (-1, 0.5); `modes` two integers in `1..=MAX_MODES_PER_AXIS`.
+//!
+//! Integers are accepted wherever a number is expected.
+
+use crate::check::{Ctx, Table, Value, index};
+use crate::geometry::{self, AxesDefect, ORIENTATION_PRESETS, ORTHONORMAL_TOLERANCE};
+use crate::location::LineIndex;
+use crate::parse::{Diagnostic, Diagnostics, Severity};
+use crate::{Body, Control, Formulation, MAX_MODES_PER_AXIS, Plate, Spec, suggest};
+use std::ops::Range;
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+const TOP_KEYS: [&str; 5] = ["name", "formulation", "body", "control", "plate"];
+const BODY_KEYS: [&str; 1] = ["inertia"];
+const CONTROL_KEYS: [&str; 2] = ["k", "alpha"];
+const PLATE_KEYS: [&str; 12] = [
+    "name",
+    "size",
+    "offset",
+    "axes",
+    "orientation",
+    "axis_angle",
+    "density",
+    "stiffness",
+    "youngs_modulus",
+    "thickness",
+    "poisson_ratio",
+    "modes",
+];
+const AXIS_ANGLE_KEYS: [&str; 2] = ["axis", "degrees"];
+const ORIENTATION_FORMS: [&str; 3] = ["axes", "orientation", "axis_angle"];
+const MATERIAL_KEYS: [&str; 3] = ["youngs_modulus", "thickness", "poisson_ratio"];
+
+/// The longest model name accepted.
+const MAX_NAME_LEN: usize = 64;
+
+/// Words that cannot be Rust identifiers (strict and reserved keywords, lower case).
+const RUST_KEYWORDS: [&str; 50] = [
+    "abstract", "as", "async", "await", "become", "box", "break", "const", "continue", "crate",
+    "do", "dyn", "else", "enum", "extern", "false", "final", "fn", "for", "gen", "if", "impl",
+    "in", "let", "loop", "macro", "match", "mod", "move", "mut", "override", "priv", "pub", "ref",
+    "return", "self", "static", "struct", "super", "trait", "true", "try", "type", "typeof",
+    "unsafe", "unsized", "use", "virtual", "where", "while",
+];
+
+/// Where a key that is unknown in one table belongs, for the hint in the message.
+fn home(name: &str) -> Option<&'static str> {
+    match name {
+        "inertia" => Some("`[body]`"),
+        "k" | "alpha" => Some("`[control]`"),
+        "formulation" => Some("the top level, before any table"),
+        "axis" | "degrees" => Some("`axis_angle = { axis = [x, y, z], degrees = ... }`"),
+        n if PLATE_KEYS.contains(&n) => Some("a `[[plate]]` table"),
+        _ => None,
+    }
+}
+
+/// Validates a parsed document. `lines` indexes the text the document was parsed from.
+pub(crate) fn validate(
+    file: &str,
+    lines: LineIndex<'_>,
+    doc: &Spanned<DeTable<'_>>,
+) -> Result<(Spec, Vec<Diagnostic>), Diagnostics> {
+    let mut cx = Ctx::new(file, lines);
+    let root = Table {
+        map: doc.get_ref(),
+        // The document's span may be empty; missing top-level keys point at 1:1.
+        span: 0..0,
+        path: String::new(),
+    };
+    let spec = spec(&mut cx, &root);
+    let mut diagnostics = std::mem::take(&mut cx.diagnostics);
+    diagnostics.sort_by_key(|d| (d.line, d.column));
+    let has_errors = diagnostics.iter().any(|d| d.severity == Severity::Error);
+    match spec {
+        Some(spec) if !has_errors => Ok((spec, diagnostics)),
+        _ if has_errors => Err(Diagnostics(diagnostics)),
+        // Every `None` above comes with an error; this arm keeps that promise checkable.
+        _ => Err(Diagnostics(vec![Diagnostic {
+            severity: Severity::Error,
+            file: file.to_string(),
+            line: 1,
+            column: 1,
+            key: crate::parse::FILE_KEY.to_string(),
+            message: "internal error: the spec was refused without a diagnostic".to_string(),
+        }])),
+    }
+}
+
+fn spec(cx: &mut Ctx<'_>, root: &Table<'_, '_>) -> Option<Spec> {
+    cx.unknown_keys(root, &TOP_KEYS, home);
+    let name = model_name(cx, root);
+    let formulation = formulation(cx, root);
+    let body = cx
+        .required(
+            root,
+            "body",
+            "a table `[body]` with `inertia = [I1, I2, I3]`",
+        )
+        .and_then(|v| body(cx, v));
+    let control = cx
+        .required(
+            root,
+            "control",
+            "a table `[control]` with `k` and `alpha = [a1, a2, a3]`",
+        )
+        .and_then(|v| control(cx, v));
+    let plates = plates(cx, root);
+    Some(Spec {
+        name: name?,
+        formulation: formulation?,
+        body: body?,
+        control: control?,
+        plates: plates?,
+    })
+}
+
+fn model_name(cx: &mut Ctx<'_>, root: &Table<'_, '_>) -> Option<String> {
+    const WHAT: &str = "a model name like `paper` or `three_plates`";
+    let v = cx.required(root, "name", WHAT)?;
+    let name = cx.string(v, "name", WHAT)?;
+    let lit = cx.literal(v);
+    let problem = if name.is_empty() {
+        Some("a name must not be empty".to_string())
+    } else if name.chars().count() > MAX_NAME_LEN {
+        Some(format!("a name may have at most {MAX_NAME_LEN} characters"))
+    } else if !name.starts_with(|c: char| c.is_ascii_lowercase()) {
+        Some("a name must start with a lower-case letter `a`-`z`".to_string())
+    } else if let Some(c) = name
+        .chars()
+        .find(|&c| !(c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_'))
+    {
+        Some(format!(
+            "a name may contain only `a`-`z`, `0`-`9` and `_`, not {}",
+            describe_char(c)
+        ))
+    } else if RUST_KEYWORDS.contains(&name) {
+        Some(format!("`{name}` is a Rust keyword"))
+    } else {
+        None
+    };
+    match problem {
+        Some(why) => {
+            cx.error(
+                &v.span(),
+                "name",
+                format!(
+                    "expected a Rust-identifier-friendly model name ([a-z][a-z0-9_]*, not a \
+                     Rust keyword), found `{lit}`: {why}"
+                ),
+            );
+            None
+        }
+        None => Some(name.to_string()),
+    }
+}
+
+fn describe_char(c: char) -> String {
+    match c {
+        ' ' => "a space".to_string(),
+        '`' => "'`'".to_string(),
+        c if c.is_control() => format!("the control character U+{:04X}", c as u32),
+        c => format!("`{c}`"),
+    }
+}
+
+fn formulation(cx: &mut Ctx<'_>, root: &Table<'_, '_>) -> Option<Formulation> {
+    let names: Vec<&str> = Formulation::ALL.iter().map(|f| f.as_str()).collect();
+    let list = names
+        .iter()
+        .map(|n| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(" or ");
+    let what = format!("the formulation, {list}");
+    let v = cx.required(root, "formulation", &what)?;
+    let text = cx.string(v, "formulation", &what)?;
+    if let Some(f) = Formulation::from_name(text) {
+        return Some(f);
+    }
+    let lit = cx.literal(v);
+    let hint = match suggest::closest(text, &names) {
+        Some(best) => format!("; did you mean `{best}`?"),
+        None => String::new(),
+    };
+    cx.error(
+        &v.span(),
+        "formulation",
+        format!("unknown formulation `{lit}`: expected one of {list}{hint}"),
+    );
+    None
+}
+
+fn body(cx: &mut Ctx<'_>, v: &Value<'_>) -> Option<Body> {
+    let t = cx.table(v, "body", "a table `[body]`")?;
+    cx.unknown_keys(&t, &BODY_KEYS, home);
+    let v = cx.required(&t, "inertia", "three moments of inertia `[I1, I2, I3]` > 0")?;
+    let inertia = cx.numbers::<3>(
+        v,
+        &t.key("inertia"),
+        |x| x > 0.0,
+        "a moment of inertia greater than 0",
+    )?;
+    Some(Body { inertia })
+}
+
+fn control(cx: &mut Ctx<'_>, v: &Value<'_>) -> Option<Control> {
+    let t = cx.table(v, "control", "a table `[control]`")?;
+    cx.unknown_keys(&t, &CONTROL_KEYS, home);
+    let k = cx
+        .required(&t, "k", "the feedback gain `k` >= 0")
+        .and_then(|v| {
+            let k = cx.number_where(v, "control.k", |x| x >= 0.0, "a gain `k` >= 0")?;
+            if k == 0.0 {
+                cx.warning(
+                    &v.span(),
+                    "control.k",
+                    "k = 0 switches the damping off; the paper's feedback needs k > 0",
+                );
+            }
+            Some(k)
+        });
+    let alpha = cx
+        .required(&t, "alpha", "three attitude gains `[a1, a2, a3]` >= 0")
+        .and_then(|v| {
+            let alpha = cx.numbers::<3>(v, "control.alpha", |x| x >= 0.0, "a gain >= 0")?;
+            if let DeValue::Array(items) = v.get_ref() {
+                for (i, (item, a)) in items.iter().zip(alpha).enumerate() {
+                    if a == 0.0 {
+                        cx.warning(
+                            &item.span(),
+                            &index("control.alpha", i),
+                            format!(
+                                "alpha_{} = 0 switches the attitude feedback about e{} off; \
+                                 the paper needs alpha_i > 0",
+                                i + 1,
+                                i + 1
+                            ),
+                        );
+                    }
+                }
+            }
+            Some(alpha)
+        });
+    Some(Control {
+        k: k?,
+        alpha: alpha?,
+    })
+}
+
+fn plates(cx: &mut Ctx<'_>, root: &Table<'_, '_>) -> Option<Vec<Plate>> {
+    let Some(v) = root.get("plate") else {
+        return Some(Vec::new());
+    };
+    let DeValue::Array(items) = v.get_ref() else {
+        let found = cx.found(v);
+        cx.error(
+            &v.span(),
+            "plate",
+            format!(
+                "expected an array of tables `[[plate]]` (note the double brackets), found {found}"
+            ),
+        );
+        return None;
+    };
+    let mut plates = Vec::with_capacity(items.len().min(1024));
+    let mut good = true;
+    // (name, span of its value, 1-based plate index) of the names seen so far.
+    let mut seen: Vec<(String, Range<usize>, usize)> = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        let key = index("plate", i);
+        let Some(t) = cx.table(item, &key, "a plate table `[[plate]]`") else {
+            good = false;
+            continue;
+        };
+        match plate(cx, &t, i + 1, &mut seen) {
+            Some(p) => plates.push(p),
+            None => good = false,
+        }
+    }
+    good.then_some(plates)
+}
+
+fn plate(
+    cx: &mut Ctx<'_>,
+    t: &Table<'_, '_>,
+    number: usize,
+    seen: &mut Vec<(String, Range<usize>, usize)>,
+) -> Option<Plate> {
+    cx.unknown_keys(t, &PLATE_KEYS, home);
+    let name = plate_name(cx, t, number, seen);
+    let size = cx
+        .required(t, "size", "the side lengths `[l1, l2]` > 0")
+        .and_then(|v| {
+            cx.numbers::<2>(
+                v,
+                &t.key("size"),
+                |x| x > 0.0,
+                "a side length greater than 0",
+            )
+        });
+    let offset = cx
+        .required(t, "offset", "the offset `[d1, d2, d3]` in the plate frame")
+        .and_then(|v| cx.numbers::<3>(v, &t.key("offset"), |_| true, "a finite number"));
+    let axes = orientation(cx, t);
+    let density = cx
+        .required(t, "density", "the area density `rho` > 0")
+        .and_then(|v| {
+            cx.number_where(
+                v,
+                &t.key("density"),
+                |x| x > 0.0,
+                "a density greater than 0",
+            )
+        });
+    let stiffness = stiffness(cx, t, density);
+    let modes = cx
+        .required(t, "modes", "the mode grid `[m1, m2]`")
+        .and_then(|v| modes(cx, t, v));
+    Some(Plate {
+        name: name?,
+        size: size?,
+        offset: offset?,
+        axes: axes?,
+        density: density?,
+        stiffness: stiffness?,
+        modes: modes?,
+    })
+}
+
+/// The plate's name, checked against the names in `seen` (name, value span, plate number),
+/// to which it is added.
+fn plate_name(
+    cx: &mut Ctx<'_>,
+    t: &Table<'_, '_>,
+    number: usize,
+    seen: &mut Vec<(String, Range<usize>, usize)>,
+) -> Option<String> {
+    const WHAT: &str = "a plate name like `plate-1`";
+    let key = t.key("name");
+    let v = cx.required(t, "name", WHAT)?;
+    let name = cx.string(v, &key, WHAT)?;
+    if name.trim().is_empty() {
+        let lit = cx.literal(v);
+        cx.error(
+            &v.span(),
+            &key,
+            format!("expected a non-empty plate name, found `{lit}`"),
+        );
+        return None;
+    }
+    if let Some((_, first, n)) = seen.iter().find(|(s, _, _)| s == name) {
+        let line = cx.line_of(first.start);
+        let lit = cx.literal(v);
+        cx.error(
+            &v.span(),
+            &key,
+            format!(
+                "expected a unique plate name, found `{lit}` again: plate[{n}] on line {line} \
+                 already has this name"
+            ),
+        );
+        return None;
+    }
+    seen.push((name.to_string(), v.span(), number));
+    Some(name.to_string())
+}
+
+fn orientation(cx: &mut Ctx<'_>, t: &Table<'_, '_>) -> Option<[[f64; 3]; 3]> {
+    let mut given: Vec<(&str, Range<usize>)> = ORIENTATION_FORMS
+        .iter()
+        .filter_map(|&k| t.key_span(k).map(|s| (k, s)))
+        .collect();
+    given.sort_by_key(|(_, s)| s.start);
+    match given.as_slice() {
+        [] => {
+            cx.error(
+                &t.span,
+                &t.path,
+                "missing the plate orientation: give exactly one of `axes = [e'1, e'2, e'3]`, \
+                 `orientation = \"identity\"` / `\"inverted\"`, or \
+                 `axis_angle = { axis = [x, y, z], degrees = ... }`",
+            );
+            None
+        }
+        [(form, _)] => {
+            let v = t.get(form)?;
+            match *form {
+                "axes" => axes(cx, &t.key("axes"), v),
+                "orientation" => preset(cx, &t.key("orientation"), v),
+                _ => axis_angle(cx, &t.key("axis_angle"), v),
+            }
+        }
+        [(first, first_span), rest @ ..] => {
+            let line = cx.line_of(first_span.start);
+            for (form, span) in rest {
+                cx.error(
+                    span,
+                    &t.key(form),
+                    format!(
+                        "expected exactly one orientation form (`axes`, `orientation` or \
+                         `axis_angle`), found `{form}` as well as `{first}` (line {line})"
+                    ),
+                );
+            }
+            None
+        }
+    }
+}
+
+fn axes(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>) -> Option<[[f64; 3]; 3]> {
+    let rows = cx.array(v, key, 3, "axes `[e'1, e'2, e'3]` (each `[x, y, z]`)")?;
+    let mut axes = [[0.0; 3]; 3];
+    let mut good = true;
+    for (i, (row, slot)) in rows.iter().zip(axes.iter_mut()).enumerate() {
+        match cx.numbers::<3>(row, &index(key, i), |_| true, "a finite number") {
+            Some(a) => *slot = a,
+            None => good = false,
+        }
+    }
+    if !good {
+        return None;
+    }
+    let defects = geometry::orthonormality_defects(&axes, ORTHONORMAL_TOLERANCE);
+    for defect in &defects {
+        match *defect {
+            AxesDefect::Norm { axis, norm } => cx.error(
+                &rows[axis].span(),
+                &index(key, axis),
+                format!(
+                    "expected a unit vector (the axes must be orthonormal within \
+                     {ORTHONORMAL_TOLERANCE:e}), found |e'{}| = {norm}, off by {:.3e}",
+                    axis + 1,
+                    (norm - 1.0).abs()
+                ),
+            ),
+            AxesDefect::Pair { first, second, dot } => cx.error(
+                &rows[second].span(),
+                &index(key, second),
+                format!(
+                    "expected e'{} and e'{} to be orthogonal (within {ORTHONORMAL_TOLERANCE:e}), \
+                     found e'{} . e'{} = {dot:.3e}",
+                    first + 1,
+                    second + 1,
+                    first + 1,
+                    second + 1
+                ),
+            ),
+        }
+    }
+    defects.is_empty().then_some(axes)
+}
+
+fn preset(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>) -> Option<[[f64; 3]; 3]> {
+    let names: Vec<&str> = ORIENTATION_PRESETS.iter().map(|(n, _)| *n).collect();
+    let list = names
+        .iter()
+        .map(|n| format!("`\"{n}\"`"))
+        .collect::<Vec<_>>()
+        .join(" or ");
+    let name = cx.string(v, key, &format!("an orientation preset, {list}"))?;
+    if let Some(axes) = geometry::preset(name) {
+        return Some(axes);
+    }
+    let lit = cx.literal(v);
+    let hint = match suggest::closest(name, &names) {
+        Some(best) => format!("; did you mean `\"{best}\"`?"),
+        None => String::new(),
+    };
+    cx.error(
+        &v.span(),
+        key,
+        format!(
+            "unknown orientation preset `{lit}`: expected {list} (or give `axes` or \
+             `axis_angle`){hint}"
+        ),
+    );
+    None
+}
+
+fn axis_angle(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>) -> Option<[[f64; 3]; 3]> {
+    let t = cx.table(v, key, "a table `{ axis = [x, y, z], degrees = ... }`")?;
+    cx.unknown_keys(&t, &AXIS_ANGLE_KEYS, home);
+    let axis = cx
+        .required(&t, "axis", "the rotation axis `[x, y, z]`, non-zero")
+        .and_then(|v| {
+            let axis = cx.numbers::<3>(v, &t.key("axis"), |_| true, "a finite number")?;
+            if axis.iter().all(|&x| x == 0.0) {
+                let lit = cx.literal(v);
+                cx.error(
+                    &v.span(),
+                    &t.key("axis"),
+                    format!("expected a non-zero rotation axis, found `{lit}`"),
+                );
+                return None;
+            }
+            Some(axis)
+        });
+    let degrees = cx
+        .required(&t, "degrees", "the rotation angle in degrees")
+        .and_then(|v| cx.number(v, &t.key("degrees")));
+    let (axis, degrees) = (axis?, degrees?);
+    let axes = geometry::axis_angle(axis, degrees);
+    if axes.is_none() {
+        // Unreachable for finite, non-zero input; kept so that a `None` always has an error.
+        cx.error(
+            &t.span,
+            key,
+            "cannot build a rotation from this axis and angle",
+        );
+    }
+    axes
+}
+
+fn stiffness(cx: &mut Ctx<'_>, t: &Table<'_, '_>, density: Option<f64>) -> Option<f64> {
+    let material: Vec<&str> = MATERIAL_KEYS
+        .iter()
+        .copied()
+        .filter(|k| t.get(k).is_some())
+        .collect();
+    if let Some(v) = t.get("stiffness") {
+        let a = cx.number_where(
+            v,
+            &t.key("stiffness"),
+            |x| x > 0.0,
+            "a stiffness greater than 0",
+        );
+        if !material.is_empty() {
+            let line = cx.line_of(v.span().start);
+            for k in &material {
+                if let Some(span) = t.key_span(k) {
+                    cx.error(
+                        &span,
+                        &t.key(k),
+                        format!(
+                            "expected either `stiffness` or `youngs_modulus`, `thickness` and \
+                             `poisson_ratio`, found both forms (`stiffness` on line {line})"
+                        ),
+                    );
+                }
+            }
+            return None;
+        }
+        return a;
+    }
+    if material.is_empty() {
+        cx.error(
+            &t.span,
+            &t.key("stiffness"),
+            format!(
+                "missing key `stiffness` in `{}` (expected the stiffness `a` > 0, or \
+                 `youngs_modulus`, `thickness` and `poisson_ratio` to compute it)",
+                t.path
+            ),
+        );
+        return None;
+    }
+    let missing: Vec<&str> = MATERIAL_KEYS
+        .iter()
+        .copied()
+        .filter(|k| !material.contains(k))
+        .collect();
+    for k in &missing {
+        let given = material
+            .iter()
+            .map(|m| format!("`{m}`"))
+            .collect::<Vec<_>>()
+            .join(" and ");
+        cx.error(
+            &t.span,
+            &t.key(k),
+            format!(
+                "missing key `{k}` in `{}`: {given} given, and computing the stiffness needs all \
+                 of `youngs_modulus`, `thickness` and `poisson_ratio` (or give `stiffness`)",
+                t.path
+            ),
+        );
+    }
+    let e = t.get("youngs_modulus").and_then(|v| {
+        cx.number_where(
+            v,
+            &t.key("youngs_modulus"),
+            |x| x > 0.0,
+            "a Young's modulus greater than 0",
+        )
+    });
+    let h = t.get("thickness").and_then(|v| {
+        cx.number_where(
+            v,
+            &t.key("thickness"),
+            |x| x > 0.0,
+            "a thickness greater than 0",
+        )
+    });
+    let nu = t.get("poisson_ratio").and_then(|v| {
+        cx.number_where(
+            v,
+            &t.key("poisson_ratio"),
+            |x| x > -1.0 && x < 0.5,
+            "a Poisson ratio with -1 < nu < 0.5",
+        )
+    });
+    if !missing.is_empty() {
+        return None;
+    }
+    let (e, h, nu, rho) = (e?, h?, nu?, density?);
+    let a = crate::stiffness_from_material(e, h, nu, rho);
+    if a.is_finite() && a > 0.0 {
+        Some(a)
+    } else {
+        let span = t.key_span("youngs_modulus").unwrap_or(t.span.clone());
+        cx.error(
+            &span,
+            &t.key("youngs_modulus"),
+            format!(
+                "expected material constants giving a finite stiffness > 0, found \
+                 a = sqrt(E h^3 / (12 rho (1 - nu^2))) = {a} (E = {e}, h = {h}, nu = {nu}, \
+                 rho = {rho})"
+            ),
+        );
+        None
+    }
+}
+
+fn modes(cx: &mut Ctx<'_>, t: &Table<'_, '_>, v: &Value<'_>) -> Option<[u32; 2]> {
+    let key = t.key("modes");
+    let items = cx.array(v, &key, 2, "mode counts `[m1, m2]`")?;
+    let mut out = [0u32; 2];
+    let mut good = true;
+    for (i, (item, slot)) in items.iter().zip(out.iter_mut()).enumerate() {
+        match cx.integer_in(item, &index(&key, i), 1, MAX_MODES_PER_AXIS, "a mode count") {
+            Some(n) => *slot = n,
+            None => good = false,
+        }
+    }
+    good.then_some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::parse_str;
+
+    const PAPER: &str = include_str!("../paper.toml");
+
+    #[test]
+    fn paper_parses() {
+        let (spec, warnings) = parse_str("paper.toml", PAPER).unwrap();
+        assert!(warnings.is_empty());
+        assert_eq!(spec.name, "paper");
+        assert_eq!(spec.plates.len(), 2);
+        assert_eq!(spec.dim(), 16);
+    }
+
+    #[test]
+    fn keyword_and_bad_names() {
+        for name in ["fn", "Paper", "1x", "a-b", "", "a b"] {
+            let text = PAPER.replacen("name = \"paper\"", &format!("name = \"{name}\""), 1);
+            let e = parse_str("t.toml", &text).unwrap_err();
+            assert_eq!(e.0.len(), 1, "{name}: {e}");
+            assert_eq!(e.0[0].key, "name");
+        }
+        let text = PAPER.replacen("name = \"paper\"", "name = \"model_2\"", 1);
+        assert!(parse_str("t.toml", &text).is_ok());
+    }
+}

@@ -1,0 +1,291 @@
+//! The constant coefficients of the model, by quadrature on each plate.
+//!
+//! Everything MODEL.md lists as closed form is recomputed here numerically, independently of
+//! the symbolic generator: `mu_k`, `kappa_k`, the couplings `b_k`, the frozen-plate inertia
+//! `J`, the matrix `C`, and from them `L = I + J - C` (the paper's matrix) and the Schur
+//! complement `S = I + J - sum_k b_k b_k^T / mu_k` (the consistent one).
+
+use crate::Error;
+use crate::quadrature::{GaussLegendre, plate_points};
+use model_spec::{Formulation, MAX_MODES_PER_AXIS, Plate, Spec};
+use nalgebra::{Matrix3, Vector3};
+use std::f64::consts::PI;
+
+/// The model's constants for one spec and one formulation.
+///
+/// Modal vectors are in state order (plate by plate, `m` outer, `n` inner).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlateConstants {
+    /// The formulation `a_matrix` belongs to.
+    pub formulation: Formulation,
+    /// Body principal inertia `I1, I2, I3`.
+    pub body_inertia: [f64; 3],
+    /// Modal masses `mu_k = rho ∫ phi_k^2`.
+    pub mu: Vec<f64>,
+    /// Modal stiffnesses `kappa_k = rho a^2 ∫ (Delta phi_k)^2`.
+    pub kappa: Vec<f64>,
+    /// Couplings `b_k = rho ∫ (r0 x n_p) phi_k`, body coordinates.
+    pub b: Vec<[f64; 3]>,
+    /// Index (from 0, spec order) of the plate each mode belongs to.
+    pub mode_plate: Vec<usize>,
+    /// `(m, n)` of each mode.
+    pub mode_numbers: Vec<(u32, u32)>,
+    /// Frozen-plate inertia `J = sum_p rho ∫ (|r0|^2 Id - r0 r0^T)` (row-major).
+    pub frozen_inertia: [[f64; 3]; 3],
+    /// `C = sum_p rho ∫ (r0 x n)(r0 x n)^T` (row-major).
+    pub c_matrix: [[f64; 3]; 3],
+    /// The paper's `L = I + J - C`.
+    pub paper_l: [[f64; 3]; 3],
+    /// The Schur complement `S = I + J - sum_k b_k b_k^T / mu_k`.
+    pub schur: [[f64; 3]; 3],
+    /// The `A` of the formulation: `paper_l` for paper, `schur` for consistent.
+    pub a_matrix: [[f64; 3]; 3],
+    /// Gauss–Legendre points per axis used on each plate.
+    pub quadrature_points: Vec<usize>,
+}
+
+/// What one plate contributes (before summing over plates).
+struct PlateIntegrals {
+    frozen_inertia: Matrix3<f64>,
+    c_matrix: Matrix3<f64>,
+    mu: Vec<f64>,
+    kappa: Vec<f64>,
+    b: Vec<Vector3<f64>>,
+}
+
+/// `[[f64; 3]; 3]` (row-major) to nalgebra.
+pub(crate) fn to_matrix3(a: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| a[i][j])
+}
+
+/// nalgebra to `[[f64; 3]; 3]` (row-major).
+pub(crate) fn from_matrix3(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
+}
+
+/// The three leading principal minors of a 3x3 matrix.
+pub fn leading_minors(a: &[[f64; 3]; 3]) -> [f64; 3] {
+    let m1 = a[0][0];
+    let m2 = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    let m3 = to_matrix3(a).determinant();
+    [m1, m2, m3]
+}
+
+/// Sylvester's criterion on a symmetric 3x3 matrix: the first leading minor (1-based) that is
+/// not strictly positive (NaN counts as not positive), with its value.
+pub fn first_non_positive_minor(a: &[[f64; 3]; 3]) -> Option<(usize, f64)> {
+    leading_minors(a)
+        .into_iter()
+        .enumerate()
+        .find(|&(_, v)| v.is_nan() || v <= 0.0)
+        .map(|(i, v)| (i + 1, v))
+}
+
+/// Refuses specs that would make the quadrature meaningless or unbounded in cost.
+///
+/// The spec crate validates parsed files; a `Spec` built in code bypasses that, and the oracle
+/// must not panic or divide by zero on it.
+fn check_spec(spec: &Spec) -> Result<(), Error> {
+    let invalid = |reason: String| Err(Error::InvalidSpec { reason });
+    if spec.body.inertia.iter().any(|v| !v.is_finite()) {
+        return invalid("body inertia must be finite".into());
+    }
+    for (p, plate) in spec.plates.iter().enumerate() {
+        let name = &plate.name;
+        let finite = plate.size.iter().all(|v| v.is_finite())
+            && plate.offset.iter().all(|v| v.is_finite())
+            && plate.axes.iter().flatten().all(|v| v.is_finite())
+            && plate.density.is_finite()
+            && plate.stiffness.is_finite();
+        if !finite {
+            return invalid(format!("plate {} (`{name}`) has a non-finite value", p + 1));
+        }
+        if plate.size.iter().any(|&l| l <= 0.0) {
+            return invalid(format!("plate {} (`{name}`) needs positive sides", p + 1));
+        }
+        // A zero density gives mu_k = 0: no modal mass to divide by.
+        if plate.density <= 0.0 {
+            return invalid(format!(
+                "plate {} (`{name}`) needs a positive density",
+                p + 1
+            ));
+        }
+        if plate.modes.iter().any(|&m| m > MAX_MODES_PER_AXIS) {
+            return invalid(format!(
+                "plate {} (`{name}`) has more than {MAX_MODES_PER_AXIS} modes on an axis",
+                p + 1
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Tensor-product Gauss–Legendre integrals over one plate.
+fn integrate_plate(plate: &Plate, points: usize) -> PlateIntegrals {
+    let [l1, l2] = plate.size;
+    let rule = GaussLegendre::new(points);
+    let (x1s, w1s) = rule.on_interval(0.0, l1);
+    let (x2s, w2s) = rule.on_interval(0.0, l2);
+    let rotation = to_matrix3(&plate.rotation());
+    let offset = Vector3::from(plate.offset);
+    // The deflection moves points along the plate's third axis.
+    let normal = rotation * Vector3::z();
+    let modes: Vec<(u32, u32)> = plate.mode_numbers().collect();
+    let [m1, m2] = plate.modes.map(|m| m as usize);
+
+    // Sine tables: sin(m pi x / l) at every node, for each mode number on each axis.
+    let sine_table = |count: usize, l: f64, xs: &[f64]| -> Vec<Vec<f64>> {
+        (1..=count)
+            .map(|m| xs.iter().map(|&x| (m as f64 * PI * x / l).sin()).collect())
+            .collect()
+    };
+    let s1 = sine_table(m1, l1, &x1s);
+    let s2 = sine_table(m2, l2, &x2s);
+
+    let mut frozen_inertia = Matrix3::zeros();
+    let mut c_matrix = Matrix3::zeros();
+    let mut mu = vec![0.0; modes.len()];
+    let mut kappa = vec![0.0; modes.len()];
+    let mut b = vec![Vector3::zeros(); modes.len()];
+
+    // Sum the inner (x2) direction per row first, then weight rows by w1: the natural
+    // tensor-product order, and shorter partial sums than one flat loop.
+    let mut row_mu = vec![0.0; modes.len()];
+    let mut row_kappa = vec![0.0; modes.len()];
+    let mut row_b = vec![Vector3::zeros(); modes.len()];
+    for (i, (&x1, &w1)) in x1s.iter().zip(&w1s).enumerate() {
+        let mut row_j = Matrix3::zeros();
+        let mut row_c = Matrix3::zeros();
+        row_mu.iter_mut().for_each(|v| *v = 0.0);
+        row_kappa.iter_mut().for_each(|v| *v = 0.0);
+        row_b.iter_mut().for_each(|v| *v = Vector3::zeros());
+        for (j, (&x2, &w2)) in x2s.iter().zip(&w2s).enumerate() {
+            // Undeformed point and the moment arm of its normal about O.
+            let r0 = rotation * (offset + Vector3::new(x1, x2, 0.0));
+            let lever = r0.cross(&normal);
+            row_j += (Matrix3::identity() * r0.norm_squared() - r0 * r0.transpose()) * w2;
+            row_c += (lever * lever.transpose()) * w2;
+            for (k, &(m, n)) in modes.iter().enumerate() {
+                let phi = s1[m as usize - 1][i] * s2[n as usize - 1][j];
+                let laplacian = laplacian_of_mode(m, n, l1, l2, phi);
+                row_mu[k] += w2 * phi * phi;
+                row_kappa[k] += w2 * laplacian * laplacian;
+                row_b[k] += lever * (w2 * phi);
+            }
+        }
+        frozen_inertia += row_j * w1;
+        c_matrix += row_c * w1;
+        for k in 0..modes.len() {
+            mu[k] += w1 * row_mu[k];
+            kappa[k] += w1 * row_kappa[k];
+            b[k] += row_b[k] * w1;
+        }
+    }
+
+    let rho = plate.density;
+    let a2 = plate.stiffness * plate.stiffness;
+    PlateIntegrals {
+        frozen_inertia: frozen_inertia * rho,
+        c_matrix: c_matrix * rho,
+        mu: mu.into_iter().map(|v| rho * v).collect(),
+        kappa: kappa.into_iter().map(|v| rho * a2 * v).collect(),
+        b: b.into_iter().map(|v| v * rho).collect(),
+    }
+}
+
+/// `Delta phi` of `phi = sin(m pi x1 / l1) sin(n pi x2 / l2)`, given the value `phi`:
+/// each second derivative of a sine brings down minus its squared wave number.
+fn laplacian_of_mode(m: u32, n: u32, l1: f64, l2: f64, phi: f64) -> f64 {
+    let k1 = m as f64 * PI / l1;
+    let k2 = n as f64 * PI / l2;
+    -(k1 * k1) * phi - (k2 * k2) * phi
+}
+
+impl PlateConstants {
+    /// Computes the constants with the default quadrature order of each plate
+    /// ([`plate_points`]). Does not check that `A` is positive definite (the evaluator does).
+    pub fn new(spec: &Spec, formulation: Formulation) -> Result<PlateConstants, Error> {
+        PlateConstants::with_extra_points(spec, formulation, 0)
+    }
+
+    /// As [`PlateConstants::new`] with `extra` more Gauss points per axis on every plate
+    /// (used to show the default order has converged).
+    pub fn with_extra_points(
+        spec: &Spec,
+        formulation: Formulation,
+        extra: usize,
+    ) -> Result<PlateConstants, Error> {
+        check_spec(spec)?;
+        let mut frozen_inertia = Matrix3::zeros();
+        let mut c_matrix = Matrix3::zeros();
+        let mut mu = Vec::new();
+        let mut kappa = Vec::new();
+        let mut b = Vec::new();
+        let mut mode_plate = Vec::new();
+        let mut mode_numbers = Vec::new();
+        let mut quadrature_points = Vec::new();
+        for (p, plate) in spec.plates.iter().enumerate() {
+            let points = plate_points(plate.modes) + extra;
+            let integrals = integrate_plate(plate, points);
+            frozen_inertia += integrals.frozen_inertia;
+            c_matrix += integrals.c_matrix;
+            mu.extend(integrals.mu);
+            kappa.extend(integrals.kappa);
+            b.extend(integrals.b);
+            mode_plate.extend(std::iter::repeat_n(p, plate.mode_count()));
+            mode_numbers.extend(plate.mode_numbers());
+            quadrature_points.push(points);
+        }
+        let body = Matrix3::from_diagonal(&Vector3::from(spec.body.inertia));
+        let paper_l = body + frozen_inertia - c_matrix;
+        let mut schur = body + frozen_inertia;
+        for (bk, &muk) in b.iter().zip(&mu) {
+            schur -= (bk * bk.transpose()) / muk;
+        }
+        let a_matrix = match formulation {
+            Formulation::Paper => paper_l,
+            Formulation::Consistent => schur,
+        };
+        Ok(PlateConstants {
+            formulation,
+            body_inertia: spec.body.inertia,
+            mu,
+            kappa,
+            b: b.iter().map(|v| [v.x, v.y, v.z]).collect(),
+            mode_plate,
+            mode_numbers,
+            frozen_inertia: from_matrix3(&frozen_inertia),
+            c_matrix: from_matrix3(&c_matrix),
+            paper_l: from_matrix3(&paper_l),
+            schur: from_matrix3(&schur),
+            a_matrix: from_matrix3(&a_matrix),
+            quadrature_points,
+        })
+    }
+
+    /// Number of modal coordinates `N`.
+    pub fn modal_count(&self) -> usize {
+        self.mu.len()
+    }
+
+    /// `I + J`, the inertia of the body with frozen plates.
+    pub fn total_inertia(&self) -> [[f64; 3]; 3] {
+        let mut m = self.frozen_inertia;
+        for (i, row) in m.iter_mut().enumerate() {
+            row[i] += self.body_inertia[i];
+        }
+        m
+    }
+
+    /// Checks Sylvester's criterion on `a_matrix`.
+    pub fn check_positive_definite(&self) -> Result<(), Error> {
+        match first_non_positive_minor(&self.a_matrix) {
+            None => Ok(()),
+            Some((minor, value)) => Err(Error::NotPositiveDefinite {
+                formulation: self.formulation,
+                minor,
+                value,
+            }),
+        }
+    }
+}

@@ -1,0 +1,340 @@
+//! Line and scatter plots written as SVG or PNG with plotters.
+//!
+//! PNG text is rasterised with the DejaVu Sans font embedded in the binary
+//! (`assets/DejaVuSans.ttf`, licence in `assets/LICENSE-DejaVu.txt`), so the
+//! output does not depend on the fonts installed on the machine. Files are
+//! written atomically: a temporary file in the target directory is renamed
+//! over the destination only once it is complete.
+
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::fmt;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Pixel size of the written images (SVG user units for SVG).
+pub const SIZE: (u32, u32) = (1000, 600);
+
+/// One named curve or point set.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// How the series are drawn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PlotKind {
+    /// Polylines through the points.
+    #[default]
+    Line,
+    /// Markers only, with a vertical reference line at x = 0 that is always in
+    /// view: meant for eigenvalues in the complex plane (x = Re λ, y = Im λ),
+    /// where it is the stability boundary.
+    Scatter,
+}
+
+/// A complete figure. Non-finite points are skipped; with `log_y`, points
+/// with y <= 0 are skipped as well and lines break there.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Figure {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub log_y: bool,
+    pub kind: PlotKind,
+    pub series: Vec<Series>,
+}
+
+/// Why a plot could not be written.
+#[derive(Debug)]
+pub enum PlotError {
+    /// Creating, writing or renaming the file failed.
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// plotters failed while drawing or encoding.
+    Draw { path: PathBuf, message: String },
+}
+
+impl fmt::Display for PlotError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PlotError::Io { path, source } => {
+                write!(f, "cannot write plot {}: {source}", path.display())
+            }
+            PlotError::Draw { path, message } => {
+                write!(f, "cannot draw plot {}: {message}", path.display())
+            }
+        }
+    }
+}
+
+impl std::error::Error for PlotError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            PlotError::Io { source, .. } => Some(source),
+            PlotError::Draw { .. } => None,
+        }
+    }
+}
+
+/// Writes `fig` as an SVG file at `path` (atomically).
+pub fn write_svg(fig: &Figure, path: &Path) -> Result<(), PlotError> {
+    register_font();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        draw(&root, fig).map_err(|message| draw_error(path, message))?;
+        root.present()
+            .map_err(|e| draw_error(path, e.to_string()))?;
+    }
+    write_atomically(path, |tmp| {
+        std::fs::write(tmp, svg.as_bytes()).map_err(|source| PlotError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
+}
+
+/// Writes `fig` as a PNG file at `path` (atomically).
+pub fn write_png(fig: &Figure, path: &Path) -> Result<(), PlotError> {
+    register_font();
+    write_atomically(path, |tmp| {
+        let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
+        draw(&root, fig).map_err(|message| draw_error(path, message))?;
+        // present() encodes and saves; dropping without it would hide errors.
+        root.present().map_err(|e| draw_error(path, e.to_string()))
+    })
+}
+
+/// Registers the embedded font for the "sans-serif" family used by every
+/// text element. plotters needs it for text layout in SVG too.
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The bytes are a fixed, valid TTF: failure would be a build defect.
+        plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            include_bytes!("../assets/DejaVuSans.ttf"),
+        )
+        .unwrap_or_else(|_| panic!("embedded DejaVuSans.ttf is not a valid font"));
+    });
+}
+
+fn draw_error(path: &Path, message: String) -> PlotError {
+    PlotError::Draw {
+        path: path.to_path_buf(),
+        message,
+    }
+}
+
+/// Runs `write(tmp)` on a temporary path next to `path` and renames it into
+/// place; the temporary file is removed on failure. The temporary name keeps
+/// the extension because the PNG encoder picks the format from it.
+fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), PlotError>,
+) -> Result<(), PlotError> {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let io_err = |source| PlotError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file_name = path.file_name().ok_or_else(|| {
+        io_err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "path has no file name",
+        ))
+    })?;
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("tmp");
+    let tmp_name = format!(
+        ".{}.{}-{}.tmp.{ext}",
+        file_name.to_string_lossy(),
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    );
+    let tmp = path.with_file_name(tmp_name);
+    let result = write(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(io_err));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Colour-blind-friendly "Tableau 10" palette, cycled.
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+fn colour(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+fn usable(fig: &Figure, (x, y): (f64, f64)) -> bool {
+    x.is_finite() && y.is_finite() && (!fig.log_y || y > 0.0)
+}
+
+/// Data range with a margin, widened if degenerate.
+fn padded(lo: f64, hi: f64, log: bool) -> Range<f64> {
+    // No usable points: lo = +inf, hi = -inf.
+    if lo > hi {
+        return if log { 1.0..10.0 } else { 0.0..1.0 };
+    }
+    if log {
+        // Half a decade of headroom (at least) keeps curves off the frame.
+        let (l, h) = (lo.log10(), hi.log10());
+        let pad = ((h - l) * 0.05).max(0.25);
+        return 10f64.powf(l - pad)..10f64.powf(h + pad);
+    }
+    if hi - lo <= f64::EPSILON * lo.abs().max(hi.abs()) {
+        let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+        return lo - d..hi + d;
+    }
+    let pad = 0.05 * (hi - lo);
+    lo - pad..hi + pad
+}
+
+fn ranges(fig: &Figure) -> (Range<f64>, Range<f64>) {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y) in fig.series.iter().flat_map(|s| &s.points) {
+        if usable(fig, (x, y)) {
+            (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+        }
+    }
+    if fig.kind == PlotKind::Scatter && x0 <= x1 {
+        // Keep the Re = 0 line in view.
+        (x0, x1) = (x0.min(0.0), x1.max(0.0));
+    }
+    (padded(x0, x1, false), padded(y0, y1, fig.log_y))
+}
+
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (xr, yr) = ranges(fig);
+    let mut builder = ChartBuilder::on(root);
+    builder
+        .caption(&fig.title, ("sans-serif", 28))
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(90);
+    if fig.log_y {
+        let chart = builder
+            .build_cartesian_2d(xr, yr.log_scale())
+            .map_err(|e| e.to_string())?;
+        draw_chart(chart, fig)
+    } else {
+        let chart = builder
+            .build_cartesian_2d(xr, yr)
+            .map_err(|e| e.to_string())?;
+        draw_chart(chart, fig)
+    }
+}
+
+fn draw_chart<'a, DB, Y>(
+    mut chart: ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+    fig: &Figure,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    chart
+        .configure_mesh()
+        .x_desc(&fig.x_label)
+        .y_desc(&fig.y_label)
+        .axis_desc_style(("sans-serif", 20))
+        .label_style(("sans-serif", 16))
+        .light_line_style(RGBColor(0, 0, 0).mix(0.05))
+        .draw()
+        .map_err(e)?;
+
+    if fig.kind == PlotKind::Scatter {
+        let y = chart.y_range();
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(0.0, y.start), (0.0, y.end)],
+                BLACK.mix(0.6).stroke_width(1),
+            )))
+            .map_err(e)?;
+    }
+
+    for (i, s) in fig.series.iter().enumerate() {
+        let c = colour(i);
+        let anno = match fig.kind {
+            PlotKind::Line => {
+                // One polyline per run of usable points, so that skipped
+                // points (log of 0, NaN) break the line instead of bridging.
+                let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+                let mut run = Vec::new();
+                for &p in &s.points {
+                    if usable(fig, p) {
+                        run.push(p);
+                    } else if !run.is_empty() {
+                        runs.push(std::mem::take(&mut run));
+                    }
+                }
+                runs.push(run);
+                chart
+                    .draw_series(
+                        runs.into_iter()
+                            .map(|r| PathElement::new(r, c.stroke_width(2))),
+                    )
+                    .map_err(e)?
+            }
+            PlotKind::Scatter => chart
+                .draw_series(
+                    s.points
+                        .iter()
+                        .filter(|&&p| usable(fig, p))
+                        .map(|&p| Circle::new(p, 4, c.filled())),
+                )
+                .map_err(e)?,
+        };
+        if !s.label.is_empty() {
+            anno.label(s.label.clone());
+            match fig.kind {
+                PlotKind::Line => anno.legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+                }),
+                PlotKind::Scatter => {
+                    anno.legend(move |(x, y)| Circle::new((x + 12, y), 4, c.filled()))
+                }
+            };
+        }
+    }
+
+    if fig.series.iter().any(|s| !s.label.is_empty()) {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.5))
+            .label_font(("sans-serif", 18))
+            .draw()
+            .map_err(e)?;
+    }
+    Ok(())
+}
