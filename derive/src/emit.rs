@@ -11,6 +11,11 @@ use crate::params::Param;
 use proc_macro2::{Span, TokenStream};
 use quote::{format_ident, quote};
 
+/// An index literal without the `usize` suffix.
+fn idx(i: usize) -> proc_macro2::Literal {
+    proc_macro2::Literal::usize_unsuffixed(i)
+}
+
 fn literal(v: f64) -> TokenStream {
     if v == std::f64::consts::PI {
         return quote!(core::f64::consts::PI);
@@ -38,10 +43,19 @@ fn operand(op: Operand, prefix: &str, ctx: Context) -> TokenStream {
             let id = format_ident!("{}{}", prefix, i);
             quote!(#id)
         }
-        Operand::State(i) => quote!(x[#i]),
-        Operand::Torque(i) => quote!(f[#i]),
+        Operand::State(i) => {
+            let i = idx(i);
+            quote!(x[#i])
+        }
+        Operand::Torque(i) => {
+            let i = idx(i);
+            quote!(f[#i])
+        }
         Operand::Constant(i) => match ctx {
-            Context::StateFunction => quote!(self.c[#i]),
+            Context::StateFunction => {
+                let i = idx(i);
+                quote!(self.c[#i])
+            }
             Context::Constructor => {
                 let id = format_ident!("c{}", i);
                 quote!(#id)
@@ -98,24 +112,43 @@ fn statements(program: &Program, prefix: &str, ctx: Context) -> (TokenStream, Ve
 }
 
 fn param_access(p: Param) -> TokenStream {
+    let idx = |i: usize| idx(i);
     match p {
-        Param::Inertia(i) => quote!(params.inertia[#i]),
+        Param::Inertia(i) => {
+            let i = idx(i);
+            quote!(params.inertia[#i])
+        }
         Param::Gain => quote!(params.k),
-        Param::Alpha(i) => quote!(params.alpha[#i]),
-        Param::Size { plate, axis } => quote!(params.plates[#plate].size[#axis]),
-        Param::Offset { plate, axis } => quote!(params.plates[#plate].offset[#axis]),
-        Param::Density { plate } => quote!(params.plates[#plate].density),
-        Param::Stiffness { plate } => quote!(params.plates[#plate].stiffness),
+        Param::Alpha(i) => {
+            let i = idx(i);
+            quote!(params.alpha[#i])
+        }
+        Param::Size { plate, axis } => {
+            let (plate, axis) = (idx(plate), idx(axis));
+            quote!(params.plates[#plate].size[#axis])
+        }
+        Param::Offset { plate, axis } => {
+            let (plate, axis) = (idx(plate), idx(axis));
+            quote!(params.plates[#plate].offset[#axis])
+        }
+        Param::Density { plate } => {
+            let plate = idx(plate);
+            quote!(params.plates[#plate].density)
+        }
+        Param::Stiffness { plate } => {
+            let plate = idx(plate);
+            quote!(params.plates[#plate].stiffness)
+        }
     }
 }
 
 /// The whole module of one model, formatted.
 pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
     let spec = &c.spec;
-    let dim = spec.dim();
-    let modes = spec.modal_count();
-    let plates = spec.plates.len();
-    let n_constants = c.constants.slots.len();
+    let dim = idx(spec.dim());
+    let modes = idx(spec.modal_count());
+    let plates = idx(spec.plates.len());
+    let n_constants = idx(c.constants.slots.len());
     let default_formulation = match spec.formulation {
         model_spec::Formulation::Paper => quote!(Formulation::Paper),
         model_spec::Formulation::Consistent => quote!(Formulation::Consistent),
@@ -157,6 +190,16 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
         }
         let access = param_access(p);
         let what = p.describe(spec);
+        // Body inertia is left to the positive-definiteness check of A, which names the minor.
+        if matches!(p, Param::Inertia(_)) {
+            let access = param_access(p);
+            checks.extend(quote! {
+                if !#access.is_finite() {
+                    return Err(Error::NonPhysical { parameter: #what, value: #access });
+                }
+            });
+            continue;
+        }
         let positive = !matches!(p, Param::Gain | Param::Alpha(_));
         let ok = if positive {
             quote!(#access > 0.0 && #access.is_finite())
@@ -198,11 +241,12 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
         .filter(|(_, (i, j))| c.used_inverse.contains(&(*i, *j)))
         .map(|(k, (i, j))| {
             let id = format_ident!("ainv{}{}", i + 1, j + 1);
+            let k = idx(k);
             quote!(let #id = ainv[#k];)
         })
         .collect();
     let (const_body, const_out) = statements(&c.constant_program, "t", Context::Constructor);
-    let const_names: Vec<TokenStream> = (0..n_constants)
+    let const_names: Vec<TokenStream> = (0..c.constants.slots.len())
         .map(|i| {
             let id = format_ident!("c{}", i);
             quote!(#id)
@@ -213,8 +257,8 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
     let (cl_body, cl_out) = statements(&c.closed_loop, "t", Context::StateFunction);
     let (ctl_body, ctl_out) = statements(&c.control, "t", Context::StateFunction);
     let (v_body, v_out) = statements(&c.lyapunov, "t", Context::StateFunction);
-    let rhs_idx = 0..dim;
-    let cl_idx = 0..dim;
+    let rhs_idx: Vec<_> = (0..spec.dim()).map(idx).collect();
+    let cl_idx = rhs_idx.clone();
     let v_out = &v_out[0];
     let ops = |p: &Program| {
         let n = p.op_count();
@@ -228,8 +272,9 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
     let ctl_ops = ops(&c.control);
     let v_ops = ops(&c.lyapunov);
 
+    let doc_lines = doc_lines(doc);
     let tokens = quote! {
-        #![doc = #doc]
+        #(#![doc = #doc_lines])*
         #![allow(non_snake_case, unused_parens, clippy::all)]
 
         /// Dimension of the state vector `X = (g~, w, q, qdot)`.
@@ -453,6 +498,14 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
         }
     };
     format_file(tokens)
+}
+
+/// One doc attribute per line, so that the formatter prints `//!` lines.
+pub fn doc_lines(doc: &str) -> Vec<String> {
+    doc.trim_end()
+        .lines()
+        .map(|l| l.trim_end().to_string())
+        .collect()
 }
 
 /// Checks tokens by parsing them as a file and formats them.

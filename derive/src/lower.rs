@@ -216,8 +216,7 @@ impl<'a> Lowerer<'a> {
                     }
                 }
                 Node::Pow(b, e) => {
-                    let base = self.lower(b);
-                    let p = self.power(base, e.unsigned_abs());
+                    let p = self.power(b, e.unsigned_abs());
                     if e < 0 {
                         self.emit(Instr::Div(Operand::Literal(1.0), p))
                     } else {
@@ -230,17 +229,26 @@ impl<'a> Lowerer<'a> {
         op
     }
 
-    fn power(&mut self, base: Operand, e: u32) -> Operand {
+    /// `base^e` for `e >= 1`, by squaring; every intermediate power is an interned node, so
+    /// `l^2` is shared by `l^3` and `l^4`.
+    fn power(&mut self, base: Id, e: u32) -> Operand {
         if e == 1 {
-            return base;
+            return self.lower(base);
         }
-        let half = self.power(base, e / 2);
-        let sq = self.emit(Instr::Mul(half, half));
-        if e % 2 == 1 {
-            self.emit(Instr::Mul(sq, base))
+        let node = self.arena.pow(base, e as i32);
+        if let Some(&op) = self.memo.get(&node) {
+            return op;
+        }
+        let op = if e % 2 == 0 {
+            let half = self.power(base, e / 2);
+            self.emit(Instr::Mul(half, half))
         } else {
-            sq
-        }
+            let rest = self.power(base, e - 1);
+            let b = self.lower(base);
+            self.emit(Instr::Mul(rest, b))
+        };
+        self.memo.insert(node, op);
+        op
     }
 
     fn lower_sum(&mut self, terms: &[Id]) -> Operand {
@@ -313,14 +321,17 @@ impl<'a> Lowerer<'a> {
             _ => vec![rest],
         };
         if self.hoist.is_some() {
-            // One constant slot for the coefficient and all state-independent factors.
-            let mut constant: Vec<Id> = vec![self.arena.num(magnitude)];
-            constant.extend(
-                factors
-                    .iter()
-                    .copied()
-                    .filter(|&f| !self.arena.is_runtime(f)),
-            );
+            // One constant slot for the coefficient and all state-independent factors; when
+            // there are such factors the slot also carries the sign, which saves negations.
+            let symbolic: Vec<Id> = factors
+                .iter()
+                .copied()
+                .filter(|&f| !self.arena.is_runtime(f))
+                .collect();
+            let absorb_sign = !symbolic.is_empty();
+            let coefficient = if absorb_sign { c.clone() } else { magnitude };
+            let mut constant: Vec<Id> = vec![self.arena.num(coefficient)];
+            constant.extend(symbolic);
             let runtime: Vec<Id> = factors
                 .iter()
                 .copied()
@@ -329,7 +340,7 @@ impl<'a> Lowerer<'a> {
             let c = self.arena.mul(&constant);
             let c_op = self.lower(c);
             let r_op = self.lower_factors(&runtime);
-            return (negative, self.emit(Instr::Mul(c_op, r_op)));
+            return (negative && !absorb_sign, self.emit(Instr::Mul(c_op, r_op)));
         }
         let op = if factors.len() == 1
             && factors[0] == rest
@@ -353,10 +364,7 @@ impl<'a> Lowerer<'a> {
         let mut denominator: Option<Operand> = None;
         for &f in factors {
             let (op, into_denominator) = match self.arena.node(f).clone() {
-                Node::Pow(b, e) if e < 0 => {
-                    let base = self.lower(b);
-                    (self.power(base, e.unsigned_abs()), true)
-                }
+                Node::Pow(b, e) if e < 0 => (self.power(b, e.unsigned_abs()), true),
                 _ => (self.lower(f), false),
             };
             let slot = if into_denominator {

@@ -49,6 +49,17 @@ pub(crate) fn join(path: &str, name: &str) -> String {
     }
 }
 
+/// A number for a message: plain notation for moderate magnitudes, else scientific
+/// (`1e300`, not three hundred digits).
+pub(crate) fn show(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// `key[index]` with a 1-based index.
 pub(crate) fn index(key: &str, i: usize) -> String {
     format!("{key}[{}]", i + 1)
@@ -59,6 +70,9 @@ pub(crate) struct Ctx<'a> {
     pub(crate) file: &'a str,
     pub(crate) lines: LineIndex<'a>,
     pub(crate) diagnostics: Vec<Diagnostic>,
+    /// `(table path, known key)` pairs already suggested for an unknown key: a missing key
+    /// that was suggested is not reported a second time.
+    suggested: Vec<(String, &'static str)>,
 }
 
 impl<'a> Ctx<'a> {
@@ -68,6 +82,7 @@ impl<'a> Ctx<'a> {
             file,
             lines,
             diagnostics: Vec::new(),
+            suggested: Vec::new(),
         }
     }
 
@@ -126,7 +141,7 @@ impl<'a> Ctx<'a> {
     pub(crate) fn unknown_keys(
         &mut self,
         table: &Table<'_, '_>,
-        known: &[&str],
+        known: &[&'static str],
         home: impl Fn(&str) -> Option<&'static str>,
     ) {
         for (key, _) in table.map.iter() {
@@ -134,14 +149,25 @@ impl<'a> Ctx<'a> {
             if known.contains(&name) {
                 continue;
             }
-            let shown = self.lines.excerpt(&key.span(), 40);
+            // The key as named (quotes stripped), unless it holds characters that need the
+            // escaping of the excerpt.
+            let shown = if name.len() <= 40
+                && name
+                    .chars()
+                    .all(|c| c.is_alphanumeric() || "_-".contains(c))
+            {
+                name.to_string()
+            } else {
+                self.lines.excerpt(&key.span(), 40)
+            };
             let where_ = if table.path.is_empty() {
                 String::new()
             } else {
                 format!(" in `{}`", table.path)
             };
             let message = if let Some(best) = suggest::closest(name, known) {
-                format!("unknown key `{shown}`{where_}; did you mean `{best}`?")
+                self.suggested.push((table.path.clone(), best));
+                format!("unknown key `{shown}`; did you mean `{best}`?")
             } else if let Some(place) = home(name) {
                 format!("unknown key `{shown}`{where_}; `{name}` belongs in {place}")
             } else {
@@ -156,7 +182,15 @@ impl<'a> Ctx<'a> {
         }
     }
 
-    /// The value of a required key; a missing key is an error at the table.
+    /// Whether an unknown key of `table` was reported as a likely typo of `name`.
+    pub(crate) fn was_suggested(&self, table: &Table<'_, '_>, name: &str) -> bool {
+        self.suggested
+            .iter()
+            .any(|(path, key)| *path == table.path && *key == name)
+    }
+
+    /// The value of a required key; a missing key is an error at the table, unless an unknown
+    /// key of the table was already reported as a likely typo of it.
     pub(crate) fn required<'t, 'i>(
         &mut self,
         table: &Table<'t, 'i>,
@@ -164,7 +198,7 @@ impl<'a> Ctx<'a> {
         expected: &str,
     ) -> Option<&'t Value<'i>> {
         let v = table.get(name);
-        if v.is_none() {
+        if v.is_none() && !self.was_suggested(table, name) {
             let inside = if table.path.is_empty() {
                 String::new()
             } else {

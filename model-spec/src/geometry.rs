@@ -70,14 +70,15 @@ pub fn orthonormality_defects(axes: &[[f64; 3]; 3], tolerance: f64) -> Vec<AxesD
     let mut defects = Vec::new();
     for (axis, v) in axes.iter().enumerate() {
         let norm = dot(v, v).sqrt();
-        // Written so that a NaN norm is a defect too.
-        if !((norm - 1.0).abs() <= tolerance) {
+        // A NaN norm is a defect too.
+        let off = (norm - 1.0).abs();
+        if off.is_nan() || off > tolerance {
             defects.push(AxesDefect::Norm { axis, norm });
         }
     }
     for (first, second) in [(0, 1), (0, 2), (1, 2)] {
         let d = dot(&axes[first], &axes[second]);
-        if !(d.abs() <= tolerance) {
+        if d.is_nan() || d.abs() > tolerance {
             defects.push(AxesDefect::Pair {
                 first,
                 second,

@@ -1,9 +1,37 @@
 //! The declarative model spec: a rigid carrier with zero or more Kirchhoff plates.
 //!
 //! This crate is the only thing the two sides of the project share: the generator (`derive`)
-//! and the runtime evaluator (`oracle`) both start from a validated [`Spec`]. Parsing and
-//! validation live in [`parse`]; every error is a [`Diagnostic`] that names the file, the
-//! `line:column` and the key.
+//! and the runtime evaluator (`oracle`) both start from a validated [`Spec`]. [`load`] and
+//! [`parse_str`] read and validate a spec; every problem is a [`Diagnostic`] that names the
+//! file, the 1-based `line:column` of the offending value and the dotted key
+//! (`plate[2].axes[1]`, indices 1-based). All independent errors of a file are reported
+//! together; a TOML syntax error stops at the first one.
+//!
+//! The format (TOML):
+//!
+//! ```toml
+//! name = "paper"                 # [a-z][a-z0-9_]*, at most 64 characters, not a Rust keyword
+//! formulation = "paper"          # "paper" or "consistent"
+//! [body]
+//! inertia = [1.0, 1.0, 1.0]      # I1, I2, I3 > 0
+//! [control]
+//! k = 5.0                        # >= 0 (0 is a warning)
+//! alpha = [1.0, 1.0, 1.0]        # >= 0 each (0 is a warning)
+//! [[plate]]                      # zero or more
+//! name = "plate-1"               # unique, non-empty
+//! size = [1.0, 2.0]              # l1, l2 > 0
+//! offset = [0.0, 1.0, 0.0]       # d in the plate frame
+//! axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]  # columns of R_p
+//! # or: orientation = "identity" | "inverted"
+//! # or: axis_angle = { axis = [0.0, 0.0, 1.0], degrees = 30.0 }
+//! density = 1.0                  # rho > 0
+//! stiffness = 0.5                # a > 0, or youngs_modulus, thickness and poisson_ratio
+//! modes = [1, 1]                 # 1..=32 each
+//! ```
+//!
+//! Integers are accepted wherever a number is expected; numbers must be finite. The axes must
+//! be orthonormal within [`ORTHONORMAL_TOLERANCE`] (det = -1 is allowed). Files larger than
+//! [`MAX_SPEC_BYTES`] are refused unread.
 
 mod check;
 pub mod geometry;

@@ -14,7 +14,7 @@
 //!
 //! Integers are accepted wherever a number is expected.
 
-use crate::check::{Ctx, Table, Value, index};
+use crate::check::{Ctx, Table, Value, index, show};
 use crate::geometry::{self, AxesDefect, ORIENTATION_PRESETS, ORTHONORMAL_TOLERANCE};
 use crate::location::LineIndex;
 use crate::parse::{Diagnostic, Diagnostics, Severity};
@@ -385,6 +385,8 @@ fn orientation(cx: &mut Ctx<'_>, t: &Table<'_, '_>) -> Option<[[f64; 3]; 3]> {
         .collect();
     given.sort_by_key(|(_, s)| s.start);
     match given.as_slice() {
+        // A misspelt form was reported as an unknown key already.
+        [] if ORIENTATION_FORMS.iter().any(|f| cx.was_suggested(t, f)) => None,
         [] => {
             cx.error(
                 &t.span,
@@ -441,8 +443,9 @@ fn axes(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>) -> Option<[[f64; 3]; 3]> {
                 &index(key, axis),
                 format!(
                     "expected a unit vector (the axes must be orthonormal within \
-                     {ORTHONORMAL_TOLERANCE:e}), found |e'{}| = {norm}, off by {:.3e}",
+                     {ORTHONORMAL_TOLERANCE:e}), found |e'{}| = {}, off by {:.3e}",
                     axis + 1,
+                    show(norm),
                     (norm - 1.0).abs()
                 ),
             ),
@@ -525,11 +528,13 @@ fn axis_angle(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>) -> Option<[[f64; 3]; 3
 }
 
 fn stiffness(cx: &mut Ctx<'_>, t: &Table<'_, '_>, density: Option<f64>) -> Option<f64> {
-    let material: Vec<&str> = MATERIAL_KEYS
+    // The material keys given, in file order.
+    let mut material: Vec<&str> = MATERIAL_KEYS
         .iter()
         .copied()
         .filter(|k| t.get(k).is_some())
         .collect();
+    material.sort_by_key(|k| t.key_span(k).map_or(0, |s| s.start));
     if let Some(v) = t.get("stiffness") {
         let a = cx.number_where(
             v,
@@ -537,25 +542,30 @@ fn stiffness(cx: &mut Ctx<'_>, t: &Table<'_, '_>, density: Option<f64>) -> Optio
             |x| x > 0.0,
             "a stiffness greater than 0",
         );
-        if !material.is_empty() {
+        if let Some(first) = material.first() {
             let line = cx.line_of(v.span().start);
-            for k in &material {
-                if let Some(span) = t.key_span(k) {
-                    cx.error(
-                        &span,
-                        &t.key(k),
-                        format!(
-                            "expected either `stiffness` or `youngs_modulus`, `thickness` and \
-                             `poisson_ratio`, found both forms (`stiffness` on line {line})"
-                        ),
-                    );
-                }
-            }
+            let span = t.key_span(first).unwrap_or(t.span.clone());
+            let given = material
+                .iter()
+                .map(|m| format!("`{m}`"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            cx.error(
+                &span,
+                &t.key(first),
+                format!(
+                    "expected either `stiffness` or `youngs_modulus`, `thickness` and \
+                     `poisson_ratio`, found both forms: `stiffness` (line {line}) and {given}"
+                ),
+            );
             return None;
         }
         return a;
     }
     if material.is_empty() {
+        if cx.was_suggested(t, "stiffness") {
+            return None;
+        }
         cx.error(
             &t.span,
             &t.key("stiffness"),
@@ -626,8 +636,13 @@ fn stiffness(cx: &mut Ctx<'_>, t: &Table<'_, '_>, density: Option<f64>) -> Optio
             &t.key("youngs_modulus"),
             format!(
                 "expected material constants giving a finite stiffness > 0, found \
-                 a = sqrt(E h^3 / (12 rho (1 - nu^2))) = {a} (E = {e}, h = {h}, nu = {nu}, \
-                 rho = {rho})"
+                 a = sqrt(E h^3 / (12 rho (1 - nu^2))) = {} (E = {}, h = {}, nu = {}, \
+                 rho = {})",
+                show(a),
+                show(e),
+                show(h),
+                show(nu),
+                show(rho)
             ),
         );
         None

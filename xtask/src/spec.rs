@@ -105,9 +105,12 @@ pub fn summary(spec: &Spec, file: &str) -> String {
     for (p, plate) in spec.plates.iter().enumerate() {
         let count = plate.mode_count();
         let r = plate.rotation();
-        let rd: Vec<f64> = (0..3)
-            .map(|i| (0..3).map(|j| r[i][j] * plate.offset[j]).sum())
+        // The plate's corner in body coordinates, R d.
+        let rd: Vec<String> = r
+            .iter()
+            .map(|row| rounded(row.iter().zip(&plate.offset).map(|(a, b)| a * b).sum()))
             .collect();
+        let rd = format!("({})", rd.join(", "));
         let _ = writeln!(out);
         let _ = writeln!(out, "  plate[{}] `{}`", p + 1, plate.name);
         let _ = writeln!(
@@ -120,13 +123,7 @@ pub fn summary(spec: &Spec, file: &str) -> String {
             out,
             "    offset     d = {} (plate frame), R d = {} (body frame)",
             vector(&plate.offset),
-            format!(
-                "({})",
-                rd.iter()
-                    .map(|&x| rounded(x))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
+            rd
         );
         let rows: Vec<Vec<String>> = r
             .iter()

@@ -343,6 +343,21 @@ impl Arena {
             if out.len() == 1 {
                 return out[0];
             }
+        } else if out.len() == 1 && matches!(self.node(out[0]), Node::Add(_)) {
+            // A number times a sum: scale the terms, so that `x - (x + y)` collects to `-y`.
+            self.fire(Rule::DistributeCoefficient);
+            let terms = match self.node(out[0]).clone() {
+                Node::Add(ts) => ts,
+                _ => unreachable!(),
+            };
+            let scaled: Vec<Id> = terms
+                .iter()
+                .map(|&t| {
+                    let c = self.num(coefficient.clone());
+                    self.mul(&[c, t])
+                })
+                .collect();
+            return self.add(&scaled);
         } else {
             let c = self.num(coefficient);
             out.insert(0, c);

@@ -30,11 +30,14 @@ pub enum Rule {
     PowerOfProduct,
     /// A sum left with one term is that term.
     SingleTermSum,
+    /// `-(a - b) -> b - a`, `2 (a + b) -> 2 a + 2 b`: a number times a single sum scales its
+    /// terms (products with symbols are never distributed, so shared sums stay shared).
+    DistributeCoefficient,
 }
 
 impl Rule {
     /// Every rule, in a fixed order.
-    pub const ALL: [Rule; 12] = [
+    pub const ALL: [Rule; 13] = [
         Rule::FoldConstants,
         Rule::FlattenSum,
         Rule::FlattenProduct,
@@ -47,6 +50,7 @@ impl Rule {
         Rule::PowerOfPower,
         Rule::PowerOfProduct,
         Rule::SingleTermSum,
+        Rule::DistributeCoefficient,
     ];
 }
 
@@ -195,8 +199,21 @@ mod tests {
     }
 
     #[test]
+    fn distribute_coefficient() {
+        let (mut a, x, y) = setup();
+        let s = a.add2(x, y);
+        let d = a.sub(x, s);
+        let ny = a.neg(y);
+        assert_eq!(d, ny);
+        assert!(fired(&a, Rule::DistributeCoefficient));
+        // A symbol times a sum stays a product.
+        let p = a.mul2(x, s);
+        assert!(matches!(a.node(p), Node::Mul(_)));
+    }
+
+    #[test]
     fn every_rule_has_a_test() {
         // Keeps the table and the tests above in step: a new rule needs a new test.
-        assert_eq!(Rule::ALL.len(), 12);
+        assert_eq!(Rule::ALL.len(), 13);
     }
 }
