@@ -465,13 +465,14 @@ mod tests {
         l.output(t);
         let prog = l.finish();
         assert_eq!(table.slots.len(), 1);
+        // The sign of -3/4 is carried by the constant slot: no negation at run time.
         assert_eq!(
             prog.op_count(),
             OpCount {
                 add: 0,
                 mul: 1,
                 div: 0,
-                neg: 1
+                neg: 0
             }
         );
     }

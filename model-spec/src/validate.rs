@@ -582,7 +582,13 @@ fn stiffness(cx: &mut Ctx<'_>, t: &Table<'_, '_>, density: Option<f64>) -> Optio
         .copied()
         .filter(|k| !material.contains(k))
         .collect();
-    for k in &missing {
+    // A misspelt material key was reported as an unknown key already.
+    let unreported: Vec<&str> = missing
+        .iter()
+        .copied()
+        .filter(|k| !cx.was_suggested(t, k))
+        .collect();
+    for k in &unreported {
         let given = material
             .iter()
             .map(|m| format!("`{m}`"))
@@ -688,5 +694,81 @@ mod tests {
         }
         let text = PAPER.replacen("name = \"paper\"", "name = \"model_2\"", 1);
         assert!(parse_str("t.toml", &text).is_ok());
+    }
+
+    fn errors(text: &str) -> Vec<(String, String)> {
+        match parse_str("t.toml", text) {
+            Ok(_) => Vec::new(),
+            Err(e) => e.0.into_iter().map(|d| (d.key, d.message)).collect(),
+        }
+    }
+
+    #[test]
+    fn a_typo_is_not_also_reported_as_missing() {
+        for (good, bad, key) in [
+            ("density = 1.0", "densty = 1.0", "plate[1].densty"),
+            ("stiffness = 0.5", "stifness = 0.5", "plate[1].stifness"),
+            ("modes = [1, 1]", "mode = [1, 1]", "plate[1].mode"),
+            ("k = 5.0", "K = 5.0", "control.K"),
+        ] {
+            let text = PAPER.replacen(good, bad, 1);
+            let e = errors(&text);
+            assert_eq!(e.len(), 1, "{bad}: {e:?}");
+            assert_eq!(e[0].0, key);
+            assert!(e[0].1.contains("did you mean"), "{e:?}");
+        }
+        let text = PAPER.replacen("axes = [[1.0", "axess = [[1.0", 1);
+        assert_eq!(errors(&text).len(), 1, "{:?}", errors(&text));
+    }
+
+    #[test]
+    fn material_typo_is_reported_once() {
+        let text = PAPER.replacen(
+            "stiffness = 0.5",
+            "youngs_modulus = 2.0\nthicknes = 0.1\npoisson_ratio = 0.3",
+            1,
+        );
+        let e = errors(&text);
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert_eq!(e[0].0, "plate[1].thicknes");
+    }
+
+    #[test]
+    fn integers_and_presets_are_accepted() {
+        let text = PAPER
+            .replacen("inertia = [1.0, 1.0, 1.0]", "inertia = [1, 2, 0x3]", 1)
+            .replacen(
+                "axes = [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]",
+                "orientation = \"inverted\"",
+                1,
+            );
+        let (spec, _) = parse_str("t.toml", &text).unwrap();
+        assert_eq!(spec.body.inertia, [1.0, 2.0, 3.0]);
+        assert_eq!(
+            spec.plates[1].axes,
+            crate::geometry::preset("inverted").unwrap()
+        );
+        assert_eq!(spec.plates[1].determinant(), -1.0);
+    }
+
+    #[test]
+    fn no_plates_is_valid() {
+        let end = PAPER.find("[[plate]]").unwrap();
+        let (spec, _) = parse_str("t.toml", &PAPER[..end]).unwrap();
+        assert!(spec.plates.is_empty());
+        assert_eq!(spec.dim(), 12);
+    }
+
+    #[test]
+    fn det_minus_one_axes_are_kept_as_written() {
+        // A reflection that is not -Id: e'_3 = -e3.
+        let text = PAPER.replacen(
+            "axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]",
+            "axes = [[0.6, 0.8, 0.0], [0.8, -0.6, 0.0], [0.0, 0.0, 1.0]]",
+            1,
+        );
+        let (spec, _) = parse_str("t.toml", &text).unwrap();
+        assert_eq!(spec.plates[0].axes[1], [0.8, -0.6, 0.0]);
+        assert!((spec.plates[0].determinant() + 1.0).abs() < 1e-15);
     }
 }
