@@ -7,6 +7,7 @@ pub mod eval;
 pub mod failure;
 pub mod generate;
 pub mod simulate;
+pub mod scratch;
 pub mod spec;
 pub mod workspace;
 

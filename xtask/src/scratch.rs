@@ -1,0 +1,56 @@
+//! Scratch crates: a generated model wrapped in a small binary, built in release mode under
+//! `target/scratch/`, for specs that are not committed (`eval --engine generated` on an edited
+//! spec, benchmarks at large mode grids). Files are rewritten only when their content changes,
+//! so a second run does not rebuild.
+
+use crate::Failure;
+use crate::workspace;
+use model_spec::Spec;
+use std::path::PathBuf;
+use std::process::Command;
+
+/// What to put around the model module.
+pub struct Runner<'a> {
+    /// A short name for the crate directory, e.g. `eval` or `bench`.
+    pub purpose: &'a str,
+    /// The text of `src/main.rs`; it declares `mod model;` itself.
+    pub main: &'a str,
+    /// Extra `[dependencies]` lines, e.g. `dynamics = { path = "..." }`.
+    pub dependencies: &'a [String],
+}
+
+/// Generates the model of `spec`, writes the crate and builds it; returns the binary.
+pub fn build(spec: &Spec, runner: &Runner<'_>) -> Result<PathBuf, Failure> {
+    let root = workspace::root();
+    let files = derive::generate(spec, "cargo xtask (scratch build)")
+        .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", spec.name)))?;
+    let package = format!("{}-{}", runner.purpose, spec.name.replace('_', "-"));
+    let dir = root.join("target/scratch").join(&package);
+    let manifest = format!(
+        "[package]\nname = \"{package}\"\nversion = \"0.0.0\"\nedition = \"2024\"\npublish = false\n\n[dependencies]\n{}\n\n[profile.release]\ncodegen-units = 1\n\n[workspace]\n",
+        runner.dependencies.join("\n")
+    );
+    for (path, text) in [
+        (dir.join("Cargo.toml"), manifest.as_str()),
+        (dir.join("src/model.rs"), files.module.as_str()),
+        (dir.join("src/main.rs"), runner.main),
+    ] {
+        if std::fs::read_to_string(&path).ok().as_deref() != Some(text) {
+            workspace::write_atomically(&path, text)?;
+        }
+    }
+    let target = root.join("target/scratch-target");
+    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+        .args(["build", "--release", "--quiet", "--manifest-path"])
+        .arg(dir.join("Cargo.toml"))
+        .env("CARGO_TARGET_DIR", &target)
+        .status()
+        .map_err(|e| Failure::other(format!("cannot run cargo: {e}")))?;
+    if !status.success() {
+        return Err(Failure::other(format!(
+            "building the scratch crate {} failed",
+            dir.display()
+        )));
+    }
+    Ok(target.join("release").join(&package))
+}
