@@ -22,7 +22,8 @@ impl<'a> LineIndex<'a> {
     }
 
     /// The 1-based `(line, column)` of byte `offset`. Offsets past the end map to the end of
-    /// the text; an offset inside a multi-byte character maps to that character.
+    /// the text; an offset inside a multi-byte character maps to that character. A byte-order
+    /// mark at the start of the text takes no column.
     pub(crate) fn position(&self, offset: usize) -> (usize, usize) {
         let offset = offset.min(self.text.len());
         // `starts[0] == 0 <= offset`, so the partition point is at least 1.
@@ -34,6 +35,7 @@ impl<'a> LineIndex<'a> {
             .unwrap_or("")
             .char_indices()
             .take_while(|&(i, _)| start + i < offset)
+            .filter(|&(i, c)| !(start + i == 0 && c == '\u{feff}'))
             .count();
         (line, column + 1)
     }
@@ -108,6 +110,15 @@ mod tests {
         let idx = LineIndex::new(text);
         let x = text.find('x').unwrap();
         assert_eq!(idx.position(x), (2, 5));
+    }
+
+    #[test]
+    fn byte_order_mark_takes_no_column() {
+        let text = "\u{feff}name = 1";
+        let idx = LineIndex::new(text);
+        assert_eq!(idx.position(0), (1, 1));
+        assert_eq!(idx.position(text.find('n').unwrap()), (1, 1));
+        assert_eq!(idx.position(text.find('1').unwrap()), (1, 8));
     }
 
     #[test]

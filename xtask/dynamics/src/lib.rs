@@ -1,5 +1,15 @@
 //! Numerical building blocks of the `simulate` command: adaptive Runge–Kutta
-//! integration with dense output ([`integrate`]) and line/scatter plots ([`plot`]).
+//! integration with dense output ([`integrate`]), the engine-agnostic model
+//! interface ([`engine`]), the closed-loop simulation task ([`trajectory`]),
+//! the JSON request/response protocol of compiled model runners ([`runner`])
+//! and line/scatter plots ([`plot`], feature `plot`, on by default).
 
+pub mod engine;
 pub mod integrate;
+#[cfg(feature = "plot")]
 pub mod plot;
+pub mod runner;
+pub mod trajectory;
+
+pub use engine::Engine;
+pub use trajectory::{Sample, Trajectory, simulate};

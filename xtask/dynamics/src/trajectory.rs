@@ -1,0 +1,200 @@
+//! The closed-loop simulation task: integrate `Xdot = Phi(X, G(X))` of any [`Engine`] on a
+//! regular output grid and record, per sample, what the paper's Fig. 2 and the dissipativity
+//! argument need: `||X||`, `V(X)`, the feedback `f = G(X)` and the drift of the attitude off
+//! SO(3). Both the in-process (interpreted) path and the compiled runner call [`simulate`],
+//! so the two engines differ in nothing but their right-hand sides.
+
+use crate::engine::{Engine, norm, orthogonality_error};
+use crate::integrate::{Error, Options, integrate_with_progress};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// One output sample.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Time.
+    pub t: f64,
+    /// The state `X(t)`.
+    pub x: Vec<f64>,
+    /// `||X(t)||`.
+    pub norm: f64,
+    /// `V(X(t))`.
+    pub lyapunov: f64,
+    /// The feedback torque `f = G(X(t))`.
+    pub control: [f64; 3],
+    /// `max |G G^T - Id|`, `G = g~ + Id`.
+    pub orthogonality: f64,
+}
+
+/// Work counters and wall time of one simulation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunStats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// Evaluations of the closed-loop right-hand side.
+    pub rhs_calls: usize,
+    /// Wall time of the integration (with the per-sample diagnostics), seconds.
+    pub wall_seconds: f64,
+}
+
+/// A simulated closed-loop trajectory.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Trajectory {
+    /// The state dimension.
+    pub dim: usize,
+    /// Samples on the grid `0, dt, 2 dt, ..., t_end`.
+    pub samples: Vec<Sample>,
+    /// Integrator statistics.
+    pub stats: RunStats,
+}
+
+impl Trajectory {
+    /// `||X||` at the sample nearest to `t` (within half a grid step), if any.
+    pub fn norm_at(&self, t: f64) -> Option<f64> {
+        let nearest = self
+            .samples
+            .iter()
+            .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()))?;
+        let spacing = match self.samples.as_slice() {
+            [a, b, ..] => b.t - a.t,
+            _ => 0.0,
+        };
+        ((nearest.t - t).abs() <= 0.5 * spacing + 1e-12 * t.abs().max(1.0))
+            .then_some(nearest.norm)
+    }
+
+    /// The largest rise of `V` between consecutive samples, `max_i (V_{i+1} - V_i)`, clipped
+    /// at 0: zero when V never increases on the grid (dissipativity).
+    pub fn max_lyapunov_increase(&self) -> f64 {
+        self.samples
+            .windows(2)
+            .map(|w| w[1].lyapunov - w[0].lyapunov)
+            .fold(0.0, f64::max)
+    }
+
+    /// The largest orthogonality error over all samples.
+    pub fn max_orthogonality(&self) -> f64 {
+        self.samples
+            .iter()
+            .map(|s| s.orthogonality)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Integrates the closed loop of `engine` from `x0` at `t = 0` to `t_end`, sampling every
+/// `dt_output`; `progress(t)` is called after every accepted step.
+pub fn simulate(
+    engine: &dyn Engine,
+    x0: &[f64],
+    t_end: f64,
+    dt_output: f64,
+    options: &Options,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Trajectory, Error> {
+    let dim = engine.dim();
+    if x0.len() != dim {
+        return Err(Error::InvalidInput {
+            reason: format!("initial state has length {}, expected {dim}", x0.len()),
+        });
+    }
+    let start = Instant::now();
+    let mut samples = Vec::new();
+    let stats = integrate_with_progress(
+        |_t, x, dx| engine.closed_loop(x, dx),
+        0.0,
+        x0,
+        t_end,
+        dt_output,
+        options,
+        |t, x| {
+            samples.push(Sample {
+                t,
+                x: x.to_vec(),
+                norm: norm(x),
+                lyapunov: engine.lyapunov(x),
+                control: engine.control(x),
+                orthogonality: orthogonality_error(x),
+            })
+        },
+        progress,
+    )?;
+    Ok(Trajectory {
+        dim,
+        samples,
+        stats: RunStats {
+            steps: stats.steps,
+            rejected: stats.rejected,
+            rhs_calls: stats.rhs_calls,
+            wall_seconds: start.elapsed().as_secs_f64(),
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A rigid body spinning about e3 with no plates and no feedback torque: the attitude
+    /// rotates, `||w||` is conserved, V is constant.
+    struct FreeSpin;
+
+    impl Engine for FreeSpin {
+        fn dim(&self) -> usize {
+            12
+        }
+        fn rhs(&self, x: &[f64], _f: &[f64; 3], out: &mut [f64]) {
+            let w = [x[9], x[10], x[11]];
+            for i in 0..3 {
+                let g = [
+                    x[3 * i] + f64::from(u8::from(i == 0)),
+                    x[3 * i + 1] + f64::from(u8::from(i == 1)),
+                    x[3 * i + 2] + f64::from(u8::from(i == 2)),
+                ];
+                // d/dt g_i = -w x g_i
+                out[3 * i] = -(w[1] * g[2] - w[2] * g[1]);
+                out[3 * i + 1] = -(w[2] * g[0] - w[0] * g[2]);
+                out[3 * i + 2] = -(w[0] * g[1] - w[1] * g[0]);
+            }
+            out[9..12].fill(0.0);
+        }
+        fn control(&self, _x: &[f64]) -> [f64; 3] {
+            [0.0; 3]
+        }
+        fn closed_loop(&self, x: &[f64], out: &mut [f64]) {
+            self.rhs(x, &[0.0; 3], out)
+        }
+        fn lyapunov(&self, x: &[f64]) -> f64 {
+            0.5 * (x[9] * x[9] + x[10] * x[10] + x[11] * x[11])
+        }
+    }
+
+    #[test]
+    fn free_spin_stays_orthogonal() {
+        let mut x0 = vec![0.0; 12];
+        x0[11] = 1.0;
+        let options = Options {
+            rtol: 1e-10,
+            atol: 1e-12,
+            ..Options::default()
+        };
+        let mut calls = 0;
+        let traj = simulate(&FreeSpin, &x0, 3.0, 0.5, &options, &mut |_| calls += 1).unwrap();
+        assert_eq!(traj.samples.len(), 7);
+        assert_eq!(traj.stats.steps, calls);
+        assert!(traj.max_orthogonality() < 1e-9);
+        assert!(traj.max_lyapunov_increase() < 1e-12);
+        // g~11 = cos t - 1 for a spin about e3 (g_1 rotates by -t).
+        let last = traj.samples.last().unwrap();
+        assert!((last.x[0] - (3f64.cos() - 1.0)).abs() < 1e-8);
+        assert_eq!(traj.norm_at(1.0), Some(traj.samples[2].norm));
+        assert_eq!(traj.norm_at(7.0), None);
+    }
+
+    #[test]
+    fn wrong_initial_length_is_refused() {
+        let err = simulate(&FreeSpin, &[0.0; 3], 1.0, 0.1, &Options::default(), &mut |_| {});
+        assert!(matches!(err, Err(Error::InvalidInput { .. })));
+    }
+}
