@@ -1,12 +1,518 @@
-//! `cargo xtask bench` (not implemented yet).
+//! `cargo xtask bench`: median nanoseconds per call of `closed_loop` for the generated code
+//! and for the runtime evaluator (`oracle::Evaluator`), over a list of mode grids.
+//!
+//! The generated engine runs in a scratch crate per grid ([`crate::scratch`]): the model is
+//! emitted for that grid and wrapped in a small runner that times `closed_loop_into`. The
+//! evaluator is timed here, in process (the `cargo xtask` alias builds xtask in release).
+//! Both use the same timing routine ([`measure`], shared with the runner as source text)
+//! on the same state, so their numbers are comparable; both outputs at that state are also
+//! compared, so a benchmark of a wrong model does not go unnoticed.
+//!
+//! Method: calibrate a batch size so that one batch lasts at least [`MIN_BATCH_NS`], run
+//! one discarded warm-up batch, then [`BATCHES`] timed batches; report the median of the
+//! per-call times of the batches (robust against the other jobs of a busy machine).
 
 use crate::Failure;
+use crate::scratch;
+use crate::spec::load_spec;
+use crate::workspace;
+use model_spec::{Formulation, Spec};
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::Instant;
 
 /// Options of `cargo xtask bench`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The spec file (TOML); default `model-spec/paper.toml`.
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// `paper` or `consistent`; default the spec's own formulation.
+    #[arg(long, value_parser = parse_formulation)]
+    pub formulation: Option<Formulation>,
+    /// Comma-separated mode grids applied to every plate, e.g. `1x1,3x3,10x10`.
+    #[arg(long, default_value = "1x1,3x3,10x10,20x20", value_delimiter = ',', value_parser = model_spec::parse_modes)]
+    pub modes: Vec<[u32; 2]>,
+    /// Print `{"results": [...]}` instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Time only the generated code (skip the evaluator).
+    #[arg(long)]
+    pub generated_only: bool,
+}
+
+fn parse_formulation(text: &str) -> Result<Formulation, String> {
+    Formulation::from_name(text)
+        .ok_or_else(|| format!("expected `paper` or `consistent`, found `{text}`"))
+}
+
+/// Timed batches per engine and grid (odd, so the median is one batch).
+const BATCHES: usize = 31;
+/// Minimum duration of one batch: well above timer resolution and scheduler noise.
+const MIN_BATCH_NS: f64 = 20e6;
+
+/// Defines the timing routine and keeps its source text, so that the scratch runner compiles
+/// exactly the code that times the evaluator here.
+macro_rules! shared {
+    ($($item:item)*) => {
+        $($item)*
+        /// The source text of [`measure`], pasted into the runner's `main.rs`.
+        const MEASURE_SOURCE: &str = stringify!($($item)*);
+    };
+}
+
+shared! {
+    /// Calls `call` in batches: doubles the batch size until one batch lasts `min_batch_ns`,
+    /// runs one more batch as warm-up, then `batches` timed ones. Returns the batch size and
+    /// the nanoseconds per call of each timed batch.
+    pub fn measure<F: FnMut()>(mut call: F, batches: usize, min_batch_ns: f64) -> (u64, Vec<f64>) {
+        let mut size: u64 = 1;
+        loop {
+            let start = std::time::Instant::now();
+            for _ in 0..size {
+                call();
+            }
+            let elapsed = start.elapsed().as_nanos() as f64;
+            if elapsed >= min_batch_ns {
+                break;
+            }
+            // Aim 20 % past the target from the measured rate, but at most 100x per step.
+            let aim = if elapsed > 0.0 { size as f64 * 1.2 * min_batch_ns / elapsed } else { 0.0 };
+            size = (aim as u64).clamp(size * 2, size * 100);
+        }
+        for _ in 0..size {
+            call();
+        }
+        let mut per_call = Vec::with_capacity(batches);
+        for _ in 0..batches {
+            let start = std::time::Instant::now();
+            for _ in 0..size {
+                call();
+            }
+            per_call.push(start.elapsed().as_nanos() as f64 / size as f64);
+        }
+        (size, per_call)
+    }
+}
+
+/// The median of a non-empty list.
+fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// `main.rs` of the scratch runner: reads the state (whitespace-separated numbers) from
+/// stdin, the formulation and the batch settings from its arguments, prints one JSON object.
+fn runner_main() -> String {
+    format!(
+        r#"//! Benchmark runner written by `cargo xtask bench`: times `closed_loop_into` of the
+//! generated model in `model.rs`. Arguments: formulation, batches, minimum batch length (ns);
+//! the state comes on stdin.
+#![allow(clippy::all)]
+mod model;
+
+use core::hint::black_box;
+use std::io::Read;
+
+{MEASURE_SOURCE}
+
+fn main() {{
+    let args: Vec<String> = std::env::args().collect();
+    let mut params = model::Params::default();
+    params.formulation = match args[1].as_str() {{
+        "consistent" => model::Formulation::Consistent,
+        _ => model::Formulation::Paper,
+    }};
+    let batches: usize = args[2].parse().expect("batches");
+    let min_batch_ns: f64 = args[3].parse().expect("minimum batch length");
+    let mut text = String::new();
+    std::io::stdin().read_to_string(&mut text).expect("state on stdin");
+    let values: Vec<f64> = text.split_whitespace().map(|s| s.parse().expect("number")).collect();
+    let x: [f64; model::DIM] = values.try_into().expect("state of length DIM");
+    let m = model::Model::new(&params).expect("model parameters");
+    let mut dx = [0.0; model::DIM];
+    // black_box on the input and the output: the call cannot be hoisted out of the loop
+    // nor its result discarded.
+    let (size, per_call) = measure(
+        || {{
+            m.closed_loop_into(black_box(&x), &mut dx);
+            black_box(&mut dx);
+        }},
+        batches,
+        min_batch_ns,
+    );
+    let out = m.closed_loop(&x);
+    let list = |v: &[f64]| v.iter().map(|a| format!("{{a:e}}")).collect::<Vec<_>>().join(",");
+    println!(
+        "{{{{\"calls_per_batch\":{{size}},\"per_call_ns\":[{{}}],\"output\":[{{}}]}}}}",
+        list(&per_call),
+        list(&out)
+    );
+}}
+"#
+    )
+}
+
+/// A deterministic pseudo-random generator (SplitMix64): the same state on every run.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [-1, 1).
+    fn signed(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+/// A realistic state of dimension `12 + 2 n`: `g~ = R - Id` for a rotation `R` (from a
+/// random unit quaternion), `|w| = 1`, deflections of order 1e-2 and their rates of order
+/// 1e-1, so no term is zero and none dominates artificially.
+pub fn bench_state(n: usize) -> Vec<f64> {
+    let mut rng = SplitMix(0x5eed_0f_91a7e5);
+    let mut quat = [0.0f64; 4];
+    for v in &mut quat {
+        *v = rng.signed();
+    }
+    let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let [a, b, c, d] = quat.map(|v| v / norm);
+    let rotation = [
+        [
+            a * a + b * b - c * c - d * d,
+            2.0 * (b * c - a * d),
+            2.0 * (b * d + a * c),
+        ],
+        [
+            2.0 * (b * c + a * d),
+            a * a - b * b + c * c - d * d,
+            2.0 * (c * d - a * b),
+        ],
+        [
+            2.0 * (b * d - a * c),
+            2.0 * (c * d + a * b),
+            a * a - b * b - c * c + d * d,
+        ],
+    ];
+    let mut x = Vec::with_capacity(12 + 2 * n);
+    for (i, row) in rotation.iter().enumerate() {
+        for (j, &r) in row.iter().enumerate() {
+            x.push(r - if i == j { 1.0 } else { 0.0 });
+        }
+    }
+    let w = [rng.signed(), rng.signed(), rng.signed()];
+    let w_norm = w.iter().map(|v| v * v).sum::<f64>().sqrt();
+    x.extend(w.map(|v| v / w_norm));
+    x.extend((0..n).map(|_| 1e-2 * rng.signed()));
+    x.extend((0..n).map(|_| 1e-1 * rng.signed()));
+    x
+}
+
+/// One measurement.
+struct Record {
+    modes: [u32; 2],
+    engine: &'static str,
+    modal: usize,
+    ns_per_call: f64,
+    calls_per_batch: u64,
+    /// Additions + multiplications of the emitted `closed_loop` (generated engine only).
+    flops: Option<u64>,
+}
+
+/// Reads `additions + multiplications` of `closed_loop` from a report's operation table.
+fn closed_loop_flops(report: &str) -> Option<u64> {
+    let line = report
+        .lines()
+        .find(|l| l.starts_with("| `closed_loop` |"))?;
+    let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+    let adds: u64 = cells.get(2)?.parse().ok()?;
+    let muls: u64 = cells.get(3)?.parse().ok()?;
+    Some(adds + muls)
+}
+
+fn grid(modes: [u32; 2]) -> String {
+    format!("{}x{}", modes[0], modes[1])
+}
+
+/// Largest difference between two outputs, relative to the largest entry.
+fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
+    let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        / scale
+}
+
+/// Builds and runs the scratch runner of one grid; returns the record and its output.
+fn time_generated(
+    spec: &Spec,
+    formulation: Formulation,
+    state: &[f64],
+) -> Result<(Record, Vec<f64>), Failure> {
+    let modes = spec.plates[0].modes;
+    let started = Instant::now();
+    // The report is emitted again here only for its operation counts; the scratch build
+    // emits the module itself (and skips the rebuild when the text is unchanged).
+    let flops = derive::generate(spec, "cargo xtask bench")
+        .ok()
+        .and_then(|files| closed_loop_flops(&files.report));
+    let main = runner_main();
+    let binary = scratch::build(
+        spec,
+        &scratch::Runner {
+            purpose: "bench",
+            main: &main,
+            dependencies: &[],
+        },
+    )?;
+    eprintln!(
+        "  {}: generated and built in {:.1} s; timing",
+        grid(modes),
+        started.elapsed().as_secs_f64()
+    );
+    let mut child = Command::new(&binary)
+        .args([
+            formulation.as_str().to_string(),
+            BATCHES.to_string(),
+            MIN_BATCH_NS.to_string(),
+        ])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .map_err(|e| Failure::other(format!("cannot run {}: {e}", binary.display())))?;
+    let text: String = state.iter().map(|v| format!("{v:e}\n")).collect();
+    if let Some(mut stdin) = child.stdin.take() {
+        stdin
+            .write_all(text.as_bytes())
+            .map_err(|e| Failure::other(format!("cannot feed the runner: {e}")))?;
+    }
+    let output = child
+        .wait_with_output()
+        .map_err(|e| Failure::other(format!("runner failed: {e}")))?;
+    if !output.status.success() {
+        return Err(Failure::other(format!(
+            "the benchmark runner {} failed ({})",
+            binary.display(),
+            output.status
+        )));
+    }
+    let parsed: serde_json::Value = serde_json::from_slice(&output.stdout)
+        .map_err(|e| Failure::other(format!("unreadable runner output: {e}")))?;
+    let numbers = |key: &str| -> Vec<f64> {
+        parsed[key]
+            .as_array()
+            .map(|a| a.iter().filter_map(serde_json::Value::as_f64).collect())
+            .unwrap_or_default()
+    };
+    let per_call = numbers("per_call_ns");
+    if per_call.is_empty() {
+        return Err(Failure::other("the runner reported no batches"));
+    }
+    let record = Record {
+        modes,
+        engine: "generated",
+        modal: spec.modal_count(),
+        ns_per_call: median(&per_call),
+        calls_per_batch: parsed["calls_per_batch"].as_u64().unwrap_or(0),
+        flops,
+    };
+    Ok((record, numbers("output")))
+}
+
+/// Times the evaluator in process; returns the record and its output.
+fn time_evaluator(
+    spec: &Spec,
+    formulation: Formulation,
+    state: &[f64],
+) -> Result<(Record, Vec<f64>), Failure> {
+    use std::hint::black_box;
+    let started = Instant::now();
+    let evaluator = oracle::Evaluator::new(spec, formulation, spec.control.k, spec.control.alpha)
+        .map_err(|e| Failure::input(format!("the evaluator refuses `{}`: {e:?}", spec.name)))?;
+    let mut out = vec![0.0; state.len()];
+    evaluator
+        .closed_loop_into(state, &mut out)
+        .map_err(|e| Failure::other(format!("evaluator: {e:?}")))?;
+    eprintln!(
+        "  {}: evaluator set up in {:.1} s; timing",
+        grid(spec.plates[0].modes),
+        started.elapsed().as_secs_f64()
+    );
+    let (size, per_call) = measure(
+        || {
+            // The length was checked above; the result is discarded through black_box.
+            let _ = evaluator.closed_loop_into(black_box(state), &mut out);
+            black_box(&mut out);
+        },
+        BATCHES,
+        MIN_BATCH_NS,
+    );
+    let record = Record {
+        modes: spec.plates[0].modes,
+        engine: "evaluator",
+        modal: spec.modal_count(),
+        ns_per_call: median(&per_call),
+        calls_per_batch: size,
+        flops: None,
+    };
+    let output = evaluator
+        .closed_loop(state)
+        .map_err(|e| Failure::other(format!("evaluator: {e:?}")))?;
+    Ok((record, output))
+}
 
 /// Runs the task.
-pub fn run(_args: &Args) -> Result<(), Failure> {
-    Err(Failure::other("`cargo xtask bench` is not implemented yet"))
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let path = args
+        .spec
+        .clone()
+        .unwrap_or_else(|| workspace::root().join("model-spec/paper.toml"));
+    let base = load_spec(&path)?;
+    let formulation = args.formulation.unwrap_or(base.formulation);
+    if args.modes.is_empty() {
+        return Err(Failure::input("--modes needs at least one grid"));
+    }
+    let mut records = Vec::new();
+    for &modes in &args.modes {
+        let spec = base.with_modes(modes);
+        let state = bench_state(spec.modal_count());
+        eprintln!(
+            "bench {} ({} formulation, N = {}, DIM = {})",
+            grid(modes),
+            formulation.as_str(),
+            spec.modal_count(),
+            spec.dim()
+        );
+        let (generated, gen_out) = time_generated(&spec, formulation, &state)?;
+        records.push(generated);
+        if !args.generated_only {
+            let (evaluated, eval_out) = time_evaluator(&spec, formulation, &state)?;
+            let diff = relative_difference(&eval_out, &gen_out);
+            eprintln!("  {}: outputs agree to {diff:.1e} (relative)", grid(modes));
+            if !(diff < 1e-9) {
+                return Err(Failure::other(format!(
+                    "generated and evaluator disagree at {} by {diff:e}: not benchmarking a wrong model",
+                    grid(modes)
+                )));
+            }
+            records.push(evaluated);
+        }
+    }
+    if args.json {
+        println!("{}", json(&records));
+    } else {
+        print!("{}", table(&records, formulation, &base.name));
+    }
+    Ok(())
+}
+
+fn json(records: &[Record]) -> String {
+    let results: Vec<serde_json::Value> = records
+        .iter()
+        .map(|r| {
+            let mut v = serde_json::json!({
+                "modes": grid(r.modes),
+                "engine": r.engine,
+                "ns_per_call": r.ns_per_call,
+                "modal_coordinates": r.modal,
+                "calls_per_batch": r.calls_per_batch,
+            });
+            if let Some(f) = r.flops {
+                v["adds_plus_muls"] = f.into();
+            }
+            v
+        })
+        .collect();
+    serde_json::json!({ "results": results }).to_string()
+}
+
+fn table(records: &[Record], formulation: Formulation, name: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "closed_loop of `{name}` ({} formulation), median of {BATCHES} batches of >= {} ms",
+        formulation.as_str(),
+        MIN_BATCH_NS / 1e6
+    );
+    let _ = writeln!(
+        s,
+        "{:>7} {:>5} {:>14} {:>14} {:>9} {:>10} {:>9} {:>9}",
+        "modes", "N", "generated ns", "evaluator ns", "eval/gen", "gen ns/N", "flops", "flops/ns"
+    );
+    let mut grids: Vec<[u32; 2]> = records.iter().map(|r| r.modes).collect();
+    grids.dedup();
+    for g in grids {
+        let find = |engine: &str| records.iter().find(|r| r.modes == g && r.engine == engine);
+        let (Some(generated), evaluator) = (find("generated"), find("evaluator")) else {
+            continue;
+        };
+        let eval_ns = evaluator.map(|e| e.ns_per_call);
+        let cell = |v: Option<String>| v.unwrap_or_else(|| "-".into());
+        let _ = writeln!(
+            s,
+            "{:>7} {:>5} {:>14.1} {:>14} {:>9} {:>10.2} {:>9} {:>9}",
+            grid(g),
+            generated.modal,
+            generated.ns_per_call,
+            cell(eval_ns.map(|e| format!("{e:.1}"))),
+            cell(eval_ns.map(|e| format!("{:.1}", e / generated.ns_per_call))),
+            generated.ns_per_call / generated.modal as f64,
+            cell(generated.flops.map(|f| f.to_string())),
+            cell(
+                generated
+                    .flops
+                    .map(|f| format!("{:.2}", f as f64 / generated.ns_per_call))
+            ),
+        );
+    }
+    s.push_str(
+        "flops = additions + multiplications of the emitted closed_loop (its report's count)\n",
+    );
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn state_is_a_rotation_with_unit_rate() {
+        let x = bench_state(3);
+        assert_eq!(x.len(), 18);
+        // G = g~ + Id is orthogonal: G G^T = Id.
+        for i in 0..3 {
+            for j in 0..3 {
+                let dot: f64 = (0..3)
+                    .map(|k| {
+                        let g = |r: usize, c: usize| x[3 * r + c] + if r == c { 1.0 } else { 0.0 };
+                        g(i, k) * g(j, k)
+                    })
+                    .sum();
+                let expected = if i == j { 1.0 } else { 0.0 };
+                assert!((dot - expected).abs() < 1e-14);
+            }
+        }
+        let w = (x[9] * x[9] + x[10] * x[10] + x[11] * x[11]).sqrt();
+        assert!((w - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn median_and_flops() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        let report = "| `closed_loop` | 66 | 102 | 0 | 0 |\n";
+        assert_eq!(closed_loop_flops(report), Some(168));
+    }
+
+    #[test]
+    fn runner_source_contains_the_timing_routine() {
+        assert!(runner_main().contains("fn measure"));
+    }
 }

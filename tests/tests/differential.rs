@@ -1,0 +1,348 @@
+//! Differential test: every committed generated model against the oracle.
+//!
+//! The generated code (`generated::paper`, `generated::paper_3x3`, `generated::three_plates`)
+//! and the oracle (`oracle::Evaluator`: Gauss–Legendre quadrature and dense linear algebra)
+//! share nothing but the spec types, so agreement to rounding level on many random states is
+//! strong evidence that both evaluate MODEL.md's equations. For each model and BOTH
+//! formulations, [`CASES`] random states and torques are drawn from a fixed-seed xorshift
+//! generator (deterministic: a failure reproduces), and `rhs`, `control`, `closed_loop` and
+//! `lyapunov` are compared.
+//!
+//! Tolerance: the true relative max-norm error
+//! `max_i |gen_i - oracle_i| <= 1e-10 * max_i |oracle_i|`. No absolute floor is added, except
+//! when the oracle's vector is identically zero, where `1e-14` is used (0 relative to 0 is
+//! meaningless); with random states this never happens for the quantities compared here.
+//! 1e-10 leaves room for the oracle's quadrature (accurate to ~1e-15 relative) and for the
+//! different elimination (the oracle's consistent formulation solves the full `(3+N)` Lagrange
+//! system by Cholesky, the generated code uses the closed-form Schur complement).
+//!
+//! States: `g~` comes from a uniformly random rotation (unit quaternion, `g~ = G - Id`,
+//! row-major into `X[0..9]`) in 7 of 8 cases and is uniform in `[-1, 1]` otherwise (the
+//! equations do not need `G` orthogonal); rates uniform with `|w_i| <= 10`; modal amplitudes
+//! `q_k` log-uniform in `[1e-2, 1e-1]` divided by `m n` (higher modes are smaller), random
+//! sign; `qdot_k` uniform in `[0.1, 1]` in magnitude, random sign; torques uniform in `[-10, 10]`.
+//!
+//! The last tests check `Params::default()` against the spec, the positive-definiteness error
+//! (generated and oracle wording) and the structural-zero error.
+
+use model_spec::{Formulation, Spec};
+use oracle::Evaluator;
+use std::path::{Path, PathBuf};
+
+/// Random cases per model and formulation.
+const CASES: usize = 1000;
+/// Relative max-norm tolerance.
+const TOLERANCE: f64 = 1e-10;
+/// Only used when the reference vector is identically zero.
+const ZERO_FLOOR: f64 = 1e-14;
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ has a parent")
+        .to_path_buf()
+}
+
+fn load(name: &str) -> Spec {
+    let path = workspace().join("model-spec").join(name);
+    xtask::spec::load_spec(&path).unwrap_or_else(|e| panic!("{}: {}", path.display(), e.message))
+}
+
+fn paper_spec() -> Spec {
+    load("paper.toml")
+}
+
+fn paper_3x3_spec() -> Spec {
+    load("paper.toml").with_modes([3, 3])
+}
+
+fn three_plates_spec() -> Spec {
+    load("three-plates.toml")
+}
+
+/// xorshift64* with a fixed seed per test: deterministic, no dependency.
+struct Rng(u64);
+
+impl Rng {
+    fn new(seed: u64) -> Rng {
+        Rng(seed.max(1))
+    }
+    fn next_u64(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+    fn sign(&mut self) -> f64 {
+        if self.next_u64() & 1 == 0 { 1.0 } else { -1.0 }
+    }
+    /// Standard normal (Box–Muller).
+    fn normal(&mut self) -> f64 {
+        let u = 1.0 - self.unit();
+        let v = self.unit();
+        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    }
+}
+
+/// A uniformly random rotation matrix (row-major) from a normalised Gaussian quaternion.
+fn random_rotation(rng: &mut Rng) -> [[f64; 3]; 3] {
+    let mut q = [rng.normal(), rng.normal(), rng.normal(), rng.normal()];
+    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    q.iter_mut().for_each(|v| *v /= n);
+    let [w, x, y, z] = q;
+    [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ]
+}
+
+/// `m * n` of every modal coordinate, in state order (used to scale the amplitudes).
+fn mode_scales(spec: &Spec) -> Vec<f64> {
+    spec.plates
+        .iter()
+        .flat_map(|p| p.mode_numbers().map(|(m, n)| (m * n) as f64))
+        .collect()
+}
+
+fn random_state<const D: usize>(rng: &mut Rng, scales: &[f64], case: usize) -> [f64; D] {
+    let n = scales.len();
+    assert_eq!(D, 12 + 2 * n);
+    let mut x = [0.0; D];
+    if case % 8 == 7 {
+        // Arbitrary g~: the right-hand side is defined off SO(3) too.
+        for v in &mut x[..9] {
+            *v = rng.uniform(-1.0, 1.0);
+        }
+    } else {
+        let g = random_rotation(rng);
+        for i in 0..3 {
+            for j in 0..3 {
+                x[3 * i + j] = g[i][j] - if i == j { 1.0 } else { 0.0 };
+            }
+        }
+    }
+    for v in &mut x[9..12] {
+        *v = rng.uniform(-10.0, 10.0);
+    }
+    for (k, s) in scales.iter().enumerate() {
+        x[12 + k] = rng.sign() * 10f64.powf(rng.uniform(-2.0, -1.0)) / s;
+        x[12 + n + k] = rng.sign() * rng.uniform(0.1, 1.0);
+    }
+    x
+}
+
+fn random_torque(rng: &mut Rng) -> [f64; 3] {
+    [0, 1, 2].map(|_| rng.uniform(-10.0, 10.0))
+}
+
+/// `max_i |a_i - b_i| / max_i |b_i|` (or the absolute error over [`ZERO_FLOOR`] if `b = 0`),
+/// and the index of the worst component.
+fn relative_error(a: &[f64], b: &[f64]) -> (f64, usize) {
+    assert_eq!(a.len(), b.len());
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (worst, at) = a
+        .iter()
+        .zip(b)
+        .enumerate()
+        .map(|(i, (x, y))| ((x - y).abs(), i))
+        .fold((0.0f64, 0), |acc, e| if e.0 > acc.0 || e.0.is_nan() { e } else { acc });
+    if scale == 0.0 {
+        (worst / ZERO_FLOOR * TOLERANCE, at)
+    } else {
+        (worst / scale, at)
+    }
+}
+
+/// Worst relative error seen per quantity.
+#[derive(Default)]
+struct Worst {
+    rhs: f64,
+    control: f64,
+    closed_loop: f64,
+    lyapunov: f64,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn check(
+    what: &str,
+    model: &str,
+    formulation: Formulation,
+    case: usize,
+    generated: &[f64],
+    reference: &[f64],
+    x: &[f64],
+    f: &[f64; 3],
+    worst: &mut f64,
+) {
+    let (err, at) = relative_error(generated, reference);
+    *worst = worst.max(err);
+    assert!(
+        err <= TOLERANCE,
+        "{model} ({formulation}) case {case}: {what} differs from the oracle by {err:e} \
+         (relative, max norm) at component {at}: generated {} vs oracle {}\n\
+         X = {x:?}\nf = {f:?}\ngenerated = {generated:?}\noracle = {reference:?}",
+        generated[at],
+        reference[at],
+    );
+}
+
+macro_rules! differential {
+    ($test:ident, $module:ident, $spec:expr, $seed:expr) => {
+        #[test]
+        fn $test() {
+            use generated::$module as m;
+            let spec: Spec = $spec;
+            assert_eq!(m::DIM, spec.dim(), "DIM of the committed module");
+            let scales = mode_scales(&spec);
+            for (fi, formulation) in Formulation::ALL.into_iter().enumerate() {
+                let mut params = m::Params::default();
+                params.formulation = match formulation {
+                    Formulation::Paper => m::Formulation::Paper,
+                    Formulation::Consistent => m::Formulation::Consistent,
+                };
+                let model = m::Model::new(&params).expect("the spec's parameters are valid");
+                let oracle = Evaluator::new(&spec, formulation, spec.control.k, spec.control.alpha)
+                    .expect("the oracle accepts the spec");
+                let mut rng = Rng::new($seed + fi as u64);
+                let mut worst = Worst::default();
+                let name = stringify!($module);
+                for case in 0..CASES {
+                    let x: [f64; m::DIM] = random_state(&mut rng, &scales, case);
+                    let f = random_torque(&mut rng);
+                    let rhs = oracle.rhs(&x, f).unwrap();
+                    check("rhs", name, formulation, case, &model.rhs(&x, &f), &rhs, &x, &f, &mut worst.rhs);
+                    let control = oracle.control(&x).unwrap();
+                    check("control", name, formulation, case, &model.control(&x), &control, &x, &f, &mut worst.control);
+                    let closed = oracle.closed_loop(&x).unwrap();
+                    check("closed_loop", name, formulation, case, &model.closed_loop(&x), &closed, &x, &f, &mut worst.closed_loop);
+                    let v = oracle.lyapunov(&x).unwrap();
+                    check("lyapunov", name, formulation, case, &[model.lyapunov(&x)], &[v], &x, &f, &mut worst.lyapunov);
+                }
+                eprintln!(
+                    "{name:<13} {formulation:<10} max relative error over {CASES} cases: \
+                     rhs {:.2e}, control {:.2e}, closed_loop {:.2e}, lyapunov {:.2e}",
+                    worst.rhs, worst.control, worst.closed_loop, worst.lyapunov
+                );
+            }
+        }
+    };
+}
+
+differential!(paper_matches_oracle, paper, paper_spec(), 0x9E37_79B9_7F4A_7C15);
+differential!(paper_3x3_matches_oracle, paper_3x3, paper_3x3_spec(), 0xD1B5_4A32_D192_ED03);
+differential!(three_plates_matches_oracle, three_plates, three_plates_spec(), 0xA076_1D64_78BD_642F);
+
+/// `Params::default()` carries the spec's values, field by field.
+macro_rules! defaults {
+    ($test:ident, $module:ident, $spec:expr) => {
+        #[test]
+        fn $test() {
+            use generated::$module as m;
+            let spec: Spec = $spec;
+            let p = m::Params::default();
+            assert_eq!(p.formulation.as_str(), spec.formulation.as_str());
+            assert_eq!(p.inertia, spec.body.inertia);
+            assert_eq!(p.k, spec.control.k);
+            assert_eq!(p.alpha, spec.control.alpha);
+            assert_eq!(p.plates.len(), spec.plates.len());
+            assert_eq!(m::MODES, spec.modal_count());
+            for (i, (pp, sp)) in p.plates.iter().zip(&spec.plates).enumerate() {
+                assert_eq!(pp.size, sp.size, "plate {} size", i + 1);
+                assert_eq!(pp.offset, sp.offset, "plate {} offset", i + 1);
+                assert_eq!(pp.density, sp.density, "plate {} density", i + 1);
+                // three-plates gives plate 3 as E, h, nu: the spec holds the derived `a`.
+                assert_eq!(pp.stiffness, sp.stiffness, "plate {} stiffness", i + 1);
+            }
+        }
+    };
+}
+
+defaults!(paper_defaults_are_the_spec, paper, paper_spec());
+defaults!(paper_3x3_defaults_are_the_spec, paper_3x3, paper_3x3_spec());
+defaults!(three_plates_defaults_are_the_spec, three_plates, three_plates_spec());
+
+const NOT_PD_PREFIX: &str = "A = I + J - C (formulation \"paper\") is not positive definite: \
+                             leading principal minor 1";
+
+/// A negative body inertia I1 makes the first leading minor of `L` negative: both the
+/// generated `Model::new` and the oracle refuse it with the same wording.
+macro_rules! refuses_negative_inertia {
+    ($test:ident, $module:ident, $spec:expr) => {
+        #[test]
+        fn $test() {
+            use generated::$module as m;
+            // -100 outweighs the plates' contribution to L11 for every committed model.
+            let mut params = m::Params::default();
+            params.formulation = m::Formulation::Paper;
+            params.inertia[0] = -100.0;
+            let err = m::Model::new(&params).expect_err("a negative I1 must be refused");
+            let message = err.to_string();
+            assert!(
+                message.starts_with(NOT_PD_PREFIX),
+                "generated message: {message}"
+            );
+            match err {
+                m::Error::NotPositiveDefinite { minor, value, .. } => {
+                    assert_eq!(minor, 1);
+                    assert!(value < 0.0);
+                }
+                other => panic!("wrong error {other:?}"),
+            }
+            let mut spec: Spec = $spec;
+            spec.body.inertia[0] = -100.0;
+            let err = Evaluator::new(&spec, Formulation::Paper, spec.control.k, spec.control.alpha)
+                .expect_err("the oracle must refuse a negative I1");
+            let message = err.to_string();
+            assert!(message.starts_with(NOT_PD_PREFIX), "oracle message: {message}");
+        }
+    };
+}
+
+refuses_negative_inertia!(paper_refuses_negative_inertia, paper, paper_spec());
+refuses_negative_inertia!(paper_3x3_refuses_negative_inertia, paper_3x3, paper_3x3_spec());
+refuses_negative_inertia!(three_plates_refuses_negative_inertia, three_plates, three_plates_spec());
+
+/// The paper's d1 is 0 in the spec, hence a structural zero of the emitted code: a nonzero
+/// value must be refused, not silently ignored.
+#[test]
+fn paper_refuses_structural_zero_offset() {
+    use generated::paper as m;
+    let mut params = m::Params::default();
+    params.plates[0].offset[0] = 0.25;
+    match m::Model::new(&params) {
+        Err(m::Error::FixedParameter { parameter }) => {
+            assert_eq!(parameter, "offset d1 of plate-1");
+        }
+        other => panic!("expected Error::FixedParameter, got {other:?}"),
+    }
+    // The same for plate 2 and for d3, and the d2 that is a symbol is accepted.
+    let mut params = m::Params::default();
+    params.plates[1].offset[2] = -0.5;
+    assert!(matches!(
+        m::Model::new(&params),
+        Err(m::Error::FixedParameter { parameter: "offset d3 of plate-2" })
+    ));
+    let mut params = m::Params::default();
+    params.plates[1].offset[1] = 1.25;
+    assert!(m::Model::new(&params).is_ok());
+}
