@@ -239,7 +239,7 @@ impl<'a> Lowerer<'a> {
         if let Some(&op) = self.memo.get(&node) {
             return op;
         }
-        let op = if e % 2 == 0 {
+        let op = if e.is_multiple_of(2) {
             let half = self.power(base, e / 2);
             self.emit(Instr::Mul(half, half))
         } else {

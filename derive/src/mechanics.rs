@@ -7,6 +7,9 @@
 //! lowering later splits out every state-independent subexpression into a constant that
 //! `Model::new` evaluates once.
 
+// Index loops over 3x3 matrices read like the formulas they transcribe.
+#![allow(clippy::needless_range_loop)]
+
 use crate::expr::{Arena, Id, SymbolKind};
 use crate::integrals;
 use crate::params::Param;
