@@ -165,7 +165,9 @@ fn relative_error(a: &[f64], b: &[f64]) -> (f64, usize) {
         .zip(b)
         .enumerate()
         .map(|(i, (x, y))| ((x - y).abs(), i))
-        .fold((0.0f64, 0), |acc, e| if e.0 > acc.0 || e.0.is_nan() { e } else { acc });
+        .fold((0.0f64, 0), |acc, e| {
+            if e.0 > acc.0 || e.0.is_nan() { e } else { acc }
+        });
     if scale == 0.0 {
         (worst / ZERO_FLOOR * TOLERANCE, at)
     } else {
@@ -230,27 +232,86 @@ macro_rules! differential {
                     let x: [f64; m::DIM] = random_state(&mut rng, &scales, case);
                     let f = random_torque(&mut rng);
                     let rhs = oracle.rhs(&x, f).unwrap();
-                    check("rhs", name, formulation, case, &model.rhs(&x, &f), &rhs, &x, &f, &mut worst.rhs);
+                    check(
+                        "rhs",
+                        name,
+                        formulation,
+                        case,
+                        &model.rhs(&x, &f),
+                        &rhs,
+                        &x,
+                        &f,
+                        &mut worst.rhs,
+                    );
                     let control = oracle.control(&x).unwrap();
-                    check("control", name, formulation, case, &model.control(&x), &control, &x, &f, &mut worst.control);
+                    check(
+                        "control",
+                        name,
+                        formulation,
+                        case,
+                        &model.control(&x),
+                        &control,
+                        &x,
+                        &f,
+                        &mut worst.control,
+                    );
                     let closed = oracle.closed_loop(&x).unwrap();
-                    check("closed_loop", name, formulation, case, &model.closed_loop(&x), &closed, &x, &f, &mut worst.closed_loop);
+                    check(
+                        "closed_loop",
+                        name,
+                        formulation,
+                        case,
+                        &model.closed_loop(&x),
+                        &closed,
+                        &x,
+                        &f,
+                        &mut worst.closed_loop,
+                    );
                     let v = oracle.lyapunov(&x).unwrap();
-                    check("lyapunov", name, formulation, case, &[model.lyapunov(&x)], &[v], &x, &f, &mut worst.lyapunov);
+                    check(
+                        "lyapunov",
+                        name,
+                        formulation,
+                        case,
+                        &[model.lyapunov(&x)],
+                        &[v],
+                        &x,
+                        &f,
+                        &mut worst.lyapunov,
+                    );
                 }
                 eprintln!(
-                    "{name:<13} {formulation:<10} max relative error over {CASES} cases: \
+                    "{name:<13} {:<10} max relative error over {CASES} cases: \
                      rhs {:.2e}, control {:.2e}, closed_loop {:.2e}, lyapunov {:.2e}",
-                    worst.rhs, worst.control, worst.closed_loop, worst.lyapunov
+                    formulation.as_str(),
+                    worst.rhs,
+                    worst.control,
+                    worst.closed_loop,
+                    worst.lyapunov
                 );
             }
         }
     };
 }
 
-differential!(paper_matches_oracle, paper, paper_spec(), 0x9E37_79B9_7F4A_7C15);
-differential!(paper_3x3_matches_oracle, paper_3x3, paper_3x3_spec(), 0xD1B5_4A32_D192_ED03);
-differential!(three_plates_matches_oracle, three_plates, three_plates_spec(), 0xA076_1D64_78BD_642F);
+differential!(
+    paper_matches_oracle,
+    paper,
+    paper_spec(),
+    0x9E37_79B9_7F4A_7C15
+);
+differential!(
+    paper_3x3_matches_oracle,
+    paper_3x3,
+    paper_3x3_spec(),
+    0xD1B5_4A32_D192_ED03
+);
+differential!(
+    three_plates_matches_oracle,
+    three_plates,
+    three_plates_spec(),
+    0xA076_1D64_78BD_642F
+);
 
 /// `Params::default()` carries the spec's values, field by field.
 macro_rules! defaults {
@@ -279,7 +340,11 @@ macro_rules! defaults {
 
 defaults!(paper_defaults_are_the_spec, paper, paper_spec());
 defaults!(paper_3x3_defaults_are_the_spec, paper_3x3, paper_3x3_spec());
-defaults!(three_plates_defaults_are_the_spec, three_plates, three_plates_spec());
+defaults!(
+    three_plates_defaults_are_the_spec,
+    three_plates,
+    three_plates_spec()
+);
 
 const NOT_PD_PREFIX: &str = "A = I + J - C (formulation \"paper\") is not positive definite: \
                              leading principal minor 1";
@@ -310,17 +375,33 @@ macro_rules! refuses_negative_inertia {
             }
             let mut spec: Spec = $spec;
             spec.body.inertia[0] = -100.0;
-            let err = Evaluator::new(&spec, Formulation::Paper, spec.control.k, spec.control.alpha)
-                .expect_err("the oracle must refuse a negative I1");
+            let err = Evaluator::new(
+                &spec,
+                Formulation::Paper,
+                spec.control.k,
+                spec.control.alpha,
+            )
+            .expect_err("the oracle must refuse a negative I1");
             let message = err.to_string();
-            assert!(message.starts_with(NOT_PD_PREFIX), "oracle message: {message}");
+            assert!(
+                message.starts_with(NOT_PD_PREFIX),
+                "oracle message: {message}"
+            );
         }
     };
 }
 
 refuses_negative_inertia!(paper_refuses_negative_inertia, paper, paper_spec());
-refuses_negative_inertia!(paper_3x3_refuses_negative_inertia, paper_3x3, paper_3x3_spec());
-refuses_negative_inertia!(three_plates_refuses_negative_inertia, three_plates, three_plates_spec());
+refuses_negative_inertia!(
+    paper_3x3_refuses_negative_inertia,
+    paper_3x3,
+    paper_3x3_spec()
+);
+refuses_negative_inertia!(
+    three_plates_refuses_negative_inertia,
+    three_plates,
+    three_plates_spec()
+);
 
 /// The paper's d1 is 0 in the spec, hence a structural zero of the emitted code: a nonzero
 /// value must be refused, not silently ignored.
@@ -340,7 +421,9 @@ fn paper_refuses_structural_zero_offset() {
     params.plates[1].offset[2] = -0.5;
     assert!(matches!(
         m::Model::new(&params),
-        Err(m::Error::FixedParameter { parameter: "offset d3 of plate-2" })
+        Err(m::Error::FixedParameter {
+            parameter: "offset d3 of plate-2"
+        })
     ));
     let mut params = m::Params::default();
     params.plates[1].offset[1] = 1.25;

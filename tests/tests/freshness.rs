@@ -4,7 +4,9 @@
 use std::path::Path;
 
 fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("workspace root")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
 }
 
 #[test]
@@ -31,7 +33,11 @@ fn a_bad_spec_leaves_generated_untouched() {
     let dir = std::env::temp_dir().join(format!("plates-bad-spec-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, "name = \"bad\"\nformulation = \"paper\"\n[body]\ninertia = [1, 1]\n").unwrap();
+    std::fs::write(
+        &bad,
+        "name = \"bad\"\nformulation = \"paper\"\n[body]\ninertia = [1, 1]\n",
+    )
+    .unwrap();
     let before = snapshot(&root().join("generated"));
     let args = xtask::generate::Args {
         spec: Some(bad),

@@ -3,11 +3,12 @@
 
 pub mod analyze;
 pub mod bench;
+pub mod engine;
 pub mod eval;
 pub mod failure;
 pub mod generate;
-pub mod simulate;
 pub mod scratch;
+pub mod simulate;
 pub mod spec;
 pub mod workspace;
 

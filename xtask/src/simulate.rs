@@ -1,14 +1,525 @@
-//! `cargo xtask simulate` (not implemented yet).
+//! `cargo xtask simulate`: the closed loop of a spec from the paper's X(0) (or a given one),
+//! for each formulation and gain k: CSV trajectories, the paper's Fig. 2 (`||X(t)||`, log
+//! scale) and `V(t)` as SVG and PNG, and a summary table on stdout.
+//!
+//! By default BOTH formulations are simulated so that the figure compares them: the paper's
+//! (`A = L`, whose truncation is not exactly dissipative) and the consistent one (`A = S`,
+//! the truncated Lagrange equations, for which `dV/dt = -k |w|^2`); `--formulation X`
+//! restricts to one. Every (formulation, k) is one run of [`dynamics::simulate`], in process
+//! with the interpreting engine or inside the generated model's scratch runner.
 
 use crate::Failure;
+use crate::engine::{self, EngineKind};
+use crate::eval::{parse_formulation, spec_from_args};
+use crate::workspace;
+use dynamics::plot::{Figure, PlotKind, Series, write_png, write_svg};
+use dynamics::runner::{MethodName, SimulateRequest};
+use dynamics::trajectory::Trajectory;
+use model_spec::{Formulation, Spec};
+use serde::Deserialize;
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write as _};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Default gains: the two curves of the paper's Fig. 2 discussion.
+pub const DEFAULT_K: &str = "1,5";
+/// Default horizon.
+pub const DEFAULT_T_END: f64 = 40.0;
+/// Default relative tolerance; the absolute one is `rtol * 1e-3`.
+pub const DEFAULT_RTOL: f64 = 1e-9;
+/// Default output grid spacing.
+pub const DEFAULT_DT: f64 = 0.05;
+/// Default output directory, relative to the current directory.
+pub const DEFAULT_OUT: &str = "target/simulate";
+/// Times at which the summary reports `||X||` (those within `t_end`).
+pub const REPORT_TIMES: [f64; 4] = [5.0, 10.0, 20.0, 40.0];
 
 /// Options of `cargo xtask simulate`.
-#[derive(Debug, clap::Args)]
-pub struct Args {}
+#[derive(Clone, Debug, clap::Args)]
+pub struct Args {
+    /// The spec file (TOML); default `model-spec/paper.toml` in the workspace.
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// Replace every plate's mode grid, e.g. `3x3`.
+    #[arg(long, value_name = "MxN")]
+    pub modes: Option<String>,
+    /// `paper` or `consistent`; default: both, so that the plots compare them.
+    #[arg(long)]
+    pub formulation: Option<String>,
+    /// Comma-separated gains; each is kept as typed in file names (`2.5` -> `paper-k2.5.csv`).
+    #[arg(long, default_value = DEFAULT_K, allow_hyphen_values = true)]
+    pub k: String,
+    /// Final time.
+    #[arg(long, default_value_t = DEFAULT_T_END)]
+    pub t_end: f64,
+    /// Relative tolerance of DOP853 (absolute tolerance: rtol * 1e-3).
+    #[arg(long, default_value_t = DEFAULT_RTOL)]
+    pub rtol: f64,
+    /// Output grid spacing.
+    #[arg(long, default_value_t = DEFAULT_DT)]
+    pub dt: f64,
+    /// Initial state, JSON `{"x": [...]}` or a bare array; default: the paper's X(0).
+    #[arg(long, value_name = "FILE")]
+    pub x0: Option<PathBuf>,
+    /// Which implementation evaluates the model.
+    #[arg(long, value_enum, default_value_t = EngineKind::Generated)]
+    pub engine: EngineKind,
+    /// Output directory (CSV, SVG, PNG).
+    #[arg(long, default_value = DEFAULT_OUT)]
+    pub out: PathBuf,
+}
+
+impl Default for Args {
+    /// The command line's defaults.
+    fn default() -> Args {
+        Args {
+            spec: None,
+            modes: None,
+            formulation: None,
+            k: DEFAULT_K.to_string(),
+            t_end: DEFAULT_T_END,
+            rtol: DEFAULT_RTOL,
+            dt: DEFAULT_DT,
+            x0: None,
+            engine: EngineKind::Generated,
+            out: PathBuf::from(DEFAULT_OUT),
+        }
+    }
+}
+
+/// One gain as typed and as a number.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gain {
+    /// The user's spelling, used in file names and legends.
+    pub label: String,
+    /// Its value.
+    pub value: f64,
+}
+
+/// One simulated (formulation, k).
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// The formulation.
+    pub formulation: Formulation,
+    /// The gain.
+    pub gain: Gain,
+    /// The samples and statistics.
+    pub trajectory: Trajectory,
+}
+
+impl Run {
+    /// `paper, k = 5`.
+    pub fn label(&self) -> String {
+        format!("{}, k = {}", self.formulation, self.gain.label)
+    }
+
+    /// `paper-k5`.
+    pub fn file_stem(&self) -> String {
+        format!("{}-k{}", self.formulation, self.gain.label)
+    }
+}
+
+/// Everything a simulation needs, checked.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// The spec (with `--modes` applied).
+    pub spec: Spec,
+    /// Formulations, in order.
+    pub formulations: Vec<Formulation>,
+    /// Gains, in the user's order.
+    pub gains: Vec<Gain>,
+    /// `X(0)`.
+    pub x0: Vec<f64>,
+    /// The parts of the runner request shared by all runs.
+    pub t_end: f64,
+    /// Output spacing.
+    pub dt: f64,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Engine.
+    pub engine: EngineKind,
+}
 
 /// Runs the task.
-pub fn run(_args: &Args) -> Result<(), Failure> {
-    Err(Failure::other(
-        "`cargo xtask simulate` is not implemented yet",
-    ))
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let plan = plan(args)?;
+    let runs = simulate_plan(&plan, std::io::stderr().is_terminal())?;
+    let written = write_outputs(&plan, &runs, &args.out)?;
+    let root = workspace::root();
+    let mut text = summary(&plan, &runs);
+    text.push('\n');
+    for path in written {
+        let _ = writeln!(text, "wrote {}", workspace::relative(&root, &path));
+    }
+    print_stdout(&text)
+}
+
+/// Writes to stdout; a closed pipe (`| head`) ends quietly instead of panicking like `print!`.
+pub fn print_stdout(text: &str) -> Result<(), Failure> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(Failure::other(format!("cannot write to stdout: {e}")))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Parses `--k 1,2.5,5`: finite gains >= 0, each once.
+pub fn parse_gains(text: &str) -> Result<Vec<Gain>, Failure> {
+    let mut gains: Vec<Gain> = Vec::new();
+    for part in text.split(',') {
+        let label = part.trim();
+        let value: f64 = label.parse().map_err(|_| {
+            Failure::input(format!(
+                "--k: `{label}` is not a number (expected e.g. `1,5`)"
+            ))
+        })?;
+        engine::check_gains(value, &[0.0; 3])?;
+        if gains.iter().any(|g| g.label == label) {
+            return Err(Failure::input(format!(
+                "--k: gain `{label}` is given twice"
+            )));
+        }
+        gains.push(Gain {
+            label: label.to_string(),
+            value,
+        });
+    }
+    Ok(gains)
+}
+
+/// The paper's `X(0) = (0,0,0, 0,-1,1, 0,-1,-1, 0, ..., 0)` for a state of dimension `dim`:
+/// `g1 = e1, g2 = e3, g3 = -e2`, a rotation by pi/2 about x1, at rest, plates undeformed.
+pub fn paper_initial_state(dim: usize) -> Vec<f64> {
+    let mut x = vec![0.0; dim];
+    for (i, v) in [(4, -1.0), (5, 1.0), (7, -1.0), (8, -1.0)] {
+        x[i] = v;
+    }
+    x
+}
+
+/// The `--x0` document: `{"x": [...]}` or a bare array.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum InitialState {
+    Object { x: Vec<f64> },
+    Bare(Vec<f64>),
+}
+
+/// Reads and checks an initial state file.
+pub fn read_initial_state(path: &Path, dim: usize) -> Result<Vec<f64>, Failure> {
+    let shown = path.display();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Failure::input(format!("cannot read --x0 file `{shown}`: {e}")))?;
+    // Untagged enums lose serde_json's position; parse to a value first to keep it.
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| Failure::input(format!("--x0 file `{shown}`: malformed JSON: {e}")))?;
+    let x = match serde_json::from_value::<InitialState>(value) {
+        Ok(InitialState::Object { x } | InitialState::Bare(x)) => x,
+        Err(_) => {
+            return Err(Failure::input(format!(
+                "--x0 file `{shown}`: expected {{\"x\": [numbers]}} or a bare array of numbers"
+            )));
+        }
+    };
+    if x.len() != dim {
+        return Err(Failure::input(format!(
+            "--x0 file `{shown}`: the state has length {}, expected dim X = {dim}",
+            x.len()
+        )));
+    }
+    if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+        return Err(Failure::input(format!(
+            "--x0 file `{shown}`: x[{i}] is not a finite number"
+        )));
+    }
+    Ok(x)
+}
+
+/// Checks the options and loads the spec and X(0).
+pub fn plan(args: &Args) -> Result<Plan, Failure> {
+    let spec = spec_from_args(args.spec.as_deref(), args.modes.as_deref())?;
+    let formulations = match &args.formulation {
+        Some(text) => vec![parse_formulation(text)?],
+        None => Formulation::ALL.to_vec(),
+    };
+    let gains = parse_gains(&args.k)?;
+    if !(args.t_end.is_finite() && args.t_end > 0.0) {
+        return Err(Failure::input(format!(
+            "--t-end must be positive, found {}",
+            args.t_end
+        )));
+    }
+    if !(args.dt.is_finite() && args.dt > 0.0) {
+        return Err(Failure::input(format!(
+            "--dt must be positive, found {}",
+            args.dt
+        )));
+    }
+    if !(args.rtol.is_finite() && args.rtol > 0.0 && args.rtol < 1.0) {
+        return Err(Failure::input(format!(
+            "--rtol must be in (0, 1), found {}",
+            args.rtol
+        )));
+    }
+    let x0 = match &args.x0 {
+        Some(path) => read_initial_state(path, spec.dim())?,
+        None => paper_initial_state(spec.dim()),
+    };
+    Ok(Plan {
+        spec,
+        formulations,
+        gains,
+        x0,
+        t_end: args.t_end,
+        dt: args.dt,
+        rtol: args.rtol,
+        atol: args.rtol * 1e-3,
+        engine: args.engine,
+    })
+}
+
+/// A single updating line on stderr, drawn only once a run has taken more than a second.
+struct Progress {
+    enabled: bool,
+    label: String,
+    t_end: f64,
+    start: Instant,
+    last: Option<Instant>,
+}
+
+impl Progress {
+    fn update(&mut self, t: f64) {
+        if !self.enabled || self.start.elapsed() < Duration::from_secs(1) {
+            return;
+        }
+        if self
+            .last
+            .is_some_and(|l| l.elapsed() < Duration::from_millis(100))
+        {
+            return;
+        }
+        self.last = Some(Instant::now());
+        let mut err = std::io::stderr().lock();
+        let _ = write!(
+            err,
+            "\r\x1b[Ksimulating {}: t = {t:.1} / {}",
+            self.label, self.t_end
+        );
+        let _ = err.flush();
+    }
+
+    fn finish(&self) {
+        if self.last.is_some() {
+            eprint!("\r\x1b[K");
+        }
+    }
+}
+
+/// Simulates every (formulation, k) of the plan, in order; `show_progress` draws the
+/// progress line on stderr for long runs.
+pub fn simulate_plan(plan: &Plan, show_progress: bool) -> Result<Vec<Run>, Failure> {
+    let mut runs = Vec::new();
+    for &formulation in &plan.formulations {
+        for gain in &plan.gains {
+            let request = SimulateRequest {
+                formulation: formulation.as_str().to_string(),
+                k: gain.value,
+                alpha: plan.spec.control.alpha,
+                x0: plan.x0.clone(),
+                t_end: plan.t_end,
+                dt: plan.dt,
+                rtol: plan.rtol,
+                atol: plan.atol,
+                method: MethodName::Dop853,
+                progress: show_progress,
+            };
+            let mut progress = Progress {
+                enabled: show_progress,
+                label: format!("{formulation} k={}", gain.label),
+                t_end: plan.t_end,
+                start: Instant::now(),
+                last: None,
+            };
+            let result = engine::simulate(&plan.spec, plan.engine, &request, &mut |t| {
+                progress.update(t)
+            });
+            progress.finish();
+            let trajectory = result.map_err(|f| Failure {
+                status: f.status,
+                message: format!(
+                    "simulating {formulation}, k = {}: {}",
+                    gain.label, f.message
+                ),
+            })?;
+            runs.push(Run {
+                formulation,
+                gain: gain.clone(),
+                trajectory,
+            });
+        }
+    }
+    Ok(runs)
+}
+
+/// A number that reads back exactly, without Rust's endless zeros for tiny values.
+fn csv_number(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || (1e-4..1e15).contains(&a) || !x.is_finite() {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// The CSV of one run: `t,x0,...,x{n-1},norm,lyapunov,f1,f2,f3,orthogonality`.
+pub fn csv(trajectory: &Trajectory) -> String {
+    let mut out = String::from("t");
+    for i in 0..trajectory.dim {
+        let _ = write!(out, ",x{i}");
+    }
+    out.push_str(",norm,lyapunov,f1,f2,f3,orthogonality\n");
+    for s in &trajectory.samples {
+        let fields = std::iter::once(s.t)
+            .chain(s.x.iter().copied())
+            .chain([s.norm, s.lyapunov])
+            .chain(s.control)
+            .chain([s.orthogonality]);
+        let line: Vec<String> = fields.map(csv_number).collect();
+        out.push_str(&line.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+fn figure(
+    plan: &Plan,
+    runs: &[Run],
+    title: &str,
+    y_label: &str,
+    value: fn(&dynamics::Sample) -> f64,
+) -> Figure {
+    Figure {
+        title: format!("{title}, spec `{}`", plan.spec.name),
+        x_label: "time t".to_string(),
+        y_label: y_label.to_string(),
+        log_y: true,
+        kind: PlotKind::Line,
+        series: runs
+            .iter()
+            .map(|r| Series {
+                label: r.label(),
+                points: r
+                    .trajectory
+                    .samples
+                    .iter()
+                    .map(|s| (s.t, value(s)))
+                    .collect(),
+            })
+            .collect(),
+    }
+}
+
+/// Writes the CSVs and the two figures (SVG and PNG) into `dir`; returns the paths.
+pub fn write_outputs(plan: &Plan, runs: &[Run], dir: &Path) -> Result<Vec<PathBuf>, Failure> {
+    let mut written = Vec::new();
+    for run in runs {
+        let path = dir.join(format!("{}.csv", run.file_stem()));
+        workspace::write_atomically(&path, &csv(&run.trajectory))?;
+        written.push(path);
+    }
+    let figures = [
+        (
+            "norm",
+            figure(
+                plan,
+                runs,
+                "Closed loop ||X(t)|| (the paper's Fig. 2)",
+                "||X(t)||",
+                |s| s.norm,
+            ),
+        ),
+        (
+            "lyapunov",
+            figure(plan, runs, "Lyapunov functional V(X(t))", "V(t)", |s| {
+                s.lyapunov
+            }),
+        ),
+    ];
+    for (stem, fig) in &figures {
+        let svg = dir.join(format!("{stem}.svg"));
+        let png = dir.join(format!("{stem}.png"));
+        write_svg(fig, &svg).map_err(|e| Failure::other(e.to_string()))?;
+        write_png(fig, &png).map_err(|e| Failure::other(e.to_string()))?;
+        written.extend([svg, png]);
+    }
+    Ok(written)
+}
+
+/// A tolerance for people: 4 significant digits, trailing zeros dropped (`1e-12`, not
+/// `1.0000000000000002e-12`).
+fn short(x: f64) -> String {
+    let text = format!("{x:.3e}");
+    match text.split_once('e') {
+        Some((mantissa, exponent)) if mantissa.contains('.') => {
+            let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+            format!("{mantissa}e{exponent}")
+        }
+        _ => text,
+    }
+}
+
+/// The table printed after the runs.
+pub fn summary(plan: &Plan, runs: &[Run]) -> String {
+    let mut out = String::new();
+    let times: Vec<f64> = REPORT_TIMES
+        .iter()
+        .copied()
+        .filter(|&t| t <= plan.t_end * (1.0 + 1e-12))
+        .collect();
+    let _ = writeln!(
+        out,
+        "spec `{}` (dim X = {}), engine {}, DOP853 rtol = {}, atol = {}, t_end = {}, output every {}",
+        plan.spec.name,
+        plan.spec.dim(),
+        plan.engine.as_str(),
+        short(plan.rtol),
+        short(plan.atol),
+        plan.t_end,
+        plan.dt
+    );
+    let mut header = format!("{:<12} {:>6}", "formulation", "k");
+    for t in &times {
+        header += &format!(" {:>10}", format!("|X|(t={t})"));
+    }
+    header += &format!(
+        " {:>7} {:>8} {:>9} {:>9} {:>12} {:>12}",
+        "steps", "rejected", "rhs calls", "wall [ms]", "max V rise", "max|GG'-I|"
+    );
+    let _ = writeln!(out, "{header}");
+    for run in runs {
+        let tr = &run.trajectory;
+        let mut line = format!("{:<12} {:>6}", run.formulation.as_str(), run.gain.label);
+        for &t in &times {
+            let cell = tr
+                .norm_at(t)
+                .map_or_else(|| "-".to_string(), |v| format!("{v:.4e}"));
+            line += &format!(" {cell:>10}");
+        }
+        line += &format!(
+            " {:>7} {:>8} {:>9} {:>9.1} {:>12.3e} {:>12.3e}",
+            tr.stats.steps,
+            tr.stats.rejected,
+            tr.stats.rhs_calls,
+            tr.stats.wall_seconds * 1e3,
+            tr.max_lyapunov_increase(),
+            tr.max_orthogonality()
+        );
+        let _ = writeln!(out, "{line}");
+    }
+    out
 }

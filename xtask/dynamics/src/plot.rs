@@ -267,6 +267,8 @@ where
         .y_desc(&fig.y_label)
         .axis_desc_style(("sans-serif", 20))
         .label_style(("sans-serif", 16))
+        .x_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| tick_label(*v))
         .light_line_style(RGBColor(0, 0, 0).mix(0.05))
         .draw()
         .map_err(e)?;
@@ -329,7 +331,7 @@ where
     if fig.series.iter().any(|s| !s.label.is_empty()) {
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(legend_corner(fig))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.5))
             .label_font(("sans-serif", 18))
@@ -337,4 +339,66 @@ where
             .map_err(e)?;
     }
     Ok(())
+}
+
+/// A short tick label: the value rounded to 6 significant digits, printed in its shortest
+/// form, in scientific notation below 1e-3 or from 1e5 on (log axes otherwise print
+/// `9.999999999e-5`).
+fn tick_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let rounded: f64 = format!("{v:.5e}").parse().unwrap_or(v);
+    if (1e-3..1e5).contains(&rounded.abs()) {
+        format!("{rounded}")
+    } else {
+        format!("{rounded:e}")
+    }
+}
+
+/// The corner of the plot that the data crowds least, for the legend box.
+fn legend_corner(fig: &Figure) -> SeriesLabelPosition {
+    let (xr, yr) = ranges(fig);
+    let scale_y = |y: f64| if fig.log_y { y.log10() } else { y };
+    let (y0, y1) = (scale_y(yr.start), scale_y(yr.end));
+    let (x0, x1) = (xr.start, xr.end);
+    let mut counts = [0usize; 4]; // upper right, upper left, lower right, lower left
+    for s in &fig.series {
+        for &p in s.points.iter().filter(|&&p| usable(fig, p)) {
+            let u = (p.0 - x0) / (x1 - x0);
+            let v = (scale_y(p.1) - y0) / (y1 - y0);
+            // The legend box covers roughly a third of the width and of the height.
+            let right = u > 0.6;
+            let left = u < 0.4;
+            let top = v > 0.65;
+            let bottom = v < 0.35;
+            counts[0] += usize::from(right && top);
+            counts[1] += usize::from(left && top);
+            counts[2] += usize::from(right && bottom);
+            counts[3] += usize::from(left && bottom);
+        }
+    }
+    let best = (0..4).min_by_key(|&i| counts[i]).unwrap_or(0);
+    [
+        SeriesLabelPosition::UpperRight,
+        SeriesLabelPosition::UpperLeft,
+        SeriesLabelPosition::LowerRight,
+        SeriesLabelPosition::LowerLeft,
+    ][best]
+    .clone()
+}
+
+#[cfg(test)]
+mod label_tests {
+    use super::tick_label;
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick_label(9.999999999e-5), "1e-4");
+        assert_eq!(tick_label(0.001), "0.001");
+        assert_eq!(tick_label(1.0), "1");
+        assert_eq!(tick_label(2.5), "2.5");
+        assert_eq!(tick_label(40.0), "40");
+        assert_eq!(tick_label(1e6), "1e6");
+    }
 }

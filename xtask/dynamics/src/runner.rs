@@ -221,9 +221,15 @@ pub fn serve(
                     ),
                 ));
             }
-            let trajectory: Trajectory =
-                simulate(engine.as_ref(), &r.x0, r.t_end, r.dt, &r.options(), progress)
-                    .map_err(|e| ErrorResponse::new(ErrorKind::Integration, e.to_string()))?;
+            let trajectory: Trajectory = simulate(
+                engine.as_ref(),
+                &r.x0,
+                r.t_end,
+                r.dt,
+                &r.options(),
+                progress,
+            )
+            .map_err(|e| ErrorResponse::new(ErrorKind::Integration, e.to_string()))?;
             to_json(serde_json::to_string(&trajectory))
         }
     }
@@ -231,9 +237,7 @@ pub fn serve(
 
 /// The whole `main` of a runner: one request from stdin, one response on stdout. Exits with
 /// status 1 after writing an [`ErrorResponse`].
-pub fn runner_main(
-    make: impl Fn(&str, f64, [f64; 3]) -> Result<Box<dyn Engine>, String>,
-) {
+pub fn runner_main(make: impl Fn(&str, f64, [f64; 3]) -> Result<Box<dyn Engine>, String>) {
     let mut text = String::new();
     let answer = match std::io::stdin().read_to_string(&mut text) {
         Err(e) => Err(ErrorResponse::new(

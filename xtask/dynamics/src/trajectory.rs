@@ -61,8 +61,7 @@ impl Trajectory {
             [a, b, ..] => b.t - a.t,
             _ => 0.0,
         };
-        ((nearest.t - t).abs() <= 0.5 * spacing + 1e-12 * t.abs().max(1.0))
-            .then_some(nearest.norm)
+        ((nearest.t - t).abs() <= 0.5 * spacing + 1e-12 * t.abs().max(1.0)).then_some(nearest.norm)
     }
 
     /// The largest rise of `V` between consecutive samples, `max_i (V_{i+1} - V_i)`, clipped
@@ -194,7 +193,14 @@ mod tests {
 
     #[test]
     fn wrong_initial_length_is_refused() {
-        let err = simulate(&FreeSpin, &[0.0; 3], 1.0, 0.1, &Options::default(), &mut |_| {});
+        let err = simulate(
+            &FreeSpin,
+            &[0.0; 3],
+            1.0,
+            0.1,
+            &Options::default(),
+            &mut |_| {},
+        );
         assert!(matches!(err, Err(Error::InvalidInput { .. })));
     }
 }

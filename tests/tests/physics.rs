@@ -1,0 +1,382 @@
+//! Physics of the generated models: dissipation, energy conservation, orthogonality.
+//!
+//! - Consistent formulation: `grad V . Phi(X) = -k |w|^2` exactly (MODEL.md), checked with the
+//!   oracle's exact gradient of V and the GENERATED closed loop (paper_3x3, three_plates, and
+//!   the paper model too). Tolerance 1e-10 relative to the size of the computation,
+//!   `sum_i |dV/dX_i Phi_i| + k |w|^2`: the dot product has terms of order `|K| |wdot|` that
+//!   cancel, so this is the scale its rounding error lives on.
+//! - Paper formulation: the identity fails after truncation; the relative defect
+//!   `|grad V . Phi + k |w|^2| / (k |w|^2)` is measured and printed (median and max); the test
+//!   asserts it is finite and, for the paper spec, not at rounding level. It also checks that
+//!   the defect is exactly `w^T (S - L) wdot` (1e-10 of the terms): from MODEL.md's equations,
+//!   `grad V . Phi = w^T S wdot - w . elastic + ...` while the paper's `wdot` solves
+//!   `L wdot = ...`, so this is the only defect truncation can cause.
+//! - With `f = 0` and `alpha = 0`, `grad V . Phi(X, 0) = 0` for the consistent formulation
+//!   (energy conserved), 1e-10 relative to the sum of absolute values of the terms.
+//! - Poisson: at a rotation `G = g~ + Id`, `Gdot G^T + G Gdot^T = 0` to 1e-12 (absolute; the
+//!   entries of `Gdot` are of order `|w| <= 10`), with `Gdot` from the generated `rhs`.
+//!
+//! States are drawn from a fixed-seed xorshift generator as in `differential.rs`.
+
+use model_spec::{Formulation, Spec};
+use oracle::Evaluator;
+use std::path::Path;
+
+const CASES: usize = 1000;
+
+fn load(name: &str) -> Spec {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ has a parent")
+        .join("model-spec")
+        .join(name);
+    xtask::spec::load_spec(&path).unwrap_or_else(|e| panic!("{}: {}", path.display(), e.message))
+}
+
+/// xorshift64*, fixed seed.
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+/// A rotation matrix (row-major) from a random unit quaternion.
+fn random_rotation(rng: &mut Rng) -> [[f64; 3]; 3] {
+    let mut q = [0.0; 4];
+    loop {
+        q.iter_mut().for_each(|v| *v = rng.uniform(-1.0, 1.0));
+        let n2: f64 = q.iter().map(|v| v * v).sum();
+        if n2 > 1e-3 && n2 <= 1.0 {
+            let n = n2.sqrt();
+            q.iter_mut().for_each(|v| *v /= n);
+            break;
+        }
+    }
+    let [w, x, y, z] = q;
+    [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ]
+}
+
+fn random_state<const D: usize>(rng: &mut Rng) -> [f64; D] {
+    let n = (D - 12) / 2;
+    let mut x = [0.0; D];
+    let g = random_rotation(rng);
+    for i in 0..3 {
+        for j in 0..3 {
+            x[3 * i + j] = g[i][j] - if i == j { 1.0 } else { 0.0 };
+        }
+    }
+    for v in &mut x[9..12] {
+        *v = rng.uniform(-10.0, 10.0);
+    }
+    for k in 0..n {
+        let sign = if rng.unit() < 0.5 { -1.0 } else { 1.0 };
+        x[12 + k] = sign * 10f64.powf(rng.uniform(-2.0, -1.0));
+        x[12 + n + k] = rng.uniform(-1.0, 1.0);
+    }
+    x
+}
+
+/// `(grad V . Phi, sum_i |grad_i V Phi_i|)`.
+fn directional(grad: &[f64], phi: &[f64]) -> (f64, f64) {
+    grad.iter()
+        .zip(phi)
+        .fold((0.0, 0.0), |(s, a), (g, p)| (s + g * p, a + (g * p).abs()))
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v[v.len() / 2]
+}
+
+macro_rules! to_generated {
+    ($m:ident, $formulation:expr) => {
+        match $formulation {
+            Formulation::Paper => $m::Formulation::Paper,
+            Formulation::Consistent => $m::Formulation::Consistent,
+        }
+    };
+}
+
+/// `grad V . Phi(X)` against `-k |w|^2`; returns the relative defects per state.
+macro_rules! dissipation_defects {
+    ($module:ident, $spec:expr, $formulation:expr, $seed:expr, $tolerance:expr) => {{
+        use generated::$module as m;
+        let spec: Spec = $spec;
+        let formulation: Formulation = $formulation;
+        let mut params = m::Params::default();
+        params.formulation = to_generated!(m, formulation);
+        let model = m::Model::new(&params).unwrap();
+        let oracle =
+            Evaluator::new(&spec, formulation, spec.control.k, spec.control.alpha).unwrap();
+        let k = spec.control.k;
+        let mut rng = Rng($seed);
+        let mut defects = Vec::with_capacity(CASES);
+        let mut worst_scaled = 0.0f64;
+        let mut worst_unexplained = 0.0f64;
+        let mut rising = 0usize;
+        for case in 0..CASES {
+            let x: [f64; m::DIM] = random_state(&mut rng);
+            let grad = oracle.lyapunov_gradient(&x).unwrap();
+            let phi = model.closed_loop(&x);
+            let (vdot, size) = directional(&grad, &phi);
+            let w2 = x[9] * x[9] + x[10] * x[10] + x[11] * x[11];
+            let defect = (vdot + k * w2).abs();
+            rising += (vdot > 0.0) as usize;
+            defects.push(defect / (k * w2));
+            let scaled = defect / (size + k * w2);
+            worst_scaled = worst_scaled.max(scaled);
+            // The whole defect is explained by the two matrices (MODEL.md's equations):
+            // grad V . Phi + k |w|^2 = w^T (S - L) wdot in the paper formulation, 0 in the
+            // consistent one. A defect of any other form would be a bug, not the truncation.
+            if formulation == Formulation::Paper {
+                let c = oracle.constants();
+                let mut predicted = 0.0;
+                let mut predicted_size = 0.0;
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let t = x[9 + i] * (c.schur[i][j] - c.paper_l[i][j]) * phi[9 + j];
+                        predicted += t;
+                        predicted_size += t.abs();
+                    }
+                }
+                let unexplained = (vdot + k * w2 - predicted).abs();
+                let rel = unexplained / (size + k * w2 + predicted_size);
+                worst_unexplained = worst_unexplained.max(rel);
+                assert!(
+                    rel <= 1e-10,
+                    "{} (paper) case {case}: grad V . Phi + k|w|^2 = {:e} but w^T (S - L) wdot \
+                     = {predicted:e}\nX = {x:?}",
+                    stringify!($module),
+                    vdot + k * w2
+                );
+            }
+            if let Some(tol) = $tolerance {
+                assert!(
+                    scaled <= tol,
+                    "{} ({}) case {case}: grad V . Phi = {vdot:e}, -k|w|^2 = {:e}, \
+                     defect {defect:e} ({scaled:e} of the terms)\nX = {x:?}",
+                    stringify!($module),
+                    formulation.as_str(),
+                    -k * w2
+                );
+            }
+        }
+        (defects, worst_scaled, worst_unexplained, rising)
+    }};
+}
+
+#[test]
+fn consistent_formulation_dissipates_exactly() {
+    let tol = Some(1e-10);
+    let cases = [
+        (
+            "paper_3x3",
+            dissipation_defects!(
+                paper_3x3,
+                load("paper.toml").with_modes([3, 3]),
+                Formulation::Consistent,
+                11,
+                tol
+            ),
+        ),
+        (
+            "three_plates",
+            dissipation_defects!(
+                three_plates,
+                load("three-plates.toml"),
+                Formulation::Consistent,
+                12,
+                tol
+            ),
+        ),
+        (
+            "paper",
+            dissipation_defects!(paper, load("paper.toml"), Formulation::Consistent, 13, tol),
+        ),
+    ];
+    for (name, (defects, scaled, _, rising)) in cases {
+        let max = defects.iter().fold(0.0f64, |m, v| m.max(*v));
+        eprintln!(
+            "consistent {name:<13} |grad V.Phi + k|w|^2|: max {scaled:.1e} of the terms, \
+             max {max:.1e} of k|w|^2"
+        );
+        // grad V . Phi = -k |w|^2 < 0 at every state with w != 0.
+        assert_eq!(rising, 0, "{name}: V rises in the consistent formulation");
+    }
+}
+
+#[test]
+fn paper_formulation_misses_the_identity() {
+    let cases = [
+        (
+            "paper",
+            dissipation_defects!(
+                paper,
+                load("paper.toml"),
+                Formulation::Paper,
+                21,
+                None::<f64>
+            ),
+        ),
+        (
+            "paper_3x3",
+            dissipation_defects!(
+                paper_3x3,
+                load("paper.toml").with_modes([3, 3]),
+                Formulation::Paper,
+                22,
+                None::<f64>
+            ),
+        ),
+        (
+            "three_plates",
+            dissipation_defects!(
+                three_plates,
+                load("three-plates.toml"),
+                Formulation::Paper,
+                23,
+                None::<f64>
+            ),
+        ),
+    ];
+    for (name, (defects, _, unexplained, rising)) in cases {
+        assert!(
+            defects.iter().all(|d| d.is_finite()),
+            "{name}: non-finite defect"
+        );
+        let max = defects.iter().fold(0.0f64, |m, v| m.max(*v));
+        let med = median(defects);
+        eprintln!(
+            "paper formulation {name:<13} |grad V.Phi + k|w|^2| / (k|w|^2): median {med:.3e}, max {max:.3e}; \
+             unexplained by w^T (S - L) wdot: {unexplained:.1e} of the terms; \
+             V rising (grad V . Phi > 0) at {rising}/{CASES} states"
+        );
+        if name == "paper" {
+            // One mode per plate is far from the limit: the defect is not rounding.
+            assert!(
+                med > 1e-6,
+                "paper: the paper formulation unexpectedly dissipates exactly"
+            );
+        }
+    }
+}
+
+macro_rules! energy_conserved {
+    ($test:ident, $module:ident, $spec:expr, $seed:expr) => {
+        #[test]
+        fn $test() {
+            use generated::$module as m;
+            let spec: Spec = $spec;
+            let mut params = m::Params::default();
+            params.formulation = m::Formulation::Consistent;
+            params.alpha = [0.0; 3];
+            let model = m::Model::new(&params).unwrap();
+            let oracle =
+                Evaluator::new(&spec, Formulation::Consistent, spec.control.k, [0.0; 3]).unwrap();
+            let mut rng = Rng($seed);
+            let mut worst = 0.0f64;
+            for case in 0..CASES {
+                let x: [f64; m::DIM] = random_state(&mut rng);
+                let grad = oracle.lyapunov_gradient(&x).unwrap();
+                let phi = model.rhs(&x, &[0.0; 3]);
+                let (vdot, size) = directional(&grad, &phi);
+                let rel = vdot.abs() / size;
+                worst = worst.max(rel);
+                assert!(
+                    rel <= 1e-10,
+                    "{} case {case}: dV/dt = {vdot:e} with f = 0 ({rel:e} of the terms)\nX = {x:?}",
+                    stringify!($module)
+                );
+            }
+            eprintln!(
+                "energy {:<13} max |grad V . Phi(X, 0)| / sum |terms| = {worst:.1e}",
+                stringify!($module)
+            );
+        }
+    };
+}
+
+energy_conserved!(paper_conserves_energy, paper, load("paper.toml"), 31);
+energy_conserved!(
+    paper_3x3_conserves_energy,
+    paper_3x3,
+    load("paper.toml").with_modes([3, 3]),
+    32
+);
+energy_conserved!(
+    three_plates_conserves_energy,
+    three_plates,
+    load("three-plates.toml"),
+    33
+);
+
+macro_rules! stays_orthogonal {
+    ($test:ident, $module:ident, $seed:expr) => {
+        #[test]
+        fn $test() {
+            use generated::$module as m;
+            let mut worst = 0.0f64;
+            for formulation in Formulation::ALL {
+                let mut params = m::Params::default();
+                params.formulation = to_generated!(m, formulation);
+                let model = m::Model::new(&params).unwrap();
+                let mut rng = Rng($seed);
+                for case in 0..CASES {
+                    let x: [f64; m::DIM] = random_state(&mut rng);
+                    let f = [0, 1, 2].map(|_| rng.uniform(-10.0, 10.0));
+                    let dx = model.rhs(&x, &f);
+                    let g = |i: usize, j: usize| x[3 * i + j] + if i == j { 1.0 } else { 0.0 };
+                    let gd = |i: usize, j: usize| dx[3 * i + j];
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            // (Gdot G^T + G Gdot^T)_ij
+                            let s: f64 = (0..3)
+                                .map(|l| gd(i, l) * g(j, l) + g(i, l) * gd(j, l))
+                                .sum();
+                            worst = worst.max(s.abs());
+                            assert!(
+                                s.abs() <= 1e-12,
+                                "{} case {case}: d/dt (G G^T)_{}{} = {s:e}\nX = {x:?}",
+                                stringify!($module),
+                                i + 1,
+                                j + 1
+                            );
+                        }
+                    }
+                }
+            }
+            eprintln!(
+                "orthogonality {:<13} max |Gdot G^T + G Gdot^T| = {worst:.1e}",
+                stringify!($module)
+            );
+        }
+    };
+}
+
+stays_orthogonal!(paper_keeps_g_orthogonal, paper, 41);
+stays_orthogonal!(paper_3x3_keeps_g_orthogonal, paper_3x3, 42);
+stays_orthogonal!(three_plates_keeps_g_orthogonal, three_plates, 43);
