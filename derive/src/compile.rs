@@ -35,6 +35,9 @@ pub struct Compiled {
     pub closed_loop: Program,
     /// The Lyapunov functional.
     pub lyapunov: Program,
+    /// The Jacobians of the closed and open loop, `None` above [`crate::jacobian::MAX_MODES`]
+    /// modal coordinates.
+    pub jacobians: Option<crate::jacobian::LoweredJacobians>,
 }
 
 /// The upper triangle of a symmetric 3x3 matrix, in the order used everywhere.
@@ -57,6 +60,8 @@ pub fn compile(spec: &Spec) -> Compiled {
     let control = runtime(&mut arena, &mut constants, &mechanics.control);
     let closed_loop = runtime(&mut arena, &mut constants, &mechanics.closed_loop);
     let lyapunov = runtime(&mut arena, &mut constants, &[mechanics.lyapunov]);
+    // Before the constants program: the Jacobians hoist their own constants into the table.
+    let jacobians = crate::jacobian::lower(&mut arena, &mut constants, &mechanics);
 
     let mut l = Lowerer::constants(&mut arena);
     for &(i, j) in &UPPER {
@@ -102,6 +107,7 @@ pub fn compile(spec: &Spec) -> Compiled {
         control,
         closed_loop,
         lyapunov,
+        jacobians,
     }
 }
 

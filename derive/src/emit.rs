@@ -111,6 +111,55 @@ fn statements(program: &Program, prefix: &str, ctx: Context) -> (TokenStream, Ve
     (body, outputs)
 }
 
+/// As [`statements`], but the temporaries are the entries of one local array `t` instead of
+/// one `let` each. Thousands of `let`s in one function nest as many lexical scopes, and LLVM's
+/// debug-info emission recurses once per scope: a debug build of a model whose constructor has
+/// the Jacobians' constants (~5000 temporaries at 3x3 modes) overflows rustc's stack. Used for
+/// the constructor and the Jacobian functions, whose size grows as `N^2`.
+fn array_statements(program: &Program, ctx: Context) -> (TokenStream, Vec<TokenStream>) {
+    let o = |x: Operand| match x {
+        Operand::Temp(i) => {
+            let i = idx(i as usize);
+            quote!(t[#i])
+        }
+        other => operand(other, "t", ctx),
+    };
+    let mut body = TokenStream::new();
+    let n = program.instrs.len();
+    if n > 0 {
+        let n = idx(n);
+        body.extend(quote!(let mut t = [0.0f64; #n];));
+    }
+    for (i, instr) in program.instrs.iter().enumerate() {
+        let i = idx(i);
+        let rhs = match *instr {
+            Instr::Add(a, b) => {
+                let (a, b) = (o(a), o(b));
+                quote!(#a + #b)
+            }
+            Instr::Sub(a, b) => {
+                let (a, b) = (o(a), o(b));
+                quote!(#a - #b)
+            }
+            Instr::Mul(a, b) => {
+                let (a, b) = (o(a), o(b));
+                quote!(#a * #b)
+            }
+            Instr::Div(a, b) => {
+                let (a, b) = (o(a), o(b));
+                quote!(#a / #b)
+            }
+            Instr::Neg(a) => {
+                let a = o(a);
+                quote!(-#a)
+            }
+        };
+        body.extend(quote!(t[#i] = #rhs;));
+    }
+    let outputs = program.outputs.iter().map(|&op| o(op)).collect();
+    (body, outputs)
+}
+
 fn param_access(p: Param) -> TokenStream {
     let idx = |i: usize| idx(i);
     match p {
@@ -245,7 +294,7 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
             quote!(let #id = ainv[#k];)
         })
         .collect();
-    let (const_body, const_out) = statements(&c.constant_program, "t", Context::Constructor);
+    let (const_body, const_out) = array_statements(&c.constant_program, Context::Constructor);
     let const_names: Vec<TokenStream> = (0..c.constants.slots.len())
         .map(|i| {
             let id = format_ident!("c{}", i);
@@ -272,7 +321,10 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
     let ctl_ops = ops(&c.control);
     let v_ops = ops(&c.lyapunov);
 
-    let doc_lines = doc_lines(doc);
+    let (jacobian_doc, jacobian_fns) = jacobians(c);
+    let doc = format!("{}\n\n{jacobian_doc}", doc.trim_end());
+    let emits_jacobians = c.jacobians.is_some();
+    let doc_lines = doc_lines(&doc);
     let tokens = quote! {
         #(#![doc = #doc_lines])*
         #![allow(non_snake_case, unused_parens, clippy::all)]
@@ -285,6 +337,8 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
         pub const PLATES: usize = #plates;
         /// Number of precomputed constants of a `Model`.
         pub const CONSTANTS: usize = #n_constants;
+        /// Whether the Jacobian functions are emitted (only for at most 64 modal coordinates).
+        pub const JACOBIANS: bool = #emits_jacobians;
 
         /// How the 3x3 matrix `A` of `A wdot = ...` is formed.
         #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -495,9 +549,94 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
                 #v_body
                 #v_out
             }
+
+            #jacobian_fns
         }
     };
     format_file(tokens)
+}
+
+/// The module-doc paragraph on the Jacobians and the three Jacobian functions (none above
+/// [`crate::jacobian::MAX_MODES`] modal coordinates).
+fn jacobians(c: &Compiled) -> (String, TokenStream) {
+    let max = crate::jacobian::MAX_MODES;
+    let Some(j) = &c.jacobians else {
+        let doc = format!(
+            " Jacobians: not emitted, this model has {} modal coordinates and the limit is {max}\n \
+             (the q-block of the Jacobian is dense, its size grows as N^2).\n",
+            c.spec.modal_count()
+        );
+        return (doc, TokenStream::new());
+    };
+    let dim = c.spec.dim();
+    let doc = format!(
+        " Jacobians (symbolic derivatives of the same expressions, lowered with the same constants):\n \
+         `closed_loop_jacobian` {} of {} entries structurally nonzero, `rhs_jacobian_state` {} of\n \
+         {}, `rhs_jacobian_torque` {} of {}. They are emitted only for at most {max} modal\n \
+         coordinates: the q-block is dense (every qddot_k depends on every q_j through wdot), so\n \
+         the number of entries grows as N^2.\n",
+        j.closed_loop.entries.len(),
+        dim * dim,
+        j.rhs_state.entries.len(),
+        dim * dim,
+        j.rhs_torque.entries.len(),
+        dim * 3,
+    );
+    let function = |lj: &crate::jacobian::LoweredJacobian, what: &str| {
+        let (body, out) = array_statements(&lj.program, Context::StateFunction);
+        let rows: Vec<_> = lj.entries.iter().map(|&(r, _)| idx(r)).collect();
+        let cols: Vec<_> = lj.entries.iter().map(|&(_, c)| idx(c)).collect();
+        let n = lj.program.op_count();
+        let summary = format!(
+            "{what}, written into `jac` (`jac[i][j]` = d output i / d input j); every entry is \
+             written, the {} structurally nonzero ones computed, the others set to 0.",
+            lj.entries.len()
+        );
+        let cost = format!(
+            "Cost per call: {} additions, {} multiplications, {} divisions, {} negations.",
+            n.add, n.mul, n.div, n.neg
+        );
+        (summary, cost, body, rows, cols, out)
+    };
+    let (cl_doc, cl_cost, cl_body, cl_r, cl_c, cl_out) = function(
+        &j.closed_loop,
+        "Jacobian of the closed loop `d Phi(X, G(X)) / dX`",
+    );
+    let (xs_doc, xs_cost, xs_body, xs_r, xs_c, xs_out) =
+        function(&j.rhs_state, "Jacobian of the open loop `d Phi(X, f) / dX`");
+    let (fs_doc, fs_cost, fs_body, fs_r, fs_c, fs_out) = function(
+        &j.rhs_torque,
+        "Jacobian of the open loop `d Phi(X, f) / df`",
+    );
+    let tokens = quote! {
+        #[doc = #cl_doc]
+        #[doc = #cl_cost]
+        pub fn closed_loop_jacobian(&self, x: &[f64; DIM], jac: &mut [[f64; DIM]; DIM]) {
+            let _ = x;
+            #cl_body
+            *jac = [[0.0; DIM]; DIM];
+            #(jac[#cl_r][#cl_c] = #cl_out;)*
+        }
+
+        #[doc = #xs_doc]
+        #[doc = #xs_cost]
+        pub fn rhs_jacobian_state(&self, x: &[f64; DIM], f: &[f64; 3], jac: &mut [[f64; DIM]; DIM]) {
+            let _ = (x, f);
+            #xs_body
+            *jac = [[0.0; DIM]; DIM];
+            #(jac[#xs_r][#xs_c] = #xs_out;)*
+        }
+
+        #[doc = #fs_doc]
+        #[doc = #fs_cost]
+        pub fn rhs_jacobian_torque(&self, x: &[f64; DIM], f: &[f64; 3], jac: &mut [[f64; 3]; DIM]) {
+            let _ = (x, f);
+            #fs_body
+            *jac = [[0.0; 3]; DIM];
+            #(jac[#fs_r][#fs_c] = #fs_out;)*
+        }
+    };
+    (doc, tokens)
 }
 
 /// One doc attribute per line, so that the formatter prints `//!` lines.

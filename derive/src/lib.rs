@@ -10,6 +10,7 @@ pub mod compile;
 pub mod emit;
 pub mod expr;
 pub mod integrals;
+pub mod jacobian;
 pub mod lower;
 pub mod mechanics;
 pub mod params;

@@ -1,14 +1,840 @@
-//! `cargo xtask analyze` (not implemented yet).
+//! `cargo xtask analyze`: linearise the closed loop at the equilibrium `X = 0` and report which
+//! modes the feedback damps — the paper's open question (dissipativity is proved, asymptotic
+//! stability is not) answered per configuration.
+//!
+//! The linearisation is built on the attitude manifold (`6 + 2N` states, see [`linear`]) from
+//! the oracle's constants; the full `12 + 2N` Jacobian of the oracle's closed loop is computed
+//! as a check: its spectrum is the reduced one plus six zeros from the directions of `g~` that
+//! leave SO(3).
+//!
+//! Modes the feedback cannot reach stay on the imaginary axis. At an eigenvalue `i omega` the
+//! rate `w` must vanish (the feedback only dissipates through `w`), hence `theta = 0` and
+//! `B Omega q = 0` with `Omega q = omega^2 q`: `q` lives in one group of modes of equal
+//! frequency `kappa/mu = omega^2`, and its coefficients `c` satisfy `sum c_k b_k = 0`. So the
+//! unreachable modes are, per equal-frequency group, the null space of the `3 x r` matrix of
+//! its couplings: a single mode with `b_k = 0`, or a combination such as
+//! "plate-1 (1,1) minus plate-2 (1,1)" of mirror-image plates.
+
+pub mod linear;
 
 use crate::Failure;
+use crate::workspace;
+use linear::Complex64;
+use model_spec::{Formulation, Spec};
+use nalgebra::DMatrix;
+use oracle::{Evaluator, PlateConstants};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 /// Options of `cargo xtask analyze`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The spec file (default: model-spec/paper.toml in the workspace).
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// Override every plate's mode grid, e.g. `2x2`.
+    #[arg(long, value_parser = model_spec::parse_modes)]
+    pub modes: Option<[u32; 2]>,
+    /// `paper` (A = L) or `consistent` (A = S); default: the spec's.
+    #[arg(long, value_parser = parse_formulation)]
+    pub formulation: Option<Formulation>,
+    /// Damping gain k (>= 0); default: the spec's.
+    #[arg(long, allow_negative_numbers = true)]
+    pub k: Option<f64>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the spectrum in the complex plane to this file (`.svg` or `.png`).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+fn parse_formulation(text: &str) -> Result<Formulation, String> {
+    Formulation::from_name(text)
+        .ok_or_else(|| format!("expected `paper` or `consistent`, found `{text}`"))
+}
+
+/// `|Re| <= TOLERANCE * spectral radius` counts as on the imaginary axis.
+pub const TOLERANCE: f64 = 1e-9;
+/// Modal frequencies `kappa/mu` equal within this relative difference form one group.
+pub const FREQUENCY_TOLERANCE: f64 = 1e-12;
+/// A coupling `|b_k| <= COUPLING_TOLERANCE * max |b|` vanishes (quadrature leaves ~1e-16).
+pub const COUPLING_TOLERANCE: f64 = 1e-9;
+/// Step of the central differences of the full Jacobian (exact for the quadratic closed loop).
+const STEP: f64 = 1e-6;
+
+/// Where an eigenvalue lies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// `Re < -tol`: the mode decays.
+    Damped,
+    /// `|Re| <= tol`: on the imaginary axis.
+    Undamped,
+    /// `Re > tol`: the mode grows (possible only where dissipativity fails, i.e. the paper
+    /// formulation after truncation).
+    Growing,
+}
+
+impl Status {
+    fn as_str(self) -> &'static str {
+        match self {
+            Status::Damped => "damped",
+            Status::Undamped => "UNDAMPED",
+            Status::Growing => "GROWING",
+        }
+    }
+}
+
+/// One eigenvalue of the reduced linearisation.
+#[derive(Clone, Debug)]
+pub struct Eigenvalue {
+    /// Real part (1/s).
+    pub re: f64,
+    /// Imaginary part (rad/s).
+    pub im: f64,
+    /// Where it lies.
+    pub status: Status,
+    /// The coordinates that dominate its eigenvector: a body axis or a plate mode.
+    pub mode: String,
+}
+
+impl Eigenvalue {
+    /// Decay rate `-Re` (1/s).
+    pub fn decay_rate(&self) -> f64 {
+        -self.re
+    }
+
+    /// Angular frequency `|Im|` (rad/s).
+    pub fn angular_frequency(&self) -> f64 {
+        self.im.abs()
+    }
+
+    /// Frequency `|Im| / 2 pi` (Hz).
+    pub fn frequency(&self) -> f64 {
+        self.im.abs() / (2.0 * std::f64::consts::PI)
+    }
+}
+
+/// A modal motion that does not reach the body: `sum_k c_k q_k` with `sum_k c_k b_k = 0`
+/// inside one group of equal modal frequencies.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unreachable {
+    /// `kappa/mu` of the group: the motion oscillates at `omega = sqrt(kappa/mu)`.
+    pub omega_squared: f64,
+    /// The modes with a nonzero coefficient, as indices into the modal coordinates.
+    pub modes: Vec<usize>,
+    /// Their coefficients `c_k` (the largest in magnitude is 1 or leading entries are 1).
+    pub coefficients: Vec<f64>,
+    /// Human-readable reason.
+    pub reason: String,
+}
+
+/// An undamped eigenvalue with its explanation.
+#[derive(Clone, Debug)]
+pub struct Undamped {
+    /// Real part (at rounding level).
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+    /// Why the feedback does not reach it.
+    pub reason: String,
+    /// The modes involved (`plate-1 (1,1)`), empty when unexplained.
+    pub modes: Vec<String>,
+    /// The coefficients of the combination, one per entry of `modes`.
+    pub coefficients: Vec<f64>,
+}
+
+/// The result of the analysis.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    /// The spec's name.
+    pub spec: String,
+    /// Formulation analysed.
+    pub formulation: Formulation,
+    /// Damping gain.
+    pub k: f64,
+    /// Attitude weights.
+    pub alpha: [f64; 3],
+    /// Names of the modal coordinates, `plate-1 (1,1)`, in state order.
+    pub mode_names: Vec<String>,
+    /// The `6 + 2N` eigenvalues of the reduced linearisation, slowest decay first.
+    pub eigenvalues: Vec<Eigenvalue>,
+    /// The undamped eigenvalues with their reasons (one entry per eigenvalue).
+    pub undamped: Vec<Undamped>,
+    /// The unreachable modal motions found from the couplings alone.
+    pub unreachable: Vec<Unreachable>,
+    /// The `12 + 2N` eigenvalues of the full Jacobian.
+    pub full_eigenvalues: Vec<Complex64>,
+    /// Largest distance between the reduced eigenvalues and the full ones after removing the
+    /// six smallest in magnitude (greedy nearest matching).
+    pub full_mismatch: f64,
+    /// Largest magnitude of the six removed eigenvalues (should be rounding level).
+    pub removed_zeros: f64,
+    /// Absolute tolerance on `Re` used for the classification.
+    pub tolerance: f64,
+}
+
+impl Analysis {
+    /// The slowest damped eigenvalue (smallest decay rate), if any eigenvalue is damped.
+    pub fn slowest_damped(&self) -> Option<&Eigenvalue> {
+        self.eigenvalues
+            .iter()
+            .filter(|e| e.status == Status::Damped)
+            .min_by(|a, b| a.decay_rate().total_cmp(&b.decay_rate()))
+    }
+
+    /// Number of undamped modes: conjugate pairs count once, real eigenvalues once each.
+    pub fn undamped_mode_count(&self) -> usize {
+        self.undamped.iter().filter(|u| u.im >= 0.0).count()
+    }
+
+    /// Number of growing eigenvalues.
+    pub fn growing_count(&self) -> usize {
+        self.eigenvalues
+            .iter()
+            .filter(|e| e.status == Status::Growing)
+            .count()
+    }
+}
 
 /// Runs the task.
-pub fn run(_args: &Args) -> Result<(), Failure> {
-    Err(Failure::other(
-        "`cargo xtask analyze` is not implemented yet",
-    ))
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let root = workspace::root();
+    let path = args
+        .spec
+        .clone()
+        .unwrap_or_else(|| root.join("model-spec/paper.toml"));
+    let mut spec = crate::spec::load_spec(&path)?;
+    if let Some(m) = args.modes {
+        spec = spec.with_modes(m);
+    }
+    let formulation = args.formulation.unwrap_or(spec.formulation);
+    let k = args.k.unwrap_or(spec.control.k);
+    if let Some(file) = &args.plot {
+        plot_extension(file)?;
+    }
+    let analysis = analyze(&spec, formulation, k)?;
+    if args.json {
+        println!("{}", json_report(&analysis));
+    } else {
+        print!("{}", text_report(&analysis));
+    }
+    if let Some(file) = &args.plot {
+        plot(&analysis, file)?;
+        if !args.json {
+            println!("\nspectrum plotted to {}", file.display());
+        }
+    }
+    Ok(())
+}
+
+/// Names of the modal coordinates: `plate-1 (1,1)`.
+pub fn mode_names(spec: &Spec) -> Vec<String> {
+    spec.plates
+        .iter()
+        .flat_map(|p| {
+            p.mode_numbers()
+                .map(move |(m, n)| format!("{} ({m},{n})", p.name))
+        })
+        .collect()
+}
+
+/// Linearises the closed loop of `spec` in `formulation` with gain `k` (the spec's alpha) and
+/// classifies every eigenvalue.
+pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis, Failure> {
+    if !k.is_finite() || k < 0.0 {
+        return Err(Failure::input(format!(
+            "the gain k must be finite and >= 0, found {k}"
+        )));
+    }
+    let alpha = spec.control.alpha;
+    let evaluator = Evaluator::new(spec, formulation, k, alpha)
+        .map_err(|e| Failure::input(format!("spec `{}`: {e}", spec.name)))?;
+    let constants = evaluator.constants();
+    let names = mode_names(spec);
+
+    let reduced = linear::reduced_jacobian(constants, k, alpha);
+    let reduced_values = linear::eigenvalues(&reduced);
+    let radius = reduced_values.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let tolerance = TOLERANCE * radius.max(f64::MIN_POSITIVE);
+
+    let mut eigenvalues: Vec<Eigenvalue> = reduced_values
+        .iter()
+        .map(|&z| Eigenvalue {
+            re: z.re,
+            im: z.im,
+            status: if z.re < -tolerance {
+                Status::Damped
+            } else if z.re > tolerance {
+                Status::Growing
+            } else {
+                Status::Undamped
+            },
+            mode: dominant_coordinates(&reduced, z, &names),
+        })
+        .collect();
+    // Slowest decay first: descending real part, then descending imaginary part.
+    eigenvalues.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+
+    let unreachable = unreachable_modes(constants, &names);
+    let mut undamped = explain_undamped(&eigenvalues, &unreachable, &names, k, alpha);
+    // Lowest frequency first, +i before -i.
+    undamped.sort_by(|a, b| {
+        a.im.abs()
+            .total_cmp(&b.im.abs())
+            .then(b.im.total_cmp(&a.im))
+    });
+
+    let full = linear::full_jacobian(&evaluator, STEP)
+        .map_err(|e| Failure::other(format!("full Jacobian: {e}")))?;
+    let full_eigenvalues = linear::eigenvalues(&full);
+    let (full_mismatch, removed_zeros) = compare_spectra(&reduced_values, &full_eigenvalues);
+
+    Ok(Analysis {
+        spec: spec.name.clone(),
+        formulation,
+        k,
+        alpha,
+        mode_names: names,
+        eigenvalues,
+        undamped,
+        unreachable,
+        full_eigenvalues,
+        full_mismatch,
+        removed_zeros,
+        tolerance,
+    })
+}
+
+/// Removes the `full.len() - reduced.len()` eigenvalues of `full` smallest in magnitude and
+/// matches the rest to `reduced` greedily by distance; returns the largest matched distance and
+/// the largest magnitude removed.
+pub fn compare_spectra(reduced: &[Complex64], full: &[Complex64]) -> (f64, f64) {
+    let mut full: Vec<Complex64> = full.to_vec();
+    full.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
+    let extra = full.len().saturating_sub(reduced.len());
+    let removed = full[..extra].iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let mut rest: Vec<Option<Complex64>> = full[extra..].iter().copied().map(Some).collect();
+    let mut worst: f64 = 0.0;
+    for &z in reduced {
+        let best = rest
+            .iter()
+            .enumerate()
+            .filter_map(|(i, w)| w.map(|w| (i, (w - z).norm())))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        match best {
+            Some((i, d)) => {
+                rest[i] = None;
+                worst = worst.max(d);
+            }
+            None => worst = f64::INFINITY,
+        }
+    }
+    (worst, removed)
+}
+
+/// Which coordinates dominate the eigenvector of `lambda`: the body axis `i` (weight
+/// `|theta_i|^2 + |w_i|^2`) or the plate mode `k` (`|q_k|^2 + |qdot_k|^2`). Two names when the
+/// second is at least half as large as the first.
+fn dominant_coordinates(reduced: &DMatrix<f64>, lambda: Complex64, names: &[String]) -> String {
+    let n = names.len();
+    let v = linear::eigenvector(reduced, lambda);
+    let mut weights: Vec<(f64, String)> = (0..3)
+        .map(|i| {
+            (
+                v[i].norm_sqr() + v[3 + i].norm_sqr(),
+                format!("body axis e{}", i + 1),
+            )
+        })
+        .collect();
+    for (kk, name) in names.iter().enumerate() {
+        weights.push((
+            v[6 + kk].norm_sqr() + v[6 + n + kk].norm_sqr(),
+            name.clone(),
+        ));
+    }
+    // Stable sort: ties keep state order, and two names are printed in state order.
+    let mut order: Vec<usize> = (0..weights.len()).collect();
+    order.sort_by(|&a, &b| weights[b].0.total_cmp(&weights[a].0));
+    match order.as_slice() {
+        [first, second, ..] if weights[*second].0 >= 0.5 * weights[*first].0 => {
+            let (a, b) = (*first.min(second), *first.max(second));
+            format!("{} + {}", weights[a].1, weights[b].1)
+        }
+        [first, ..] => weights[*first].1.clone(),
+        [] => String::new(),
+    }
+}
+
+/// The modal motions that do not reach the body, from the couplings: per group of equal
+/// frequency `kappa/mu`, first every mode whose `b_k` vanishes, then the null space of the
+/// `3 x r` matrix of the remaining couplings (in reduced row echelon form, so that mirror-image
+/// plates give `(1, -1)`).
+pub fn unreachable_modes(c: &PlateConstants, names: &[String]) -> Vec<Unreachable> {
+    let n = c.modal_count();
+    let omega2: Vec<f64> = c.kappa.iter().zip(&c.mu).map(|(k, m)| k / m).collect();
+    let norm = |b: &[f64; 3]| b.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let b_max = c.b.iter().map(norm).fold(0.0, f64::max);
+    let vanishing = |k: usize| norm(&c.b[k]) <= COUPLING_TOLERANCE * b_max;
+
+    // Groups of equal frequency, in order of first appearance.
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for k in 0..n {
+        match groups.iter_mut().find(|g| {
+            let w = omega2[g[0]];
+            (omega2[k] - w).abs() <= FREQUENCY_TOLERANCE * w.abs().max(omega2[k].abs())
+        }) {
+            Some(g) => g.push(k),
+            None => groups.push(vec![k]),
+        }
+    }
+
+    let mut out = Vec::new();
+    for group in &groups {
+        let w2 = omega2[group[0]];
+        for &k in group.iter().filter(|&&k| vanishing(k)) {
+            out.push(Unreachable {
+                omega_squared: w2,
+                modes: vec![k],
+                coefficients: vec![1.0],
+                reason: format!(
+                    "coupling b_k of {} vanishes: the mode exerts no torque on the body",
+                    names[k]
+                ),
+            });
+        }
+        let coupled: Vec<usize> = group.iter().copied().filter(|&k| !vanishing(k)).collect();
+        if coupled.len() < 2 {
+            continue;
+        }
+        for c_vec in null_space(&coupled.iter().map(|&k| c.b[k]).collect::<Vec<_>>(), b_max) {
+            let (modes, coefficients): (Vec<usize>, Vec<f64>) = coupled
+                .iter()
+                .zip(&c_vec)
+                .filter(|(_, c)| c.abs() > 1e-9)
+                .map(|(&k, &c)| (k, c))
+                .unzip();
+            let members: Vec<&str> = group.iter().map(|&k| names[k].as_str()).collect();
+            let reason = format!(
+                "equal modal frequencies ({}) whose couplings are linearly dependent: \
+                 the combination {} does not reach the body (sum c_k b_k = 0)",
+                members.join(", "),
+                combination(&modes, &coefficients, names)
+            );
+            out.push(Unreachable {
+                omega_squared: w2,
+                modes,
+                coefficients,
+                reason,
+            });
+        }
+    }
+    out
+}
+
+/// The null space of the `3 x r` matrix with columns `b`, one vector per row, in reduced row
+/// echelon form. Singular values below `COUPLING_TOLERANCE * scale` count as zero.
+fn null_space(b: &[[f64; 3]], scale: f64) -> Vec<Vec<f64>> {
+    let r = b.len();
+    // Pad to at least r rows so that the SVD returns the full r x r V^T.
+    let rows = r.max(3);
+    let m = DMatrix::from_fn(rows, r, |i, j| if i < 3 { b[j][i] } else { 0.0 });
+    let svd = m.svd(false, true);
+    let Some(v_t) = svd.v_t else {
+        return Vec::new();
+    };
+    let mut basis: Vec<Vec<f64>> = svd
+        .singular_values
+        .iter()
+        .enumerate()
+        .filter(|&(_, &s)| s <= COUPLING_TOLERANCE * scale)
+        .map(|(i, _)| v_t.row(i).iter().copied().collect())
+        .collect();
+    rref(&mut basis);
+    basis
+}
+
+/// Reduced row echelon form in place (partial pivoting); entries below 1e-12 become 0.
+fn rref(rows: &mut [Vec<f64>]) {
+    let Some(width) = rows.first().map(Vec::len) else {
+        return;
+    };
+    let mut lead = 0;
+    for col in 0..width {
+        if lead == rows.len() {
+            break;
+        }
+        let pivot = (lead..rows.len())
+            .max_by(|&a, &b| rows[a][col].abs().total_cmp(&rows[b][col].abs()))
+            .unwrap_or(lead);
+        if rows[pivot][col].abs() < 1e-9 {
+            continue;
+        }
+        rows.swap(lead, pivot);
+        let p = rows[lead][col];
+        rows[lead].iter_mut().for_each(|x| *x /= p);
+        let pivot_row = rows[lead].clone();
+        for (i, row) in rows.iter_mut().enumerate() {
+            if i != lead {
+                let f = row[col];
+                row.iter_mut()
+                    .zip(&pivot_row)
+                    .for_each(|(x, p)| *x -= f * p);
+            }
+        }
+        lead += 1;
+    }
+    for x in rows.iter_mut().flatten() {
+        if x.abs() < 1e-12 {
+            *x = 0.0;
+        }
+    }
+}
+
+/// `plate-1 (1,1) minus plate-2 (1,1)`, `plate-1 (1,1) - 0.5 plate-3 (1,1)`.
+fn combination(modes: &[usize], coefficients: &[f64], names: &[String]) -> String {
+    let mut out = String::new();
+    for (i, (&k, &c)) in modes.iter().zip(coefficients).enumerate() {
+        let unit = (c.abs() - 1.0).abs() < 1e-9;
+        let magnitude = if unit {
+            String::new()
+        } else {
+            format!("{} ", short(c.abs()))
+        };
+        let _ = match (i, c < 0.0) {
+            (0, false) => write!(out, "{magnitude}{}", names[k]),
+            (0, true) => write!(out, "-{magnitude}{}", names[k]),
+            (_, false) if unit => write!(out, " plus {}", names[k]),
+            (_, true) if unit => write!(out, " minus {}", names[k]),
+            (_, false) => write!(out, " + {magnitude}{}", names[k]),
+            (_, true) => write!(out, " - {magnitude}{}", names[k]),
+        };
+    }
+    out
+}
+
+/// Matches each undamped eigenvalue to an unreachable motion of the same frequency (each
+/// motion accounts for one eigenvalue with `Im > 0` and one with `Im < 0`).
+fn explain_undamped(
+    eigenvalues: &[Eigenvalue],
+    unreachable: &[Unreachable],
+    names: &[String],
+    k: f64,
+    alpha: [f64; 3],
+) -> Vec<Undamped> {
+    // used[i] = (positive slot taken, negative slot taken)
+    let mut used = vec![(false, false); unreachable.len()];
+    let mut out = Vec::new();
+    for e in eigenvalues.iter().filter(|e| e.status == Status::Undamped) {
+        let omega = e.im.abs();
+        let positive = e.im >= 0.0;
+        let found = unreachable.iter().enumerate().position(|(i, u)| {
+            let w = u.omega_squared.sqrt();
+            let slot = if positive { used[i].0 } else { used[i].1 };
+            !slot && (w - omega).abs() <= 1e-6 * w.max(1e-300)
+        });
+        match found {
+            Some(i) => {
+                if positive {
+                    used[i].0 = true;
+                } else {
+                    used[i].1 = true;
+                }
+                let u = &unreachable[i];
+                out.push(Undamped {
+                    re: e.re,
+                    im: e.im,
+                    reason: u.reason.clone(),
+                    modes: u.modes.iter().map(|&k| names[k].clone()).collect(),
+                    coefficients: u.coefficients.clone(),
+                });
+            }
+            None => {
+                let reason = if k == 0.0 {
+                    "no damping: the gain k is 0".to_string()
+                } else if omega == 0.0 || alpha.contains(&0.0) {
+                    "rigid-body motion not restored: an attitude weight alpha_i is 0".to_string()
+                } else {
+                    "undamped, but not explained by a vanishing coupling or an equal-frequency \
+                     group"
+                        .to_string()
+                };
+                out.push(Undamped {
+                    re: e.re,
+                    im: e.im,
+                    reason,
+                    modes: Vec::new(),
+                    coefficients: Vec::new(),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// A number with 6 significant digits, without trailing zeros.
+fn short(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    if x.abs() >= 1e-4 && x.abs() < 1e6 {
+        let digits = (5 - x.abs().log10().floor() as i32).max(0) as usize;
+        let s = format!("{x:.digits$}");
+        let s = if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        };
+        if s == "-0" { "0".into() } else { s }
+    } else {
+        format!("{x:.5e}")
+    }
+}
+
+/// The readable report: headline, eigenvalue table, undamped list, the full-Jacobian check.
+pub fn text_report(a: &Analysis) -> String {
+    let mut out = String::new();
+    let n = a.mode_names.len();
+    let _ = writeln!(
+        out,
+        "spec `{}`, formulation {}, k = {}, alpha = ({}, {}, {}): closed loop linearised at X = 0 \
+         on the attitude manifold, {} states (theta, w, q, qdot)",
+        a.spec,
+        a.formulation,
+        short(a.k),
+        short(a.alpha[0]),
+        short(a.alpha[1]),
+        short(a.alpha[2]),
+        6 + 2 * n
+    );
+    let _ = writeln!(out);
+    let growing = a.growing_count();
+    if growing > 0 {
+        let _ = writeln!(
+            out,
+            "UNSTABLE: {growing} eigenvalue{} with Re > 0 (the linearisation grows)",
+            if growing == 1 { "" } else { "s" }
+        );
+    }
+    let undamped = a.undamped_mode_count();
+    let slowest = match a.slowest_damped() {
+        Some(e) => format!(
+            "{} 1/s (mode {}, lambda = {} {} {}i)",
+            short(e.decay_rate()),
+            e.mode,
+            short(e.re),
+            if e.im < 0.0 { "-" } else { "+" },
+            short(e.im.abs())
+        ),
+        None => "none (no eigenvalue is damped)".into(),
+    };
+    if undamped > 0 {
+        let _ = writeln!(
+            out,
+            "{undamped} mode{} undamped; slowest decay among damped: {slowest}",
+            if undamped == 1 { "" } else { "s" }
+        );
+    } else {
+        let _ = writeln!(out, "slowest decay rate: {slowest}");
+    }
+    let _ = writeln!(out);
+    let _ = writeln!(
+        out,
+        "eigenvalues (decay = -Re in 1/s; omega = |Im| in rad/s; f = |Im|/2pi in Hz; \
+         undamped when |Re| <= {:.1e}):",
+        a.tolerance
+    );
+    let _ = writeln!(
+        out,
+        "  {:>14} {:>14} {:>12} {:>12} {:>12}  {:<9} mode",
+        "Re", "Im", "decay", "omega", "f", "status"
+    );
+    for e in &a.eigenvalues {
+        let _ = writeln!(
+            out,
+            "  {:>14} {:>14} {:>12} {:>12} {:>12}  {:<9} {}",
+            format!("{:.6e}", e.re),
+            format!("{:.6e}", e.im),
+            short(e.decay_rate()),
+            short(e.angular_frequency()),
+            short(e.frequency()),
+            e.status.as_str(),
+            e.mode
+        );
+    }
+    let _ = writeln!(out);
+    if a.undamped.is_empty() {
+        let _ = writeln!(out, "undamped: none, every mode decays");
+    } else {
+        let _ = writeln!(out, "undamped:");
+        for u in &a.undamped {
+            let _ = writeln!(
+                out,
+                "  lambda = {:.3e} {} {}i (omega = {} rad/s, f = {} Hz): {}",
+                u.re,
+                if u.im < 0.0 { "-" } else { "+" },
+                short(u.im.abs()),
+                short(u.im.abs()),
+                short(u.im.abs() / (2.0 * std::f64::consts::PI)),
+                u.reason
+            );
+        }
+    }
+    let _ = writeln!(out);
+    let _ = writeln!(
+        out,
+        "check: full {d}x{d} Jacobian (central differences of the oracle): the {z} eigenvalues \
+         of the directions leaving SO(3) are at most {:.1e}, the other {r} match the reduced \
+         ones to {:.1e}",
+        a.removed_zeros,
+        a.full_mismatch,
+        d = 12 + 2 * n,
+        z = a.full_eigenvalues.len() - a.eigenvalues.len(),
+        r = a.eigenvalues.len(),
+    );
+    out
+}
+
+/// The `--json` object.
+pub fn json_report(a: &Analysis) -> serde_json::Value {
+    use serde_json::json;
+    let eigenvalues: Vec<_> = a
+        .eigenvalues
+        .iter()
+        .map(|e| {
+            json!({
+                "re": e.re,
+                "im": e.im,
+                "decay_rate": e.decay_rate(),
+                "angular_frequency": e.angular_frequency(),
+                "frequency_hz": e.frequency(),
+                "status": match e.status {
+                    Status::Damped => "damped",
+                    Status::Undamped => "undamped",
+                    Status::Growing => "growing",
+                },
+                "mode": e.mode,
+            })
+        })
+        .collect();
+    let undamped: Vec<_> = a
+        .undamped
+        .iter()
+        .map(|u| {
+            json!({
+                "re": u.re,
+                "im": u.im,
+                "reason": u.reason,
+                "modes": u.modes,
+                "coefficients": u.coefficients,
+            })
+        })
+        .collect();
+    json!({
+        "spec": a.spec,
+        "formulation": a.formulation.as_str(),
+        "k": a.k,
+        "alpha": a.alpha,
+        "eigenvalues": eigenvalues,
+        "undamped": undamped,
+        "undamped_modes": a.undamped_mode_count(),
+        "growing": a.growing_count(),
+        "slowest_decay_rate": a.slowest_damped().map(Eigenvalue::decay_rate),
+        "tolerance": a.tolerance,
+        "full_jacobian": {
+            "dim": a.full_eigenvalues.len(),
+            "removed_zeros_max": a.removed_zeros,
+            "mismatch": a.full_mismatch,
+        },
+    })
+}
+
+/// `svg` or `png` from the file name; anything else is bad input.
+fn plot_extension(path: &Path) -> Result<String, Failure> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if ext == "svg" || ext == "png" {
+        Ok(ext)
+    } else {
+        Err(Failure::input(format!(
+            "--plot {}: the file must end in .svg or .png",
+            path.display()
+        )))
+    }
+}
+
+/// Writes the spectrum (x = Re, y = Im) as SVG or PNG by the file's extension.
+pub fn plot(a: &Analysis, path: &Path) -> Result<(), Failure> {
+    use dynamics::plot::{Figure, PlotKind, Series, write_png, write_svg};
+    let ext = plot_extension(path)?;
+    let mut series = Vec::new();
+    for (status, label) in [
+        (Status::Damped, "damped"),
+        (Status::Undamped, "undamped"),
+        (Status::Growing, "growing"),
+    ] {
+        let points: Vec<(f64, f64)> = a
+            .eigenvalues
+            .iter()
+            .filter(|e| e.status == status)
+            .map(|e| (e.re, e.im))
+            .collect();
+        if !points.is_empty() {
+            series.push(Series {
+                label: label.into(),
+                points,
+            });
+        }
+    }
+    let fig = Figure {
+        title: format!(
+            "spectrum of the linearised closed loop: {} ({}, k = {})",
+            a.spec,
+            a.formulation,
+            short(a.k)
+        ),
+        x_label: "Re lambda (1/s)".into(),
+        y_label: "Im lambda (rad/s)".into(),
+        log_y: false,
+        kind: PlotKind::Scatter,
+        series,
+    };
+    let result = if ext == "svg" {
+        write_svg(&fig, path)
+    } else {
+        write_png(&fig, path)
+    };
+    result.map_err(|e| Failure::other(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn combinations_read_naturally() {
+        let names: Vec<String> = ["a (1,1)", "b (1,1)", "c (1,1)"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(
+            combination(&[0, 1], &[1.0, -1.0], &names),
+            "a (1,1) minus b (1,1)"
+        );
+        assert_eq!(
+            combination(&[0, 2], &[1.0, -0.5], &names),
+            "a (1,1) - 0.5 c (1,1)"
+        );
+    }
+
+    #[test]
+    fn null_space_of_mirror_couplings() {
+        // Two equal couplings: the null space is spanned by (1, -1).
+        let b = [[0.3, -0.2, 0.0], [0.3, -0.2, 0.0]];
+        let n = null_space(&b, 0.36);
+        assert_eq!(n.len(), 1);
+        assert!((n[0][0] - 1.0).abs() < 1e-12 && (n[0][1] + 1.0).abs() < 1e-12);
+    }
 }

@@ -10,6 +10,7 @@
 //! `pi` and irrational orientation entries are symbols with a known value ([`SymbolKind::Literal`]),
 //! so coefficients stay exact rationals and powers of `pi` collect like any other factor.
 
+pub mod diff;
 pub mod eval;
 pub mod print;
 pub mod rules;

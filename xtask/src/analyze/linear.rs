@@ -115,7 +115,12 @@ pub fn eigenvector(m: &DMatrix<f64>, lambda: Complex64) -> DVector<Complex64> {
     let scale = m.amax().max(1.0);
     let shift = lambda + Complex64::new(1e-10 * scale, 1e-10 * scale);
     let shifted = DMatrix::from_fn(dim, dim, |i, j| {
-        Complex64::new(m[(i, j)], 0.0) - if i == j { shift } else { Complex64::new(0.0, 0.0) }
+        Complex64::new(m[(i, j)], 0.0)
+            - if i == j {
+                shift
+            } else {
+                Complex64::new(0.0, 0.0)
+            }
     });
     let lu = shifted.lu();
     // A start vector with no special structure, so that it has a component along every

@@ -1,0 +1,228 @@
+//! `cargo xtask analyze`: the linearisation at the equilibrium and its undamped modes.
+//!
+//! The closed loop dissipates only through the rate `w` (`dV/dt = -k |w|^2` in the consistent
+//! formulation), so a modal motion whose torque on the body cancels is never damped: its
+//! eigenvalues stay on the imaginary axis at `±i sqrt(kappa/mu)`. These tests check that the
+//! analysis finds exactly those motions, names them, and that the reduced `6 + 2N` chart agrees
+//! with the full `12 + 2N` Jacobian.
+
+use model_spec::{Formulation, Spec};
+use std::f64::consts::PI;
+use xtask::analyze::{self, Analysis, Status, linear};
+
+fn spec(file: &str) -> Spec {
+    xtask::spec::load_spec(&xtask::workspace::root().join("model-spec").join(file))
+        .expect("committed spec loads")
+}
+
+fn run(spec: &Spec, formulation: Formulation) -> Analysis {
+    analyze::analyze(spec, formulation, spec.control.k).expect("analysis succeeds")
+}
+
+/// `omega = sqrt(kappa/mu) = a beta`, `beta = pi^2 (m^2/l1^2 + n^2/l2^2)`.
+fn modal_omega(a: f64, l: [f64; 2], m: f64, n: f64) -> f64 {
+    a * PI * PI * (m * m / (l[0] * l[0]) + n * n / (l[1] * l[1]))
+}
+
+/// The paper's plates are mirror images (`R_2 = -Id`, same offset), so `b_2 = b_1` and the
+/// antisymmetric motion `q_1 - q_2` exerts no net torque: exactly one pair stays at
+/// `±i a pi^2 (1 + 1/4)`, in both formulations (the reason is kinematic, not about `A`).
+#[test]
+fn paper_keeps_one_antisymmetric_pair_undamped() {
+    let s = spec("paper.toml");
+    let omega = modal_omega(0.5, [1.0, 2.0], 1.0, 1.0);
+    for formulation in Formulation::ALL {
+        let a = run(&s, formulation);
+        assert_eq!(a.undamped.len(), 2, "{formulation}: {:#?}", a.undamped);
+        assert_eq!(a.undamped_mode_count(), 1);
+        let (u, v) = (&a.undamped[0], &a.undamped[1]);
+        assert!((u.im - omega).abs() < 1e-9 * omega, "{u:?}");
+        assert!((v.im + omega).abs() < 1e-9 * omega, "{v:?}");
+        for u in &a.undamped {
+            assert!(u.re.abs() <= a.tolerance);
+            assert!(
+                u.reason.contains("plate-1 (1,1) minus plate-2 (1,1)"),
+                "{}",
+                u.reason
+            );
+            assert_eq!(u.modes, ["plate-1 (1,1)", "plate-2 (1,1)"]);
+            assert!((u.coefficients[0] - 1.0).abs() < 1e-9);
+            assert!((u.coefficients[1] + 1.0).abs() < 1e-9);
+        }
+        // Everything else decays.
+        let damped = a
+            .eigenvalues
+            .iter()
+            .filter(|e| e.status == Status::Damped)
+            .count();
+        assert_eq!(damped, a.eigenvalues.len() - 2);
+        assert_eq!(a.growing_count(), 0);
+        assert!(a.slowest_damped().is_some_and(|e| e.re < 0.0));
+        // The JSON object carries the same classification.
+        let j = analyze::json_report(&a);
+        assert_eq!(j["undamped"].as_array().map(Vec::len), Some(2));
+        assert_eq!(j["eigenvalues"].as_array().map(Vec::len), Some(10));
+        assert!(j["slowest_decay_rate"].as_f64().is_some_and(|r| r > 0.0));
+        assert_eq!(j["formulation"], formulation.as_str());
+    }
+}
+
+/// Making plate 2 shorter (l2 = 1.5) changes its frequency, so no equal-frequency group is
+/// left and every coupling is nonzero: the feedback reaches every mode and the whole spectrum
+/// lies in the open left half-plane.
+#[test]
+fn asymmetric_plates_decay_in_every_mode() {
+    let mut s = spec("paper.toml");
+    s.plates[1].size = [1.0, 1.5];
+    for formulation in Formulation::ALL {
+        let a = run(&s, formulation);
+        assert!(a.undamped.is_empty(), "{formulation}: {:#?}", a.undamped);
+        assert!(a.unreachable.is_empty());
+        for e in &a.eigenvalues {
+            assert!(e.re < -a.tolerance, "{formulation}: {e:?}");
+        }
+        let j = analyze::json_report(&a);
+        assert_eq!(j["undamped"].as_array().map(Vec::len), Some(0));
+    }
+}
+
+/// A denser plate 2 does not help: `kappa/mu = a^2 beta^2` does not depend on the density, and
+/// `b_2 = 1.3 b_1` stays parallel, so `q_1 - q_2 / 1.3` still cancels.
+#[test]
+fn density_alone_does_not_break_the_symmetry() {
+    let mut s = spec("paper.toml");
+    s.plates[1].density = 1.3;
+    let a = run(&s, Formulation::Consistent);
+    assert_eq!(a.undamped_mode_count(), 1, "{:#?}", a.undamped);
+    let u = &a.undamped[0];
+    assert!((u.coefficients[0] - 1.0).abs() < 1e-9);
+    assert!((u.coefficients[1] + 1.0 / 1.3).abs() < 1e-9, "{u:?}");
+}
+
+/// The full `12 + 2N` Jacobian has the reduced spectrum plus six zeros: the symmetric part of
+/// `g~` leaves SO(3), and `d/dt g~` is skew at first order, so those directions have no
+/// dynamics. After removing the six smallest eigenvalues the lists agree (greedy nearest
+/// matching, which is insensitive to the ordering of conjugates with equal real parts).
+#[test]
+fn reduced_spectrum_is_the_full_one_without_six_zeros() {
+    let paper = spec("paper.toml");
+    for s in [
+        paper.clone(),
+        paper.with_modes([2, 2]),
+        spec("three-plates.toml"),
+    ] {
+        for formulation in Formulation::ALL {
+            let a = run(&s, formulation);
+            let ev = oracle::Evaluator::new(&s, formulation, s.control.k, s.control.alpha)
+                .expect("evaluator");
+            let full = linear::full_jacobian(&ev, 1e-6).expect("jacobian");
+            let mut full = linear::eigenvalues(&full);
+            assert_eq!(full.len(), 12 + 2 * s.modal_count());
+            full.sort_by(|x, y| x.norm().total_cmp(&y.norm()));
+            let radius = full.last().map(|z| z.norm()).unwrap_or(1.0);
+            for z in &full[..6] {
+                assert!(z.norm() < 1e-9 * radius, "{}: zero {z}", s.name);
+            }
+            let mut rest: Vec<_> = full[6..].to_vec();
+            for e in &a.eigenvalues {
+                let (i, d) = rest
+                    .iter()
+                    .enumerate()
+                    .map(|(i, z)| (i, ((z.re - e.re).powi(2) + (z.im - e.im).powi(2)).sqrt()))
+                    .min_by(|x, y| x.1.total_cmp(&y.1))
+                    .expect("one left");
+                assert!(
+                    d < 1e-8 * radius.max(1.0),
+                    "{} {formulation}: {e:?} off by {d}",
+                    s.name
+                );
+                rest.remove(i);
+            }
+            assert!(a.full_mismatch < 1e-8 * radius.max(1.0));
+        }
+    }
+}
+
+/// At 2x2 modes the (2,2) mode has m and n even: `∫ sin(2 pi x1/l1) = ∫ sin(2 pi x2/l2) = 0`,
+/// and the lever arm `r0 x n` is affine in `x`, so `b = 0` — it exerts no torque on the body
+/// whatever the other plates do. Both plates' (2,2) are reported with that reason at
+/// `omega = a pi^2 (4 + 1)`; the three other equal-frequency pairs give mirror combinations.
+#[test]
+fn vanishing_coupling_is_undamped_with_that_reason() {
+    let s = spec("paper.toml").with_modes([2, 2]);
+    let omega = modal_omega(0.5, [1.0, 2.0], 2.0, 2.0);
+    let a = run(&s, Formulation::Paper);
+    assert_eq!(a.undamped_mode_count(), 5, "{:#?}", a.undamped);
+    for plate in ["plate-1", "plate-2"] {
+        let name = format!("{plate} (2,2)");
+        let hits: Vec<_> = a
+            .undamped
+            .iter()
+            .filter(|u| u.modes == [name.clone()])
+            .collect();
+        assert_eq!(hits.len(), 2, "{name}: {:#?}", a.undamped);
+        for u in hits {
+            assert!(u.reason.contains("vanishes"), "{}", u.reason);
+            assert!((u.im.abs() - omega).abs() < 1e-9 * omega);
+        }
+    }
+    for (m, n) in [(1, 1), (1, 2), (2, 1)] {
+        let want = format!("plate-1 ({m},{n}) minus plate-2 ({m},{n})");
+        assert_eq!(
+            a.undamped
+                .iter()
+                .filter(|u| u.reason.contains(&want))
+                .count(),
+            2,
+            "{want}"
+        );
+    }
+}
+
+/// Bad input is refused with exit status 2.
+#[test]
+fn negative_gain_is_bad_input() {
+    let s = spec("paper.toml");
+    let err = analyze::analyze(&s, Formulation::Paper, -1.0).expect_err("refused");
+    assert_eq!(err.status, 2);
+}
+
+/// The command line path: `run` refuses a plot file that is neither SVG nor PNG before doing
+/// any work (exit status 2), and writes an SVG of the spectrum otherwise. The JSON object
+/// round-trips through text with the documented keys.
+#[test]
+fn cli_plot_and_json() {
+    let args = |plot: Option<std::path::PathBuf>| analyze::Args {
+        spec: None,
+        modes: None,
+        formulation: Some(Formulation::Consistent),
+        k: Some(1.0),
+        json: true,
+        plot,
+    };
+    let err = analyze::run(&args(Some("spectrum.txt".into()))).expect_err("refused");
+    assert_eq!(err.status, 2);
+    assert!(err.message.contains(".svg or .png"), "{}", err.message);
+
+    let path = std::env::temp_dir().join(format!("analyze-{}.svg", std::process::id()));
+    analyze::run(&args(Some(path.clone()))).expect("plot written");
+    let svg = std::fs::read_to_string(&path).expect("svg exists");
+    let _ = std::fs::remove_file(&path);
+    assert!(svg.contains("<svg"));
+
+    let a = run(&spec("paper.toml"), Formulation::Consistent);
+    let text = analyze::json_report(&a).to_string();
+    let v: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
+    for key in [
+        "eigenvalues",
+        "undamped",
+        "slowest_decay_rate",
+        "formulation",
+        "k",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    let first = &v["eigenvalues"][0];
+    assert!(first["re"].is_f64() && first["im"].is_f64());
+    assert!(v["undamped"][0]["reason"].is_string());
+}
