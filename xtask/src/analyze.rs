@@ -335,7 +335,7 @@ pub fn compare_spectra(reduced: &[Complex64], full: &[Complex64]) -> (f64, f64) 
 
 /// Which coordinates dominate the eigenvector of `lambda`: the body axis `i` (weight
 /// `|theta_i|^2 + |w_i|^2`) or the plate mode `k` (`|q_k|^2 + |qdot_k|^2`). Two names when the
-/// second is at least half as large as the first.
+/// second is at least half as large as the first (which combination is not implied).
 fn dominant_coordinates(reduced: &DMatrix<f64>, lambda: Complex64, names: &[String]) -> String {
     let n = names.len();
     let v = linear::eigenvector(reduced, lambda);
@@ -359,7 +359,7 @@ fn dominant_coordinates(reduced: &DMatrix<f64>, lambda: Complex64, names: &[Stri
     match order.as_slice() {
         [first, second, ..] if weights[*second].0 >= 0.5 * weights[*first].0 => {
             let (a, b) = (*first.min(second), *first.max(second));
-            format!("{} + {}", weights[a].1, weights[b].1)
+            format!("{} and {}", weights[a].1, weights[b].1)
         }
         [first, ..] => weights[*first].1.clone(),
         [] => String::new(),
