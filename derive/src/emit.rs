@@ -73,34 +73,39 @@ fn operand(op: Operand, prefix: &str, ctx: Context) -> TokenStream {
     }
 }
 
+/// One instruction as one Rust binary (or unary) operation, its operands written by `o`.
+fn instruction(instr: &Instr, o: &impl Fn(Operand) -> TokenStream) -> TokenStream {
+    match *instr {
+        Instr::Add(a, b) => {
+            let (a, b) = (o(a), o(b));
+            quote!(#a + #b)
+        }
+        Instr::Sub(a, b) => {
+            let (a, b) = (o(a), o(b));
+            quote!(#a - #b)
+        }
+        Instr::Mul(a, b) => {
+            let (a, b) = (o(a), o(b));
+            quote!(#a * #b)
+        }
+        Instr::Div(a, b) => {
+            let (a, b) = (o(a), o(b));
+            quote!(#a / #b)
+        }
+        Instr::Neg(a) => {
+            let a = o(a);
+            quote!(-#a)
+        }
+    }
+}
+
 /// The `let` statements of a program; returns them and the output expressions.
 fn statements(program: &Program, prefix: &str, ctx: Context) -> (TokenStream, Vec<TokenStream>) {
     let mut body = TokenStream::new();
     for (i, instr) in program.instrs.iter().enumerate() {
         let t = format_ident!("{}{}", prefix, i);
-        let o = |x| operand(x, prefix, ctx);
-        let rhs = match *instr {
-            Instr::Add(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a + #b)
-            }
-            Instr::Sub(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a - #b)
-            }
-            Instr::Mul(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a * #b)
-            }
-            Instr::Div(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a / #b)
-            }
-            Instr::Neg(a) => {
-                let a = o(a);
-                quote!(-#a)
-            }
-        };
+        let o = |x: Operand| operand(x, prefix, ctx);
+        let rhs = instruction(instr, &o);
         body.extend(quote!(let #t = #rhs;));
     }
     let outputs = program
@@ -132,28 +137,7 @@ fn array_statements(program: &Program, ctx: Context) -> (TokenStream, Vec<TokenS
     }
     for (i, instr) in program.instrs.iter().enumerate() {
         let i = idx(i);
-        let rhs = match *instr {
-            Instr::Add(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a + #b)
-            }
-            Instr::Sub(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a - #b)
-            }
-            Instr::Mul(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a * #b)
-            }
-            Instr::Div(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a / #b)
-            }
-            Instr::Neg(a) => {
-                let a = o(a);
-                quote!(-#a)
-            }
-        };
+        let rhs = instruction(instr, &o);
         body.extend(quote!(t[#i] = #rhs;));
     }
     let outputs = program.outputs.iter().map(|&op| o(op)).collect();

@@ -1,1 +1,310 @@
-//! Shared helpers of the integration tests.
+//! Shared helpers of the integration tests: a seeded generator and random states
+//! ([`random`]), error measures ([`compare`]), the committed specs ([`specs`]) and the
+//! lowered programs run by the interpreter ([`interpreter`]).
+
+/// The generated module's `Formulation` (of module `$m`) for a `model_spec::Formulation`.
+#[macro_export]
+macro_rules! to_generated {
+    ($m:ident, $formulation:expr) => {
+        match $formulation {
+            model_spec::Formulation::Paper => $m::Formulation::Paper,
+            model_spec::Formulation::Consistent => $m::Formulation::Consistent,
+        }
+    };
+}
+
+pub mod random {
+    //! A fixed-seed xorshift64* generator and the random rotations, states and torques drawn
+    //! from it (deterministic: a failure reproduces; no dependency).
+
+    /// xorshift64* with a fixed seed.
+    pub struct Rng(u64);
+
+    impl Rng {
+        /// A generator seeded with `seed` (0, a fixed point of xorshift, is replaced by 1).
+        pub fn new(seed: u64) -> Rng {
+            Rng(seed.max(1))
+        }
+        pub fn next_u64(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        }
+        /// Uniform in [0, 1).
+        pub fn unit(&mut self) -> f64 {
+            (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        }
+        /// Uniform in [lo, hi).
+        pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.unit()
+        }
+        /// +1 or -1 with equal probability.
+        pub fn sign(&mut self) -> f64 {
+            if self.next_u64() & 1 == 0 { 1.0 } else { -1.0 }
+        }
+        /// Standard normal (Box–Muller).
+        pub fn normal(&mut self) -> f64 {
+            let u = 1.0 - self.unit();
+            let v = self.unit();
+            (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+        }
+    }
+
+    /// A uniformly random rotation matrix (row-major) from a normalised Gaussian quaternion.
+    pub fn rotation(rng: &mut Rng) -> [[f64; 3]; 3] {
+        let mut q = [rng.normal(), rng.normal(), rng.normal(), rng.normal()];
+        let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+        q.iter_mut().for_each(|v| *v /= n);
+        let [w, x, y, z] = q;
+        [
+            [
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y - w * z),
+                2.0 * (x * z + w * y),
+            ],
+            [
+                2.0 * (x * y + w * z),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z - w * x),
+            ],
+            [
+                2.0 * (x * z - w * y),
+                2.0 * (y * z + w * x),
+                1.0 - 2.0 * (x * x + y * y),
+            ],
+        ]
+    }
+
+    /// How the attitude part `g~ = G - Id` (row-major, `X[0..9]`) of a state is drawn.
+    #[derive(Clone, Copy, Debug)]
+    pub enum Attitude {
+        /// From a uniformly random rotation ([`rotation`]).
+        Rotation,
+        /// Every entry uniform in `[-1, 1]` (the equations do not need `G` orthogonal).
+        Arbitrary,
+    }
+
+    /// How the modal amplitudes `q_k` are drawn.
+    #[derive(Clone, Copy, Debug)]
+    pub enum Amplitudes<'a> {
+        /// Uniform in `[-0.1, 0.1]`.
+        Uniform,
+        /// Log-uniform in `[1e-2, 1e-1]` divided by `scales[k]`, random sign.
+        LogUniform(&'a [f64]),
+    }
+
+    /// How the modal rates `qdot_k` are drawn.
+    #[derive(Clone, Copy, Debug)]
+    pub enum ModalRates {
+        /// Uniform in `[-1, 1]`.
+        Uniform,
+        /// Uniform in `[0.1, 1]` in magnitude, random sign.
+        AwayFromZero,
+    }
+
+    /// A random state of dimension `D = 12 + 2N`: `g~` as `attitude` says, rates `w` uniform
+    /// with `|w_i| <= 10`, then the `N` amplitudes and the `N` modal rates.
+    pub fn state<const D: usize>(
+        rng: &mut Rng,
+        attitude: Attitude,
+        amplitudes: Amplitudes,
+        modal_rates: ModalRates,
+    ) -> [f64; D] {
+        let n = (D - 12) / 2;
+        assert_eq!(D, 12 + 2 * n);
+        let mut x = [0.0; D];
+        match attitude {
+            Attitude::Arbitrary => {
+                for v in &mut x[..9] {
+                    *v = rng.uniform(-1.0, 1.0);
+                }
+            }
+            Attitude::Rotation => {
+                let g = rotation(rng);
+                for i in 0..3 {
+                    for j in 0..3 {
+                        x[3 * i + j] = g[i][j] - if i == j { 1.0 } else { 0.0 };
+                    }
+                }
+            }
+        }
+        for v in &mut x[9..12] {
+            *v = rng.uniform(-10.0, 10.0);
+        }
+        if let Amplitudes::LogUniform(scales) = amplitudes {
+            assert_eq!(scales.len(), n, "one scale per modal coordinate");
+        }
+        for k in 0..n {
+            x[12 + k] = match amplitudes {
+                Amplitudes::Uniform => rng.uniform(-0.1, 0.1),
+                Amplitudes::LogUniform(scales) => {
+                    rng.sign() * 10f64.powf(rng.uniform(-2.0, -1.0)) / scales[k]
+                }
+            };
+            x[12 + n + k] = match modal_rates {
+                ModalRates::Uniform => rng.uniform(-1.0, 1.0),
+                ModalRates::AwayFromZero => rng.sign() * rng.uniform(0.1, 1.0),
+            };
+        }
+        x
+    }
+
+    /// A torque uniform in `[-10, 10]^3`.
+    pub fn torque(rng: &mut Rng) -> [f64; 3] {
+        [0, 1, 2].map(|_| rng.uniform(-10.0, 10.0))
+    }
+}
+
+pub mod compare {
+    //! Error measures in the max norm.
+
+    /// `max_i |v_i|`.
+    pub fn max_abs(v: &[f64]) -> f64 {
+        v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+    }
+
+    /// `max_i |a_i - b_i|` and the index of the worst component (a NaN difference wins).
+    pub fn worst_difference(a: &[f64], b: &[f64]) -> (f64, usize) {
+        assert_eq!(a.len(), b.len());
+        a.iter()
+            .zip(b)
+            .enumerate()
+            .map(|(i, (x, y))| ((x - y).abs(), i))
+            .fold((0.0f64, 0), |acc, e| {
+                if e.0 > acc.0 || e.0.is_nan() { e } else { acc }
+            })
+    }
+
+    /// Max-norm relative error `max_i |a_i - b_i| / max_i |b_i|`; 0 for two identical vectors
+    /// (also two zero vectors).
+    pub fn relative_max_error(a: &[f64], b: &[f64]) -> f64 {
+        assert_eq!(a.len(), b.len());
+        let scale = max_abs(b);
+        let err = a
+            .iter()
+            .zip(b)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        if err == 0.0 { 0.0 } else { err / scale }
+    }
+}
+
+pub mod specs {
+    //! The workspace root and the committed specs in `model-spec/`.
+
+    use model_spec::Spec;
+    use std::path::{Path, PathBuf};
+
+    /// The workspace root (the parent of the `tests/` crate).
+    pub fn root() -> &'static Path {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .parent()
+            .expect("tests/ has a parent")
+    }
+
+    /// The path of the committed spec `model-spec/<name>`.
+    pub fn path(name: &str) -> PathBuf {
+        root().join("model-spec").join(name)
+    }
+
+    /// Loads the committed spec `model-spec/<name>`; panics with the path and the message.
+    pub fn load(name: &str) -> Spec {
+        let path = path(name);
+        xtask::spec::load_spec(&path)
+            .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.message))
+    }
+
+    /// `paper.toml`.
+    pub fn paper() -> Spec {
+        load("paper.toml")
+    }
+
+    /// `paper.toml` with 3 x 3 modes per plate.
+    pub fn paper_3x3() -> Spec {
+        load("paper.toml").with_modes([3, 3])
+    }
+
+    /// `three-plates.toml`.
+    pub fn three_plates() -> Spec {
+        load("three-plates.toml")
+    }
+}
+
+pub mod interpreter {
+    //! The lowered straight-line programs of `derive::compile::compile`, run by
+    //! `derive::lower::interpret`: the constant slots and the state functions, without the
+    //! emitted Rust.
+
+    use derive::compile::{Compiled, UPPER};
+    use derive::lower::{Operand, Program, interpret};
+    use model_spec::Formulation;
+
+    /// The emitted `inverse_positive_definite`, operation for operation (so that the result is
+    /// bit-identical): `a = (a11, a12, a13, a22, a23, a33)`, the inverse in the same order.
+    pub fn inverse(a: &[f64]) -> [f64; 6] {
+        let [a11, a12, a13, a22, a23, a33] = [a[0], a[1], a[2], a[3], a[4], a[5]];
+        let c11 = a22 * a33 - a23 * a23;
+        let c12 = a13 * a23 - a12 * a33;
+        let c13 = a12 * a23 - a13 * a22;
+        let minors = [
+            a11,
+            a11 * a22 - a12 * a12,
+            a11 * c11 + a12 * c12 + a13 * c13,
+        ];
+        assert!(
+            minors.iter().all(|&m| m > 0.0),
+            "A is not positive definite: {minors:?}"
+        );
+        let det = minors[2];
+        let c22 = a11 * a33 - a13 * a13;
+        let c23 = a12 * a13 - a11 * a23;
+        let c33 = a11 * a22 - a12 * a12;
+        [
+            c11 / det,
+            c12 / det,
+            c13 / det,
+            c22 / det,
+            c23 / det,
+            c33 / det,
+        ]
+    }
+
+    /// The mass program's outputs (the upper triangles of `L`, 0..6, and `S`, 6..12, with the
+    /// spec's parameter values) and the constant slots of `formulation` (the constants program
+    /// fed the parameters and `inv(A)`).
+    pub fn constants(c: &Compiled, formulation: Formulation) -> (Vec<f64>, Vec<f64>) {
+        let spec = &c.spec;
+        let mass = interpret(&c.mass, |op| match op {
+            Operand::Param(p) => p.value(spec),
+            other => panic!("unexpected operand {other:?} in the mass program"),
+        });
+        assert_eq!(mass.len(), 12);
+        let a = match formulation {
+            Formulation::Paper => &mass[0..6],
+            Formulation::Consistent => &mass[6..12],
+        };
+        let ainv = inverse(a);
+        let constants = interpret(&c.constant_program, |op| match op {
+            Operand::Param(p) => p.value(spec),
+            Operand::InverseMass(i, j) => {
+                let k = UPPER
+                    .iter()
+                    .position(|&e| e == (i, j))
+                    .expect("InverseMass is upper-triangular");
+                ainv[k]
+            }
+            other => panic!("unexpected operand {other:?} in the constants program"),
+        });
+        (mass, constants)
+    }
+
+    /// A state program (rhs, control, closed loop, Lyapunov) at state `x` and torque `f`.
+    pub fn run(program: &Program, x: &[f64], f: &[f64; 3], constants: &[f64]) -> Vec<f64> {
+        interpret(program, |op| match op {
+            Operand::State(i) => x[i],
+            Operand::Torque(i) => f[i],
+            Operand::Constant(i) => constants[i],
+            other => panic!("unexpected operand {other:?} in a state program"),
+        })
+    }
+}

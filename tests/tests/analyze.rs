@@ -7,13 +7,9 @@
 //! with the full `12 + 2N` Jacobian.
 
 use model_spec::{Formulation, Spec};
+use plate_tests::specs;
 use std::f64::consts::PI;
 use xtask::analyze::{self, Analysis, Status, linear};
-
-fn spec(file: &str) -> Spec {
-    xtask::spec::load_spec(&xtask::workspace::root().join("model-spec").join(file))
-        .expect("committed spec loads")
-}
 
 fn run(spec: &Spec, formulation: Formulation) -> Analysis {
     analyze::analyze(spec, formulation, spec.control.k).expect("analysis succeeds")
@@ -29,7 +25,7 @@ fn modal_omega(a: f64, l: [f64; 2], m: f64, n: f64) -> f64 {
 /// `±i a pi^2 (1 + 1/4)`, in both formulations (the reason is kinematic, not about `A`).
 #[test]
 fn paper_keeps_one_antisymmetric_pair_undamped() {
-    let s = spec("paper.toml");
+    let s = specs::load("paper.toml");
     let omega = modal_omega(0.5, [1.0, 2.0], 1.0, 1.0);
     for formulation in Formulation::ALL {
         let a = run(&s, formulation);
@@ -72,7 +68,7 @@ fn paper_keeps_one_antisymmetric_pair_undamped() {
 /// lies in the open left half-plane.
 #[test]
 fn asymmetric_plates_decay_in_every_mode() {
-    let mut s = spec("paper.toml");
+    let mut s = specs::load("paper.toml");
     s.plates[1].size = [1.0, 1.5];
     for formulation in Formulation::ALL {
         let a = run(&s, formulation);
@@ -90,7 +86,7 @@ fn asymmetric_plates_decay_in_every_mode() {
 /// `b_2 = 1.3 b_1` stays parallel, so `q_1 - q_2 / 1.3` still cancels.
 #[test]
 fn density_alone_does_not_break_the_symmetry() {
-    let mut s = spec("paper.toml");
+    let mut s = specs::load("paper.toml");
     s.plates[1].density = 1.3;
     let a = run(&s, Formulation::Consistent);
     assert_eq!(a.undamped_mode_count(), 1, "{:#?}", a.undamped);
@@ -105,11 +101,11 @@ fn density_alone_does_not_break_the_symmetry() {
 /// matching, which is insensitive to the ordering of conjugates with equal real parts).
 #[test]
 fn reduced_spectrum_is_the_full_one_without_six_zeros() {
-    let paper = spec("paper.toml");
+    let paper = specs::load("paper.toml");
     for s in [
         paper.clone(),
         paper.with_modes([2, 2]),
-        spec("three-plates.toml"),
+        specs::load("three-plates.toml"),
     ] {
         for formulation in Formulation::ALL {
             let a = run(&s, formulation);
@@ -149,7 +145,7 @@ fn reduced_spectrum_is_the_full_one_without_six_zeros() {
 /// `omega = a pi^2 (4 + 1)`; the three other equal-frequency pairs give mirror combinations.
 #[test]
 fn vanishing_coupling_is_undamped_with_that_reason() {
-    let s = spec("paper.toml").with_modes([2, 2]);
+    let s = specs::load("paper.toml").with_modes([2, 2]);
     let omega = modal_omega(0.5, [1.0, 2.0], 2.0, 2.0);
     let a = run(&s, Formulation::Paper);
     assert_eq!(a.undamped_mode_count(), 5, "{:#?}", a.undamped);
@@ -182,7 +178,7 @@ fn vanishing_coupling_is_undamped_with_that_reason() {
 /// Bad input is refused with exit status 2.
 #[test]
 fn negative_gain_is_bad_input() {
-    let s = spec("paper.toml");
+    let s = specs::load("paper.toml");
     let err = analyze::analyze(&s, Formulation::Paper, -1.0).expect_err("refused");
     assert_eq!(err.status, 2);
 }
@@ -210,7 +206,7 @@ fn cli_plot_and_json() {
     let _ = std::fs::remove_file(&path);
     assert!(svg.contains("<svg"));
 
-    let a = run(&spec("paper.toml"), Formulation::Consistent);
+    let a = run(&specs::load("paper.toml"), Formulation::Consistent);
     let text = analyze::json_report(&a).to_string();
     let v: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
     for key in [

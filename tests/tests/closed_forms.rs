@@ -7,15 +7,7 @@
 use derive::expr::SymbolKind;
 use derive::expr::eval::Evaluation;
 use model_spec::{Formulation, Spec};
-use std::path::Path;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap()
-}
-
-fn load(name: &str) -> Spec {
-    xtask::spec::load_spec(&root().join("model-spec").join(name)).unwrap()
-}
+use plate_tests::specs::load;
 
 /// A spec whose third plate is rotated by 30 degrees about a skew axis (irrational entries),
 /// with all three offsets nonzero, and a reflected second plate of another size.

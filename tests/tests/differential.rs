@@ -27,7 +27,10 @@
 
 use model_spec::{Formulation, Spec};
 use oracle::Evaluator;
-use std::path::{Path, PathBuf};
+use plate_tests::compare::{max_abs, worst_difference};
+use plate_tests::random::{self, Amplitudes, Attitude, ModalRates, Rng};
+use plate_tests::specs;
+use plate_tests::to_generated;
 
 /// Random cases per model and formulation.
 const CASES: usize = 1000;
@@ -35,86 +38,6 @@ const CASES: usize = 1000;
 const TOLERANCE: f64 = 1e-10;
 /// Only used when the reference vector is identically zero.
 const ZERO_FLOOR: f64 = 1e-14;
-
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("tests/ has a parent")
-        .to_path_buf()
-}
-
-fn load(name: &str) -> Spec {
-    let path = workspace().join("model-spec").join(name);
-    xtask::spec::load_spec(&path).unwrap_or_else(|e| panic!("{}: {}", path.display(), e.message))
-}
-
-fn paper_spec() -> Spec {
-    load("paper.toml")
-}
-
-fn paper_3x3_spec() -> Spec {
-    load("paper.toml").with_modes([3, 3])
-}
-
-fn three_plates_spec() -> Spec {
-    load("three-plates.toml")
-}
-
-/// xorshift64* with a fixed seed per test: deterministic, no dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64) -> Rng {
-        Rng(seed.max(1))
-    }
-    fn next_u64(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    fn sign(&mut self) -> f64 {
-        if self.next_u64() & 1 == 0 { 1.0 } else { -1.0 }
-    }
-    /// Standard normal (Box–Muller).
-    fn normal(&mut self) -> f64 {
-        let u = 1.0 - self.unit();
-        let v = self.unit();
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    }
-}
-
-/// A uniformly random rotation matrix (row-major) from a normalised Gaussian quaternion.
-fn random_rotation(rng: &mut Rng) -> [[f64; 3]; 3] {
-    let mut q = [rng.normal(), rng.normal(), rng.normal(), rng.normal()];
-    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-    q.iter_mut().for_each(|v| *v /= n);
-    let [w, x, y, z] = q;
-    [
-        [
-            1.0 - 2.0 * (y * y + z * z),
-            2.0 * (x * y - w * z),
-            2.0 * (x * z + w * y),
-        ],
-        [
-            2.0 * (x * y + w * z),
-            1.0 - 2.0 * (x * x + z * z),
-            2.0 * (y * z - w * x),
-        ],
-        [
-            2.0 * (x * z - w * y),
-            2.0 * (y * z + w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        ],
-    ]
-}
 
 /// `m * n` of every modal coordinate, in state order (used to scale the amplitudes).
 fn mode_scales(spec: &Spec) -> Vec<f64> {
@@ -124,50 +47,27 @@ fn mode_scales(spec: &Spec) -> Vec<f64> {
         .collect()
 }
 
+/// A random state as described above: a rotation in 7 of 8 cases, arbitrary `g~` otherwise.
 fn random_state<const D: usize>(rng: &mut Rng, scales: &[f64], case: usize) -> [f64; D] {
-    let n = scales.len();
-    assert_eq!(D, 12 + 2 * n);
-    let mut x = [0.0; D];
-    if case % 8 == 7 {
-        // Arbitrary g~: the right-hand side is defined off SO(3) too.
-        for v in &mut x[..9] {
-            *v = rng.uniform(-1.0, 1.0);
-        }
+    // Arbitrary g~ in 1 of 8 cases: the right-hand side is defined off SO(3) too.
+    let attitude = if case % 8 == 7 {
+        Attitude::Arbitrary
     } else {
-        let g = random_rotation(rng);
-        for i in 0..3 {
-            for j in 0..3 {
-                x[3 * i + j] = g[i][j] - if i == j { 1.0 } else { 0.0 };
-            }
-        }
-    }
-    for v in &mut x[9..12] {
-        *v = rng.uniform(-10.0, 10.0);
-    }
-    for (k, s) in scales.iter().enumerate() {
-        x[12 + k] = rng.sign() * 10f64.powf(rng.uniform(-2.0, -1.0)) / s;
-        x[12 + n + k] = rng.sign() * rng.uniform(0.1, 1.0);
-    }
-    x
-}
-
-fn random_torque(rng: &mut Rng) -> [f64; 3] {
-    [0, 1, 2].map(|_| rng.uniform(-10.0, 10.0))
+        Attitude::Rotation
+    };
+    random::state(
+        rng,
+        attitude,
+        Amplitudes::LogUniform(scales),
+        ModalRates::AwayFromZero,
+    )
 }
 
 /// `max_i |a_i - b_i| / max_i |b_i|` (or the absolute error over [`ZERO_FLOOR`] if `b = 0`),
 /// and the index of the worst component.
 fn relative_error(a: &[f64], b: &[f64]) -> (f64, usize) {
-    assert_eq!(a.len(), b.len());
-    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let (worst, at) = a
-        .iter()
-        .zip(b)
-        .enumerate()
-        .map(|(i, (x, y))| ((x - y).abs(), i))
-        .fold((0.0f64, 0), |acc, e| {
-            if e.0 > acc.0 || e.0.is_nan() { e } else { acc }
-        });
+    let scale = max_abs(b);
+    let (worst, at) = worst_difference(a, b);
     if scale == 0.0 {
         (worst / ZERO_FLOOR * TOLERANCE, at)
     } else {
@@ -218,10 +118,7 @@ macro_rules! differential {
             let scales = mode_scales(&spec);
             for (fi, formulation) in Formulation::ALL.into_iter().enumerate() {
                 let mut params = m::Params::default();
-                params.formulation = match formulation {
-                    Formulation::Paper => m::Formulation::Paper,
-                    Formulation::Consistent => m::Formulation::Consistent,
-                };
+                params.formulation = to_generated!(m, formulation);
                 let model = m::Model::new(&params).expect("the spec's parameters are valid");
                 let oracle = Evaluator::new(&spec, formulation, spec.control.k, spec.control.alpha)
                     .expect("the oracle accepts the spec");
@@ -230,7 +127,7 @@ macro_rules! differential {
                 let name = stringify!($module);
                 for case in 0..CASES {
                     let x: [f64; m::DIM] = random_state(&mut rng, &scales, case);
-                    let f = random_torque(&mut rng);
+                    let f = random::torque(&mut rng);
                     let rhs = oracle.rhs(&x, f).unwrap();
                     check(
                         "rhs",
@@ -297,19 +194,19 @@ macro_rules! differential {
 differential!(
     paper_matches_oracle,
     paper,
-    paper_spec(),
+    specs::paper(),
     0x9E37_79B9_7F4A_7C15
 );
 differential!(
     paper_3x3_matches_oracle,
     paper_3x3,
-    paper_3x3_spec(),
+    specs::paper_3x3(),
     0xD1B5_4A32_D192_ED03
 );
 differential!(
     three_plates_matches_oracle,
     three_plates,
-    three_plates_spec(),
+    specs::three_plates(),
     0xA076_1D64_78BD_642F
 );
 
@@ -338,12 +235,16 @@ macro_rules! defaults {
     };
 }
 
-defaults!(paper_defaults_are_the_spec, paper, paper_spec());
-defaults!(paper_3x3_defaults_are_the_spec, paper_3x3, paper_3x3_spec());
+defaults!(paper_defaults_are_the_spec, paper, specs::paper());
+defaults!(
+    paper_3x3_defaults_are_the_spec,
+    paper_3x3,
+    specs::paper_3x3()
+);
 defaults!(
     three_plates_defaults_are_the_spec,
     three_plates,
-    three_plates_spec()
+    specs::three_plates()
 );
 
 const NOT_PD_PREFIX: &str = "A = I + J - C (formulation \"paper\") is not positive definite: \
@@ -391,16 +292,16 @@ macro_rules! refuses_negative_inertia {
     };
 }
 
-refuses_negative_inertia!(paper_refuses_negative_inertia, paper, paper_spec());
+refuses_negative_inertia!(paper_refuses_negative_inertia, paper, specs::paper());
 refuses_negative_inertia!(
     paper_3x3_refuses_negative_inertia,
     paper_3x3,
-    paper_3x3_spec()
+    specs::paper_3x3()
 );
 refuses_negative_inertia!(
     three_plates_refuses_negative_inertia,
     three_plates,
-    three_plates_spec()
+    specs::three_plates()
 );
 
 /// The paper's d1 is 0 in the spec, hence a structural zero of the emitted code: a nonzero

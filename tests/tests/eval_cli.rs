@@ -10,14 +10,18 @@ use std::path::PathBuf;
 use xtask::Failure;
 use xtask::engine::EngineKind;
 use xtask::eval::{Args, evaluate};
+use xtask::options::ModelOptions;
 
 fn paper_spec() -> PathBuf {
-    xtask::workspace::root().join("model-spec/paper.toml")
+    plate_tests::specs::path("paper.toml")
 }
 
 fn args(engine: EngineKind) -> Args {
     Args {
-        spec: Some(paper_spec()),
+        model: ModelOptions {
+            spec: Some(paper_spec()),
+            ..ModelOptions::default()
+        },
         engine,
         state: "-".to_string(),
         ..Args::default()
@@ -195,14 +199,20 @@ fn bad_options_exit_2_with_messages() {
         ),
         (
             Args {
-                modes: Some("0x3".into()),
+                model: ModelOptions {
+                    modes: Some("0x3".into()),
+                    ..base.model.clone()
+                },
                 ..base.clone()
             },
             "mode counts must be between 1",
         ),
         (
             Args {
-                spec: Some(PathBuf::from("/nonexistent/spec.toml")),
+                model: ModelOptions {
+                    spec: Some(PathBuf::from("/nonexistent/spec.toml")),
+                    ..base.model.clone()
+                },
                 ..base.clone()
             },
             "/nonexistent/spec.toml",
@@ -221,9 +231,13 @@ fn bad_options_exit_2_with_messages() {
 #[test]
 fn modes_change_the_dimension() {
     // 3x3 modes on both plates: dim X = 12 + 2 * 18 = 48, so the 16-state is refused.
+    let base = args(EngineKind::Interp);
     let a = Args {
-        modes: Some("3x3".into()),
-        ..args(EngineKind::Interp)
+        model: ModelOptions {
+            modes: Some("3x3".into()),
+            ..base.model.clone()
+        },
+        ..base
     };
     let f = refused(&a, PAPER_X0);
     assert!(f.message.contains("expected dim X = 48"), "{}", f.message);

@@ -1,13 +1,8 @@
 //! The committed generated code is what the generator produces now, byte for byte, and the
 //! generator is deterministic.
 
+use plate_tests::specs::root;
 use std::path::Path;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("workspace root")
-}
 
 #[test]
 fn committed_models_are_up_to_date() {
@@ -20,7 +15,7 @@ fn committed_models_are_up_to_date() {
 
 #[test]
 fn generation_is_deterministic() {
-    let spec = xtask::spec::load_spec(&root().join("model-spec/three-plates.toml")).unwrap();
+    let spec = plate_tests::specs::three_plates();
     let a = derive::generate(&spec, "cmd").unwrap();
     let b = derive::generate(&spec, "cmd").unwrap();
     assert_eq!(a.module, b.module);

@@ -11,21 +11,11 @@
 //! coefficient, which would be off by O(1) relative.
 
 use model_spec::{Formulation, Spec};
-
-/// A reproducible xorshift generator: uniform numbers in [-1, 1).
-struct Random(u64);
-
-impl Random {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
+use plate_tests::random::Rng;
+use plate_tests::specs;
 
 /// A state of typical magnitude: attitude error 0.3, rates 1, deflections 0.1, their rates 0.5.
-fn random_state(r: &mut Random, n: usize) -> Vec<f64> {
+fn random_state(r: &mut Rng, n: usize) -> Vec<f64> {
     let mut x = vec![0.0; 12 + 2 * n];
     for (i, v) in x.iter_mut().enumerate() {
         let scale = match i {
@@ -34,14 +24,9 @@ fn random_state(r: &mut Random, n: usize) -> Vec<f64> {
             _ if i < 12 + n => 0.1,
             _ => 0.5,
         };
-        *v = scale * r.next();
+        *v = scale * r.uniform(-1.0, 1.0);
     }
     x
-}
-
-fn spec(file: &str) -> Spec {
-    xtask::spec::load_spec(&xtask::workspace::root().join("model-spec").join(file))
-        .expect("committed spec loads")
 }
 
 /// Central differences of `phi` at `x` along every coordinate: `out[i][j] = d phi_i / d x_j`.
@@ -115,7 +100,7 @@ macro_rules! check_model {
             let cl_structure = &structure.closed_loop.entries;
             let xs_structure = &structure.rhs_state.entries;
             let fs_structure = &structure.rhs_torque.entries;
-            let mut r = Random(0x9e37_79b9_7f4a_7c15);
+            let mut r = Rng::new(0x9e37_79b9_7f4a_7c15);
             for (formulation, gen_formulation) in [
                 (Formulation::Paper, GenFormulation::Paper),
                 (Formulation::Consistent, GenFormulation::Consistent),
@@ -129,7 +114,7 @@ macro_rules! check_model {
                     .expect("oracle");
                 for _ in 0..3 {
                     let x = random_state(&mut r, n);
-                    let f = [r.next(), r.next(), r.next()];
+                    let f = [0, 1, 2].map(|_| r.uniform(-1.0, 1.0));
                     let xa: [f64; DIM] = x.clone().try_into().expect("DIM");
 
                     // Closed loop, d/dX.
@@ -185,16 +170,11 @@ macro_rules! check_model {
 
 // The paper's geometry is exact (axes ±e_i, offsets on the axes), so the oracle's structural
 // zeros are exact zeros as well.
-check_model!(
-    paper_jacobians_match_the_oracle,
-    paper,
-    spec("paper.toml"),
-    0.0
-);
+check_model!(paper_jacobians_match_the_oracle, paper, specs::paper(), 0.0);
 check_model!(
     paper_3x3_jacobians_match_the_oracle,
     paper_3x3,
-    spec("paper.toml").with_modes([3, 3]),
+    specs::paper_3x3(),
     0.0
 );
 // Plate 3 is tilted by decimal cosines: the generator's exact rationals cancel what the
@@ -202,6 +182,6 @@ check_model!(
 check_model!(
     three_plates_jacobians_match_the_oracle,
     three_plates,
-    spec("three-plates.toml"),
+    specs::three_plates(),
     1e-12
 );

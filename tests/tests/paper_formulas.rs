@@ -26,9 +26,11 @@
 //! and `∫ (Delta w)^2 = beta^2 q^2 l1 l2 / 4`.
 
 use derive::compile::{UPPER, compile};
-use derive::lower::{Operand, Program, interpret};
 use model_spec::{Body, Control, Formulation, Plate, Spec};
 use oracle::Evaluator;
+use plate_tests::compare::relative_max_error;
+use plate_tests::interpreter::{self, run};
+use plate_tests::random::{self, Amplitudes, Attitude, ModalRates, Rng};
 use std::f64::consts::PI;
 
 const TOLERANCE: f64 = 1e-12;
@@ -359,76 +361,14 @@ fn configuration() -> (Paper, Spec) {
     (Paper::new(inertia, k, alpha, [p1, p2]), spec)
 }
 
-/// xorshift64*, fixed seed.
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
-
-/// A rotation from a random unit quaternion (uniform in the cube, normalised: good enough
-/// here, uniformity on SO(3) is not needed), `g~ = G - Id`, plus rates and modal values.
-fn random_state(rng: &mut Rng) -> Vec<f64> {
-    let mut q = [0.0; 4];
-    loop {
-        q.iter_mut().for_each(|v| *v = rng.uniform(-1.0, 1.0));
-        let n2: f64 = q.iter().map(|v| v * v).sum();
-        if n2 > 1e-3 && n2 <= 1.0 {
-            let n = n2.sqrt();
-            q.iter_mut().for_each(|v| *v /= n);
-            break;
-        }
-    }
-    let [w, x, y, z] = q;
-    let g = [
-        [
-            1.0 - 2.0 * (y * y + z * z),
-            2.0 * (x * y - w * z),
-            2.0 * (x * z + w * y),
-        ],
-        [
-            2.0 * (x * y + w * z),
-            1.0 - 2.0 * (x * x + z * z),
-            2.0 * (y * z - w * x),
-        ],
-        [
-            2.0 * (x * z - w * y),
-            2.0 * (y * z + w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        ],
-    ];
-    let mut s = vec![0.0; 16];
-    for i in 0..3 {
-        for j in 0..3 {
-            s[3 * i + j] = g[i][j] - if i == j { 1.0 } else { 0.0 };
-        }
-    }
-    for v in &mut s[9..12] {
-        *v = rng.uniform(-10.0, 10.0);
-    }
-    for k in 0..2 {
-        s[12 + k] = rng.uniform(-0.1, 0.1);
-        s[14 + k] = rng.uniform(-1.0, 1.0);
-    }
-    s
-}
-
-fn relative(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let err = a
-        .iter()
-        .zip(b)
-        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    if err == 0.0 { 0.0 } else { err / scale }
+/// A state on SO(3) (`g~` from a random rotation), plus rates and modal values.
+fn random_state(rng: &mut Rng) -> [f64; 16] {
+    random::state(
+        rng,
+        Attitude::Rotation,
+        Amplitudes::Uniform,
+        ModalRates::Uniform,
+    )
 }
 
 fn flat(m: &[[f64; 3]; 3]) -> Vec<f64> {
@@ -439,43 +379,9 @@ fn upper(m: &[[f64; 3]; 3]) -> Vec<f64> {
     UPPER.iter().map(|&(i, j)| m[i][j]).collect()
 }
 
-/// The generator's constants for the paper formulation, through the interpreter (as in
-/// `lowered.rs`): mass program -> `L` -> inverse -> constants program.
-fn generator_constants(c: &derive::compile::Compiled) -> (Vec<f64>, Vec<f64>) {
-    let spec = &c.spec;
-    let mass = interpret(&c.mass, |op| match op {
-        Operand::Param(p) => p.value(spec),
-        other => panic!("unexpected operand {other:?}"),
-    });
-    let a = &mass[0..6];
-    let [a11, a12, a13, a22, a23, a33] = [a[0], a[1], a[2], a[3], a[4], a[5]];
-    let c11 = a22 * a33 - a23 * a23;
-    let c12 = a13 * a23 - a12 * a33;
-    let c13 = a12 * a23 - a13 * a22;
-    let det = a11 * c11 + a12 * c12 + a13 * c13;
-    let ainv = [
-        c11 / det,
-        c12 / det,
-        c13 / det,
-        (a11 * a33 - a13 * a13) / det,
-        (a12 * a13 - a11 * a23) / det,
-        (a11 * a22 - a12 * a12) / det,
-    ];
-    let constants = interpret(&c.constant_program, |op| match op {
-        Operand::Param(p) => p.value(spec),
-        Operand::InverseMass(i, j) => ainv[UPPER.iter().position(|&e| e == (i, j)).unwrap()],
-        other => panic!("unexpected operand {other:?}"),
-    });
-    (mass, constants)
-}
-
-fn run(program: &Program, x: &[f64], f: &[f64; 3], constants: &[f64]) -> Vec<f64> {
-    interpret(program, |op| match op {
-        Operand::State(i) => x[i],
-        Operand::Torque(i) => f[i],
-        Operand::Constant(i) => constants[i],
-        other => panic!("unexpected operand {other:?}"),
-    })
+/// The oracle of `spec` in the paper formulation with the spec's gains.
+fn paper_oracle(spec: &Spec) -> Evaluator {
+    Evaluator::new(spec, Formulation::Paper, spec.control.k, spec.control.alpha).expect("oracle")
 }
 
 /// `J`, the left-hand matrix of (Z-N-11) and the modal constants against the oracle's
@@ -483,22 +389,16 @@ fn run(program: &Program, x: &[f64], f: &[f64; 3], constants: &[f64]) -> Vec<f64
 #[test]
 fn matrices_match_the_paper() {
     let (paper, spec) = configuration();
-    let oracle = Evaluator::new(
-        &spec,
-        Formulation::Paper,
-        spec.control.k,
-        spec.control.alpha,
-    )
-    .expect("oracle");
+    let oracle = paper_oracle(&spec);
     let c = oracle.constants();
-    let e_j = relative(&flat(&c.frozen_inertia), &flat(&paper.j));
+    let e_j = relative_max_error(&flat(&c.frozen_inertia), &flat(&paper.j));
     assert!(
         e_j <= TOLERANCE,
         "J: oracle {:?} vs paper {:?}",
         c.frozen_inertia,
         paper.j
     );
-    let e_l = relative(&flat(&c.paper_l), &flat(&paper.lhs));
+    let e_l = relative_max_error(&flat(&c.paper_l), &flat(&paper.lhs));
     assert!(
         e_l <= TOLERANCE,
         "L: oracle {:?} vs paper {:?}",
@@ -513,8 +413,8 @@ fn matrices_match_the_paper() {
     );
 
     let compiled = compile(&spec);
-    let (mass, _) = generator_constants(&compiled);
-    let e_gen_l = relative(&mass[0..6], &upper(&paper.lhs));
+    let (mass, _) = interpreter::constants(&compiled, Formulation::Paper);
+    let e_gen_l = relative_max_error(&mass[0..6], &upper(&paper.lhs));
     assert!(
         e_gen_l <= TOLERANCE,
         "L: generator {:?} vs paper {:?}",
@@ -537,7 +437,7 @@ fn matrices_match_the_paper() {
     // The couplings b_k = rho (S2, -S1, 0) (MODEL.md), mu = rho l1 l2 / 4, kappa = mu a^2 beta^2.
     for (n, p) in paper.plates.iter().enumerate() {
         let b = [p.rho * p.s2(), -p.rho * p.s1(), 0.0];
-        let e_b = relative(&c.b[n], &b);
+        let e_b = relative_max_error(&c.b[n], &b);
         assert!(
             e_b <= TOLERANCE,
             "b_{}: oracle {:?} vs paper {:?}",
@@ -547,8 +447,8 @@ fn matrices_match_the_paper() {
         );
         let mu = p.rho * p.phi2();
         let kappa = mu * p.a * p.a * p.beta() * p.beta();
-        assert!(relative(&[c.mu[n]], &[mu]) <= TOLERANCE);
-        assert!(relative(&[c.kappa[n]], &[kappa]) <= TOLERANCE);
+        assert!(relative_max_error(&[c.mu[n]], &[mu]) <= TOLERANCE);
+        assert!(relative_max_error(&[c.kappa[n]], &[kappa]) <= TOLERANCE);
     }
     eprintln!(
         "matrices: J rel {e_j:.1e}, L (oracle) rel {e_l:.1e}, L (generator) rel {e_gen_l:.1e}, \
@@ -561,22 +461,16 @@ fn matrices_match_the_paper() {
 #[test]
 fn equations_match_the_paper() {
     let (paper, spec) = configuration();
-    let oracle = Evaluator::new(
-        &spec,
-        Formulation::Paper,
-        spec.control.k,
-        spec.control.alpha,
-    )
-    .expect("oracle");
+    let oracle = paper_oracle(&spec);
     let compiled = compile(&spec);
-    let (_, constants) = generator_constants(&compiled);
-    let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+    let (_, constants) = interpreter::constants(&compiled, Formulation::Paper);
+    let mut rng = Rng::new(0x2545_F491_4F6C_DD1D);
     // worst[source][quantity]: source 0 = oracle, 1 = generator; plus the (op_A) route.
     let mut worst = [[0.0f64; 4]; 2];
     let mut worst_operator = 0.0f64;
     for case in 0..CASES {
         let x = random_state(&mut rng);
-        let f = [0, 1, 2].map(|_| rng.uniform(-10.0, 10.0));
+        let f = random::torque(&mut rng);
         let reference = [
             paper.rhs(&x, f),
             paper.control(&x).to_vec(),
@@ -601,7 +495,7 @@ fn equations_match_the_paper() {
             .enumerate()
         {
             for q in 0..4 {
-                let err = relative(&values[q], &reference[q]);
+                let err = relative_max_error(&values[q], &reference[q]);
                 worst[s][q] = worst[s][q].max(err);
                 assert!(
                     err <= TOLERANCE,
@@ -615,7 +509,7 @@ fn equations_match_the_paper() {
         }
         // The operator form (op_A) + (op_B) is the same wdot as J-hat phi.
         let via_operator = paper.rhs_with(&x, paper.wdot_operator_form(&x, f));
-        let err = relative(&via_operator, &reference[0]);
+        let err = relative_max_error(&via_operator, &reference[0]);
         worst_operator = worst_operator.max(err);
         assert!(
             err <= TOLERANCE,

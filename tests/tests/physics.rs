@@ -20,84 +20,21 @@
 
 use model_spec::{Formulation, Spec};
 use oracle::Evaluator;
-use std::path::Path;
+use plate_tests::random::{self, Amplitudes, Attitude, ModalRates, Rng};
+use plate_tests::specs;
+use plate_tests::to_generated;
 
 const CASES: usize = 1000;
 
-fn load(name: &str) -> Spec {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("tests/ has a parent")
-        .join("model-spec")
-        .join(name);
-    xtask::spec::load_spec(&path).unwrap_or_else(|e| panic!("{}: {}", path.display(), e.message))
-}
-
-/// xorshift64*, fixed seed.
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
-
-/// A rotation matrix (row-major) from a random unit quaternion.
-fn random_rotation(rng: &mut Rng) -> [[f64; 3]; 3] {
-    let mut q = [0.0; 4];
-    loop {
-        q.iter_mut().for_each(|v| *v = rng.uniform(-1.0, 1.0));
-        let n2: f64 = q.iter().map(|v| v * v).sum();
-        if n2 > 1e-3 && n2 <= 1.0 {
-            let n = n2.sqrt();
-            q.iter_mut().for_each(|v| *v /= n);
-            break;
-        }
-    }
-    let [w, x, y, z] = q;
-    [
-        [
-            1.0 - 2.0 * (y * y + z * z),
-            2.0 * (x * y - w * z),
-            2.0 * (x * z + w * y),
-        ],
-        [
-            2.0 * (x * y + w * z),
-            1.0 - 2.0 * (x * x + z * z),
-            2.0 * (y * z - w * x),
-        ],
-        [
-            2.0 * (x * z - w * y),
-            2.0 * (y * z + w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        ],
-    ]
-}
-
+/// A state on SO(3) (`g~` from a random rotation) with log-uniform modal amplitudes.
 fn random_state<const D: usize>(rng: &mut Rng) -> [f64; D] {
-    let n = (D - 12) / 2;
-    let mut x = [0.0; D];
-    let g = random_rotation(rng);
-    for i in 0..3 {
-        for j in 0..3 {
-            x[3 * i + j] = g[i][j] - if i == j { 1.0 } else { 0.0 };
-        }
-    }
-    for v in &mut x[9..12] {
-        *v = rng.uniform(-10.0, 10.0);
-    }
-    for k in 0..n {
-        let sign = if rng.unit() < 0.5 { -1.0 } else { 1.0 };
-        x[12 + k] = sign * 10f64.powf(rng.uniform(-2.0, -1.0));
-        x[12 + n + k] = rng.uniform(-1.0, 1.0);
-    }
-    x
+    let unscaled = vec![1.0; (D - 12) / 2];
+    random::state(
+        rng,
+        Attitude::Rotation,
+        Amplitudes::LogUniform(&unscaled),
+        ModalRates::Uniform,
+    )
 }
 
 /// `(grad V . Phi, sum_i |grad_i V Phi_i|)`.
@@ -112,15 +49,6 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-macro_rules! to_generated {
-    ($m:ident, $formulation:expr) => {
-        match $formulation {
-            Formulation::Paper => $m::Formulation::Paper,
-            Formulation::Consistent => $m::Formulation::Consistent,
-        }
-    };
-}
-
 /// `grad V . Phi(X)` against `-k |w|^2`; returns the relative defects per state.
 macro_rules! dissipation_defects {
     ($module:ident, $spec:expr, $formulation:expr, $seed:expr, $tolerance:expr) => {{
@@ -133,7 +61,7 @@ macro_rules! dissipation_defects {
         let oracle =
             Evaluator::new(&spec, formulation, spec.control.k, spec.control.alpha).unwrap();
         let k = spec.control.k;
-        let mut rng = Rng($seed);
+        let mut rng = Rng::new($seed);
         let mut defects = Vec::with_capacity(CASES);
         let mut worst_scaled = 0.0f64;
         let mut worst_unexplained = 0.0f64;
@@ -197,7 +125,7 @@ fn consistent_formulation_dissipates_exactly() {
             "paper_3x3",
             dissipation_defects!(
                 paper_3x3,
-                load("paper.toml").with_modes([3, 3]),
+                specs::paper_3x3(),
                 Formulation::Consistent,
                 11,
                 tol
@@ -207,7 +135,7 @@ fn consistent_formulation_dissipates_exactly() {
             "three_plates",
             dissipation_defects!(
                 three_plates,
-                load("three-plates.toml"),
+                specs::three_plates(),
                 Formulation::Consistent,
                 12,
                 tol
@@ -215,7 +143,7 @@ fn consistent_formulation_dissipates_exactly() {
         ),
         (
             "paper",
-            dissipation_defects!(paper, load("paper.toml"), Formulation::Consistent, 13, tol),
+            dissipation_defects!(paper, specs::paper(), Formulation::Consistent, 13, tol),
         ),
     ];
     for (name, (defects, scaled, _, rising)) in cases {
@@ -234,19 +162,13 @@ fn paper_formulation_misses_the_identity() {
     let cases = [
         (
             "paper",
-            dissipation_defects!(
-                paper,
-                load("paper.toml"),
-                Formulation::Paper,
-                21,
-                None::<f64>
-            ),
+            dissipation_defects!(paper, specs::paper(), Formulation::Paper, 21, None::<f64>),
         ),
         (
             "paper_3x3",
             dissipation_defects!(
                 paper_3x3,
-                load("paper.toml").with_modes([3, 3]),
+                specs::paper_3x3(),
                 Formulation::Paper,
                 22,
                 None::<f64>
@@ -256,7 +178,7 @@ fn paper_formulation_misses_the_identity() {
             "three_plates",
             dissipation_defects!(
                 three_plates,
-                load("three-plates.toml"),
+                specs::three_plates(),
                 Formulation::Paper,
                 23,
                 None::<f64>
@@ -297,7 +219,7 @@ macro_rules! energy_conserved {
             let model = m::Model::new(&params).unwrap();
             let oracle =
                 Evaluator::new(&spec, Formulation::Consistent, spec.control.k, [0.0; 3]).unwrap();
-            let mut rng = Rng($seed);
+            let mut rng = Rng::new($seed);
             let mut worst = 0.0f64;
             for case in 0..CASES {
                 let x: [f64; m::DIM] = random_state(&mut rng);
@@ -320,17 +242,17 @@ macro_rules! energy_conserved {
     };
 }
 
-energy_conserved!(paper_conserves_energy, paper, load("paper.toml"), 31);
+energy_conserved!(paper_conserves_energy, paper, specs::paper(), 31);
 energy_conserved!(
     paper_3x3_conserves_energy,
     paper_3x3,
-    load("paper.toml").with_modes([3, 3]),
+    specs::paper_3x3(),
     32
 );
 energy_conserved!(
     three_plates_conserves_energy,
     three_plates,
-    load("three-plates.toml"),
+    specs::three_plates(),
     33
 );
 
@@ -344,10 +266,10 @@ macro_rules! stays_orthogonal {
                 let mut params = m::Params::default();
                 params.formulation = to_generated!(m, formulation);
                 let model = m::Model::new(&params).unwrap();
-                let mut rng = Rng($seed);
+                let mut rng = Rng::new($seed);
                 for case in 0..CASES {
                     let x: [f64; m::DIM] = random_state(&mut rng);
-                    let f = [0, 1, 2].map(|_| rng.uniform(-10.0, 10.0));
+                    let f = random::torque(&mut rng);
                     let dx = model.rhs(&x, &f);
                     let g = |i: usize, j: usize| x[3 * i + j] + if i == j { 1.0 } else { 0.0 };
                     let gd = |i: usize, j: usize| dx[3 * i + j];

@@ -6,11 +6,15 @@
 
 use std::path::PathBuf;
 use xtask::engine::EngineKind;
+use xtask::options::ModelOptions;
 use xtask::simulate::{Args, Run, plan, simulate_plan, write_outputs};
 
 fn paper_args() -> Args {
     Args {
-        spec: Some(xtask::workspace::root().join("model-spec/paper.toml")),
+        model: ModelOptions {
+            spec: Some(plate_tests::specs::path("paper.toml")),
+            ..ModelOptions::default()
+        },
         ..Args::default()
     }
 }

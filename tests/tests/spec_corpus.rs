@@ -19,7 +19,7 @@ fn corpus_dir() -> PathBuf {
 }
 
 fn committed(name: &str) -> PathBuf {
-    root().join("..").join("model-spec").join(name)
+    plate_tests::specs::path(name)
 }
 
 /// A scratch file in the system temp dir, removed on drop.

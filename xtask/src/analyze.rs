@@ -18,7 +18,6 @@
 pub mod linear;
 
 use crate::Failure;
-use crate::workspace;
 use linear::Complex64;
 use model_spec::{Formulation, Spec};
 use nalgebra::DMatrix;
@@ -199,15 +198,7 @@ impl Analysis {
 
 /// Runs the task.
 pub fn run(args: &Args) -> Result<(), Failure> {
-    let root = workspace::root();
-    let path = args
-        .spec
-        .clone()
-        .unwrap_or_else(|| root.join("model-spec/paper.toml"));
-    let mut spec = crate::spec::load_spec(&path)?;
-    if let Some(m) = args.modes {
-        spec = spec.with_modes(m);
-    }
+    let spec = crate::options::load_with_modes(args.spec.as_deref(), args.modes)?;
     let formulation = args.formulation.unwrap_or(spec.formulation);
     let k = args.k.unwrap_or(spec.control.k);
     if let Some(file) = &args.plot {

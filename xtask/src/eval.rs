@@ -9,23 +9,18 @@
 
 use crate::Failure;
 use crate::engine::{self, EngineKind};
-use crate::spec::load_spec;
-use crate::workspace;
+use crate::options::{ModelOptions, parse_formulation};
 use dynamics::runner::{EvalRequest, Evaluation};
-use model_spec::{Formulation, Spec};
+use model_spec::Spec;
 use serde::Deserialize;
 use std::io::Read;
-use std::path::{Path, PathBuf};
 
 /// Options of `cargo xtask eval`.
 #[derive(Clone, Debug, Default, clap::Args)]
 pub struct Args {
-    /// The spec file (TOML); default `model-spec/paper.toml` in the workspace.
-    #[arg(long)]
-    pub spec: Option<PathBuf>,
-    /// Replace every plate's mode grid, e.g. `3x3`.
-    #[arg(long, value_name = "MxN")]
-    pub modes: Option<String>,
+    /// `--spec` and `--modes`.
+    #[command(flatten)]
+    pub model: ModelOptions,
     /// `paper` or `consistent`; default: the spec's.
     #[arg(long)]
     pub formulation: Option<String>,
@@ -50,30 +45,6 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let json = serde_json::to_string(&evaluation)
         .map_err(|e| Failure::other(format!("cannot encode the result: {e}")))?;
     crate::simulate::print_stdout(&format!("{json}\n"))
-}
-
-/// The spec of `--spec` (default: the paper's) with `--modes` applied.
-pub fn spec_from_args(spec: Option<&Path>, modes: Option<&str>) -> Result<Spec, Failure> {
-    let path = spec
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| workspace::root().join("model-spec/paper.toml"));
-    let spec = load_spec(&path)?;
-    match modes {
-        None => Ok(spec),
-        Some(text) => {
-            let modes = model_spec::parse_modes(text).map_err(Failure::input)?;
-            Ok(spec.with_modes(modes))
-        }
-    }
-}
-
-/// Parses `--formulation`.
-pub fn parse_formulation(text: &str) -> Result<Formulation, Failure> {
-    Formulation::from_name(text.trim()).ok_or_else(|| {
-        Failure::input(format!(
-            "--formulation: expected `paper` or `consistent`, found `{text}`"
-        ))
-    })
 }
 
 /// Parses `--alpha A1,A2,A3`: three finite numbers >= 0.
@@ -167,7 +138,7 @@ pub fn parse_state(text: &str, spec: &Spec) -> Result<(Vec<f64>, [f64; 3]), Fail
 
 /// The task without its I/O: options and the state text in, the evaluation out.
 pub fn evaluate(args: &Args, state: &str) -> Result<Evaluation, Failure> {
-    let spec = spec_from_args(args.spec.as_deref(), args.modes.as_deref())?;
+    let spec = args.model.load()?;
     let formulation = match &args.formulation {
         Some(text) => parse_formulation(text)?,
         None => spec.formulation,

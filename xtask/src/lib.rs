@@ -7,6 +7,7 @@ pub mod engine;
 pub mod eval;
 pub mod failure;
 pub mod generate;
+pub mod options;
 pub mod scratch;
 pub mod simulate;
 pub mod spec;

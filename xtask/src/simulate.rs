@@ -10,7 +10,7 @@
 
 use crate::Failure;
 use crate::engine::{self, EngineKind};
-use crate::eval::{parse_formulation, spec_from_args};
+use crate::options::{ModelOptions, parse_formulation};
 use crate::workspace;
 use dynamics::plot::{Figure, PlotKind, Series, write_png, write_svg};
 use dynamics::runner::{MethodName, SimulateRequest};
@@ -38,12 +38,9 @@ pub const REPORT_TIMES: [f64; 4] = [5.0, 10.0, 20.0, 40.0];
 /// Options of `cargo xtask simulate`.
 #[derive(Clone, Debug, clap::Args)]
 pub struct Args {
-    /// The spec file (TOML); default `model-spec/paper.toml` in the workspace.
-    #[arg(long)]
-    pub spec: Option<PathBuf>,
-    /// Replace every plate's mode grid, e.g. `3x3`.
-    #[arg(long, value_name = "MxN")]
-    pub modes: Option<String>,
+    /// `--spec` and `--modes`.
+    #[command(flatten)]
+    pub model: ModelOptions,
     /// `paper` or `consistent`; default: both, so that the plots compare them.
     #[arg(long)]
     pub formulation: Option<String>,
@@ -74,8 +71,7 @@ impl Default for Args {
     /// The command line's defaults.
     fn default() -> Args {
         Args {
-            spec: None,
-            modes: None,
+            model: ModelOptions::default(),
             formulation: None,
             k: DEFAULT_K.to_string(),
             t_end: DEFAULT_T_END,
@@ -242,7 +238,7 @@ pub fn read_initial_state(path: &Path, dim: usize) -> Result<Vec<f64>, Failure> 
 
 /// Checks the options and loads the spec and X(0).
 pub fn plan(args: &Args) -> Result<Plan, Failure> {
-    let spec = spec_from_args(args.spec.as_deref(), args.modes.as_deref())?;
+    let spec = args.model.load()?;
     let formulations = match &args.formulation {
         Some(text) => vec![parse_formulation(text)?],
         None => Formulation::ALL.to_vec(),

@@ -385,7 +385,7 @@ fn legend_corner(fig: &Figure) -> SeriesLabelPosition {
         SeriesLabelPosition::LowerRight,
         SeriesLabelPosition::LowerLeft,
     ][best]
-    .clone()
+        .clone()
 }
 
 #[cfg(test)]

@@ -1,0 +1,60 @@
+//! The options that say which model a command works on, shared by `eval`, `simulate` and
+//! `analyze`: the spec file (default `model-spec/paper.toml` in the workspace), the mode grid
+//! that replaces every plate's, and the formulation.
+
+use crate::Failure;
+use crate::spec::load_spec;
+use crate::workspace;
+use model_spec::{Formulation, Spec};
+use std::path::{Path, PathBuf};
+
+/// `--spec` and `--modes` of `cargo xtask eval` and `cargo xtask simulate` (flattened into
+/// their options).
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct ModelOptions {
+    /// The spec file (TOML); default `model-spec/paper.toml` in the workspace.
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// Replace every plate's mode grid, e.g. `3x3`.
+    #[arg(long, value_name = "MxN")]
+    pub modes: Option<String>,
+}
+
+impl ModelOptions {
+    /// The spec of `--spec` (default: the paper's) with `--modes` applied.
+    pub fn load(&self) -> Result<Spec, Failure> {
+        let path = spec_path(self.spec.as_deref());
+        let spec = load_spec(&path)?;
+        match self.modes.as_deref() {
+            None => Ok(spec),
+            Some(text) => {
+                let modes = model_spec::parse_modes(text).map_err(Failure::input)?;
+                Ok(spec.with_modes(modes))
+            }
+        }
+    }
+}
+
+/// `spec`, or `model-spec/paper.toml` in the workspace when it is not given.
+pub fn spec_path(spec: Option<&Path>) -> PathBuf {
+    spec.map(Path::to_path_buf)
+        .unwrap_or_else(|| workspace::root().join("model-spec/paper.toml"))
+}
+
+/// The spec at [`spec_path`]`(spec)` with every plate's mode grid replaced by `modes`, if given.
+pub fn load_with_modes(spec: Option<&Path>, modes: Option<[u32; 2]>) -> Result<Spec, Failure> {
+    let spec = load_spec(&spec_path(spec))?;
+    Ok(match modes {
+        None => spec,
+        Some(m) => spec.with_modes(m),
+    })
+}
+
+/// Parses `--formulation` (of `eval` and `simulate`).
+pub fn parse_formulation(text: &str) -> Result<Formulation, Failure> {
+    Formulation::from_name(text.trim()).ok_or_else(|| {
+        Failure::input(format!(
+            "--formulation: expected `paper` or `consistent`, found `{text}`"
+        ))
+    })
+}
