@@ -32,11 +32,14 @@ fn scratch_dir(name: &str) -> PathBuf {
     dir
 }
 
-/// The default run (both formulations, k = 1 and 5, t_end = 40, rtol = 1e-9, generated
+/// The README's run (both formulations, k = 1 and 5, t_end = 40, rtol = 1e-9, generated
 /// engine), checked against the physics.
 #[test]
 fn default_run_decays_and_consistent_is_dissipative() {
-    let args = paper_args();
+    let args = Args {
+        formulation: Some("paper,consistent".into()),
+        ..paper_args()
+    };
     let plan = plan(&args).unwrap();
     assert_eq!(
         plan.x0[..9],
@@ -44,6 +47,11 @@ fn default_run_decays_and_consistent_is_dissipative() {
     );
     let runs = simulate_plan(&plan, false).unwrap();
     assert_eq!(runs.len(), 4);
+    // Without --formulation only the spec's formulation runs.
+    assert_eq!(
+        xtask::simulate::plan(&paper_args()).unwrap().formulations,
+        vec![model_spec::Formulation::Paper]
+    );
     print!("{}", xtask::simulate::summary(&plan, &runs));
 
     for run in &runs {

@@ -2,10 +2,10 @@
 //! for each formulation and gain k: CSV trajectories, the paper's Fig. 2 (`||X(t)||`, log
 //! scale) and `V(t)` as SVG and PNG, and a summary table on stdout.
 //!
-//! By default BOTH formulations are simulated so that the figure compares them: the paper's
-//! (`A = L`, whose truncation is not exactly dissipative) and the consistent one (`A = S`,
-//! the truncated Lagrange equations, for which `dV/dt = -k |w|^2`); `--formulation X`
-//! restricts to one. Every (formulation, k) is one run of [`dynamics::simulate`], in process
+//! By default the spec's formulation is simulated; `--formulation paper,consistent` runs both
+//! so that the figures compare the paper's (`A = L`, whose truncation is not exactly
+//! dissipative) with the consistent one (`A = S`, the truncated Lagrange equations, for which
+//! `dV/dt = -k |w|^2`), as the README's quick start does. Every (formulation, k) is one run of [`dynamics::simulate`], in process
 //! with the interpreting engine or inside the generated model's scratch runner.
 
 use crate::Failure;
@@ -41,7 +41,7 @@ pub struct Args {
     /// `--spec` and `--modes`.
     #[command(flatten)]
     pub model: ModelOptions,
-    /// `paper` or `consistent`; default: both, so that the plots compare them.
+    /// Comma-separated formulations, `paper` and/or `consistent`; default: the spec's.
     #[arg(long)]
     pub formulation: Option<String>,
     /// Comma-separated gains; each is kept as typed in file names (`2.5` -> `paper-k2.5.csv`).
@@ -240,8 +240,17 @@ pub fn read_initial_state(path: &Path, dim: usize) -> Result<Vec<f64>, Failure> 
 pub fn plan(args: &Args) -> Result<Plan, Failure> {
     let spec = args.model.load()?;
     let formulations = match &args.formulation {
-        Some(text) => vec![parse_formulation(text)?],
-        None => Formulation::ALL.to_vec(),
+        Some(text) => {
+            let mut list = Vec::new();
+            for item in text.split(',') {
+                let f = parse_formulation(item.trim())?;
+                if !list.contains(&f) {
+                    list.push(f);
+                }
+            }
+            list
+        }
+        None => vec![spec.formulation],
     };
     let gains = parse_gains(&args.k)?;
     if !(args.t_end.is_finite() && args.t_end > 0.0) {
