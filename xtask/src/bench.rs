@@ -11,6 +11,10 @@
 //! Method: calibrate a batch size so that one batch lasts at least [`MIN_BATCH_NS`], run
 //! one discarded warm-up batch, then [`BATCHES`] timed batches; report the median of the
 //! per-call times of the batches (robust against the other jobs of a busy machine).
+//!
+//! The evaluator runs at every requested grid, 20x20 included: its set-up (quadrature) takes
+//! well under a second there and its timing about one second, far below the 10 s budget.
+//! `--generated-only` skips it.
 
 use crate::Failure;
 use crate::scratch;
@@ -111,7 +115,8 @@ fn runner_main() -> String {
         r#"//! Benchmark runner written by `cargo xtask bench`: times `closed_loop_into` of the
 //! generated model in `model.rs`. Arguments: formulation, batches, minimum batch length (ns);
 //! the state comes on stdin.
-#![allow(clippy::all)]
+// The model module has more API than the runner uses.
+#![allow(dead_code, clippy::all)]
 mod model;
 
 use core::hint::black_box;
@@ -178,7 +183,7 @@ impl SplitMix {
 /// random unit quaternion), `|w| = 1`, deflections of order 1e-2 and their rates of order
 /// 1e-1, so no term is zero and none dominates artificially.
 pub fn bench_state(n: usize) -> Vec<f64> {
-    let mut rng = SplitMix(0x5eed_0f_91a7e5);
+    let mut rng = SplitMix(0x5eed_0f91_a7e5);
     let mut quat = [0.0f64; 4];
     for v in &mut quat {
         *v = rng.signed();
@@ -335,8 +340,9 @@ fn time_evaluator(
 ) -> Result<(Record, Vec<f64>), Failure> {
     use std::hint::black_box;
     let started = Instant::now();
-    let evaluator = oracle::Evaluator::new(spec, formulation, spec.control.k, spec.control.alpha)
-        .map_err(|e| Failure::input(format!("the evaluator refuses `{}`: {e:?}", spec.name)))?;
+    let evaluator =
+        oracle::Evaluator::new(spec, formulation, spec.control.k, spec.control.alpha)
+            .map_err(|e| Failure::input(format!("the evaluator refuses `{}`: {e:?}", spec.name)))?;
     let mut out = vec![0.0; state.len()];
     evaluator
         .closed_loop_into(state, &mut out)
@@ -397,7 +403,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             let (evaluated, eval_out) = time_evaluator(&spec, formulation, &state)?;
             let diff = relative_difference(&eval_out, &gen_out);
             eprintln!("  {}: outputs agree to {diff:.1e} (relative)", grid(modes));
-            if !(diff < 1e-9) {
+            if diff.is_nan() || diff >= 1e-9 {
                 return Err(Failure::other(format!(
                     "generated and evaluator disagree at {} by {diff:e}: not benchmarking a wrong model",
                     grid(modes)
@@ -476,6 +482,19 @@ fn table(records: &[Record], formulation: Formulation, name: &str) -> String {
     s.push_str(
         "flops = additions + multiplications of the emitted closed_loop (its report's count)\n",
     );
+    // Growth between consecutive grids: linear cost in N shows as a time ratio <= N's ratio.
+    let generated: Vec<&Record> = records.iter().filter(|r| r.engine == "generated").collect();
+    for pair in generated.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let _ = writeln!(
+            s,
+            "{} -> {}: N x{:.1}, generated time x{:.1}",
+            grid(a.modes),
+            grid(b.modes),
+            b.modal as f64 / a.modal as f64,
+            b.ns_per_call / a.ns_per_call
+        );
+    }
     s
 }
 
