@@ -51,6 +51,7 @@ pub fn compile(spec: &Spec) -> Compiled {
 
     let runtime = |arena: &mut Arena, table: &mut ConstantTable, outputs: &[crate::expr::Id]| {
         let mut l = Lowerer::runtime(arena, table);
+        l.count_uses(outputs);
         for &o in outputs {
             l.output(o);
         }

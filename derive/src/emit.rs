@@ -116,6 +116,37 @@ fn statements(program: &Program, prefix: &str, ctx: Context) -> (TokenStream, Ve
     (body, outputs)
 }
 
+/// The statements of a program that writes its outputs into `target[i]`, each store placed
+/// right after the instruction that computes it: values leave registers as soon as they are
+/// final, instead of all being kept live (and spilled) until the end of a long function.
+fn statements_storing(program: &Program, ctx: Context, target: &str) -> TokenStream {
+    let target = format_ident!("{}", target);
+    let mut stores_after: Vec<Vec<usize>> = vec![Vec::new(); program.instrs.len()];
+    let mut body = TokenStream::new();
+    for (i, &op) in program.outputs.iter().enumerate() {
+        match op {
+            Operand::Temp(t) => stores_after[t as usize].push(i),
+            other => {
+                // Copies of the state and constants need no computation: store them first.
+                let value = operand(other, "t", ctx);
+                let i = idx(i);
+                body.extend(quote!(#target[#i] = #value;));
+            }
+        }
+    }
+    for (k, instr) in program.instrs.iter().enumerate() {
+        let t = format_ident!("t{}", k);
+        let o = |x: Operand| operand(x, "t", ctx);
+        let rhs = instruction(instr, &o);
+        body.extend(quote!(let #t = #rhs;));
+        for &i in &stores_after[k] {
+            let i = idx(i);
+            body.extend(quote!(#target[#i] = #t;));
+        }
+    }
+    body
+}
+
 /// As [`statements`], but the temporaries are the entries of one local array `t` instead of
 /// one `let` each. Thousands of `let`s in one function nest as many lexical scopes, and LLVM's
 /// debug-info emission recurses once per scope: a debug build of a model whose constructor has
@@ -286,12 +317,10 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
         })
         .collect();
 
-    let (rhs_body, rhs_out) = statements(&c.rhs, "t", Context::StateFunction);
-    let (cl_body, cl_out) = statements(&c.closed_loop, "t", Context::StateFunction);
+    let rhs_body = statements_storing(&c.rhs, Context::StateFunction, "dx");
+    let cl_body = statements_storing(&c.closed_loop, Context::StateFunction, "dx");
     let (ctl_body, ctl_out) = statements(&c.control, "t", Context::StateFunction);
     let (v_body, v_out) = statements(&c.lyapunov, "t", Context::StateFunction);
-    let rhs_idx: Vec<_> = (0..spec.dim()).map(idx).collect();
-    let cl_idx = rhs_idx.clone();
     let v_out = &v_out[0];
     let ops = |p: &Program| {
         let n = p.op_count();
@@ -496,7 +525,6 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
             #[doc = #rhs_ops]
             pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
                 #rhs_body
-                #(dx[#rhs_idx] = #rhs_out;)*
             }
 
             /// Open-loop right-hand side `Phi(X)` under the torque `f`.
@@ -517,7 +545,6 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
             #[doc = #cl_ops]
             pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
                 #cl_body
-                #(dx[#cl_idx] = #cl_out;)*
             }
 
             /// Closed-loop right-hand side `Phi(X)` with `f = G(X)`.

@@ -109,6 +109,8 @@ pub struct Lowerer<'a> {
     hoist: Option<&'a mut ConstantTable>,
     memo: HashMap<Id, Operand>,
     numeric: HashMap<Id, Option<f64>>,
+    /// Parents per node in the program's DAG (filled by `count_uses`; empty means unknown).
+    uses: HashMap<Id, usize>,
     program: Program,
 }
 
@@ -120,6 +122,7 @@ impl<'a> Lowerer<'a> {
             hoist: Some(table),
             memo: HashMap::new(),
             numeric: HashMap::new(),
+            uses: HashMap::new(),
             program: Program::default(),
         }
     }
@@ -131,6 +134,7 @@ impl<'a> Lowerer<'a> {
             hoist: None,
             memo: HashMap::new(),
             numeric: HashMap::new(),
+            uses: HashMap::new(),
             program: Program::default(),
         }
     }
@@ -180,6 +184,54 @@ impl<'a> Lowerer<'a> {
         };
         self.numeric.insert(id, v);
         v
+    }
+
+    /// Counts, for every node reachable from `roots`, how many distinct parents use it; a
+    /// constant factor may then be distributed over a sum that has a single user.
+    pub fn count_uses(&mut self, roots: &[Id]) {
+        let mut seen = std::collections::HashSet::new();
+        let mut stack: Vec<Id> = Vec::new();
+        for &r in roots {
+            *self.uses.entry(r).or_insert(0) += 1;
+            if seen.insert(r) {
+                stack.push(r);
+            }
+        }
+        while let Some(id) = stack.pop() {
+            let children: Vec<Id> = match self.arena.node(id) {
+                Node::Add(xs) | Node::Mul(xs) => xs.clone(),
+                Node::Pow(b, _) => vec![*b],
+                _ => Vec::new(),
+            };
+            for c in children {
+                *self.uses.entry(c).or_insert(0) += 1;
+                if seen.insert(c) {
+                    stack.push(c);
+                }
+            }
+        }
+    }
+
+    /// Whether `sum` is a state-dependent sum with one user whose state-dependent terms all
+    /// carry a symbolic constant factor (so that a multiplier folds into their slots for free).
+    fn distributes_into(&self, sum: Id) -> bool {
+        let Node::Add(terms) = self.arena.node(sum) else {
+            return false;
+        };
+        if self.uses.get(&sum).copied() != Some(1) || self.memo.contains_key(&sum) {
+            return false;
+        }
+        terms.iter().all(|&t| {
+            if !self.arena.is_runtime(t) {
+                return true;
+            }
+            match self.arena.node(t) {
+                Node::Mul(fs) => fs.iter().any(|&f| {
+                    !self.arena.is_runtime(f) && !matches!(self.arena.node(f), Node::Num(_))
+                }),
+                _ => false,
+            }
+        })
     }
 
     fn is_hoistable(&self, id: Id) -> bool {
@@ -279,30 +331,33 @@ impl<'a> Lowerer<'a> {
         for &t in rest {
             parts.push(self.lower_signed(t));
         }
-        // Start from a positive term so that negative ones become subtractions.
-        let first = parts.iter().position(|(neg, _)| !neg);
-        let mut acc = match first {
-            Some(i) => {
-                let (_, op) = parts.remove(i);
-                op
-            }
-            None => {
-                let (_, op) = parts.remove(0);
-                let mut acc = op;
-                for (_, op) in parts.drain(..) {
-                    acc = self.emit(Instr::Add(acc, op));
-                }
-                return self.emit(Instr::Neg(acc));
-            }
-        };
-        for (neg, op) in parts {
-            acc = self.emit(if neg {
-                Instr::Sub(acc, op)
-            } else {
-                Instr::Add(acc, op)
-            });
+        let (negative, op) = self.balanced_sum(&parts);
+        if negative {
+            self.emit(Instr::Neg(op))
+        } else {
+            op
         }
-        acc
+    }
+
+    /// Sums signed terms as a balanced tree: the dependency chain of an N-term sum is
+    /// `log2 N` deep instead of `N`, at the same operation count. Signs become subtractions;
+    /// the result is negative only when every term is.
+    fn balanced_sum(&mut self, parts: &[(bool, Operand)]) -> (bool, Operand) {
+        match parts {
+            [] => (false, Operand::Literal(0.0)),
+            [single] => *single,
+            _ => {
+                let (left, right) = parts.split_at(parts.len() / 2);
+                let (ln, l) = self.balanced_sum(left);
+                let (rn, r) = self.balanced_sum(right);
+                match (ln, rn) {
+                    (false, false) => (false, self.emit(Instr::Add(l, r))),
+                    (false, true) => (false, self.emit(Instr::Sub(l, r))),
+                    (true, false) => (false, self.emit(Instr::Sub(r, l))),
+                    (true, true) => (true, self.emit(Instr::Add(l, r))),
+                }
+            }
+        }
     }
 
     /// Lowers a term as `(is_negative, magnitude)`.
@@ -338,6 +393,17 @@ impl<'a> Lowerer<'a> {
                 .filter(|&f| self.arena.is_runtime(f))
                 .collect();
             let c = self.arena.mul(&constant);
+            if absorb_sign && let [sum] = runtime[..] && self.distributes_into(sum) {
+                // `c * (a x + b y)` with `a`, `b` constant and the sum used nowhere else:
+                // `(c a) x + (c b) y` folds `c` into the terms' slots and saves a multiplication.
+                let terms = match self.arena.node(sum).clone() {
+                    Node::Add(ts) => ts,
+                    _ => unreachable!("distributes_into checks for a sum"),
+                };
+                let scaled: Vec<Id> = terms.iter().map(|&t| self.arena.mul(&[c, t])).collect();
+                let scaled = self.arena.add(&scaled);
+                return (false, self.lower(scaled));
+            }
             let c_op = self.lower(c);
             let r_op = self.lower_factors(&runtime);
             return (negative && !absorb_sign, self.emit(Instr::Mul(c_op, r_op)));

@@ -45,6 +45,10 @@ pub struct Args {
     /// Time only the generated code (skip the evaluator).
     #[arg(long)]
     pub generated_only: bool,
+    /// Build the generated code with `-C target-cpu=native`, the counterpart of gcc's
+    /// `-march=native` in the CasADi comparison.
+    #[arg(long)]
+    pub native: bool,
 }
 
 fn parse_formulation(text: &str) -> Result<Formulation, String> {
@@ -261,6 +265,7 @@ fn time_generated(
     spec: &Spec,
     formulation: Formulation,
     state: &[f64],
+    native: bool,
 ) -> Result<(Record, Vec<f64>), Failure> {
     let modes = spec.plates[0].modes;
     let started = Instant::now();
@@ -276,6 +281,7 @@ fn time_generated(
             purpose: "bench",
             main: &main,
             dependencies: &[],
+            rustflags: native.then_some("-C target-cpu=native"),
         },
     )?;
     eprintln!(
@@ -397,7 +403,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             spec.modal_count(),
             spec.dim()
         );
-        let (generated, gen_out) = time_generated(&spec, formulation, &state)?;
+        let (generated, gen_out) = time_generated(&spec, formulation, &state, args.native)?;
         records.push(generated);
         if !args.generated_only {
             let (evaluated, eval_out) = time_evaluator(&spec, formulation, &state)?;

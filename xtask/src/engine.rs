@@ -217,6 +217,7 @@ pub fn generated_runner(spec: &Spec) -> Result<PathBuf, Failure> {
             purpose: "runner",
             main: RUNNER_MAIN,
             dependencies: &dependencies,
+            rustflags: None,
         },
     )?;
     built

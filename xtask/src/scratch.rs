@@ -17,6 +17,9 @@ pub struct Runner<'a> {
     pub main: &'a str,
     /// Extra `[dependencies]` lines, e.g. `dynamics = { path = "..." }`.
     pub dependencies: &'a [String],
+    /// Extra `RUSTFLAGS` (e.g. `-C target-cpu=native` for benchmarks); such builds get a
+    /// target directory of their own so they do not invalidate the default ones.
+    pub rustflags: Option<&'a str>,
 }
 
 /// Generates the model of `spec`, writes the crate and builds it; returns the binary.
@@ -39,11 +42,20 @@ pub fn build(spec: &Spec, runner: &Runner<'_>) -> Result<PathBuf, Failure> {
             workspace::write_atomically(&path, text)?;
         }
     }
-    let target = root.join("target/scratch-target");
-    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+    let target = match runner.rustflags {
+        Some(_) => root.join("target/scratch-target-flags"),
+        None => root.join("target/scratch-target"),
+    };
+    let mut cargo = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cargo
         .args(["build", "--release", "--quiet", "--manifest-path"])
         .arg(dir.join("Cargo.toml"))
-        .env("CARGO_TARGET_DIR", &target)
+        .env("CARGO_TARGET_DIR", &target);
+    match runner.rustflags {
+        Some(flags) => cargo.env("RUSTFLAGS", flags),
+        None => cargo.env_remove("RUSTFLAGS"),
+    };
+    let status = cargo
         .status()
         .map_err(|e| Failure::other(format!("cannot run cargo: {e}")))?;
     if !status.success() {
