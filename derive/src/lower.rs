@@ -393,7 +393,10 @@ impl<'a> Lowerer<'a> {
                 .filter(|&f| self.arena.is_runtime(f))
                 .collect();
             let c = self.arena.mul(&constant);
-            if absorb_sign && let [sum] = runtime[..] && self.distributes_into(sum) {
+            if absorb_sign
+                && let [sum] = runtime[..]
+                && self.distributes_into(sum)
+            {
                 // `c * (a x + b y)` with `a`, `b` constant and the sum used nowhere else:
                 // `(c a) x + (c b) y` folds `c` into the terms' slots and saves a multiplication.
                 let terms = match self.arena.node(sum).clone() {
