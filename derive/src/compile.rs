@@ -35,6 +35,9 @@ pub struct Compiled {
     pub closed_loop: Program,
     /// The Lyapunov functional.
     pub lyapunov: Program,
+    /// The constant slots at the spec's default parameters and formulation, computed as
+    /// `Model::new` computes them (`None` if that `A` is not positive definite).
+    pub baked: Option<Vec<f64>>,
     /// The Jacobians of the closed and open loop, `None` above [`crate::jacobian::MAX_MODES`]
     /// modal coordinates.
     pub jacobians: Option<crate::jacobian::LoweredJacobians>,
@@ -94,7 +97,9 @@ pub fn compile(spec: &Spec) -> Compiled {
             }
         }
     }
+    let baked = baked_constants(spec, &mass, &constant_program);
     Compiled {
+        baked,
         spec: spec.clone(),
         structural_zeros: mechanics.structural_zeros.clone(),
         arena,
@@ -123,4 +128,45 @@ pub fn operands(program: &Program) -> impl Iterator<Item = Operand> + '_ {
             Instr::Neg(a) => vec![a],
         })
         .chain(program.outputs.iter().copied())
+}
+
+/// The constant slots for `Params::default()`, by interpreting the programs that `Model::new`
+/// runs, with the same arithmetic, so that the baked literals equal the model's constants.
+fn baked_constants(spec: &Spec, mass: &Program, constants: &Program) -> Option<Vec<f64>> {
+    let param = |op: Operand| match op {
+        Operand::Param(p) => p.value(spec),
+        _ => f64::NAN,
+    };
+    let a = crate::lower::interpret(mass, param);
+    let a: [f64; 6] = match spec.formulation {
+        model_spec::Formulation::Paper => a[..6].try_into().ok()?,
+        model_spec::Formulation::Consistent => a[6..].try_into().ok()?,
+    };
+    let ainv = inverse_positive_definite(a)?;
+    let values = crate::lower::interpret(constants, |op| match op {
+        Operand::Param(p) => p.value(spec),
+        Operand::InverseMass(i, j) => {
+            let k = UPPER.iter().position(|&e| e == (i, j)).unwrap_or(0);
+            ainv[k]
+        }
+        _ => f64::NAN,
+    });
+    Some(values)
+}
+
+/// The emitted `inverse_positive_definite`, operation for operation.
+fn inverse_positive_definite(a: [f64; 6]) -> Option<[f64; 6]> {
+    let [a11, a12, a13, a22, a23, a33] = a;
+    let c11 = a22 * a33 - a23 * a23;
+    let c12 = a13 * a23 - a12 * a33;
+    let c13 = a12 * a23 - a13 * a22;
+    let minors = [a11, a11 * a22 - a12 * a12, a11 * c11 + a12 * c12 + a13 * c13];
+    if minors.iter().any(|m| !(*m > 0.0)) {
+        return None;
+    }
+    let det = minors[2];
+    let c22 = a11 * a33 - a13 * a13;
+    let c23 = a12 * a13 - a11 * a23;
+    let c33 = a11 * a22 - a12 * a12;
+    Some([c11 / det, c12 / det, c13 / det, c22 / det, c23 / det, c33 / det])
 }

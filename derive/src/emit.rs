@@ -30,14 +30,16 @@ fn literal(v: f64) -> TokenStream {
 
 /// How operands that are not temporaries are spelled in one function.
 #[derive(Clone, Copy)]
-enum Context {
+enum Context<'a> {
     /// Inside `Model::new`: parameters are locals, `inv(A)` entries are locals.
     Constructor,
     /// Inside a state function: constants are `self.c[i]`.
     StateFunction,
+    /// Inside a state function of `Baked`: constants are the literals of the spec's defaults.
+    Baked(&'a [f64]),
 }
 
-fn operand(op: Operand, prefix: &str, ctx: Context) -> TokenStream {
+fn operand(op: Operand, prefix: &str, ctx: Context<'_>) -> TokenStream {
     match op {
         Operand::Temp(i) => {
             let id = format_ident!("{}{}", prefix, i);
@@ -60,6 +62,7 @@ fn operand(op: Operand, prefix: &str, ctx: Context) -> TokenStream {
                 let id = format_ident!("c{}", i);
                 quote!(#id)
             }
+            Context::Baked(values) => literal(values[i]),
         },
         Operand::Param(p) => {
             let id = format_ident!("{}", p.name());
@@ -100,7 +103,7 @@ fn instruction(instr: &Instr, o: &impl Fn(Operand) -> TokenStream) -> TokenStrea
 }
 
 /// The `let` statements of a program; returns them and the output expressions.
-fn statements(program: &Program, prefix: &str, ctx: Context) -> (TokenStream, Vec<TokenStream>) {
+fn statements(program: &Program, prefix: &str, ctx: Context<'_>) -> (TokenStream, Vec<TokenStream>) {
     let mut body = TokenStream::new();
     for (i, instr) in program.instrs.iter().enumerate() {
         let t = format_ident!("{}{}", prefix, i);
@@ -119,7 +122,7 @@ fn statements(program: &Program, prefix: &str, ctx: Context) -> (TokenStream, Ve
 /// The statements of a program that writes its outputs into `target[i]`, each store placed
 /// right after the instruction that computes it: values leave registers as soon as they are
 /// final, instead of all being kept live (and spilled) until the end of a long function.
-fn statements_storing(program: &Program, ctx: Context, target: &str) -> TokenStream {
+fn statements_storing(program: &Program, ctx: Context<'_>, target: &str) -> TokenStream {
     let target = format_ident!("{}", target);
     let mut stores_after: Vec<Vec<usize>> = vec![Vec::new(); program.instrs.len()];
     let mut body = TokenStream::new();
@@ -152,7 +155,7 @@ fn statements_storing(program: &Program, ctx: Context, target: &str) -> TokenStr
 /// debug-info emission recurses once per scope: a debug build of a model whose constructor has
 /// the Jacobians' constants (~5000 temporaries at 3x3 modes) overflows rustc's stack. Used for
 /// the constructor and the Jacobian functions, whose size grows as `N^2`.
-fn array_statements(program: &Program, ctx: Context) -> (TokenStream, Vec<TokenStream>) {
+fn array_statements(program: &Program, ctx: Context<'_>) -> (TokenStream, Vec<TokenStream>) {
     let o = |x: Operand| match x {
         Operand::Temp(i) => {
             let i = idx(i as usize);
@@ -317,6 +320,7 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
         })
         .collect();
 
+    let baked = baked_functions(c);
     let rhs_body = statements_storing(&c.rhs, Context::StateFunction, "dx");
     let cl_body = statements_storing(&c.closed_loop, Context::StateFunction, "dx");
     let (ctl_body, ctl_out) = statements(&c.control, "t", Context::StateFunction);
@@ -563,8 +567,60 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
 
             #jacobian_fns
         }
+
+        #baked
     };
     format_file(tokens)
+}
+
+/// `Baked`: the state functions with every constant of `Model::new(&Params::default())`
+/// written as a literal, so that the compiler folds ones and shares equal numbers (the
+/// counterpart of a code generator that bakes the numbers in). Bit-identical to the model.
+fn baked_functions(c: &Compiled) -> TokenStream {
+    let Some(values) = c.baked.as_deref() else {
+        return TokenStream::new();
+    };
+    let ctx = Context::Baked(values);
+    let rhs_body = statements_storing(&c.rhs, ctx, "dx");
+    let cl_body = statements_storing(&c.closed_loop, ctx, "dx");
+    let (ctl_body, ctl_out) = statements(&c.control, "t", ctx);
+    let (v_body, v_out) = statements(&c.lyapunov, "t", ctx);
+    let v_out = &v_out[0];
+    let formulation = c.spec.formulation.as_str();
+    let doc = format!(
+        "The state functions of `Model::new(&Params::default())` (formulation `{formulation}`) \
+         with its constants baked in as literals: the same operations in the same order, so \
+         the same results to the bit, without a constructor and without loading constants."
+    );
+    quote! {
+        #[doc = #doc]
+        #[derive(Clone, Copy, Debug, Default)]
+        pub struct Baked;
+
+        impl Baked {
+            /// Open-loop right-hand side under the torque `f`, written into `dx`.
+            pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
+                #rhs_body
+            }
+
+            /// The feedback `G(X)`.
+            pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
+                #ctl_body
+                [#(#ctl_out),*]
+            }
+
+            /// Closed-loop right-hand side, written into `dx`.
+            pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
+                #cl_body
+            }
+
+            /// The Lyapunov functional `V(X)`.
+            pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
+                #v_body
+                #v_out
+            }
+        }
+    }
 }
 
 /// The module-doc paragraph on the Jacobians and the three Jacobian functions (none above

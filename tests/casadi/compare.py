@@ -62,12 +62,15 @@ def main():
     med = {key: statistics.median(v) for key, v in times.items()}
     grids = args.modes.split(",")
     casadi_engines = [f"casadi-c/{v}" for v in args.variants.split(",")]
-    header = ["modes", "N", "generated ns", "evaluator ns"] + [f"{e} ns" for e in casadi_engines]
-    header += ["eval/gen", "best CasADi/gen", "gen ns/N", "gen flops", "gen flops/ns"]
+    header = ["modes", "N", "generated ns", "baked ns", "evaluator ns"]
+    header += [f"{e} ns" for e in casadi_engines]
+    header += ["eval/gen", "best CasADi/gen", "best CasADi/baked", "gen ns/N", "gen flops",
+               "gen flops/ns"]
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
     for g in grids:
         gen = med.get((g, "generated"))
+        baked = med.get((g, "baked"))
         ev = med.get((g, "evaluator"))
         cas = [med.get((g, e)) for e in casadi_engines]
         best = min((c for c in cas if c is not None), default=None)
@@ -76,9 +79,10 @@ def main():
         def cell(v, fmt="{:.1f}"):
             return "-" if v is None else fmt.format(v)
 
-        row = [g, str(modal[g]), cell(gen), cell(ev)] + [cell(c) for c in cas]
+        row = [g, str(modal[g]), cell(gen), cell(baked), cell(ev)] + [cell(c) for c in cas]
         row += [cell(ev / gen if ev and gen else None, "{:.2f}"),
                 cell(best / gen if best and gen else None, "{:.2f}"),
+                cell(best / baked if best and baked else None, "{:.2f}"),
                 cell(gen / modal[g] if gen else None, "{:.2f}"),
                 cell(fl, "{}"), cell(fl / gen if fl and gen else None, "{:.2f}")]
         print("| " + " | ".join(row) + " |")

@@ -145,14 +145,26 @@ fn main() {{
     let mut dx = [0.0; model::DIM];
     // black_box on the input and the output: the call cannot be hoisted out of the loop
     // nor its result discarded.
-    let (size, per_call) = measure(
-        || {{
-            m.closed_loop_into(black_box(&x), &mut dx);
-            black_box(&mut dx);
-        }},
-        batches,
-        min_batch_ns,
-    );
+    // `baked`: the same functions with the spec's default constants as literals.
+    let (size, per_call) = if args.get(4).map(String::as_str) == Some("baked") {{
+        measure(
+            || {{
+                model::Baked.closed_loop_into(black_box(&x), &mut dx);
+                black_box(&mut dx);
+            }},
+            batches,
+            min_batch_ns,
+        )
+    }} else {{
+        measure(
+            || {{
+                m.closed_loop_into(black_box(&x), &mut dx);
+                black_box(&mut dx);
+            }},
+            batches,
+            min_batch_ns,
+        )
+    }};
     let out = m.closed_loop(&x);
     let list = |v: &[f64]| v.iter().map(|a| format!("{{a:e}}")).collect::<Vec<_>>().join(",");
     println!(
@@ -266,6 +278,7 @@ fn time_generated(
     formulation: Formulation,
     state: &[f64],
     native: bool,
+    baked: bool,
 ) -> Result<(Record, Vec<f64>), Failure> {
     let modes = spec.plates[0].modes;
     let started = Instant::now();
@@ -294,6 +307,7 @@ fn time_generated(
             formulation.as_str().to_string(),
             BATCHES.to_string(),
             MIN_BATCH_NS.to_string(),
+            if baked { "baked" } else { "model" }.to_string(),
         ])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -329,7 +343,7 @@ fn time_generated(
     }
     let record = Record {
         modes,
-        engine: "generated",
+        engine: if baked { "baked" } else { "generated" },
         modal: spec.modal_count(),
         ns_per_call: median(&per_call),
         calls_per_batch: parsed["calls_per_batch"].as_u64().unwrap_or(0),
@@ -403,8 +417,21 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             spec.modal_count(),
             spec.dim()
         );
-        let (generated, gen_out) = time_generated(&spec, formulation, &state, args.native)?;
+        let (generated, gen_out) =
+            time_generated(&spec, formulation, &state, args.native, false)?;
         records.push(generated);
+        if formulation == spec.formulation {
+            // `Baked` holds the spec's default formulation only.
+            let (baked, baked_out) =
+                time_generated(&spec, formulation, &state, args.native, true)?;
+            if baked_out != gen_out {
+                return Err(Failure::other(format!(
+                    "Baked and Model disagree at {}: not benchmarking a wrong model",
+                    grid(modes)
+                )));
+            }
+            records.push(baked);
+        }
         if !args.generated_only {
             let (evaluated, eval_out) = time_evaluator(&spec, formulation, &state)?;
             let diff = relative_difference(&eval_out, &gen_out);
@@ -456,8 +483,16 @@ fn table(records: &[Record], formulation: Formulation, name: &str) -> String {
     );
     let _ = writeln!(
         s,
-        "{:>7} {:>5} {:>14} {:>14} {:>9} {:>10} {:>9} {:>9}",
-        "modes", "N", "generated ns", "evaluator ns", "eval/gen", "gen ns/N", "flops", "flops/ns"
+        "{:>7} {:>5} {:>14} {:>10} {:>14} {:>9} {:>10} {:>9} {:>9}",
+        "modes",
+        "N",
+        "generated ns",
+        "baked ns",
+        "evaluator ns",
+        "eval/gen",
+        "gen ns/N",
+        "flops",
+        "flops/ns"
     );
     let mut grids: Vec<[u32; 2]> = records.iter().map(|r| r.modes).collect();
     grids.dedup();
@@ -467,13 +502,15 @@ fn table(records: &[Record], formulation: Formulation, name: &str) -> String {
             continue;
         };
         let eval_ns = evaluator.map(|e| e.ns_per_call);
+        let baked_ns = find("baked").map(|b| b.ns_per_call);
         let cell = |v: Option<String>| v.unwrap_or_else(|| "-".into());
         let _ = writeln!(
             s,
-            "{:>7} {:>5} {:>14.1} {:>14} {:>9} {:>10.2} {:>9} {:>9}",
+            "{:>7} {:>5} {:>14.1} {:>10} {:>14} {:>9} {:>10.2} {:>9} {:>9}",
             grid(g),
             generated.modal,
             generated.ns_per_call,
+            cell(baked_ns.map(|b| format!("{b:.1}"))),
             cell(eval_ns.map(|e| format!("{e:.1}"))),
             cell(eval_ns.map(|e| format!("{:.1}", e / generated.ns_per_call))),
             generated.ns_per_call / generated.modal as f64,
@@ -486,7 +523,8 @@ fn table(records: &[Record], formulation: Formulation, name: &str) -> String {
         );
     }
     s.push_str(
-        "flops = additions + multiplications of the emitted closed_loop (its report's count)\n",
+        "flops = additions + multiplications of the emitted closed_loop (its report's count)\n\
+         baked = `Baked::closed_loop_into`, the spec's default constants as literals\n",
     );
     // Growth between consecutive grids: linear cost in N shows as a time ratio <= N's ratio.
     let generated: Vec<&Record> = records.iter().filter(|r| r.engine == "generated").collect();
