@@ -160,7 +160,11 @@ fn inverse_positive_definite(a: [f64; 6]) -> Option<[f64; 6]> {
     let c11 = a22 * a33 - a23 * a23;
     let c12 = a13 * a23 - a12 * a33;
     let c13 = a12 * a23 - a13 * a22;
-    let minors = [a11, a11 * a22 - a12 * a12, a11 * c11 + a12 * c12 + a13 * c13];
+    let minors = [
+        a11,
+        a11 * a22 - a12 * a12,
+        a11 * c11 + a12 * c12 + a13 * c13,
+    ];
     if minors.iter().any(|m| !(*m > 0.0)) {
         return None;
     }
@@ -168,5 +172,12 @@ fn inverse_positive_definite(a: [f64; 6]) -> Option<[f64; 6]> {
     let c22 = a11 * a33 - a13 * a13;
     let c23 = a12 * a13 - a11 * a23;
     let c33 = a11 * a22 - a12 * a12;
-    Some([c11 / det, c12 / det, c13 / det, c22 / det, c23 / det, c33 / det])
+    Some([
+        c11 / det,
+        c12 / det,
+        c13 / det,
+        c22 / det,
+        c23 / det,
+        c33 / det,
+    ])
 }

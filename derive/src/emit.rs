@@ -103,7 +103,11 @@ fn instruction(instr: &Instr, o: &impl Fn(Operand) -> TokenStream) -> TokenStrea
 }
 
 /// The `let` statements of a program; returns them and the output expressions.
-fn statements(program: &Program, prefix: &str, ctx: Context<'_>) -> (TokenStream, Vec<TokenStream>) {
+fn statements(
+    program: &Program,
+    prefix: &str,
+    ctx: Context<'_>,
+) -> (TokenStream, Vec<TokenStream>) {
     let mut body = TokenStream::new();
     for (i, instr) in program.instrs.iter().enumerate() {
         let t = format_ident!("{}{}", prefix, i);

@@ -12,7 +12,11 @@ macro_rules! same_bits {
         let baked = Baked;
         let mut rng = Rng::new($seed);
         for case in 0..200 {
-            let attitude = if case % 4 == 0 { Attitude::Arbitrary } else { Attitude::Rotation };
+            let attitude = if case % 4 == 0 {
+                Attitude::Arbitrary
+            } else {
+                Attitude::Rotation
+            };
             let x: [f64; DIM] = state(&mut rng, attitude, Amplitudes::Uniform, ModalRates::Uniform);
             let f = torque(&mut rng);
             let (mut a, mut b) = ([0.0; DIM], [0.0; DIM]);
@@ -21,7 +25,11 @@ macro_rules! same_bits {
             assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "rhs at {x:?}");
             model.closed_loop_into(&x, &mut a);
             baked.closed_loop_into(&x, &mut b);
-            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "closed loop at {x:?}");
+            assert_eq!(
+                a.map(f64::to_bits),
+                b.map(f64::to_bits),
+                "closed loop at {x:?}"
+            );
             assert_eq!(
                 model.control(&x).map(f64::to_bits),
                 baked.control(&x).map(f64::to_bits)

@@ -417,13 +417,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             spec.modal_count(),
             spec.dim()
         );
-        let (generated, gen_out) =
-            time_generated(&spec, formulation, &state, args.native, false)?;
+        let (generated, gen_out) = time_generated(&spec, formulation, &state, args.native, false)?;
         records.push(generated);
         if formulation == spec.formulation {
             // `Baked` holds the spec's default formulation only.
-            let (baked, baked_out) =
-                time_generated(&spec, formulation, &state, args.native, true)?;
+            let (baked, baked_out) = time_generated(&spec, formulation, &state, args.native, true)?;
             if baked_out != gen_out {
                 return Err(Failure::other(format!(
                     "Baked and Model disagree at {}: not benchmarking a wrong model",
