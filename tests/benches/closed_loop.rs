@@ -2,9 +2,9 @@
 //! (`oracle::Evaluator`) on the paper spec, at the committed grids 1x1 (`generated::paper`)
 //! and 3x3 (`generated::paper_3x3`). Group names read `closed_loop/<grid>/<engine>`.
 //!
-//! Larger grids (10x10, 20x20) are not committed models, so they are benchmarked only by
-//! `cargo xtask bench`, which emits each grid into a scratch crate (option (a) of the plan):
-//! a build script here would have to run the whole derivation on every build of the tests.
+//! Larger grids (10x10, 20x20) are not committed models: `tests/bench-large/` (a crate outside
+//! the workspace, so that the tests never compile a 20x20 module) emits them in a build script
+//! and benchmarks them with criterion; `cargo xtask bench` times every grid as well.
 //!
 //! Both engines see the same state as `cargo xtask bench` (`xtask::bench::bench_state`).
 
