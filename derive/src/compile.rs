@@ -165,7 +165,7 @@ fn inverse_positive_definite(a: [f64; 6]) -> Option<[f64; 6]> {
         a11 * a22 - a12 * a12,
         a11 * c11 + a12 * c12 + a13 * c13,
     ];
-    if minors.iter().any(|m| !(*m > 0.0)) {
+    if minors.iter().any(|m| m.is_nan() || *m <= 0.0) {
         return None;
     }
     let det = minors[2];
