@@ -257,6 +257,9 @@ impl<'a> Lowerer<'a> {
                     SymbolKind::Param(p) => Operand::Param(p),
                     SymbolKind::InverseMass(i, j) => Operand::InverseMass(i, j),
                     SymbolKind::Literal(v) => Operand::Literal(v),
+                    SymbolKind::MassPattern => {
+                        unreachable!("placeholders of A only shape the adjugate of A")
+                    }
                 },
                 Node::Add(terms) => self.lower_sum(&terms),
                 Node::Mul(_) => {

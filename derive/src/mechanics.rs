@@ -405,7 +405,7 @@ fn inverse_mass_symbols(arena: &mut Arena, l: &Mat3, s: &Mat3) -> Mat3 {
                 let (a, b) = (i.min(j), i.max(j));
                 pattern[i][j] = arena.symbol(
                     &format!("A{}{}", a + 1, b + 1),
-                    SymbolKind::InverseMass(9, 9),
+                    SymbolKind::MassPattern,
                 );
             }
         }

@@ -168,7 +168,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     entries.sort();
     if args.check {
         // Check mode regenerates everything recorded, whatever the options.
-        return check(&root, &entries);
+        return check(&root);
     }
     let mut files: BTreeMap<PathBuf, String> = BTreeMap::new();
     for entry in &targets {
@@ -221,7 +221,7 @@ pub fn stale_files(root: &Path) -> Result<Vec<PathBuf>, Failure> {
         .collect())
 }
 
-fn check(root: &Path, _entries: &[Entry]) -> Result<(), Failure> {
+fn check(root: &Path) -> Result<(), Failure> {
     let stale = stale_files(root)?;
     if stale.is_empty() {
         eprintln!("generated/ is up to date");

@@ -55,6 +55,9 @@ pub enum SymbolKind {
     Torque(usize),
     /// An entry `(i, j)` of `inv(A)`, computed numerically by `Model::new`.
     InverseMass(usize, usize),
+    /// A placeholder for an entry of `A`, used only to find which entries of its adjugate
+    /// vanish structurally; it never reaches lowering.
+    MassPattern,
 }
 
 /// A symbol's name (as printed in reports) and meaning.
