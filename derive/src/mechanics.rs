@@ -403,10 +403,8 @@ fn inverse_mass_symbols(arena: &mut Arena, l: &Mat3, s: &Mat3) -> Mat3 {
         for j in 0..3 {
             if !(arena.is_zero(l[i][j]) && arena.is_zero(s[i][j])) {
                 let (a, b) = (i.min(j), i.max(j));
-                pattern[i][j] = arena.symbol(
-                    &format!("A{}{}", a + 1, b + 1),
-                    SymbolKind::MassPattern,
-                );
+                pattern[i][j] =
+                    arena.symbol(&format!("A{}{}", a + 1, b + 1), SymbolKind::MassPattern);
             }
         }
     }
