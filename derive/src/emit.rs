@@ -585,15 +585,17 @@ fn baked_functions(c: &Compiled) -> TokenStream {
         return TokenStream::new();
     };
     let ctx = Context::Baked(values);
-    let rhs_body = statements_storing(&c.rhs, ctx, "dx");
-    let cl_body = statements_storing(&c.closed_loop, ctx, "dx");
-    let (ctl_body, ctl_out) = statements(&c.control, "t", ctx);
-    let (v_body, v_out) = statements(&c.lyapunov, "t", ctx);
+    let special = |p: &Program| crate::lower::specialize(p, values);
+    let rhs_body = statements_storing(&special(&c.rhs), ctx, "dx");
+    let cl_body = statements_storing(&special(&c.closed_loop), ctx, "dx");
+    let (ctl_body, ctl_out) = statements(&special(&c.control), "t", ctx);
+    let (v_body, v_out) = statements(&special(&c.lyapunov), "t", ctx);
     let v_out = &v_out[0];
     let formulation = c.spec.formulation.as_str();
     let doc = format!(
         "The state functions of `Model::new(&Params::default())` (formulation `{formulation}`) \
-         with its constants baked in as literals: the same operations in the same order, so \
+         with its constants baked in as literals, and the operations that these values make \
+         exact dropped (products with 0, factors of ±1, additions of 0): for finite states \
          the same results to the bit, without a constructor and without loading constants."
     );
     quote! {
