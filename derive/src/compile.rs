@@ -97,7 +97,8 @@ pub fn compile(spec: &Spec) -> Compiled {
             }
         }
     }
-    let baked = baked_constants(spec, &mass, &constant_program);
+    let baked =
+        model_constants(spec, &mass, &constant_program, spec.formulation).map(|(_, slots)| slots);
     Compiled {
         baked,
         spec: spec.clone(),
@@ -130,17 +131,24 @@ pub fn operands(program: &Program) -> impl Iterator<Item = Operand> + '_ {
         .chain(program.outputs.iter().copied())
 }
 
-/// The constant slots for `Params::default()`, by interpreting the programs that `Model::new`
-/// runs, with the same arithmetic, so that the baked literals equal the model's constants.
-fn baked_constants(spec: &Spec, mass: &Program, constants: &Program) -> Option<Vec<f64>> {
+/// What `Model::new` computes for the spec's parameter values and `formulation`, obtained by
+/// interpreting the programs it runs with the same arithmetic: the mass program's outputs
+/// (the upper triangles of `L`, 0..6, and `S`, 6..12) and the constant slots. `None` if that
+/// `A` is not positive definite. The baked literals and the tests of emission use it.
+pub fn model_constants(
+    spec: &Spec,
+    mass: &Program,
+    constants: &Program,
+    formulation: model_spec::Formulation,
+) -> Option<(Vec<f64>, Vec<f64>)> {
     let param = |op: Operand| match op {
         Operand::Param(p) => p.value(spec),
         _ => f64::NAN,
     };
-    let a = crate::lower::interpret(mass, param);
-    let a: [f64; 6] = match spec.formulation {
-        model_spec::Formulation::Paper => a[..6].try_into().ok()?,
-        model_spec::Formulation::Consistent => a[6..].try_into().ok()?,
+    let masses = crate::lower::interpret(mass, param);
+    let a: [f64; 6] = match formulation {
+        model_spec::Formulation::Paper => masses.get(..6)?.try_into().ok()?,
+        model_spec::Formulation::Consistent => masses.get(6..12)?.try_into().ok()?,
     };
     let ainv = inverse_positive_definite(a)?;
     let values = crate::lower::interpret(constants, |op| match op {
@@ -151,7 +159,7 @@ fn baked_constants(spec: &Spec, mass: &Program, constants: &Program) -> Option<V
         }
         _ => f64::NAN,
     });
-    Some(values)
+    Some((masses, values))
 }
 
 /// The emitted `inverse_positive_definite`, operation for operation.

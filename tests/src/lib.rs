@@ -235,67 +235,16 @@ pub mod interpreter {
     //! `derive::lower::interpret`: the constant slots and the state functions, without the
     //! emitted Rust.
 
-    use derive::compile::{Compiled, UPPER};
+    use derive::compile::Compiled;
     use derive::lower::{Operand, Program, interpret};
     use model_spec::Formulation;
 
-    /// The emitted `inverse_positive_definite`, operation for operation (so that the result is
-    /// bit-identical): `a = (a11, a12, a13, a22, a23, a33)`, the inverse in the same order.
-    pub fn inverse(a: &[f64]) -> [f64; 6] {
-        let [a11, a12, a13, a22, a23, a33] = [a[0], a[1], a[2], a[3], a[4], a[5]];
-        let c11 = a22 * a33 - a23 * a23;
-        let c12 = a13 * a23 - a12 * a33;
-        let c13 = a12 * a23 - a13 * a22;
-        let minors = [
-            a11,
-            a11 * a22 - a12 * a12,
-            a11 * c11 + a12 * c12 + a13 * c13,
-        ];
-        assert!(
-            minors.iter().all(|&m| m > 0.0),
-            "A is not positive definite: {minors:?}"
-        );
-        let det = minors[2];
-        let c22 = a11 * a33 - a13 * a13;
-        let c23 = a12 * a13 - a11 * a23;
-        let c33 = a11 * a22 - a12 * a12;
-        [
-            c11 / det,
-            c12 / det,
-            c13 / det,
-            c22 / det,
-            c23 / det,
-            c33 / det,
-        ]
-    }
-
     /// The mass program's outputs (the upper triangles of `L`, 0..6, and `S`, 6..12, with the
-    /// spec's parameter values) and the constant slots of `formulation` (the constants program
-    /// fed the parameters and `inv(A)`).
+    /// spec's parameter values) and the constant slots of `formulation`, as
+    /// [`derive::compile::model_constants`] interprets them.
     pub fn constants(c: &Compiled, formulation: Formulation) -> (Vec<f64>, Vec<f64>) {
-        let spec = &c.spec;
-        let mass = interpret(&c.mass, |op| match op {
-            Operand::Param(p) => p.value(spec),
-            other => panic!("unexpected operand {other:?} in the mass program"),
-        });
-        assert_eq!(mass.len(), 12);
-        let a = match formulation {
-            Formulation::Paper => &mass[0..6],
-            Formulation::Consistent => &mass[6..12],
-        };
-        let ainv = inverse(a);
-        let constants = interpret(&c.constant_program, |op| match op {
-            Operand::Param(p) => p.value(spec),
-            Operand::InverseMass(i, j) => {
-                let k = UPPER
-                    .iter()
-                    .position(|&e| e == (i, j))
-                    .expect("InverseMass is upper-triangular");
-                ainv[k]
-            }
-            other => panic!("unexpected operand {other:?} in the constants program"),
-        });
-        (mass, constants)
+        derive::compile::model_constants(&c.spec, &c.mass, &c.constant_program, formulation)
+            .expect("A is positive definite")
     }
 
     /// A state program (rhs, control, closed loop, Lyapunov) at state `x` and torque `f`.
