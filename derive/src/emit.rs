@@ -73,6 +73,22 @@ fn operand(op: Operand, prefix: &str, ctx: Context<'_>) -> TokenStream {
             quote!(#id)
         }
         Operand::Literal(v) => literal(v),
+        Operand::Modal(i) => {
+            let id = format_ident!("s{}", i);
+            quote!(#id)
+        }
+        Operand::Gram(plate, entry) => {
+            let id = format_ident!("gram{}_{}", plate + 1, entry);
+            quote!(#id)
+        }
+        Operand::ModeNumber(axis) => {
+            let id = format_ident!("{}", ["mode_m", "mode_n"][axis]);
+            quote!(#id)
+        }
+        Operand::ModeSign(axis) => {
+            let id = format_ident!("{}", ["sign_m", "sign_n"][axis]);
+            quote!(#id)
+        }
     }
 }
 

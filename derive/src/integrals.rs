@@ -45,6 +45,58 @@ fn sine_cosine(arena: &mut Arena, l: Id, m: u32, a: u32) -> (Id, Id) {
     (s, c)
 }
 
+/// A mode number left symbolic: `m` and `(-1)^m` as expressions, for closed forms that are
+/// functions of the mode numbers (evaluated in loops by the table form's `Model::new`).
+#[derive(Clone, Copy, Debug)]
+pub struct SymbolicMode {
+    /// `m`.
+    pub number: Id,
+    /// `(-1)^m`.
+    pub sign: Id,
+}
+
+/// [`power_sine`] with a symbolic mode number: the same integration by parts, with
+/// `cos(m pi) = (-1)^m` kept as a symbol.
+pub fn power_sine_symbolic(arena: &mut Arena, l: Id, m: SymbolicMode, a: u32) -> Id {
+    sine_cosine_symbolic(arena, l, m, a).0
+}
+
+fn sine_cosine_symbolic(arena: &mut Arena, l: Id, m: SymbolicMode, a: u32) -> (Id, Id) {
+    let pi = arena.pi();
+    let m_pi = arena.mul2(m.number, pi);
+    let inv_c = arena.div(l, m_pi);
+    let minus_sign = arena.neg(m.sign);
+    if a == 0 {
+        let one = arena.int(1);
+        let one_minus = arena.add2(one, minus_sign);
+        return (arena.mul2(one_minus, inv_c), arena.int(0));
+    }
+    let (s_prev, c_prev) = sine_cosine_symbolic(arena, l, m, a - 1);
+    let la = arena.pow(l, a as i32);
+    let boundary = arena.mul(&[minus_sign, la, inv_c]);
+    let a_c = arena.scale(crate::expr::q(a as i64, 1), inv_c);
+    let from_cos = arena.mul2(a_c, c_prev);
+    let s = arena.add2(boundary, from_cos);
+    let from_sin = arena.mul2(a_c, s_prev);
+    (s, arena.neg(from_sin))
+}
+
+/// [`plate_polynomial_mode`] with symbolic mode numbers.
+pub fn plate_polynomial_mode_symbolic(
+    arena: &mut Arena,
+    p: &PlatePoly,
+    l: [Id; 2],
+    mode: [SymbolicMode; 2],
+) -> Id {
+    let mut terms = Vec::with_capacity(p.terms.len());
+    for (&(a, b), &c) in &p.terms {
+        let ia = power_sine_symbolic(arena, l[0], mode[0], a);
+        let ib = power_sine_symbolic(arena, l[1], mode[1], b);
+        terms.push(arena.mul(&[c, ia, ib]));
+    }
+    arena.add(&terms)
+}
+
 /// `∫_0^l sin^2(m pi x / l) dx = l / 2`.
 pub fn sine_squared(arena: &mut Arena, l: Id) -> Id {
     arena.scale(crate::expr::q(1, 2), l)

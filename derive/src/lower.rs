@@ -28,6 +28,14 @@ pub enum Operand {
     InverseMass(usize, usize),
     /// A floating-point literal.
     Literal(f64),
+    /// Modal sum `i` of the table form, computed by a loop before the program runs.
+    Modal(usize),
+    /// Entry `entry` of plate `plate`'s modal Gram matrix (only in the mass program).
+    Gram(usize, usize),
+    /// The mode number of `axis` (only in the table-filling programs of `Model::new`).
+    ModeNumber(usize),
+    /// `(-1)` to the mode number of `axis` (only in the table-filling programs).
+    ModeSign(usize),
 }
 
 /// One instruction; instruction `i` defines `Temp(i)`.
@@ -257,6 +265,10 @@ impl<'a> Lowerer<'a> {
                     SymbolKind::Param(p) => Operand::Param(p),
                     SymbolKind::InverseMass(i, j) => Operand::InverseMass(i, j),
                     SymbolKind::Literal(v) => Operand::Literal(v),
+                    SymbolKind::ModalSum(i) => Operand::Modal(i),
+                    SymbolKind::PlateGram { plate, entry } => Operand::Gram(plate, entry),
+                    SymbolKind::ModeNumber(axis) => Operand::ModeNumber(axis),
+                    SymbolKind::ModeSign(axis) => Operand::ModeSign(axis),
                     SymbolKind::MassPattern => {
                         unreachable!("placeholders of A only shape the adjugate of A")
                     }

@@ -89,7 +89,7 @@ fn param(arena: &mut Arena, spec: &Spec, p: Param, zeros: &mut Vec<Param>) -> Id
     arena.symbol(&p.name(), SymbolKind::Param(p))
 }
 
-fn mat_add(arena: &mut Arena, a: &Mat3, b: &Mat3, sign: i64) -> Mat3 {
+pub fn mat_add(arena: &mut Arena, a: &Mat3, b: &Mat3, sign: i64) -> Mat3 {
     let mut out = *a;
     for i in 0..3 {
         for j in 0..3 {
@@ -111,7 +111,7 @@ fn cross(arena: &mut Arena, u: &Vec3, v: &Vec3) -> Vec3 {
     out
 }
 
-fn mat_vec(arena: &mut Arena, m: &Mat3, v: &Vec3) -> Vec3 {
+pub fn mat_vec(arena: &mut Arena, m: &Mat3, v: &Vec3) -> Vec3 {
     let mut out = [v[0]; 3];
     for i in 0..3 {
         let terms: Vec<Id> = (0..3).map(|j| arena.mul2(m[i][j], v[j])).collect();
@@ -120,13 +120,49 @@ fn mat_vec(arena: &mut Arena, m: &Mat3, v: &Vec3) -> Vec3 {
     out
 }
 
-/// Derives the whole model of a spec.
-pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
-    let mut structural_zeros = Vec::new();
+/// The symbols of one plate and the polynomials of its geometry.
+#[derive(Clone, Debug)]
+pub struct PlateSymbols {
+    /// `R_p`, columns the plate axes in body coordinates (exact where rational).
+    pub rotation: Mat3,
+    /// `det R_p`, +1 or -1.
+    pub orientation_sign: i64,
+    /// `l1, l2`.
+    pub size: [Id; 2],
+    /// `d` in the plate frame (0 where it is a structural zero).
+    pub offset: [Id; 3],
+    /// `rho`.
+    pub density: Id,
+    /// `a`.
+    pub stiffness: Id,
+    /// `r0 x n` in body coordinates, as polynomials in `(x1, x2)`.
+    pub arm: PolyVec,
+}
+
+/// What the plates contribute before the equations of motion are written.
+pub struct PlateDerivation {
+    /// `J`.
+    pub frozen_inertia: Mat3,
+    /// `C`.
+    pub coupling_gram: Mat3,
+    /// The first modes (all of them unless a limit was given), in state order.
+    pub modes: Vec<Mode>,
+    /// Per plate, its symbols.
+    pub plates: Vec<PlateSymbols>,
+}
+
+/// Derives `J`, `C` and the per-mode constants of the first `mode_limit` modes.
+pub fn derive_plates(
+    arena: &mut Arena,
+    spec: &Spec,
+    structural_zeros: &mut Vec<Param>,
+    mode_limit: usize,
+) -> PlateDerivation {
     let zero = arena.int(0);
     let mut frozen_inertia = [[zero; 3]; 3];
     let mut coupling_gram = [[zero; 3]; 3];
     let mut modes = Vec::new();
+    let mut symbols = Vec::new();
 
     for (p, plate) in spec.plates.iter().enumerate() {
         let rot = plate.rotation();
@@ -142,7 +178,7 @@ pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
                 arena,
                 spec,
                 Param::Size { plate: p, axis },
-                &mut structural_zeros,
+                structural_zeros,
             )
         });
         let offset = [0, 1, 2].map(|axis| {
@@ -150,21 +186,11 @@ pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
                 arena,
                 spec,
                 Param::Offset { plate: p, axis },
-                &mut structural_zeros,
+                structural_zeros,
             )
         });
-        let rho = param(
-            arena,
-            spec,
-            Param::Density { plate: p },
-            &mut structural_zeros,
-        );
-        let a = param(
-            arena,
-            spec,
-            Param::Stiffness { plate: p },
-            &mut structural_zeros,
-        );
+        let rho = param(arena, spec, Param::Density { plate: p }, structural_zeros);
+        let a = param(arena, spec, Param::Stiffness { plate: p }, structural_zeros);
 
         // r0(x) = R (d + (x1, x2, 0)) and n = R e3, as polynomials in (x1, x2).
         let one = arena.int(1);
@@ -211,6 +237,9 @@ pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
         let modal_mass = arena.mul(&[quarter, rho, area]);
         let pi = arena.pi();
         for (m, n) in plate.mode_numbers() {
+            if modes.len() >= mode_limit {
+                break;
+            }
             // beta_k = pi^2 (m^2 / l1^2 + n^2 / l2^2), kappa_k = rho a^2 beta_k^2 l1 l2 / 4.
             let pi2 = arena.pow(pi, 2);
             let t1 = arena.pow(l[0], -2);
@@ -234,12 +263,238 @@ pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
                 coupling,
             });
         }
+        let det = rot[0][0] * (rot[1][1] * rot[2][2] - rot[1][2] * rot[2][1])
+            - rot[0][1] * (rot[1][0] * rot[2][2] - rot[1][2] * rot[2][0])
+            + rot[0][2] * (rot[1][0] * rot[2][1] - rot[1][1] * rot[2][0]);
+        symbols.push(PlateSymbols {
+            rotation: r,
+            orientation_sign: if det < 0.0 { -1 } else { 1 },
+            size,
+            offset,
+            density: rho,
+            stiffness: a,
+            arm,
+        });
+    }
+    PlateDerivation {
+        frozen_inertia,
+        coupling_gram,
+        modes,
+        plates: symbols,
+    }
+}
+
+/// How the modal coordinates enter the equations of motion: as explicit per-mode terms (the
+/// straight-line form, [`derive`]) or as sums computed by loops (the table form,
+/// [`crate::modal`]). The equations around them are written once, in [`equations`].
+pub trait ModalTerms {
+    /// The terms of `sum_k b_k qdot_k`, component `i`, added to `(I + J) w` in `K`.
+    fn momentum(&mut self, arena: &mut Arena, i: usize) -> Vec<Id>;
+    /// Component `i` of the elastic torque `sum_k (kappa_k / mu_k) b_k q_k`.
+    fn elastic(&mut self, arena: &mut Arena, i: usize) -> Id;
+    /// The outputs after `wdot`, given `wdot`.
+    fn accelerations(&mut self, arena: &mut Arena, wdot: &Vec3) -> Vec<Id>;
+    /// The modal terms of `V`: `w . sum_k b_k qdot_k + 1/2 sum_k (mu_k qdot_k^2 + kappa_k q_k^2)`.
+    fn energy(&mut self, arena: &mut Arena, w: &Vec3) -> Vec<Id>;
+}
+
+/// The state-dependent expressions of a model.
+pub struct Equations {
+    /// Open loop under the torque symbols.
+    pub rhs: Vec<Id>,
+    /// `G(X)`.
+    pub control: Vec3,
+    /// Closed loop.
+    pub closed_loop: Vec<Id>,
+    /// `V(X)`.
+    pub lyapunov: Id,
+    /// Torque symbols.
+    pub torque: Vec3,
+}
+
+/// The body, feedback, Poisson and Lyapunov expressions around the modal terms.
+pub fn equations(
+    arena: &mut Arena,
+    spec: &Spec,
+    state: &[Id],
+    total_inertia: &Mat3,
+    inverse_mass: &Mat3,
+    modal: &mut dyn ModalTerms,
+    structural_zeros: &mut Vec<Param>,
+) -> Equations {
+    let torque = [0, 1, 2].map(|i| arena.symbol(&format!("f{}", i + 1), SymbolKind::Torque(i)));
+    let w: Vec3 = [state[9], state[10], state[11]];
+
+    // K = (I + J) w + sum_k b_k qdot_k
+    let iw = mat_vec(arena, total_inertia, &w);
+    let momentum: Vec3 = [0, 1, 2].map(|i| {
+        let mut terms = vec![iw[i]];
+        terms.extend(modal.momentum(arena, i));
+        arena.add(&terms)
+    });
+    let gyroscopic = cross(arena, &w, &momentum); // w x K
+    // Elastic restoring torque: sum_k (kappa_k / mu_k) b_k q_k
+    let elastic: Vec3 = [0, 1, 2].map(|i| modal.elastic(arena, i));
+    // Attitude torque tau from g~ (row-major g~_ij = X[3(i-1) + (j-1)]).
+    let g = |i: usize, j: usize| state[3 * (i - 1) + (j - 1)];
+    let alpha = [0, 1, 2].map(|i| param(arena, spec, Param::Alpha(i), structural_zeros));
+    let tau_pair = |arena: &mut Arena, a: Id, x: Id, b: Id, y: Id| {
+        let s = arena.mul2(a, x);
+        let t = arena.mul2(b, y);
+        arena.sub(s, t)
+    };
+    let tau: Vec3 = [
+        tau_pair(arena, alpha[1], g(2, 3), alpha[2], g(3, 2)),
+        tau_pair(arena, alpha[2], g(3, 1), alpha[0], g(1, 3)),
+        tau_pair(arena, alpha[0], g(1, 2), alpha[1], g(2, 1)),
+    ];
+    let k = param(arena, spec, Param::Gain, structural_zeros);
+    // G(X): f = -k w + w x K + tau
+    let control: Vec3 = [0, 1, 2].map(|i| {
+        let kw = arena.mul2(k, w[i]);
+        let nkw = arena.neg(kw);
+        arena.add(&[nkw, gyroscopic[i], tau[i]])
+    });
+
+    let mut phi = |arena: &mut Arena, f: &Vec3| -> Vec<Id> {
+        // A wdot = f - w x K + elastic
+        let net: Vec3 = [0, 1, 2].map(|i| {
+            let gy = arena.neg(gyroscopic[i]);
+            arena.add(&[f[i], gy, elastic[i]])
+        });
+        let wdot = mat_vec(arena, inverse_mass, &net);
+        let mut out = Vec::with_capacity(state.len());
+        // Poisson: d/dt g~_i = -w x (g~_i + e_i)
+        for i in 0..3 {
+            let mut row = [g(i + 1, 1), g(i + 1, 2), g(i + 1, 3)];
+            let one = arena.int(1);
+            row[i] = arena.add2(row[i], one);
+            let c = cross(arena, &w, &row);
+            out.extend(c.iter().map(|&t| arena.neg(t)));
+        }
+        out.extend(wdot);
+        out.extend(modal.accelerations(arena, &wdot));
+        out
+    };
+    let rhs = phi(arena, &torque);
+    let closed_loop = phi(arena, &control);
+
+    // V = 1/2 [w^T (I+J) w + 2 w . sum b_k qdot_k + sum mu qdot^2 + sum kappa q^2] + 1/2 sum alpha_i g~_ij^2
+    let mut v_terms = Vec::new();
+    let half = arena.rational(1, 2);
+    for i in 0..3 {
+        v_terms.push(arena.mul(&[half, w[i], iw[i]]));
+    }
+    v_terms.extend(modal.energy(arena, &w));
+    for i in 1..=3 {
+        for j in 1..=3 {
+            let g2 = arena.pow(g(i, j), 2);
+            v_terms.push(arena.mul(&[half, alpha[i - 1], g2]));
+        }
+    }
+    let lyapunov = arena.add(&v_terms);
+    Equations {
+        rhs,
+        control,
+        closed_loop,
+        lyapunov,
+        torque,
+    }
+}
+
+/// The modal terms written out mode by mode.
+struct ExplicitModes<'a> {
+    modes: &'a [Mode],
+    q: Vec<Id>,
+    qdot: Vec<Id>,
+}
+
+impl ModalTerms for ExplicitModes<'_> {
+    fn momentum(&mut self, arena: &mut Arena, i: usize) -> Vec<Id> {
+        self.modes
+            .iter()
+            .zip(&self.qdot)
+            .map(|(md, &qd)| arena.mul2(md.coupling[i], qd))
+            .collect()
     }
 
+    fn elastic(&mut self, arena: &mut Arena, i: usize) -> Id {
+        let terms: Vec<Id> = self
+            .modes
+            .iter()
+            .zip(&self.q)
+            .map(|(md, &qk)| {
+                let inv = arena.pow(md.modal_mass, -1);
+                arena.mul(&[md.modal_stiffness, inv, md.coupling[i], qk])
+            })
+            .collect();
+        arena.add(&terms)
+    }
+
+    fn accelerations(&mut self, arena: &mut Arena, wdot: &Vec3) -> Vec<Id> {
+        let mut out = self.qdot.clone();
+        // Plates: qddot_k = -(kappa_k / mu_k) q_k - (b_k . wdot) / mu_k
+        for (md, &qk) in self.modes.iter().zip(&self.q) {
+            let inv = arena.pow(md.modal_mass, -1);
+            let restoring = arena.mul(&[md.modal_stiffness, inv, qk]);
+            let dot: Vec<Id> = (0..3)
+                .map(|i| arena.mul2(md.coupling[i], wdot[i]))
+                .collect();
+            let dot = arena.add(&dot);
+            let inertial = arena.mul2(inv, dot);
+            let s = arena.add2(restoring, inertial);
+            out.push(arena.neg(s));
+        }
+        out
+    }
+
+    fn energy(&mut self, arena: &mut Arena, w: &Vec3) -> Vec<Id> {
+        let half = arena.rational(1, 2);
+        let mut v_terms = Vec::new();
+        for (md, (&qk, &qd)) in self.modes.iter().zip(self.q.iter().zip(&self.qdot)) {
+            for i in 0..3 {
+                v_terms.push(arena.mul(&[w[i], md.coupling[i], qd]));
+            }
+            let qd2 = arena.pow(qd, 2);
+            v_terms.push(arena.mul(&[half, md.modal_mass, qd2]));
+            let q2 = arena.pow(qk, 2);
+            v_terms.push(arena.mul(&[half, md.modal_stiffness, q2]));
+        }
+        v_terms
+    }
+}
+
+/// The body inertia `I` as a diagonal matrix of symbols.
+pub fn body_inertia(arena: &mut Arena, spec: &Spec, structural_zeros: &mut Vec<Param>) -> Mat3 {
+    let zero = arena.int(0);
     let mut body_inertia = [[zero; 3]; 3];
     for (i, row) in body_inertia.iter_mut().enumerate() {
-        row[i] = param(arena, spec, Param::Inertia(i), &mut structural_zeros);
+        row[i] = param(arena, spec, Param::Inertia(i), structural_zeros);
     }
+    body_inertia
+}
+
+/// The state symbols, in state order.
+pub fn state_symbols(arena: &mut Arena, spec: &Spec) -> Vec<Id> {
+    spec.state_names()
+        .iter()
+        .enumerate()
+        .map(|(i, n)| arena.symbol(n, SymbolKind::State(i)))
+        .collect()
+}
+
+/// Derives the whole model of a spec, every mode written out (the straight-line form).
+pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
+    let mut structural_zeros = Vec::new();
+    let zero = arena.int(0);
+    let PlateDerivation {
+        frozen_inertia,
+        coupling_gram,
+        modes,
+        ..
+    } = derive_plates(arena, spec, &mut structural_zeros, usize::MAX);
+
+    let body_inertia = body_inertia(arena, spec, &mut structural_zeros);
     let total_inertia = mat_add(arena, &body_inertia, &frozen_inertia, 1);
     let paper_mass = mat_add(arena, &total_inertia, &coupling_gram, -1);
     // Sum of b_k b_k^T / mu_k over the truncated modes.
@@ -259,123 +514,22 @@ pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
     let schur_complement = mat_add(arena, &total_inertia, &modal_gram, -1);
     let inverse_mass = inverse_mass_symbols(arena, &paper_mass, &schur_complement);
 
-    // State and torque symbols.
-    let names = spec.state_names();
-    let state: Vec<Id> = names
-        .iter()
-        .enumerate()
-        .map(|(i, n)| arena.symbol(n, SymbolKind::State(i)))
-        .collect();
-    let torque = [0, 1, 2].map(|i| arena.symbol(&format!("f{}", i + 1), SymbolKind::Torque(i)));
+    let state = state_symbols(arena, spec);
     let n_modes = modes.len();
-    let w: Vec3 = [state[9], state[10], state[11]];
-    let q: Vec<Id> = state[12..12 + n_modes].to_vec();
-    let qdot: Vec<Id> = state[12 + n_modes..].to_vec();
-
-    // K = (I + J) w + sum_k b_k qdot_k
-    let iw = mat_vec(arena, &total_inertia, &w);
-    let momentum: Vec3 = [0, 1, 2].map(|i| {
-        let mut terms = vec![iw[i]];
-        terms.extend(
-            modes
-                .iter()
-                .zip(&qdot)
-                .map(|(md, &qd)| arena.mul2(md.coupling[i], qd)),
-        );
-        arena.add(&terms)
-    });
-    let gyroscopic = cross(arena, &w, &momentum); // w x K
-    // Elastic restoring torque: sum_k (kappa_k / mu_k) b_k q_k
-    let elastic: Vec3 = [0, 1, 2].map(|i| {
-        let terms: Vec<Id> = modes
-            .iter()
-            .zip(&q)
-            .map(|(md, &qk)| {
-                let inv = arena.pow(md.modal_mass, -1);
-                arena.mul(&[md.modal_stiffness, inv, md.coupling[i], qk])
-            })
-            .collect();
-        arena.add(&terms)
-    });
-    // Attitude torque tau from g~ (row-major g~_ij = X[3(i-1) + (j-1)]).
-    let g = |i: usize, j: usize| state[3 * (i - 1) + (j - 1)];
-    let alpha = [0, 1, 2].map(|i| param(arena, spec, Param::Alpha(i), &mut structural_zeros));
-    let tau_pair = |arena: &mut Arena, a: Id, x: Id, b: Id, y: Id| {
-        let s = arena.mul2(a, x);
-        let t = arena.mul2(b, y);
-        arena.sub(s, t)
+    let mut explicit = ExplicitModes {
+        modes: &modes,
+        q: state[12..12 + n_modes].to_vec(),
+        qdot: state[12 + n_modes..].to_vec(),
     };
-    let tau: Vec3 = [
-        tau_pair(arena, alpha[1], g(2, 3), alpha[2], g(3, 2)),
-        tau_pair(arena, alpha[2], g(3, 1), alpha[0], g(1, 3)),
-        tau_pair(arena, alpha[0], g(1, 2), alpha[1], g(2, 1)),
-    ];
-    let k = param(arena, spec, Param::Gain, &mut structural_zeros);
-    // G(X): f = -k w + w x K + tau
-    let control: Vec3 = [0, 1, 2].map(|i| {
-        let kw = arena.mul2(k, w[i]);
-        let nkw = arena.neg(kw);
-        arena.add(&[nkw, gyroscopic[i], tau[i]])
-    });
-
-    let phi = |arena: &mut Arena, f: &Vec3| -> Vec<Id> {
-        // A wdot = f - w x K + elastic
-        let net: Vec3 = [0, 1, 2].map(|i| {
-            let gy = arena.neg(gyroscopic[i]);
-            arena.add(&[f[i], gy, elastic[i]])
-        });
-        let wdot = mat_vec(arena, &inverse_mass, &net);
-        let mut out = Vec::with_capacity(state.len());
-        // Poisson: d/dt g~_i = -w x (g~_i + e_i)
-        for i in 0..3 {
-            let mut row = [g(i + 1, 1), g(i + 1, 2), g(i + 1, 3)];
-            let one = arena.int(1);
-            row[i] = arena.add2(row[i], one);
-            let c = cross(arena, &w, &row);
-            out.extend(c.iter().map(|&t| arena.neg(t)));
-        }
-        out.extend(wdot);
-        out.extend(qdot.iter().copied());
-        // Plates: qddot_k = -(kappa_k / mu_k) q_k - (b_k . wdot) / mu_k
-        for (md, &qk) in modes.iter().zip(&q) {
-            let inv = arena.pow(md.modal_mass, -1);
-            let restoring = arena.mul(&[md.modal_stiffness, inv, qk]);
-            let dot: Vec<Id> = (0..3)
-                .map(|i| arena.mul2(md.coupling[i], wdot[i]))
-                .collect();
-            let dot = arena.add(&dot);
-            let inertial = arena.mul2(inv, dot);
-            let s = arena.add2(restoring, inertial);
-            out.push(arena.neg(s));
-        }
-        out
-    };
-    let rhs = phi(arena, &torque);
-    let closed_loop = phi(arena, &control);
-
-    // V = 1/2 [w^T (I+J) w + 2 w . sum b_k qdot_k + sum mu qdot^2 + sum kappa q^2] + 1/2 sum alpha_i g~_ij^2
-    let mut v_terms = Vec::new();
-    let half = arena.rational(1, 2);
-    for i in 0..3 {
-        v_terms.push(arena.mul(&[half, w[i], iw[i]]));
-    }
-    for (md, (&qk, &qd)) in modes.iter().zip(q.iter().zip(&qdot)) {
-        for i in 0..3 {
-            v_terms.push(arena.mul(&[w[i], md.coupling[i], qd]));
-        }
-        let qd2 = arena.pow(qd, 2);
-        v_terms.push(arena.mul(&[half, md.modal_mass, qd2]));
-        let q2 = arena.pow(qk, 2);
-        v_terms.push(arena.mul(&[half, md.modal_stiffness, q2]));
-    }
-    for i in 1..=3 {
-        for j in 1..=3 {
-            let g2 = arena.pow(g(i, j), 2);
-            v_terms.push(arena.mul(&[half, alpha[i - 1], g2]));
-        }
-    }
-    let lyapunov = arena.add(&v_terms);
-
+    let eq = equations(
+        arena,
+        spec,
+        &state,
+        &total_inertia,
+        &inverse_mass,
+        &mut explicit,
+        &mut structural_zeros,
+    );
     Mechanics {
         frozen_inertia,
         total_inertia,
@@ -385,18 +539,18 @@ pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
         inverse_mass,
         modes,
         structural_zeros,
-        rhs,
-        control,
-        closed_loop,
-        lyapunov,
+        rhs: eq.rhs,
+        control: eq.control,
+        closed_loop: eq.closed_loop,
+        lyapunov: eq.lyapunov,
         state,
-        torque,
+        torque: eq.torque,
     }
 }
 
 /// The entries of `inv(A)` as symbols, with the structural zeros of the adjugate of `A`
 /// (zero where both `L` and `S` are zero) replaced by 0 so that they vanish downstream.
-fn inverse_mass_symbols(arena: &mut Arena, l: &Mat3, s: &Mat3) -> Mat3 {
+pub fn inverse_mass_symbols(arena: &mut Arena, l: &Mat3, s: &Mat3) -> Mat3 {
     let zero = arena.int(0);
     let mut pattern = [[zero; 3]; 3];
     for i in 0..3 {

@@ -33,7 +33,7 @@ impl Differentiator {
         };
         let runtime_var = matches!(
             arena.symbol_info(s).kind,
-            SymbolKind::State(_) | SymbolKind::Torque(_)
+            SymbolKind::State(_) | SymbolKind::Torque(_) | SymbolKind::ModalSum(_)
         );
         Differentiator {
             var: s,

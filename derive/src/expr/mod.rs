@@ -58,6 +58,16 @@ pub enum SymbolKind {
     /// A placeholder for an entry of `A`, used only to find which entries of its adjugate
     /// vanish structurally; it never reaches lowering.
     MassPattern,
+    /// A sum over modal coordinates computed by a loop over the model's tables at every call
+    /// (the table form, [`crate::modal`]); its index is its slot among the model's modal sums.
+    ModalSum(usize),
+    /// Entry `entry` (0: 11, 1: 12, 2: 22) of a plate's modal Gram matrix
+    /// `G_p = sum_k beta_k beta_k^T / mu_k` (plate frame), summed by a loop in `Model::new`.
+    PlateGram { plate: usize, entry: usize },
+    /// The mode number `m` (axis 0) or `n` (axis 1) in a closed form that is a function of them.
+    ModeNumber(usize),
+    /// `(-1)^m` (axis 0) or `(-1)^n` (axis 1) in such a closed form.
+    ModeSign(usize),
 }
 
 /// A symbol's name (as printed in reports) and meaning.
@@ -159,7 +169,7 @@ impl Arena {
             Node::Num(_) => false,
             Node::Sym(s) => matches!(
                 self.symbols[s.0 as usize].kind,
-                SymbolKind::State(_) | SymbolKind::Torque(_)
+                SymbolKind::State(_) | SymbolKind::Torque(_) | SymbolKind::ModalSum(_)
             ),
             Node::Add(xs) | Node::Mul(xs) => xs.iter().any(|&x| self.is_runtime(x)),
             Node::Pow(b, _) => self.is_runtime(*b),
