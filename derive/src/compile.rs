@@ -3,6 +3,7 @@
 use crate::expr::Arena;
 use crate::lower::{ConstantTable, Lowerer, Operand, Program};
 use crate::mechanics::{self, Mechanics};
+use crate::modal::{self, Form, Tables};
 use crate::params::Param;
 use model_spec::Spec;
 use std::collections::BTreeSet;
@@ -41,17 +42,90 @@ pub struct Compiled {
     /// The Jacobians of the closed and open loop, `None` above [`crate::jacobian::MAX_MODES`]
     /// modal coordinates.
     pub jacobians: Option<crate::jacobian::LoweredJacobians>,
+    /// The shape of the state functions.
+    pub form: Form,
+    /// In the table form, the tables and their programs; the state programs above are then the
+    /// core around the modal loops (inputs include the modal sums, and `rhs`, `closed_loop`
+    /// end with the projections `v_pc` instead of `qdot`, `qddot`).
+    pub tables: Option<Tables>,
 }
 
 /// The upper triangle of a symmetric 3x3 matrix, in the order used everywhere.
 pub const UPPER: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
 
-/// Derives and lowers a spec.
+/// Derives and lowers a spec in the form its size calls for ([`Form::for_modes`]).
 pub fn compile(spec: &Spec) -> Compiled {
-    let mut arena = Arena::new();
-    let mechanics = mechanics::derive(&mut arena, spec);
-    let mut constants = ConstantTable::default();
+    compile_as(spec, Form::for_modes(spec.modal_count()))
+}
 
+/// Derives and lowers a spec in the given form.
+pub fn compile_as(spec: &Spec, form: Form) -> Compiled {
+    match form {
+        Form::StraightLine => {
+            let mut arena = Arena::new();
+            let mechanics = mechanics::derive(&mut arena, spec);
+            lower_all(spec, arena, mechanics, None)
+        }
+        Form::Tables => {
+            let mut arena = Arena::new();
+            let (mechanics, tables) = derive_tables(&mut arena, spec);
+            lower_all(spec, arena, mechanics, Some(tables))
+        }
+    }
+}
+
+/// The modes of a table-form model that are derived one by one, for the report.
+pub const REPORTED_MODES: usize = 60;
+
+/// The mechanics of the table form: the same equations around modal sums.
+fn derive_tables(arena: &mut Arena, spec: &Spec) -> (Mechanics, Tables) {
+    let mut zeros = Vec::new();
+    let plates = mechanics::derive_plates(arena, spec, &mut zeros, REPORTED_MODES);
+    let body = mechanics::body_inertia(arena, spec, &mut zeros);
+    let total_inertia = mechanics::mat_add(arena, &body, &plates.frozen_inertia, 1);
+    let paper_mass = mechanics::mat_add(arena, &total_inertia, &plates.coupling_gram, -1);
+    let tables = modal::layout(arena, spec, &plates.plates);
+    let gram = modal::modal_gram(arena, &tables, &plates.plates);
+    let schur_complement = mechanics::mat_add(arena, &total_inertia, &gram, -1);
+    let inverse_mass = mechanics::inverse_mass_symbols(arena, &paper_mass, &schur_complement);
+    let state = mechanics::state_symbols(arena, spec);
+    let mut summed = modal::SummedModes::new(arena, &tables, &plates.plates);
+    let eq = mechanics::equations(
+        arena,
+        spec,
+        &state,
+        &total_inertia,
+        &inverse_mass,
+        &mut summed,
+        &mut zeros,
+    );
+    let mechanics = Mechanics {
+        frozen_inertia: plates.frozen_inertia,
+        total_inertia,
+        coupling_gram: plates.coupling_gram,
+        paper_mass,
+        schur_complement,
+        inverse_mass,
+        modes: plates.modes,
+        structural_zeros: zeros,
+        rhs: eq.rhs,
+        control: eq.control,
+        closed_loop: eq.closed_loop,
+        lyapunov: eq.lyapunov,
+        state,
+        torque: eq.torque,
+    };
+    (mechanics, tables)
+}
+
+/// Lowers the derived expressions of either form.
+fn lower_all(
+    spec: &Spec,
+    mut arena: Arena,
+    mechanics: Mechanics,
+    tables: Option<Tables>,
+) -> Compiled {
+    let mut constants = ConstantTable::default();
     let runtime = |arena: &mut Arena, table: &mut ConstantTable, outputs: &[crate::expr::Id]| {
         let mut l = Lowerer::runtime(arena, table);
         l.count_uses(outputs);
@@ -65,7 +139,10 @@ pub fn compile(spec: &Spec) -> Compiled {
     let closed_loop = runtime(&mut arena, &mut constants, &mechanics.closed_loop);
     let lyapunov = runtime(&mut arena, &mut constants, &[mechanics.lyapunov]);
     // Before the constants program: the Jacobians hoist their own constants into the table.
-    let jacobians = crate::jacobian::lower(&mut arena, &mut constants, &mechanics);
+    let jacobians = match tables {
+        None => crate::jacobian::lower(&mut arena, &mut constants, &mechanics),
+        Some(_) => None,
+    };
 
     let mut l = Lowerer::constants(&mut arena);
     for &(i, j) in &UPPER {
@@ -84,7 +161,12 @@ pub fn compile(spec: &Spec) -> Compiled {
 
     let mut params = BTreeSet::new();
     let mut inverse = BTreeSet::new();
-    for program in [&mass, &constant_program] {
+    let fills = tables.iter().flat_map(|t| {
+        t.plates
+            .iter()
+            .flat_map(|p| [&p.fill_modes, &p.fill_coupled])
+    });
+    for program in [&mass, &constant_program].into_iter().chain(fills) {
         for op in operands(program) {
             match op {
                 Operand::Param(p) => {
@@ -97,8 +179,11 @@ pub fn compile(spec: &Spec) -> Compiled {
             }
         }
     }
-    let baked =
-        model_constants(spec, &mass, &constant_program, spec.formulation).map(|(_, slots)| slots);
+    let baked = match tables {
+        None => model_constants(spec, &mass, &constant_program, spec.formulation)
+            .map(|(_, slots)| slots),
+        Some(_) => None,
+    };
     Compiled {
         baked,
         spec: spec.clone(),
@@ -115,6 +200,12 @@ pub fn compile(spec: &Spec) -> Compiled {
         closed_loop,
         lyapunov,
         jacobians,
+        form: if tables.is_some() {
+            Form::Tables
+        } else {
+            Form::StraightLine
+        },
+        tables,
     }
 }
 

@@ -11,6 +11,8 @@ use crate::params::Param;
 use proc_macro2::{Span, TokenStream};
 use quote::{format_ident, quote};
 
+mod modal;
+
 /// An index literal without the `usize` suffix.
 fn idx(i: usize) -> proc_macro2::Literal {
     proc_macro2::Literal::usize_unsuffixed(i)
@@ -229,6 +231,20 @@ fn param_access(p: Param) -> TokenStream {
     }
 }
 
+/// The pieces of `Model::new` that both forms share: parameter checks, parameter locals, the
+/// mass program, `inv(A)` and the constant slots.
+pub(crate) struct Constructor {
+    pub checks: TokenStream,
+    pub used_params: Vec<TokenStream>,
+    pub mass_body: TokenStream,
+    pub paper_a: Vec<TokenStream>,
+    pub consistent_a: Vec<TokenStream>,
+    pub inverse_locals: Vec<TokenStream>,
+    pub const_body: TokenStream,
+    pub const_names: Vec<TokenStream>,
+    pub const_out: Vec<TokenStream>,
+}
+
 /// The whole module of one model, formatted.
 pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
     let spec = &c.spec;
@@ -361,6 +377,100 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
     let (jacobian_doc, jacobian_fns) = jacobians(c);
     let doc = format!("{}\n\n{jacobian_doc}", doc.trim_end());
     let emits_jacobians = c.jacobians.is_some();
+    let constructor = Constructor {
+        checks: checks.clone(),
+        used_params: used_params.clone(),
+        mass_body: mass_body.clone(),
+        paper_a: paper_a.to_vec(),
+        consistent_a: consistent_a.to_vec(),
+        inverse_locals: inverse_locals.clone(),
+        const_body: const_body.clone(),
+        const_names: const_names.clone(),
+        const_out: const_out.clone(),
+    };
+    let model = match &c.tables {
+        Some(tables) => modal::model(c, tables, &constructor),
+        None => quote! {
+        /// A model with its closed forms evaluated for one set of parameters.
+        #[derive(Clone, Debug)]
+        pub struct Model {
+            c: [f64; CONSTANTS],
+            formulation: Formulation,
+        }
+
+        impl Model {
+            /// Evaluates the closed forms once; refuses parameters that are not physical and an
+            /// `A` that is not positive definite.
+            pub fn new(params: &Params) -> Result<Model, Error> {
+                #checks
+                #(#used_params)*
+                #mass_body
+                let a = match params.formulation {
+                    Formulation::Paper => [#(#paper_a),*],
+                    Formulation::Consistent => [#(#consistent_a),*],
+                };
+                let ainv = inverse_positive_definite(a, params.formulation)?;
+                #(#inverse_locals)*
+                #const_body
+                #(let #const_names = #const_out;)*
+                Ok(Model { c: [#(#const_names),*], formulation: params.formulation })
+            }
+
+            /// The formulation this model was built with.
+            pub fn formulation(&self) -> Formulation {
+                self.formulation
+            }
+
+            /// The precomputed constants (see the model's report for their closed forms).
+            pub fn constants(&self) -> &[f64; CONSTANTS] {
+                &self.c
+            }
+
+            #[doc = "Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`."]
+            #[doc = #rhs_ops]
+            pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
+                #rhs_body
+            }
+
+            /// Open-loop right-hand side `Phi(X)` under the torque `f`.
+            pub fn rhs(&self, x: &[f64; DIM], f: &[f64; 3]) -> [f64; DIM] {
+                let mut dx = [0.0; DIM];
+                self.rhs_into(x, f, &mut dx);
+                dx
+            }
+
+            #[doc = "The feedback `G(X) = -k w + w x K + tau`."]
+            #[doc = #ctl_ops]
+            pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
+                #ctl_body
+                [#(#ctl_out),*]
+            }
+
+            #[doc = "Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`."]
+            #[doc = #cl_ops]
+            pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
+                #cl_body
+            }
+
+            /// Closed-loop right-hand side `Phi(X)` with `f = G(X)`.
+            pub fn closed_loop(&self, x: &[f64; DIM]) -> [f64; DIM] {
+                let mut dx = [0.0; DIM];
+                self.closed_loop_into(x, &mut dx);
+                dx
+            }
+
+            #[doc = "The Lyapunov functional `V(X)`."]
+            #[doc = #v_ops]
+            pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
+                #v_body
+                #v_out
+            }
+
+            #jacobian_fns
+        }
+
+        },
+    };
     let doc_lines = doc_lines(&doc);
     let tokens = quote! {
         #(#![doc = #doc_lines])*
@@ -510,83 +620,7 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
             Ok([c11 / det, c12 / det, c13 / det, c22 / det, c23 / det, c33 / det])
         }
 
-        /// A model with its closed forms evaluated for one set of parameters.
-        #[derive(Clone, Debug)]
-        pub struct Model {
-            c: [f64; CONSTANTS],
-            formulation: Formulation,
-        }
-
-        impl Model {
-            /// Evaluates the closed forms once; refuses parameters that are not physical and an
-            /// `A` that is not positive definite.
-            pub fn new(params: &Params) -> Result<Model, Error> {
-                #checks
-                #(#used_params)*
-                #mass_body
-                let a = match params.formulation {
-                    Formulation::Paper => [#(#paper_a),*],
-                    Formulation::Consistent => [#(#consistent_a),*],
-                };
-                let ainv = inverse_positive_definite(a, params.formulation)?;
-                #(#inverse_locals)*
-                #const_body
-                #(let #const_names = #const_out;)*
-                Ok(Model { c: [#(#const_names),*], formulation: params.formulation })
-            }
-
-            /// The formulation this model was built with.
-            pub fn formulation(&self) -> Formulation {
-                self.formulation
-            }
-
-            /// The precomputed constants (see the model's report for their closed forms).
-            pub fn constants(&self) -> &[f64; CONSTANTS] {
-                &self.c
-            }
-
-            #[doc = "Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`."]
-            #[doc = #rhs_ops]
-            pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
-                #rhs_body
-            }
-
-            /// Open-loop right-hand side `Phi(X)` under the torque `f`.
-            pub fn rhs(&self, x: &[f64; DIM], f: &[f64; 3]) -> [f64; DIM] {
-                let mut dx = [0.0; DIM];
-                self.rhs_into(x, f, &mut dx);
-                dx
-            }
-
-            #[doc = "The feedback `G(X) = -k w + w x K + tau`."]
-            #[doc = #ctl_ops]
-            pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
-                #ctl_body
-                [#(#ctl_out),*]
-            }
-
-            #[doc = "Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`."]
-            #[doc = #cl_ops]
-            pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
-                #cl_body
-            }
-
-            /// Closed-loop right-hand side `Phi(X)` with `f = G(X)`.
-            pub fn closed_loop(&self, x: &[f64; DIM]) -> [f64; DIM] {
-                let mut dx = [0.0; DIM];
-                self.closed_loop_into(x, &mut dx);
-                dx
-            }
-
-            #[doc = "The Lyapunov functional `V(X)`."]
-            #[doc = #v_ops]
-            pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
-                #v_body
-                #v_out
-            }
-
-            #jacobian_fns
-        }
+        #model
 
         #baked
     };

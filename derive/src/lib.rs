@@ -13,6 +13,7 @@ pub mod integrals;
 pub mod jacobian;
 pub mod lower;
 pub mod mechanics;
+pub mod modal;
 pub mod params;
 pub mod poly;
 pub mod report;

@@ -7,6 +7,10 @@
 #[rustfmt::skip]
 pub mod paper;
 #[rustfmt::skip]
+pub mod paper_10x10;
+#[rustfmt::skip]
 pub mod paper_3x3;
 #[rustfmt::skip]
 pub mod three_plates;
+#[rustfmt::skip]
+pub mod three_plates_6x6;

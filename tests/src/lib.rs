@@ -228,6 +228,16 @@ pub mod specs {
     pub fn three_plates() -> Spec {
         load("three-plates.toml")
     }
+
+    /// `paper.toml` with 10 x 10 modes per plate (emitted in the table form).
+    pub fn paper_10x10() -> Spec {
+        load("paper.toml").with_modes([10, 10])
+    }
+
+    /// `three-plates.toml` with 6 x 6 modes per plate (emitted in the table form).
+    pub fn three_plates_6x6() -> Spec {
+        load("three-plates.toml").with_modes([6, 6])
+    }
 }
 
 pub mod interpreter {

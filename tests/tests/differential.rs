@@ -210,6 +210,19 @@ differential!(
     0xA076_1D64_78BD_642F
 );
 
+differential!(
+    paper_10x10_matches_oracle,
+    paper_10x10,
+    specs::paper_10x10(),
+    0x2545_F491_4F6C_DD1D
+);
+differential!(
+    three_plates_6x6_matches_oracle,
+    three_plates_6x6,
+    specs::three_plates_6x6(),
+    0x94D0_49BB_1331_11EB
+);
+
 /// `Params::default()` carries the spec's values, field by field.
 macro_rules! defaults {
     ($test:ident, $module:ident, $spec:expr) => {

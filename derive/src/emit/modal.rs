@@ -1,0 +1,465 @@
+//! Emission of the table form ([`crate::modal`]): the `Model` with its constant tables,
+//! a constructor that fills them in loops over the mode numbers, and state functions whose
+//! modal part is loops over the tables around the straight-line core.
+//!
+//! Loop shapes are chosen for the vectoriser: structure of arrays; per block row one slice of
+//! exact length is taken for every array (one bounds check per row, none in the inner loop);
+//! reductions accumulate into one lane per column of the block, so the inner loop has no
+//! loop-carried dependency and needs no reassociation; the lanes are added in order at the end.
+
+use super::{Constructor, Context, idx, operand, statements, statements_storing};
+use crate::compile::Compiled;
+use crate::lower::{Operand, Program};
+use crate::modal::{Block, PlateTables, Tables};
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+use std::collections::BTreeSet;
+
+/// The modal sums a program reads.
+fn used_sums(program: &Program) -> BTreeSet<usize> {
+    crate::compile::operands(program)
+        .filter_map(|op| match op {
+            Operand::Modal(i) => Some(i),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The global state-order index of the first mode of row `r` of a block, and the span of
+/// modes one block row covers.
+fn row_geometry(t: &PlateTables, b: &Block) -> (usize, usize, usize) {
+    let m2 = t.grid[1];
+    let first = t.first_mode + b.rows.start * m2 + b.cols.start;
+    let row_stride = b.rows.step * m2;
+    let span = (b.cols.count - 1) * b.cols.step + 1;
+    (first, row_stride, span)
+}
+
+/// The index expression of column `j` inside a row slice.
+fn column(step: usize) -> TokenStream {
+    if step == 1 {
+        quote!(j)
+    } else {
+        let s = idx(step);
+        quote!(j * #s)
+    }
+}
+
+/// Loops computing the modal sums in `used` (elastic and momentum sums of each plate and the
+/// energy sum), as locals `s<i>`.
+fn sums(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
+    let mut body = TokenStream::new();
+    for &i in used {
+        let s = format_ident!("s{}", i);
+        body.extend(quote!(let mut #s = 0.0f64;));
+    }
+    for t in &tables.plates {
+        // (sum index, table, reads q or qdot)
+        let mut parts: Vec<(usize, TokenStream, bool)> = Vec::new();
+        for c in 0..2 {
+            let ci = idx(c);
+            if let Some(i) = t.elastic_sum[c].filter(|i| used.contains(i)) {
+                parts.push((i, quote!(self.elastic[#ci]), true));
+            }
+            if let Some(i) = t.momentum_sum[c].filter(|i| used.contains(i)) {
+                parts.push((i, quote!(self.coupling[#ci]), false));
+            }
+        }
+        if parts.is_empty() {
+            continue;
+        }
+        for b in &t.coupled {
+            let (first, row_stride, span) = row_geometry(t, b);
+            let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
+            let (first, row_stride, span, offset) =
+                (idx(first), idx(row_stride), idx(span), idx(b.table_offset));
+            let col = column(b.cols.step);
+            let mut lanes = TokenStream::new();
+            let mut slices = TokenStream::new();
+            let mut step = TokenStream::new();
+            let mut fold = TokenStream::new();
+            let needs_q = parts.iter().any(|p| p.2);
+            let needs_qdot = parts.iter().any(|p| !p.2);
+            if needs_q {
+                slices.extend(quote!(let qr = &q[base..][..#span];));
+            }
+            if needs_qdot {
+                slices.extend(quote!(let qdr = &qdot[base..][..#span];));
+            }
+            for (i, table, reads_q) in &parts {
+                let lane = format_ident!("lane{}", i);
+                let tab = format_ident!("tab{}", i);
+                let s = format_ident!("s{}", i);
+                lanes.extend(quote!(let mut #lane = [0.0f64; #cols];));
+                slices.extend(quote!(let #tab = &#table[t..][..#cols];));
+                let x = if *reads_q { quote!(qr) } else { quote!(qdr) };
+                step.extend(quote!(#lane[j] += #tab[j] * #x[#col];));
+                fold.extend(quote!(#s += #lane[j];));
+            }
+            body.extend(quote! {
+                {
+                    #lanes
+                    for r in 0..#rows {
+                        let base = #first + r * #row_stride;
+                        let t = #offset + r * #cols;
+                        #slices
+                        for j in 0..#cols {
+                            #step
+                        }
+                    }
+                    for j in 0..#cols {
+                        #fold
+                    }
+                }
+            });
+        }
+    }
+    if used.contains(&tables.energy_sum) {
+        let s = format_ident!("s{}", tables.energy_sum);
+        body.extend(quote! {
+            for k in 0..MODES {
+                #s += self.modal_mass[k] * (qdot[k] * qdot[k] + self.frequency_squared[k] * (q[k] * q[k]));
+            }
+        });
+    }
+    body
+}
+
+/// Loops writing `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dqd`, with the
+/// projections `v_pc` as locals `v<j>` (index into `tables.projections`).
+fn accelerations(tables: &Tables) -> TokenStream {
+    let mut body = TokenStream::new();
+    for t in &tables.plates {
+        let terms: Vec<(usize, usize)> = tables
+            .projections
+            .iter()
+            .enumerate()
+            .filter(|(_, (p, _))| *p == t.plate)
+            .map(|(j, &(_, c))| (j, c))
+            .collect();
+        for b in &t.coupled {
+            let (first, row_stride, span) = row_geometry(t, b);
+            let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
+            let (first, row_stride, span, offset) =
+                (idx(first), idx(row_stride), idx(span), idx(b.table_offset));
+            let col = column(b.cols.step);
+            let mut slices = TokenStream::new();
+            let mut dots = Vec::new();
+            for &(j, c) in &terms {
+                let tab = format_ident!("inertial{}", c);
+                let v = format_ident!("v{}", j);
+                let ci = idx(c);
+                slices.extend(quote!(let #tab = &self.inertial[#ci][t..][..#cols];));
+                dots.push(quote!(#tab[j] * #v));
+            }
+            body.extend(quote! {
+                for r in 0..#rows {
+                    let base = #first + r * #row_stride;
+                    let t = #offset + r * #cols;
+                    let qr = &q[base..][..#span];
+                    let w2 = &self.frequency_squared[base..][..#span];
+                    let out = &mut dqd[base..][..#span];
+                    #slices
+                    for j in 0..#cols {
+                        let i = #col;
+                        out[i] = -(w2[i] * qr[i]) - (#(#dots)+*);
+                    }
+                }
+            });
+        }
+        for b in &t.uncoupled {
+            let (first, row_stride, span) = row_geometry(t, b);
+            let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
+            let (first, row_stride, span) = (idx(first), idx(row_stride), idx(span));
+            let col = column(b.cols.step);
+            body.extend(quote! {
+                for r in 0..#rows {
+                    let base = #first + r * #row_stride;
+                    let qr = &q[base..][..#span];
+                    let w2 = &self.frequency_squared[base..][..#span];
+                    let out = &mut dqd[base..][..#span];
+                    for j in 0..#cols {
+                        let i = #col;
+                        out[i] = -(w2[i] * qr[i]);
+                    }
+                }
+            });
+        }
+    }
+    body
+}
+
+/// The body of `rhs_into` / `closed_loop_into`: sums, the core (storing `dx[0..12]`, binding
+/// the projections), `qdot`, and the plate accelerations.
+fn state_derivative(tables: &Tables, core: &Program) -> TokenStream {
+    let sums = sums(tables, &used_sums(core));
+    let stored = Program {
+        instrs: core.instrs.clone(),
+        outputs: core.outputs[..12].to_vec(),
+    };
+    let core_body = statements_storing(&stored, Context::StateFunction, "dx");
+    let projections: Vec<TokenStream> = core.outputs[12..]
+        .iter()
+        .enumerate()
+        .map(|(j, &op)| {
+            let v = format_ident!("v{}", j);
+            let value = operand(op, "t", Context::StateFunction);
+            quote!(let #v = #value;)
+        })
+        .collect();
+    let accelerations = accelerations(tables);
+    quote! {
+        let (q, qdot) = x[12..].split_at(MODES);
+        #sums
+        #core_body
+        #(#projections)*
+        let (dq, dqd) = dx[12..].split_at_mut(MODES);
+        dq.copy_from_slice(qdot);
+        #accelerations
+    }
+}
+
+/// The statements of a table-filling program inside the loops of `Model::new`, its outputs
+/// written by `store(k, value)`; `mode_m`, `mode_n` and the signs are defined when used.
+fn fill(
+    program: &Program,
+    prefix: &str,
+    m: TokenStream,
+    n: TokenStream,
+) -> (TokenStream, Vec<TokenStream>) {
+    let ops: BTreeSet<String> = crate::compile::operands(program)
+        .filter_map(|op| match op {
+            Operand::ModeNumber(a) => Some(format!("n{a}")),
+            Operand::ModeSign(a) => Some(format!("s{a}")),
+            _ => None,
+        })
+        .collect();
+    let mut head = TokenStream::new();
+    for (a, number) in [m, n].iter().enumerate() {
+        if ops.contains(&format!("n{a}")) {
+            let id = format_ident!("{}", ["mode_m", "mode_n"][a]);
+            head.extend(quote!(let #id = (#number) as f64;));
+        }
+        if ops.contains(&format!("s{a}")) {
+            let id = format_ident!("{}", ["sign_m", "sign_n"][a]);
+            head.extend(quote!(let #id = if (#number) % 2 == 0 { 1.0f64 } else { -1.0f64 };));
+        }
+    }
+    let (body, out) = statements(program, prefix, Context::Constructor);
+    (quote!(#head #body), out)
+}
+
+/// The table-filling loops of `Model::new` and the plate Gram sums.
+fn fill_tables(tables: &Tables) -> TokenStream {
+    let mut body = TokenStream::new();
+    for t in &tables.plates {
+        let (m1, m2) = (idx(t.grid[0]), idx(t.grid[1]));
+        let first = idx(t.first_mode);
+        let (fill_modes, out) = fill(&t.fill_modes, "f", quote!(m), quote!(n));
+        let (w2, mu) = (&out[0], &out[1]);
+        body.extend(quote! {
+            for m in 1..=#m1 {
+                for n in 1..=#m2 {
+                    let k = #first + (m - 1) * #m2 + (n - 1);
+                    #fill_modes
+                    frequency_squared[k] = #w2;
+                    modal_mass[k] = #mu;
+                }
+            }
+        });
+        for b in &t.coupled {
+            let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
+            let (r0, rs, c0, cs) = (
+                idx(b.rows.start + 1),
+                idx(b.rows.step),
+                idx(b.cols.start + 1),
+                idx(b.cols.step),
+            );
+            let offset = idx(b.table_offset);
+            let (fill_coupled, out) = fill(&t.fill_coupled, "f", quote!(m), quote!(n));
+            let stores: Vec<TokenStream> = ["coupling", "elastic", "inertial"]
+                .iter()
+                .enumerate()
+                .flat_map(|(k, name)| {
+                    let name = format_ident!("{}", name);
+                    let (a, b) = (&out[2 * k], &out[2 * k + 1]);
+                    [quote!(#name[0][t] = #a;), quote!(#name[1][t] = #b;)]
+                })
+                .collect();
+            body.extend(quote! {
+                for r in 0..#rows {
+                    let m = #r0 + r * #rs;
+                    for j in 0..#cols {
+                        let n = #c0 + j * #cs;
+                        let t = #offset + r * #cols + j;
+                        #fill_coupled
+                        #(#stores)*
+                    }
+                }
+            });
+        }
+        // G_p = sum_k beta_k beta_k^T / mu_k over the plate's coupled modes.
+        let (lo, hi) = (idx(t.first_coupled), idx(t.first_coupled + t.coupled_count));
+        for (entry, (ca, cb)) in [(0usize, 0usize), (0, 1), (1, 1)].into_iter().enumerate() {
+            if !(t.components[ca] && t.components[cb]) {
+                continue;
+            }
+            let g = format_ident!("gram{}_{}", t.plate + 1, entry);
+            let (ca, cb) = (idx(ca), idx(cb));
+            body.extend(quote! {
+                let mut #g = 0.0f64;
+                for t in #lo..#hi {
+                    #g += coupling[#ca][t] * inertial[#cb][t];
+                }
+            });
+        }
+    }
+    body
+}
+
+/// The `Model` of the table form: struct, constructor and state functions.
+pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStream {
+    let Constructor {
+        checks,
+        used_params,
+        mass_body,
+        paper_a,
+        consistent_a,
+        inverse_locals,
+        const_body,
+        const_names,
+        const_out,
+    } = k;
+    let coupled = idx(tables.coupled);
+    let fill = fill_tables(tables);
+    let rhs_body = state_derivative(tables, &c.rhs);
+    let cl_body = state_derivative(tables, &c.closed_loop);
+    let ctl_sums = sums(tables, &used_sums(&c.control));
+    let (ctl_body, ctl_out) = statements(&c.control, "t", Context::StateFunction);
+    let v_sums = sums(tables, &used_sums(&c.lyapunov));
+    let (v_body, v_out) = statements(&c.lyapunov, "t", Context::StateFunction);
+    let v_out = &v_out[0];
+    let loops_doc = format!(
+        "Cost per call: the straight-line core ({} operations) and loops over the tables: \
+         {} coupled modes in {} blocks, {} uncoupled in {} blocks.",
+        c.closed_loop.instrs.len(),
+        tables.coupled,
+        tables.plates.iter().map(|t| t.coupled.len()).sum::<usize>(),
+        c.spec.modal_count() - tables.coupled,
+        tables
+            .plates
+            .iter()
+            .map(|t| t.uncoupled.len())
+            .sum::<usize>(),
+    );
+    quote! {
+        /// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
+        pub const COUPLED: usize = #coupled;
+
+        /// A model with its closed forms evaluated for one set of parameters: the constants of
+        /// the straight-line core and the modal tables (structure of arrays). The coupling
+        /// tables hold the coupled modes only, plate by plate, block by block.
+        #[derive(Clone, Debug)]
+        pub struct Model {
+            c: [f64; CONSTANTS],
+            formulation: Formulation,
+            /// `kappa_k / mu_k`, state order.
+            frequency_squared: [f64; MODES],
+            /// `mu_k`, state order.
+            modal_mass: [f64; MODES],
+            /// `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).
+            coupling: [[f64; COUPLED]; 2],
+            /// `(kappa_k / mu_k) beta_k`.
+            elastic: [[f64; COUPLED]; 2],
+            /// `beta_k / mu_k`.
+            inertial: [[f64; COUPLED]; 2],
+        }
+
+        impl Model {
+            /// Evaluates the closed forms once (the modal tables in loops over the mode
+            /// numbers); refuses parameters that are not physical and an `A` that is not
+            /// positive definite.
+            pub fn new(params: &Params) -> Result<Model, Error> {
+                #checks
+                #(#used_params)*
+                let mut frequency_squared = [0.0f64; MODES];
+                let mut modal_mass = [0.0f64; MODES];
+                let mut coupling = [[0.0f64; COUPLED]; 2];
+                let mut elastic = [[0.0f64; COUPLED]; 2];
+                let mut inertial = [[0.0f64; COUPLED]; 2];
+                #fill
+                #mass_body
+                let a = match params.formulation {
+                    Formulation::Paper => [#(#paper_a),*],
+                    Formulation::Consistent => [#(#consistent_a),*],
+                };
+                let ainv = inverse_positive_definite(a, params.formulation)?;
+                #(#inverse_locals)*
+                #const_body
+                #(let #const_names = #const_out;)*
+                Ok(Model {
+                    c: [#(#const_names),*],
+                    formulation: params.formulation,
+                    frequency_squared,
+                    modal_mass,
+                    coupling,
+                    elastic,
+                    inertial,
+                })
+            }
+
+            /// The formulation this model was built with.
+            pub fn formulation(&self) -> Formulation {
+                self.formulation
+            }
+
+            /// The precomputed constants of the straight-line core.
+            pub fn constants(&self) -> &[f64; CONSTANTS] {
+                &self.c
+            }
+
+            #[doc = "Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`."]
+            #[doc = #loops_doc]
+            pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
+                #rhs_body
+            }
+
+            /// Open-loop right-hand side `Phi(X)` under the torque `f`.
+            pub fn rhs(&self, x: &[f64; DIM], f: &[f64; 3]) -> [f64; DIM] {
+                let mut dx = [0.0; DIM];
+                self.rhs_into(x, f, &mut dx);
+                dx
+            }
+
+            /// The feedback `G(X) = -k w + w x K + tau`.
+            pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
+                let (q, qdot) = x[12..].split_at(MODES);
+                let _ = q;
+                #ctl_sums
+                #ctl_body
+                [#(#ctl_out),*]
+            }
+
+            #[doc = "Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`."]
+            #[doc = #loops_doc]
+            pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
+                #cl_body
+            }
+
+            /// Closed-loop right-hand side `Phi(X)` with `f = G(X)`.
+            pub fn closed_loop(&self, x: &[f64; DIM]) -> [f64; DIM] {
+                let mut dx = [0.0; DIM];
+                self.closed_loop_into(x, &mut dx);
+                dx
+            }
+
+            /// The Lyapunov functional `V(X)`.
+            pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
+                let (q, qdot) = x[12..].split_at(MODES);
+                #v_sums
+                #v_body
+                #v_out
+            }
+        }
+    }
+}

@@ -1,0 +1,583 @@
+//! The table form: everything indexed by the modal coordinate `k` becomes loops over constant
+//! tables, and only the small, irregular rest (body, `inv(A)`, Poisson, attitude torque) stays
+//! straight-line code.
+//!
+//! The coupling of mode `k` of plate `p` is written in the plate frame: `r0 x n = det(R_p) R_p
+//! ((d + x) x e3)`, so `b_k = R_p beta_k` with
+//! `beta_k = det(R_p) rho ∫ (x2 + d2, -(x1 + d1), 0) phi_k dA`: two components per mode instead of
+//! three. The state functions then need, per plate, the sums
+//! `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` and `H_pc = sum_k beta_kc qdot_k` (one loop), the
+//! equations of the body in terms of these sums (lowered as usual, see [`crate::mechanics`]),
+//! and then `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` with `v_p = R_p^T wdot`
+//! (a second loop). `Model::new` fills the tables from closed forms that are functions of the
+//! mode numbers `(m, n)`, in loops, and sums `S = I + J - sum_p R_p G_p R_p^T` with the plate
+//! Gram matrices `G_p = sum_k beta_k beta_k^T / mu_k` the same way, so neither the state
+//! functions nor the constructor grow with `N`.
+//!
+//! Modes whose coupling is exactly zero (both mode numbers even, for simply supported edges)
+//! are not in the coupling tables at all: each plate's modes are split into rectangular blocks
+//! of the mode grid (rows and columns in arithmetic progression), coupled and uncoupled, and
+//! the loops run over the blocks; there is no branch on the value of a coupling.
+
+use crate::expr::{Arena, Id, SymbolKind};
+use crate::integrals::{self, SymbolicMode};
+use crate::lower::{Lowerer, Program};
+use crate::mechanics::{ModalTerms, PlateSymbols, Vec3};
+use crate::poly::PlatePoly;
+use model_spec::Spec;
+
+/// Models with more modal coordinates than this are emitted in the table form. Measured with
+/// `cargo xtask bench --form both` (README, "Performance"): the straight-line form is faster up to
+/// about this size and compiles in about a second there.
+pub const STRAIGHT_LINE_LIMIT: usize = 32;
+
+/// Which shape the emitted state functions have.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    /// Every mode written out: one instruction per operation.
+    StraightLine,
+    /// Loops over constant tables for the modal part.
+    Tables,
+}
+
+impl Form {
+    /// The form chosen for `n` modal coordinates when none is asked for.
+    pub fn for_modes(n: usize) -> Form {
+        if n > STRAIGHT_LINE_LIMIT {
+            Form::Tables
+        } else {
+            Form::StraightLine
+        }
+    }
+
+    /// The spelling on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Form::StraightLine => "straight",
+            Form::Tables => "tables",
+        }
+    }
+
+    /// Parses the spelling of the command line.
+    pub fn parse(s: &str) -> Result<Form, String> {
+        match s {
+            "straight" => Ok(Form::StraightLine),
+            "tables" => Ok(Form::Tables),
+            other => Err(format!(
+                "unknown form `{other}`: expected `straight` or `tables`"
+            )),
+        }
+    }
+}
+
+/// `start, start + step, ..., start + (count - 1) step` (0-based indices).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Progression {
+    /// First index.
+    pub start: usize,
+    /// Distance between indices (1 when `count == 1`).
+    pub step: usize,
+    /// Number of indices.
+    pub count: usize,
+}
+
+impl Progression {
+    /// The `i`-th index.
+    pub fn at(&self, i: usize) -> usize {
+        self.start + i * self.step
+    }
+
+    /// The indices, in order.
+    pub fn indices(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.count).map(|i| self.at(i))
+    }
+}
+
+/// Splits sorted indices into maximal arithmetic progressions, greedily from the front.
+pub fn progressions(sorted: &[usize]) -> Vec<Progression> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < sorted.len() {
+        let start = sorted[i];
+        if i + 1 == sorted.len() {
+            out.push(Progression {
+                start,
+                step: 1,
+                count: 1,
+            });
+            break;
+        }
+        let step = sorted[i + 1] - start;
+        let mut count = 2;
+        while i + count < sorted.len() && sorted[i + count] - sorted[i + count - 1] == step {
+            count += 1;
+        }
+        out.push(Progression { start, step, count });
+        i += count;
+    }
+    out
+}
+
+/// A rectangle of a plate's mode grid: rows `m - 1` in `rows`, columns `n - 1` in `cols`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Block {
+    /// Row indices `m - 1`.
+    pub rows: Progression,
+    /// Column indices `n - 1`.
+    pub cols: Progression,
+    /// Where the block's entries start in the coupling tables (row-major inside the block);
+    /// unused for uncoupled blocks.
+    pub table_offset: usize,
+}
+
+impl Block {
+    /// Number of modes in the block.
+    pub fn len(&self) -> usize {
+        self.rows.count * self.cols.count
+    }
+
+    /// Whether the block is empty (never, for blocks made by [`blocks`]).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Covers the cells of an `m1 x m2` grid where `mask` (row-major) is true by rectangles:
+/// each row's columns are split into progressions, rows with the same column progressions are
+/// grouped, and each group's rows are split into progressions. Blocks are ordered by their
+/// first cell; `table_offset` counts the cells of the blocks before.
+pub fn blocks(mask: &[bool], grid: [usize; 2]) -> Vec<Block> {
+    let [m1, m2] = grid;
+    let mut groups: std::collections::BTreeMap<Vec<Progression>, Vec<usize>> = Default::default();
+    for r in 0..m1 {
+        let cols: Vec<usize> = (0..m2).filter(|&c| mask[r * m2 + c]).collect();
+        if !cols.is_empty() {
+            groups.entry(progressions(&cols)).or_default().push(r);
+        }
+    }
+    let mut out = Vec::new();
+    for (cols, rows) in &groups {
+        for rp in progressions(rows) {
+            for &cp in cols {
+                out.push(Block {
+                    rows: rp,
+                    cols: cp,
+                    table_offset: 0,
+                });
+            }
+        }
+    }
+    out.sort_by_key(|b| (b.rows.start, b.cols.start));
+    let mut offset = 0;
+    for b in &mut out {
+        b.table_offset = offset;
+        offset += b.len();
+    }
+    out
+}
+
+/// The tables of one plate and the programs that fill them.
+#[derive(Clone, Debug)]
+pub struct PlateTables {
+    /// Index of the plate in the spec.
+    pub plate: usize,
+    /// `M1, M2`.
+    pub grid: [usize; 2],
+    /// Index of the plate's first modal coordinate among all `N`.
+    pub first_mode: usize,
+    /// Index of the plate's first entry in the coupling tables.
+    pub first_coupled: usize,
+    /// Number of coupled modes.
+    pub coupled_count: usize,
+    /// Blocks of modes with a nonzero coupling; `table_offset` is global.
+    pub coupled: Vec<Block>,
+    /// Blocks of modes whose coupling is exactly zero.
+    pub uncoupled: Vec<Block>,
+    /// Whether plate-frame component `c` of the coupling is nonzero for some mode.
+    pub components: [bool; 2],
+    /// Modal sum index of `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k`.
+    pub elastic_sum: [Option<usize>; 2],
+    /// Modal sum index of `H_pc = sum_k beta_kc qdot_k`.
+    pub momentum_sum: [Option<usize>; 2],
+    /// Per mode (state order), outputs `kappa_k / mu_k`, `mu_k`, in `m`, `n` and the parameters.
+    pub fill_modes: Program,
+    /// Per coupled mode, outputs `beta_k1, beta_k2, (kappa/mu) beta_k1, (kappa/mu) beta_k2,
+    /// beta_k1 / mu_k, beta_k2 / mu_k` (0 for an absent component).
+    pub fill_coupled: Program,
+}
+
+/// The closed forms of one plate as functions of the mode numbers, before lowering.
+#[derive(Clone, Debug)]
+pub struct ClosedForms {
+    /// `kappa / mu = a^2 pi^4 (m^2 / l1^2 + n^2 / l2^2)^2`.
+    pub frequency_squared: Id,
+    /// `mu = rho l1 l2 / 4`.
+    pub modal_mass: Id,
+    /// `beta_1, beta_2` (plate frame).
+    pub coupling: [Id; 2],
+}
+
+/// The layout of the table form and where its pieces are.
+#[derive(Clone, Debug)]
+pub struct Tables {
+    /// Per plate.
+    pub plates: Vec<PlateTables>,
+    /// The closed forms per plate, functions of `m`, `n` (for the report).
+    pub closed_forms: Vec<ClosedForms>,
+    /// Entries of each coupling table (coupled modes of all plates).
+    pub coupled: usize,
+    /// Number of modal sums.
+    pub sums: usize,
+    /// Modal sum index of `E = sum_k mu_k (qdot_k^2 + (kappa_k / mu_k) q_k^2)`.
+    pub energy_sum: usize,
+    /// The plate-frame projections `v_pc = (R_p^T wdot)_c` that follow `wdot` in the outputs of
+    /// the core `rhs` and `closed_loop` programs, as `(plate, component)`.
+    pub projections: Vec<(usize, usize)>,
+}
+
+/// The coupling integrand in the plate frame, `det(R) ((d + x) x e3)`, components 1 and 2.
+fn plate_frame_arm(arena: &mut Arena, p: &PlateSymbols) -> [PlatePoly; 2] {
+    let one = arena.int(1);
+    let det = arena.int(p.orientation_sign);
+    let minus_det = arena.int(-p.orientation_sign);
+    let x2_d2 =
+        PlatePoly::constant(arena, p.offset[1]).add(arena, &PlatePoly::monomial(arena, one, 0, 1));
+    let x1_d1 =
+        PlatePoly::constant(arena, p.offset[0]).add(arena, &PlatePoly::monomial(arena, one, 1, 0));
+    [x2_d2.scale(arena, det), x1_d1.scale(arena, minus_det)]
+}
+
+/// The closed forms of a plate with symbolic mode numbers.
+fn closed_forms(arena: &mut Arena, p: &PlateSymbols, arm: &[PlatePoly; 2]) -> ClosedForms {
+    let mode = [0, 1].map(|axis| SymbolicMode {
+        number: arena.symbol(["m", "n"][axis], SymbolKind::ModeNumber(axis)),
+        sign: arena.symbol(["(-1)^m", "(-1)^n"][axis], SymbolKind::ModeSign(axis)),
+    });
+    let l = p.size;
+    let pi = arena.pi();
+    let pi2 = arena.pow(pi, 2);
+    let t: Vec<Id> = (0..2)
+        .map(|axis| {
+            let m2 = arena.pow(mode[axis].number, 2);
+            let inv = arena.pow(l[axis], -2);
+            arena.mul2(m2, inv)
+        })
+        .collect();
+    let sum = arena.add(&t);
+    let beta = arena.mul2(pi2, sum);
+    let beta2 = arena.pow(beta, 2);
+    let a2 = arena.pow(p.stiffness, 2);
+    let frequency_squared = arena.mul2(a2, beta2);
+    let area = arena.mul2(l[0], l[1]);
+    let quarter = arena.rational(1, 4);
+    let modal_mass = arena.mul(&[quarter, p.density, area]);
+    let coupling = [0, 1].map(|c| {
+        let v = integrals::plate_polynomial_mode_symbolic(arena, &arm[c], l, mode);
+        arena.mul2(p.density, v)
+    });
+    ClosedForms {
+        frequency_squared,
+        modal_mass,
+        coupling,
+    }
+}
+
+/// Lays out the tables of every plate, allocates the modal sums and lowers the programs that
+/// fill the tables. The mask of coupled modes comes from the exact closed forms at each
+/// concrete `(m, n)`, so "uncoupled" means "exactly zero".
+pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables {
+    let mut out = Vec::new();
+    let mut forms = Vec::new();
+    let mut first_mode = 0;
+    let mut first_coupled = 0;
+    let mut sums = 0;
+    let mut projections = Vec::new();
+    for (p, (plate, sym)) in spec.plates.iter().zip(plates).enumerate() {
+        let grid = [plate.modes[0] as usize, plate.modes[1] as usize];
+        let arm = plate_frame_arm(arena, sym);
+        let mut mask = Vec::with_capacity(grid[0] * grid[1]);
+        let mut components = [false; 2];
+        for (m, n) in plate.mode_numbers() {
+            let mut coupled = false;
+            for (c, arm_c) in arm.iter().enumerate() {
+                let v = integrals::plate_polynomial_mode(arena, arm_c, sym.size, (m, n));
+                if !arena.is_zero(v) {
+                    coupled = true;
+                    components[c] = true;
+                }
+            }
+            mask.push(coupled);
+        }
+        let mut coupled = blocks(&mask, grid);
+        for b in &mut coupled {
+            b.table_offset += first_coupled;
+        }
+        let inverse: Vec<bool> = mask.iter().map(|&c| !c).collect();
+        let uncoupled = blocks(&inverse, grid);
+        let coupled_count = mask.iter().filter(|&&c| c).count();
+        let mut elastic_sum = [None; 2];
+        let mut momentum_sum = [None; 2];
+        for c in 0..2 {
+            if components[c] {
+                elastic_sum[c] = Some(sums);
+                momentum_sum[c] = Some(sums + 1);
+                sums += 2;
+                projections.push((p, c));
+            }
+        }
+        let cf = closed_forms(arena, sym, &arm);
+        let fill_modes = {
+            let mut l = Lowerer::constants(arena);
+            l.output(cf.frequency_squared);
+            l.output(cf.modal_mass);
+            l.finish()
+        };
+        let fill_coupled = {
+            let zero = arena.int(0);
+            let beta = [0, 1].map(|c| if components[c] { cf.coupling[c] } else { zero });
+            let elastic = beta.map(|b| arena.mul2(cf.frequency_squared, b));
+            let inv_mu = arena.pow(cf.modal_mass, -1);
+            let inertial = beta.map(|b| arena.mul2(b, inv_mu));
+            let mut l = Lowerer::constants(arena);
+            for id in beta.iter().chain(&elastic).chain(&inertial) {
+                l.output(*id);
+            }
+            l.finish()
+        };
+        out.push(PlateTables {
+            plate: p,
+            grid,
+            first_mode,
+            first_coupled,
+            coupled_count,
+            coupled,
+            uncoupled,
+            components,
+            elastic_sum,
+            momentum_sum,
+            fill_modes,
+            fill_coupled,
+        });
+        forms.push(cf);
+        first_mode += grid[0] * grid[1];
+        first_coupled += coupled_count;
+    }
+    Tables {
+        plates: out,
+        closed_forms: forms,
+        coupled: first_coupled,
+        energy_sum: sums,
+        sums: sums + 1,
+        projections,
+    }
+}
+
+/// The modal sums as symbols, for the equations of [`crate::mechanics::equations`].
+pub struct SummedModes<'a> {
+    tables: &'a Tables,
+    rotations: Vec<crate::mechanics::Mat3>,
+    elastic: Vec<[Option<Id>; 2]>,
+    momentum: Vec<[Option<Id>; 2]>,
+    energy: Id,
+}
+
+impl<'a> SummedModes<'a> {
+    /// Creates the symbols of the sums.
+    pub fn new(arena: &mut Arena, tables: &'a Tables, plates: &[PlateSymbols]) -> Self {
+        let mut elastic = Vec::new();
+        let mut momentum = Vec::new();
+        for t in &tables.plates {
+            let p = t.plate + 1;
+            elastic.push([0, 1].map(|c| {
+                t.elastic_sum[c]
+                    .map(|i| arena.symbol(&format!("S{p}_{}", c + 1), SymbolKind::ModalSum(i)))
+            }));
+            momentum.push([0, 1].map(|c| {
+                t.momentum_sum[c]
+                    .map(|i| arena.symbol(&format!("H{p}_{}", c + 1), SymbolKind::ModalSum(i)))
+            }));
+        }
+        let energy = arena.symbol("E", SymbolKind::ModalSum(tables.energy_sum));
+        SummedModes {
+            tables,
+            rotations: plates.iter().map(|p| p.rotation).collect(),
+            elastic,
+            momentum,
+            energy,
+        }
+    }
+
+    /// `sum_p sum_c R_p[i][c] sums[p][c]`: body component `i` of plate-frame sums.
+    fn to_body(&self, arena: &mut Arena, sums: &[[Option<Id>; 2]], i: usize) -> Vec<Id> {
+        let mut terms = Vec::new();
+        for (p, s) in sums.iter().enumerate() {
+            for c in 0..2 {
+                if let Some(v) = s[c] {
+                    terms.push(arena.mul2(self.rotations[p][i][c], v));
+                }
+            }
+        }
+        terms
+    }
+}
+
+impl ModalTerms for SummedModes<'_> {
+    fn momentum(&mut self, arena: &mut Arena, i: usize) -> Vec<Id> {
+        let sums = self.momentum.clone();
+        self.to_body(arena, &sums, i)
+    }
+
+    fn elastic(&mut self, arena: &mut Arena, i: usize) -> Id {
+        let sums = self.elastic.clone();
+        let terms = self.to_body(arena, &sums, i);
+        arena.add(&terms)
+    }
+
+    fn accelerations(&mut self, arena: &mut Arena, wdot: &Vec3) -> Vec<Id> {
+        self.tables
+            .projections
+            .iter()
+            .map(|&(p, c)| {
+                let terms: Vec<Id> = (0..3)
+                    .map(|i| arena.mul2(self.rotations[p][i][c], wdot[i]))
+                    .collect();
+                arena.add(&terms)
+            })
+            .collect()
+    }
+
+    fn energy(&mut self, arena: &mut Arena, w: &Vec3) -> Vec<Id> {
+        let mut terms = Vec::new();
+        for i in 0..3 {
+            let h = self.momentum(arena, i);
+            let h = arena.add(&h);
+            terms.push(arena.mul2(w[i], h));
+        }
+        let half = arena.rational(1, 2);
+        terms.push(arena.mul2(half, self.energy));
+        terms
+    }
+}
+
+/// `sum_p R_p G_p R_p^T` with the entries of `G_p` as symbols (zero for absent components):
+/// the modal part of the Schur complement, summed numerically by `Model::new`.
+pub fn modal_gram(
+    arena: &mut Arena,
+    tables: &Tables,
+    plates: &[PlateSymbols],
+) -> crate::mechanics::Mat3 {
+    let zero = arena.int(0);
+    let mut out = [[zero; 3]; 3];
+    for t in &tables.plates {
+        let r = plates[t.plate].rotation;
+        let g = |arena: &mut Arena, a: usize, b: usize| {
+            if !(t.components[a] && t.components[b]) {
+                return arena.int(0);
+            }
+            let entry = match (a.min(b), a.max(b)) {
+                (0, 0) => 0,
+                (0, 1) => 1,
+                _ => 2,
+            };
+            arena.symbol(
+                &format!("G{}_{}{}", t.plate + 1, a.min(b) + 1, a.max(b) + 1),
+                SymbolKind::PlateGram {
+                    plate: t.plate,
+                    entry,
+                },
+            )
+        };
+        for i in 0..3 {
+            for j in 0..3 {
+                let mut terms = vec![out[i][j]];
+                for a in 0..2 {
+                    for b in 0..2 {
+                        let gab = g(arena, a, b);
+                        terms.push(arena.mul(&[r[i][a], gab, r[j][b]]));
+                    }
+                }
+                out[i][j] = arena.add(&terms);
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn progressions_are_maximal_from_the_front() {
+        assert_eq!(
+            progressions(&[0, 1, 2, 4, 6, 7]),
+            vec![
+                Progression {
+                    start: 0,
+                    step: 1,
+                    count: 3
+                },
+                Progression {
+                    start: 4,
+                    step: 2,
+                    count: 2
+                },
+                Progression {
+                    start: 7,
+                    step: 1,
+                    count: 1
+                },
+            ]
+        );
+        assert!(progressions(&[]).is_empty());
+    }
+
+    #[test]
+    fn simply_supported_parity_gives_three_blocks() {
+        // Both mode numbers even (odd 0-based indices in both directions) are uncoupled.
+        let grid = [5, 4];
+        let mask: Vec<bool> = (0..20)
+            .map(|k| !(k / 4 % 2 == 1 && k % 4 % 2 == 1))
+            .collect();
+        let coupled = blocks(&mask, grid);
+        assert_eq!(coupled.len(), 2);
+        let cells: usize = coupled.iter().map(Block::len).sum();
+        assert_eq!(cells, mask.iter().filter(|&&c| c).count());
+        let inverse: Vec<bool> = mask.iter().map(|&c| !c).collect();
+        let uncoupled = blocks(&inverse, grid);
+        assert_eq!(uncoupled.len(), 1);
+        assert_eq!(
+            uncoupled[0].rows,
+            Progression {
+                start: 1,
+                step: 2,
+                count: 2
+            }
+        );
+        assert_eq!(
+            uncoupled[0].cols,
+            Progression {
+                start: 1,
+                step: 2,
+                count: 2
+            }
+        );
+        // Every cell is covered once, by a block of the right kind.
+        let mut seen = vec![0; 20];
+        for b in coupled.iter().chain(&uncoupled) {
+            for r in b.rows.indices() {
+                for c in b.cols.indices() {
+                    seen[r * 4 + c] += 1;
+                }
+            }
+        }
+        assert!(seen.iter().all(|&s| s == 1));
+        for b in &coupled {
+            assert!(
+                b.rows
+                    .indices()
+                    .all(|r| b.cols.indices().all(|c| mask[r * 4 + c]))
+            );
+        }
+    }
+}
