@@ -48,6 +48,9 @@ pub struct Compiled {
     /// core around the modal loops (inputs include the modal sums, and `rhs`, `closed_loop`
     /// end with the projections `v_pc` instead of `qdot`, `qddot`).
     pub tables: Option<Tables>,
+    /// In the table form (up to [`modal::JACOBIAN_LIMIT`] modal coordinates), the derivatives
+    /// of the core programs from which the Jacobians are assembled.
+    pub core_jacobians: Option<modal::CoreJacobians>,
 }
 
 /// The upper triangle of a symmetric 3x3 matrix, in the order used everywhere.
@@ -84,12 +87,14 @@ fn derive_tables(arena: &mut Arena, spec: &Spec) -> (Mechanics, Tables) {
     let body = mechanics::body_inertia(arena, spec, &mut zeros);
     let total_inertia = mechanics::mat_add(arena, &body, &plates.frozen_inertia, 1);
     let paper_mass = mechanics::mat_add(arena, &total_inertia, &plates.coupling_gram, -1);
-    let tables = modal::layout(arena, spec, &plates.plates);
+    let mut tables = modal::layout(arena, spec, &plates.plates);
     let gram = modal::modal_gram(arena, &tables, &plates.plates);
     let schur_complement = mechanics::mat_add(arena, &total_inertia, &gram, -1);
     let inverse_mass = mechanics::inverse_mass_symbols(arena, &paper_mass, &schur_complement);
     let state = mechanics::state_symbols(arena, spec);
-    let mut summed = modal::SummedModes::new(arena, &tables, &plates.plates);
+    let summed = modal::SummedModes::new(arena, &tables, &plates.plates);
+    let sum_symbols = summed.symbols();
+    let mut summed = summed;
     let eq = mechanics::equations(
         arena,
         spec,
@@ -115,6 +120,7 @@ fn derive_tables(arena: &mut Arena, spec: &Spec) -> (Mechanics, Tables) {
         state,
         torque: eq.torque,
     };
+    tables.sum_symbols = sum_symbols;
     (mechanics, tables)
 }
 
@@ -139,9 +145,21 @@ fn lower_all(
     let closed_loop = runtime(&mut arena, &mut constants, &mechanics.closed_loop);
     let lyapunov = runtime(&mut arena, &mut constants, &[mechanics.lyapunov]);
     // Before the constants program: the Jacobians hoist their own constants into the table.
-    let jacobians = match tables {
-        None => crate::jacobian::lower(&mut arena, &mut constants, &mechanics),
-        Some(_) => None,
+    let (jacobians, core_jacobians) = match &tables {
+        None => (
+            crate::jacobian::lower(&mut arena, &mut constants, &mechanics),
+            None,
+        ),
+        Some(t) if spec.modal_count() <= modal::JACOBIAN_LIMIT => (
+            None,
+            Some(modal::core_jacobians(
+                &mut arena,
+                &mut constants,
+                t,
+                &mechanics,
+            )),
+        ),
+        Some(_) => (None, None),
     };
 
     let mut l = Lowerer::constants(&mut arena);
@@ -206,6 +224,40 @@ fn lower_all(
             Form::StraightLine
         },
         tables,
+        core_jacobians,
+    }
+}
+
+impl Compiled {
+    /// Additions and multiplications of one `closed_loop` call: the lowered program's own
+    /// count, plus, in the table form, the operations of the loops (read off the layout).
+    pub fn closed_loop_flops(&self) -> usize {
+        let n = self.closed_loop.op_count();
+        let mut flops = n.add + n.mul;
+        let Some(tables) = &self.tables else {
+            return flops;
+        };
+        let used: BTreeSet<usize> = operands(&self.closed_loop)
+            .filter_map(|op| match op {
+                Operand::Modal(i) => Some(i),
+                _ => None,
+            })
+            .collect();
+        for t in &tables.plates {
+            for b in &t.coupled {
+                let comps = (0..2).filter(|&c| b.components[c]).count();
+                let sums = (0..2)
+                    .filter(|&c| b.components[c])
+                    .filter(|&c| t.elastic_sum[c].is_some_and(|i| used.contains(&i)))
+                    .count();
+                // Sums: a multiply-add per mode and component, one add per lane at the end.
+                flops += sums * (2 * b.len() + b.cols.count);
+                // qddot: w2 q, the dot product with v, and the subtraction.
+                flops += b.len() * (1 + 2 * comps);
+            }
+            flops += t.uncoupled.iter().map(|b| b.len()).sum::<usize>();
+        }
+        flops
     }
 }
 

@@ -376,7 +376,7 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
 
     let (jacobian_doc, jacobian_fns) = jacobians(c);
     let doc = format!("{}\n\n{jacobian_doc}", doc.trim_end());
-    let emits_jacobians = c.jacobians.is_some();
+    let emits_jacobians = c.jacobians.is_some() || c.core_jacobians.is_some();
     let constructor = Constructor {
         checks: checks.clone(),
         used_params: used_params.clone(),
@@ -484,7 +484,8 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
         pub const PLATES: usize = #plates;
         /// Number of precomputed constants of a `Model`.
         pub const CONSTANTS: usize = #n_constants;
-        /// Whether the Jacobian functions are emitted (only for at most 64 modal coordinates).
+        /// Whether the Jacobian functions are emitted (straight-line form: at most 64 modal
+        /// coordinates; table form: at most 1024).
         pub const JACOBIANS: bool = #emits_jacobians;
 
         /// How the 3x3 matrix `A` of `A wdot = ...` is formed.
@@ -683,6 +684,20 @@ fn baked_functions(c: &Compiled) -> TokenStream {
 /// [`crate::jacobian::MAX_MODES`] modal coordinates).
 fn jacobians(c: &Compiled) -> (String, TokenStream) {
     let max = crate::jacobian::MAX_MODES;
+    if c.tables.is_some() {
+        let limit = crate::modal::JACOBIAN_LIMIT;
+        let doc = if c.core_jacobians.is_some() {
+            format!(
+                " Jacobians (table form): the symbolic derivatives of the straight-line core by the\n                  attitude, the rate, the torque and the modal sums, and the chain rule through the\n                  tables as loops. Emitted for at most {limit} modal coordinates: the output is the\n                  dense `DIM x DIM` matrix, which every call writes in full.\n"
+            )
+        } else {
+            format!(
+                " Jacobians: not emitted, this model has {} modal coordinates and the limit of the\n                  table form is {limit} (the output alone is `DIM x DIM` doubles).\n",
+                c.spec.modal_count()
+            )
+        };
+        return (doc, TokenStream::new());
+    }
     let Some(j) = &c.jacobians else {
         let doc = format!(
             " Jacobians: not emitted, this model has {} modal coordinates and the limit is {max}\n \

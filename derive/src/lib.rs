@@ -28,9 +28,19 @@ pub struct ModelFiles {
     pub report: String,
 }
 
-/// Derives, lowers and emits one model; `command` is the command line named in the headers.
+/// Derives, lowers and emits one model in the form its size calls for
+/// ([`modal::Form::for_modes`]); `command` is the command line named in the headers.
 pub fn generate(spec: &model_spec::Spec, command: &str) -> Result<ModelFiles, String> {
-    let compiled = compile::compile(spec);
+    generate_as(spec, modal::Form::for_modes(spec.modal_count()), command)
+}
+
+/// As [`generate`], in the given form.
+pub fn generate_as(
+    spec: &model_spec::Spec,
+    form: modal::Form,
+    command: &str,
+) -> Result<ModelFiles, String> {
+    let compiled = compile::compile_as(spec, form);
     let doc = report::module_doc(&compiled, command)?;
     let module = emit::module(&compiled, &doc)?;
     let report = report::report(&compiled, command)?;

@@ -19,6 +19,10 @@
 //! of the mode grid (rows and columns in arithmetic progression), coupled and uncoupled, and
 //! the loops run over the blocks; there is no branch on the value of a coupling.
 
+// Index loops over the two plate-frame components and the three body axes read like the
+// formulas they transcribe.
+#![allow(clippy::needless_range_loop)]
+
 use crate::expr::{Arena, Id, SymbolKind};
 use crate::integrals::{self, SymbolicMode};
 use crate::lower::{Lowerer, Program};
@@ -128,6 +132,9 @@ pub struct Block {
     /// Where the block's entries start in the coupling tables (row-major inside the block);
     /// unused for uncoupled blocks.
     pub table_offset: usize,
+    /// Whether plate-frame component `c` of the coupling is nonzero somewhere in the block
+    /// (a component that vanishes on the whole block is left out of its loops).
+    pub components: [bool; 2],
 }
 
 impl Block {
@@ -163,6 +170,7 @@ pub fn blocks(mask: &[bool], grid: [usize; 2]) -> Vec<Block> {
                     rows: rp,
                     cols: cp,
                     table_offset: 0,
+                    components: [true; 2],
                 });
             }
         }
@@ -233,6 +241,92 @@ pub struct Tables {
     /// The plate-frame projections `v_pc = (R_p^T wdot)_c` that follow `wdot` in the outputs of
     /// the core `rhs` and `closed_loop` programs, as `(plate, component)`.
     pub projections: Vec<(usize, usize)>,
+    /// The symbol of each modal sum, by index (filled by [`SummedModes::new`]).
+    pub sum_symbols: Vec<Id>,
+}
+
+/// Table-form Jacobians are emitted up to this many modal coordinates: their output is the
+/// dense `(12 + 2N)^2` matrix (34 MB at the limit), written in full by every call; the code
+/// itself does not grow with `N`.
+pub const JACOBIAN_LIMIT: usize = 1024;
+
+/// A column of a core Jacobian: what the core output is differentiated by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CoreColumn {
+    /// State component `X[j]`, `j < 12` (attitude and rate).
+    State(usize),
+    /// Torque component `f[j]`.
+    Torque(usize),
+    /// Modal sum `i`.
+    Sum(usize),
+}
+
+/// The derivatives of a core program (outputs `dg~`, `wdot`, the projections) by the
+/// attitude, rate, torque and the modal sums; the chain rule through the tables is emitted as
+/// loops.
+#[derive(Clone, Debug)]
+pub struct CoreJacobian {
+    /// `(core output, column)` of each output of `program`.
+    pub entries: Vec<(usize, CoreColumn)>,
+    /// The lowered derivatives.
+    pub program: Program,
+}
+
+/// The three Jacobians of a table-form model.
+#[derive(Clone, Debug)]
+pub struct CoreJacobians {
+    /// Of the closed loop, by `X`.
+    pub closed_loop: CoreJacobian,
+    /// Of the open loop, by `X`.
+    pub rhs_state: CoreJacobian,
+    /// Of the open loop, by `f`.
+    pub rhs_torque: CoreJacobian,
+}
+
+/// Differentiates the core outputs and lowers the derivatives into `table`'s constants.
+pub fn core_jacobians(
+    arena: &mut Arena,
+    table: &mut crate::lower::ConstantTable,
+    tables: &Tables,
+    m: &crate::mechanics::Mechanics,
+) -> CoreJacobians {
+    let mut one = |arena: &mut Arena, outputs: &[Id], columns: Vec<(CoreColumn, Id)>| {
+        let vars: Vec<Id> = columns.iter().map(|c| c.1).collect();
+        let j = crate::jacobian::jacobian(arena, outputs, &vars);
+        let mut l = Lowerer::runtime(arena, table);
+        let roots: Vec<Id> = j.entries.iter().map(|e| e.2).collect();
+        l.count_uses(&roots);
+        for &r in &roots {
+            l.output(r);
+        }
+        CoreJacobian {
+            entries: j
+                .entries
+                .iter()
+                .map(|&(r, c, _)| (r, columns[c].0))
+                .collect(),
+            program: l.finish(),
+        }
+    };
+    let state_and_sums: Vec<(CoreColumn, Id)> = (0..12)
+        .map(|j| (CoreColumn::State(j), m.state[j]))
+        .chain(
+            tables
+                .sum_symbols
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| i != tables.energy_sum)
+                .map(|(i, &id)| (CoreColumn::Sum(i), id)),
+        )
+        .collect();
+    let torque: Vec<(CoreColumn, Id)> = (0..3)
+        .map(|j| (CoreColumn::Torque(j), m.torque[j]))
+        .collect();
+    CoreJacobians {
+        closed_loop: one(arena, &m.closed_loop, state_and_sums.clone()),
+        rhs_state: one(arena, &m.rhs, state_and_sums),
+        rhs_torque: one(arena, &m.rhs, torque),
+    }
 }
 
 /// The coupling integrand in the plate frame, `det(R) ((d + x) x e3)`, components 1 and 2.
@@ -295,22 +389,27 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
     for (p, (plate, sym)) in spec.plates.iter().zip(plates).enumerate() {
         let grid = [plate.modes[0] as usize, plate.modes[1] as usize];
         let arm = plate_frame_arm(arena, sym);
-        let mut mask = Vec::with_capacity(grid[0] * grid[1]);
-        let mut components = [false; 2];
+        let mut nonzero = [Vec::new(), Vec::new()];
         for (m, n) in plate.mode_numbers() {
-            let mut coupled = false;
             for (c, arm_c) in arm.iter().enumerate() {
                 let v = integrals::plate_polynomial_mode(arena, arm_c, sym.size, (m, n));
-                if !arena.is_zero(v) {
-                    coupled = true;
-                    components[c] = true;
-                }
+                nonzero[c].push(!arena.is_zero(v));
             }
-            mask.push(coupled);
         }
+        let mask: Vec<bool> = nonzero[0]
+            .iter()
+            .zip(&nonzero[1])
+            .map(|(a, b)| *a || *b)
+            .collect();
+        let components = [0, 1].map(|c| nonzero[c].iter().any(|&v| v));
         let mut coupled = blocks(&mask, grid);
         for b in &mut coupled {
             b.table_offset += first_coupled;
+            b.components = [0, 1].map(|c| {
+                b.rows
+                    .indices()
+                    .any(|r| b.cols.indices().any(|col| nonzero[c][r * grid[1] + col]))
+            });
         }
         let inverse: Vec<bool> = mask.iter().map(|&c| !c).collect();
         let uncoupled = blocks(&inverse, grid);
@@ -369,6 +468,7 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
         energy_sum: sums,
         sums: sums + 1,
         projections,
+        sum_symbols: Vec::new(),
     }
 }
 
@@ -382,6 +482,27 @@ pub struct SummedModes<'a> {
 }
 
 impl<'a> SummedModes<'a> {
+    /// The symbol of every modal sum, by index.
+    pub fn symbols(&self) -> Vec<Id> {
+        let mut out = vec![self.energy; self.tables.sums];
+        for (t, (e, h)) in self
+            .tables
+            .plates
+            .iter()
+            .zip(self.elastic.iter().zip(&self.momentum))
+        {
+            for c in 0..2 {
+                if let (Some(i), Some(id)) = (t.elastic_sum[c], e[c]) {
+                    out[i] = id;
+                }
+                if let (Some(i), Some(id)) = (t.momentum_sum[c], h[c]) {
+                    out[i] = id;
+                }
+            }
+        }
+        out
+    }
+
     /// Creates the symbols of the sums.
     pub fn new(arena: &mut Arena, tables: &'a Tables, plates: &[PlateSymbols]) -> Self {
         let mut elastic = Vec::new();
@@ -563,7 +684,7 @@ mod tests {
             }
         );
         // Every cell is covered once, by a block of the right kind.
-        let mut seen = vec![0; 20];
+        let mut seen = [0; 20];
         for b in coupled.iter().chain(&uncoupled) {
             for r in b.rows.indices() {
                 for c in b.cols.indices() {

@@ -19,8 +19,10 @@
 //! - `plate-1`: 10x10 modes, coordinates `q` at 12..112 (qdot at 212..312)
 //! - `plate-2`: 10x10 modes, coordinates `q` at 112..212 (qdot at 312..412)
 //!
-//! Jacobians: not emitted, this model has 200 modal coordinates and the limit is 64
-//! (the q-block of the Jacobian is dense, its size grows as N^2).
+//! Jacobians (table form): the symbolic derivatives of the straight-line core by the
+//!                  attitude, the rate, the torque and the modal sums, and the chain rule through the
+//!                  tables as loops. Emitted for at most 1024 modal coordinates: the output is the
+//!                  dense `DIM x DIM` matrix, which every call writes in full.
 #![allow(non_snake_case, unused_parens, clippy::all)]
 /// Dimension of the state vector `X = (g~, w, q, qdot)`.
 pub const DIM: usize = 412;
@@ -29,9 +31,10 @@ pub const MODES: usize = 200;
 /// Number of plates.
 pub const PLATES: usize = 2;
 /// Number of precomputed constants of a `Model`.
-pub const CONSTANTS: usize = 26;
-/// Whether the Jacobian functions are emitted (only for at most 64 modal coordinates).
-pub const JACOBIANS: bool = false;
+pub const CONSTANTS: usize = 58;
+/// Whether the Jacobian functions are emitted (straight-line form: at most 64 modal
+/// coordinates; table form: at most 1024).
+pub const JACOBIANS: bool = true;
 /// How the 3x3 matrix `A` of `A wdot = ...` is formed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Formulation {
@@ -183,6 +186,8 @@ fn inverse_positive_definite(
 }
 /// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
 pub const COUPLED: usize = 150;
+/// Independent accumulators of each modal sum.
+const LANES: usize = 4;
 /// A model with its closed forms evaluated for one set of parameters: the constants of
 /// the straight-line core and the modal tables (structure of arrays). The coupling
 /// tables hold the coupled modes only, plate by plate, block by block.
@@ -352,7 +357,6 @@ impl Model {
         let mut coupling = [[0.0f64; COUPLED]; 2];
         let mut elastic = [[0.0f64; COUPLED]; 2];
         let mut inertial = [[0.0f64; COUPLED]; 2];
-        ///plate 1: the tables of its modes
         for m in 1..=10 {
             for n in 1..=10 {
                 let k = 0 + (m - 1) * 10 + (n - 1);
@@ -534,7 +538,6 @@ impl Model {
         for t in 0..75 {
             gram1_2 += coupling[1][t] * inertial[1][t];
         }
-        ///plate 2: the tables of its modes
         for m in 1..=10 {
             for n in 1..=10 {
                 let k = 100 + (m - 1) * 10 + (n - 1);
@@ -818,7 +821,7 @@ impl Model {
         let ainv12 = ainv[1];
         let ainv22 = ainv[3];
         let ainv33 = ainv[5];
-        let mut t = [0.0f64; 108];
+        let mut t = [0.0f64; 177];
         t[0] = l2_1 * d2_1;
         t[1] = l1_1 * l1_1;
         t[2] = t[0] * t[1];
@@ -927,6 +930,75 @@ impl Model {
         t[105] = 0.5 * alpha1;
         t[106] = 0.5 * alpha2;
         t[107] = 0.5 * alpha3;
+        t[108] = ainv12 * alpha1;
+        t[109] = -t[108];
+        t[110] = ainv11 * alpha2;
+        t[111] = ainv12 * alpha3;
+        t[112] = ainv11 * alpha3;
+        t[113] = -t[112];
+        t[114] = ainv11 * k;
+        t[115] = -t[114];
+        t[116] = ainv12 * k;
+        t[117] = -t[116];
+        t[118] = ainv22 * alpha1;
+        t[119] = -t[118];
+        t[120] = ainv12 * alpha2;
+        t[121] = ainv22 * alpha3;
+        t[122] = ainv12 * alpha3;
+        t[123] = -t[122];
+        t[124] = ainv22 * k;
+        t[125] = -t[124];
+        t[126] = ainv12 * alpha1;
+        t[127] = ainv11 * alpha2;
+        t[128] = -t[127];
+        t[129] = ainv11 * alpha3;
+        t[130] = ainv11 * k;
+        t[131] = ainv12 * k;
+        t[132] = ainv22 * alpha1;
+        t[133] = ainv12 * alpha2;
+        t[134] = -t[133];
+        t[135] = ainv22 * alpha3;
+        t[136] = -t[135];
+        t[137] = ainv22 * k;
+        t[138] = t[20] * ainv11;
+        t[139] = rho_1 * t[73];
+        t[140] = rho_2 * t[82];
+        t[141] = t[140] + I1;
+        t[142] = t[139] + t[141];
+        t[143] = -t[142];
+        t[144] = t[20] * ainv12;
+        t[145] = -t[144];
+        t[146] = rho_1 * t[8];
+        t[147] = rho_2 * t[18];
+        t[148] = t[146] + t[147];
+        t[149] = -t[148];
+        t[150] = t[20] * ainv12;
+        t[151] = t[20] * ainv22;
+        t[152] = -t[151];
+        t[153] = l2_1 * rho_1;
+        t[154] = t[153] * t[22];
+        t[155] = 0.3333333333333333 * t[154];
+        t[156] = l2_2 * rho_2;
+        t[157] = t[156] * t[26];
+        t[158] = 0.3333333333333333 * t[157];
+        t[159] = t[158] + I2;
+        t[160] = t[155] + t[159];
+        t[161] = -t[160];
+        t[162] = rho_1 * t[8];
+        t[163] = 2.0 * t[162];
+        t[164] = rho_2 * t[18];
+        t[165] = 2.0 * t[164];
+        t[166] = t[163] + t[165];
+        t[167] = -t[166];
+        t[168] = rho_1 * t[8];
+        t[169] = 2.0 * t[168];
+        t[170] = rho_2 * t[18];
+        t[171] = 2.0 * t[170];
+        t[172] = t[169] + t[171];
+        t[173] = -ainv33;
+        t[174] = t[20] * ainv11;
+        t[175] = -t[174];
+        t[176] = t[20] * ainv22;
         let c0 = ainv11;
         let c1 = t[20];
         let c2 = t[30];
@@ -953,6 +1025,38 @@ impl Model {
         let c23 = t[105];
         let c24 = t[106];
         let c25 = t[107];
+        let c26 = t[109];
+        let c27 = t[110];
+        let c28 = t[111];
+        let c29 = t[113];
+        let c30 = t[115];
+        let c31 = t[117];
+        let c32 = t[119];
+        let c33 = t[120];
+        let c34 = t[121];
+        let c35 = t[123];
+        let c36 = t[125];
+        let c37 = t[126];
+        let c38 = t[128];
+        let c39 = t[129];
+        let c40 = t[130];
+        let c41 = t[131];
+        let c42 = t[132];
+        let c43 = t[134];
+        let c44 = t[136];
+        let c45 = t[137];
+        let c46 = t[138];
+        let c47 = t[143];
+        let c48 = t[145];
+        let c49 = t[149];
+        let c50 = t[150];
+        let c51 = t[152];
+        let c52 = t[161];
+        let c53 = t[167];
+        let c54 = t[172];
+        let c55 = t[173];
+        let c56 = t[175];
+        let c57 = t[176];
         Ok(Model {
             c: [
                 c0,
@@ -981,6 +1085,38 @@ impl Model {
                 c23,
                 c24,
                 c25,
+                c26,
+                c27,
+                c28,
+                c29,
+                c30,
+                c31,
+                c32,
+                c33,
+                c34,
+                c35,
+                c36,
+                c37,
+                c38,
+                c39,
+                c40,
+                c41,
+                c42,
+                c43,
+                c44,
+                c45,
+                c46,
+                c47,
+                c48,
+                c49,
+                c50,
+                c51,
+                c52,
+                c53,
+                c54,
+                c55,
+                c56,
+                c57,
             ],
             formulation: params.formulation,
             frequency_squared,
@@ -1011,10 +1147,10 @@ impl Model {
         let mut s6 = 0.0f64;
         let mut s7 = 0.0f64;
         {
-            let mut lane0 = [0.0f64; 10];
-            let mut lane1 = [0.0f64; 10];
-            let mut lane2 = [0.0f64; 10];
-            let mut lane3 = [0.0f64; 10];
+            let mut lane0 = [0.0f64; LANES];
+            let mut lane1 = [0.0f64; LANES];
+            let mut lane2 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 0 + r * 20;
                 let t = 0 + r * 10;
@@ -1024,53 +1160,63 @@ impl Model {
                 let tab1 = &self.coupling[0][t..][..10];
                 let tab2 = &self.elastic[1][t..][..10];
                 let tab3 = &self.coupling[1][t..][..10];
-                for j in 0..10 {
-                    lane0[j] += tab0[j] * qr[j];
-                    lane1[j] += tab1[j] * qdr[j];
-                    lane2[j] += tab2[j] * qr[j];
-                    lane3[j] += tab3[j] * qdr[j];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane0[l] += tab0[j] * qr[j];
+                        lane1[l] += tab1[j] * qdr[j];
+                        lane2[l] += tab2[j] * qr[j];
+                        lane3[l] += tab3[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane0[l] += tab0[j] * qr[j];
+                    lane1[l] += tab1[j] * qdr[j];
+                    lane2[l] += tab2[j] * qr[j];
+                    lane3[l] += tab3[j] * qdr[j];
                 }
             }
-            for j in 0..10 {
-                s0 += lane0[j];
-                s1 += lane1[j];
-                s2 += lane2[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s0 += lane0[l];
+                s1 += lane1[l];
+                s2 += lane2[l];
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane0 = [0.0f64; 5];
-            let mut lane1 = [0.0f64; 5];
-            let mut lane2 = [0.0f64; 5];
-            let mut lane3 = [0.0f64; 5];
+            let mut lane2 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 10 + r * 20;
                 let t = 50 + r * 5;
                 let qr = &q[base..][..9];
                 let qdr = &qdot[base..][..9];
-                let tab0 = &self.elastic[0][t..][..5];
-                let tab1 = &self.coupling[0][t..][..5];
                 let tab2 = &self.elastic[1][t..][..5];
                 let tab3 = &self.coupling[1][t..][..5];
-                for j in 0..5 {
-                    lane0[j] += tab0[j] * qr[j * 2];
-                    lane1[j] += tab1[j] * qdr[j * 2];
-                    lane2[j] += tab2[j] * qr[j * 2];
-                    lane3[j] += tab3[j] * qdr[j * 2];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane2[l] += tab2[j] * qr[j * 2];
+                        lane3[l] += tab3[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane2[l] += tab2[j] * qr[j * 2];
+                    lane3[l] += tab3[j] * qdr[j * 2];
                 }
             }
-            for j in 0..5 {
-                s0 += lane0[j];
-                s1 += lane1[j];
-                s2 += lane2[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s2 += lane2[l];
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane4 = [0.0f64; 10];
-            let mut lane5 = [0.0f64; 10];
-            let mut lane6 = [0.0f64; 10];
-            let mut lane7 = [0.0f64; 10];
+            let mut lane4 = [0.0f64; LANES];
+            let mut lane5 = [0.0f64; LANES];
+            let mut lane6 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 100 + r * 20;
                 let t = 75 + r * 10;
@@ -1080,46 +1226,56 @@ impl Model {
                 let tab5 = &self.coupling[0][t..][..10];
                 let tab6 = &self.elastic[1][t..][..10];
                 let tab7 = &self.coupling[1][t..][..10];
-                for j in 0..10 {
-                    lane4[j] += tab4[j] * qr[j];
-                    lane5[j] += tab5[j] * qdr[j];
-                    lane6[j] += tab6[j] * qr[j];
-                    lane7[j] += tab7[j] * qdr[j];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane4[l] += tab4[j] * qr[j];
+                        lane5[l] += tab5[j] * qdr[j];
+                        lane6[l] += tab6[j] * qr[j];
+                        lane7[l] += tab7[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane4[l] += tab4[j] * qr[j];
+                    lane5[l] += tab5[j] * qdr[j];
+                    lane6[l] += tab6[j] * qr[j];
+                    lane7[l] += tab7[j] * qdr[j];
                 }
             }
-            for j in 0..10 {
-                s4 += lane4[j];
-                s5 += lane5[j];
-                s6 += lane6[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s4 += lane4[l];
+                s5 += lane5[l];
+                s6 += lane6[l];
+                s7 += lane7[l];
             }
         }
         {
-            let mut lane4 = [0.0f64; 5];
-            let mut lane5 = [0.0f64; 5];
-            let mut lane6 = [0.0f64; 5];
-            let mut lane7 = [0.0f64; 5];
+            let mut lane6 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 110 + r * 20;
                 let t = 125 + r * 5;
                 let qr = &q[base..][..9];
                 let qdr = &qdot[base..][..9];
-                let tab4 = &self.elastic[0][t..][..5];
-                let tab5 = &self.coupling[0][t..][..5];
                 let tab6 = &self.elastic[1][t..][..5];
                 let tab7 = &self.coupling[1][t..][..5];
-                for j in 0..5 {
-                    lane4[j] += tab4[j] * qr[j * 2];
-                    lane5[j] += tab5[j] * qdr[j * 2];
-                    lane6[j] += tab6[j] * qr[j * 2];
-                    lane7[j] += tab7[j] * qdr[j * 2];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane6[l] += tab6[j] * qr[j * 2];
+                        lane7[l] += tab7[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane6[l] += tab6[j] * qr[j * 2];
+                    lane7[l] += tab7[j] * qdr[j * 2];
                 }
             }
-            for j in 0..5 {
-                s4 += lane4[j];
-                s5 += lane5[j];
-                s6 += lane6[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s6 += lane6[l];
+                s7 += lane7[l];
             }
         }
         let t0 = x[1] * x[11];
@@ -1230,11 +1386,10 @@ impl Model {
             let qr = &q[base..][..9];
             let w2 = &self.frequency_squared[base..][..9];
             let out = &mut dqd[base..][..9];
-            let inertial0 = &self.inertial[0][t..][..5];
             let inertial1 = &self.inertial[1][t..][..5];
             for j in 0..5 {
                 let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v0 + inertial1[j] * v1);
+                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v1);
             }
         }
         for r in 0..5 {
@@ -1266,11 +1421,10 @@ impl Model {
             let qr = &q[base..][..9];
             let w2 = &self.frequency_squared[base..][..9];
             let out = &mut dqd[base..][..9];
-            let inertial0 = &self.inertial[0][t..][..5];
             let inertial1 = &self.inertial[1][t..][..5];
             for j in 0..5 {
                 let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v2 + inertial1[j] * v3);
+                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v3);
             }
         }
         for r in 0..5 {
@@ -1299,79 +1453,101 @@ impl Model {
         let mut s5 = 0.0f64;
         let mut s7 = 0.0f64;
         {
-            let mut lane1 = [0.0f64; 10];
-            let mut lane3 = [0.0f64; 10];
+            let mut lane1 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 0 + r * 20;
                 let t = 0 + r * 10;
                 let qdr = &qdot[base..][..10];
                 let tab1 = &self.coupling[0][t..][..10];
                 let tab3 = &self.coupling[1][t..][..10];
-                for j in 0..10 {
-                    lane1[j] += tab1[j] * qdr[j];
-                    lane3[j] += tab3[j] * qdr[j];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane1[l] += tab1[j] * qdr[j];
+                        lane3[l] += tab3[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane1[l] += tab1[j] * qdr[j];
+                    lane3[l] += tab3[j] * qdr[j];
                 }
             }
-            for j in 0..10 {
-                s1 += lane1[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s1 += lane1[l];
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane1 = [0.0f64; 5];
-            let mut lane3 = [0.0f64; 5];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 10 + r * 20;
                 let t = 50 + r * 5;
                 let qdr = &qdot[base..][..9];
-                let tab1 = &self.coupling[0][t..][..5];
                 let tab3 = &self.coupling[1][t..][..5];
-                for j in 0..5 {
-                    lane1[j] += tab1[j] * qdr[j * 2];
-                    lane3[j] += tab3[j] * qdr[j * 2];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane3[l] += tab3[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane3[l] += tab3[j] * qdr[j * 2];
                 }
             }
-            for j in 0..5 {
-                s1 += lane1[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane5 = [0.0f64; 10];
-            let mut lane7 = [0.0f64; 10];
+            let mut lane5 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 100 + r * 20;
                 let t = 75 + r * 10;
                 let qdr = &qdot[base..][..10];
                 let tab5 = &self.coupling[0][t..][..10];
                 let tab7 = &self.coupling[1][t..][..10];
-                for j in 0..10 {
-                    lane5[j] += tab5[j] * qdr[j];
-                    lane7[j] += tab7[j] * qdr[j];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane5[l] += tab5[j] * qdr[j];
+                        lane7[l] += tab7[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane5[l] += tab5[j] * qdr[j];
+                    lane7[l] += tab7[j] * qdr[j];
                 }
             }
-            for j in 0..10 {
-                s5 += lane5[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s5 += lane5[l];
+                s7 += lane7[l];
             }
         }
         {
-            let mut lane5 = [0.0f64; 5];
-            let mut lane7 = [0.0f64; 5];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 110 + r * 20;
                 let t = 125 + r * 5;
                 let qdr = &qdot[base..][..9];
-                let tab5 = &self.coupling[0][t..][..5];
                 let tab7 = &self.coupling[1][t..][..5];
-                for j in 0..5 {
-                    lane5[j] += tab5[j] * qdr[j * 2];
-                    lane7[j] += tab7[j] * qdr[j * 2];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane7[l] += tab7[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane7[l] += tab7[j] * qdr[j * 2];
                 }
             }
-            for j in 0..5 {
-                s5 += lane5[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s7 += lane7[l];
             }
         }
         let t0 = x[10] * x[11];
@@ -1424,79 +1600,101 @@ impl Model {
         let mut s4 = 0.0f64;
         let mut s6 = 0.0f64;
         {
-            let mut lane0 = [0.0f64; 10];
-            let mut lane2 = [0.0f64; 10];
+            let mut lane0 = [0.0f64; LANES];
+            let mut lane2 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 0 + r * 20;
                 let t = 0 + r * 10;
                 let qr = &q[base..][..10];
                 let tab0 = &self.elastic[0][t..][..10];
                 let tab2 = &self.elastic[1][t..][..10];
-                for j in 0..10 {
-                    lane0[j] += tab0[j] * qr[j];
-                    lane2[j] += tab2[j] * qr[j];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane0[l] += tab0[j] * qr[j];
+                        lane2[l] += tab2[j] * qr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane0[l] += tab0[j] * qr[j];
+                    lane2[l] += tab2[j] * qr[j];
                 }
             }
-            for j in 0..10 {
-                s0 += lane0[j];
-                s2 += lane2[j];
+            for l in 0..LANES {
+                s0 += lane0[l];
+                s2 += lane2[l];
             }
         }
         {
-            let mut lane0 = [0.0f64; 5];
-            let mut lane2 = [0.0f64; 5];
+            let mut lane2 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 10 + r * 20;
                 let t = 50 + r * 5;
                 let qr = &q[base..][..9];
-                let tab0 = &self.elastic[0][t..][..5];
                 let tab2 = &self.elastic[1][t..][..5];
-                for j in 0..5 {
-                    lane0[j] += tab0[j] * qr[j * 2];
-                    lane2[j] += tab2[j] * qr[j * 2];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane2[l] += tab2[j] * qr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane2[l] += tab2[j] * qr[j * 2];
                 }
             }
-            for j in 0..5 {
-                s0 += lane0[j];
-                s2 += lane2[j];
+            for l in 0..LANES {
+                s2 += lane2[l];
             }
         }
         {
-            let mut lane4 = [0.0f64; 10];
-            let mut lane6 = [0.0f64; 10];
+            let mut lane4 = [0.0f64; LANES];
+            let mut lane6 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 100 + r * 20;
                 let t = 75 + r * 10;
                 let qr = &q[base..][..10];
                 let tab4 = &self.elastic[0][t..][..10];
                 let tab6 = &self.elastic[1][t..][..10];
-                for j in 0..10 {
-                    lane4[j] += tab4[j] * qr[j];
-                    lane6[j] += tab6[j] * qr[j];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane4[l] += tab4[j] * qr[j];
+                        lane6[l] += tab6[j] * qr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane4[l] += tab4[j] * qr[j];
+                    lane6[l] += tab6[j] * qr[j];
                 }
             }
-            for j in 0..10 {
-                s4 += lane4[j];
-                s6 += lane6[j];
+            for l in 0..LANES {
+                s4 += lane4[l];
+                s6 += lane6[l];
             }
         }
         {
-            let mut lane4 = [0.0f64; 5];
-            let mut lane6 = [0.0f64; 5];
+            let mut lane6 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 110 + r * 20;
                 let t = 125 + r * 5;
                 let qr = &q[base..][..9];
-                let tab4 = &self.elastic[0][t..][..5];
                 let tab6 = &self.elastic[1][t..][..5];
-                for j in 0..5 {
-                    lane4[j] += tab4[j] * qr[j * 2];
-                    lane6[j] += tab6[j] * qr[j * 2];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane6[l] += tab6[j] * qr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane6[l] += tab6[j] * qr[j * 2];
                 }
             }
-            for j in 0..5 {
-                s4 += lane4[j];
-                s6 += lane6[j];
+            for l in 0..LANES {
+                s6 += lane6[l];
             }
         }
         let t0 = x[1] * x[11];
@@ -1597,11 +1795,10 @@ impl Model {
             let qr = &q[base..][..9];
             let w2 = &self.frequency_squared[base..][..9];
             let out = &mut dqd[base..][..9];
-            let inertial0 = &self.inertial[0][t..][..5];
             let inertial1 = &self.inertial[1][t..][..5];
             for j in 0..5 {
                 let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v0 + inertial1[j] * v1);
+                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v1);
             }
         }
         for r in 0..5 {
@@ -1633,11 +1830,10 @@ impl Model {
             let qr = &q[base..][..9];
             let w2 = &self.frequency_squared[base..][..9];
             let out = &mut dqd[base..][..9];
-            let inertial0 = &self.inertial[0][t..][..5];
             let inertial1 = &self.inertial[1][t..][..5];
             for j in 0..5 {
                 let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v2 + inertial1[j] * v3);
+                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v3);
             }
         }
         for r in 0..5 {
@@ -1666,79 +1862,101 @@ impl Model {
         let mut s7 = 0.0f64;
         let mut s8 = 0.0f64;
         {
-            let mut lane1 = [0.0f64; 10];
-            let mut lane3 = [0.0f64; 10];
+            let mut lane1 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 0 + r * 20;
                 let t = 0 + r * 10;
                 let qdr = &qdot[base..][..10];
                 let tab1 = &self.coupling[0][t..][..10];
                 let tab3 = &self.coupling[1][t..][..10];
-                for j in 0..10 {
-                    lane1[j] += tab1[j] * qdr[j];
-                    lane3[j] += tab3[j] * qdr[j];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane1[l] += tab1[j] * qdr[j];
+                        lane3[l] += tab3[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane1[l] += tab1[j] * qdr[j];
+                    lane3[l] += tab3[j] * qdr[j];
                 }
             }
-            for j in 0..10 {
-                s1 += lane1[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s1 += lane1[l];
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane1 = [0.0f64; 5];
-            let mut lane3 = [0.0f64; 5];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 10 + r * 20;
                 let t = 50 + r * 5;
                 let qdr = &qdot[base..][..9];
-                let tab1 = &self.coupling[0][t..][..5];
                 let tab3 = &self.coupling[1][t..][..5];
-                for j in 0..5 {
-                    lane1[j] += tab1[j] * qdr[j * 2];
-                    lane3[j] += tab3[j] * qdr[j * 2];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane3[l] += tab3[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane3[l] += tab3[j] * qdr[j * 2];
                 }
             }
-            for j in 0..5 {
-                s1 += lane1[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane5 = [0.0f64; 10];
-            let mut lane7 = [0.0f64; 10];
+            let mut lane5 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 100 + r * 20;
                 let t = 75 + r * 10;
                 let qdr = &qdot[base..][..10];
                 let tab5 = &self.coupling[0][t..][..10];
                 let tab7 = &self.coupling[1][t..][..10];
-                for j in 0..10 {
-                    lane5[j] += tab5[j] * qdr[j];
-                    lane7[j] += tab7[j] * qdr[j];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane5[l] += tab5[j] * qdr[j];
+                        lane7[l] += tab7[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane5[l] += tab5[j] * qdr[j];
+                    lane7[l] += tab7[j] * qdr[j];
                 }
             }
-            for j in 0..10 {
-                s5 += lane5[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s5 += lane5[l];
+                s7 += lane7[l];
             }
         }
         {
-            let mut lane5 = [0.0f64; 5];
-            let mut lane7 = [0.0f64; 5];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..5 {
                 let base = 110 + r * 20;
                 let t = 125 + r * 5;
                 let qdr = &qdot[base..][..9];
-                let tab5 = &self.coupling[0][t..][..5];
                 let tab7 = &self.coupling[1][t..][..5];
-                for j in 0..5 {
-                    lane5[j] += tab5[j] * qdr[j * 2];
-                    lane7[j] += tab7[j] * qdr[j * 2];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane7[l] += tab7[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane7[l] += tab7[j] * qdr[j * 2];
                 }
             }
-            for j in 0..5 {
-                s5 += lane5[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s7 += lane7[l];
             }
         }
         for k in 0..MODES {
@@ -1796,5 +2014,1494 @@ impl Model {
         let t47 = t43 + t46;
         let t48 = t40 + t47;
         t48
+    }
+    /// Jacobian of the closed loop `d Phi(X, G(X)) / dX`, written into `jac`
+    /// (`jac[i][j]` = d output i / d input j); every entry is written. The matrix is
+    /// `DIM x DIM` doubles: allocate it on the heap for large models.
+    pub fn closed_loop_jacobian(&self, x: &[f64; DIM], jac: &mut [[f64; DIM]; DIM]) {
+        let (q, qdot) = x[12..].split_at(MODES);
+        let _ = (q, qdot);
+        let mut t = [0.0f64; 15];
+        t[0] = -x[10];
+        t[1] = -x[2];
+        t[2] = -x[11];
+        t[3] = (-1.0) - x[0];
+        t[4] = -x[9];
+        t[5] = -x[1];
+        t[6] = 1.0 + x[0];
+        t[7] = -x[5];
+        t[8] = 1.0 + x[4];
+        t[9] = -x[3];
+        t[10] = (-1.0) - x[4];
+        t[11] = (-1.0) - x[8];
+        t[12] = 1.0 + x[8];
+        t[13] = -x[6];
+        t[14] = -x[7];
+        for row in jac.iter_mut() {
+            *row = [0.0; DIM];
+        }
+        let mut rv = [[0.0f64; DIM]; 4];
+        jac[0][1] = x[11];
+        jac[0][2] = t[0];
+        jac[0][10] = t[1];
+        jac[0][11] = x[1];
+        jac[1][0] = t[2];
+        jac[1][2] = x[9];
+        jac[1][9] = x[2];
+        jac[1][11] = t[3];
+        jac[2][0] = x[10];
+        jac[2][1] = t[4];
+        jac[2][9] = t[5];
+        jac[2][10] = t[6];
+        jac[3][4] = x[11];
+        jac[3][5] = t[0];
+        jac[3][10] = t[7];
+        jac[3][11] = t[8];
+        jac[4][3] = t[2];
+        jac[4][5] = x[9];
+        jac[4][9] = x[5];
+        jac[4][11] = t[9];
+        jac[5][3] = x[10];
+        jac[5][4] = t[4];
+        jac[5][9] = t[10];
+        jac[5][10] = x[3];
+        jac[6][7] = x[11];
+        jac[6][8] = t[0];
+        jac[6][10] = t[11];
+        jac[6][11] = x[7];
+        jac[7][6] = t[2];
+        jac[7][8] = x[9];
+        jac[7][9] = t[12];
+        jac[7][11] = t[13];
+        jac[8][6] = x[10];
+        jac[8][7] = t[4];
+        jac[8][9] = t[14];
+        jac[8][10] = x[6];
+        jac[9][2] = self.c[26];
+        jac[9][5] = self.c[27];
+        jac[9][6] = self.c[28];
+        jac[9][7] = self.c[29];
+        jac[9][9] = self.c[30];
+        jac[9][10] = self.c[31];
+        {
+            let d = self.c[0];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[9][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[9][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    jac[9][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[9];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[9][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[9][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    jac[9][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        jac[10][2] = self.c[32];
+        jac[10][5] = self.c[33];
+        jac[10][6] = self.c[34];
+        jac[10][7] = self.c[35];
+        jac[10][9] = self.c[31];
+        jac[10][10] = self.c[36];
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[10][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[7];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[10][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    jac[10][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[10][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[11];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[10][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    jac[10][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        jac[11][1] = self.c[19];
+        jac[11][3] = self.c[20];
+        jac[11][11] = self.c[21];
+        rv[0][2] = self.c[26];
+        rv[0][5] = self.c[27];
+        rv[0][6] = self.c[28];
+        rv[0][7] = self.c[29];
+        rv[0][9] = self.c[30];
+        rv[0][10] = self.c[31];
+        {
+            let d = self.c[0];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[0][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[0][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[0][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[9];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[0][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[0][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[0][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        rv[1][2] = self.c[32];
+        rv[1][5] = self.c[33];
+        rv[1][6] = self.c[34];
+        rv[1][7] = self.c[35];
+        rv[1][9] = self.c[31];
+        rv[1][10] = self.c[36];
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[1][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[7];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[1][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[1][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[1][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[11];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[1][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[1][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        rv[2][2] = self.c[37];
+        rv[2][5] = self.c[38];
+        rv[2][6] = self.c[35];
+        rv[2][7] = self.c[39];
+        rv[2][9] = self.c[40];
+        rv[2][10] = self.c[41];
+        {
+            let d = self.c[9];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[2][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[2][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[2][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[0];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[2][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[2][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[2][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        rv[3][2] = self.c[42];
+        rv[3][5] = self.c[43];
+        rv[3][6] = self.c[44];
+        rv[3][7] = self.c[28];
+        rv[3][9] = self.c[41];
+        rv[3][10] = self.c[45];
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[3][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[11];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[3][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[3][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[3][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[7];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[3][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[3][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        for k in 0..MODES {
+            jac[12 + k][12 + MODES + k] = 1.0;
+        }
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 0 + r * 20 + j;
+                let t = 0 + r * 10 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 10 + r * 20 + j * 2;
+                let t = 50 + r * 5 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[1][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 11 + r * 20 + j * 2;
+                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+            }
+        }
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 100 + r * 20 + j;
+                let t = 75 + r * 10 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 110 + r * 20 + j * 2;
+                let t = 125 + r * 5 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[3][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 111 + r * 20 + j * 2;
+                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+            }
+        }
+    }
+    /// Jacobian of the open loop `d Phi(X, f) / dX`, written into `jac`.
+    pub fn rhs_jacobian_state(
+        &self,
+        x: &[f64; DIM],
+        f: &[f64; 3],
+        jac: &mut [[f64; DIM]; DIM],
+    ) {
+        let _ = f;
+        let (q, qdot) = x[12..].split_at(MODES);
+        let _ = (q, qdot);
+        let mut s1 = 0.0f64;
+        let mut s3 = 0.0f64;
+        let mut s5 = 0.0f64;
+        let mut s7 = 0.0f64;
+        {
+            let mut lane1 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 0 + r * 20;
+                let t = 0 + r * 10;
+                let qdr = &qdot[base..][..10];
+                let tab1 = &self.coupling[0][t..][..10];
+                let tab3 = &self.coupling[1][t..][..10];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane1[l] += tab1[j] * qdr[j];
+                        lane3[l] += tab3[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane1[l] += tab1[j] * qdr[j];
+                    lane3[l] += tab3[j] * qdr[j];
+                }
+            }
+            for l in 0..LANES {
+                s1 += lane1[l];
+                s3 += lane3[l];
+            }
+        }
+        {
+            let mut lane3 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 10 + r * 20;
+                let t = 50 + r * 5;
+                let qdr = &qdot[base..][..9];
+                let tab3 = &self.coupling[1][t..][..5];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane3[l] += tab3[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane3[l] += tab3[j] * qdr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s3 += lane3[l];
+            }
+        }
+        {
+            let mut lane5 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 100 + r * 20;
+                let t = 75 + r * 10;
+                let qdr = &qdot[base..][..10];
+                let tab5 = &self.coupling[0][t..][..10];
+                let tab7 = &self.coupling[1][t..][..10];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane5[l] += tab5[j] * qdr[j];
+                        lane7[l] += tab7[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane5[l] += tab5[j] * qdr[j];
+                    lane7[l] += tab7[j] * qdr[j];
+                }
+            }
+            for l in 0..LANES {
+                s5 += lane5[l];
+                s7 += lane7[l];
+            }
+        }
+        {
+            let mut lane7 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 110 + r * 20;
+                let t = 125 + r * 5;
+                let qdr = &qdot[base..][..9];
+                let tab7 = &self.coupling[1][t..][..5];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane7[l] += tab7[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane7[l] += tab7[j] * qdr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s7 += lane7[l];
+            }
+        }
+        let mut t = [0.0f64; 97];
+        t[0] = -x[10];
+        t[1] = -x[2];
+        t[2] = -x[11];
+        t[3] = (-1.0) - x[0];
+        t[4] = -x[9];
+        t[5] = -x[1];
+        t[6] = 1.0 + x[0];
+        t[7] = -x[5];
+        t[8] = 1.0 + x[4];
+        t[9] = -x[3];
+        t[10] = (-1.0) - x[4];
+        t[11] = (-1.0) - x[8];
+        t[12] = 1.0 + x[8];
+        t[13] = -x[6];
+        t[14] = -x[7];
+        t[15] = self.c[46] * x[11];
+        t[16] = self.c[5] * x[11];
+        t[17] = self.c[47] * x[11];
+        t[18] = t[16] + t[17];
+        t[19] = self.c[4] * t[18];
+        t[20] = t[15] + t[19];
+        t[21] = self.c[48] * x[11];
+        t[22] = self.c[2] * x[11];
+        t[23] = self.c[3] * x[11];
+        t[24] = t[22] + t[23];
+        t[25] = self.c[0] * t[24];
+        t[26] = t[21] + t[25];
+        t[27] = self.c[1] * x[9];
+        t[28] = self.c[2] * x[10];
+        t[29] = self.c[3] * x[10];
+        t[30] = s3 + t[27];
+        t[31] = t[29] - s7;
+        t[32] = t[28] + t[31];
+        t[33] = t[30] + t[32];
+        t[34] = self.c[0] * t[33];
+        t[35] = self.c[5] * x[9];
+        t[36] = self.c[47] * x[9];
+        t[37] = self.c[49] * x[10];
+        t[38] = s5 + t[35];
+        t[39] = t[36] + t[37];
+        t[40] = t[39] - s1;
+        t[41] = t[38] + t[40];
+        t[42] = self.c[4] * t[41];
+        t[43] = t[34] + t[42];
+        t[44] = self.c[10] * x[11];
+        t[45] = self.c[0] * x[11];
+        t[46] = self.c[4] * x[11];
+        t[47] = self.c[9] * x[11];
+        t[48] = self.c[50] * x[11];
+        t[49] = self.c[7] * t[18];
+        t[50] = t[48] + t[49];
+        t[51] = self.c[4] * t[24];
+        t[52] = self.c[51] * x[11];
+        t[53] = t[51] + t[52];
+        t[54] = self.c[4] * t[33];
+        t[55] = self.c[7] * t[41];
+        t[56] = t[54] + t[55];
+        t[57] = self.c[11] * x[11];
+        t[58] = self.c[7] * x[11];
+        t[59] = self.c[6] * x[10];
+        t[60] = self.c[52] * x[10];
+        t[61] = self.c[53] * x[9];
+        t[62] = s7 + t[59];
+        t[63] = t[60] + t[61];
+        t[64] = t[63] - s3;
+        t[65] = t[62] + t[64];
+        t[66] = self.c[8] * t[65];
+        t[67] = self.c[6] * x[9];
+        t[68] = self.c[54] * x[10];
+        t[69] = self.c[52] * x[9];
+        t[70] = s1 + t[67];
+        t[71] = t[68] + t[69];
+        t[72] = t[71] - s5;
+        t[73] = t[70] + t[72];
+        t[74] = self.c[8] * t[73];
+        t[75] = self.c[8] * x[10];
+        t[76] = self.c[55] * x[9];
+        t[77] = self.c[55] * x[10];
+        t[78] = self.c[8] * x[9];
+        t[79] = self.c[56] * x[11];
+        t[80] = self.c[10] * t[18];
+        t[81] = t[79] + t[80];
+        t[82] = self.c[50] * x[11];
+        t[83] = self.c[9] * t[24];
+        t[84] = t[82] + t[83];
+        t[85] = self.c[9] * t[33];
+        t[86] = self.c[10] * t[41];
+        t[87] = t[85] + t[86];
+        t[88] = self.c[48] * x[11];
+        t[89] = self.c[11] * t[18];
+        t[90] = t[88] + t[89];
+        t[91] = self.c[57] * x[11];
+        t[92] = self.c[10] * t[24];
+        t[93] = t[91] + t[92];
+        t[94] = self.c[10] * t[33];
+        t[95] = self.c[11] * t[41];
+        t[96] = t[94] + t[95];
+        for row in jac.iter_mut() {
+            *row = [0.0; DIM];
+        }
+        let mut rv = [[0.0f64; DIM]; 4];
+        jac[0][1] = x[11];
+        jac[0][2] = t[0];
+        jac[0][10] = t[1];
+        jac[0][11] = x[1];
+        jac[1][0] = t[2];
+        jac[1][2] = x[9];
+        jac[1][9] = x[2];
+        jac[1][11] = t[3];
+        jac[2][0] = x[10];
+        jac[2][1] = t[4];
+        jac[2][9] = t[5];
+        jac[2][10] = t[6];
+        jac[3][4] = x[11];
+        jac[3][5] = t[0];
+        jac[3][10] = t[7];
+        jac[3][11] = t[8];
+        jac[4][3] = t[2];
+        jac[4][5] = x[9];
+        jac[4][9] = x[5];
+        jac[4][11] = t[9];
+        jac[5][3] = x[10];
+        jac[5][4] = t[4];
+        jac[5][9] = t[10];
+        jac[5][10] = x[3];
+        jac[6][7] = x[11];
+        jac[6][8] = t[0];
+        jac[6][10] = t[11];
+        jac[6][11] = x[7];
+        jac[7][6] = t[2];
+        jac[7][8] = x[9];
+        jac[7][9] = t[12];
+        jac[7][11] = t[13];
+        jac[8][6] = x[10];
+        jac[8][7] = t[4];
+        jac[8][9] = t[14];
+        jac[8][10] = x[6];
+        jac[9][9] = t[20];
+        jac[9][10] = t[26];
+        jac[9][11] = t[43];
+        {
+            let d = self.c[0];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[9][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[44];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[9][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[9][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    jac[9][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[45];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[9][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    jac[9][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[9];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[9][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[46];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[9][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[9][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    jac[9][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[47];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[9][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    jac[9][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
+                }
+            }
+        }
+        jac[10][9] = t[50];
+        jac[10][10] = t[53];
+        jac[10][11] = t[56];
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[10][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[57];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[10][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[7];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[10][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    jac[10][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[46];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[10][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    jac[10][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[10][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[58];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[10][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[11];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[10][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    jac[10][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[44];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[10][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    jac[10][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
+                }
+            }
+        }
+        jac[11][9] = t[66];
+        jac[11][10] = t[74];
+        {
+            let d = t[75];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[11][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[76];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    jac[11][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    jac[11][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[77];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[11][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[78];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    jac[11][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    jac[11][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
+                }
+            }
+        }
+        rv[0][9] = t[20];
+        rv[0][10] = t[26];
+        rv[0][11] = t[43];
+        {
+            let d = self.c[0];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[0][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[44];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[0][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[0][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[0][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[45];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[0][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[0][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[9];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[0][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[46];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[0][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[0][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[0][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[47];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[0][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[0][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
+                }
+            }
+        }
+        rv[1][9] = t[50];
+        rv[1][10] = t[53];
+        rv[1][11] = t[56];
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[1][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[57];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[1][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[7];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[1][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[1][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[46];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[1][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[1][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[1][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[58];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[1][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[11];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[1][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[1][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[44];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[1][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[1][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
+                }
+            }
+        }
+        rv[2][9] = t[81];
+        rv[2][10] = t[84];
+        rv[2][11] = t[87];
+        {
+            let d = self.c[9];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[2][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[46];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[2][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[2][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[2][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[47];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[2][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[2][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[0];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[2][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[44];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[2][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[2][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[2][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[45];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[2][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[2][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
+                }
+            }
+        }
+        rv[3][9] = t[90];
+        rv[3][10] = t[93];
+        rv[3][11] = t[96];
+        {
+            let d = self.c[10];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[3][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[58];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[3][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[11];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[3][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[3][12 + k] += d * self.elastic[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[44];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 0 + r * 20 + j;
+                    rv[3][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 10 + r * 20 + j * 2;
+                    rv[3][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[4];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[3][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = t[57];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[3][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[7];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[3][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[3][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                }
+            }
+        }
+        {
+            let d = t[46];
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 100 + r * 20 + j;
+                    rv[3][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 110 + r * 20 + j * 2;
+                    rv[3][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
+                }
+            }
+        }
+        for k in 0..MODES {
+            jac[12 + k][12 + MODES + k] = 1.0;
+        }
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 0 + r * 20 + j;
+                let t = 0 + r * 10 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 10 + r * 20 + j * 2;
+                let t = 50 + r * 5 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[1][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 11 + r * 20 + j * 2;
+                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+            }
+        }
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 100 + r * 20 + j;
+                let t = 75 + r * 10 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 110 + r * 20 + j * 2;
+                let t = 125 + r * 5 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[3][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 111 + r * 20 + j * 2;
+                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+            }
+        }
+    }
+    /// Jacobian of the open loop `d Phi(X, f) / df`, written into `jac`.
+    pub fn rhs_jacobian_torque(
+        &self,
+        x: &[f64; DIM],
+        f: &[f64; 3],
+        jac: &mut [[f64; 3]; DIM],
+    ) {
+        let _ = f;
+        let (q, qdot) = x[12..].split_at(MODES);
+        let _ = (q, qdot);
+        for row in jac.iter_mut() {
+            *row = [0.0; 3];
+        }
+        let mut rv = [[0.0f64; 3]; 4];
+        jac[9][0] = self.c[0];
+        jac[9][1] = self.c[4];
+        jac[10][0] = self.c[4];
+        jac[10][1] = self.c[7];
+        jac[11][2] = self.c[8];
+        rv[0][0] = self.c[0];
+        rv[0][1] = self.c[4];
+        rv[1][0] = self.c[4];
+        rv[1][1] = self.c[7];
+        rv[2][0] = self.c[9];
+        rv[2][1] = self.c[10];
+        rv[3][0] = self.c[10];
+        rv[3][1] = self.c[11];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 0 + r * 20 + j;
+                let t = 0 + r * 10 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..3 {
+                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
+                }
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 10 + r * 20 + j * 2;
+                let t = 50 + r * 5 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..3 {
+                    row[i] = -(g0 * rv[1][i]);
+                }
+            }
+        }
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 100 + r * 20 + j;
+                let t = 75 + r * 10 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..3 {
+                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
+                }
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 110 + r * 20 + j * 2;
+                let t = 125 + r * 5 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..3 {
+                    row[i] = -(g0 * rv[3][i]);
+                }
+            }
+        }
     }
 }

@@ -33,7 +33,8 @@ pub const MODES: usize = 18;
 pub const PLATES: usize = 2;
 /// Number of precomputed constants of a `Model`.
 pub const CONSTANTS: usize = 711;
-/// Whether the Jacobian functions are emitted (only for at most 64 modal coordinates).
+/// Whether the Jacobian functions are emitted (straight-line form: at most 64 modal
+/// coordinates; table form: at most 1024).
 pub const JACOBIANS: bool = true;
 /// How the 3x3 matrix `A` of `A wdot = ...` is formed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -22,8 +22,10 @@
 //! - `plate-2`: 6x6 modes, coordinates `q` at 48..84 (qdot at 156..192)
 //! - `plate-3`: 6x6 modes, coordinates `q` at 84..120 (qdot at 192..228)
 //!
-//! Jacobians: not emitted, this model has 108 modal coordinates and the limit is 64
-//! (the q-block of the Jacobian is dense, its size grows as N^2).
+//! Jacobians (table form): the symbolic derivatives of the straight-line core by the
+//!                  attitude, the rate, the torque and the modal sums, and the chain rule through the
+//!                  tables as loops. Emitted for at most 1024 modal coordinates: the output is the
+//!                  dense `DIM x DIM` matrix, which every call writes in full.
 #![allow(non_snake_case, unused_parens, clippy::all)]
 /// Dimension of the state vector `X = (g~, w, q, qdot)`.
 pub const DIM: usize = 228;
@@ -32,9 +34,10 @@ pub const MODES: usize = 108;
 /// Number of plates.
 pub const PLATES: usize = 3;
 /// Number of precomputed constants of a `Model`.
-pub const CONSTANTS: usize = 44;
-/// Whether the Jacobian functions are emitted (only for at most 64 modal coordinates).
-pub const JACOBIANS: bool = false;
+pub const CONSTANTS: usize = 142;
+/// Whether the Jacobian functions are emitted (straight-line form: at most 64 modal
+/// coordinates; table form: at most 1024).
+pub const JACOBIANS: bool = true;
 /// How the 3x3 matrix `A` of `A wdot = ...` is formed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Formulation {
@@ -192,6 +195,8 @@ fn inverse_positive_definite(
 }
 /// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
 pub const COUPLED: usize = 81;
+/// Independent accumulators of each modal sum.
+const LANES: usize = 4;
 /// A model with its closed forms evaluated for one set of parameters: the constants of
 /// the straight-line core and the modal tables (structure of arrays). The coupling
 /// tables hold the coupled modes only, plate by plate, block by block.
@@ -1489,7 +1494,7 @@ impl Model {
         let ainv22 = ainv[3];
         let ainv23 = ainv[4];
         let ainv33 = ainv[5];
-        let mut t = [0.0f64; 322];
+        let mut t = [0.0f64; 697];
         t[0] = l2_1 * d2_1;
         t[1] = l1_1 * l1_1;
         t[2] = t[0] * t[1];
@@ -1812,6 +1817,381 @@ impl Model {
         t[319] = 0.5 * alpha1;
         t[320] = 0.5 * alpha2;
         t[321] = 0.5 * alpha3;
+        t[322] = ainv13 * alpha1;
+        t[323] = ainv12 * alpha1;
+        t[324] = -t[323];
+        t[325] = ainv13 * alpha2;
+        t[326] = -t[325];
+        t[327] = ainv11 * alpha2;
+        t[328] = ainv12 * alpha3;
+        t[329] = ainv11 * alpha3;
+        t[330] = -t[329];
+        t[331] = ainv11 * k;
+        t[332] = -t[331];
+        t[333] = ainv12 * k;
+        t[334] = -t[333];
+        t[335] = ainv13 * k;
+        t[336] = -t[335];
+        t[337] = 0.36 * ainv11;
+        t[338] = 0.8 * ainv12;
+        t[339] = 0.48 * ainv13;
+        t[340] = t[338] - t[339];
+        t[341] = t[337] + t[340];
+        t[342] = 0.48 * ainv11;
+        t[343] = 0.6 * ainv12;
+        t[344] = 0.64 * ainv13;
+        t[345] = t[343] + t[344];
+        t[346] = t[345] - t[342];
+        t[347] = ainv23 * alpha1;
+        t[348] = ainv22 * alpha1;
+        t[349] = -t[348];
+        t[350] = ainv23 * alpha2;
+        t[351] = -t[350];
+        t[352] = ainv12 * alpha2;
+        t[353] = ainv22 * alpha3;
+        t[354] = ainv12 * alpha3;
+        t[355] = -t[354];
+        t[356] = ainv22 * k;
+        t[357] = -t[356];
+        t[358] = ainv23 * k;
+        t[359] = -t[358];
+        t[360] = 0.36 * ainv12;
+        t[361] = 0.8 * ainv22;
+        t[362] = 0.48 * ainv23;
+        t[363] = t[361] - t[362];
+        t[364] = t[360] + t[363];
+        t[365] = 0.48 * ainv12;
+        t[366] = 0.6 * ainv22;
+        t[367] = 0.64 * ainv23;
+        t[368] = t[366] + t[367];
+        t[369] = t[368] - t[365];
+        t[370] = ainv33 * alpha1;
+        t[371] = ainv23 * alpha1;
+        t[372] = -t[371];
+        t[373] = ainv33 * alpha2;
+        t[374] = -t[373];
+        t[375] = ainv13 * alpha2;
+        t[376] = ainv23 * alpha3;
+        t[377] = ainv13 * alpha3;
+        t[378] = -t[377];
+        t[379] = ainv33 * k;
+        t[380] = -t[379];
+        t[381] = 0.36 * ainv13;
+        t[382] = 0.8 * ainv23;
+        t[383] = 0.48 * ainv33;
+        t[384] = t[382] - t[383];
+        t[385] = t[381] + t[384];
+        t[386] = 0.48 * ainv13;
+        t[387] = 0.6 * ainv23;
+        t[388] = 0.64 * ainv33;
+        t[389] = t[387] + t[388];
+        t[390] = t[389] - t[386];
+        t[391] = ainv13 * alpha1;
+        t[392] = -t[391];
+        t[393] = ainv12 * alpha1;
+        t[394] = ainv11 * alpha2;
+        t[395] = -t[394];
+        t[396] = ainv11 * alpha3;
+        t[397] = ainv11 * k;
+        t[398] = ainv12 * k;
+        t[399] = ainv13 * k;
+        t[400] = 0.36 * ainv11;
+        t[401] = 0.8 * ainv12;
+        t[402] = 0.48 * ainv13;
+        t[403] = t[402] - t[401];
+        t[404] = t[403] - t[400];
+        t[405] = 0.48 * ainv11;
+        t[406] = 0.6 * ainv12;
+        t[407] = 0.64 * ainv13;
+        t[408] = t[406] + t[407];
+        t[409] = t[405] - t[408];
+        t[410] = ainv22 * alpha1;
+        t[411] = ainv23 * alpha2;
+        t[412] = ainv12 * alpha2;
+        t[413] = -t[412];
+        t[414] = ainv22 * alpha3;
+        t[415] = -t[414];
+        t[416] = ainv22 * k;
+        t[417] = ainv23 * k;
+        t[418] = 0.36 * ainv12;
+        t[419] = 0.8 * ainv22;
+        t[420] = 0.48 * ainv23;
+        t[421] = t[420] - t[419];
+        t[422] = t[421] - t[418];
+        t[423] = 0.48 * ainv12;
+        t[424] = 0.6 * ainv22;
+        t[425] = 0.64 * ainv23;
+        t[426] = t[424] + t[425];
+        t[427] = t[423] - t[426];
+        t[428] = ainv13 * alpha1;
+        t[429] = 0.36 * t[428];
+        t[430] = ainv23 * alpha1;
+        t[431] = 0.8 * t[430];
+        t[432] = ainv33 * alpha1;
+        t[433] = 0.48 * t[432];
+        t[434] = t[431] - t[433];
+        t[435] = t[429] + t[434];
+        t[436] = ainv12 * alpha1;
+        t[437] = 0.36 * t[436];
+        t[438] = ainv22 * alpha1;
+        t[439] = 0.8 * t[438];
+        t[440] = ainv23 * alpha1;
+        t[441] = 0.48 * t[440];
+        t[442] = t[441] - t[439];
+        t[443] = t[442] - t[437];
+        t[444] = ainv13 * alpha2;
+        t[445] = 0.36 * t[444];
+        t[446] = ainv23 * alpha2;
+        t[447] = 0.8 * t[446];
+        t[448] = ainv33 * alpha2;
+        t[449] = 0.48 * t[448];
+        t[450] = t[449] - t[447];
+        t[451] = t[450] - t[445];
+        t[452] = ainv11 * alpha2;
+        t[453] = 0.36 * t[452];
+        t[454] = ainv12 * alpha2;
+        t[455] = 0.8 * t[454];
+        t[456] = ainv13 * alpha2;
+        t[457] = 0.48 * t[456];
+        t[458] = t[455] - t[457];
+        t[459] = t[453] + t[458];
+        t[460] = ainv12 * alpha3;
+        t[461] = 0.36 * t[460];
+        t[462] = ainv22 * alpha3;
+        t[463] = 0.8 * t[462];
+        t[464] = ainv23 * alpha3;
+        t[465] = 0.48 * t[464];
+        t[466] = t[463] - t[465];
+        t[467] = t[461] + t[466];
+        t[468] = ainv11 * alpha3;
+        t[469] = 0.36 * t[468];
+        t[470] = ainv12 * alpha3;
+        t[471] = 0.8 * t[470];
+        t[472] = ainv13 * alpha3;
+        t[473] = 0.48 * t[472];
+        t[474] = t[473] - t[471];
+        t[475] = t[474] - t[469];
+        t[476] = ainv11 * k;
+        t[477] = 0.36 * t[476];
+        t[478] = ainv12 * k;
+        t[479] = 0.8 * t[478];
+        t[480] = ainv13 * k;
+        t[481] = 0.48 * t[480];
+        t[482] = t[481] - t[479];
+        t[483] = t[482] - t[477];
+        t[484] = ainv12 * k;
+        t[485] = 0.36 * t[484];
+        t[486] = ainv22 * k;
+        t[487] = 0.8 * t[486];
+        t[488] = ainv23 * k;
+        t[489] = 0.48 * t[488];
+        t[490] = t[489] - t[487];
+        t[491] = t[490] - t[485];
+        t[492] = ainv13 * k;
+        t[493] = 0.36 * t[492];
+        t[494] = ainv23 * k;
+        t[495] = 0.8 * t[494];
+        t[496] = ainv33 * k;
+        t[497] = 0.48 * t[496];
+        t[498] = t[497] - t[495];
+        t[499] = t[498] - t[493];
+        t[500] = 0.1296 * ainv11;
+        t[501] = 0.64 * ainv22;
+        t[502] = 0.2304 * ainv33;
+        t[503] = 0.576 * ainv12;
+        t[504] = 0.3456 * ainv13;
+        t[505] = 0.768 * ainv23;
+        t[506] = t[501] + t[502];
+        t[507] = t[500] + t[506];
+        t[508] = t[504] + t[505];
+        t[509] = t[503] - t[508];
+        t[510] = t[507] + t[509];
+        t[511] = 0.1728 * ainv11;
+        t[512] = 0.48 * ainv22;
+        t[513] = 0.3072 * ainv33;
+        t[514] = 0.168 * ainv12;
+        t[515] = 0.4608 * ainv13;
+        t[516] = 0.224 * ainv23;
+        t[517] = t[512] - t[513];
+        t[518] = t[517] - t[511];
+        t[519] = t[515] + t[516];
+        t[520] = t[519] - t[514];
+        t[521] = t[518] + t[520];
+        t[522] = ainv13 * alpha1;
+        t[523] = 0.48 * t[522];
+        t[524] = ainv23 * alpha1;
+        t[525] = 0.6 * t[524];
+        t[526] = ainv33 * alpha1;
+        t[527] = 0.64 * t[526];
+        t[528] = t[525] + t[527];
+        t[529] = t[528] - t[523];
+        t[530] = ainv12 * alpha1;
+        t[531] = 0.48 * t[530];
+        t[532] = ainv22 * alpha1;
+        t[533] = 0.6 * t[532];
+        t[534] = ainv23 * alpha1;
+        t[535] = 0.64 * t[534];
+        t[536] = t[533] + t[535];
+        t[537] = t[531] - t[536];
+        t[538] = ainv13 * alpha2;
+        t[539] = 0.48 * t[538];
+        t[540] = ainv23 * alpha2;
+        t[541] = 0.6 * t[540];
+        t[542] = ainv33 * alpha2;
+        t[543] = 0.64 * t[542];
+        t[544] = t[541] + t[543];
+        t[545] = t[539] - t[544];
+        t[546] = ainv11 * alpha2;
+        t[547] = 0.48 * t[546];
+        t[548] = ainv12 * alpha2;
+        t[549] = 0.6 * t[548];
+        t[550] = ainv13 * alpha2;
+        t[551] = 0.64 * t[550];
+        t[552] = t[549] + t[551];
+        t[553] = t[552] - t[547];
+        t[554] = ainv12 * alpha3;
+        t[555] = 0.48 * t[554];
+        t[556] = ainv22 * alpha3;
+        t[557] = 0.6 * t[556];
+        t[558] = ainv23 * alpha3;
+        t[559] = 0.64 * t[558];
+        t[560] = t[557] + t[559];
+        t[561] = t[560] - t[555];
+        t[562] = ainv11 * alpha3;
+        t[563] = 0.48 * t[562];
+        t[564] = ainv12 * alpha3;
+        t[565] = 0.6 * t[564];
+        t[566] = ainv13 * alpha3;
+        t[567] = 0.64 * t[566];
+        t[568] = t[565] + t[567];
+        t[569] = t[563] - t[568];
+        t[570] = ainv11 * k;
+        t[571] = 0.48 * t[570];
+        t[572] = ainv12 * k;
+        t[573] = 0.6 * t[572];
+        t[574] = ainv13 * k;
+        t[575] = 0.64 * t[574];
+        t[576] = t[573] + t[575];
+        t[577] = t[571] - t[576];
+        t[578] = ainv12 * k;
+        t[579] = 0.48 * t[578];
+        t[580] = ainv22 * k;
+        t[581] = 0.6 * t[580];
+        t[582] = ainv23 * k;
+        t[583] = 0.64 * t[582];
+        t[584] = t[581] + t[583];
+        t[585] = t[579] - t[584];
+        t[586] = ainv13 * k;
+        t[587] = 0.48 * t[586];
+        t[588] = ainv23 * k;
+        t[589] = 0.6 * t[588];
+        t[590] = ainv33 * k;
+        t[591] = 0.64 * t[590];
+        t[592] = t[589] + t[591];
+        t[593] = t[587] - t[592];
+        t[594] = 0.2304 * ainv11;
+        t[595] = 0.36 * ainv22;
+        t[596] = 0.4096 * ainv33;
+        t[597] = 0.576 * ainv12;
+        t[598] = 0.6144 * ainv13;
+        t[599] = 0.768 * ainv23;
+        t[600] = t[595] + t[596];
+        t[601] = t[594] + t[600];
+        t[602] = t[599] - t[598];
+        t[603] = t[602] - t[597];
+        t[604] = t[601] + t[603];
+        t[605] = rho_3 * t[171];
+        t[606] = -t[605];
+        t[607] = rho_3 * t[171];
+        t[608] = 2.0 * t[607];
+        t[609] = rho_1 * t[243];
+        t[610] = rho_2 * t[252];
+        t[611] = rho_3 * t[283];
+        t[612] = t[609] + t[610];
+        t[613] = t[611] + I1;
+        t[614] = t[612] + t[613];
+        t[615] = -t[614];
+        t[616] = l2_1 * rho_1;
+        t[617] = t[616] * t[66];
+        t[618] = 0.3333333333333333 * t[617];
+        t[619] = l2_2 * rho_2;
+        t[620] = t[619] * t[70];
+        t[621] = 0.3333333333333333 * t[620];
+        t[622] = rho_3 * t[105];
+        t[623] = t[618] + t[621];
+        t[624] = t[622] + I2;
+        t[625] = t[623] + t[624];
+        t[626] = -t[625];
+        t[627] = rho_3 * t[140];
+        t[628] = -t[627];
+        t[629] = rho_1 * t[8];
+        t[630] = 2.0 * t[629];
+        t[631] = rho_2 * t[18];
+        t[632] = 2.0 * t[631];
+        t[633] = rho_3 * t[61];
+        t[634] = 2.0 * t[633];
+        t[635] = t[632] + t[634];
+        t[636] = t[630] + t[635];
+        t[637] = -t[636];
+        t[638] = rho_1 * t[185];
+        t[639] = rho_2 * t[199];
+        t[640] = rho_3 * t[231];
+        t[641] = t[638] + t[639];
+        t[642] = t[640] + I3;
+        t[643] = t[641] + t[642];
+        t[644] = -t[643];
+        t[645] = rho_3 * t[140];
+        t[646] = 2.0 * t[645];
+        t[647] = -t[646];
+        t[648] = rho_1 * t[8];
+        t[649] = rho_2 * t[18];
+        t[650] = rho_3 * t[61];
+        t[651] = t[649] + t[650];
+        t[652] = t[648] + t[651];
+        t[653] = -t[652];
+        t[654] = rho_1 * t[8];
+        t[655] = 2.0 * t[654];
+        t[656] = rho_2 * t[18];
+        t[657] = 2.0 * t[656];
+        t[658] = rho_3 * t[61];
+        t[659] = 2.0 * t[658];
+        t[660] = t[657] + t[659];
+        t[661] = t[655] + t[660];
+        t[662] = rho_3 * t[140];
+        t[663] = 2.0 * t[662];
+        t[664] = rho_3 * t[171];
+        t[665] = 2.0 * t[664];
+        t[666] = -t[665];
+        t[667] = -ainv33;
+        t[668] = 0.36 * ainv12;
+        t[669] = -t[668];
+        t[670] = 0.8 * ainv22;
+        t[671] = -t[670];
+        t[672] = 0.48 * ainv23;
+        t[673] = 0.36 * ainv13;
+        t[674] = -t[673];
+        t[675] = 0.8 * ainv23;
+        t[676] = -t[675];
+        t[677] = 0.48 * ainv33;
+        t[678] = 0.36 * ainv11;
+        t[679] = -t[678];
+        t[680] = 0.8 * ainv12;
+        t[681] = -t[680];
+        t[682] = 0.48 * ainv13;
+        t[683] = 0.48 * ainv12;
+        t[684] = 0.6 * ainv22;
+        t[685] = -t[684];
+        t[686] = 0.64 * ainv23;
+        t[687] = -t[686];
+        t[688] = 0.6 * ainv23;
+        t[689] = -t[688];
+        t[690] = 0.64 * ainv33;
+        t[691] = -t[690];
+        t[692] = 0.48 * ainv11;
+        t[693] = 0.6 * ainv12;
+        t[694] = -t[693];
+        t[695] = 0.64 * ainv13;
+        t[696] = -t[695];
         let c0 = ainv11;
         let c1 = t[64];
         let c2 = t[109];
@@ -1856,6 +2236,104 @@ impl Model {
         let c41 = t[319];
         let c42 = t[320];
         let c43 = t[321];
+        let c44 = t[322];
+        let c45 = t[324];
+        let c46 = t[326];
+        let c47 = t[327];
+        let c48 = t[328];
+        let c49 = t[330];
+        let c50 = t[332];
+        let c51 = t[334];
+        let c52 = t[336];
+        let c53 = t[341];
+        let c54 = t[346];
+        let c55 = t[347];
+        let c56 = t[349];
+        let c57 = t[351];
+        let c58 = t[352];
+        let c59 = t[353];
+        let c60 = t[355];
+        let c61 = t[357];
+        let c62 = t[359];
+        let c63 = t[364];
+        let c64 = t[369];
+        let c65 = t[370];
+        let c66 = t[372];
+        let c67 = t[374];
+        let c68 = t[375];
+        let c69 = t[376];
+        let c70 = t[378];
+        let c71 = t[380];
+        let c72 = t[385];
+        let c73 = t[390];
+        let c74 = t[392];
+        let c75 = t[393];
+        let c76 = t[395];
+        let c77 = t[396];
+        let c78 = t[397];
+        let c79 = t[398];
+        let c80 = t[399];
+        let c81 = t[404];
+        let c82 = t[409];
+        let c83 = t[410];
+        let c84 = t[411];
+        let c85 = t[413];
+        let c86 = t[415];
+        let c87 = t[416];
+        let c88 = t[417];
+        let c89 = t[422];
+        let c90 = t[427];
+        let c91 = t[435];
+        let c92 = t[443];
+        let c93 = t[451];
+        let c94 = t[459];
+        let c95 = t[467];
+        let c96 = t[475];
+        let c97 = t[483];
+        let c98 = t[491];
+        let c99 = t[499];
+        let c100 = t[510];
+        let c101 = t[521];
+        let c102 = t[529];
+        let c103 = t[537];
+        let c104 = t[545];
+        let c105 = t[553];
+        let c106 = t[561];
+        let c107 = t[569];
+        let c108 = t[577];
+        let c109 = t[585];
+        let c110 = t[593];
+        let c111 = t[604];
+        let c112 = t[606];
+        let c113 = t[608];
+        let c114 = t[615];
+        let c115 = t[626];
+        let c116 = t[628];
+        let c117 = t[637];
+        let c118 = t[644];
+        let c119 = t[647];
+        let c120 = t[653];
+        let c121 = t[661];
+        let c122 = t[663];
+        let c123 = t[666];
+        let c124 = t[667];
+        let c125 = t[669];
+        let c126 = t[671];
+        let c127 = t[672];
+        let c128 = t[674];
+        let c129 = t[676];
+        let c130 = t[677];
+        let c131 = t[679];
+        let c132 = t[681];
+        let c133 = t[682];
+        let c134 = t[683];
+        let c135 = t[685];
+        let c136 = t[687];
+        let c137 = t[689];
+        let c138 = t[691];
+        let c139 = t[692];
+        let c140 = t[694];
+        let c141 = t[696];
         Ok(Model {
             c: [
                 c0,
@@ -1902,6 +2380,104 @@ impl Model {
                 c41,
                 c42,
                 c43,
+                c44,
+                c45,
+                c46,
+                c47,
+                c48,
+                c49,
+                c50,
+                c51,
+                c52,
+                c53,
+                c54,
+                c55,
+                c56,
+                c57,
+                c58,
+                c59,
+                c60,
+                c61,
+                c62,
+                c63,
+                c64,
+                c65,
+                c66,
+                c67,
+                c68,
+                c69,
+                c70,
+                c71,
+                c72,
+                c73,
+                c74,
+                c75,
+                c76,
+                c77,
+                c78,
+                c79,
+                c80,
+                c81,
+                c82,
+                c83,
+                c84,
+                c85,
+                c86,
+                c87,
+                c88,
+                c89,
+                c90,
+                c91,
+                c92,
+                c93,
+                c94,
+                c95,
+                c96,
+                c97,
+                c98,
+                c99,
+                c100,
+                c101,
+                c102,
+                c103,
+                c104,
+                c105,
+                c106,
+                c107,
+                c108,
+                c109,
+                c110,
+                c111,
+                c112,
+                c113,
+                c114,
+                c115,
+                c116,
+                c117,
+                c118,
+                c119,
+                c120,
+                c121,
+                c122,
+                c123,
+                c124,
+                c125,
+                c126,
+                c127,
+                c128,
+                c129,
+                c130,
+                c131,
+                c132,
+                c133,
+                c134,
+                c135,
+                c136,
+                c137,
+                c138,
+                c139,
+                c140,
+                c141,
             ],
             formulation: params.formulation,
             frequency_squared,
@@ -1936,10 +2512,10 @@ impl Model {
         let mut s10 = 0.0f64;
         let mut s11 = 0.0f64;
         {
-            let mut lane0 = [0.0f64; 6];
-            let mut lane1 = [0.0f64; 6];
-            let mut lane2 = [0.0f64; 6];
-            let mut lane3 = [0.0f64; 6];
+            let mut lane0 = [0.0f64; LANES];
+            let mut lane1 = [0.0f64; LANES];
+            let mut lane2 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 0 + r * 12;
                 let t = 0 + r * 6;
@@ -1949,53 +2525,63 @@ impl Model {
                 let tab1 = &self.coupling[0][t..][..6];
                 let tab2 = &self.elastic[1][t..][..6];
                 let tab3 = &self.coupling[1][t..][..6];
-                for j in 0..6 {
-                    lane0[j] += tab0[j] * qr[j];
-                    lane1[j] += tab1[j] * qdr[j];
-                    lane2[j] += tab2[j] * qr[j];
-                    lane3[j] += tab3[j] * qdr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane0[l] += tab0[j] * qr[j];
+                        lane1[l] += tab1[j] * qdr[j];
+                        lane2[l] += tab2[j] * qr[j];
+                        lane3[l] += tab3[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane0[l] += tab0[j] * qr[j];
+                    lane1[l] += tab1[j] * qdr[j];
+                    lane2[l] += tab2[j] * qr[j];
+                    lane3[l] += tab3[j] * qdr[j];
                 }
             }
-            for j in 0..6 {
-                s0 += lane0[j];
-                s1 += lane1[j];
-                s2 += lane2[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s0 += lane0[l];
+                s1 += lane1[l];
+                s2 += lane2[l];
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane0 = [0.0f64; 3];
-            let mut lane1 = [0.0f64; 3];
-            let mut lane2 = [0.0f64; 3];
-            let mut lane3 = [0.0f64; 3];
+            let mut lane2 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 6 + r * 12;
                 let t = 18 + r * 3;
                 let qr = &q[base..][..5];
                 let qdr = &qdot[base..][..5];
-                let tab0 = &self.elastic[0][t..][..3];
-                let tab1 = &self.coupling[0][t..][..3];
                 let tab2 = &self.elastic[1][t..][..3];
                 let tab3 = &self.coupling[1][t..][..3];
-                for j in 0..3 {
-                    lane0[j] += tab0[j] * qr[j * 2];
-                    lane1[j] += tab1[j] * qdr[j * 2];
-                    lane2[j] += tab2[j] * qr[j * 2];
-                    lane3[j] += tab3[j] * qdr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane2[l] += tab2[j] * qr[j * 2];
+                        lane3[l] += tab3[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane2[l] += tab2[j] * qr[j * 2];
+                    lane3[l] += tab3[j] * qdr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s0 += lane0[j];
-                s1 += lane1[j];
-                s2 += lane2[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s2 += lane2[l];
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane4 = [0.0f64; 6];
-            let mut lane5 = [0.0f64; 6];
-            let mut lane6 = [0.0f64; 6];
-            let mut lane7 = [0.0f64; 6];
+            let mut lane4 = [0.0f64; LANES];
+            let mut lane5 = [0.0f64; LANES];
+            let mut lane6 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 36 + r * 12;
                 let t = 27 + r * 6;
@@ -2005,53 +2591,63 @@ impl Model {
                 let tab5 = &self.coupling[0][t..][..6];
                 let tab6 = &self.elastic[1][t..][..6];
                 let tab7 = &self.coupling[1][t..][..6];
-                for j in 0..6 {
-                    lane4[j] += tab4[j] * qr[j];
-                    lane5[j] += tab5[j] * qdr[j];
-                    lane6[j] += tab6[j] * qr[j];
-                    lane7[j] += tab7[j] * qdr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane4[l] += tab4[j] * qr[j];
+                        lane5[l] += tab5[j] * qdr[j];
+                        lane6[l] += tab6[j] * qr[j];
+                        lane7[l] += tab7[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane4[l] += tab4[j] * qr[j];
+                    lane5[l] += tab5[j] * qdr[j];
+                    lane6[l] += tab6[j] * qr[j];
+                    lane7[l] += tab7[j] * qdr[j];
                 }
             }
-            for j in 0..6 {
-                s4 += lane4[j];
-                s5 += lane5[j];
-                s6 += lane6[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s4 += lane4[l];
+                s5 += lane5[l];
+                s6 += lane6[l];
+                s7 += lane7[l];
             }
         }
         {
-            let mut lane4 = [0.0f64; 3];
-            let mut lane5 = [0.0f64; 3];
-            let mut lane6 = [0.0f64; 3];
-            let mut lane7 = [0.0f64; 3];
+            let mut lane6 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 42 + r * 12;
                 let t = 45 + r * 3;
                 let qr = &q[base..][..5];
                 let qdr = &qdot[base..][..5];
-                let tab4 = &self.elastic[0][t..][..3];
-                let tab5 = &self.coupling[0][t..][..3];
                 let tab6 = &self.elastic[1][t..][..3];
                 let tab7 = &self.coupling[1][t..][..3];
-                for j in 0..3 {
-                    lane4[j] += tab4[j] * qr[j * 2];
-                    lane5[j] += tab5[j] * qdr[j * 2];
-                    lane6[j] += tab6[j] * qr[j * 2];
-                    lane7[j] += tab7[j] * qdr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane6[l] += tab6[j] * qr[j * 2];
+                        lane7[l] += tab7[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane6[l] += tab6[j] * qr[j * 2];
+                    lane7[l] += tab7[j] * qdr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s4 += lane4[j];
-                s5 += lane5[j];
-                s6 += lane6[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s6 += lane6[l];
+                s7 += lane7[l];
             }
         }
         {
-            let mut lane8 = [0.0f64; 6];
-            let mut lane9 = [0.0f64; 6];
-            let mut lane10 = [0.0f64; 6];
-            let mut lane11 = [0.0f64; 6];
+            let mut lane8 = [0.0f64; LANES];
+            let mut lane9 = [0.0f64; LANES];
+            let mut lane10 = [0.0f64; LANES];
+            let mut lane11 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 72 + r * 12;
                 let t = 54 + r * 6;
@@ -2061,46 +2657,56 @@ impl Model {
                 let tab9 = &self.coupling[0][t..][..6];
                 let tab10 = &self.elastic[1][t..][..6];
                 let tab11 = &self.coupling[1][t..][..6];
-                for j in 0..6 {
-                    lane8[j] += tab8[j] * qr[j];
-                    lane9[j] += tab9[j] * qdr[j];
-                    lane10[j] += tab10[j] * qr[j];
-                    lane11[j] += tab11[j] * qdr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane8[l] += tab8[j] * qr[j];
+                        lane9[l] += tab9[j] * qdr[j];
+                        lane10[l] += tab10[j] * qr[j];
+                        lane11[l] += tab11[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane8[l] += tab8[j] * qr[j];
+                    lane9[l] += tab9[j] * qdr[j];
+                    lane10[l] += tab10[j] * qr[j];
+                    lane11[l] += tab11[j] * qdr[j];
                 }
             }
-            for j in 0..6 {
-                s8 += lane8[j];
-                s9 += lane9[j];
-                s10 += lane10[j];
-                s11 += lane11[j];
+            for l in 0..LANES {
+                s8 += lane8[l];
+                s9 += lane9[l];
+                s10 += lane10[l];
+                s11 += lane11[l];
             }
         }
         {
-            let mut lane8 = [0.0f64; 3];
-            let mut lane9 = [0.0f64; 3];
-            let mut lane10 = [0.0f64; 3];
-            let mut lane11 = [0.0f64; 3];
+            let mut lane10 = [0.0f64; LANES];
+            let mut lane11 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 78 + r * 12;
                 let t = 72 + r * 3;
                 let qr = &q[base..][..5];
                 let qdr = &qdot[base..][..5];
-                let tab8 = &self.elastic[0][t..][..3];
-                let tab9 = &self.coupling[0][t..][..3];
                 let tab10 = &self.elastic[1][t..][..3];
                 let tab11 = &self.coupling[1][t..][..3];
-                for j in 0..3 {
-                    lane8[j] += tab8[j] * qr[j * 2];
-                    lane9[j] += tab9[j] * qdr[j * 2];
-                    lane10[j] += tab10[j] * qr[j * 2];
-                    lane11[j] += tab11[j] * qdr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane10[l] += tab10[j] * qr[j * 2];
+                        lane11[l] += tab11[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane10[l] += tab10[j] * qr[j * 2];
+                    lane11[l] += tab11[j] * qdr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s8 += lane8[j];
-                s9 += lane9[j];
-                s10 += lane10[j];
-                s11 += lane11[j];
+            for l in 0..LANES {
+                s10 += lane10[l];
+                s11 += lane11[l];
             }
         }
         let t0 = x[1] * x[11];
@@ -2290,11 +2896,10 @@ impl Model {
             let qr = &q[base..][..5];
             let w2 = &self.frequency_squared[base..][..5];
             let out = &mut dqd[base..][..5];
-            let inertial0 = &self.inertial[0][t..][..3];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
                 let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v0 + inertial1[j] * v1);
+                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v1);
             }
         }
         for r in 0..3 {
@@ -2326,11 +2931,10 @@ impl Model {
             let qr = &q[base..][..5];
             let w2 = &self.frequency_squared[base..][..5];
             let out = &mut dqd[base..][..5];
-            let inertial0 = &self.inertial[0][t..][..3];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
                 let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v2 + inertial1[j] * v3);
+                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v3);
             }
         }
         for r in 0..3 {
@@ -2362,11 +2966,10 @@ impl Model {
             let qr = &q[base..][..5];
             let w2 = &self.frequency_squared[base..][..5];
             let out = &mut dqd[base..][..5];
-            let inertial0 = &self.inertial[0][t..][..3];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
                 let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v4 + inertial1[j] * v5);
+                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v5);
             }
         }
         for r in 0..3 {
@@ -2397,117 +3000,150 @@ impl Model {
         let mut s9 = 0.0f64;
         let mut s11 = 0.0f64;
         {
-            let mut lane1 = [0.0f64; 6];
-            let mut lane3 = [0.0f64; 6];
+            let mut lane1 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 0 + r * 12;
                 let t = 0 + r * 6;
                 let qdr = &qdot[base..][..6];
                 let tab1 = &self.coupling[0][t..][..6];
                 let tab3 = &self.coupling[1][t..][..6];
-                for j in 0..6 {
-                    lane1[j] += tab1[j] * qdr[j];
-                    lane3[j] += tab3[j] * qdr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane1[l] += tab1[j] * qdr[j];
+                        lane3[l] += tab3[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane1[l] += tab1[j] * qdr[j];
+                    lane3[l] += tab3[j] * qdr[j];
                 }
             }
-            for j in 0..6 {
-                s1 += lane1[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s1 += lane1[l];
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane1 = [0.0f64; 3];
-            let mut lane3 = [0.0f64; 3];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 6 + r * 12;
                 let t = 18 + r * 3;
                 let qdr = &qdot[base..][..5];
-                let tab1 = &self.coupling[0][t..][..3];
                 let tab3 = &self.coupling[1][t..][..3];
-                for j in 0..3 {
-                    lane1[j] += tab1[j] * qdr[j * 2];
-                    lane3[j] += tab3[j] * qdr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane3[l] += tab3[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane3[l] += tab3[j] * qdr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s1 += lane1[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane5 = [0.0f64; 6];
-            let mut lane7 = [0.0f64; 6];
+            let mut lane5 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 36 + r * 12;
                 let t = 27 + r * 6;
                 let qdr = &qdot[base..][..6];
                 let tab5 = &self.coupling[0][t..][..6];
                 let tab7 = &self.coupling[1][t..][..6];
-                for j in 0..6 {
-                    lane5[j] += tab5[j] * qdr[j];
-                    lane7[j] += tab7[j] * qdr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane5[l] += tab5[j] * qdr[j];
+                        lane7[l] += tab7[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane5[l] += tab5[j] * qdr[j];
+                    lane7[l] += tab7[j] * qdr[j];
                 }
             }
-            for j in 0..6 {
-                s5 += lane5[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s5 += lane5[l];
+                s7 += lane7[l];
             }
         }
         {
-            let mut lane5 = [0.0f64; 3];
-            let mut lane7 = [0.0f64; 3];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 42 + r * 12;
                 let t = 45 + r * 3;
                 let qdr = &qdot[base..][..5];
-                let tab5 = &self.coupling[0][t..][..3];
                 let tab7 = &self.coupling[1][t..][..3];
-                for j in 0..3 {
-                    lane5[j] += tab5[j] * qdr[j * 2];
-                    lane7[j] += tab7[j] * qdr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane7[l] += tab7[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane7[l] += tab7[j] * qdr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s5 += lane5[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s7 += lane7[l];
             }
         }
         {
-            let mut lane9 = [0.0f64; 6];
-            let mut lane11 = [0.0f64; 6];
+            let mut lane9 = [0.0f64; LANES];
+            let mut lane11 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 72 + r * 12;
                 let t = 54 + r * 6;
                 let qdr = &qdot[base..][..6];
                 let tab9 = &self.coupling[0][t..][..6];
                 let tab11 = &self.coupling[1][t..][..6];
-                for j in 0..6 {
-                    lane9[j] += tab9[j] * qdr[j];
-                    lane11[j] += tab11[j] * qdr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane9[l] += tab9[j] * qdr[j];
+                        lane11[l] += tab11[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane9[l] += tab9[j] * qdr[j];
+                    lane11[l] += tab11[j] * qdr[j];
                 }
             }
-            for j in 0..6 {
-                s9 += lane9[j];
-                s11 += lane11[j];
+            for l in 0..LANES {
+                s9 += lane9[l];
+                s11 += lane11[l];
             }
         }
         {
-            let mut lane9 = [0.0f64; 3];
-            let mut lane11 = [0.0f64; 3];
+            let mut lane11 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 78 + r * 12;
                 let t = 72 + r * 3;
                 let qdr = &qdot[base..][..5];
-                let tab9 = &self.coupling[0][t..][..3];
                 let tab11 = &self.coupling[1][t..][..3];
-                for j in 0..3 {
-                    lane9[j] += tab9[j] * qdr[j * 2];
-                    lane11[j] += tab11[j] * qdr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane11[l] += tab11[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane11[l] += tab11[j] * qdr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s9 += lane9[j];
-                s11 += lane11[j];
+            for l in 0..LANES {
+                s11 += lane11[l];
             }
         }
         let t0 = self.c[4] * x[9];
@@ -2581,117 +3217,150 @@ impl Model {
         let mut s8 = 0.0f64;
         let mut s10 = 0.0f64;
         {
-            let mut lane0 = [0.0f64; 6];
-            let mut lane2 = [0.0f64; 6];
+            let mut lane0 = [0.0f64; LANES];
+            let mut lane2 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 0 + r * 12;
                 let t = 0 + r * 6;
                 let qr = &q[base..][..6];
                 let tab0 = &self.elastic[0][t..][..6];
                 let tab2 = &self.elastic[1][t..][..6];
-                for j in 0..6 {
-                    lane0[j] += tab0[j] * qr[j];
-                    lane2[j] += tab2[j] * qr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane0[l] += tab0[j] * qr[j];
+                        lane2[l] += tab2[j] * qr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane0[l] += tab0[j] * qr[j];
+                    lane2[l] += tab2[j] * qr[j];
                 }
             }
-            for j in 0..6 {
-                s0 += lane0[j];
-                s2 += lane2[j];
+            for l in 0..LANES {
+                s0 += lane0[l];
+                s2 += lane2[l];
             }
         }
         {
-            let mut lane0 = [0.0f64; 3];
-            let mut lane2 = [0.0f64; 3];
+            let mut lane2 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 6 + r * 12;
                 let t = 18 + r * 3;
                 let qr = &q[base..][..5];
-                let tab0 = &self.elastic[0][t..][..3];
                 let tab2 = &self.elastic[1][t..][..3];
-                for j in 0..3 {
-                    lane0[j] += tab0[j] * qr[j * 2];
-                    lane2[j] += tab2[j] * qr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane2[l] += tab2[j] * qr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane2[l] += tab2[j] * qr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s0 += lane0[j];
-                s2 += lane2[j];
+            for l in 0..LANES {
+                s2 += lane2[l];
             }
         }
         {
-            let mut lane4 = [0.0f64; 6];
-            let mut lane6 = [0.0f64; 6];
+            let mut lane4 = [0.0f64; LANES];
+            let mut lane6 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 36 + r * 12;
                 let t = 27 + r * 6;
                 let qr = &q[base..][..6];
                 let tab4 = &self.elastic[0][t..][..6];
                 let tab6 = &self.elastic[1][t..][..6];
-                for j in 0..6 {
-                    lane4[j] += tab4[j] * qr[j];
-                    lane6[j] += tab6[j] * qr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane4[l] += tab4[j] * qr[j];
+                        lane6[l] += tab6[j] * qr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane4[l] += tab4[j] * qr[j];
+                    lane6[l] += tab6[j] * qr[j];
                 }
             }
-            for j in 0..6 {
-                s4 += lane4[j];
-                s6 += lane6[j];
+            for l in 0..LANES {
+                s4 += lane4[l];
+                s6 += lane6[l];
             }
         }
         {
-            let mut lane4 = [0.0f64; 3];
-            let mut lane6 = [0.0f64; 3];
+            let mut lane6 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 42 + r * 12;
                 let t = 45 + r * 3;
                 let qr = &q[base..][..5];
-                let tab4 = &self.elastic[0][t..][..3];
                 let tab6 = &self.elastic[1][t..][..3];
-                for j in 0..3 {
-                    lane4[j] += tab4[j] * qr[j * 2];
-                    lane6[j] += tab6[j] * qr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane6[l] += tab6[j] * qr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane6[l] += tab6[j] * qr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s4 += lane4[j];
-                s6 += lane6[j];
+            for l in 0..LANES {
+                s6 += lane6[l];
             }
         }
         {
-            let mut lane8 = [0.0f64; 6];
-            let mut lane10 = [0.0f64; 6];
+            let mut lane8 = [0.0f64; LANES];
+            let mut lane10 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 72 + r * 12;
                 let t = 54 + r * 6;
                 let qr = &q[base..][..6];
                 let tab8 = &self.elastic[0][t..][..6];
                 let tab10 = &self.elastic[1][t..][..6];
-                for j in 0..6 {
-                    lane8[j] += tab8[j] * qr[j];
-                    lane10[j] += tab10[j] * qr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane8[l] += tab8[j] * qr[j];
+                        lane10[l] += tab10[j] * qr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane8[l] += tab8[j] * qr[j];
+                    lane10[l] += tab10[j] * qr[j];
                 }
             }
-            for j in 0..6 {
-                s8 += lane8[j];
-                s10 += lane10[j];
+            for l in 0..LANES {
+                s8 += lane8[l];
+                s10 += lane10[l];
             }
         }
         {
-            let mut lane8 = [0.0f64; 3];
-            let mut lane10 = [0.0f64; 3];
+            let mut lane10 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 78 + r * 12;
                 let t = 72 + r * 3;
                 let qr = &q[base..][..5];
-                let tab8 = &self.elastic[0][t..][..3];
                 let tab10 = &self.elastic[1][t..][..3];
-                for j in 0..3 {
-                    lane8[j] += tab8[j] * qr[j * 2];
-                    lane10[j] += tab10[j] * qr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane10[l] += tab10[j] * qr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane10[l] += tab10[j] * qr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s8 += lane8[j];
-                s10 += lane10[j];
+            for l in 0..LANES {
+                s10 += lane10[l];
             }
         }
         let t0 = x[1] * x[11];
@@ -2853,11 +3522,10 @@ impl Model {
             let qr = &q[base..][..5];
             let w2 = &self.frequency_squared[base..][..5];
             let out = &mut dqd[base..][..5];
-            let inertial0 = &self.inertial[0][t..][..3];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
                 let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v0 + inertial1[j] * v1);
+                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v1);
             }
         }
         for r in 0..3 {
@@ -2889,11 +3557,10 @@ impl Model {
             let qr = &q[base..][..5];
             let w2 = &self.frequency_squared[base..][..5];
             let out = &mut dqd[base..][..5];
-            let inertial0 = &self.inertial[0][t..][..3];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
                 let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v2 + inertial1[j] * v3);
+                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v3);
             }
         }
         for r in 0..3 {
@@ -2925,11 +3592,10 @@ impl Model {
             let qr = &q[base..][..5];
             let w2 = &self.frequency_squared[base..][..5];
             let out = &mut dqd[base..][..5];
-            let inertial0 = &self.inertial[0][t..][..3];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
                 let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v4 + inertial1[j] * v5);
+                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v5);
             }
         }
         for r in 0..3 {
@@ -2960,117 +3626,150 @@ impl Model {
         let mut s11 = 0.0f64;
         let mut s12 = 0.0f64;
         {
-            let mut lane1 = [0.0f64; 6];
-            let mut lane3 = [0.0f64; 6];
+            let mut lane1 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 0 + r * 12;
                 let t = 0 + r * 6;
                 let qdr = &qdot[base..][..6];
                 let tab1 = &self.coupling[0][t..][..6];
                 let tab3 = &self.coupling[1][t..][..6];
-                for j in 0..6 {
-                    lane1[j] += tab1[j] * qdr[j];
-                    lane3[j] += tab3[j] * qdr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane1[l] += tab1[j] * qdr[j];
+                        lane3[l] += tab3[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane1[l] += tab1[j] * qdr[j];
+                    lane3[l] += tab3[j] * qdr[j];
                 }
             }
-            for j in 0..6 {
-                s1 += lane1[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s1 += lane1[l];
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane1 = [0.0f64; 3];
-            let mut lane3 = [0.0f64; 3];
+            let mut lane3 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 6 + r * 12;
                 let t = 18 + r * 3;
                 let qdr = &qdot[base..][..5];
-                let tab1 = &self.coupling[0][t..][..3];
                 let tab3 = &self.coupling[1][t..][..3];
-                for j in 0..3 {
-                    lane1[j] += tab1[j] * qdr[j * 2];
-                    lane3[j] += tab3[j] * qdr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane3[l] += tab3[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane3[l] += tab3[j] * qdr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s1 += lane1[j];
-                s3 += lane3[j];
+            for l in 0..LANES {
+                s3 += lane3[l];
             }
         }
         {
-            let mut lane5 = [0.0f64; 6];
-            let mut lane7 = [0.0f64; 6];
+            let mut lane5 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 36 + r * 12;
                 let t = 27 + r * 6;
                 let qdr = &qdot[base..][..6];
                 let tab5 = &self.coupling[0][t..][..6];
                 let tab7 = &self.coupling[1][t..][..6];
-                for j in 0..6 {
-                    lane5[j] += tab5[j] * qdr[j];
-                    lane7[j] += tab7[j] * qdr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane5[l] += tab5[j] * qdr[j];
+                        lane7[l] += tab7[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane5[l] += tab5[j] * qdr[j];
+                    lane7[l] += tab7[j] * qdr[j];
                 }
             }
-            for j in 0..6 {
-                s5 += lane5[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s5 += lane5[l];
+                s7 += lane7[l];
             }
         }
         {
-            let mut lane5 = [0.0f64; 3];
-            let mut lane7 = [0.0f64; 3];
+            let mut lane7 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 42 + r * 12;
                 let t = 45 + r * 3;
                 let qdr = &qdot[base..][..5];
-                let tab5 = &self.coupling[0][t..][..3];
                 let tab7 = &self.coupling[1][t..][..3];
-                for j in 0..3 {
-                    lane5[j] += tab5[j] * qdr[j * 2];
-                    lane7[j] += tab7[j] * qdr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane7[l] += tab7[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane7[l] += tab7[j] * qdr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s5 += lane5[j];
-                s7 += lane7[j];
+            for l in 0..LANES {
+                s7 += lane7[l];
             }
         }
         {
-            let mut lane9 = [0.0f64; 6];
-            let mut lane11 = [0.0f64; 6];
+            let mut lane9 = [0.0f64; LANES];
+            let mut lane11 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 72 + r * 12;
                 let t = 54 + r * 6;
                 let qdr = &qdot[base..][..6];
                 let tab9 = &self.coupling[0][t..][..6];
                 let tab11 = &self.coupling[1][t..][..6];
-                for j in 0..6 {
-                    lane9[j] += tab9[j] * qdr[j];
-                    lane11[j] += tab11[j] * qdr[j];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane9[l] += tab9[j] * qdr[j];
+                        lane11[l] += tab11[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane9[l] += tab9[j] * qdr[j];
+                    lane11[l] += tab11[j] * qdr[j];
                 }
             }
-            for j in 0..6 {
-                s9 += lane9[j];
-                s11 += lane11[j];
+            for l in 0..LANES {
+                s9 += lane9[l];
+                s11 += lane11[l];
             }
         }
         {
-            let mut lane9 = [0.0f64; 3];
-            let mut lane11 = [0.0f64; 3];
+            let mut lane11 = [0.0f64; LANES];
             for r in 0..3 {
                 let base = 78 + r * 12;
                 let t = 72 + r * 3;
                 let qdr = &qdot[base..][..5];
-                let tab9 = &self.coupling[0][t..][..3];
                 let tab11 = &self.coupling[1][t..][..3];
-                for j in 0..3 {
-                    lane9[j] += tab9[j] * qdr[j * 2];
-                    lane11[j] += tab11[j] * qdr[j * 2];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane11[l] += tab11[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane11[l] += tab11[j] * qdr[j * 2];
                 }
             }
-            for j in 0..3 {
-                s9 += lane9[j];
-                s11 += lane11[j];
+            for l in 0..LANES {
+                s11 += lane11[l];
             }
         }
         for k in 0..MODES {
@@ -3150,5 +3849,3165 @@ impl Model {
         let t69 = t65 + t68;
         let t70 = t62 + t69;
         t70
+    }
+    /// Jacobian of the closed loop `d Phi(X, G(X)) / dX`, written into `jac`
+    /// (`jac[i][j]` = d output i / d input j); every entry is written. The matrix is
+    /// `DIM x DIM` doubles: allocate it on the heap for large models.
+    pub fn closed_loop_jacobian(&self, x: &[f64; DIM], jac: &mut [[f64; DIM]; DIM]) {
+        let (q, qdot) = x[12..].split_at(MODES);
+        let _ = (q, qdot);
+        let mut t = [0.0f64; 15];
+        t[0] = -x[10];
+        t[1] = -x[2];
+        t[2] = -x[11];
+        t[3] = (-1.0) - x[0];
+        t[4] = -x[9];
+        t[5] = -x[1];
+        t[6] = 1.0 + x[0];
+        t[7] = -x[5];
+        t[8] = 1.0 + x[4];
+        t[9] = -x[3];
+        t[10] = (-1.0) - x[4];
+        t[11] = (-1.0) - x[8];
+        t[12] = 1.0 + x[8];
+        t[13] = -x[6];
+        t[14] = -x[7];
+        for row in jac.iter_mut() {
+            *row = [0.0; DIM];
+        }
+        let mut rv = [[0.0f64; DIM]; 6];
+        jac[0][1] = x[11];
+        jac[0][2] = t[0];
+        jac[0][10] = t[1];
+        jac[0][11] = x[1];
+        jac[1][0] = t[2];
+        jac[1][2] = x[9];
+        jac[1][9] = x[2];
+        jac[1][11] = t[3];
+        jac[2][0] = x[10];
+        jac[2][1] = t[4];
+        jac[2][9] = t[5];
+        jac[2][10] = t[6];
+        jac[3][4] = x[11];
+        jac[3][5] = t[0];
+        jac[3][10] = t[7];
+        jac[3][11] = t[8];
+        jac[4][3] = t[2];
+        jac[4][5] = x[9];
+        jac[4][9] = x[5];
+        jac[4][11] = t[9];
+        jac[5][3] = x[10];
+        jac[5][4] = t[4];
+        jac[5][9] = t[10];
+        jac[5][10] = x[3];
+        jac[6][7] = x[11];
+        jac[6][8] = t[0];
+        jac[6][10] = t[11];
+        jac[6][11] = x[7];
+        jac[7][6] = t[2];
+        jac[7][8] = x[9];
+        jac[7][9] = t[12];
+        jac[7][11] = t[13];
+        jac[8][6] = x[10];
+        jac[8][7] = t[4];
+        jac[8][9] = t[14];
+        jac[8][10] = x[6];
+        jac[9][1] = self.c[44];
+        jac[9][2] = self.c[45];
+        jac[9][3] = self.c[46];
+        jac[9][5] = self.c[47];
+        jac[9][6] = self.c[48];
+        jac[9][7] = self.c[49];
+        jac[9][9] = self.c[50];
+        jac[9][10] = self.c[51];
+        jac[9][11] = self.c[52];
+        {
+            let d = self.c[0];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    jac[9][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[12];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    jac[9][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[53];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[54];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    jac[9][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        jac[10][1] = self.c[55];
+        jac[10][2] = self.c[56];
+        jac[10][3] = self.c[57];
+        jac[10][5] = self.c[58];
+        jac[10][6] = self.c[59];
+        jac[10][7] = self.c[60];
+        jac[10][9] = self.c[51];
+        jac[10][10] = self.c[61];
+        jac[10][11] = self.c[62];
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[9];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    jac[10][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[15];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    jac[10][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[63];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[64];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    jac[10][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        jac[11][1] = self.c[65];
+        jac[11][2] = self.c[66];
+        jac[11][3] = self.c[67];
+        jac[11][5] = self.c[68];
+        jac[11][6] = self.c[69];
+        jac[11][7] = self.c[70];
+        jac[11][9] = self.c[52];
+        jac[11][10] = self.c[62];
+        jac[11][11] = self.c[71];
+        {
+            let d = self.c[8];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    jac[11][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[14];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[16];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    jac[11][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[72];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[73];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    jac[11][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[0][1] = self.c[44];
+        rv[0][2] = self.c[45];
+        rv[0][3] = self.c[46];
+        rv[0][5] = self.c[47];
+        rv[0][6] = self.c[48];
+        rv[0][7] = self.c[49];
+        rv[0][9] = self.c[50];
+        rv[0][10] = self.c[51];
+        rv[0][11] = self.c[52];
+        {
+            let d = self.c[0];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[0][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[12];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[0][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[53];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[54];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[0][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[1][1] = self.c[55];
+        rv[1][2] = self.c[56];
+        rv[1][3] = self.c[57];
+        rv[1][5] = self.c[58];
+        rv[1][6] = self.c[59];
+        rv[1][7] = self.c[60];
+        rv[1][9] = self.c[51];
+        rv[1][10] = self.c[61];
+        rv[1][11] = self.c[62];
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[9];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[1][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[15];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[1][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[63];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[64];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[1][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[2][1] = self.c[74];
+        rv[2][2] = self.c[75];
+        rv[2][3] = self.c[68];
+        rv[2][5] = self.c[76];
+        rv[2][6] = self.c[60];
+        rv[2][7] = self.c[77];
+        rv[2][9] = self.c[78];
+        rv[2][10] = self.c[79];
+        rv[2][11] = self.c[80];
+        {
+            let d = self.c[12];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[2][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[0];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[2][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[81];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[82];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[2][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[3][1] = self.c[66];
+        rv[3][2] = self.c[83];
+        rv[3][3] = self.c[84];
+        rv[3][5] = self.c[85];
+        rv[3][6] = self.c[86];
+        rv[3][7] = self.c[48];
+        rv[3][9] = self.c[79];
+        rv[3][10] = self.c[87];
+        rv[3][11] = self.c[88];
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[15];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[3][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[9];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[3][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[89];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[90];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[3][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[4][1] = self.c[91];
+        rv[4][2] = self.c[92];
+        rv[4][3] = self.c[93];
+        rv[4][5] = self.c[94];
+        rv[4][6] = self.c[95];
+        rv[4][7] = self.c[96];
+        rv[4][9] = self.c[97];
+        rv[4][10] = self.c[98];
+        rv[4][11] = self.c[99];
+        {
+            let d = self.c[53];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[63];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[4][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[81];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[89];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[4][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[100];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[101];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[4][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[5][1] = self.c[102];
+        rv[5][2] = self.c[103];
+        rv[5][3] = self.c[104];
+        rv[5][5] = self.c[105];
+        rv[5][6] = self.c[106];
+        rv[5][7] = self.c[107];
+        rv[5][9] = self.c[108];
+        rv[5][10] = self.c[109];
+        rv[5][11] = self.c[110];
+        {
+            let d = self.c[54];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[64];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[5][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[82];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[90];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[5][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[101];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[111];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[5][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        for k in 0..MODES {
+            jac[12 + k][12 + MODES + k] = 1.0;
+        }
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 0 + r * 12 + j;
+                let t = 0 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 6 + r * 12 + j * 2;
+                let t = 18 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[1][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 7 + r * 12 + j * 2;
+                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 36 + r * 12 + j;
+                let t = 27 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 42 + r * 12 + j * 2;
+                let t = 45 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[3][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 43 + r * 12 + j * 2;
+                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 72 + r * 12 + j;
+                let t = 54 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[4][i] + g1 * rv[5][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 78 + r * 12 + j * 2;
+                let t = 72 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[5][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 79 + r * 12 + j * 2;
+                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+            }
+        }
+    }
+    /// Jacobian of the open loop `d Phi(X, f) / dX`, written into `jac`.
+    pub fn rhs_jacobian_state(
+        &self,
+        x: &[f64; DIM],
+        f: &[f64; 3],
+        jac: &mut [[f64; DIM]; DIM],
+    ) {
+        let _ = f;
+        let (q, qdot) = x[12..].split_at(MODES);
+        let _ = (q, qdot);
+        let mut s1 = 0.0f64;
+        let mut s3 = 0.0f64;
+        let mut s5 = 0.0f64;
+        let mut s7 = 0.0f64;
+        let mut s9 = 0.0f64;
+        let mut s11 = 0.0f64;
+        {
+            let mut lane1 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 0 + r * 12;
+                let t = 0 + r * 6;
+                let qdr = &qdot[base..][..6];
+                let tab1 = &self.coupling[0][t..][..6];
+                let tab3 = &self.coupling[1][t..][..6];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane1[l] += tab1[j] * qdr[j];
+                        lane3[l] += tab3[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane1[l] += tab1[j] * qdr[j];
+                    lane3[l] += tab3[j] * qdr[j];
+                }
+            }
+            for l in 0..LANES {
+                s1 += lane1[l];
+                s3 += lane3[l];
+            }
+        }
+        {
+            let mut lane3 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 6 + r * 12;
+                let t = 18 + r * 3;
+                let qdr = &qdot[base..][..5];
+                let tab3 = &self.coupling[1][t..][..3];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane3[l] += tab3[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane3[l] += tab3[j] * qdr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s3 += lane3[l];
+            }
+        }
+        {
+            let mut lane5 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 36 + r * 12;
+                let t = 27 + r * 6;
+                let qdr = &qdot[base..][..6];
+                let tab5 = &self.coupling[0][t..][..6];
+                let tab7 = &self.coupling[1][t..][..6];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane5[l] += tab5[j] * qdr[j];
+                        lane7[l] += tab7[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane5[l] += tab5[j] * qdr[j];
+                    lane7[l] += tab7[j] * qdr[j];
+                }
+            }
+            for l in 0..LANES {
+                s5 += lane5[l];
+                s7 += lane7[l];
+            }
+        }
+        {
+            let mut lane7 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 42 + r * 12;
+                let t = 45 + r * 3;
+                let qdr = &qdot[base..][..5];
+                let tab7 = &self.coupling[1][t..][..3];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane7[l] += tab7[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane7[l] += tab7[j] * qdr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s7 += lane7[l];
+            }
+        }
+        {
+            let mut lane9 = [0.0f64; LANES];
+            let mut lane11 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 72 + r * 12;
+                let t = 54 + r * 6;
+                let qdr = &qdot[base..][..6];
+                let tab9 = &self.coupling[0][t..][..6];
+                let tab11 = &self.coupling[1][t..][..6];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane9[l] += tab9[j] * qdr[j];
+                        lane11[l] += tab11[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane9[l] += tab9[j] * qdr[j];
+                    lane11[l] += tab11[j] * qdr[j];
+                }
+            }
+            for l in 0..LANES {
+                s9 += lane9[l];
+                s11 += lane11[l];
+            }
+        }
+        {
+            let mut lane11 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 78 + r * 12;
+                let t = 72 + r * 3;
+                let qdr = &qdot[base..][..5];
+                let tab11 = &self.coupling[1][t..][..3];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane11[l] += tab11[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane11[l] += tab11[j] * qdr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s11 += lane11[l];
+            }
+        }
+        let mut t = [0.0f64; 537];
+        t[0] = -x[10];
+        t[1] = -x[2];
+        t[2] = -x[11];
+        t[3] = (-1.0) - x[0];
+        t[4] = -x[9];
+        t[5] = -x[1];
+        t[6] = 1.0 + x[0];
+        t[7] = -x[5];
+        t[8] = 1.0 + x[4];
+        t[9] = -x[3];
+        t[10] = (-1.0) - x[4];
+        t[11] = (-1.0) - x[8];
+        t[12] = 1.0 + x[8];
+        t[13] = -x[6];
+        t[14] = -x[7];
+        t[15] = self.c[1] * x[11];
+        t[16] = self.c[112] * x[10];
+        t[17] = t[15] + t[16];
+        t[18] = self.c[0] * t[17];
+        t[19] = self.c[3] * x[10];
+        t[20] = self.c[5] * x[11];
+        t[21] = 0.48 * s9;
+        t[22] = 0.64 * s11;
+        t[23] = self.c[113] * x[9];
+        t[24] = self.c[114] * x[11];
+        t[25] = t[20] - t[21];
+        t[26] = t[19] + t[25];
+        t[27] = t[23] + t[24];
+        t[28] = t[22] + t[27];
+        t[29] = t[26] + t[28];
+        t[30] = self.c[6] * t[29];
+        t[31] = self.c[7] * x[10];
+        t[32] = self.c[115] * x[10];
+        t[33] = self.c[116] * x[11];
+        t[34] = 0.8 * s9;
+        t[35] = 0.6 * s11;
+        t[36] = self.c[117] * x[9];
+        t[37] = s7 + t[31];
+        t[38] = t[32] - s3;
+        t[39] = t[37] + t[38];
+        t[40] = t[33] - t[34];
+        t[41] = t[36] - t[35];
+        t[42] = t[40] + t[41];
+        t[43] = t[39] + t[42];
+        t[44] = self.c[8] * t[43];
+        t[45] = t[30] + t[44];
+        t[46] = t[18] + t[45];
+        t[47] = self.c[2] * x[11];
+        t[48] = self.c[112] * x[9];
+        t[49] = self.c[118] * x[11];
+        t[50] = 0.48 * s9;
+        t[51] = 0.64 * s11;
+        t[52] = self.c[119] * x[10];
+        t[53] = t[48] + t[49];
+        t[54] = t[47] + t[53];
+        t[55] = t[52] - t[51];
+        t[56] = t[50] + t[55];
+        t[57] = t[54] + t[56];
+        t[58] = self.c[0] * t[57];
+        t[59] = self.c[3] * x[9];
+        t[60] = self.c[120] * x[11];
+        t[61] = t[59] + t[60];
+        t[62] = self.c[6] * t[61];
+        t[63] = self.c[7] * x[9];
+        t[64] = self.c[4] * x[11];
+        t[65] = 0.36 * s9;
+        t[66] = 0.48 * s11;
+        t[67] = self.c[121] * x[10];
+        t[68] = self.c[115] * x[9];
+        t[69] = s1 + t[63];
+        t[70] = t[64] - s5;
+        t[71] = t[69] + t[70];
+        t[72] = t[65] - t[66];
+        t[73] = t[67] + t[68];
+        t[74] = t[72] + t[73];
+        t[75] = t[71] + t[74];
+        t[76] = self.c[8] * t[75];
+        t[77] = t[62] + t[76];
+        t[78] = t[58] + t[77];
+        t[79] = self.c[1] * x[9];
+        t[80] = self.c[2] * x[10];
+        t[81] = 0.8 * s9;
+        t[82] = 0.6 * s11;
+        t[83] = self.c[122] * x[11];
+        t[84] = self.c[118] * x[10];
+        t[85] = s3 + t[79];
+        t[86] = t[80] - s7;
+        t[87] = t[85] + t[86];
+        t[88] = t[81] + t[82];
+        t[89] = t[83] + t[84];
+        t[90] = t[88] + t[89];
+        t[91] = t[87] + t[90];
+        t[92] = self.c[0] * t[91];
+        t[93] = self.c[5] * x[9];
+        t[94] = self.c[114] * x[9];
+        t[95] = self.c[120] * x[10];
+        t[96] = 0.36 * s9;
+        t[97] = 0.48 * s11;
+        t[98] = self.c[123] * x[11];
+        t[99] = s5 + t[93];
+        t[100] = t[94] - s1;
+        t[101] = t[99] + t[100];
+        t[102] = t[95] - t[96];
+        t[103] = t[97] + t[98];
+        t[104] = t[102] + t[103];
+        t[105] = t[101] + t[104];
+        t[106] = self.c[6] * t[105];
+        t[107] = self.c[4] * x[10];
+        t[108] = self.c[116] * x[9];
+        t[109] = t[107] + t[108];
+        t[110] = self.c[8] * t[109];
+        t[111] = t[106] + t[110];
+        t[112] = t[92] + t[111];
+        t[113] = self.c[13] * x[11];
+        t[114] = self.c[8] * x[10];
+        t[115] = t[113] + t[114];
+        t[116] = self.c[0] * x[11];
+        t[117] = self.c[14] * x[9];
+        t[118] = t[116] + t[117];
+        t[119] = self.c[6] * x[11];
+        t[120] = self.c[14] * x[10];
+        t[121] = t[119] + t[120];
+        t[122] = self.c[8] * x[9];
+        t[123] = self.c[12] * x[11];
+        t[124] = t[122] + t[123];
+        t[125] = 0.8 * x[11];
+        t[126] = 0.48 * x[10];
+        t[127] = t[125] + t[126];
+        t[128] = self.c[0] * t[127];
+        t[129] = 0.48 * x[9];
+        t[130] = 0.36 * x[11];
+        t[131] = t[129] + t[130];
+        t[132] = -t[131];
+        t[133] = self.c[6] * t[132];
+        t[134] = 0.36 * x[10];
+        t[135] = 0.8 * x[9];
+        t[136] = t[134] - t[135];
+        t[137] = self.c[8] * t[136];
+        t[138] = t[133] + t[137];
+        t[139] = t[128] + t[138];
+        t[140] = 0.6 * x[11];
+        t[141] = 0.64 * x[10];
+        t[142] = t[140] - t[141];
+        t[143] = self.c[0] * t[142];
+        t[144] = 0.64 * x[9];
+        t[145] = 0.48 * x[11];
+        t[146] = t[144] + t[145];
+        t[147] = self.c[6] * t[146];
+        t[148] = 0.48 * x[10];
+        t[149] = 0.6 * x[9];
+        t[150] = t[148] + t[149];
+        t[151] = -t[150];
+        t[152] = self.c[8] * t[151];
+        t[153] = t[147] + t[152];
+        t[154] = t[143] + t[153];
+        t[155] = self.c[6] * t[17];
+        t[156] = self.c[9] * t[29];
+        t[157] = self.c[10] * t[43];
+        t[158] = t[156] + t[157];
+        t[159] = t[155] + t[158];
+        t[160] = self.c[6] * t[57];
+        t[161] = self.c[9] * t[61];
+        t[162] = self.c[10] * t[75];
+        t[163] = t[161] + t[162];
+        t[164] = t[160] + t[163];
+        t[165] = self.c[6] * t[91];
+        t[166] = self.c[9] * t[105];
+        t[167] = self.c[10] * t[109];
+        t[168] = t[166] + t[167];
+        t[169] = t[165] + t[168];
+        t[170] = self.c[15] * x[11];
+        t[171] = self.c[10] * x[10];
+        t[172] = t[170] + t[171];
+        t[173] = self.c[6] * x[11];
+        t[174] = self.c[16] * x[9];
+        t[175] = t[173] + t[174];
+        t[176] = self.c[9] * x[11];
+        t[177] = self.c[16] * x[10];
+        t[178] = t[176] + t[177];
+        t[179] = self.c[13] * x[11];
+        t[180] = self.c[10] * x[9];
+        t[181] = t[179] + t[180];
+        t[182] = self.c[6] * t[127];
+        t[183] = self.c[9] * t[132];
+        t[184] = self.c[10] * t[136];
+        t[185] = t[183] + t[184];
+        t[186] = t[182] + t[185];
+        t[187] = self.c[6] * t[142];
+        t[188] = self.c[9] * t[146];
+        t[189] = self.c[10] * t[151];
+        t[190] = t[188] + t[189];
+        t[191] = t[187] + t[190];
+        t[192] = self.c[8] * t[17];
+        t[193] = self.c[10] * t[29];
+        t[194] = self.c[11] * t[43];
+        t[195] = t[193] + t[194];
+        t[196] = t[192] + t[195];
+        t[197] = self.c[8] * t[57];
+        t[198] = self.c[10] * t[61];
+        t[199] = self.c[11] * t[75];
+        t[200] = t[198] + t[199];
+        t[201] = t[197] + t[200];
+        t[202] = self.c[8] * t[91];
+        t[203] = self.c[10] * t[105];
+        t[204] = self.c[11] * t[109];
+        t[205] = t[203] + t[204];
+        t[206] = t[202] + t[205];
+        t[207] = self.c[16] * x[11];
+        t[208] = self.c[11] * x[10];
+        t[209] = t[207] + t[208];
+        t[210] = self.c[8] * x[11];
+        t[211] = self.c[124] * x[9];
+        t[212] = t[210] + t[211];
+        t[213] = self.c[10] * x[11];
+        t[214] = self.c[124] * x[10];
+        t[215] = t[213] + t[214];
+        t[216] = self.c[11] * x[9];
+        t[217] = self.c[14] * x[11];
+        t[218] = t[216] + t[217];
+        t[219] = self.c[8] * t[127];
+        t[220] = self.c[10] * t[132];
+        t[221] = self.c[11] * t[136];
+        t[222] = t[220] + t[221];
+        t[223] = t[219] + t[222];
+        t[224] = self.c[8] * t[142];
+        t[225] = self.c[10] * t[146];
+        t[226] = self.c[11] * t[151];
+        t[227] = t[225] + t[226];
+        t[228] = t[224] + t[227];
+        t[229] = self.c[12] * t[17];
+        t[230] = self.c[13] * t[29];
+        t[231] = self.c[14] * t[43];
+        t[232] = t[230] + t[231];
+        t[233] = t[229] + t[232];
+        t[234] = self.c[12] * t[57];
+        t[235] = self.c[13] * t[61];
+        t[236] = self.c[14] * t[75];
+        t[237] = t[235] + t[236];
+        t[238] = t[234] + t[237];
+        t[239] = self.c[12] * t[91];
+        t[240] = self.c[13] * t[105];
+        t[241] = self.c[14] * t[109];
+        t[242] = t[240] + t[241];
+        t[243] = t[239] + t[242];
+        t[244] = self.c[12] * t[127];
+        t[245] = self.c[13] * t[132];
+        t[246] = self.c[14] * t[136];
+        t[247] = t[245] + t[246];
+        t[248] = t[244] + t[247];
+        t[249] = self.c[12] * t[142];
+        t[250] = self.c[13] * t[146];
+        t[251] = self.c[14] * t[151];
+        t[252] = t[250] + t[251];
+        t[253] = t[249] + t[252];
+        t[254] = self.c[13] * t[17];
+        t[255] = self.c[15] * t[29];
+        t[256] = self.c[16] * t[43];
+        t[257] = t[255] + t[256];
+        t[258] = t[254] + t[257];
+        t[259] = self.c[13] * t[57];
+        t[260] = self.c[15] * t[61];
+        t[261] = self.c[16] * t[75];
+        t[262] = t[260] + t[261];
+        t[263] = t[259] + t[262];
+        t[264] = self.c[13] * t[91];
+        t[265] = self.c[15] * t[105];
+        t[266] = self.c[16] * t[109];
+        t[267] = t[265] + t[266];
+        t[268] = t[264] + t[267];
+        t[269] = self.c[13] * t[127];
+        t[270] = self.c[15] * t[132];
+        t[271] = self.c[16] * t[136];
+        t[272] = t[270] + t[271];
+        t[273] = t[269] + t[272];
+        t[274] = self.c[13] * t[142];
+        t[275] = self.c[15] * t[146];
+        t[276] = self.c[16] * t[151];
+        t[277] = t[275] + t[276];
+        t[278] = t[274] + t[277];
+        t[279] = self.c[17] * t[17];
+        t[280] = self.c[18] * t[29];
+        t[281] = self.c[19] * t[43];
+        t[282] = self.c[20] * t[17];
+        t[283] = self.c[21] * t[29];
+        t[284] = self.c[22] * t[43];
+        t[285] = self.c[23] * t[17];
+        t[286] = self.c[24] * t[29];
+        t[287] = self.c[25] * t[43];
+        t[288] = t[279] + t[280];
+        t[289] = t[281] + t[282];
+        t[290] = t[288] + t[289];
+        t[291] = t[283] + t[284];
+        t[292] = t[286] + t[287];
+        t[293] = t[285] + t[292];
+        t[294] = t[291] + t[293];
+        t[295] = t[290] + t[294];
+        t[296] = self.c[17] * t[57];
+        t[297] = self.c[18] * t[61];
+        t[298] = self.c[19] * t[75];
+        t[299] = self.c[20] * t[57];
+        t[300] = self.c[21] * t[61];
+        t[301] = self.c[22] * t[75];
+        t[302] = self.c[23] * t[57];
+        t[303] = self.c[24] * t[61];
+        t[304] = self.c[25] * t[75];
+        t[305] = t[296] + t[297];
+        t[306] = t[298] + t[299];
+        t[307] = t[305] + t[306];
+        t[308] = t[300] + t[301];
+        t[309] = t[303] + t[304];
+        t[310] = t[302] + t[309];
+        t[311] = t[308] + t[310];
+        t[312] = t[307] + t[311];
+        t[313] = self.c[17] * t[91];
+        t[314] = self.c[18] * t[105];
+        t[315] = self.c[19] * t[109];
+        t[316] = self.c[20] * t[91];
+        t[317] = self.c[21] * t[105];
+        t[318] = self.c[22] * t[109];
+        t[319] = self.c[23] * t[91];
+        t[320] = self.c[24] * t[105];
+        t[321] = self.c[25] * t[109];
+        t[322] = t[313] + t[314];
+        t[323] = t[315] + t[316];
+        t[324] = t[322] + t[323];
+        t[325] = t[317] + t[318];
+        t[326] = t[320] + t[321];
+        t[327] = t[319] + t[326];
+        t[328] = t[325] + t[327];
+        t[329] = t[324] + t[328];
+        t[330] = self.c[125] * x[11];
+        t[331] = self.c[19] * x[10];
+        t[332] = self.c[126] * x[11];
+        t[333] = self.c[22] * x[10];
+        t[334] = self.c[127] * x[11];
+        t[335] = self.c[25] * x[10];
+        t[336] = t[331] + t[332];
+        t[337] = t[330] + t[336];
+        t[338] = t[334] + t[335];
+        t[339] = t[333] + t[338];
+        t[340] = t[337] + t[339];
+        t[341] = self.c[17] * x[11];
+        t[342] = self.c[128] * x[9];
+        t[343] = self.c[20] * x[11];
+        t[344] = self.c[129] * x[9];
+        t[345] = self.c[23] * x[11];
+        t[346] = self.c[130] * x[9];
+        t[347] = t[342] + t[343];
+        t[348] = t[341] + t[347];
+        t[349] = t[345] + t[346];
+        t[350] = t[344] + t[349];
+        t[351] = t[348] + t[350];
+        t[352] = self.c[18] * x[11];
+        t[353] = self.c[128] * x[10];
+        t[354] = self.c[21] * x[11];
+        t[355] = self.c[129] * x[10];
+        t[356] = self.c[24] * x[11];
+        t[357] = self.c[130] * x[10];
+        t[358] = t[353] + t[354];
+        t[359] = t[352] + t[358];
+        t[360] = t[356] + t[357];
+        t[361] = t[355] + t[360];
+        t[362] = t[359] + t[361];
+        t[363] = self.c[131] * x[11];
+        t[364] = self.c[19] * x[9];
+        t[365] = self.c[132] * x[11];
+        t[366] = self.c[22] * x[9];
+        t[367] = self.c[133] * x[11];
+        t[368] = self.c[25] * x[9];
+        t[369] = t[364] + t[365];
+        t[370] = t[363] + t[369];
+        t[371] = t[367] + t[368];
+        t[372] = t[366] + t[371];
+        t[373] = t[370] + t[372];
+        t[374] = self.c[17] * t[127];
+        t[375] = self.c[18] * t[132];
+        t[376] = self.c[19] * t[136];
+        t[377] = self.c[20] * t[127];
+        t[378] = self.c[21] * t[132];
+        t[379] = self.c[22] * t[136];
+        t[380] = self.c[23] * t[127];
+        t[381] = self.c[24] * t[132];
+        t[382] = self.c[25] * t[136];
+        t[383] = t[374] + t[375];
+        t[384] = t[376] + t[377];
+        t[385] = t[383] + t[384];
+        t[386] = t[378] + t[379];
+        t[387] = t[381] + t[382];
+        t[388] = t[380] + t[387];
+        t[389] = t[386] + t[388];
+        t[390] = t[385] + t[389];
+        t[391] = self.c[17] * t[142];
+        t[392] = self.c[18] * t[146];
+        t[393] = self.c[19] * t[151];
+        t[394] = self.c[20] * t[142];
+        t[395] = self.c[21] * t[146];
+        t[396] = self.c[22] * t[151];
+        t[397] = self.c[23] * t[142];
+        t[398] = self.c[24] * t[146];
+        t[399] = self.c[25] * t[151];
+        t[400] = t[391] + t[392];
+        t[401] = t[393] + t[394];
+        t[402] = t[400] + t[401];
+        t[403] = t[395] + t[396];
+        t[404] = t[398] + t[399];
+        t[405] = t[397] + t[404];
+        t[406] = t[403] + t[405];
+        t[407] = t[402] + t[406];
+        t[408] = self.c[26] * t[17];
+        t[409] = self.c[27] * t[29];
+        t[410] = self.c[23] * t[43];
+        t[411] = self.c[28] * t[17];
+        t[412] = self.c[29] * t[29];
+        t[413] = self.c[30] * t[43];
+        t[414] = self.c[31] * t[17];
+        t[415] = self.c[32] * t[29];
+        t[416] = self.c[33] * t[43];
+        t[417] = t[408] + t[409];
+        t[418] = t[410] + t[411];
+        t[419] = t[417] + t[418];
+        t[420] = t[412] + t[413];
+        t[421] = t[415] + t[416];
+        t[422] = t[414] + t[421];
+        t[423] = t[420] + t[422];
+        t[424] = t[419] + t[423];
+        t[425] = self.c[26] * t[57];
+        t[426] = self.c[27] * t[61];
+        t[427] = self.c[23] * t[75];
+        t[428] = self.c[28] * t[57];
+        t[429] = self.c[29] * t[61];
+        t[430] = self.c[30] * t[75];
+        t[431] = self.c[31] * t[57];
+        t[432] = self.c[32] * t[61];
+        t[433] = self.c[33] * t[75];
+        t[434] = t[425] + t[426];
+        t[435] = t[427] + t[428];
+        t[436] = t[434] + t[435];
+        t[437] = t[429] + t[430];
+        t[438] = t[432] + t[433];
+        t[439] = t[431] + t[438];
+        t[440] = t[437] + t[439];
+        t[441] = t[436] + t[440];
+        t[442] = self.c[26] * t[91];
+        t[443] = self.c[27] * t[105];
+        t[444] = self.c[23] * t[109];
+        t[445] = self.c[28] * t[91];
+        t[446] = self.c[29] * t[105];
+        t[447] = self.c[30] * t[109];
+        t[448] = self.c[31] * t[91];
+        t[449] = self.c[32] * t[105];
+        t[450] = self.c[33] * t[109];
+        t[451] = t[442] + t[443];
+        t[452] = t[444] + t[445];
+        t[453] = t[451] + t[452];
+        t[454] = t[446] + t[447];
+        t[455] = t[449] + t[450];
+        t[456] = t[448] + t[455];
+        t[457] = t[454] + t[456];
+        t[458] = t[453] + t[457];
+        t[459] = self.c[134] * x[11];
+        t[460] = self.c[23] * x[10];
+        t[461] = self.c[135] * x[11];
+        t[462] = self.c[30] * x[10];
+        t[463] = self.c[136] * x[11];
+        t[464] = self.c[33] * x[10];
+        t[465] = t[460] + t[461];
+        t[466] = t[459] + t[465];
+        t[467] = t[463] + t[464];
+        t[468] = t[462] + t[467];
+        t[469] = t[466] + t[468];
+        t[470] = self.c[26] * x[11];
+        t[471] = self.c[133] * x[9];
+        t[472] = self.c[28] * x[11];
+        t[473] = self.c[137] * x[9];
+        t[474] = self.c[31] * x[11];
+        t[475] = self.c[138] * x[9];
+        t[476] = t[471] + t[472];
+        t[477] = t[470] + t[476];
+        t[478] = t[474] + t[475];
+        t[479] = t[473] + t[478];
+        t[480] = t[477] + t[479];
+        t[481] = self.c[27] * x[11];
+        t[482] = self.c[133] * x[10];
+        t[483] = self.c[29] * x[11];
+        t[484] = self.c[137] * x[10];
+        t[485] = self.c[32] * x[11];
+        t[486] = self.c[138] * x[10];
+        t[487] = t[482] + t[483];
+        t[488] = t[481] + t[487];
+        t[489] = t[485] + t[486];
+        t[490] = t[484] + t[489];
+        t[491] = t[488] + t[490];
+        t[492] = self.c[139] * x[11];
+        t[493] = self.c[23] * x[9];
+        t[494] = self.c[140] * x[11];
+        t[495] = self.c[30] * x[9];
+        t[496] = self.c[141] * x[11];
+        t[497] = self.c[33] * x[9];
+        t[498] = t[493] + t[494];
+        t[499] = t[492] + t[498];
+        t[500] = t[496] + t[497];
+        t[501] = t[495] + t[500];
+        t[502] = t[499] + t[501];
+        t[503] = self.c[26] * t[127];
+        t[504] = self.c[27] * t[132];
+        t[505] = self.c[23] * t[136];
+        t[506] = self.c[28] * t[127];
+        t[507] = self.c[29] * t[132];
+        t[508] = self.c[30] * t[136];
+        t[509] = self.c[31] * t[127];
+        t[510] = self.c[32] * t[132];
+        t[511] = self.c[33] * t[136];
+        t[512] = t[503] + t[504];
+        t[513] = t[505] + t[506];
+        t[514] = t[512] + t[513];
+        t[515] = t[507] + t[508];
+        t[516] = t[510] + t[511];
+        t[517] = t[509] + t[516];
+        t[518] = t[515] + t[517];
+        t[519] = t[514] + t[518];
+        t[520] = self.c[26] * t[142];
+        t[521] = self.c[27] * t[146];
+        t[522] = self.c[23] * t[151];
+        t[523] = self.c[28] * t[142];
+        t[524] = self.c[29] * t[146];
+        t[525] = self.c[30] * t[151];
+        t[526] = self.c[31] * t[142];
+        t[527] = self.c[32] * t[146];
+        t[528] = self.c[33] * t[151];
+        t[529] = t[520] + t[521];
+        t[530] = t[522] + t[523];
+        t[531] = t[529] + t[530];
+        t[532] = t[524] + t[525];
+        t[533] = t[527] + t[528];
+        t[534] = t[526] + t[533];
+        t[535] = t[532] + t[534];
+        t[536] = t[531] + t[535];
+        for row in jac.iter_mut() {
+            *row = [0.0; DIM];
+        }
+        let mut rv = [[0.0f64; DIM]; 6];
+        jac[0][1] = x[11];
+        jac[0][2] = t[0];
+        jac[0][10] = t[1];
+        jac[0][11] = x[1];
+        jac[1][0] = t[2];
+        jac[1][2] = x[9];
+        jac[1][9] = x[2];
+        jac[1][11] = t[3];
+        jac[2][0] = x[10];
+        jac[2][1] = t[4];
+        jac[2][9] = t[5];
+        jac[2][10] = t[6];
+        jac[3][4] = x[11];
+        jac[3][5] = t[0];
+        jac[3][10] = t[7];
+        jac[3][11] = t[8];
+        jac[4][3] = t[2];
+        jac[4][5] = x[9];
+        jac[4][9] = x[5];
+        jac[4][11] = t[9];
+        jac[5][3] = x[10];
+        jac[5][4] = t[4];
+        jac[5][9] = t[10];
+        jac[5][10] = x[3];
+        jac[6][7] = x[11];
+        jac[6][8] = t[0];
+        jac[6][10] = t[11];
+        jac[6][11] = x[7];
+        jac[7][6] = t[2];
+        jac[7][8] = x[9];
+        jac[7][9] = t[12];
+        jac[7][11] = t[13];
+        jac[8][6] = x[10];
+        jac[8][7] = t[4];
+        jac[8][9] = t[14];
+        jac[8][10] = x[6];
+        jac[9][9] = t[46];
+        jac[9][10] = t[78];
+        jac[9][11] = t[112];
+        {
+            let d = self.c[0];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[115];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[9][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    jac[9][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[118];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[9][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    jac[9][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[12];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[121];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[9][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    jac[9][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[124];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[9][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    jac[9][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[53];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[139];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[9][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[54];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[9][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    jac[9][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[154];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[9][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    jac[9][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
+                }
+            }
+        }
+        jac[10][9] = t[159];
+        jac[10][10] = t[164];
+        jac[10][11] = t[169];
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[172];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[10][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[9];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    jac[10][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[175];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[10][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    jac[10][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[178];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[10][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[15];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    jac[10][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[181];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[10][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    jac[10][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[63];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[186];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[10][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[64];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[10][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    jac[10][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[191];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[10][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    jac[10][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
+                }
+            }
+        }
+        jac[11][9] = t[196];
+        jac[11][10] = t[201];
+        jac[11][11] = t[206];
+        {
+            let d = self.c[8];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[209];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[11][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[10];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    jac[11][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[212];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    jac[11][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    jac[11][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[14];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[215];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[11][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[16];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    jac[11][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[218];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    jac[11][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    jac[11][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[72];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[223];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[11][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[73];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[11][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    jac[11][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[228];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    jac[11][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    jac[11][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[0][9] = t[46];
+        rv[0][10] = t[78];
+        rv[0][11] = t[112];
+        {
+            let d = self.c[0];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[115];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[0][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[0][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[118];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[0][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[0][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[12];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[121];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[0][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[0][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[124];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[0][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[0][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[53];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[139];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[0][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[54];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[0][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[0][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[154];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[0][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[0][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[1][9] = t[159];
+        rv[1][10] = t[164];
+        rv[1][11] = t[169];
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[172];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[1][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[9];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[1][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[175];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[1][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[1][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[178];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[1][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[15];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[1][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[181];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[1][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[1][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[63];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[186];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[1][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[64];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[1][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[1][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[191];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[1][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[1][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[2][9] = t[233];
+        rv[2][10] = t[238];
+        rv[2][11] = t[243];
+        {
+            let d = self.c[12];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[121];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[2][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[2][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[124];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[2][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[2][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[0];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[115];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[2][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[2][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[118];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[2][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[2][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[81];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[248];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[2][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[82];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[2][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[2][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[253];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[2][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[2][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[3][9] = t[258];
+        rv[3][10] = t[263];
+        rv[3][11] = t[268];
+        {
+            let d = self.c[13];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[178];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[3][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[15];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[3][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[181];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[3][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[3][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[6];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[172];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[3][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[9];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[3][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[175];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[3][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[3][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[89];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[273];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[3][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[90];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[3][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[3][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[278];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[3][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[3][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[4][9] = t[295];
+        rv[4][10] = t[312];
+        rv[4][11] = t[329];
+        {
+            let d = self.c[53];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[340];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[4][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[63];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[4][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[351];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[4][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[4][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[81];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[362];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[4][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[89];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[4][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[373];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[4][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[4][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[100];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[390];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[4][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[101];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[4][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[4][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[407];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[4][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[4][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
+                }
+            }
+        }
+        rv[5][9] = t[424];
+        rv[5][10] = t[441];
+        rv[5][11] = t[458];
+        {
+            let d = self.c[54];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[469];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[5][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[64];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[5][12 + k] += d * self.elastic[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[480];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 0 + r * 12 + j;
+                    rv[5][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 6 + r * 12 + j * 2;
+                    rv[5][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[82];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[491];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[5][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[90];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[5][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[502];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 36 + r * 12 + j;
+                    rv[5][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 42 + r * 12 + j * 2;
+                    rv[5][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[101];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = t[519];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[5][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
+                }
+            }
+        }
+        {
+            let d = self.c[111];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[5][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[5][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                }
+            }
+        }
+        {
+            let d = t[536];
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 72 + r * 12 + j;
+                    rv[5][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 78 + r * 12 + j * 2;
+                    rv[5][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
+                }
+            }
+        }
+        for k in 0..MODES {
+            jac[12 + k][12 + MODES + k] = 1.0;
+        }
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 0 + r * 12 + j;
+                let t = 0 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 6 + r * 12 + j * 2;
+                let t = 18 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[1][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 7 + r * 12 + j * 2;
+                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 36 + r * 12 + j;
+                let t = 27 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 42 + r * 12 + j * 2;
+                let t = 45 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[3][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 43 + r * 12 + j * 2;
+                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 72 + r * 12 + j;
+                let t = 54 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[4][i] + g1 * rv[5][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 78 + r * 12 + j * 2;
+                let t = 72 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..DIM {
+                    row[i] = -(g0 * rv[5][i]);
+                }
+                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 79 + r * 12 + j * 2;
+                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+            }
+        }
+    }
+    /// Jacobian of the open loop `d Phi(X, f) / df`, written into `jac`.
+    pub fn rhs_jacobian_torque(
+        &self,
+        x: &[f64; DIM],
+        f: &[f64; 3],
+        jac: &mut [[f64; 3]; DIM],
+    ) {
+        let _ = f;
+        let (q, qdot) = x[12..].split_at(MODES);
+        let _ = (q, qdot);
+        for row in jac.iter_mut() {
+            *row = [0.0; 3];
+        }
+        let mut rv = [[0.0f64; 3]; 6];
+        jac[9][0] = self.c[0];
+        jac[9][1] = self.c[6];
+        jac[9][2] = self.c[8];
+        jac[10][0] = self.c[6];
+        jac[10][1] = self.c[9];
+        jac[10][2] = self.c[10];
+        jac[11][0] = self.c[8];
+        jac[11][1] = self.c[10];
+        jac[11][2] = self.c[11];
+        rv[0][0] = self.c[0];
+        rv[0][1] = self.c[6];
+        rv[0][2] = self.c[8];
+        rv[1][0] = self.c[6];
+        rv[1][1] = self.c[9];
+        rv[1][2] = self.c[10];
+        rv[2][0] = self.c[12];
+        rv[2][1] = self.c[13];
+        rv[2][2] = self.c[14];
+        rv[3][0] = self.c[13];
+        rv[3][1] = self.c[15];
+        rv[3][2] = self.c[16];
+        rv[4][0] = self.c[53];
+        rv[4][1] = self.c[63];
+        rv[4][2] = self.c[72];
+        rv[5][0] = self.c[54];
+        rv[5][1] = self.c[64];
+        rv[5][2] = self.c[73];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 0 + r * 12 + j;
+                let t = 0 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..3 {
+                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 6 + r * 12 + j * 2;
+                let t = 18 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..3 {
+                    row[i] = -(g0 * rv[1][i]);
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 36 + r * 12 + j;
+                let t = 27 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..3 {
+                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 42 + r * 12 + j * 2;
+                let t = 45 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..3 {
+                    row[i] = -(g0 * rv[3][i]);
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 72 + r * 12 + j;
+                let t = 54 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..3 {
+                    row[i] = -(g0 * rv[4][i] + g1 * rv[5][i]);
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 78 + r * 12 + j * 2;
+                let t = 72 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..3 {
+                    row[i] = -(g0 * rv[5][i]);
+                }
+            }
+        }
     }
 }

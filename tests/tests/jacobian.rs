@@ -185,3 +185,114 @@ check_model!(
     specs::three_plates(),
     1e-12
 );
+
+/// The largest difference between two matrices, relative to the largest entry of either.
+fn worst_relative(generated: &[Vec<f64>], numeric: &[Vec<f64>]) -> f64 {
+    let scale = generated
+        .iter()
+        .chain(numeric)
+        .flatten()
+        .fold(1.0_f64, |m, v| m.max(v.abs()));
+    generated
+        .iter()
+        .flatten()
+        .zip(numeric.iter().flatten())
+        .fold(0.0_f64, |m, (g, n)| m.max((g - n).abs()))
+        / scale
+}
+
+/// A `DIM x W` matrix on the heap, filled with NaN so that an entry left unwritten shows.
+fn heap_matrix<const W: usize, const D: usize>() -> Box<[[f64; W]; D]> {
+    vec![[f64::NAN; W]; D]
+        .into_boxed_slice()
+        .try_into()
+        .expect("D rows")
+}
+
+/// Table-form models: the Jacobians assembled from the core derivatives and the tables,
+/// every entry against central differences of the oracle (1e-6 of the largest entry, as
+/// above), and the rows of `dq/dt = qdot` exact.
+macro_rules! check_table_model {
+    ($test:ident, $module:ident, $spec:expr) => {
+        #[test]
+        fn $test() {
+            use generated::$module::{
+                DIM, Formulation as GenFormulation, JACOBIANS, Model, Params,
+            };
+            assert!(JACOBIANS);
+            let s: Spec = $spec;
+            let n = s.modal_count();
+            let mut r = Rng::new(0x2545_f491_4f6c_dd1d);
+            for (formulation, gen_formulation) in [
+                (Formulation::Paper, GenFormulation::Paper),
+                (Formulation::Consistent, GenFormulation::Consistent),
+            ] {
+                let params = Params {
+                    formulation: gen_formulation,
+                    ..Params::default()
+                };
+                let model = Model::new(&params).expect("model");
+                let oracle = oracle::Evaluator::new(&s, formulation, s.control.k, s.control.alpha)
+                    .expect("oracle");
+                let x = random_state(&mut r, n);
+                let f = [0, 1, 2].map(|_| r.uniform(-1.0, 1.0));
+                let xa: [f64; DIM] = x.clone().try_into().expect("DIM");
+                let rows = |m: &[[f64; DIM]]| -> Vec<Vec<f64>> { m.iter().map(|r| r.to_vec()).collect() };
+
+                let mut jac = heap_matrix::<DIM, DIM>();
+                model.closed_loop_jacobian(&xa, &mut jac);
+                let numeric = central(|y| oracle.closed_loop(y).expect("eval"), &x, DIM);
+                let err = worst_relative(&rows(&jac[..]), &numeric);
+                assert!(err <= 1e-6, "closed loop: {err:e}");
+                for k in 0..n {
+                    for j in 0..DIM {
+                        let want = if j == 12 + n + k { 1.0 } else { 0.0 };
+                        assert_eq!(jac[12 + k][j], want);
+                    }
+                }
+                let mut jac_x = heap_matrix::<DIM, DIM>();
+                model.rhs_jacobian_state(&xa, &f, &mut jac_x);
+                let numeric = central(|y| oracle.rhs(y, f).expect("eval"), &x, DIM);
+                let err_x = worst_relative(&rows(&jac_x[..]), &numeric);
+                assert!(err_x <= 1e-6, "rhs / dX: {err_x:e}");
+                let mut jac_f = heap_matrix::<3, DIM>();
+                model.rhs_jacobian_torque(&xa, &f, &mut jac_f);
+                // Phi is linear in f: a unit step has no truncation error and keeps the
+                // rounding of the differences (eps |Phi| / h, large with the stiff high modes)
+                // far below the entries of d Phi / df.
+                let mut numeric = vec![vec![0.0; 3]; DIM];
+                for j in 0..3 {
+                    let (mut plus, mut minus) = (f, f);
+                    plus[j] += 1.0;
+                    minus[j] -= 1.0;
+                    let (p, m) = (oracle.rhs(&x, plus).expect("eval"), oracle.rhs(&x, minus).expect("eval"));
+                    for i in 0..DIM {
+                        numeric[i][j] = (p[i] - m[i]) / 2.0;
+                    }
+                }
+                let generated: Vec<Vec<f64>> = jac_f.iter().map(|r| r.to_vec()).collect();
+                let err_f = worst_relative(&generated, &numeric);
+                assert!(err_f <= 1e-6, "rhs / df: {err_f:e}");
+                for row in jac_f.iter().take(9) {
+                    assert_eq!(row, &[0.0; 3]);
+                }
+                eprintln!(
+                    "{} ({}): worst relative difference: closed loop {err:.1e}, rhs/dX {err_x:.1e}, rhs/df {err_f:.1e}",
+                    stringify!($module),
+                    formulation.as_str()
+                );
+            }
+        }
+    };
+}
+
+check_table_model!(
+    paper_10x10_jacobians_match_the_oracle,
+    paper_10x10,
+    specs::paper_10x10()
+);
+check_table_model!(
+    three_plates_6x6_jacobians_match_the_oracle,
+    three_plates_6x6,
+    specs::three_plates_6x6()
+);

@@ -20,6 +20,7 @@ use crate::Failure;
 use crate::scratch;
 use crate::spec::load_spec;
 use crate::workspace;
+use derive::modal::Form;
 use model_spec::{Formulation, Spec};
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -49,6 +50,44 @@ pub struct Args {
     /// `-march=native` in the CasADi comparison.
     #[arg(long)]
     pub native: bool,
+    /// Which form of the emitted code to time: `straight`, `tables`, `both`, or `auto` (the
+    /// one `cargo xtask gen` picks for the grid).
+    #[arg(long, default_value = "both", value_parser = parse_forms)]
+    pub form: Forms,
+    /// Skip the compile-time measurement (`rustc -O` on the emitted module alone).
+    #[arg(long)]
+    pub no_compile_time: bool,
+}
+
+/// The forms to time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Forms {
+    /// The form the generator picks for the grid.
+    Auto,
+    /// One form.
+    One(Form),
+    /// Both forms.
+    Both,
+}
+
+impl Forms {
+    fn for_spec(self, spec: &Spec) -> Vec<Form> {
+        match self {
+            Forms::Auto => vec![Form::for_modes(spec.modal_count())],
+            Forms::One(f) => vec![f],
+            Forms::Both => vec![Form::StraightLine, Form::Tables],
+        }
+    }
+}
+
+fn parse_forms(text: &str) -> Result<Forms, String> {
+    match text {
+        "auto" => Ok(Forms::Auto),
+        "both" => Ok(Forms::Both),
+        other => Form::parse(other).map(Forms::One).map_err(|_| {
+            format!("expected `auto`, `both`, `straight` or `tables`, found `{other}`")
+        }),
+    }
 }
 
 fn parse_formulation(text: &str) -> Result<Formulation, String> {
@@ -114,7 +153,26 @@ fn median(values: &[f64]) -> f64 {
 
 /// `main.rs` of the scratch runner: reads the state (whitespace-separated numbers) from
 /// stdin, the formulation and the batch settings from its arguments, prints one JSON object.
-fn runner_main() -> String {
+fn runner_main(with_baked: bool) -> String {
+    // `Baked` exists in the straight-line form only.
+    let (baked_branch, baked_end) = if with_baked {
+        (
+            r#"if std::env::args().nth(4).as_deref() == Some("baked") {
+        measure(
+            || {
+                model::Baked.closed_loop_into(black_box(&x), &mut dx);
+                black_box(&mut dx);
+            },
+            batches,
+            min_batch_ns,
+        )
+    } else {
+        "#,
+            "}",
+        )
+    } else {
+        ("", "")
+    };
     format!(
         r#"//! Benchmark runner written by `cargo xtask bench`: times `closed_loop_into` of the
 //! generated model in `model.rs`. Arguments: formulation, batches, minimum batch length (ns);
@@ -146,17 +204,7 @@ fn main() {{
     // black_box on the input and the output: the call cannot be hoisted out of the loop
     // nor its result discarded.
     // `baked`: the same functions with the spec's default constants as literals.
-    let (size, per_call) = if args.get(4).map(String::as_str) == Some("baked") {{
-        measure(
-            || {{
-                model::Baked.closed_loop_into(black_box(&x), &mut dx);
-                black_box(&mut dx);
-            }},
-            batches,
-            min_batch_ns,
-        )
-    }} else {{
-        measure(
+    let (size, per_call) = {baked_branch}measure(
             || {{
                 m.closed_loop_into(black_box(&x), &mut dx);
                 black_box(&mut dx);
@@ -164,7 +212,7 @@ fn main() {{
             batches,
             min_batch_ns,
         )
-    }};
+    {baked_end};
     let out = m.closed_loop(&x);
     let list = |v: &[f64]| v.iter().map(|a| format!("{{a:e}}")).collect::<Vec<_>>().join(",");
     println!(
@@ -240,6 +288,10 @@ pub fn bench_state(n: usize) -> Vec<f64> {
 /// One measurement.
 struct Record {
     modes: [u32; 2],
+    /// The form of the generated code (`None` for the evaluator).
+    form: Option<Form>,
+    /// Seconds of `rustc -O` on the emitted module alone (generated engine only).
+    compile_s: Option<f64>,
     engine: &'static str,
     modal: usize,
     ns_per_call: f64,
@@ -248,15 +300,42 @@ struct Record {
     flops: Option<u64>,
 }
 
-/// Reads `additions + multiplications` of `closed_loop` from a report's operation table.
-fn closed_loop_flops(report: &str) -> Option<u64> {
-    let line = report
-        .lines()
-        .find(|l| l.starts_with("| `closed_loop` |"))?;
-    let cells: Vec<&str> = line.split('|').map(str::trim).collect();
-    let adds: u64 = cells.get(2)?.parse().ok()?;
-    let muls: u64 = cells.get(3)?.parse().ok()?;
-    Some(adds + muls)
+/// Seconds that `rustc -O --edition 2024 --crate-type=lib` takes for the emitted module alone,
+/// from scratch (a fresh output directory each time).
+fn compile_seconds(spec: &Spec, form: Form) -> Result<f64, Failure> {
+    let files = derive::generate_as(spec, form, "cargo xtask bench")
+        .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", spec.name)))?;
+    let dir = workspace::root()
+        .join("target/scratch/compile-time")
+        .join(format!("{}-{}", spec.name, form.as_str()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let source = dir.join("model.rs");
+    workspace::write_atomically(&source, &files.module)?;
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let started = Instant::now();
+    let status = Command::new(&rustc)
+        .args([
+            "-O",
+            "--edition",
+            "2024",
+            "--crate-type=lib",
+            "--crate-name",
+            "model",
+        ])
+        .arg(&source)
+        .arg("--out-dir")
+        .arg(&dir)
+        .stderr(Stdio::null())
+        .status()
+        .map_err(|e| Failure::other(format!("cannot run {rustc}: {e}")))?;
+    let seconds = started.elapsed().as_secs_f64();
+    if !status.success() {
+        return Err(Failure::other(format!(
+            "rustc failed on the emitted module {}",
+            source.display()
+        )));
+    }
+    Ok(seconds)
 }
 
 fn grid(modes: [u32; 2]) -> String {
@@ -275,6 +354,7 @@ fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
 /// Builds and runs the scratch runner of one grid; returns the record and its output.
 fn time_generated(
     spec: &Spec,
+    form: Form,
     formulation: Formulation,
     state: &[f64],
     native: bool,
@@ -282,12 +362,8 @@ fn time_generated(
 ) -> Result<(Record, Vec<f64>), Failure> {
     let modes = spec.plates[0].modes;
     let started = Instant::now();
-    // The report is emitted again here only for its operation counts; the scratch build
-    // emits the module itself (and skips the rebuild when the text is unchanged).
-    let flops = derive::generate(spec, "cargo xtask bench")
-        .ok()
-        .and_then(|files| closed_loop_flops(&files.report));
-    let main = runner_main();
+    let flops = Some(derive::compile::compile_as(spec, form).closed_loop_flops() as u64);
+    let main = runner_main(form == Form::StraightLine);
     let binary = scratch::build(
         spec,
         &scratch::Runner {
@@ -295,11 +371,13 @@ fn time_generated(
             main: &main,
             dependencies: &[],
             rustflags: native.then_some("-C target-cpu=native"),
+            form: Some(form),
         },
     )?;
     eprintln!(
-        "  {}: generated and built in {:.1} s; timing",
+        "  {} ({}): generated and built in {:.1} s; timing",
         grid(modes),
+        form.as_str(),
         started.elapsed().as_secs_f64()
     );
     let mut child = Command::new(&binary)
@@ -343,6 +421,8 @@ fn time_generated(
     }
     let record = Record {
         modes,
+        form: Some(form),
+        compile_s: None,
         engine: if baked { "baked" } else { "generated" },
         modal: spec.modal_count(),
         ns_per_call: median(&per_call),
@@ -383,6 +463,8 @@ fn time_evaluator(
     );
     let record = Record {
         modes: spec.plates[0].modes,
+        form: None,
+        compile_s: None,
         engine: "evaluator",
         modal: spec.modal_count(),
         ns_per_call: median(&per_call),
@@ -417,28 +499,52 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             spec.modal_count(),
             spec.dim()
         );
-        let (generated, gen_out) = time_generated(&spec, formulation, &state, args.native, false)?;
-        records.push(generated);
-        if formulation == spec.formulation {
-            // `Baked` holds the spec's default formulation only.
-            let (baked, baked_out) = time_generated(&spec, formulation, &state, args.native, true)?;
-            if baked_out != gen_out {
-                return Err(Failure::other(format!(
-                    "Baked and Model disagree at {}: not benchmarking a wrong model",
-                    grid(modes)
-                )));
+        let mut outputs = Vec::new();
+        for form in args.form.for_spec(&spec) {
+            let compile_s = if args.no_compile_time {
+                None
+            } else {
+                eprintln!(
+                    "  {} ({}): rustc -O on the module alone",
+                    grid(modes),
+                    form.as_str()
+                );
+                Some(compile_seconds(&spec, form)?)
+            };
+            let (mut generated, gen_out) =
+                time_generated(&spec, form, formulation, &state, args.native, false)?;
+            generated.compile_s = compile_s;
+            records.push(generated);
+            if form == Form::StraightLine && formulation == spec.formulation {
+                // `Baked` holds the spec's default formulation only, in the straight-line form.
+                let (baked, baked_out) =
+                    time_generated(&spec, form, formulation, &state, args.native, true)?;
+                if baked_out != gen_out {
+                    return Err(Failure::other(format!(
+                        "Baked and Model disagree at {}: not benchmarking a wrong model",
+                        grid(modes)
+                    )));
+                }
+                records.push(baked);
             }
-            records.push(baked);
+            outputs.push((form, gen_out));
         }
         if !args.generated_only {
             let (evaluated, eval_out) = time_evaluator(&spec, formulation, &state)?;
-            let diff = relative_difference(&eval_out, &gen_out);
-            eprintln!("  {}: outputs agree to {diff:.1e} (relative)", grid(modes));
-            if diff.is_nan() || diff >= 1e-9 {
-                return Err(Failure::other(format!(
-                    "generated and evaluator disagree at {} by {diff:e}: not benchmarking a wrong model",
-                    grid(modes)
-                )));
+            for (form, gen_out) in &outputs {
+                let diff = relative_difference(&eval_out, gen_out);
+                eprintln!(
+                    "  {} ({}): outputs agree to {diff:.1e} (relative)",
+                    grid(modes),
+                    form.as_str()
+                );
+                if diff.is_nan() || diff >= 1e-9 {
+                    return Err(Failure::other(format!(
+                        "generated ({}) and evaluator disagree at {} by {diff:e}: not benchmarking a wrong model",
+                        form.as_str(),
+                        grid(modes)
+                    )));
+                }
             }
             records.push(evaluated);
         }
@@ -465,6 +571,12 @@ fn json(records: &[Record]) -> String {
             if let Some(f) = r.flops {
                 v["adds_plus_muls"] = f.into();
             }
+            if let Some(f) = r.form {
+                v["form"] = f.as_str().into();
+            }
+            if let Some(c) = r.compile_s {
+                v["compile_s"] = c.into();
+            }
             v
         })
         .collect();
@@ -481,9 +593,11 @@ fn table(records: &[Record], formulation: Formulation, name: &str) -> String {
     );
     let _ = writeln!(
         s,
-        "{:>7} {:>5} {:>14} {:>10} {:>14} {:>9} {:>10} {:>9} {:>9}",
+        "{:>7} {:>5} {:>9} {:>10} {:>14} {:>10} {:>14} {:>9} {:>10} {:>9} {:>9}",
         "modes",
         "N",
+        "form",
+        "compile s",
         "generated ns",
         "baked ns",
         "evaluator ns",
@@ -492,21 +606,25 @@ fn table(records: &[Record], formulation: Formulation, name: &str) -> String {
         "flops",
         "flops/ns"
     );
-    let mut grids: Vec<[u32; 2]> = records.iter().map(|r| r.modes).collect();
-    grids.dedup();
-    for g in grids {
-        let find = |engine: &str| records.iter().find(|r| r.modes == g && r.engine == engine);
-        let (Some(generated), evaluator) = (find("generated"), find("evaluator")) else {
-            continue;
+    let cell = |v: Option<String>| v.unwrap_or_else(|| "-".into());
+    for generated in records.iter().filter(|r| r.engine == "generated") {
+        let g = generated.modes;
+        let find = |engine: &str| {
+            records.iter().find(|r| {
+                r.modes == g
+                    && r.engine == engine
+                    && (engine == "evaluator" || r.form == generated.form)
+            })
         };
-        let eval_ns = evaluator.map(|e| e.ns_per_call);
+        let eval_ns = find("evaluator").map(|e| e.ns_per_call);
         let baked_ns = find("baked").map(|b| b.ns_per_call);
-        let cell = |v: Option<String>| v.unwrap_or_else(|| "-".into());
         let _ = writeln!(
             s,
-            "{:>7} {:>5} {:>14.1} {:>10} {:>14} {:>9} {:>10.2} {:>9} {:>9}",
+            "{:>7} {:>5} {:>9} {:>10} {:>14.1} {:>10} {:>14} {:>9} {:>10.2} {:>9} {:>9}",
             grid(g),
             generated.modal,
+            generated.form.map_or("-", Form::as_str),
+            cell(generated.compile_s.map(|c| format!("{c:.2}"))),
             generated.ns_per_call,
             cell(baked_ns.map(|b| format!("{b:.1}"))),
             cell(eval_ns.map(|e| format!("{e:.1}"))),
@@ -521,21 +639,28 @@ fn table(records: &[Record], formulation: Formulation, name: &str) -> String {
         );
     }
     s.push_str(
-        "flops = additions + multiplications of the emitted closed_loop (its report's count)\n\
+        "compile s = rustc -O --edition 2024 --crate-type=lib on the emitted module alone\n\
+         flops = additions + multiplications of one closed_loop call (lowered core + loops)\n\
          baked = `Baked::closed_loop_into`, the spec's default constants as literals\n",
     );
-    // Growth between consecutive grids: linear cost in N shows as a time ratio <= N's ratio.
-    let generated: Vec<&Record> = records.iter().filter(|r| r.engine == "generated").collect();
-    for pair in generated.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        let _ = writeln!(
-            s,
-            "{} -> {}: N x{:.1}, generated time x{:.1}",
-            grid(a.modes),
-            grid(b.modes),
-            b.modal as f64 / a.modal as f64,
-            b.ns_per_call / a.ns_per_call
-        );
+    // Growth between consecutive grids, per form: linear cost in N shows as a time ratio <= N's.
+    for form in [Form::StraightLine, Form::Tables] {
+        let generated: Vec<&Record> = records
+            .iter()
+            .filter(|r| r.engine == "generated" && r.form == Some(form))
+            .collect();
+        for pair in generated.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            let _ = writeln!(
+                s,
+                "{} -> {} ({}): N x{:.1}, generated time x{:.1}",
+                grid(a.modes),
+                grid(b.modes),
+                form.as_str(),
+                b.modal as f64 / a.modal as f64,
+                b.ns_per_call / a.ns_per_call
+            );
+        }
     }
     s
 }
@@ -566,14 +691,17 @@ mod tests {
     }
 
     #[test]
-    fn median_and_flops() {
+    fn median_and_forms() {
         assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
-        let report = "| `closed_loop` | 66 | 102 | 0 | 0 |\n";
-        assert_eq!(closed_loop_flops(report), Some(168));
+        assert_eq!(parse_forms("both"), Ok(Forms::Both));
+        assert_eq!(parse_forms("tables"), Ok(Forms::One(Form::Tables)));
+        assert!(parse_forms("loops").is_err());
     }
 
     #[test]
     fn runner_source_contains_the_timing_routine() {
-        assert!(runner_main().contains("fn measure"));
+        assert!(runner_main(true).contains("fn measure"));
+        assert!(runner_main(true).contains("model::Baked"));
+        assert!(!runner_main(false).contains("model::Baked"));
     }
 }

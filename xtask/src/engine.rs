@@ -218,6 +218,7 @@ pub fn generated_runner(spec: &Spec) -> Result<PathBuf, Failure> {
             main: RUNNER_MAIN,
             dependencies: &dependencies,
             rustflags: None,
+            form: None,
         },
     )?;
     built

@@ -28,6 +28,14 @@ pub struct Args {
     /// Write nothing; fail and name the files that differ from what the generator produces.
     #[arg(long)]
     pub check: bool,
+    /// Write the module and report of `--spec` into this directory instead of `generated/`
+    /// (the committed models and `generated/models.toml` are left alone).
+    #[arg(long, conflicts_with = "check")]
+    pub out: Option<PathBuf>,
+    /// With `--out`: the form of the state functions, `straight` or `tables` (default: the
+    /// one the model's size calls for).
+    #[arg(long, requires = "out", value_parser = derive::modal::Form::parse)]
+    pub form: Option<derive::modal::Form>,
 }
 
 /// One committed model: the spec it comes from and the options it was generated with.
@@ -153,9 +161,40 @@ fn entry_for(root: &Path, spec: Option<&Path>, modes: Option<[u32; 2]>) -> Resul
     })
 }
 
+/// `--out DIR`: one spec's module and report into a directory of the user's.
+fn emit_into(root: &Path, args: &Args, dir: &Path) -> Result<(), Failure> {
+    let entry = entry_for(root, args.spec.as_deref(), args.modes)?;
+    let spec = entry.load(root)?;
+    let form = args
+        .form
+        .unwrap_or_else(|| derive::modal::Form::for_modes(spec.modal_count()));
+    let start = Instant::now();
+    let files = derive::generate_as(&spec, form, &entry.command())
+        .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", entry.name)))?;
+    eprintln!(
+        "derived `{}` ({} form, N = {}) in {:.3} s: module {} bytes, report {} bytes",
+        entry.name,
+        form.as_str(),
+        spec.modal_count(),
+        start.elapsed().as_secs_f64(),
+        files.module.len(),
+        files.report.len()
+    );
+    for (name, text) in [
+        (format!("{}.rs", files.name), &files.module),
+        (format!("{}.md", files.name), &files.report),
+    ] {
+        workspace::write_atomically(&dir.join(name), text)?;
+    }
+    Ok(())
+}
+
 /// Runs the task.
 pub fn run(args: &Args) -> Result<(), Failure> {
     let root = workspace::root();
+    if let Some(dir) = &args.out {
+        return emit_into(&root, args, dir);
+    }
     let mut entries = read_manifest(&root)?;
     let targets: Vec<Entry> = if args.spec.is_some() || args.modes.is_some() {
         let e = entry_for(&root, args.spec.as_deref(), args.modes)?;

@@ -20,14 +20,24 @@ pub struct Runner<'a> {
     /// Extra `RUSTFLAGS` (e.g. `-C target-cpu=native` for benchmarks); such builds get a
     /// target directory of their own so they do not invalidate the default ones.
     pub rustflags: Option<&'a str>,
+    /// The form of the emitted state functions; `None` for the one the spec's size calls for.
+    pub form: Option<derive::modal::Form>,
 }
 
 /// Generates the model of `spec`, writes the crate and builds it; returns the binary.
 pub fn build(spec: &Spec, runner: &Runner<'_>) -> Result<PathBuf, Failure> {
     let root = workspace::root();
-    let files = derive::generate(spec, "cargo xtask (scratch build)")
+    let form = runner
+        .form
+        .unwrap_or_else(|| derive::modal::Form::for_modes(spec.modal_count()));
+    let files = derive::generate_as(spec, form, "cargo xtask (scratch build)")
         .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", spec.name)))?;
-    let package = format!("{}-{}", runner.purpose, spec.name.replace('_', "-"));
+    let package = format!(
+        "{}-{}-{}",
+        runner.purpose,
+        spec.name.replace('_', "-"),
+        form.as_str()
+    );
     let dir = root.join("target/scratch").join(&package);
     let manifest = format!(
         "[package]\nname = \"{package}\"\nversion = \"0.0.0\"\nedition = \"2024\"\npublish = false\n\n[dependencies]\n{}\n\n[profile.release]\ncodegen-units = 1\n\n[workspace]\n",

@@ -15,6 +15,10 @@ use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 use std::collections::BTreeSet;
 
+/// Accumulators per sum: enough independent chains to hide the latency of an addition and
+/// to fill a vector register, few enough to stay in registers.
+const LANES: usize = 4;
+
 /// The modal sums a program reads.
 fn used_sums(program: &Program) -> BTreeSet<usize> {
     crate::compile::operands(program)
@@ -54,21 +58,26 @@ fn sums(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
         body.extend(quote!(let mut #s = 0.0f64;));
     }
     for t in &tables.plates {
-        // (sum index, table, reads q or qdot)
-        let mut parts: Vec<(usize, TokenStream, bool)> = Vec::new();
+        // (sum index, component, table, reads q or qdot)
+        let mut plate_parts: Vec<(usize, usize, TokenStream, bool)> = Vec::new();
         for c in 0..2 {
             let ci = idx(c);
             if let Some(i) = t.elastic_sum[c].filter(|i| used.contains(i)) {
-                parts.push((i, quote!(self.elastic[#ci]), true));
+                plate_parts.push((i, c, quote!(self.elastic[#ci]), true));
             }
             if let Some(i) = t.momentum_sum[c].filter(|i| used.contains(i)) {
-                parts.push((i, quote!(self.coupling[#ci]), false));
+                plate_parts.push((i, c, quote!(self.coupling[#ci]), false));
             }
         }
-        if parts.is_empty() {
-            continue;
-        }
         for b in &t.coupled {
+            let parts: Vec<(usize, TokenStream, bool)> = plate_parts
+                .iter()
+                .filter(|p| b.components[p.1])
+                .map(|p| (p.0, p.2.clone(), p.3))
+                .collect();
+            if parts.is_empty() {
+                continue;
+            }
             let (first, row_stride, span) = row_geometry(t, b);
             let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
             let (first, row_stride, span, offset) =
@@ -90,12 +99,25 @@ fn sums(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
                 let lane = format_ident!("lane{}", i);
                 let tab = format_ident!("tab{}", i);
                 let s = format_ident!("s{}", i);
-                lanes.extend(quote!(let mut #lane = [0.0f64; #cols];));
+                lanes.extend(quote!(let mut #lane = [0.0f64; LANES];));
                 slices.extend(quote!(let #tab = &#table[t..][..#cols];));
                 let x = if *reads_q { quote!(qr) } else { quote!(qdr) };
-                step.extend(quote!(#lane[j] += #tab[j] * #x[#col];));
-                fold.extend(quote!(#s += #lane[j];));
+                step.extend(quote!(#lane[l] += #tab[j] * #x[#col];));
+                fold.extend(quote!(#s += #lane[l];));
             }
+            let full = idx(b.cols.count / LANES);
+            let rest = idx(b.cols.count % LANES);
+            let done = idx(b.cols.count / LANES * LANES);
+            let remainder = if b.cols.count % LANES == 0 {
+                TokenStream::new()
+            } else {
+                quote! {
+                    for l in 0..#rest {
+                        let j = #done + l;
+                        #step
+                    }
+                }
+            };
             body.extend(quote! {
                 {
                     #lanes
@@ -103,11 +125,15 @@ fn sums(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
                         let base = #first + r * #row_stride;
                         let t = #offset + r * #cols;
                         #slices
-                        for j in 0..#cols {
-                            #step
+                        for c in 0..#full {
+                            for l in 0..LANES {
+                                let j = c * LANES + l;
+                                #step
+                            }
                         }
+                        #remainder
                     }
-                    for j in 0..#cols {
+                    for l in 0..LANES {
                         #fold
                     }
                 }
@@ -145,7 +171,7 @@ fn accelerations(tables: &Tables) -> TokenStream {
             let col = column(b.cols.step);
             let mut slices = TokenStream::new();
             let mut dots = Vec::new();
-            for &(j, c) in &terms {
+            for &(j, c) in terms.iter().filter(|(_, c)| b.components[*c]) {
                 let tab = format_ident!("inertial{}", c);
                 let v = format_ident!("v{}", j);
                 let ci = idx(c);
@@ -331,6 +357,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
         const_out,
     } = k;
     let coupled = idx(tables.coupled);
+    let lanes = idx(LANES);
     let fill = fill_tables(tables);
     let rhs_body = state_derivative(tables, &c.rhs);
     let cl_body = state_derivative(tables, &c.closed_loop);
@@ -339,6 +366,11 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
     let v_sums = sums(tables, &used_sums(&c.lyapunov));
     let (v_body, v_out) = statements(&c.lyapunov, "t", Context::StateFunction);
     let v_out = &v_out[0];
+    let jacobian_fns = c
+        .core_jacobians
+        .as_ref()
+        .map(|j| jacobians(tables, j))
+        .unwrap_or_default();
     let loops_doc = format!(
         "Cost per call: the straight-line core ({} operations) and loops over the tables: \
          {} coupled modes in {} blocks, {} uncoupled in {} blocks.",
@@ -355,6 +387,8 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
     quote! {
         /// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
         pub const COUPLED: usize = #coupled;
+        /// Independent accumulators of each modal sum.
+        const LANES: usize = #lanes;
 
         /// A model with its closed forms evaluated for one set of parameters: the constants of
         /// the straight-line core and the modal tables (structure of arrays). The coupling
@@ -460,6 +494,208 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
                 #v_body
                 #v_out
             }
+
+            #jacobian_fns
+        }
+    }
+}
+
+/// What a modal sum is: its plate, plate-frame component, and whether it sums over `q`
+/// (elastic) or `qdot` (momentum).
+fn sum_meaning(tables: &Tables, i: usize) -> Option<(&PlateTables, usize, bool)> {
+    tables.plates.iter().find_map(|t| {
+        (0..2).find_map(|c| {
+            if t.elastic_sum[c] == Some(i) {
+                Some((t, c, true))
+            } else if t.momentum_sum[c] == Some(i) {
+                Some((t, c, false))
+            } else {
+                None
+            }
+        })
+    })
+}
+
+/// The row of the output matrix (or of the projection rows `rv`) that core output `r` fills.
+fn core_row(r: usize) -> TokenStream {
+    if r < 12 {
+        let r = idx(r);
+        quote!(jac[#r])
+    } else {
+        let p = idx(r - 12);
+        quote!(rv[#p])
+    }
+}
+
+/// One table-form Jacobian: the core derivatives, the chain rule through the modal sums as
+/// loops over the tables, the rows of `qdot` and of the plate accelerations.
+fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: bool) -> TokenStream {
+    use crate::modal::CoreColumn;
+    let (body, out) = super::array_statements(&j.program, Context::StateFunction);
+    let sums = sums(tables, &used_sums(&j.program));
+    let width = if by_torque { quote!(3) } else { quote!(DIM) };
+    let projections = idx(tables.projections.len());
+    let mut fill = TokenStream::new();
+    for (&(r, col), value) in j.entries.iter().zip(&out) {
+        let row = core_row(r);
+        match col {
+            CoreColumn::State(c) | CoreColumn::Torque(c) => {
+                let c = idx(c);
+                fill.extend(quote!(#row[#c] = #value;));
+            }
+            CoreColumn::Sum(i) => {
+                let Some((t, c, elastic)) = sum_meaning(tables, i) else {
+                    continue;
+                };
+                let ci = idx(c);
+                let table = if elastic {
+                    quote!(self.elastic[#ci])
+                } else {
+                    quote!(self.coupling[#ci])
+                };
+                let column_base = if elastic {
+                    quote!(12)
+                } else {
+                    quote!(12 + MODES)
+                };
+                let mut loops = TokenStream::new();
+                for b in t.coupled.iter().filter(|b| b.components[c]) {
+                    let (first, row_stride, _) = row_geometry(t, b);
+                    let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
+                    let (first, row_stride, offset) =
+                        (idx(first), idx(row_stride), idx(b.table_offset));
+                    let col = column(b.cols.step);
+                    loops.extend(quote! {
+                        for r in 0..#rows {
+                            for j in 0..#cols {
+                                let k = #first + r * #row_stride + #col;
+                                #row[#column_base + k] += d * #table[#offset + r * #cols + j];
+                            }
+                        }
+                    });
+                }
+                fill.extend(quote! {{ let d = #value; #loops }});
+            }
+        }
+    }
+    let mut rows = TokenStream::new();
+    if !by_torque {
+        rows.extend(quote! {
+            for k in 0..MODES {
+                jac[12 + k][12 + MODES + k] = 1.0;
+            }
+        });
+    }
+    for t in &tables.plates {
+        let terms: Vec<(usize, usize)> = tables
+            .projections
+            .iter()
+            .enumerate()
+            .filter(|(_, (p, _))| *p == t.plate)
+            .map(|(j, &(_, c))| (j, c))
+            .collect();
+        for b in &t.coupled {
+            let (first, row_stride, _) = row_geometry(t, b);
+            let (nrows, cols) = (idx(b.rows.count), idx(b.cols.count));
+            let (first, row_stride, offset) = (idx(first), idx(row_stride), idx(b.table_offset));
+            let col = column(b.cols.step);
+            let used: Vec<(usize, usize)> = terms
+                .iter()
+                .copied()
+                .filter(|&(_, c)| b.components[c])
+                .collect();
+            let weights: Vec<TokenStream> = used
+                .iter()
+                .map(|&(_, c)| {
+                    let ci = idx(c);
+                    quote!(self.inertial[#ci][t])
+                })
+                .collect();
+            let names: Vec<proc_macro2::Ident> =
+                (0..used.len()).map(|i| format_ident!("g{}", i)).collect();
+            let sources: Vec<TokenStream> = used
+                .iter()
+                .map(|&(j, _)| {
+                    let j = idx(j);
+                    quote!(rv[#j][i])
+                })
+                .collect();
+            let diagonal = if by_torque {
+                TokenStream::new()
+            } else {
+                quote!(jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];)
+            };
+            rows.extend(quote! {
+                for r in 0..#nrows {
+                    for j in 0..#cols {
+                        let k = #first + r * #row_stride + #col;
+                        let t = #offset + r * #cols + j;
+                        #(let #names = #weights;)*
+                        let row = &mut jac[12 + MODES + k];
+                        for i in 0..#width {
+                            row[i] = -(#(#names * #sources)+*);
+                        }
+                        #diagonal
+                    }
+                }
+            });
+        }
+        if !by_torque {
+            for b in &t.uncoupled {
+                let (first, row_stride, _) = row_geometry(t, b);
+                let (nrows, cols) = (idx(b.rows.count), idx(b.cols.count));
+                let (first, row_stride) = (idx(first), idx(row_stride));
+                let col = column(b.cols.step);
+                rows.extend(quote! {
+                    for r in 0..#nrows {
+                        for j in 0..#cols {
+                            let k = #first + r * #row_stride + #col;
+                            jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                        }
+                    }
+                });
+            }
+        }
+    }
+    quote! {
+        let (q, qdot) = x[12..].split_at(MODES);
+        let _ = (q, qdot);
+        #sums
+        #body
+        for row in jac.iter_mut() {
+            *row = [0.0; #width];
+        }
+        // The rows of the projections v_pc = (R_p^T wdot)_c, through which every plate
+        // acceleration depends on the state.
+        let mut rv = [[0.0f64; #width]; #projections];
+        #fill
+        #rows
+    }
+}
+
+/// The three Jacobian functions of the table form.
+fn jacobians(tables: &Tables, j: &crate::modal::CoreJacobians) -> TokenStream {
+    let cl = jacobian_body(tables, &j.closed_loop, false);
+    let xs = jacobian_body(tables, &j.rhs_state, false);
+    let fs = jacobian_body(tables, &j.rhs_torque, true);
+    quote! {
+        /// Jacobian of the closed loop `d Phi(X, G(X)) / dX`, written into `jac`
+        /// (`jac[i][j]` = d output i / d input j); every entry is written. The matrix is
+        /// `DIM x DIM` doubles: allocate it on the heap for large models.
+        pub fn closed_loop_jacobian(&self, x: &[f64; DIM], jac: &mut [[f64; DIM]; DIM]) {
+            #cl
+        }
+
+        /// Jacobian of the open loop `d Phi(X, f) / dX`, written into `jac`.
+        pub fn rhs_jacobian_state(&self, x: &[f64; DIM], f: &[f64; 3], jac: &mut [[f64; DIM]; DIM]) {
+            let _ = f;
+            #xs
+        }
+
+        /// Jacobian of the open loop `d Phi(X, f) / df`, written into `jac`.
+        pub fn rhs_jacobian_torque(&self, x: &[f64; DIM], f: &[f64; 3], jac: &mut [[f64; 3]; DIM]) {
+            let _ = f;
+            #fs
         }
     }
 }
