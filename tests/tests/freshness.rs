@@ -38,6 +38,8 @@ fn a_bad_spec_leaves_generated_untouched() {
         spec: Some(bad),
         modes: None,
         check: false,
+        out: None,
+        form: None,
     };
     let err = xtask::generate::run(&args).expect_err("a bad spec is refused");
     assert_eq!(err.status, 2);
