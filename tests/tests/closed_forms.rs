@@ -56,7 +56,9 @@ fn close(a: f64, b: f64, scale: f64, what: &str) {
 }
 
 fn compare(spec: &Spec) {
-    let compiled = derive::compile::compile(spec);
+    // The per-mode closed forms of the straight-line form; the table form's functions of
+    // (m, n) are checked by `table_closed_forms_match_quadrature`.
+    let compiled = derive::compile::compile_as(spec, derive::modal::Form::StraightLine);
     let arena = &compiled.arena;
     let mut eval = Evaluation::new(arena, |s| match arena.symbol_info(s).kind {
         SymbolKind::Param(p) => p.value(spec),
@@ -126,12 +128,108 @@ fn skew_orientation_closed_forms_match_quadrature() {
     compare(&skew_spec());
 }
 
+/// The table form's closed forms, functions of the mode numbers, evaluated by interpreting
+/// the programs that fill the tables in `Model::new` at every `(m, n)`: `mu_k`,
+/// `kappa_k = mu_k (kappa_k / mu_k)` and `b_k = R_p beta_k` against the quadrature; modes
+/// the layout leaves out of the coupling tables have `b_k = 0` in the quadrature too.
+fn compare_tables(spec: &Spec) {
+    use derive::lower::{Operand, interpret};
+    let compiled = derive::compile::compile_as(spec, derive::modal::Form::Tables);
+    let tables = compiled.tables.as_ref().expect("table form");
+    let oracle = oracle::Evaluator::new(spec, Formulation::Consistent, 1.0, [1.0; 3]).unwrap();
+    let q = oracle.constants();
+    let mut covered = vec![0usize; spec.modal_count()];
+    for (t, plate) in tables.plates.iter().zip(&spec.plates) {
+        let rotation = plate.rotation();
+        let run = |program: &derive::lower::Program, m: usize, n: usize| {
+            interpret(program, |op| match op {
+                Operand::Param(p) => p.value(spec),
+                Operand::ModeNumber(0) => m as f64,
+                Operand::ModeNumber(_) => n as f64,
+                Operand::ModeSign(0) => {
+                    if m % 2 == 0 {
+                        1.0
+                    } else {
+                        -1.0
+                    }
+                }
+                Operand::ModeSign(_) => {
+                    if n % 2 == 0 {
+                        1.0
+                    } else {
+                        -1.0
+                    }
+                }
+                _ => f64::NAN,
+            })
+        };
+        for m in 1..=t.grid[0] {
+            for n in 1..=t.grid[1] {
+                let k = t.first_mode + (m - 1) * t.grid[1] + (n - 1);
+                let v = run(&t.fill_modes, m, n);
+                let what = format!("{} plate {} ({m}, {n})", spec.name, t.plate + 1);
+                close(v[1], q.mu[k], q.mu[k], &format!("{what} mu"));
+                close(
+                    v[0] * v[1],
+                    q.kappa[k],
+                    q.kappa[k],
+                    &format!("{what} kappa"),
+                );
+            }
+        }
+        for b in &t.coupled {
+            for (r, row) in b.rows.indices().enumerate() {
+                for (j, col) in b.cols.indices().enumerate() {
+                    let (m, n) = (row + 1, col + 1);
+                    let k = t.first_mode + row * t.grid[1] + col;
+                    covered[k] += 1;
+                    let beta = run(&t.fill_coupled, m, n);
+                    for i in 0..3 {
+                        let body = rotation[i][0] * beta[0] + rotation[i][1] * beta[1];
+                        close(
+                            body,
+                            q.b[k][i],
+                            1.0,
+                            &format!("{} ({m}, {n}) b[{i}]", spec.name),
+                        );
+                    }
+                    // The table entry of this mode is where the loops will look for it.
+                    let entry = b.table_offset + r * b.cols.count + j;
+                    assert!((t.first_coupled..t.first_coupled + t.coupled_count).contains(&entry));
+                }
+            }
+        }
+        for b in &t.uncoupled {
+            for row in b.rows.indices() {
+                for col in b.cols.indices() {
+                    let k = t.first_mode + row * t.grid[1] + col;
+                    covered[k] += 1;
+                    assert!(
+                        q.b[k].iter().all(|v| v.abs() < 1e-13),
+                        "mode {k}: {:?}",
+                        q.b[k]
+                    );
+                }
+            }
+        }
+    }
+    // Every mode is in exactly one block.
+    assert!(covered.iter().all(|&c| c == 1), "{covered:?}");
+}
+
+#[test]
+fn table_closed_forms_match_quadrature() {
+    compare_tables(&load("paper.toml").with_modes([5, 4]));
+    compare_tables(&skew_spec().with_modes([4, 5]));
+    compare_tables(&load("three-plates.toml").with_modes([3, 6]));
+}
+
 #[test]
 fn even_even_modes_do_not_couple() {
     // By the symmetry of sin(m pi x / l) about l/2, a mode with m and n both even integrates
     // to zero against any linear function: b_k vanishes exactly, not just numerically.
     let spec = load("paper.toml").with_modes([2, 2]);
-    let compiled = derive::compile::compile(&spec);
+    let compiled = derive::compile::compile_as(&spec, derive::modal::Form::StraightLine);
     for mode in &compiled.mechanics.modes {
         let zero = mode.coupling.iter().all(|&b| compiled.arena.is_zero(b));
         assert_eq!(zero, mode.numbers == (2, 2), "{:?}", mode.numbers);
