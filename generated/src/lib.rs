@@ -5,6 +5,8 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #[rustfmt::skip]
+pub mod four_plates;
+#[rustfmt::skip]
 pub mod paper;
 #[rustfmt::skip]
 pub mod paper_10x10;

@@ -234,6 +234,11 @@ pub mod specs {
         load("paper.toml").with_modes([10, 10])
     }
 
+    /// `four-plates.toml`: four plates at 32 x 32 modes, N = 4096 (the table form).
+    pub fn four_plates() -> Spec {
+        load("four-plates.toml")
+    }
+
     /// `three-plates.toml` with 6 x 6 modes per plate (emitted in the table form).
     pub fn three_plates_6x6() -> Spec {
         load("three-plates.toml").with_modes([6, 6])

@@ -110,8 +110,12 @@ fn check(
 
 macro_rules! differential {
     ($test:ident, $module:ident, $spec:expr, $seed:expr) => {
+        differential!($test, $module, $spec, $seed, self::CASES);
+    };
+    ($test:ident, $module:ident, $spec:expr, $seed:expr, $cases:expr) => {
         #[test]
         fn $test() {
+            let cases: usize = $cases;
             use generated::$module as m;
             let spec: Spec = $spec;
             assert_eq!(m::DIM, spec.dim(), "DIM of the committed module");
@@ -125,7 +129,7 @@ macro_rules! differential {
                 let mut rng = Rng::new($seed + fi as u64);
                 let mut worst = Worst::default();
                 let name = stringify!($module);
-                for case in 0..CASES {
+                for case in 0..cases {
                     let x: [f64; m::DIM] = random_state(&mut rng, &scales, case);
                     let f = random::torque(&mut rng);
                     let rhs = oracle.rhs(&x, f).unwrap();
@@ -178,7 +182,7 @@ macro_rules! differential {
                     );
                 }
                 eprintln!(
-                    "{name:<13} {:<10} max relative error over {CASES} cases: \
+                    "{name:<13} {:<10} max relative error over {cases} cases: \
                      rhs {:.2e}, control {:.2e}, closed_loop {:.2e}, lyapunov {:.2e}",
                     formulation.as_str(),
                     worst.rhs,
@@ -221,6 +225,16 @@ differential!(
     three_plates_6x6,
     specs::three_plates_6x6(),
     0x94D0_49BB_1331_11EB
+);
+
+// N = 4096: the oracle factors the 4099-square mass matrix once and solves with it at every
+// call, so a few hundred states per formulation.
+differential!(
+    four_plates_matches_oracle,
+    four_plates,
+    specs::four_plates(),
+    0xBF58_476D_1CE4_E5B9,
+    200
 );
 
 /// `Params::default()` carries the spec's values, field by field.

@@ -145,6 +145,26 @@ fn consistent_formulation_dissipates_exactly() {
             "paper",
             dissipation_defects!(paper, specs::paper(), Formulation::Consistent, 13, tol),
         ),
+        (
+            "paper_10x10",
+            dissipation_defects!(
+                paper_10x10,
+                specs::paper_10x10(),
+                Formulation::Consistent,
+                14,
+                tol
+            ),
+        ),
+        (
+            "three_plates_6x6",
+            dissipation_defects!(
+                three_plates_6x6,
+                specs::three_plates_6x6(),
+                Formulation::Consistent,
+                15,
+                tol
+            ),
+        ),
     ];
     for (name, (defects, scaled, _, rising)) in cases {
         let max = defects.iter().fold(0.0f64, |m, v| m.max(*v));
@@ -302,3 +322,10 @@ macro_rules! stays_orthogonal {
 stays_orthogonal!(paper_keeps_g_orthogonal, paper, 41);
 stays_orthogonal!(paper_3x3_keeps_g_orthogonal, paper_3x3, 42);
 stays_orthogonal!(three_plates_keeps_g_orthogonal, three_plates, 43);
+stays_orthogonal!(paper_10x10_keeps_g_orthogonal, paper_10x10, 44);
+energy_conserved!(
+    paper_10x10_conserves_energy,
+    paper_10x10,
+    specs::paper_10x10(),
+    34
+);
