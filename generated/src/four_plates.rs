@@ -211,8 +211,9 @@ const LANES: usize = 4;
 pub struct Model {
     c: [f64; CONSTANTS],
     formulation: Formulation,
-    /// `kappa_k / mu_k`, state order.
-    frequency_squared: [f64; MODES],
+    /// `-kappa_k / mu_k`, state order: the restoring acceleration of `q_k` per unit
+    /// deflection (stored negated, which saves a negation per mode and call).
+    restoring: [f64; MODES],
     /// `mu_k`, state order.
     modal_mass: [f64; MODES],
     /// `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).
@@ -468,7 +469,7 @@ impl Model {
         let a_2 = params.plates[1].stiffness;
         let a_3 = params.plates[2].stiffness;
         let a_4 = params.plates[3].stiffness;
-        let mut frequency_squared = [0.0f64; MODES];
+        let mut restoring = [0.0f64; MODES];
         let mut modal_mass = [0.0f64; MODES];
         let mut coupling = [[0.0f64; COUPLED]; 2];
         let mut elastic = [[0.0f64; COUPLED]; 2];
@@ -492,7 +493,7 @@ impl Model {
                 let f11 = l1_1 * l2_1;
                 let f12 = f11 * rho_1;
                 let f13 = 0.25 * f12;
-                frequency_squared[k] = f10;
+                restoring[k] = -(f10);
                 modal_mass[k] = f13;
             }
         }
@@ -673,7 +674,7 @@ impl Model {
                 let f11 = l1_2 * l2_2;
                 let f12 = f11 * rho_2;
                 let f13 = 0.25 * f12;
-                frequency_squared[k] = f10;
+                restoring[k] = -(f10);
                 modal_mass[k] = f13;
             }
         }
@@ -860,7 +861,7 @@ impl Model {
                 let f11 = l1_3 * l2_3;
                 let f12 = f11 * rho_3;
                 let f13 = 0.25 * f12;
-                frequency_squared[k] = f10;
+                restoring[k] = -(f10);
                 modal_mass[k] = f13;
             }
         }
@@ -1041,7 +1042,7 @@ impl Model {
                 let f11 = l1_4 * l2_4;
                 let f12 = f11 * rho_4;
                 let f13 = 0.25 * f12;
-                frequency_squared[k] = f10;
+                restoring[k] = -(f10);
                 modal_mass[k] = f13;
             }
         }
@@ -2869,7 +2870,7 @@ impl Model {
                 c43,
             ],
             formulation: params.formulation,
-            frequency_squared,
+            restoring,
             modal_mass,
             coupling,
             elastic,
@@ -3328,140 +3329,108 @@ impl Model {
             let base = 0 + r * 64;
             let t = 0 + r * 32;
             let qr = &q[base..][..32];
-            let w2 = &self.frequency_squared[base..][..32];
+            let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
             let inertial0 = &self.inertial[0][t..][..32];
             let inertial1 = &self.inertial[1][t..][..32];
             for j in 0..32 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v0 + inertial1[j] * v1);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
             }
         }
         for r in 0..16 {
             let base = 32 + r * 64;
             let t = 512 + r * 16;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
             let inertial1 = &self.inertial[1][t..][..16];
             for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v1);
-            }
-        }
-        for r in 0..16 {
-            let base = 33 + r * 64;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
-            for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..16 {
             let base = 1024 + r * 64;
             let t = 768 + r * 32;
             let qr = &q[base..][..32];
-            let w2 = &self.frequency_squared[base..][..32];
+            let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
             let inertial0 = &self.inertial[0][t..][..32];
             let inertial1 = &self.inertial[1][t..][..32];
             for j in 0..32 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v2 + inertial1[j] * v3);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
             }
         }
         for r in 0..16 {
             let base = 1056 + r * 64;
             let t = 1280 + r * 16;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
             let inertial1 = &self.inertial[1][t..][..16];
             for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v3);
-            }
-        }
-        for r in 0..16 {
-            let base = 1057 + r * 64;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
-            for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..16 {
             let base = 2048 + r * 64;
             let t = 1536 + r * 32;
             let qr = &q[base..][..32];
-            let w2 = &self.frequency_squared[base..][..32];
+            let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
             let inertial0 = &self.inertial[0][t..][..32];
             let inertial1 = &self.inertial[1][t..][..32];
             for j in 0..32 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v4 + inertial1[j] * v5);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v4 + inertial1[j] * v5);
             }
         }
         for r in 0..16 {
             let base = 2080 + r * 64;
             let t = 2048 + r * 16;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
             let inertial1 = &self.inertial[1][t..][..16];
             for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v5);
-            }
-        }
-        for r in 0..16 {
-            let base = 2081 + r * 64;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
-            for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..16 {
             let base = 3072 + r * 64;
             let t = 2304 + r * 32;
             let qr = &q[base..][..32];
-            let w2 = &self.frequency_squared[base..][..32];
+            let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
             let inertial0 = &self.inertial[0][t..][..32];
             let inertial1 = &self.inertial[1][t..][..32];
             for j in 0..32 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v6 + inertial1[j] * v7);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v6 + inertial1[j] * v7);
             }
         }
         for r in 0..16 {
             let base = 3104 + r * 64;
             let t = 2816 + r * 16;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
             let inertial1 = &self.inertial[1][t..][..16];
             for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v7);
-            }
-        }
-        for r in 0..16 {
-            let base = 3105 + r * 64;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
-            for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v7);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
     }
@@ -4055,140 +4024,108 @@ impl Model {
             let base = 0 + r * 64;
             let t = 0 + r * 32;
             let qr = &q[base..][..32];
-            let w2 = &self.frequency_squared[base..][..32];
+            let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
             let inertial0 = &self.inertial[0][t..][..32];
             let inertial1 = &self.inertial[1][t..][..32];
             for j in 0..32 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v0 + inertial1[j] * v1);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
             }
         }
         for r in 0..16 {
             let base = 32 + r * 64;
             let t = 512 + r * 16;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
             let inertial1 = &self.inertial[1][t..][..16];
             for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v1);
-            }
-        }
-        for r in 0..16 {
-            let base = 33 + r * 64;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
-            for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..16 {
             let base = 1024 + r * 64;
             let t = 768 + r * 32;
             let qr = &q[base..][..32];
-            let w2 = &self.frequency_squared[base..][..32];
+            let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
             let inertial0 = &self.inertial[0][t..][..32];
             let inertial1 = &self.inertial[1][t..][..32];
             for j in 0..32 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v2 + inertial1[j] * v3);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
             }
         }
         for r in 0..16 {
             let base = 1056 + r * 64;
             let t = 1280 + r * 16;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
             let inertial1 = &self.inertial[1][t..][..16];
             for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v3);
-            }
-        }
-        for r in 0..16 {
-            let base = 1057 + r * 64;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
-            for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..16 {
             let base = 2048 + r * 64;
             let t = 1536 + r * 32;
             let qr = &q[base..][..32];
-            let w2 = &self.frequency_squared[base..][..32];
+            let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
             let inertial0 = &self.inertial[0][t..][..32];
             let inertial1 = &self.inertial[1][t..][..32];
             for j in 0..32 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v4 + inertial1[j] * v5);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v4 + inertial1[j] * v5);
             }
         }
         for r in 0..16 {
             let base = 2080 + r * 64;
             let t = 2048 + r * 16;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
             let inertial1 = &self.inertial[1][t..][..16];
             for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v5);
-            }
-        }
-        for r in 0..16 {
-            let base = 2081 + r * 64;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
-            for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..16 {
             let base = 3072 + r * 64;
             let t = 2304 + r * 32;
             let qr = &q[base..][..32];
-            let w2 = &self.frequency_squared[base..][..32];
+            let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
             let inertial0 = &self.inertial[0][t..][..32];
             let inertial1 = &self.inertial[1][t..][..32];
             for j in 0..32 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v6 + inertial1[j] * v7);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v6 + inertial1[j] * v7);
             }
         }
         for r in 0..16 {
             let base = 3104 + r * 64;
             let t = 2816 + r * 16;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
             let inertial1 = &self.inertial[1][t..][..16];
             for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v7);
-            }
-        }
-        for r in 0..16 {
-            let base = 3105 + r * 64;
-            let qr = &q[base..][..31];
-            let w2 = &self.frequency_squared[base..][..31];
-            let out = &mut dqd[base..][..31];
-            for j in 0..16 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v7);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
     }
@@ -4373,7 +4310,7 @@ impl Model {
         for k in 0..MODES {
             s16
                 += self.modal_mass[k]
-                    * (qdot[k] * qdot[k] + self.frequency_squared[k] * (q[k] * q[k]));
+                    * (qdot[k] * qdot[k] - self.restoring[k] * (q[k] * q[k]));
         }
         let t0 = self.c[7] * x[9];
         let t1 = self.c[1] * x[10];

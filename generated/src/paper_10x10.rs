@@ -195,8 +195,9 @@ const LANES: usize = 4;
 pub struct Model {
     c: [f64; CONSTANTS],
     formulation: Formulation,
-    /// `kappa_k / mu_k`, state order.
-    frequency_squared: [f64; MODES],
+    /// `-kappa_k / mu_k`, state order: the restoring acceleration of `q_k` per unit
+    /// deflection (stored negated, which saves a negation per mode and call).
+    restoring: [f64; MODES],
     /// `mu_k`, state order.
     modal_mass: [f64; MODES],
     /// `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).
@@ -352,7 +353,7 @@ impl Model {
         let rho_2 = params.plates[1].density;
         let a_1 = params.plates[0].stiffness;
         let a_2 = params.plates[1].stiffness;
-        let mut frequency_squared = [0.0f64; MODES];
+        let mut restoring = [0.0f64; MODES];
         let mut modal_mass = [0.0f64; MODES];
         let mut coupling = [[0.0f64; COUPLED]; 2];
         let mut elastic = [[0.0f64; COUPLED]; 2];
@@ -376,7 +377,7 @@ impl Model {
                 let f11 = l1_1 * l2_1;
                 let f12 = f11 * rho_1;
                 let f13 = 0.25 * f12;
-                frequency_squared[k] = f10;
+                restoring[k] = -(f10);
                 modal_mass[k] = f13;
             }
         }
@@ -557,7 +558,7 @@ impl Model {
                 let f11 = l1_2 * l2_2;
                 let f12 = f11 * rho_2;
                 let f13 = 0.25 * f12;
-                frequency_squared[k] = f10;
+                restoring[k] = -(f10);
                 modal_mass[k] = f13;
             }
         }
@@ -1119,7 +1120,7 @@ impl Model {
                 c57,
             ],
             formulation: params.formulation,
-            frequency_squared,
+            restoring,
             modal_mass,
             coupling,
             elastic,
@@ -1371,70 +1372,54 @@ impl Model {
             let base = 0 + r * 20;
             let t = 0 + r * 10;
             let qr = &q[base..][..10];
-            let w2 = &self.frequency_squared[base..][..10];
+            let restoring = &self.restoring[base..][..10];
             let out = &mut dqd[base..][..10];
             let inertial0 = &self.inertial[0][t..][..10];
             let inertial1 = &self.inertial[1][t..][..10];
             for j in 0..10 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v0 + inertial1[j] * v1);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
             }
         }
         for r in 0..5 {
             let base = 10 + r * 20;
             let t = 50 + r * 5;
-            let qr = &q[base..][..9];
-            let w2 = &self.frequency_squared[base..][..9];
-            let out = &mut dqd[base..][..9];
+            let qr = &q[base..][..10];
+            let restoring = &self.restoring[base..][..10];
+            let out = &mut dqd[base..][..10];
             let inertial1 = &self.inertial[1][t..][..5];
             for j in 0..5 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v1);
-            }
-        }
-        for r in 0..5 {
-            let base = 11 + r * 20;
-            let qr = &q[base..][..9];
-            let w2 = &self.frequency_squared[base..][..9];
-            let out = &mut dqd[base..][..9];
-            for j in 0..5 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..5 {
             let base = 100 + r * 20;
             let t = 75 + r * 10;
             let qr = &q[base..][..10];
-            let w2 = &self.frequency_squared[base..][..10];
+            let restoring = &self.restoring[base..][..10];
             let out = &mut dqd[base..][..10];
             let inertial0 = &self.inertial[0][t..][..10];
             let inertial1 = &self.inertial[1][t..][..10];
             for j in 0..10 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v2 + inertial1[j] * v3);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
             }
         }
         for r in 0..5 {
             let base = 110 + r * 20;
             let t = 125 + r * 5;
-            let qr = &q[base..][..9];
-            let w2 = &self.frequency_squared[base..][..9];
-            let out = &mut dqd[base..][..9];
+            let qr = &q[base..][..10];
+            let restoring = &self.restoring[base..][..10];
+            let out = &mut dqd[base..][..10];
             let inertial1 = &self.inertial[1][t..][..5];
             for j in 0..5 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v3);
-            }
-        }
-        for r in 0..5 {
-            let base = 111 + r * 20;
-            let qr = &q[base..][..9];
-            let w2 = &self.frequency_squared[base..][..9];
-            let out = &mut dqd[base..][..9];
-            for j in 0..5 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
     }
@@ -1780,70 +1765,54 @@ impl Model {
             let base = 0 + r * 20;
             let t = 0 + r * 10;
             let qr = &q[base..][..10];
-            let w2 = &self.frequency_squared[base..][..10];
+            let restoring = &self.restoring[base..][..10];
             let out = &mut dqd[base..][..10];
             let inertial0 = &self.inertial[0][t..][..10];
             let inertial1 = &self.inertial[1][t..][..10];
             for j in 0..10 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v0 + inertial1[j] * v1);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
             }
         }
         for r in 0..5 {
             let base = 10 + r * 20;
             let t = 50 + r * 5;
-            let qr = &q[base..][..9];
-            let w2 = &self.frequency_squared[base..][..9];
-            let out = &mut dqd[base..][..9];
+            let qr = &q[base..][..10];
+            let restoring = &self.restoring[base..][..10];
+            let out = &mut dqd[base..][..10];
             let inertial1 = &self.inertial[1][t..][..5];
             for j in 0..5 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v1);
-            }
-        }
-        for r in 0..5 {
-            let base = 11 + r * 20;
-            let qr = &q[base..][..9];
-            let w2 = &self.frequency_squared[base..][..9];
-            let out = &mut dqd[base..][..9];
-            for j in 0..5 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..5 {
             let base = 100 + r * 20;
             let t = 75 + r * 10;
             let qr = &q[base..][..10];
-            let w2 = &self.frequency_squared[base..][..10];
+            let restoring = &self.restoring[base..][..10];
             let out = &mut dqd[base..][..10];
             let inertial0 = &self.inertial[0][t..][..10];
             let inertial1 = &self.inertial[1][t..][..10];
             for j in 0..10 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v2 + inertial1[j] * v3);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
             }
         }
         for r in 0..5 {
             let base = 110 + r * 20;
             let t = 125 + r * 5;
-            let qr = &q[base..][..9];
-            let w2 = &self.frequency_squared[base..][..9];
-            let out = &mut dqd[base..][..9];
+            let qr = &q[base..][..10];
+            let restoring = &self.restoring[base..][..10];
+            let out = &mut dqd[base..][..10];
             let inertial1 = &self.inertial[1][t..][..5];
             for j in 0..5 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v3);
-            }
-        }
-        for r in 0..5 {
-            let base = 111 + r * 20;
-            let qr = &q[base..][..9];
-            let w2 = &self.frequency_squared[base..][..9];
-            let out = &mut dqd[base..][..9];
-            for j in 0..5 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
     }
@@ -1962,7 +1931,7 @@ impl Model {
         for k in 0..MODES {
             s8
                 += self.modal_mass[k]
-                    * (qdot[k] * qdot[k] + self.frequency_squared[k] * (q[k] * q[k]));
+                    * (qdot[k] * qdot[k] - self.restoring[k] * (q[k] * q[k]));
         }
         let t0 = self.c[6] * x[9];
         let t1 = self.c[1] * x[10];
@@ -2417,7 +2386,7 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..5 {
@@ -2429,13 +2398,13 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[1][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..5 {
             for j in 0..5 {
                 let k = 11 + r * 20 + j * 2;
-                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] = self.restoring[k];
             }
         }
         for r in 0..5 {
@@ -2448,7 +2417,7 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..5 {
@@ -2460,13 +2429,13 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[3][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..5 {
             for j in 0..5 {
                 let k = 111 + r * 20 + j * 2;
-                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] = self.restoring[k];
             }
         }
     }
@@ -3377,7 +3346,7 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..5 {
@@ -3389,13 +3358,13 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[1][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..5 {
             for j in 0..5 {
                 let k = 11 + r * 20 + j * 2;
-                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] = self.restoring[k];
             }
         }
         for r in 0..5 {
@@ -3408,7 +3377,7 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..5 {
@@ -3420,13 +3389,13 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[3][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..5 {
             for j in 0..5 {
                 let k = 111 + r * 20 + j * 2;
-                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] = self.restoring[k];
             }
         }
     }

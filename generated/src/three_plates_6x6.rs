@@ -204,8 +204,9 @@ const LANES: usize = 4;
 pub struct Model {
     c: [f64; CONSTANTS],
     formulation: Formulation,
-    /// `kappa_k / mu_k`, state order.
-    frequency_squared: [f64; MODES],
+    /// `-kappa_k / mu_k`, state order: the restoring acceleration of `q_k` per unit
+    /// deflection (stored negated, which saves a negation per mode and call).
+    restoring: [f64; MODES],
     /// `mu_k`, state order.
     modal_mass: [f64; MODES],
     /// `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).
@@ -411,7 +412,7 @@ impl Model {
         let a_1 = params.plates[0].stiffness;
         let a_2 = params.plates[1].stiffness;
         let a_3 = params.plates[2].stiffness;
-        let mut frequency_squared = [0.0f64; MODES];
+        let mut restoring = [0.0f64; MODES];
         let mut modal_mass = [0.0f64; MODES];
         let mut coupling = [[0.0f64; COUPLED]; 2];
         let mut elastic = [[0.0f64; COUPLED]; 2];
@@ -435,7 +436,7 @@ impl Model {
                 let f11 = l1_1 * l2_1;
                 let f12 = f11 * rho_1;
                 let f13 = 0.25 * f12;
-                frequency_squared[k] = f10;
+                restoring[k] = -(f10);
                 modal_mass[k] = f13;
             }
         }
@@ -616,7 +617,7 @@ impl Model {
                 let f11 = l1_2 * l2_2;
                 let f12 = f11 * rho_2;
                 let f13 = 0.25 * f12;
-                frequency_squared[k] = f10;
+                restoring[k] = -(f10);
                 modal_mass[k] = f13;
             }
         }
@@ -803,7 +804,7 @@ impl Model {
                 let f11 = l1_3 * l2_3;
                 let f12 = f11 * rho_3;
                 let f13 = 0.25 * f12;
-                frequency_squared[k] = f10;
+                restoring[k] = -(f10);
                 modal_mass[k] = f13;
             }
         }
@@ -2480,7 +2481,7 @@ impl Model {
                 c141,
             ],
             formulation: params.formulation,
-            frequency_squared,
+            restoring,
             modal_mass,
             coupling,
             elastic,
@@ -2881,105 +2882,81 @@ impl Model {
             let base = 0 + r * 12;
             let t = 0 + r * 6;
             let qr = &q[base..][..6];
-            let w2 = &self.frequency_squared[base..][..6];
+            let restoring = &self.restoring[base..][..6];
             let out = &mut dqd[base..][..6];
             let inertial0 = &self.inertial[0][t..][..6];
             let inertial1 = &self.inertial[1][t..][..6];
             for j in 0..6 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v0 + inertial1[j] * v1);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
             }
         }
         for r in 0..3 {
             let base = 6 + r * 12;
             let t = 18 + r * 3;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v1);
-            }
-        }
-        for r in 0..3 {
-            let base = 7 + r * 12;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
-            for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..3 {
             let base = 36 + r * 12;
             let t = 27 + r * 6;
             let qr = &q[base..][..6];
-            let w2 = &self.frequency_squared[base..][..6];
+            let restoring = &self.restoring[base..][..6];
             let out = &mut dqd[base..][..6];
             let inertial0 = &self.inertial[0][t..][..6];
             let inertial1 = &self.inertial[1][t..][..6];
             for j in 0..6 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v2 + inertial1[j] * v3);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
             }
         }
         for r in 0..3 {
             let base = 42 + r * 12;
             let t = 45 + r * 3;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v3);
-            }
-        }
-        for r in 0..3 {
-            let base = 43 + r * 12;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
-            for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..3 {
             let base = 72 + r * 12;
             let t = 54 + r * 6;
             let qr = &q[base..][..6];
-            let w2 = &self.frequency_squared[base..][..6];
+            let restoring = &self.restoring[base..][..6];
             let out = &mut dqd[base..][..6];
             let inertial0 = &self.inertial[0][t..][..6];
             let inertial1 = &self.inertial[1][t..][..6];
             for j in 0..6 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v4 + inertial1[j] * v5);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v4 + inertial1[j] * v5);
             }
         }
         for r in 0..3 {
             let base = 78 + r * 12;
             let t = 72 + r * 3;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v5);
-            }
-        }
-        for r in 0..3 {
-            let base = 79 + r * 12;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
-            for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
     }
@@ -3507,105 +3484,81 @@ impl Model {
             let base = 0 + r * 12;
             let t = 0 + r * 6;
             let qr = &q[base..][..6];
-            let w2 = &self.frequency_squared[base..][..6];
+            let restoring = &self.restoring[base..][..6];
             let out = &mut dqd[base..][..6];
             let inertial0 = &self.inertial[0][t..][..6];
             let inertial1 = &self.inertial[1][t..][..6];
             for j in 0..6 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v0 + inertial1[j] * v1);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
             }
         }
         for r in 0..3 {
             let base = 6 + r * 12;
             let t = 18 + r * 3;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v1);
-            }
-        }
-        for r in 0..3 {
-            let base = 7 + r * 12;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
-            for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..3 {
             let base = 36 + r * 12;
             let t = 27 + r * 6;
             let qr = &q[base..][..6];
-            let w2 = &self.frequency_squared[base..][..6];
+            let restoring = &self.restoring[base..][..6];
             let out = &mut dqd[base..][..6];
             let inertial0 = &self.inertial[0][t..][..6];
             let inertial1 = &self.inertial[1][t..][..6];
             for j in 0..6 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v2 + inertial1[j] * v3);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
             }
         }
         for r in 0..3 {
             let base = 42 + r * 12;
             let t = 45 + r * 3;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v3);
-            }
-        }
-        for r in 0..3 {
-            let base = 43 + r * 12;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
-            for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..3 {
             let base = 72 + r * 12;
             let t = 54 + r * 6;
             let qr = &q[base..][..6];
-            let w2 = &self.frequency_squared[base..][..6];
+            let restoring = &self.restoring[base..][..6];
             let out = &mut dqd[base..][..6];
             let inertial0 = &self.inertial[0][t..][..6];
             let inertial1 = &self.inertial[1][t..][..6];
             for j in 0..6 {
                 let i = j;
-                out[i] = -(w2[i] * qr[i]) - (inertial0[j] * v4 + inertial1[j] * v5);
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v4 + inertial1[j] * v5);
             }
         }
         for r in 0..3 {
             let base = 78 + r * 12;
             let t = 72 + r * 3;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
             let inertial1 = &self.inertial[1][t..][..3];
             for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]) - (inertial1[j] * v5);
-            }
-        }
-        for r in 0..3 {
-            let base = 79 + r * 12;
-            let qr = &q[base..][..5];
-            let w2 = &self.frequency_squared[base..][..5];
-            let out = &mut dqd[base..][..5];
-            for j in 0..3 {
-                let i = j * 2;
-                out[i] = -(w2[i] * qr[i]);
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
     }
@@ -3775,7 +3728,7 @@ impl Model {
         for k in 0..MODES {
             s12
                 += self.modal_mass[k]
-                    * (qdot[k] * qdot[k] + self.frequency_squared[k] * (q[k] * q[k]));
+                    * (qdot[k] * qdot[k] - self.restoring[k] * (q[k] * q[k]));
         }
         let t0 = self.c[7] * x[9];
         let t1 = self.c[1] * x[10];
@@ -4654,7 +4607,7 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
@@ -4666,13 +4619,13 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[1][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
             for j in 0..3 {
                 let k = 7 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] = self.restoring[k];
             }
         }
         for r in 0..3 {
@@ -4685,7 +4638,7 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
@@ -4697,13 +4650,13 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[3][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
             for j in 0..3 {
                 let k = 43 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] = self.restoring[k];
             }
         }
         for r in 0..3 {
@@ -4716,7 +4669,7 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[4][i] + g1 * rv[5][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
@@ -4728,13 +4681,13 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[5][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
             for j in 0..3 {
                 let k = 79 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] = self.restoring[k];
             }
         }
     }
@@ -6815,7 +6768,7 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
@@ -6827,13 +6780,13 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[1][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
             for j in 0..3 {
                 let k = 7 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] = self.restoring[k];
             }
         }
         for r in 0..3 {
@@ -6846,7 +6799,7 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
@@ -6858,13 +6811,13 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[3][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
             for j in 0..3 {
                 let k = 43 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] = self.restoring[k];
             }
         }
         for r in 0..3 {
@@ -6877,7 +6830,7 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[4][i] + g1 * rv[5][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
@@ -6889,13 +6842,13 @@ impl Model {
                 for i in 0..DIM {
                     row[i] = -(g0 * rv[5][i]);
                 }
-                jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
         }
         for r in 0..3 {
             for j in 0..3 {
                 let k = 79 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                jac[12 + MODES + k][12 + k] = self.restoring[k];
             }
         }
     }

@@ -47,9 +47,13 @@ pub struct Args {
     #[arg(long)]
     pub generated_only: bool,
     /// Build the generated code with `-C target-cpu=native`, the counterpart of gcc's
-    /// `-march=native` in the CasADi comparison.
-    #[arg(long)]
+    /// `-march=native` in the CasADi comparison (same as `--target-cpu native`).
+    #[arg(long, conflicts_with = "target_cpu")]
     pub native: bool,
+    /// Build the generated code with `-C target-cpu=CPU`, e.g. `x86-64-v3` (AVX2 and FMA;
+    /// Rust does not contract `a * b + c` into FMAs, so results stay bit-identical).
+    #[arg(long)]
+    pub target_cpu: Option<String>,
     /// Which form of the emitted code to time: `straight`, `tables`, `both`, or `auto` (the
     /// one `cargo xtask gen` picks for the grid).
     #[arg(long, default_value = "both", value_parser = parse_forms)]
@@ -357,7 +361,7 @@ fn time_generated(
     form: Form,
     formulation: Formulation,
     state: &[f64],
-    native: bool,
+    rustflags: Option<&str>,
     baked: bool,
 ) -> Result<(Record, Vec<f64>), Failure> {
     let modes = spec.plates[0].modes;
@@ -370,7 +374,7 @@ fn time_generated(
             purpose: "bench",
             main: &main,
             dependencies: &[],
-            rustflags: native.then_some("-C target-cpu=native"),
+            rustflags,
             form: Some(form),
         },
     )?;
@@ -499,6 +503,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             spec.modal_count(),
             spec.dim()
         );
+        let cpu = if args.native {
+            Some("native".to_string())
+        } else {
+            args.target_cpu.clone()
+        };
+        let rustflags = cpu.map(|c| format!("-C target-cpu={c}"));
+        let rustflags = rustflags.as_deref();
         let mut outputs = Vec::new();
         for form in args.form.for_spec(&spec) {
             let compile_s = if args.no_compile_time {
@@ -512,13 +523,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 Some(compile_seconds(&spec, form)?)
             };
             let (mut generated, gen_out) =
-                time_generated(&spec, form, formulation, &state, args.native, false)?;
+                time_generated(&spec, form, formulation, &state, rustflags, false)?;
             generated.compile_s = compile_s;
             records.push(generated);
             if form == Form::StraightLine && formulation == spec.formulation {
                 // `Baked` holds the spec's default formulation only, in the straight-line form.
                 let (baked, baked_out) =
-                    time_generated(&spec, form, formulation, &state, args.native, true)?;
+                    time_generated(&spec, form, formulation, &state, rustflags, true)?;
                 if baked_out != gen_out {
                     return Err(Failure::other(format!(
                         "Baked and Model disagree at {}: not benchmarking a wrong model",

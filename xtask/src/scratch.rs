@@ -53,7 +53,14 @@ pub fn build(spec: &Spec, runner: &Runner<'_>) -> Result<PathBuf, Failure> {
         }
     }
     let target = match runner.rustflags {
-        Some(_) => root.join("target/scratch-target-flags"),
+        // One target directory per set of flags, so that switching flags rebuilds nothing.
+        Some(flags) => {
+            let tag: String = flags
+                .chars()
+                .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+                .collect();
+            root.join(format!("target/scratch-target-flags{tag}"))
+        }
         None => root.join("target/scratch-target"),
     };
     let mut cargo = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));

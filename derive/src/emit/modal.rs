@@ -144,11 +144,26 @@ fn sums(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
         let s = format_ident!("s{}", tables.energy_sum);
         body.extend(quote! {
             for k in 0..MODES {
-                #s += self.modal_mass[k] * (qdot[k] * qdot[k] + self.frequency_squared[k] * (q[k] * q[k]));
+                #s += self.modal_mass[k] * (qdot[k] * qdot[k] - self.restoring[k] * (q[k] * q[k]));
             }
         });
     }
     body
+}
+
+/// Whether a coupled block `b` and an uncoupled block `u` share their rows and alternate
+/// column by column (steps of 2, starts one apart, counts equal or the first one longer).
+fn interleaved(b: &Block, u: &Block) -> bool {
+    if b.rows != u.rows || b.cols.step != 2 || u.cols.step != 2 {
+        return false;
+    }
+    let (first, second) = if b.cols.start < u.cols.start {
+        (b, u)
+    } else {
+        (u, b)
+    };
+    second.cols.start == first.cols.start + 1
+        && (first.cols.count == second.cols.count || first.cols.count == second.cols.count + 1)
 }
 
 /// Loops writing `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dqd`, with the
@@ -163,37 +178,104 @@ fn accelerations(tables: &Tables) -> TokenStream {
             .filter(|(_, (p, _))| *p == t.plate)
             .map(|(j, &(_, c))| (j, c))
             .collect();
-        for b in &t.coupled {
-            let (first, row_stride, span) = row_geometry(t, b);
-            let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
-            let (first, row_stride, span, offset) =
-                (idx(first), idx(row_stride), idx(span), idx(b.table_offset));
-            let col = column(b.cols.step);
+        // A coupled and an uncoupled block that interleave column by column on the same rows
+        // (simply supported: even rows, odd and even columns) are written as one loop over
+        // column pairs, so that every access is contiguous (no strided stores).
+        let mut fused: Vec<(usize, usize)> = Vec::new();
+        for (ci, b) in t.coupled.iter().enumerate() {
+            if let Some(ui) = t.uncoupled.iter().position(|u| interleaved(b, u)) {
+                if !fused.iter().any(|&(_, u)| u == ui) {
+                    fused.push((ci, ui));
+                }
+            }
+        }
+        for (ci, b) in t.coupled.iter().enumerate() {
             let mut slices = TokenStream::new();
             let mut dots = Vec::new();
             for &(j, c) in terms.iter().filter(|(_, c)| b.components[*c]) {
                 let tab = format_ident!("inertial{}", c);
                 let v = format_ident!("v{}", j);
                 let ci = idx(c);
+                let cols = idx(b.cols.count);
                 slices.extend(quote!(let #tab = &self.inertial[#ci][t..][..#cols];));
                 dots.push(quote!(#tab[j] * #v));
             }
+            let offset = idx(b.table_offset);
+            let cols = idx(b.cols.count);
+            if let Some(&(_, ui)) = fused.iter().find(|&&(c, _)| c == ci) {
+                let u = &t.uncoupled[ui];
+                // Columns lo + 2j (first member) and lo + 2j + 1 (second member).
+                let coupled_first = b.cols.start < u.cols.start;
+                let lo = b.cols.start.min(u.cols.start);
+                let pairs = b.cols.count.min(u.cols.count);
+                let tail = b.cols.count.max(u.cols.count) > pairs;
+                let span = idx(2 * pairs + usize::from(tail));
+                let first = idx(t.first_mode + b.rows.start * t.grid[1] + lo);
+                let row_stride = idx(b.rows.step * t.grid[1]);
+                let rows = idx(b.rows.count);
+                let (c_at, u_at) = if coupled_first {
+                    (quote!(2 * j), quote!(2 * j + 1))
+                } else {
+                    (quote!(2 * j + 1), quote!(2 * j))
+                };
+                let pairs_lit = idx(pairs);
+                let tail_code = match (tail, coupled_first) {
+                    (false, _) => TokenStream::new(),
+                    // The longer progression is the one that starts first.
+                    (true, true) => {
+                        let at = idx(2 * pairs);
+                        quote! {{
+                            let j = #pairs_lit;
+                            out[#at] = restoring[#at] * qr[#at] - (#(#dots)+*);
+                        }}
+                    }
+                    (true, false) => {
+                        let at = idx(2 * pairs);
+                        quote!(out[#at] = restoring[#at] * qr[#at];)
+                    }
+                };
+                body.extend(quote! {
+                    for r in 0..#rows {
+                        let base = #first + r * #row_stride;
+                        let t = #offset + r * #cols;
+                        let qr = &q[base..][..#span];
+                        let restoring = &self.restoring[base..][..#span];
+                        let out = &mut dqd[base..][..#span];
+                        #slices
+                        for j in 0..#pairs_lit {
+                            let i = #c_at;
+                            out[i] = restoring[i] * qr[i] - (#(#dots)+*);
+                            let i = #u_at;
+                            out[i] = restoring[i] * qr[i];
+                        }
+                        #tail_code
+                    }
+                });
+                continue;
+            }
+            let (first, row_stride, span) = row_geometry(t, b);
+            let rows = idx(b.rows.count);
+            let (first, row_stride, span) = (idx(first), idx(row_stride), idx(span));
+            let col = column(b.cols.step);
             body.extend(quote! {
                 for r in 0..#rows {
                     let base = #first + r * #row_stride;
                     let t = #offset + r * #cols;
                     let qr = &q[base..][..#span];
-                    let w2 = &self.frequency_squared[base..][..#span];
+                    let restoring = &self.restoring[base..][..#span];
                     let out = &mut dqd[base..][..#span];
                     #slices
                     for j in 0..#cols {
                         let i = #col;
-                        out[i] = -(w2[i] * qr[i]) - (#(#dots)+*);
+                        out[i] = restoring[i] * qr[i] - (#(#dots)+*);
                     }
                 }
             });
         }
-        for b in &t.uncoupled {
+        for (ui, b) in t.uncoupled.iter().enumerate() {
+            if fused.iter().any(|&(_, u)| u == ui) {
+                continue;
+            }
             let (first, row_stride, span) = row_geometry(t, b);
             let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
             let (first, row_stride, span) = (idx(first), idx(row_stride), idx(span));
@@ -202,11 +284,11 @@ fn accelerations(tables: &Tables) -> TokenStream {
                 for r in 0..#rows {
                     let base = #first + r * #row_stride;
                     let qr = &q[base..][..#span];
-                    let w2 = &self.frequency_squared[base..][..#span];
+                    let restoring = &self.restoring[base..][..#span];
                     let out = &mut dqd[base..][..#span];
                     for j in 0..#cols {
                         let i = #col;
-                        out[i] = -(w2[i] * qr[i]);
+                        out[i] = restoring[i] * qr[i];
                     }
                 }
             });
@@ -288,7 +370,7 @@ fn fill_tables(tables: &Tables) -> TokenStream {
                 for n in 1..=#m2 {
                     let k = #first + (m - 1) * #m2 + (n - 1);
                     #fill_modes
-                    frequency_squared[k] = #w2;
+                    restoring[k] = -(#w2);
                     modal_mass[k] = #mu;
                 }
             }
@@ -397,8 +479,9 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
         pub struct Model {
             c: [f64; CONSTANTS],
             formulation: Formulation,
-            /// `kappa_k / mu_k`, state order.
-            frequency_squared: [f64; MODES],
+            /// `-kappa_k / mu_k`, state order: the restoring acceleration of `q_k` per unit
+            /// deflection (stored negated, which saves a negation per mode and call).
+            restoring: [f64; MODES],
             /// `mu_k`, state order.
             modal_mass: [f64; MODES],
             /// `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).
@@ -416,7 +499,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
             pub fn new(params: &Params) -> Result<Model, Error> {
                 #checks
                 #(#used_params)*
-                let mut frequency_squared = [0.0f64; MODES];
+                let mut restoring = [0.0f64; MODES];
                 let mut modal_mass = [0.0f64; MODES];
                 let mut coupling = [[0.0f64; COUPLED]; 2];
                 let mut elastic = [[0.0f64; COUPLED]; 2];
@@ -434,7 +517,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
                 Ok(Model {
                     c: [#(#const_names),*],
                     formulation: params.formulation,
-                    frequency_squared,
+                    restoring,
                     modal_mass,
                     coupling,
                     elastic,
@@ -623,7 +706,7 @@ fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: boo
             let diagonal = if by_torque {
                 TokenStream::new()
             } else {
-                quote!(jac[12 + MODES + k][12 + k] -= self.frequency_squared[k];)
+                quote!(jac[12 + MODES + k][12 + k] += self.restoring[k];)
             };
             rows.extend(quote! {
                 for r in 0..#nrows {
@@ -650,7 +733,7 @@ fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: boo
                     for r in 0..#nrows {
                         for j in 0..#cols {
                             let k = #first + r * #row_stride + #col;
-                            jac[12 + MODES + k][12 + k] = -self.frequency_squared[k];
+                            jac[12 + MODES + k][12 + k] = self.restoring[k];
                         }
                     }
                 });
