@@ -183,10 +183,10 @@ fn accelerations(tables: &Tables) -> TokenStream {
         // column pairs, so that every access is contiguous (no strided stores).
         let mut fused: Vec<(usize, usize)> = Vec::new();
         for (ci, b) in t.coupled.iter().enumerate() {
-            if let Some(ui) = t.uncoupled.iter().position(|u| interleaved(b, u)) {
-                if !fused.iter().any(|&(_, u)| u == ui) {
-                    fused.push((ci, ui));
-                }
+            if let Some(ui) = t.uncoupled.iter().position(|u| interleaved(b, u))
+                && !fused.iter().any(|&(_, u)| u == ui)
+            {
+                fused.push((ci, ui));
             }
         }
         for (ci, b) in t.coupled.iter().enumerate() {
