@@ -261,6 +261,45 @@ impl Compiled {
     }
 }
 
+/// The plate Gram matrices `G_p` (entries 11, 12, 22) at the spec's parameter values, as
+/// `Model::new` sums them (by interpreting the table-filling programs in the same order);
+/// zeros for the straight-line form, which has no such symbols.
+pub fn plate_grams(c: &Compiled) -> Vec<[f64; 3]> {
+    let mut out = vec![[0.0; 3]; c.spec.plates.len()];
+    let Some(tables) = &c.tables else {
+        return out;
+    };
+    for t in &tables.plates {
+        let mut gram = [0.0; 3];
+        for b in &t.coupled {
+            for row in b.rows.indices() {
+                for col in b.cols.indices() {
+                    let (m, n) = (row + 1, col + 1);
+                    let v = crate::lower::interpret(&t.fill_coupled, |op| match op {
+                        Operand::Param(p) => p.value(&c.spec),
+                        Operand::ModeNumber(0) => m as f64,
+                        Operand::ModeNumber(_) => n as f64,
+                        Operand::ModeSign(0) => sign(m),
+                        Operand::ModeSign(_) => sign(n),
+                        _ => f64::NAN,
+                    });
+                    // Outputs: beta (2), elastic (2), inertial (2).
+                    gram[0] += v[0] * v[4];
+                    gram[1] += v[0] * v[5];
+                    gram[2] += v[1] * v[5];
+                }
+            }
+        }
+        out[t.plate] = gram;
+    }
+    out
+}
+
+/// `(-1)^m`.
+fn sign(m: usize) -> f64 {
+    if m.is_multiple_of(2) { 1.0 } else { -1.0 }
+}
+
 /// Every operand of a program, instructions and outputs.
 pub fn operands(program: &Program) -> impl Iterator<Item = Operand> + '_ {
     use crate::lower::Instr;

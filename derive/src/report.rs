@@ -79,12 +79,77 @@ The first {{ listed }} of {{ modes }} modes are listed.
 |---|---|---|---|---|---|---|
 {% for m in mode_rows %}| {{ m.k }} | {{ m.plate }} | ({{ m.m }}, {{ m.n }}) | {{ m.mu }} | {{ m.kappa }} | {{ m.form }} | {{ m.value }} |
 {% endfor %}
-## Operation counts per call
+{% if table_form %}## Table form
 
+Above {{ straight_limit }} modal coordinates the modal part of the state functions is loops over
+constant tables (structure of arrays, fields of `Model`), filled by `Model::new` from the closed
+forms below, functions of the mode numbers `m, n` (`(-1)^m` written as a symbol). The
+couplings are in the plate frame, `b_k = R_p beta_k`; `G_p = sum_k beta_k beta_k^T / mu_k`
+enters `S` as `R_p G_p R_p^T`. Modes whose coupling is exactly zero are in no coupling table:
+each plate's mode grid is covered by rectangular blocks (rows and columns in arithmetic
+progression, 1-based mode numbers below), and the loops run over the blocks.
+
+| plate | quantity | closed form in `m`, `n` |
+|---|---|---|
+{% for f in table_forms %}| {{ f.plate }} | {{ f.what }} | `{{ f.form }}` |
+{% endfor %}
+| plate | coupled modes | coupled blocks (m; n) | uncoupled modes | uncoupled blocks (m; n) |
+|---|---|---|---|---|
+{% for b in table_blocks %}| {{ b.plate }} | {{ b.coupled }} | {{ b.coupled_blocks }} | {{ b.uncoupled }} | {{ b.uncoupled_blocks }} |
+{% endfor %}
+One `closed_loop` call: {{ table_flops }} additions and multiplications (the straight-line core
+below and the loops).
+
+{% endif %}## Operation counts per call
+{% if table_form %}
+For the table form these are the straight-line core only (the loops come on top).
+{% endif %}
 | function | additions | multiplications | divisions | negations |
 |---|---|---|---|---|
 {% for o in ops %}| `{{ o.name }}` | {{ o.add }} | {{ o.mul }} | {{ o.div }} | {{ o.neg }} |
 {% endfor %}"#;
+
+#[derive(Serialize)]
+struct TableForm {
+    plate: String,
+    what: &'static str,
+    form: String,
+}
+
+#[derive(Serialize)]
+struct TableBlocks {
+    plate: String,
+    coupled: usize,
+    coupled_blocks: String,
+    uncoupled: usize,
+    uncoupled_blocks: String,
+}
+
+/// `1, 3, .., 9 (5)`: a progression of 0-based indices as 1-based mode numbers.
+fn progression(p: &crate::modal::Progression) -> String {
+    match p.count {
+        1 => format!("{}", p.start + 1),
+        2 => format!("{}, {}", p.start + 1, p.at(1) + 1),
+        n => format!(
+            "{}, {}, .., {} ({n})",
+            p.start + 1,
+            p.at(1) + 1,
+            p.at(n - 1) + 1
+        ),
+    }
+}
+
+fn block_list(blocks: &[crate::modal::Block]) -> String {
+    let parts: Vec<String> = blocks
+        .iter()
+        .map(|b| format!("{}; {}", progression(&b.rows), progression(&b.cols)))
+        .collect();
+    if parts.is_empty() {
+        "-".into()
+    } else {
+        parts.join("<br>")
+    }
+}
 
 #[derive(Serialize)]
 struct LayoutRow {
@@ -212,9 +277,11 @@ pub fn module_doc(c: &Compiled, command: &str) -> Result<String, String> {
 pub fn report(c: &Compiled, command: &str) -> Result<String, String> {
     let spec = &c.spec;
     let arena = &c.arena;
+    let grams = crate::compile::plate_grams(c);
     let mut eval = Evaluation::new(arena, |s| match arena.symbol_info(s).kind {
         SymbolKind::Param(p) => p.value(spec),
         SymbolKind::Literal(v) => v,
+        SymbolKind::PlateGram { plate, entry } => grams[plate][entry],
         _ => f64::NAN,
     });
     let entries = |m: &[[Id; 3]; 3], eval: &mut Evaluation<'_, _>| -> Vec<Entry> {
@@ -296,8 +363,39 @@ pub fn report(c: &Compiled, command: &str) -> Result<String, String> {
     ctx.insert("listed", &LISTED_MODES.min(mech.modes.len()));
     ctx.insert(
         "modes_elided",
-        &mech.modes.len().saturating_sub(LISTED_MODES),
+        &spec.modal_count().saturating_sub(LISTED_MODES),
     );
+    let mut forms = Vec::new();
+    let mut blocks = Vec::new();
+    if let Some(t) = &c.tables {
+        for (pt, cf) in t.plates.iter().zip(&t.closed_forms) {
+            let plate = spec.plates[pt.plate].name.clone();
+            for (what, id) in [
+                ("kappa / mu", cf.frequency_squared),
+                ("mu", cf.modal_mass),
+                ("beta_1", cf.coupling[0]),
+                ("beta_2", cf.coupling[1]),
+            ] {
+                forms.push(TableForm {
+                    plate: plate.clone(),
+                    what,
+                    form: arena.print(id),
+                });
+            }
+            blocks.push(TableBlocks {
+                plate,
+                coupled: pt.coupled_count,
+                coupled_blocks: block_list(&pt.coupled),
+                uncoupled: pt.grid[0] * pt.grid[1] - pt.coupled_count,
+                uncoupled_blocks: block_list(&pt.uncoupled),
+            });
+        }
+    }
+    ctx.insert("table_form", &c.tables.is_some());
+    ctx.insert("table_forms", &forms);
+    ctx.insert("table_blocks", &blocks);
+    ctx.insert("table_flops", &c.closed_loop_flops());
+    ctx.insert("straight_limit", &crate::modal::STRAIGHT_LINE_LIMIT);
     ctx.insert("ops", &ops);
     render(REPORT, &ctx)
 }

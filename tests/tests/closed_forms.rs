@@ -128,6 +128,11 @@ fn skew_orientation_closed_forms_match_quadrature() {
     compare(&skew_spec());
 }
 
+/// `(-1)^m`.
+fn sign(m: usize) -> f64 {
+    if m.is_multiple_of(2) { 1.0 } else { -1.0 }
+}
+
 /// The table form's closed forms, functions of the mode numbers, evaluated by interpreting
 /// the programs that fill the tables in `Model::new` at every `(m, n)`: `mu_k`,
 /// `kappa_k = mu_k (kappa_k / mu_k)` and `b_k = R_p beta_k` against the quadrature; modes
@@ -146,20 +151,8 @@ fn compare_tables(spec: &Spec) {
                 Operand::Param(p) => p.value(spec),
                 Operand::ModeNumber(0) => m as f64,
                 Operand::ModeNumber(_) => n as f64,
-                Operand::ModeSign(0) => {
-                    if m % 2 == 0 {
-                        1.0
-                    } else {
-                        -1.0
-                    }
-                }
-                Operand::ModeSign(_) => {
-                    if n % 2 == 0 {
-                        1.0
-                    } else {
-                        -1.0
-                    }
-                }
+                Operand::ModeSign(0) => sign(m),
+                Operand::ModeSign(_) => sign(n),
                 _ => f64::NAN,
             })
         };
@@ -184,8 +177,8 @@ fn compare_tables(spec: &Spec) {
                     let k = t.first_mode + row * t.grid[1] + col;
                     covered[k] += 1;
                     let beta = run(&t.fill_coupled, m, n);
-                    for i in 0..3 {
-                        let body = rotation[i][0] * beta[0] + rotation[i][1] * beta[1];
+                    for (i, row) in rotation.iter().enumerate() {
+                        let body = row[0] * beta[0] + row[1] * beta[1];
                         close(
                             body,
                             q.b[k][i],
