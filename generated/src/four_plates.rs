@@ -204,6 +204,10 @@ fn inverse_positive_definite(
 pub const COUPLED: usize = 3072;
 /// Independent accumulators of each modal sum.
 const LANES: usize = 4;
+/// Number of modal sums (elastic and momentum per plate and component, and the energy).
+const SUMS: usize = 17;
+/// Number of plate-frame projections `v_pc` of `wdot`.
+const PROJECTIONS: usize = 8;
 /// A model with its closed forms evaluated for one set of parameters: the constants of
 /// the straight-line core and the modal tables (structure of arrays). The coupling
 /// tables hold the coupled modes only, plate by plate, block by block.
@@ -497,150 +501,83 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        for r in 0..16 {
-            let m = 1 + r * 2;
-            for j in 0..32 {
-                let n = 1 + j * 1;
-                let t = 0 + r * 32 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = l1_1 * l2_1;
-                let f1 = f0 * d2_1;
-                let f2 = core::f64::consts::PI * core::f64::consts::PI;
-                let f3 = f2 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f1 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_1 * l2_1;
-                let f11 = l1_1 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f2 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_1 * f17;
-                let f19 = l2_1 * rho_1;
-                let f20 = l1_1 * l1_1;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f2 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = rho_1 * 97.40909103400243;
-                let f28 = a_1 * a_1;
-                let f29 = f27 * f28;
-                let f30 = mode_m * mode_m;
-                let f31 = f30 / f20;
-                let f32 = mode_n * mode_n;
-                let f33 = f32 / f10;
-                let f34 = f31 + f33;
-                let f35 = f34 * f34;
-                let f36 = f29 * f35;
-                let f37 = f36 * f17;
-                let f38 = l2_1 * rho_1;
-                let f39 = f38 * f20;
-                let f40 = f39 * f2;
-                let f41 = f40 * f28;
-                let f42 = f41 * sign_m;
-                let f43 = f42 * f35;
-                let f44 = mode_m * mode_n;
-                let f45 = f43 * f7;
-                let f46 = f45 / f44;
-                let f47 = l1_1 * l2_1;
-                let f48 = f17 / f47;
-                let f49 = 4.0 * f48;
-                let f50 = l1_1 * sign_m;
-                let f51 = f2 * mode_m;
-                let f52 = f51 * mode_n;
-                let f53 = f50 * f7;
-                let f54 = f53 / f52;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f26;
-                elastic[0][t] = f37;
-                elastic[1][t] = f46;
-                inertial[0][t] = f49;
-                inertial[1][t] = f55;
-            }
-        }
-        for r in 0..16 {
-            let m = 2 + r * 2;
-            for j in 0..16 {
-                let n = 1 + j * 2;
-                let t = 512 + r * 16 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = l1_1 * l2_1;
-                let f1 = f0 * d2_1;
-                let f2 = core::f64::consts::PI * core::f64::consts::PI;
-                let f3 = f2 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f1 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_1 * l2_1;
-                let f11 = l1_1 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f2 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_1 * f17;
-                let f19 = l2_1 * rho_1;
-                let f20 = l1_1 * l1_1;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f2 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = rho_1 * 97.40909103400243;
-                let f28 = a_1 * a_1;
-                let f29 = f27 * f28;
-                let f30 = mode_m * mode_m;
-                let f31 = f30 / f20;
-                let f32 = mode_n * mode_n;
-                let f33 = f32 / f10;
-                let f34 = f31 + f33;
-                let f35 = f34 * f34;
-                let f36 = f29 * f35;
-                let f37 = f36 * f17;
-                let f38 = l2_1 * rho_1;
-                let f39 = f38 * f20;
-                let f40 = f39 * f2;
-                let f41 = f40 * f28;
-                let f42 = f41 * sign_m;
-                let f43 = f42 * f35;
-                let f44 = mode_m * mode_n;
-                let f45 = f43 * f7;
-                let f46 = f45 / f44;
-                let f47 = l1_1 * l2_1;
-                let f48 = f17 / f47;
-                let f49 = 4.0 * f48;
-                let f50 = l1_1 * sign_m;
-                let f51 = f2 * mode_m;
-                let f52 = f51 * mode_n;
-                let f53 = f50 * f7;
-                let f54 = f53 / f52;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f26;
-                elastic[0][t] = f37;
-                elastic[1][t] = f46;
-                inertial[0][t] = f49;
-                inertial[1][t] = f55;
+        let blocks: [[usize; 7]; 2] = [
+            [1, 2, 16, 1, 1, 32, 0],
+            [2, 2, 16, 1, 2, 16, 512],
+        ];
+        for [m0, ms, rows, n0, ns, cols, offset] in blocks {
+            for r in 0..rows {
+                let m = m0 + r * ms;
+                for j in 0..cols {
+                    let n = n0 + j * ns;
+                    let t = offset + r * cols + j;
+                    let mode_m = (m) as f64;
+                    let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let mode_n = (n) as f64;
+                    let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let f0 = l1_1 * l2_1;
+                    let f1 = f0 * d2_1;
+                    let f2 = core::f64::consts::PI * core::f64::consts::PI;
+                    let f3 = f2 * mode_m;
+                    let f4 = 1.0 - sign_m;
+                    let f5 = f1 * f4;
+                    let f6 = f3 * mode_n;
+                    let f7 = 1.0 - sign_n;
+                    let f8 = f5 * f7;
+                    let f9 = f8 / f6;
+                    let f10 = l2_1 * l2_1;
+                    let f11 = l1_1 * f10;
+                    let f12 = f11 * sign_n;
+                    let f13 = f2 * mode_m;
+                    let f14 = f12 * f4;
+                    let f15 = f13 * mode_n;
+                    let f16 = f14 / f15;
+                    let f17 = f9 - f16;
+                    let f18 = rho_1 * f17;
+                    let f19 = l2_1 * rho_1;
+                    let f20 = l1_1 * l1_1;
+                    let f21 = f19 * f20;
+                    let f22 = f21 * sign_m;
+                    let f23 = f2 * mode_m;
+                    let f24 = f23 * mode_n;
+                    let f25 = f22 * f7;
+                    let f26 = f25 / f24;
+                    let f27 = rho_1 * 97.40909103400243;
+                    let f28 = a_1 * a_1;
+                    let f29 = f27 * f28;
+                    let f30 = mode_m * mode_m;
+                    let f31 = f30 / f20;
+                    let f32 = mode_n * mode_n;
+                    let f33 = f32 / f10;
+                    let f34 = f31 + f33;
+                    let f35 = f34 * f34;
+                    let f36 = f29 * f35;
+                    let f37 = f36 * f17;
+                    let f38 = l2_1 * rho_1;
+                    let f39 = f38 * f20;
+                    let f40 = f39 * f2;
+                    let f41 = f40 * f28;
+                    let f42 = f41 * sign_m;
+                    let f43 = f42 * f35;
+                    let f44 = mode_m * mode_n;
+                    let f45 = f43 * f7;
+                    let f46 = f45 / f44;
+                    let f47 = l1_1 * l2_1;
+                    let f48 = f17 / f47;
+                    let f49 = 4.0 * f48;
+                    let f50 = l1_1 * sign_m;
+                    let f51 = f2 * mode_m;
+                    let f52 = f51 * mode_n;
+                    let f53 = f50 * f7;
+                    let f54 = f53 / f52;
+                    let f55 = 4.0 * f54;
+                    coupling[0][t] = f18;
+                    coupling[1][t] = f26;
+                    elastic[0][t] = f37;
+                    elastic[1][t] = f46;
+                    inertial[0][t] = f49;
+                    inertial[1][t] = f55;
+                }
             }
         }
         let mut gram1_0 = 0.0f64;
@@ -678,156 +615,86 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        for r in 0..16 {
-            let m = 1 + r * 2;
-            for j in 0..32 {
-                let n = 1 + j * 1;
-                let t = 768 + r * 32 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_2 * l2_2;
-                let f2 = f1 * d2_2;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_2 * l2_2;
-                let f11 = l1_2 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f16 - f9;
-                let f18 = rho_2 * f17;
-                let f19 = l2_2 * rho_2;
-                let f20 = l1_2 * l1_2;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f0 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = -f26;
-                let f28 = 97.40909103400243 * rho_2;
-                let f29 = mode_m * mode_m;
-                let f30 = f29 / f20;
-                let f31 = mode_n * mode_n;
-                let f32 = f31 / f10;
-                let f33 = f30 + f32;
-                let f34 = f33 * f33;
-                let f35 = f28 * f34;
-                let f36 = a_2 * a_2;
-                let f37 = f35 * f36;
-                let f38 = f37 * f17;
-                let f39 = f0 * l2_2;
-                let f40 = f39 * rho_2;
-                let f41 = f40 * f20;
-                let f42 = f41 * sign_m;
-                let f43 = mode_m * mode_n;
-                let f44 = f42 * f7;
-                let f45 = f44 * f34;
-                let f46 = f45 * f36;
-                let f47 = f46 / f43;
-                let f48 = -f47;
-                let f49 = l1_2 * l2_2;
-                let f50 = f17 / f49;
-                let f51 = 4.0 * f50;
-                let f52 = l1_2 * sign_m;
-                let f53 = f0 * mode_m;
-                let f54 = f53 * mode_n;
-                let f55 = f52 * f7;
-                let f56 = f55 / f54;
-                let f57 = 4.0 * f56;
-                let f58 = -f57;
-                coupling[0][t] = f18;
-                coupling[1][t] = f27;
-                elastic[0][t] = f38;
-                elastic[1][t] = f48;
-                inertial[0][t] = f51;
-                inertial[1][t] = f58;
-            }
-        }
-        for r in 0..16 {
-            let m = 2 + r * 2;
-            for j in 0..16 {
-                let n = 1 + j * 2;
-                let t = 1280 + r * 16 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_2 * l2_2;
-                let f2 = f1 * d2_2;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_2 * l2_2;
-                let f11 = l1_2 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f16 - f9;
-                let f18 = rho_2 * f17;
-                let f19 = l2_2 * rho_2;
-                let f20 = l1_2 * l1_2;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f0 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = -f26;
-                let f28 = 97.40909103400243 * rho_2;
-                let f29 = mode_m * mode_m;
-                let f30 = f29 / f20;
-                let f31 = mode_n * mode_n;
-                let f32 = f31 / f10;
-                let f33 = f30 + f32;
-                let f34 = f33 * f33;
-                let f35 = f28 * f34;
-                let f36 = a_2 * a_2;
-                let f37 = f35 * f36;
-                let f38 = f37 * f17;
-                let f39 = f0 * l2_2;
-                let f40 = f39 * rho_2;
-                let f41 = f40 * f20;
-                let f42 = f41 * sign_m;
-                let f43 = mode_m * mode_n;
-                let f44 = f42 * f7;
-                let f45 = f44 * f34;
-                let f46 = f45 * f36;
-                let f47 = f46 / f43;
-                let f48 = -f47;
-                let f49 = l1_2 * l2_2;
-                let f50 = f17 / f49;
-                let f51 = 4.0 * f50;
-                let f52 = l1_2 * sign_m;
-                let f53 = f0 * mode_m;
-                let f54 = f53 * mode_n;
-                let f55 = f52 * f7;
-                let f56 = f55 / f54;
-                let f57 = 4.0 * f56;
-                let f58 = -f57;
-                coupling[0][t] = f18;
-                coupling[1][t] = f27;
-                elastic[0][t] = f38;
-                elastic[1][t] = f48;
-                inertial[0][t] = f51;
-                inertial[1][t] = f58;
+        let blocks: [[usize; 7]; 2] = [
+            [1, 2, 16, 1, 1, 32, 768],
+            [2, 2, 16, 1, 2, 16, 1280],
+        ];
+        for [m0, ms, rows, n0, ns, cols, offset] in blocks {
+            for r in 0..rows {
+                let m = m0 + r * ms;
+                for j in 0..cols {
+                    let n = n0 + j * ns;
+                    let t = offset + r * cols + j;
+                    let mode_m = (m) as f64;
+                    let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let mode_n = (n) as f64;
+                    let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let f0 = core::f64::consts::PI * core::f64::consts::PI;
+                    let f1 = l1_2 * l2_2;
+                    let f2 = f1 * d2_2;
+                    let f3 = f0 * mode_m;
+                    let f4 = 1.0 - sign_m;
+                    let f5 = f2 * f4;
+                    let f6 = f3 * mode_n;
+                    let f7 = 1.0 - sign_n;
+                    let f8 = f5 * f7;
+                    let f9 = f8 / f6;
+                    let f10 = l2_2 * l2_2;
+                    let f11 = l1_2 * f10;
+                    let f12 = f11 * sign_n;
+                    let f13 = f0 * mode_m;
+                    let f14 = f12 * f4;
+                    let f15 = f13 * mode_n;
+                    let f16 = f14 / f15;
+                    let f17 = f16 - f9;
+                    let f18 = rho_2 * f17;
+                    let f19 = l2_2 * rho_2;
+                    let f20 = l1_2 * l1_2;
+                    let f21 = f19 * f20;
+                    let f22 = f21 * sign_m;
+                    let f23 = f0 * mode_m;
+                    let f24 = f23 * mode_n;
+                    let f25 = f22 * f7;
+                    let f26 = f25 / f24;
+                    let f27 = -f26;
+                    let f28 = 97.40909103400243 * rho_2;
+                    let f29 = mode_m * mode_m;
+                    let f30 = f29 / f20;
+                    let f31 = mode_n * mode_n;
+                    let f32 = f31 / f10;
+                    let f33 = f30 + f32;
+                    let f34 = f33 * f33;
+                    let f35 = f28 * f34;
+                    let f36 = a_2 * a_2;
+                    let f37 = f35 * f36;
+                    let f38 = f37 * f17;
+                    let f39 = f0 * l2_2;
+                    let f40 = f39 * rho_2;
+                    let f41 = f40 * f20;
+                    let f42 = f41 * sign_m;
+                    let f43 = mode_m * mode_n;
+                    let f44 = f42 * f7;
+                    let f45 = f44 * f34;
+                    let f46 = f45 * f36;
+                    let f47 = f46 / f43;
+                    let f48 = -f47;
+                    let f49 = l1_2 * l2_2;
+                    let f50 = f17 / f49;
+                    let f51 = 4.0 * f50;
+                    let f52 = l1_2 * sign_m;
+                    let f53 = f0 * mode_m;
+                    let f54 = f53 * mode_n;
+                    let f55 = f52 * f7;
+                    let f56 = f55 / f54;
+                    let f57 = 4.0 * f56;
+                    let f58 = -f57;
+                    coupling[0][t] = f18;
+                    coupling[1][t] = f27;
+                    elastic[0][t] = f38;
+                    elastic[1][t] = f48;
+                    inertial[0][t] = f51;
+                    inertial[1][t] = f58;
+                }
             }
         }
         let mut gram2_0 = 0.0f64;
@@ -865,150 +732,83 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        for r in 0..16 {
-            let m = 1 + r * 2;
-            for j in 0..32 {
-                let n = 1 + j * 1;
-                let t = 1536 + r * 32 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_3 * l2_3;
-                let f2 = f1 * d2_3;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_3 * l2_3;
-                let f11 = l1_3 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_3 * f17;
-                let f19 = l1_3 * l2_3;
-                let f20 = f19 * d1_3;
-                let f21 = f0 * mode_m;
-                let f22 = f20 * f4;
-                let f23 = f21 * mode_n;
-                let f24 = f22 * f7;
-                let f25 = f24 / f23;
-                let f26 = l1_3 * l1_3;
-                let f27 = l2_3 * f26;
-                let f28 = f27 * sign_m;
-                let f29 = f0 * mode_m;
-                let f30 = f29 * mode_n;
-                let f31 = f28 * f7;
-                let f32 = f31 / f30;
-                let f33 = f32 - f25;
-                let f34 = rho_3 * f33;
-                let f35 = 97.40909103400243 * rho_3;
-                let f36 = mode_m * mode_m;
-                let f37 = f36 / f26;
-                let f38 = mode_n * mode_n;
-                let f39 = f38 / f10;
-                let f40 = f37 + f39;
-                let f41 = f40 * f40;
-                let f42 = f35 * f41;
-                let f43 = a_3 * a_3;
-                let f44 = f42 * f43;
-                let f45 = f44 * f17;
-                let f46 = 97.40909103400243 * rho_3;
-                let f47 = f46 * f41;
-                let f48 = f47 * f43;
-                let f49 = f48 * f33;
-                let f50 = l1_3 * l2_3;
-                let f51 = f17 / f50;
-                let f52 = 4.0 * f51;
-                let f53 = l1_3 * l2_3;
-                let f54 = f33 / f53;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f34;
-                elastic[0][t] = f45;
-                elastic[1][t] = f49;
-                inertial[0][t] = f52;
-                inertial[1][t] = f55;
-            }
-        }
-        for r in 0..16 {
-            let m = 2 + r * 2;
-            for j in 0..16 {
-                let n = 1 + j * 2;
-                let t = 2048 + r * 16 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_3 * l2_3;
-                let f2 = f1 * d2_3;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_3 * l2_3;
-                let f11 = l1_3 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_3 * f17;
-                let f19 = l1_3 * l2_3;
-                let f20 = f19 * d1_3;
-                let f21 = f0 * mode_m;
-                let f22 = f20 * f4;
-                let f23 = f21 * mode_n;
-                let f24 = f22 * f7;
-                let f25 = f24 / f23;
-                let f26 = l1_3 * l1_3;
-                let f27 = l2_3 * f26;
-                let f28 = f27 * sign_m;
-                let f29 = f0 * mode_m;
-                let f30 = f29 * mode_n;
-                let f31 = f28 * f7;
-                let f32 = f31 / f30;
-                let f33 = f32 - f25;
-                let f34 = rho_3 * f33;
-                let f35 = 97.40909103400243 * rho_3;
-                let f36 = mode_m * mode_m;
-                let f37 = f36 / f26;
-                let f38 = mode_n * mode_n;
-                let f39 = f38 / f10;
-                let f40 = f37 + f39;
-                let f41 = f40 * f40;
-                let f42 = f35 * f41;
-                let f43 = a_3 * a_3;
-                let f44 = f42 * f43;
-                let f45 = f44 * f17;
-                let f46 = 97.40909103400243 * rho_3;
-                let f47 = f46 * f41;
-                let f48 = f47 * f43;
-                let f49 = f48 * f33;
-                let f50 = l1_3 * l2_3;
-                let f51 = f17 / f50;
-                let f52 = 4.0 * f51;
-                let f53 = l1_3 * l2_3;
-                let f54 = f33 / f53;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f34;
-                elastic[0][t] = f45;
-                elastic[1][t] = f49;
-                inertial[0][t] = f52;
-                inertial[1][t] = f55;
+        let blocks: [[usize; 7]; 2] = [
+            [1, 2, 16, 1, 1, 32, 1536],
+            [2, 2, 16, 1, 2, 16, 2048],
+        ];
+        for [m0, ms, rows, n0, ns, cols, offset] in blocks {
+            for r in 0..rows {
+                let m = m0 + r * ms;
+                for j in 0..cols {
+                    let n = n0 + j * ns;
+                    let t = offset + r * cols + j;
+                    let mode_m = (m) as f64;
+                    let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let mode_n = (n) as f64;
+                    let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let f0 = core::f64::consts::PI * core::f64::consts::PI;
+                    let f1 = l1_3 * l2_3;
+                    let f2 = f1 * d2_3;
+                    let f3 = f0 * mode_m;
+                    let f4 = 1.0 - sign_m;
+                    let f5 = f2 * f4;
+                    let f6 = f3 * mode_n;
+                    let f7 = 1.0 - sign_n;
+                    let f8 = f5 * f7;
+                    let f9 = f8 / f6;
+                    let f10 = l2_3 * l2_3;
+                    let f11 = l1_3 * f10;
+                    let f12 = f11 * sign_n;
+                    let f13 = f0 * mode_m;
+                    let f14 = f12 * f4;
+                    let f15 = f13 * mode_n;
+                    let f16 = f14 / f15;
+                    let f17 = f9 - f16;
+                    let f18 = rho_3 * f17;
+                    let f19 = l1_3 * l2_3;
+                    let f20 = f19 * d1_3;
+                    let f21 = f0 * mode_m;
+                    let f22 = f20 * f4;
+                    let f23 = f21 * mode_n;
+                    let f24 = f22 * f7;
+                    let f25 = f24 / f23;
+                    let f26 = l1_3 * l1_3;
+                    let f27 = l2_3 * f26;
+                    let f28 = f27 * sign_m;
+                    let f29 = f0 * mode_m;
+                    let f30 = f29 * mode_n;
+                    let f31 = f28 * f7;
+                    let f32 = f31 / f30;
+                    let f33 = f32 - f25;
+                    let f34 = rho_3 * f33;
+                    let f35 = 97.40909103400243 * rho_3;
+                    let f36 = mode_m * mode_m;
+                    let f37 = f36 / f26;
+                    let f38 = mode_n * mode_n;
+                    let f39 = f38 / f10;
+                    let f40 = f37 + f39;
+                    let f41 = f40 * f40;
+                    let f42 = f35 * f41;
+                    let f43 = a_3 * a_3;
+                    let f44 = f42 * f43;
+                    let f45 = f44 * f17;
+                    let f46 = 97.40909103400243 * rho_3;
+                    let f47 = f46 * f41;
+                    let f48 = f47 * f43;
+                    let f49 = f48 * f33;
+                    let f50 = l1_3 * l2_3;
+                    let f51 = f17 / f50;
+                    let f52 = 4.0 * f51;
+                    let f53 = l1_3 * l2_3;
+                    let f54 = f33 / f53;
+                    let f55 = 4.0 * f54;
+                    coupling[0][t] = f18;
+                    coupling[1][t] = f34;
+                    elastic[0][t] = f45;
+                    elastic[1][t] = f49;
+                    inertial[0][t] = f52;
+                    inertial[1][t] = f55;
+                }
             }
         }
         let mut gram3_0 = 0.0f64;
@@ -1046,150 +846,83 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        for r in 0..16 {
-            let m = 1 + r * 2;
-            for j in 0..32 {
-                let n = 1 + j * 1;
-                let t = 2304 + r * 32 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_4 * l2_4;
-                let f2 = f1 * d2_4;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_4 * l2_4;
-                let f11 = l1_4 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_4 * f17;
-                let f19 = l1_4 * l2_4;
-                let f20 = f19 * d1_4;
-                let f21 = f0 * mode_m;
-                let f22 = f20 * f4;
-                let f23 = f21 * mode_n;
-                let f24 = f22 * f7;
-                let f25 = f24 / f23;
-                let f26 = l1_4 * l1_4;
-                let f27 = l2_4 * f26;
-                let f28 = f27 * sign_m;
-                let f29 = f0 * mode_m;
-                let f30 = f29 * mode_n;
-                let f31 = f28 * f7;
-                let f32 = f31 / f30;
-                let f33 = f32 - f25;
-                let f34 = rho_4 * f33;
-                let f35 = 97.40909103400243 * rho_4;
-                let f36 = mode_m * mode_m;
-                let f37 = f36 / f26;
-                let f38 = mode_n * mode_n;
-                let f39 = f38 / f10;
-                let f40 = f37 + f39;
-                let f41 = f40 * f40;
-                let f42 = f35 * f41;
-                let f43 = a_4 * a_4;
-                let f44 = f42 * f43;
-                let f45 = f44 * f17;
-                let f46 = 97.40909103400243 * rho_4;
-                let f47 = f46 * f41;
-                let f48 = f47 * f43;
-                let f49 = f48 * f33;
-                let f50 = l1_4 * l2_4;
-                let f51 = f17 / f50;
-                let f52 = 4.0 * f51;
-                let f53 = l1_4 * l2_4;
-                let f54 = f33 / f53;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f34;
-                elastic[0][t] = f45;
-                elastic[1][t] = f49;
-                inertial[0][t] = f52;
-                inertial[1][t] = f55;
-            }
-        }
-        for r in 0..16 {
-            let m = 2 + r * 2;
-            for j in 0..16 {
-                let n = 1 + j * 2;
-                let t = 2816 + r * 16 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_4 * l2_4;
-                let f2 = f1 * d2_4;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_4 * l2_4;
-                let f11 = l1_4 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_4 * f17;
-                let f19 = l1_4 * l2_4;
-                let f20 = f19 * d1_4;
-                let f21 = f0 * mode_m;
-                let f22 = f20 * f4;
-                let f23 = f21 * mode_n;
-                let f24 = f22 * f7;
-                let f25 = f24 / f23;
-                let f26 = l1_4 * l1_4;
-                let f27 = l2_4 * f26;
-                let f28 = f27 * sign_m;
-                let f29 = f0 * mode_m;
-                let f30 = f29 * mode_n;
-                let f31 = f28 * f7;
-                let f32 = f31 / f30;
-                let f33 = f32 - f25;
-                let f34 = rho_4 * f33;
-                let f35 = 97.40909103400243 * rho_4;
-                let f36 = mode_m * mode_m;
-                let f37 = f36 / f26;
-                let f38 = mode_n * mode_n;
-                let f39 = f38 / f10;
-                let f40 = f37 + f39;
-                let f41 = f40 * f40;
-                let f42 = f35 * f41;
-                let f43 = a_4 * a_4;
-                let f44 = f42 * f43;
-                let f45 = f44 * f17;
-                let f46 = 97.40909103400243 * rho_4;
-                let f47 = f46 * f41;
-                let f48 = f47 * f43;
-                let f49 = f48 * f33;
-                let f50 = l1_4 * l2_4;
-                let f51 = f17 / f50;
-                let f52 = 4.0 * f51;
-                let f53 = l1_4 * l2_4;
-                let f54 = f33 / f53;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f34;
-                elastic[0][t] = f45;
-                elastic[1][t] = f49;
-                inertial[0][t] = f52;
-                inertial[1][t] = f55;
+        let blocks: [[usize; 7]; 2] = [
+            [1, 2, 16, 1, 1, 32, 2304],
+            [2, 2, 16, 1, 2, 16, 2816],
+        ];
+        for [m0, ms, rows, n0, ns, cols, offset] in blocks {
+            for r in 0..rows {
+                let m = m0 + r * ms;
+                for j in 0..cols {
+                    let n = n0 + j * ns;
+                    let t = offset + r * cols + j;
+                    let mode_m = (m) as f64;
+                    let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let mode_n = (n) as f64;
+                    let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let f0 = core::f64::consts::PI * core::f64::consts::PI;
+                    let f1 = l1_4 * l2_4;
+                    let f2 = f1 * d2_4;
+                    let f3 = f0 * mode_m;
+                    let f4 = 1.0 - sign_m;
+                    let f5 = f2 * f4;
+                    let f6 = f3 * mode_n;
+                    let f7 = 1.0 - sign_n;
+                    let f8 = f5 * f7;
+                    let f9 = f8 / f6;
+                    let f10 = l2_4 * l2_4;
+                    let f11 = l1_4 * f10;
+                    let f12 = f11 * sign_n;
+                    let f13 = f0 * mode_m;
+                    let f14 = f12 * f4;
+                    let f15 = f13 * mode_n;
+                    let f16 = f14 / f15;
+                    let f17 = f9 - f16;
+                    let f18 = rho_4 * f17;
+                    let f19 = l1_4 * l2_4;
+                    let f20 = f19 * d1_4;
+                    let f21 = f0 * mode_m;
+                    let f22 = f20 * f4;
+                    let f23 = f21 * mode_n;
+                    let f24 = f22 * f7;
+                    let f25 = f24 / f23;
+                    let f26 = l1_4 * l1_4;
+                    let f27 = l2_4 * f26;
+                    let f28 = f27 * sign_m;
+                    let f29 = f0 * mode_m;
+                    let f30 = f29 * mode_n;
+                    let f31 = f28 * f7;
+                    let f32 = f31 / f30;
+                    let f33 = f32 - f25;
+                    let f34 = rho_4 * f33;
+                    let f35 = 97.40909103400243 * rho_4;
+                    let f36 = mode_m * mode_m;
+                    let f37 = f36 / f26;
+                    let f38 = mode_n * mode_n;
+                    let f39 = f38 / f10;
+                    let f40 = f37 + f39;
+                    let f41 = f40 * f40;
+                    let f42 = f35 * f41;
+                    let f43 = a_4 * a_4;
+                    let f44 = f42 * f43;
+                    let f45 = f44 * f17;
+                    let f46 = 97.40909103400243 * rho_4;
+                    let f47 = f46 * f41;
+                    let f48 = f47 * f43;
+                    let f49 = f48 * f33;
+                    let f50 = l1_4 * l2_4;
+                    let f51 = f17 / f50;
+                    let f52 = 4.0 * f51;
+                    let f53 = l1_4 * l2_4;
+                    let f54 = f33 / f53;
+                    let f55 = 4.0 * f54;
+                    coupling[0][t] = f18;
+                    coupling[1][t] = f34;
+                    elastic[0][t] = f45;
+                    elastic[1][t] = f49;
+                    inertial[0][t] = f52;
+                    inertial[1][t] = f55;
+                }
             }
         }
         let mut gram4_0 = 0.0f64;
@@ -2889,237 +2622,47 @@ impl Model {
     ///Cost per call: the straight-line core (142 operations) and loops over the tables: 3072 coupled modes in 8 blocks, 1024 uncoupled in 4 blocks.
     pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
         let (q, qdot) = x[12..].split_at(MODES);
-        let mut s0 = 0.0f64;
-        let mut s1 = 0.0f64;
-        let mut s2 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s4 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s6 = 0.0f64;
-        let mut s7 = 0.0f64;
-        let mut s8 = 0.0f64;
-        let mut s9 = 0.0f64;
-        let mut s10 = 0.0f64;
-        let mut s11 = 0.0f64;
-        let mut s12 = 0.0f64;
-        let mut s13 = 0.0f64;
-        let mut s14 = 0.0f64;
-        let mut s15 = 0.0f64;
+        let s1: f64;
+        let s3: f64;
+        let s5: f64;
+        let s7: f64;
+        let s9: f64;
+        let s11: f64;
+        let s13: f64;
+        let s15: f64;
+        let s0: f64;
+        let s2: f64;
+        let s4: f64;
+        let s6: f64;
+        let s8: f64;
+        let s10: f64;
+        let s12: f64;
+        let s14: f64;
         {
-            let mut lane0 = [0.0f64; LANES];
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane2 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 0 + r * 64;
-                let t = 0 + r * 32;
-                let qr = &q[base..][..32];
-                let qdr = &qdot[base..][..32];
-                let tab0 = &self.elastic[0][t..][..32];
-                let tab1 = &self.coupling[0][t..][..32];
-                let tab2 = &self.elastic[1][t..][..32];
-                let tab3 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane0[l] += tab0[j] * qr[j];
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane2[l] += tab2[j] * qr[j];
-                        lane3[l] += tab3[j] * qdr[j];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s0 += lane0[l];
-                s1 += lane1[l];
-                s2 += lane2[l];
-                s3 += lane3[l];
-            }
+            let sums = self.elastic_sums(q, qdot);
+            (s0, s2, s4, s6, s8, s10, s12, s14) = (
+                sums[0],
+                sums[2],
+                sums[4],
+                sums[6],
+                sums[8],
+                sums[10],
+                sums[12],
+                sums[14],
+            );
         }
         {
-            let mut lane2 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 32 + r * 64;
-                let t = 512 + r * 16;
-                let qr = &q[base..][..31];
-                let qdr = &qdot[base..][..31];
-                let tab2 = &self.elastic[1][t..][..16];
-                let tab3 = &self.coupling[1][t..][..16];
-                for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane2[l] += tab2[j] * qr[j * 2];
-                        lane3[l] += tab3[j] * qdr[j * 2];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s2 += lane2[l];
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane4 = [0.0f64; LANES];
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane6 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 1024 + r * 64;
-                let t = 768 + r * 32;
-                let qr = &q[base..][..32];
-                let qdr = &qdot[base..][..32];
-                let tab4 = &self.elastic[0][t..][..32];
-                let tab5 = &self.coupling[0][t..][..32];
-                let tab6 = &self.elastic[1][t..][..32];
-                let tab7 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane4[l] += tab4[j] * qr[j];
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane6[l] += tab6[j] * qr[j];
-                        lane7[l] += tab7[j] * qdr[j];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s4 += lane4[l];
-                s5 += lane5[l];
-                s6 += lane6[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane6 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 1056 + r * 64;
-                let t = 1280 + r * 16;
-                let qr = &q[base..][..31];
-                let qdr = &qdot[base..][..31];
-                let tab6 = &self.elastic[1][t..][..16];
-                let tab7 = &self.coupling[1][t..][..16];
-                for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane6[l] += tab6[j] * qr[j * 2];
-                        lane7[l] += tab7[j] * qdr[j * 2];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s6 += lane6[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane8 = [0.0f64; LANES];
-            let mut lane9 = [0.0f64; LANES];
-            let mut lane10 = [0.0f64; LANES];
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 2048 + r * 64;
-                let t = 1536 + r * 32;
-                let qr = &q[base..][..32];
-                let qdr = &qdot[base..][..32];
-                let tab8 = &self.elastic[0][t..][..32];
-                let tab9 = &self.coupling[0][t..][..32];
-                let tab10 = &self.elastic[1][t..][..32];
-                let tab11 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane8[l] += tab8[j] * qr[j];
-                        lane9[l] += tab9[j] * qdr[j];
-                        lane10[l] += tab10[j] * qr[j];
-                        lane11[l] += tab11[j] * qdr[j];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s8 += lane8[l];
-                s9 += lane9[l];
-                s10 += lane10[l];
-                s11 += lane11[l];
-            }
-        }
-        {
-            let mut lane10 = [0.0f64; LANES];
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 2080 + r * 64;
-                let t = 2048 + r * 16;
-                let qr = &q[base..][..31];
-                let qdr = &qdot[base..][..31];
-                let tab10 = &self.elastic[1][t..][..16];
-                let tab11 = &self.coupling[1][t..][..16];
-                for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane10[l] += tab10[j] * qr[j * 2];
-                        lane11[l] += tab11[j] * qdr[j * 2];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s10 += lane10[l];
-                s11 += lane11[l];
-            }
-        }
-        {
-            let mut lane12 = [0.0f64; LANES];
-            let mut lane13 = [0.0f64; LANES];
-            let mut lane14 = [0.0f64; LANES];
-            let mut lane15 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 3072 + r * 64;
-                let t = 2304 + r * 32;
-                let qr = &q[base..][..32];
-                let qdr = &qdot[base..][..32];
-                let tab12 = &self.elastic[0][t..][..32];
-                let tab13 = &self.coupling[0][t..][..32];
-                let tab14 = &self.elastic[1][t..][..32];
-                let tab15 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane12[l] += tab12[j] * qr[j];
-                        lane13[l] += tab13[j] * qdr[j];
-                        lane14[l] += tab14[j] * qr[j];
-                        lane15[l] += tab15[j] * qdr[j];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s12 += lane12[l];
-                s13 += lane13[l];
-                s14 += lane14[l];
-                s15 += lane15[l];
-            }
-        }
-        {
-            let mut lane14 = [0.0f64; LANES];
-            let mut lane15 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 3104 + r * 64;
-                let t = 2816 + r * 16;
-                let qr = &q[base..][..31];
-                let qdr = &qdot[base..][..31];
-                let tab14 = &self.elastic[1][t..][..16];
-                let tab15 = &self.coupling[1][t..][..16];
-                for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane14[l] += tab14[j] * qr[j * 2];
-                        lane15[l] += tab15[j] * qdr[j * 2];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s14 += lane14[l];
-                s15 += lane15[l];
-            }
+            let sums = self.momentum_sums(q, qdot);
+            (s1, s3, s5, s7, s9, s11, s13, s15) = (
+                sums[1],
+                sums[3],
+                sums[5],
+                sums[7],
+                sums[9],
+                sums[11],
+                sums[13],
+                sums[15],
+            );
         }
         let t0 = x[1] * x[11];
         let t1 = x[2] * x[10];
@@ -3325,114 +2868,7 @@ impl Model {
         let v7 = t181;
         let (dq, dqd) = dx[12..].split_at_mut(MODES);
         dq.copy_from_slice(qdot);
-        for r in 0..16 {
-            let base = 0 + r * 64;
-            let t = 0 + r * 32;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial0 = &self.inertial[0][t..][..32];
-            let inertial1 = &self.inertial[1][t..][..32];
-            for j in 0..32 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
-            }
-        }
-        for r in 0..16 {
-            let base = 32 + r * 64;
-            let t = 512 + r * 16;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..16 {
-            let base = 1024 + r * 64;
-            let t = 768 + r * 32;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial0 = &self.inertial[0][t..][..32];
-            let inertial1 = &self.inertial[1][t..][..32];
-            for j in 0..32 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
-            }
-        }
-        for r in 0..16 {
-            let base = 1056 + r * 64;
-            let t = 1280 + r * 16;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..16 {
-            let base = 2048 + r * 64;
-            let t = 1536 + r * 32;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial0 = &self.inertial[0][t..][..32];
-            let inertial1 = &self.inertial[1][t..][..32];
-            for j in 0..32 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v4 + inertial1[j] * v5);
-            }
-        }
-        for r in 0..16 {
-            let base = 2080 + r * 64;
-            let t = 2048 + r * 16;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..16 {
-            let base = 3072 + r * 64;
-            let t = 2304 + r * 32;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial0 = &self.inertial[0][t..][..32];
-            let inertial1 = &self.inertial[1][t..][..32];
-            for j in 0..32 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v6 + inertial1[j] * v7);
-            }
-        }
-        for r in 0..16 {
-            let base = 3104 + r * 64;
-            let t = 2816 + r * 16;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v7);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
+        self.accelerations(q, &[v0, v1, v2, v3, v4, v5, v6, v7], dqd);
     }
     /// Open-loop right-hand side `Phi(X)` under the torque `f`.
     pub fn rhs(&self, x: &[f64; DIM], f: &[f64; 3]) -> [f64; DIM] {
@@ -3444,173 +2880,26 @@ impl Model {
     pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = q;
-        let mut s1 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s7 = 0.0f64;
-        let mut s9 = 0.0f64;
-        let mut s11 = 0.0f64;
-        let mut s13 = 0.0f64;
-        let mut s15 = 0.0f64;
+        let s1: f64;
+        let s3: f64;
+        let s5: f64;
+        let s7: f64;
+        let s9: f64;
+        let s11: f64;
+        let s13: f64;
+        let s15: f64;
         {
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 0 + r * 64;
-                let t = 0 + r * 32;
-                let qdr = &qdot[base..][..32];
-                let tab1 = &self.coupling[0][t..][..32];
-                let tab3 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane3[l] += tab3[j] * qdr[j];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s1 += lane1[l];
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 32 + r * 64;
-                let t = 512 + r * 16;
-                let qdr = &qdot[base..][..31];
-                let tab3 = &self.coupling[1][t..][..16];
-                for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane3[l] += tab3[j] * qdr[j * 2];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 1024 + r * 64;
-                let t = 768 + r * 32;
-                let qdr = &qdot[base..][..32];
-                let tab5 = &self.coupling[0][t..][..32];
-                let tab7 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane7[l] += tab7[j] * qdr[j];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s5 += lane5[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 1056 + r * 64;
-                let t = 1280 + r * 16;
-                let qdr = &qdot[base..][..31];
-                let tab7 = &self.coupling[1][t..][..16];
-                for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane7[l] += tab7[j] * qdr[j * 2];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane9 = [0.0f64; LANES];
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 2048 + r * 64;
-                let t = 1536 + r * 32;
-                let qdr = &qdot[base..][..32];
-                let tab9 = &self.coupling[0][t..][..32];
-                let tab11 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane9[l] += tab9[j] * qdr[j];
-                        lane11[l] += tab11[j] * qdr[j];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s9 += lane9[l];
-                s11 += lane11[l];
-            }
-        }
-        {
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 2080 + r * 64;
-                let t = 2048 + r * 16;
-                let qdr = &qdot[base..][..31];
-                let tab11 = &self.coupling[1][t..][..16];
-                for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane11[l] += tab11[j] * qdr[j * 2];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s11 += lane11[l];
-            }
-        }
-        {
-            let mut lane13 = [0.0f64; LANES];
-            let mut lane15 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 3072 + r * 64;
-                let t = 2304 + r * 32;
-                let qdr = &qdot[base..][..32];
-                let tab13 = &self.coupling[0][t..][..32];
-                let tab15 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane13[l] += tab13[j] * qdr[j];
-                        lane15[l] += tab15[j] * qdr[j];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s13 += lane13[l];
-                s15 += lane15[l];
-            }
-        }
-        {
-            let mut lane15 = [0.0f64; LANES];
-            for r in 0..16 {
-                let base = 3104 + r * 64;
-                let t = 2816 + r * 16;
-                let qdr = &qdot[base..][..31];
-                let tab15 = &self.coupling[1][t..][..16];
-                for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane15[l] += tab15[j] * qdr[j * 2];
-                    }
-                }
-            }
-            for l in 0..LANES {
-                s15 += lane15[l];
-            }
+            let sums = self.momentum_sums(q, qdot);
+            (s1, s3, s5, s7, s9, s11, s13, s15) = (
+                sums[1],
+                sums[3],
+                sums[5],
+                sums[7],
+                sums[9],
+                sums[11],
+                sums[13],
+                sums[15],
+            );
         }
         let t0 = self.c[4] * x[9];
         let t1 = self.c[3] * x[10];
@@ -3688,6 +2977,319 @@ impl Model {
     ///Cost per call: the straight-line core (142 operations) and loops over the tables: 3072 coupled modes in 8 blocks, 1024 uncoupled in 4 blocks.
     pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
         let (q, qdot) = x[12..].split_at(MODES);
+        let s0: f64;
+        let s2: f64;
+        let s4: f64;
+        let s6: f64;
+        let s8: f64;
+        let s10: f64;
+        let s12: f64;
+        let s14: f64;
+        {
+            let sums = self.elastic_sums(q, qdot);
+            (s0, s2, s4, s6, s8, s10, s12, s14) = (
+                sums[0],
+                sums[2],
+                sums[4],
+                sums[6],
+                sums[8],
+                sums[10],
+                sums[12],
+                sums[14],
+            );
+        }
+        let t0 = x[1] * x[11];
+        let t1 = x[2] * x[10];
+        let t2 = t0 - t1;
+        dx[0] = t2;
+        let t3 = x[2] * x[9];
+        let t4 = 1.0 + x[0];
+        let t5 = x[11] * t4;
+        let t6 = t3 - t5;
+        dx[1] = t6;
+        let t7 = x[10] * t4;
+        let t8 = x[1] * x[9];
+        let t9 = t7 - t8;
+        dx[2] = t9;
+        let t10 = 1.0 + x[4];
+        let t11 = x[11] * t10;
+        let t12 = x[5] * x[10];
+        let t13 = t11 - t12;
+        dx[3] = t13;
+        let t14 = x[5] * x[9];
+        let t15 = x[3] * x[11];
+        let t16 = t14 - t15;
+        dx[4] = t16;
+        let t17 = x[3] * x[10];
+        let t18 = x[9] * t10;
+        let t19 = t17 - t18;
+        dx[5] = t19;
+        let t20 = x[7] * x[11];
+        let t21 = 1.0 + x[8];
+        let t22 = x[10] * t21;
+        let t23 = t20 - t22;
+        dx[6] = t23;
+        let t24 = x[9] * t21;
+        let t25 = x[6] * x[11];
+        let t26 = t24 - t25;
+        dx[7] = t26;
+        let t27 = x[6] * x[10];
+        let t28 = x[7] * x[9];
+        let t29 = t27 - t28;
+        dx[8] = t29;
+        let t30 = 0.36 * s8;
+        let t31 = 0.48 * s10;
+        let t32 = 0.9095760221444958 * s12;
+        let t33 = 0.09042397785550409 * s14;
+        let t34 = self.c[34] * x[5];
+        let t35 = self.c[35] * x[7];
+        let t36 = self.c[36] * x[9];
+        let t37 = s0 - s4;
+        let t38 = t30 - t31;
+        let t39 = t37 + t38;
+        let t40 = t32 + t33;
+        let t41 = t35 + t36;
+        let t42 = t34 + t41;
+        let t43 = t40 + t42;
+        let t44 = t39 + t43;
+        let t45 = self.c[0] * t44;
+        let t46 = 0.8 * s8;
+        let t47 = 0.6 * s10;
+        let t48 = 0.09042397785550409 * s12;
+        let t49 = 0.9095760221444958 * s14;
+        let t50 = self.c[37] * x[6];
+        let t51 = self.c[38] * x[2];
+        let t52 = self.c[36] * x[10];
+        let t53 = s2 - s6;
+        let t54 = t46 + t47;
+        let t55 = t53 + t54;
+        let t56 = t48 + t49;
+        let t57 = t51 + t52;
+        let t58 = t50 + t57;
+        let t59 = t56 + t58;
+        let t60 = t55 + t59;
+        let t61 = self.c[6] * t60;
+        let t62 = 0.48 * s8;
+        let t63 = 0.64 * s10;
+        let t64 = (-0.4055797876726388) * s12;
+        let t65 = 0.4055797876726388 * s14;
+        let t66 = self.c[39] * x[1];
+        let t67 = self.c[40] * x[3];
+        let t68 = self.c[36] * x[11];
+        let t69 = t63 + t64;
+        let t70 = t69 - t62;
+        let t71 = t65 + t66;
+        let t72 = t67 + t68;
+        let t73 = t71 + t72;
+        let t74 = t70 + t73;
+        let t75 = self.c[8] * t74;
+        let t76 = t61 + t75;
+        let t77 = t45 + t76;
+        dx[9] = t77;
+        let t78 = self.c[6] * t44;
+        let t79 = self.c[9] * t60;
+        let t80 = self.c[10] * t74;
+        let t81 = t79 + t80;
+        let t82 = t78 + t81;
+        dx[10] = t82;
+        let t83 = self.c[8] * t44;
+        let t84 = self.c[10] * t60;
+        let t85 = self.c[11] * t74;
+        let t86 = t84 + t85;
+        let t87 = t83 + t86;
+        dx[11] = t87;
+        let t88 = self.c[12] * t44;
+        let t89 = self.c[13] * t60;
+        let t90 = self.c[14] * t74;
+        let t91 = t89 + t90;
+        let t92 = t88 + t91;
+        let t93 = self.c[13] * t44;
+        let t94 = self.c[15] * t60;
+        let t95 = self.c[16] * t74;
+        let t96 = t94 + t95;
+        let t97 = t93 + t96;
+        let t98 = self.c[17] * t44;
+        let t99 = self.c[18] * t60;
+        let t100 = self.c[19] * t74;
+        let t101 = self.c[20] * t44;
+        let t102 = self.c[21] * t60;
+        let t103 = self.c[22] * t74;
+        let t104 = self.c[23] * t44;
+        let t105 = self.c[24] * t60;
+        let t106 = self.c[25] * t74;
+        let t107 = t98 + t99;
+        let t108 = t100 + t101;
+        let t109 = t107 + t108;
+        let t110 = t102 + t103;
+        let t111 = t105 + t106;
+        let t112 = t104 + t111;
+        let t113 = t110 + t112;
+        let t114 = t109 + t113;
+        let t115 = self.c[26] * t44;
+        let t116 = self.c[27] * t60;
+        let t117 = self.c[23] * t74;
+        let t118 = self.c[28] * t44;
+        let t119 = self.c[29] * t60;
+        let t120 = self.c[30] * t74;
+        let t121 = self.c[31] * t44;
+        let t122 = self.c[32] * t60;
+        let t123 = self.c[33] * t74;
+        let t124 = t115 + t116;
+        let t125 = t117 + t118;
+        let t126 = t124 + t125;
+        let t127 = t119 + t120;
+        let t128 = t122 + t123;
+        let t129 = t121 + t128;
+        let t130 = t127 + t129;
+        let t131 = t126 + t130;
+        let t132 = 0.9095760221444958 * t77;
+        let t133 = 0.09042397785550409 * t82;
+        let t134 = (-0.4055797876726388) * t87;
+        let t135 = t133 + t134;
+        let t136 = t132 + t135;
+        let t137 = 0.09042397785550409 * t77;
+        let t138 = 0.9095760221444958 * t82;
+        let t139 = 0.4055797876726388 * t87;
+        let t140 = t138 + t139;
+        let t141 = t137 + t140;
+        let v0 = t77;
+        let v1 = t82;
+        let v2 = t92;
+        let v3 = t97;
+        let v4 = t114;
+        let v5 = t131;
+        let v6 = t136;
+        let v7 = t141;
+        let (dq, dqd) = dx[12..].split_at_mut(MODES);
+        dq.copy_from_slice(qdot);
+        self.accelerations(q, &[v0, v1, v2, v3, v4, v5, v6, v7], dqd);
+    }
+    /// Closed-loop right-hand side `Phi(X)` with `f = G(X)`.
+    pub fn closed_loop(&self, x: &[f64; DIM]) -> [f64; DIM] {
+        let mut dx = [0.0; DIM];
+        self.closed_loop_into(x, &mut dx);
+        dx
+    }
+    /// The Lyapunov functional `V(X)`.
+    pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
+        let (q, qdot) = x[12..].split_at(MODES);
+        let s1: f64;
+        let s3: f64;
+        let s5: f64;
+        let s7: f64;
+        let s9: f64;
+        let s11: f64;
+        let s13: f64;
+        let s15: f64;
+        {
+            let sums = self.momentum_sums(q, qdot);
+            (s1, s3, s5, s7, s9, s11, s13, s15) = (
+                sums[1],
+                sums[3],
+                sums[5],
+                sums[7],
+                sums[9],
+                sums[11],
+                sums[13],
+                sums[15],
+            );
+        }
+        let mut s16 = 0.0f64;
+        for k in 0..MODES {
+            s16
+                += self.modal_mass[k]
+                    * (qdot[k] * qdot[k] - self.restoring[k] * (q[k] * q[k]));
+        }
+        let t0 = self.c[7] * x[9];
+        let t1 = self.c[1] * x[10];
+        let t2 = self.c[4] * x[11];
+        let t3 = t1 + t2;
+        let t4 = t0 + t3;
+        let t5 = x[9] * t4;
+        let t6 = 0.5 * t5;
+        let t7 = self.c[1] * x[9];
+        let t8 = self.c[2] * x[10];
+        let t9 = self.c[3] * x[11];
+        let t10 = t8 + t9;
+        let t11 = t7 + t10;
+        let t12 = x[10] * t11;
+        let t13 = 0.5 * t12;
+        let t14 = self.c[4] * x[9];
+        let t15 = self.c[3] * x[10];
+        let t16 = self.c[5] * x[11];
+        let t17 = t15 + t16;
+        let t18 = t14 + t17;
+        let t19 = x[11] * t18;
+        let t20 = 0.5 * t19;
+        let t21 = 0.36 * s9;
+        let t22 = 0.48 * s11;
+        let t23 = 0.9095760221444958 * s13;
+        let t24 = 0.09042397785550409 * s15;
+        let t25 = t21 - s5;
+        let t26 = s1 + t25;
+        let t27 = t23 + t24;
+        let t28 = t27 - t22;
+        let t29 = t26 + t28;
+        let t30 = x[9] * t29;
+        let t31 = 0.8 * s9;
+        let t32 = 0.6 * s11;
+        let t33 = 0.09042397785550409 * s13;
+        let t34 = 0.9095760221444958 * s15;
+        let t35 = t31 - s7;
+        let t36 = s3 + t35;
+        let t37 = t33 + t34;
+        let t38 = t32 + t37;
+        let t39 = t36 + t38;
+        let t40 = x[10] * t39;
+        let t41 = 0.48 * s9;
+        let t42 = 0.64 * s11;
+        let t43 = (-0.4055797876726388) * s13;
+        let t44 = 0.4055797876726388 * s15;
+        let t45 = t42 - t41;
+        let t46 = t43 + t44;
+        let t47 = t45 + t46;
+        let t48 = x[11] * t47;
+        let t49 = 0.5 * s16;
+        let t50 = x[0] * x[0];
+        let t51 = self.c[41] * t50;
+        let t52 = x[1] * x[1];
+        let t53 = self.c[41] * t52;
+        let t54 = x[2] * x[2];
+        let t55 = self.c[41] * t54;
+        let t56 = x[3] * x[3];
+        let t57 = self.c[42] * t56;
+        let t58 = x[4] * x[4];
+        let t59 = self.c[42] * t58;
+        let t60 = x[5] * x[5];
+        let t61 = self.c[42] * t60;
+        let t62 = x[6] * x[6];
+        let t63 = self.c[43] * t62;
+        let t64 = x[7] * x[7];
+        let t65 = self.c[43] * t64;
+        let t66 = x[8] * x[8];
+        let t67 = self.c[43] * t66;
+        let t68 = t6 + t13;
+        let t69 = t20 + t30;
+        let t70 = t68 + t69;
+        let t71 = t40 + t48;
+        let t72 = t49 + t51;
+        let t73 = t71 + t72;
+        let t74 = t70 + t73;
+        let t75 = t53 + t55;
+        let t76 = t57 + t59;
+        let t77 = t75 + t76;
+        let t78 = t61 + t63;
+        let t79 = t65 + t67;
+        let t80 = t78 + t79;
+        let t81 = t77 + t80;
+        let t82 = t74 + t81;
+        t82
+    }
+    /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
+    /// entries 0).
+    #[inline(never)]
+    fn elastic_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+        let _ = (q, qdot);
         let mut s0 = 0.0f64;
         let mut s2 = 0.0f64;
         let mut s4 = 0.0f64;
@@ -3856,288 +3458,12 @@ impl Model {
                 s14 += lane14[l];
             }
         }
-        let t0 = x[1] * x[11];
-        let t1 = x[2] * x[10];
-        let t2 = t0 - t1;
-        dx[0] = t2;
-        let t3 = x[2] * x[9];
-        let t4 = 1.0 + x[0];
-        let t5 = x[11] * t4;
-        let t6 = t3 - t5;
-        dx[1] = t6;
-        let t7 = x[10] * t4;
-        let t8 = x[1] * x[9];
-        let t9 = t7 - t8;
-        dx[2] = t9;
-        let t10 = 1.0 + x[4];
-        let t11 = x[11] * t10;
-        let t12 = x[5] * x[10];
-        let t13 = t11 - t12;
-        dx[3] = t13;
-        let t14 = x[5] * x[9];
-        let t15 = x[3] * x[11];
-        let t16 = t14 - t15;
-        dx[4] = t16;
-        let t17 = x[3] * x[10];
-        let t18 = x[9] * t10;
-        let t19 = t17 - t18;
-        dx[5] = t19;
-        let t20 = x[7] * x[11];
-        let t21 = 1.0 + x[8];
-        let t22 = x[10] * t21;
-        let t23 = t20 - t22;
-        dx[6] = t23;
-        let t24 = x[9] * t21;
-        let t25 = x[6] * x[11];
-        let t26 = t24 - t25;
-        dx[7] = t26;
-        let t27 = x[6] * x[10];
-        let t28 = x[7] * x[9];
-        let t29 = t27 - t28;
-        dx[8] = t29;
-        let t30 = 0.36 * s8;
-        let t31 = 0.48 * s10;
-        let t32 = 0.9095760221444958 * s12;
-        let t33 = 0.09042397785550409 * s14;
-        let t34 = self.c[34] * x[5];
-        let t35 = self.c[35] * x[7];
-        let t36 = self.c[36] * x[9];
-        let t37 = s0 - s4;
-        let t38 = t30 - t31;
-        let t39 = t37 + t38;
-        let t40 = t32 + t33;
-        let t41 = t35 + t36;
-        let t42 = t34 + t41;
-        let t43 = t40 + t42;
-        let t44 = t39 + t43;
-        let t45 = self.c[0] * t44;
-        let t46 = 0.8 * s8;
-        let t47 = 0.6 * s10;
-        let t48 = 0.09042397785550409 * s12;
-        let t49 = 0.9095760221444958 * s14;
-        let t50 = self.c[37] * x[6];
-        let t51 = self.c[38] * x[2];
-        let t52 = self.c[36] * x[10];
-        let t53 = s2 - s6;
-        let t54 = t46 + t47;
-        let t55 = t53 + t54;
-        let t56 = t48 + t49;
-        let t57 = t51 + t52;
-        let t58 = t50 + t57;
-        let t59 = t56 + t58;
-        let t60 = t55 + t59;
-        let t61 = self.c[6] * t60;
-        let t62 = 0.48 * s8;
-        let t63 = 0.64 * s10;
-        let t64 = (-0.4055797876726388) * s12;
-        let t65 = 0.4055797876726388 * s14;
-        let t66 = self.c[39] * x[1];
-        let t67 = self.c[40] * x[3];
-        let t68 = self.c[36] * x[11];
-        let t69 = t63 + t64;
-        let t70 = t69 - t62;
-        let t71 = t65 + t66;
-        let t72 = t67 + t68;
-        let t73 = t71 + t72;
-        let t74 = t70 + t73;
-        let t75 = self.c[8] * t74;
-        let t76 = t61 + t75;
-        let t77 = t45 + t76;
-        dx[9] = t77;
-        let t78 = self.c[6] * t44;
-        let t79 = self.c[9] * t60;
-        let t80 = self.c[10] * t74;
-        let t81 = t79 + t80;
-        let t82 = t78 + t81;
-        dx[10] = t82;
-        let t83 = self.c[8] * t44;
-        let t84 = self.c[10] * t60;
-        let t85 = self.c[11] * t74;
-        let t86 = t84 + t85;
-        let t87 = t83 + t86;
-        dx[11] = t87;
-        let t88 = self.c[12] * t44;
-        let t89 = self.c[13] * t60;
-        let t90 = self.c[14] * t74;
-        let t91 = t89 + t90;
-        let t92 = t88 + t91;
-        let t93 = self.c[13] * t44;
-        let t94 = self.c[15] * t60;
-        let t95 = self.c[16] * t74;
-        let t96 = t94 + t95;
-        let t97 = t93 + t96;
-        let t98 = self.c[17] * t44;
-        let t99 = self.c[18] * t60;
-        let t100 = self.c[19] * t74;
-        let t101 = self.c[20] * t44;
-        let t102 = self.c[21] * t60;
-        let t103 = self.c[22] * t74;
-        let t104 = self.c[23] * t44;
-        let t105 = self.c[24] * t60;
-        let t106 = self.c[25] * t74;
-        let t107 = t98 + t99;
-        let t108 = t100 + t101;
-        let t109 = t107 + t108;
-        let t110 = t102 + t103;
-        let t111 = t105 + t106;
-        let t112 = t104 + t111;
-        let t113 = t110 + t112;
-        let t114 = t109 + t113;
-        let t115 = self.c[26] * t44;
-        let t116 = self.c[27] * t60;
-        let t117 = self.c[23] * t74;
-        let t118 = self.c[28] * t44;
-        let t119 = self.c[29] * t60;
-        let t120 = self.c[30] * t74;
-        let t121 = self.c[31] * t44;
-        let t122 = self.c[32] * t60;
-        let t123 = self.c[33] * t74;
-        let t124 = t115 + t116;
-        let t125 = t117 + t118;
-        let t126 = t124 + t125;
-        let t127 = t119 + t120;
-        let t128 = t122 + t123;
-        let t129 = t121 + t128;
-        let t130 = t127 + t129;
-        let t131 = t126 + t130;
-        let t132 = 0.9095760221444958 * t77;
-        let t133 = 0.09042397785550409 * t82;
-        let t134 = (-0.4055797876726388) * t87;
-        let t135 = t133 + t134;
-        let t136 = t132 + t135;
-        let t137 = 0.09042397785550409 * t77;
-        let t138 = 0.9095760221444958 * t82;
-        let t139 = 0.4055797876726388 * t87;
-        let t140 = t138 + t139;
-        let t141 = t137 + t140;
-        let v0 = t77;
-        let v1 = t82;
-        let v2 = t92;
-        let v3 = t97;
-        let v4 = t114;
-        let v5 = t131;
-        let v6 = t136;
-        let v7 = t141;
-        let (dq, dqd) = dx[12..].split_at_mut(MODES);
-        dq.copy_from_slice(qdot);
-        for r in 0..16 {
-            let base = 0 + r * 64;
-            let t = 0 + r * 32;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial0 = &self.inertial[0][t..][..32];
-            let inertial1 = &self.inertial[1][t..][..32];
-            for j in 0..32 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
-            }
-        }
-        for r in 0..16 {
-            let base = 32 + r * 64;
-            let t = 512 + r * 16;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..16 {
-            let base = 1024 + r * 64;
-            let t = 768 + r * 32;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial0 = &self.inertial[0][t..][..32];
-            let inertial1 = &self.inertial[1][t..][..32];
-            for j in 0..32 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
-            }
-        }
-        for r in 0..16 {
-            let base = 1056 + r * 64;
-            let t = 1280 + r * 16;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..16 {
-            let base = 2048 + r * 64;
-            let t = 1536 + r * 32;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial0 = &self.inertial[0][t..][..32];
-            let inertial1 = &self.inertial[1][t..][..32];
-            for j in 0..32 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v4 + inertial1[j] * v5);
-            }
-        }
-        for r in 0..16 {
-            let base = 2080 + r * 64;
-            let t = 2048 + r * 16;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..16 {
-            let base = 3072 + r * 64;
-            let t = 2304 + r * 32;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial0 = &self.inertial[0][t..][..32];
-            let inertial1 = &self.inertial[1][t..][..32];
-            for j in 0..32 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v6 + inertial1[j] * v7);
-            }
-        }
-        for r in 0..16 {
-            let base = 3104 + r * 64;
-            let t = 2816 + r * 16;
-            let qr = &q[base..][..32];
-            let restoring = &self.restoring[base..][..32];
-            let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v7);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
+        [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, s8, 0.0, s10, 0.0, s12, 0.0, s14, 0.0, 0.0]
     }
-    /// Closed-loop right-hand side `Phi(X)` with `f = G(X)`.
-    pub fn closed_loop(&self, x: &[f64; DIM]) -> [f64; DIM] {
-        let mut dx = [0.0; DIM];
-        self.closed_loop_into(x, &mut dx);
-        dx
-    }
-    /// The Lyapunov functional `V(X)`.
-    pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
-        let (q, qdot) = x[12..].split_at(MODES);
+    /// `H_pc = sum_k beta_kc qdot_k` of every plate and component (the other entries 0).
+    #[inline(never)]
+    fn momentum_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+        let _ = (q, qdot);
         let mut s1 = 0.0f64;
         let mut s3 = 0.0f64;
         let mut s5 = 0.0f64;
@@ -4146,7 +3472,6 @@ impl Model {
         let mut s11 = 0.0f64;
         let mut s13 = 0.0f64;
         let mut s15 = 0.0f64;
-        let mut s16 = 0.0f64;
         {
             let mut lane1 = [0.0f64; LANES];
             let mut lane3 = [0.0f64; LANES];
@@ -4307,94 +3632,120 @@ impl Model {
                 s15 += lane15[l];
             }
         }
-        for k in 0..MODES {
-            s16
-                += self.modal_mass[k]
-                    * (qdot[k] * qdot[k] - self.restoring[k] * (q[k] * q[k]));
+        [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0, s9, 0.0, s11, 0.0, s13, 0.0, s15, 0.0]
+    }
+    /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dqd`, from the
+    /// projections `v_pc = (R_p^T wdot)_c`.
+    #[inline(never)]
+    fn accelerations(&self, q: &[f64], v: &[f64; PROJECTIONS], dqd: &mut [f64]) {
+        let [v0, v1, v2, v3, v4, v5, v6, v7] = *v;
+        for r in 0..16 {
+            let base = 0 + r * 64;
+            let t = 0 + r * 32;
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
+            let inertial0 = &self.inertial[0][t..][..32];
+            let inertial1 = &self.inertial[1][t..][..32];
+            for j in 0..32 {
+                let i = j;
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
+            }
         }
-        let t0 = self.c[7] * x[9];
-        let t1 = self.c[1] * x[10];
-        let t2 = self.c[4] * x[11];
-        let t3 = t1 + t2;
-        let t4 = t0 + t3;
-        let t5 = x[9] * t4;
-        let t6 = 0.5 * t5;
-        let t7 = self.c[1] * x[9];
-        let t8 = self.c[2] * x[10];
-        let t9 = self.c[3] * x[11];
-        let t10 = t8 + t9;
-        let t11 = t7 + t10;
-        let t12 = x[10] * t11;
-        let t13 = 0.5 * t12;
-        let t14 = self.c[4] * x[9];
-        let t15 = self.c[3] * x[10];
-        let t16 = self.c[5] * x[11];
-        let t17 = t15 + t16;
-        let t18 = t14 + t17;
-        let t19 = x[11] * t18;
-        let t20 = 0.5 * t19;
-        let t21 = 0.36 * s9;
-        let t22 = 0.48 * s11;
-        let t23 = 0.9095760221444958 * s13;
-        let t24 = 0.09042397785550409 * s15;
-        let t25 = t21 - s5;
-        let t26 = s1 + t25;
-        let t27 = t23 + t24;
-        let t28 = t27 - t22;
-        let t29 = t26 + t28;
-        let t30 = x[9] * t29;
-        let t31 = 0.8 * s9;
-        let t32 = 0.6 * s11;
-        let t33 = 0.09042397785550409 * s13;
-        let t34 = 0.9095760221444958 * s15;
-        let t35 = t31 - s7;
-        let t36 = s3 + t35;
-        let t37 = t33 + t34;
-        let t38 = t32 + t37;
-        let t39 = t36 + t38;
-        let t40 = x[10] * t39;
-        let t41 = 0.48 * s9;
-        let t42 = 0.64 * s11;
-        let t43 = (-0.4055797876726388) * s13;
-        let t44 = 0.4055797876726388 * s15;
-        let t45 = t42 - t41;
-        let t46 = t43 + t44;
-        let t47 = t45 + t46;
-        let t48 = x[11] * t47;
-        let t49 = 0.5 * s16;
-        let t50 = x[0] * x[0];
-        let t51 = self.c[41] * t50;
-        let t52 = x[1] * x[1];
-        let t53 = self.c[41] * t52;
-        let t54 = x[2] * x[2];
-        let t55 = self.c[41] * t54;
-        let t56 = x[3] * x[3];
-        let t57 = self.c[42] * t56;
-        let t58 = x[4] * x[4];
-        let t59 = self.c[42] * t58;
-        let t60 = x[5] * x[5];
-        let t61 = self.c[42] * t60;
-        let t62 = x[6] * x[6];
-        let t63 = self.c[43] * t62;
-        let t64 = x[7] * x[7];
-        let t65 = self.c[43] * t64;
-        let t66 = x[8] * x[8];
-        let t67 = self.c[43] * t66;
-        let t68 = t6 + t13;
-        let t69 = t20 + t30;
-        let t70 = t68 + t69;
-        let t71 = t40 + t48;
-        let t72 = t49 + t51;
-        let t73 = t71 + t72;
-        let t74 = t70 + t73;
-        let t75 = t53 + t55;
-        let t76 = t57 + t59;
-        let t77 = t75 + t76;
-        let t78 = t61 + t63;
-        let t79 = t65 + t67;
-        let t80 = t78 + t79;
-        let t81 = t77 + t80;
-        let t82 = t74 + t81;
-        t82
+        for r in 0..16 {
+            let base = 32 + r * 64;
+            let t = 512 + r * 16;
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
+            let inertial1 = &self.inertial[1][t..][..16];
+            for j in 0..16 {
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
+            }
+        }
+        for r in 0..16 {
+            let base = 1024 + r * 64;
+            let t = 768 + r * 32;
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
+            let inertial0 = &self.inertial[0][t..][..32];
+            let inertial1 = &self.inertial[1][t..][..32];
+            for j in 0..32 {
+                let i = j;
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
+            }
+        }
+        for r in 0..16 {
+            let base = 1056 + r * 64;
+            let t = 1280 + r * 16;
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
+            let inertial1 = &self.inertial[1][t..][..16];
+            for j in 0..16 {
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
+            }
+        }
+        for r in 0..16 {
+            let base = 2048 + r * 64;
+            let t = 1536 + r * 32;
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
+            let inertial0 = &self.inertial[0][t..][..32];
+            let inertial1 = &self.inertial[1][t..][..32];
+            for j in 0..32 {
+                let i = j;
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v4 + inertial1[j] * v5);
+            }
+        }
+        for r in 0..16 {
+            let base = 2080 + r * 64;
+            let t = 2048 + r * 16;
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
+            let inertial1 = &self.inertial[1][t..][..16];
+            for j in 0..16 {
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
+            }
+        }
+        for r in 0..16 {
+            let base = 3072 + r * 64;
+            let t = 2304 + r * 32;
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
+            let inertial0 = &self.inertial[0][t..][..32];
+            let inertial1 = &self.inertial[1][t..][..32];
+            for j in 0..32 {
+                let i = j;
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v6 + inertial1[j] * v7);
+            }
+        }
+        for r in 0..16 {
+            let base = 3104 + r * 64;
+            let t = 2816 + r * 16;
+            let qr = &q[base..][..32];
+            let restoring = &self.restoring[base..][..32];
+            let out = &mut dqd[base..][..32];
+            let inertial1 = &self.inertial[1][t..][..16];
+            for j in 0..16 {
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v7);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
+            }
+        }
     }
 }

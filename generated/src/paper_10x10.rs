@@ -188,6 +188,10 @@ fn inverse_positive_definite(
 pub const COUPLED: usize = 150;
 /// Independent accumulators of each modal sum.
 const LANES: usize = 4;
+/// Number of modal sums (elastic and momentum per plate and component, and the energy).
+const SUMS: usize = 9;
+/// Number of plate-frame projections `v_pc` of `wdot`.
+const PROJECTIONS: usize = 4;
 /// A model with its closed forms evaluated for one set of parameters: the constants of
 /// the straight-line core and the modal tables (structure of arrays). The coupling
 /// tables hold the coupled modes only, plate by plate, block by block.
@@ -381,150 +385,80 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        for r in 0..5 {
-            let m = 1 + r * 2;
-            for j in 0..10 {
-                let n = 1 + j * 1;
-                let t = 0 + r * 10 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = l1_1 * l2_1;
-                let f1 = f0 * d2_1;
-                let f2 = core::f64::consts::PI * core::f64::consts::PI;
-                let f3 = f2 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f1 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_1 * l2_1;
-                let f11 = l1_1 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f2 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_1 * f17;
-                let f19 = l2_1 * rho_1;
-                let f20 = l1_1 * l1_1;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f2 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = rho_1 * 97.40909103400243;
-                let f28 = a_1 * a_1;
-                let f29 = f27 * f28;
-                let f30 = mode_m * mode_m;
-                let f31 = f30 / f20;
-                let f32 = mode_n * mode_n;
-                let f33 = f32 / f10;
-                let f34 = f31 + f33;
-                let f35 = f34 * f34;
-                let f36 = f29 * f35;
-                let f37 = f36 * f17;
-                let f38 = l2_1 * rho_1;
-                let f39 = f38 * f20;
-                let f40 = f39 * f2;
-                let f41 = f40 * f28;
-                let f42 = f41 * sign_m;
-                let f43 = f42 * f35;
-                let f44 = mode_m * mode_n;
-                let f45 = f43 * f7;
-                let f46 = f45 / f44;
-                let f47 = l1_1 * l2_1;
-                let f48 = f17 / f47;
-                let f49 = 4.0 * f48;
-                let f50 = l1_1 * sign_m;
-                let f51 = f2 * mode_m;
-                let f52 = f51 * mode_n;
-                let f53 = f50 * f7;
-                let f54 = f53 / f52;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f26;
-                elastic[0][t] = f37;
-                elastic[1][t] = f46;
-                inertial[0][t] = f49;
-                inertial[1][t] = f55;
-            }
-        }
-        for r in 0..5 {
-            let m = 2 + r * 2;
-            for j in 0..5 {
-                let n = 1 + j * 2;
-                let t = 50 + r * 5 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = l1_1 * l2_1;
-                let f1 = f0 * d2_1;
-                let f2 = core::f64::consts::PI * core::f64::consts::PI;
-                let f3 = f2 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f1 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_1 * l2_1;
-                let f11 = l1_1 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f2 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_1 * f17;
-                let f19 = l2_1 * rho_1;
-                let f20 = l1_1 * l1_1;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f2 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = rho_1 * 97.40909103400243;
-                let f28 = a_1 * a_1;
-                let f29 = f27 * f28;
-                let f30 = mode_m * mode_m;
-                let f31 = f30 / f20;
-                let f32 = mode_n * mode_n;
-                let f33 = f32 / f10;
-                let f34 = f31 + f33;
-                let f35 = f34 * f34;
-                let f36 = f29 * f35;
-                let f37 = f36 * f17;
-                let f38 = l2_1 * rho_1;
-                let f39 = f38 * f20;
-                let f40 = f39 * f2;
-                let f41 = f40 * f28;
-                let f42 = f41 * sign_m;
-                let f43 = f42 * f35;
-                let f44 = mode_m * mode_n;
-                let f45 = f43 * f7;
-                let f46 = f45 / f44;
-                let f47 = l1_1 * l2_1;
-                let f48 = f17 / f47;
-                let f49 = 4.0 * f48;
-                let f50 = l1_1 * sign_m;
-                let f51 = f2 * mode_m;
-                let f52 = f51 * mode_n;
-                let f53 = f50 * f7;
-                let f54 = f53 / f52;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f26;
-                elastic[0][t] = f37;
-                elastic[1][t] = f46;
-                inertial[0][t] = f49;
-                inertial[1][t] = f55;
+        let blocks: [[usize; 7]; 2] = [[1, 2, 5, 1, 1, 10, 0], [2, 2, 5, 1, 2, 5, 50]];
+        for [m0, ms, rows, n0, ns, cols, offset] in blocks {
+            for r in 0..rows {
+                let m = m0 + r * ms;
+                for j in 0..cols {
+                    let n = n0 + j * ns;
+                    let t = offset + r * cols + j;
+                    let mode_m = (m) as f64;
+                    let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let mode_n = (n) as f64;
+                    let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let f0 = l1_1 * l2_1;
+                    let f1 = f0 * d2_1;
+                    let f2 = core::f64::consts::PI * core::f64::consts::PI;
+                    let f3 = f2 * mode_m;
+                    let f4 = 1.0 - sign_m;
+                    let f5 = f1 * f4;
+                    let f6 = f3 * mode_n;
+                    let f7 = 1.0 - sign_n;
+                    let f8 = f5 * f7;
+                    let f9 = f8 / f6;
+                    let f10 = l2_1 * l2_1;
+                    let f11 = l1_1 * f10;
+                    let f12 = f11 * sign_n;
+                    let f13 = f2 * mode_m;
+                    let f14 = f12 * f4;
+                    let f15 = f13 * mode_n;
+                    let f16 = f14 / f15;
+                    let f17 = f9 - f16;
+                    let f18 = rho_1 * f17;
+                    let f19 = l2_1 * rho_1;
+                    let f20 = l1_1 * l1_1;
+                    let f21 = f19 * f20;
+                    let f22 = f21 * sign_m;
+                    let f23 = f2 * mode_m;
+                    let f24 = f23 * mode_n;
+                    let f25 = f22 * f7;
+                    let f26 = f25 / f24;
+                    let f27 = rho_1 * 97.40909103400243;
+                    let f28 = a_1 * a_1;
+                    let f29 = f27 * f28;
+                    let f30 = mode_m * mode_m;
+                    let f31 = f30 / f20;
+                    let f32 = mode_n * mode_n;
+                    let f33 = f32 / f10;
+                    let f34 = f31 + f33;
+                    let f35 = f34 * f34;
+                    let f36 = f29 * f35;
+                    let f37 = f36 * f17;
+                    let f38 = l2_1 * rho_1;
+                    let f39 = f38 * f20;
+                    let f40 = f39 * f2;
+                    let f41 = f40 * f28;
+                    let f42 = f41 * sign_m;
+                    let f43 = f42 * f35;
+                    let f44 = mode_m * mode_n;
+                    let f45 = f43 * f7;
+                    let f46 = f45 / f44;
+                    let f47 = l1_1 * l2_1;
+                    let f48 = f17 / f47;
+                    let f49 = 4.0 * f48;
+                    let f50 = l1_1 * sign_m;
+                    let f51 = f2 * mode_m;
+                    let f52 = f51 * mode_n;
+                    let f53 = f50 * f7;
+                    let f54 = f53 / f52;
+                    let f55 = 4.0 * f54;
+                    coupling[0][t] = f18;
+                    coupling[1][t] = f26;
+                    elastic[0][t] = f37;
+                    elastic[1][t] = f46;
+                    inertial[0][t] = f49;
+                    inertial[1][t] = f55;
+                }
             }
         }
         let mut gram1_0 = 0.0f64;
@@ -562,156 +496,83 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        for r in 0..5 {
-            let m = 1 + r * 2;
-            for j in 0..10 {
-                let n = 1 + j * 1;
-                let t = 75 + r * 10 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_2 * l2_2;
-                let f2 = f1 * d2_2;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_2 * l2_2;
-                let f11 = l1_2 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f16 - f9;
-                let f18 = rho_2 * f17;
-                let f19 = l2_2 * rho_2;
-                let f20 = l1_2 * l1_2;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f0 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = -f26;
-                let f28 = 97.40909103400243 * rho_2;
-                let f29 = mode_m * mode_m;
-                let f30 = f29 / f20;
-                let f31 = mode_n * mode_n;
-                let f32 = f31 / f10;
-                let f33 = f30 + f32;
-                let f34 = f33 * f33;
-                let f35 = f28 * f34;
-                let f36 = a_2 * a_2;
-                let f37 = f35 * f36;
-                let f38 = f37 * f17;
-                let f39 = f0 * l2_2;
-                let f40 = f39 * rho_2;
-                let f41 = f40 * f20;
-                let f42 = f41 * sign_m;
-                let f43 = mode_m * mode_n;
-                let f44 = f42 * f7;
-                let f45 = f44 * f34;
-                let f46 = f45 * f36;
-                let f47 = f46 / f43;
-                let f48 = -f47;
-                let f49 = l1_2 * l2_2;
-                let f50 = f17 / f49;
-                let f51 = 4.0 * f50;
-                let f52 = l1_2 * sign_m;
-                let f53 = f0 * mode_m;
-                let f54 = f53 * mode_n;
-                let f55 = f52 * f7;
-                let f56 = f55 / f54;
-                let f57 = 4.0 * f56;
-                let f58 = -f57;
-                coupling[0][t] = f18;
-                coupling[1][t] = f27;
-                elastic[0][t] = f38;
-                elastic[1][t] = f48;
-                inertial[0][t] = f51;
-                inertial[1][t] = f58;
-            }
-        }
-        for r in 0..5 {
-            let m = 2 + r * 2;
-            for j in 0..5 {
-                let n = 1 + j * 2;
-                let t = 125 + r * 5 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_2 * l2_2;
-                let f2 = f1 * d2_2;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_2 * l2_2;
-                let f11 = l1_2 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f16 - f9;
-                let f18 = rho_2 * f17;
-                let f19 = l2_2 * rho_2;
-                let f20 = l1_2 * l1_2;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f0 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = -f26;
-                let f28 = 97.40909103400243 * rho_2;
-                let f29 = mode_m * mode_m;
-                let f30 = f29 / f20;
-                let f31 = mode_n * mode_n;
-                let f32 = f31 / f10;
-                let f33 = f30 + f32;
-                let f34 = f33 * f33;
-                let f35 = f28 * f34;
-                let f36 = a_2 * a_2;
-                let f37 = f35 * f36;
-                let f38 = f37 * f17;
-                let f39 = f0 * l2_2;
-                let f40 = f39 * rho_2;
-                let f41 = f40 * f20;
-                let f42 = f41 * sign_m;
-                let f43 = mode_m * mode_n;
-                let f44 = f42 * f7;
-                let f45 = f44 * f34;
-                let f46 = f45 * f36;
-                let f47 = f46 / f43;
-                let f48 = -f47;
-                let f49 = l1_2 * l2_2;
-                let f50 = f17 / f49;
-                let f51 = 4.0 * f50;
-                let f52 = l1_2 * sign_m;
-                let f53 = f0 * mode_m;
-                let f54 = f53 * mode_n;
-                let f55 = f52 * f7;
-                let f56 = f55 / f54;
-                let f57 = 4.0 * f56;
-                let f58 = -f57;
-                coupling[0][t] = f18;
-                coupling[1][t] = f27;
-                elastic[0][t] = f38;
-                elastic[1][t] = f48;
-                inertial[0][t] = f51;
-                inertial[1][t] = f58;
+        let blocks: [[usize; 7]; 2] = [[1, 2, 5, 1, 1, 10, 75], [2, 2, 5, 1, 2, 5, 125]];
+        for [m0, ms, rows, n0, ns, cols, offset] in blocks {
+            for r in 0..rows {
+                let m = m0 + r * ms;
+                for j in 0..cols {
+                    let n = n0 + j * ns;
+                    let t = offset + r * cols + j;
+                    let mode_m = (m) as f64;
+                    let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let mode_n = (n) as f64;
+                    let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let f0 = core::f64::consts::PI * core::f64::consts::PI;
+                    let f1 = l1_2 * l2_2;
+                    let f2 = f1 * d2_2;
+                    let f3 = f0 * mode_m;
+                    let f4 = 1.0 - sign_m;
+                    let f5 = f2 * f4;
+                    let f6 = f3 * mode_n;
+                    let f7 = 1.0 - sign_n;
+                    let f8 = f5 * f7;
+                    let f9 = f8 / f6;
+                    let f10 = l2_2 * l2_2;
+                    let f11 = l1_2 * f10;
+                    let f12 = f11 * sign_n;
+                    let f13 = f0 * mode_m;
+                    let f14 = f12 * f4;
+                    let f15 = f13 * mode_n;
+                    let f16 = f14 / f15;
+                    let f17 = f16 - f9;
+                    let f18 = rho_2 * f17;
+                    let f19 = l2_2 * rho_2;
+                    let f20 = l1_2 * l1_2;
+                    let f21 = f19 * f20;
+                    let f22 = f21 * sign_m;
+                    let f23 = f0 * mode_m;
+                    let f24 = f23 * mode_n;
+                    let f25 = f22 * f7;
+                    let f26 = f25 / f24;
+                    let f27 = -f26;
+                    let f28 = 97.40909103400243 * rho_2;
+                    let f29 = mode_m * mode_m;
+                    let f30 = f29 / f20;
+                    let f31 = mode_n * mode_n;
+                    let f32 = f31 / f10;
+                    let f33 = f30 + f32;
+                    let f34 = f33 * f33;
+                    let f35 = f28 * f34;
+                    let f36 = a_2 * a_2;
+                    let f37 = f35 * f36;
+                    let f38 = f37 * f17;
+                    let f39 = f0 * l2_2;
+                    let f40 = f39 * rho_2;
+                    let f41 = f40 * f20;
+                    let f42 = f41 * sign_m;
+                    let f43 = mode_m * mode_n;
+                    let f44 = f42 * f7;
+                    let f45 = f44 * f34;
+                    let f46 = f45 * f36;
+                    let f47 = f46 / f43;
+                    let f48 = -f47;
+                    let f49 = l1_2 * l2_2;
+                    let f50 = f17 / f49;
+                    let f51 = 4.0 * f50;
+                    let f52 = l1_2 * sign_m;
+                    let f53 = f0 * mode_m;
+                    let f54 = f53 * mode_n;
+                    let f55 = f52 * f7;
+                    let f56 = f55 / f54;
+                    let f57 = 4.0 * f56;
+                    let f58 = -f57;
+                    coupling[0][t] = f18;
+                    coupling[1][t] = f27;
+                    elastic[0][t] = f38;
+                    elastic[1][t] = f48;
+                    inertial[0][t] = f51;
+                    inertial[1][t] = f58;
+                }
             }
         }
         let mut gram2_0 = 0.0f64;
@@ -1139,145 +1000,21 @@ impl Model {
     ///Cost per call: the straight-line core (61 operations) and loops over the tables: 150 coupled modes in 4 blocks, 50 uncoupled in 2 blocks.
     pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
         let (q, qdot) = x[12..].split_at(MODES);
-        let mut s0 = 0.0f64;
-        let mut s1 = 0.0f64;
-        let mut s2 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s4 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s6 = 0.0f64;
-        let mut s7 = 0.0f64;
+        let s1: f64;
+        let s3: f64;
+        let s5: f64;
+        let s7: f64;
+        let s0: f64;
+        let s2: f64;
+        let s4: f64;
+        let s6: f64;
         {
-            let mut lane0 = [0.0f64; LANES];
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane2 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 0 + r * 20;
-                let t = 0 + r * 10;
-                let qr = &q[base..][..10];
-                let qdr = &qdot[base..][..10];
-                let tab0 = &self.elastic[0][t..][..10];
-                let tab1 = &self.coupling[0][t..][..10];
-                let tab2 = &self.elastic[1][t..][..10];
-                let tab3 = &self.coupling[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane0[l] += tab0[j] * qr[j];
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane2[l] += tab2[j] * qr[j];
-                        lane3[l] += tab3[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane0[l] += tab0[j] * qr[j];
-                    lane1[l] += tab1[j] * qdr[j];
-                    lane2[l] += tab2[j] * qr[j];
-                    lane3[l] += tab3[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s0 += lane0[l];
-                s1 += lane1[l];
-                s2 += lane2[l];
-                s3 += lane3[l];
-            }
+            let sums = self.elastic_sums(q, qdot);
+            (s0, s2, s4, s6) = (sums[0], sums[2], sums[4], sums[6]);
         }
         {
-            let mut lane2 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 10 + r * 20;
-                let t = 50 + r * 5;
-                let qr = &q[base..][..9];
-                let qdr = &qdot[base..][..9];
-                let tab2 = &self.elastic[1][t..][..5];
-                let tab3 = &self.coupling[1][t..][..5];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane2[l] += tab2[j] * qr[j * 2];
-                        lane3[l] += tab3[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane2[l] += tab2[j] * qr[j * 2];
-                    lane3[l] += tab3[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s2 += lane2[l];
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane4 = [0.0f64; LANES];
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane6 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 100 + r * 20;
-                let t = 75 + r * 10;
-                let qr = &q[base..][..10];
-                let qdr = &qdot[base..][..10];
-                let tab4 = &self.elastic[0][t..][..10];
-                let tab5 = &self.coupling[0][t..][..10];
-                let tab6 = &self.elastic[1][t..][..10];
-                let tab7 = &self.coupling[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane4[l] += tab4[j] * qr[j];
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane6[l] += tab6[j] * qr[j];
-                        lane7[l] += tab7[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane4[l] += tab4[j] * qr[j];
-                    lane5[l] += tab5[j] * qdr[j];
-                    lane6[l] += tab6[j] * qr[j];
-                    lane7[l] += tab7[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s4 += lane4[l];
-                s5 += lane5[l];
-                s6 += lane6[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane6 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 110 + r * 20;
-                let t = 125 + r * 5;
-                let qr = &q[base..][..9];
-                let qdr = &qdot[base..][..9];
-                let tab6 = &self.elastic[1][t..][..5];
-                let tab7 = &self.coupling[1][t..][..5];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane6[l] += tab6[j] * qr[j * 2];
-                        lane7[l] += tab7[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane6[l] += tab6[j] * qr[j * 2];
-                    lane7[l] += tab7[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s6 += lane6[l];
-                s7 += lane7[l];
-            }
+            let sums = self.momentum_sums(q, qdot);
+            (s1, s3, s5, s7) = (sums[1], sums[3], sums[5], sums[7]);
         }
         let t0 = x[1] * x[11];
         let t1 = x[2] * x[10];
@@ -1368,60 +1105,7 @@ impl Model {
         let v3 = t70;
         let (dq, dqd) = dx[12..].split_at_mut(MODES);
         dq.copy_from_slice(qdot);
-        for r in 0..5 {
-            let base = 0 + r * 20;
-            let t = 0 + r * 10;
-            let qr = &q[base..][..10];
-            let restoring = &self.restoring[base..][..10];
-            let out = &mut dqd[base..][..10];
-            let inertial0 = &self.inertial[0][t..][..10];
-            let inertial1 = &self.inertial[1][t..][..10];
-            for j in 0..10 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
-            }
-        }
-        for r in 0..5 {
-            let base = 10 + r * 20;
-            let t = 50 + r * 5;
-            let qr = &q[base..][..10];
-            let restoring = &self.restoring[base..][..10];
-            let out = &mut dqd[base..][..10];
-            let inertial1 = &self.inertial[1][t..][..5];
-            for j in 0..5 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..5 {
-            let base = 100 + r * 20;
-            let t = 75 + r * 10;
-            let qr = &q[base..][..10];
-            let restoring = &self.restoring[base..][..10];
-            let out = &mut dqd[base..][..10];
-            let inertial0 = &self.inertial[0][t..][..10];
-            let inertial1 = &self.inertial[1][t..][..10];
-            for j in 0..10 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
-            }
-        }
-        for r in 0..5 {
-            let base = 110 + r * 20;
-            let t = 125 + r * 5;
-            let qr = &q[base..][..10];
-            let restoring = &self.restoring[base..][..10];
-            let out = &mut dqd[base..][..10];
-            let inertial1 = &self.inertial[1][t..][..5];
-            for j in 0..5 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
+        self.accelerations(q, &[v0, v1, v2, v3], dqd);
     }
     /// Open-loop right-hand side `Phi(X)` under the torque `f`.
     pub fn rhs(&self, x: &[f64; DIM], f: &[f64; 3]) -> [f64; DIM] {
@@ -1433,107 +1117,13 @@ impl Model {
     pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = q;
-        let mut s1 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s7 = 0.0f64;
+        let s1: f64;
+        let s3: f64;
+        let s5: f64;
+        let s7: f64;
         {
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 0 + r * 20;
-                let t = 0 + r * 10;
-                let qdr = &qdot[base..][..10];
-                let tab1 = &self.coupling[0][t..][..10];
-                let tab3 = &self.coupling[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane3[l] += tab3[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane1[l] += tab1[j] * qdr[j];
-                    lane3[l] += tab3[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s1 += lane1[l];
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 10 + r * 20;
-                let t = 50 + r * 5;
-                let qdr = &qdot[base..][..9];
-                let tab3 = &self.coupling[1][t..][..5];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane3[l] += tab3[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane3[l] += tab3[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 100 + r * 20;
-                let t = 75 + r * 10;
-                let qdr = &qdot[base..][..10];
-                let tab5 = &self.coupling[0][t..][..10];
-                let tab7 = &self.coupling[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane7[l] += tab7[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane5[l] += tab5[j] * qdr[j];
-                    lane7[l] += tab7[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s5 += lane5[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 110 + r * 20;
-                let t = 125 + r * 5;
-                let qdr = &qdot[base..][..9];
-                let tab7 = &self.coupling[1][t..][..5];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane7[l] += tab7[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane7[l] += tab7[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s7 += lane7[l];
-            }
+            let sums = self.momentum_sums(q, qdot);
+            (s1, s3, s5, s7) = (sums[1], sums[3], sums[5], sums[7]);
         }
         let t0 = x[10] * x[11];
         let t1 = self.c[5] * t0;
@@ -1580,107 +1170,13 @@ impl Model {
     ///Cost per call: the straight-line core (61 operations) and loops over the tables: 150 coupled modes in 4 blocks, 50 uncoupled in 2 blocks.
     pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
         let (q, qdot) = x[12..].split_at(MODES);
-        let mut s0 = 0.0f64;
-        let mut s2 = 0.0f64;
-        let mut s4 = 0.0f64;
-        let mut s6 = 0.0f64;
+        let s0: f64;
+        let s2: f64;
+        let s4: f64;
+        let s6: f64;
         {
-            let mut lane0 = [0.0f64; LANES];
-            let mut lane2 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 0 + r * 20;
-                let t = 0 + r * 10;
-                let qr = &q[base..][..10];
-                let tab0 = &self.elastic[0][t..][..10];
-                let tab2 = &self.elastic[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane0[l] += tab0[j] * qr[j];
-                        lane2[l] += tab2[j] * qr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane0[l] += tab0[j] * qr[j];
-                    lane2[l] += tab2[j] * qr[j];
-                }
-            }
-            for l in 0..LANES {
-                s0 += lane0[l];
-                s2 += lane2[l];
-            }
-        }
-        {
-            let mut lane2 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 10 + r * 20;
-                let t = 50 + r * 5;
-                let qr = &q[base..][..9];
-                let tab2 = &self.elastic[1][t..][..5];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane2[l] += tab2[j] * qr[j * 2];
-                    }
-                }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane2[l] += tab2[j] * qr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s2 += lane2[l];
-            }
-        }
-        {
-            let mut lane4 = [0.0f64; LANES];
-            let mut lane6 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 100 + r * 20;
-                let t = 75 + r * 10;
-                let qr = &q[base..][..10];
-                let tab4 = &self.elastic[0][t..][..10];
-                let tab6 = &self.elastic[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane4[l] += tab4[j] * qr[j];
-                        lane6[l] += tab6[j] * qr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane4[l] += tab4[j] * qr[j];
-                    lane6[l] += tab6[j] * qr[j];
-                }
-            }
-            for l in 0..LANES {
-                s4 += lane4[l];
-                s6 += lane6[l];
-            }
-        }
-        {
-            let mut lane6 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 110 + r * 20;
-                let t = 125 + r * 5;
-                let qr = &q[base..][..9];
-                let tab6 = &self.elastic[1][t..][..5];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane6[l] += tab6[j] * qr[j * 2];
-                    }
-                }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane6[l] += tab6[j] * qr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s6 += lane6[l];
-            }
+            let sums = self.elastic_sums(q, qdot);
+            (s0, s2, s4, s6) = (sums[0], sums[2], sums[4], sums[6]);
         }
         let t0 = x[1] * x[11];
         let t1 = x[2] * x[10];
@@ -1761,60 +1257,7 @@ impl Model {
         let v3 = t60;
         let (dq, dqd) = dx[12..].split_at_mut(MODES);
         dq.copy_from_slice(qdot);
-        for r in 0..5 {
-            let base = 0 + r * 20;
-            let t = 0 + r * 10;
-            let qr = &q[base..][..10];
-            let restoring = &self.restoring[base..][..10];
-            let out = &mut dqd[base..][..10];
-            let inertial0 = &self.inertial[0][t..][..10];
-            let inertial1 = &self.inertial[1][t..][..10];
-            for j in 0..10 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
-            }
-        }
-        for r in 0..5 {
-            let base = 10 + r * 20;
-            let t = 50 + r * 5;
-            let qr = &q[base..][..10];
-            let restoring = &self.restoring[base..][..10];
-            let out = &mut dqd[base..][..10];
-            let inertial1 = &self.inertial[1][t..][..5];
-            for j in 0..5 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..5 {
-            let base = 100 + r * 20;
-            let t = 75 + r * 10;
-            let qr = &q[base..][..10];
-            let restoring = &self.restoring[base..][..10];
-            let out = &mut dqd[base..][..10];
-            let inertial0 = &self.inertial[0][t..][..10];
-            let inertial1 = &self.inertial[1][t..][..10];
-            for j in 0..10 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
-            }
-        }
-        for r in 0..5 {
-            let base = 110 + r * 20;
-            let t = 125 + r * 5;
-            let qr = &q[base..][..10];
-            let restoring = &self.restoring[base..][..10];
-            let out = &mut dqd[base..][..10];
-            let inertial1 = &self.inertial[1][t..][..5];
-            for j in 0..5 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
+        self.accelerations(q, &[v0, v1, v2, v3], dqd);
     }
     /// Closed-loop right-hand side `Phi(X)` with `f = G(X)`.
     pub fn closed_loop(&self, x: &[f64; DIM]) -> [f64; DIM] {
@@ -1825,109 +1268,15 @@ impl Model {
     /// The Lyapunov functional `V(X)`.
     pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
         let (q, qdot) = x[12..].split_at(MODES);
-        let mut s1 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s7 = 0.0f64;
+        let s1: f64;
+        let s3: f64;
+        let s5: f64;
+        let s7: f64;
+        {
+            let sums = self.momentum_sums(q, qdot);
+            (s1, s3, s5, s7) = (sums[1], sums[3], sums[5], sums[7]);
+        }
         let mut s8 = 0.0f64;
-        {
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 0 + r * 20;
-                let t = 0 + r * 10;
-                let qdr = &qdot[base..][..10];
-                let tab1 = &self.coupling[0][t..][..10];
-                let tab3 = &self.coupling[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane3[l] += tab3[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane1[l] += tab1[j] * qdr[j];
-                    lane3[l] += tab3[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s1 += lane1[l];
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 10 + r * 20;
-                let t = 50 + r * 5;
-                let qdr = &qdot[base..][..9];
-                let tab3 = &self.coupling[1][t..][..5];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane3[l] += tab3[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane3[l] += tab3[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 100 + r * 20;
-                let t = 75 + r * 10;
-                let qdr = &qdot[base..][..10];
-                let tab5 = &self.coupling[0][t..][..10];
-                let tab7 = &self.coupling[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane7[l] += tab7[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane5[l] += tab5[j] * qdr[j];
-                    lane7[l] += tab7[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s5 += lane5[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 110 + r * 20;
-                let t = 125 + r * 5;
-                let qdr = &qdot[base..][..9];
-                let tab7 = &self.coupling[1][t..][..5];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane7[l] += tab7[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane7[l] += tab7[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s7 += lane7[l];
-            }
-        }
         for k in 0..MODES {
             s8
                 += self.modal_mass[k]
@@ -2052,108 +1401,12 @@ impl Model {
         jac[9][7] = self.c[29];
         jac[9][9] = self.c[30];
         jac[9][10] = self.c[31];
-        {
-            let d = self.c[0];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[9][12 + k] += d * self.elastic[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[9][12 + k] += d * self.elastic[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    jac[9][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[9];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[9][12 + k] += d * self.elastic[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[9][12 + k] += d * self.elastic[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    jac[9][12 + k] += d * self.elastic[1][125 + r * 5 + j];
-                }
-            }
-        }
         jac[10][2] = self.c[32];
         jac[10][5] = self.c[33];
         jac[10][6] = self.c[34];
         jac[10][7] = self.c[35];
         jac[10][9] = self.c[31];
         jac[10][10] = self.c[36];
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[10][12 + k] += d * self.elastic[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[7];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[10][12 + k] += d * self.elastic[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    jac[10][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[10][12 + k] += d * self.elastic[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[11];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[10][12 + k] += d * self.elastic[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    jac[10][12 + k] += d * self.elastic[1][125 + r * 5 + j];
-                }
-            }
-        }
         jac[11][1] = self.c[19];
         jac[11][3] = self.c[20];
         jac[11][11] = self.c[21];
@@ -2163,213 +1416,122 @@ impl Model {
         rv[0][7] = self.c[29];
         rv[0][9] = self.c[30];
         rv[0][10] = self.c[31];
-        {
-            let d = self.c[0];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[0][12 + k] += d * self.elastic[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[0][12 + k] += d * self.elastic[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[0][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[9];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[0][12 + k] += d * self.elastic[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[0][12 + k] += d * self.elastic[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[0][12 + k] += d * self.elastic[1][125 + r * 5 + j];
-                }
-            }
-        }
         rv[1][2] = self.c[32];
         rv[1][5] = self.c[33];
         rv[1][6] = self.c[34];
         rv[1][7] = self.c[35];
         rv[1][9] = self.c[31];
         rv[1][10] = self.c[36];
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[1][12 + k] += d * self.elastic[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[7];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[1][12 + k] += d * self.elastic[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[1][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[1][12 + k] += d * self.elastic[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[11];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[1][12 + k] += d * self.elastic[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[1][12 + k] += d * self.elastic[1][125 + r * 5 + j];
-                }
-            }
-        }
         rv[2][2] = self.c[37];
         rv[2][5] = self.c[38];
         rv[2][6] = self.c[35];
         rv[2][7] = self.c[39];
         rv[2][9] = self.c[40];
         rv[2][10] = self.c[41];
-        {
-            let d = self.c[9];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[2][12 + k] += d * self.elastic[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[2][12 + k] += d * self.elastic[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[2][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[0];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[2][12 + k] += d * self.elastic[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[2][12 + k] += d * self.elastic[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[2][12 + k] += d * self.elastic[1][125 + r * 5 + j];
-                }
-            }
-        }
         rv[3][2] = self.c[42];
         rv[3][5] = self.c[43];
         rv[3][6] = self.c[44];
         rv[3][7] = self.c[28];
         rv[3][9] = self.c[41];
         rv[3][10] = self.c[45];
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[3][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+        let mut d: [f64; 16];
+        d = [0.0; 16];
+        d[9] = self.c[0];
+        d[10] = self.c[4];
+        d[12] = self.c[0];
+        d[13] = self.c[4];
+        d[14] = self.c[9];
+        d[15] = self.c[10];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + 0 + r * 20 + j;
+                let e = self.elastic[0][0 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[11];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[3][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+        d = [0.0; 16];
+        d[9] = self.c[4];
+        d[10] = self.c[7];
+        d[12] = self.c[4];
+        d[13] = self.c[7];
+        d[14] = self.c[10];
+        d[15] = self.c[11];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + 0 + r * 20 + j;
+                let e = self.elastic[1][0 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
                 }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[3][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[3][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[7];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[3][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 12 + 10 + r * 20 + j * 2;
+                let e = self.elastic[1][50 + r * 5 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[3][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+        }
+        d = [0.0; 16];
+        d[9] = self.c[9];
+        d[10] = self.c[10];
+        d[12] = self.c[9];
+        d[13] = self.c[10];
+        d[14] = self.c[0];
+        d[15] = self.c[4];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + 100 + r * 20 + j;
+                let e = self.elastic[0][75 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        d = [0.0; 16];
+        d[9] = self.c[10];
+        d[10] = self.c[11];
+        d[12] = self.c[10];
+        d[13] = self.c[11];
+        d[14] = self.c[4];
+        d[15] = self.c[7];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + 100 + r * 20 + j;
+                let e = self.elastic[1][75 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 12 + 110 + r * 20 + j * 2;
+                let e = self.elastic[1][125 + r * 5 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
@@ -2449,107 +1611,13 @@ impl Model {
         let _ = f;
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
-        let mut s1 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s7 = 0.0f64;
+        let s1: f64;
+        let s3: f64;
+        let s5: f64;
+        let s7: f64;
         {
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 0 + r * 20;
-                let t = 0 + r * 10;
-                let qdr = &qdot[base..][..10];
-                let tab1 = &self.coupling[0][t..][..10];
-                let tab3 = &self.coupling[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane3[l] += tab3[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane1[l] += tab1[j] * qdr[j];
-                    lane3[l] += tab3[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s1 += lane1[l];
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 10 + r * 20;
-                let t = 50 + r * 5;
-                let qdr = &qdot[base..][..9];
-                let tab3 = &self.coupling[1][t..][..5];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane3[l] += tab3[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane3[l] += tab3[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 100 + r * 20;
-                let t = 75 + r * 10;
-                let qdr = &qdot[base..][..10];
-                let tab5 = &self.coupling[0][t..][..10];
-                let tab7 = &self.coupling[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane7[l] += tab7[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane5[l] += tab5[j] * qdr[j];
-                    lane7[l] += tab7[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s5 += lane5[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..5 {
-                let base = 110 + r * 20;
-                let t = 125 + r * 5;
-                let qdr = &qdot[base..][..9];
-                let tab7 = &self.coupling[1][t..][..5];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane7[l] += tab7[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane7[l] += tab7[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s7 += lane7[l];
-            }
+            let sums = self.momentum_sums(q, qdot);
+            (s1, s3, s5, s7) = (sums[1], sums[3], sums[5], sums[7]);
         }
         let mut t = [0.0f64; 97];
         t[0] = -x[10];
@@ -2692,644 +1760,225 @@ impl Model {
         jac[9][9] = t[20];
         jac[9][10] = t[26];
         jac[9][11] = t[43];
-        {
-            let d = self.c[0];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[9][12 + k] += d * self.elastic[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[44];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[9][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[9][12 + k] += d * self.elastic[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    jac[9][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[45];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[9][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    jac[9][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[9];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[9][12 + k] += d * self.elastic[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[46];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[9][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[9][12 + k] += d * self.elastic[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    jac[9][12 + k] += d * self.elastic[1][125 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[47];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[9][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    jac[9][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
-                }
-            }
-        }
         jac[10][9] = t[50];
         jac[10][10] = t[53];
         jac[10][11] = t[56];
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[10][12 + k] += d * self.elastic[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[57];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[10][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[7];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[10][12 + k] += d * self.elastic[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    jac[10][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[46];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[10][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    jac[10][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[10][12 + k] += d * self.elastic[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[58];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[10][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[11];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[10][12 + k] += d * self.elastic[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    jac[10][12 + k] += d * self.elastic[1][125 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[44];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[10][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    jac[10][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
-                }
-            }
-        }
         jac[11][9] = t[66];
         jac[11][10] = t[74];
-        {
-            let d = t[75];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[11][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[76];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    jac[11][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    jac[11][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[77];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[11][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[78];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    jac[11][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    jac[11][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
-                }
-            }
-        }
         rv[0][9] = t[20];
         rv[0][10] = t[26];
         rv[0][11] = t[43];
-        {
-            let d = self.c[0];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[0][12 + k] += d * self.elastic[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[44];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[0][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[0][12 + k] += d * self.elastic[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[0][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[45];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[0][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[0][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[9];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[0][12 + k] += d * self.elastic[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[46];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[0][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[0][12 + k] += d * self.elastic[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[0][12 + k] += d * self.elastic[1][125 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[47];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[0][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[0][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
-                }
-            }
-        }
         rv[1][9] = t[50];
         rv[1][10] = t[53];
         rv[1][11] = t[56];
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[1][12 + k] += d * self.elastic[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[57];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[1][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[7];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[1][12 + k] += d * self.elastic[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[1][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[46];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[1][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[1][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[1][12 + k] += d * self.elastic[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[58];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[1][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[11];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[1][12 + k] += d * self.elastic[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[1][12 + k] += d * self.elastic[1][125 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[44];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[1][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[1][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
-                }
-            }
-        }
         rv[2][9] = t[81];
         rv[2][10] = t[84];
         rv[2][11] = t[87];
-        {
-            let d = self.c[9];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[2][12 + k] += d * self.elastic[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[46];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[2][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[2][12 + k] += d * self.elastic[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[2][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[47];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[2][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[2][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[0];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[2][12 + k] += d * self.elastic[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = t[44];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[2][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[2][12 + k] += d * self.elastic[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[2][12 + k] += d * self.elastic[1][125 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[45];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[2][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[2][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
-                }
-            }
-        }
         rv[3][9] = t[90];
         rv[3][10] = t[93];
         rv[3][11] = t[96];
-        {
-            let d = self.c[10];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[3][12 + k] += d * self.elastic[0][0 + r * 10 + j];
+        let mut d: [f64; 16];
+        d = [0.0; 16];
+        d[9] = self.c[0];
+        d[10] = self.c[4];
+        d[12] = self.c[0];
+        d[13] = self.c[4];
+        d[14] = self.c[9];
+        d[15] = self.c[10];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + 0 + r * 20 + j;
+                let e = self.elastic[0][0 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = t[58];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[3][12 + MODES + k] += d * self.coupling[0][0 + r * 10 + j];
+        d = [0.0; 16];
+        d[9] = t[44];
+        d[10] = t[57];
+        d[11] = t[75];
+        d[12] = t[44];
+        d[13] = t[57];
+        d[14] = t[46];
+        d[15] = t[58];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + MODES + 0 + r * 20 + j;
+                let e = self.coupling[0][0 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[11];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[3][12 + k] += d * self.elastic[1][0 + r * 10 + j];
+        d = [0.0; 16];
+        d[9] = self.c[4];
+        d[10] = self.c[7];
+        d[12] = self.c[4];
+        d[13] = self.c[7];
+        d[14] = self.c[10];
+        d[15] = self.c[11];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + 0 + r * 20 + j;
+                let e = self.elastic[1][0 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
                 }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[3][12 + k] += d * self.elastic[1][50 + r * 5 + j];
-                }
-            }
-        }
-        {
-            let d = t[44];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 0 + r * 20 + j;
-                    rv[3][12 + MODES + k] += d * self.coupling[1][0 + r * 10 + j];
-                }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 10 + r * 20 + j * 2;
-                    rv[3][12 + MODES + k] += d * self.coupling[1][50 + r * 5 + j];
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[4];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[3][12 + k] += d * self.elastic[0][75 + r * 10 + j];
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 12 + 10 + r * 20 + j * 2;
+                let e = self.elastic[1][50 + r * 5 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = t[57];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[3][12 + MODES + k] += d * self.coupling[0][75 + r * 10 + j];
+        d = [0.0; 16];
+        d[9] = t[45];
+        d[10] = t[46];
+        d[11] = t[76];
+        d[12] = t[45];
+        d[13] = t[46];
+        d[14] = t[47];
+        d[15] = t[44];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + MODES + 0 + r * 20 + j;
+                let e = self.coupling[1][0 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[7];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[3][12 + k] += d * self.elastic[1][75 + r * 10 + j];
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 12 + MODES + 10 + r * 20 + j * 2;
+                let e = self.coupling[1][50 + r * 5 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
                 }
-            }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[3][12 + k] += d * self.elastic[1][125 + r * 5 + j];
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = t[46];
-            for r in 0..5 {
-                for j in 0..10 {
-                    let k = 100 + r * 20 + j;
-                    rv[3][12 + MODES + k] += d * self.coupling[1][75 + r * 10 + j];
+        d = [0.0; 16];
+        d[9] = self.c[9];
+        d[10] = self.c[10];
+        d[12] = self.c[9];
+        d[13] = self.c[10];
+        d[14] = self.c[0];
+        d[15] = self.c[4];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + 100 + r * 20 + j;
+                let e = self.elastic[0][75 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
-            for r in 0..5 {
-                for j in 0..5 {
-                    let k = 110 + r * 20 + j * 2;
-                    rv[3][12 + MODES + k] += d * self.coupling[1][125 + r * 5 + j];
+        }
+        d = [0.0; 16];
+        d[9] = t[46];
+        d[10] = t[58];
+        d[11] = t[77];
+        d[12] = t[46];
+        d[13] = t[58];
+        d[14] = t[44];
+        d[15] = t[57];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + MODES + 100 + r * 20 + j;
+                let e = self.coupling[0][75 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        d = [0.0; 16];
+        d[9] = self.c[10];
+        d[10] = self.c[11];
+        d[12] = self.c[10];
+        d[13] = self.c[11];
+        d[14] = self.c[4];
+        d[15] = self.c[7];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + 100 + r * 20 + j;
+                let e = self.elastic[1][75 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 12 + 110 + r * 20 + j * 2;
+                let e = self.elastic[1][125 + r * 5 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        d = [0.0; 16];
+        d[9] = t[47];
+        d[10] = t[44];
+        d[11] = t[78];
+        d[12] = t[47];
+        d[13] = t[44];
+        d[14] = t[45];
+        d[15] = t[46];
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 12 + MODES + 100 + r * 20 + j;
+                let e = self.coupling[1][75 + r * 10 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 12 + MODES + 110 + r * 20 + j * 2;
+                let e = self.coupling[1][125 + r * 5 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
@@ -3470,6 +2119,283 @@ impl Model {
                 for i in 0..3 {
                     row[i] = -(g0 * rv[3][i]);
                 }
+            }
+        }
+    }
+    /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
+    /// entries 0).
+    #[inline(never)]
+    fn elastic_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+        let _ = (q, qdot);
+        let mut s0 = 0.0f64;
+        let mut s2 = 0.0f64;
+        let mut s4 = 0.0f64;
+        let mut s6 = 0.0f64;
+        {
+            let mut lane0 = [0.0f64; LANES];
+            let mut lane2 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 0 + r * 20;
+                let t = 0 + r * 10;
+                let qr = &q[base..][..10];
+                let tab0 = &self.elastic[0][t..][..10];
+                let tab2 = &self.elastic[1][t..][..10];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane0[l] += tab0[j] * qr[j];
+                        lane2[l] += tab2[j] * qr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane0[l] += tab0[j] * qr[j];
+                    lane2[l] += tab2[j] * qr[j];
+                }
+            }
+            for l in 0..LANES {
+                s0 += lane0[l];
+                s2 += lane2[l];
+            }
+        }
+        {
+            let mut lane2 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 10 + r * 20;
+                let t = 50 + r * 5;
+                let qr = &q[base..][..9];
+                let tab2 = &self.elastic[1][t..][..5];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane2[l] += tab2[j] * qr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane2[l] += tab2[j] * qr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s2 += lane2[l];
+            }
+        }
+        {
+            let mut lane4 = [0.0f64; LANES];
+            let mut lane6 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 100 + r * 20;
+                let t = 75 + r * 10;
+                let qr = &q[base..][..10];
+                let tab4 = &self.elastic[0][t..][..10];
+                let tab6 = &self.elastic[1][t..][..10];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane4[l] += tab4[j] * qr[j];
+                        lane6[l] += tab6[j] * qr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane4[l] += tab4[j] * qr[j];
+                    lane6[l] += tab6[j] * qr[j];
+                }
+            }
+            for l in 0..LANES {
+                s4 += lane4[l];
+                s6 += lane6[l];
+            }
+        }
+        {
+            let mut lane6 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 110 + r * 20;
+                let t = 125 + r * 5;
+                let qr = &q[base..][..9];
+                let tab6 = &self.elastic[1][t..][..5];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane6[l] += tab6[j] * qr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane6[l] += tab6[j] * qr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s6 += lane6[l];
+            }
+        }
+        [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, 0.0]
+    }
+    /// `H_pc = sum_k beta_kc qdot_k` of every plate and component (the other entries 0).
+    #[inline(never)]
+    fn momentum_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+        let _ = (q, qdot);
+        let mut s1 = 0.0f64;
+        let mut s3 = 0.0f64;
+        let mut s5 = 0.0f64;
+        let mut s7 = 0.0f64;
+        {
+            let mut lane1 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 0 + r * 20;
+                let t = 0 + r * 10;
+                let qdr = &qdot[base..][..10];
+                let tab1 = &self.coupling[0][t..][..10];
+                let tab3 = &self.coupling[1][t..][..10];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane1[l] += tab1[j] * qdr[j];
+                        lane3[l] += tab3[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane1[l] += tab1[j] * qdr[j];
+                    lane3[l] += tab3[j] * qdr[j];
+                }
+            }
+            for l in 0..LANES {
+                s1 += lane1[l];
+                s3 += lane3[l];
+            }
+        }
+        {
+            let mut lane3 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 10 + r * 20;
+                let t = 50 + r * 5;
+                let qdr = &qdot[base..][..9];
+                let tab3 = &self.coupling[1][t..][..5];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane3[l] += tab3[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane3[l] += tab3[j] * qdr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s3 += lane3[l];
+            }
+        }
+        {
+            let mut lane5 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 100 + r * 20;
+                let t = 75 + r * 10;
+                let qdr = &qdot[base..][..10];
+                let tab5 = &self.coupling[0][t..][..10];
+                let tab7 = &self.coupling[1][t..][..10];
+                for c in 0..2 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane5[l] += tab5[j] * qdr[j];
+                        lane7[l] += tab7[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 8 + l;
+                    lane5[l] += tab5[j] * qdr[j];
+                    lane7[l] += tab7[j] * qdr[j];
+                }
+            }
+            for l in 0..LANES {
+                s5 += lane5[l];
+                s7 += lane7[l];
+            }
+        }
+        {
+            let mut lane7 = [0.0f64; LANES];
+            for r in 0..5 {
+                let base = 110 + r * 20;
+                let t = 125 + r * 5;
+                let qdr = &qdot[base..][..9];
+                let tab7 = &self.coupling[1][t..][..5];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane7[l] += tab7[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..1 {
+                    let j = 4 + l;
+                    lane7[l] += tab7[j] * qdr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s7 += lane7[l];
+            }
+        }
+        [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0]
+    }
+    /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dqd`, from the
+    /// projections `v_pc = (R_p^T wdot)_c`.
+    #[inline(never)]
+    fn accelerations(&self, q: &[f64], v: &[f64; PROJECTIONS], dqd: &mut [f64]) {
+        let [v0, v1, v2, v3] = *v;
+        for r in 0..5 {
+            let base = 0 + r * 20;
+            let t = 0 + r * 10;
+            let qr = &q[base..][..10];
+            let restoring = &self.restoring[base..][..10];
+            let out = &mut dqd[base..][..10];
+            let inertial0 = &self.inertial[0][t..][..10];
+            let inertial1 = &self.inertial[1][t..][..10];
+            for j in 0..10 {
+                let i = j;
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
+            }
+        }
+        for r in 0..5 {
+            let base = 10 + r * 20;
+            let t = 50 + r * 5;
+            let qr = &q[base..][..10];
+            let restoring = &self.restoring[base..][..10];
+            let out = &mut dqd[base..][..10];
+            let inertial1 = &self.inertial[1][t..][..5];
+            for j in 0..5 {
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
+            }
+        }
+        for r in 0..5 {
+            let base = 100 + r * 20;
+            let t = 75 + r * 10;
+            let qr = &q[base..][..10];
+            let restoring = &self.restoring[base..][..10];
+            let out = &mut dqd[base..][..10];
+            let inertial0 = &self.inertial[0][t..][..10];
+            let inertial1 = &self.inertial[1][t..][..10];
+            for j in 0..10 {
+                let i = j;
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
+            }
+        }
+        for r in 0..5 {
+            let base = 110 + r * 20;
+            let t = 125 + r * 5;
+            let qr = &q[base..][..10];
+            let restoring = &self.restoring[base..][..10];
+            let out = &mut dqd[base..][..10];
+            let inertial1 = &self.inertial[1][t..][..5];
+            for j in 0..5 {
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
     }

@@ -197,6 +197,10 @@ fn inverse_positive_definite(
 pub const COUPLED: usize = 81;
 /// Independent accumulators of each modal sum.
 const LANES: usize = 4;
+/// Number of modal sums (elastic and momentum per plate and component, and the energy).
+const SUMS: usize = 13;
+/// Number of plate-frame projections `v_pc` of `wdot`.
+const PROJECTIONS: usize = 6;
 /// A model with its closed forms evaluated for one set of parameters: the constants of
 /// the straight-line core and the modal tables (structure of arrays). The coupling
 /// tables hold the coupled modes only, plate by plate, block by block.
@@ -440,150 +444,80 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        for r in 0..3 {
-            let m = 1 + r * 2;
-            for j in 0..6 {
-                let n = 1 + j * 1;
-                let t = 0 + r * 6 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = l1_1 * l2_1;
-                let f1 = f0 * d2_1;
-                let f2 = core::f64::consts::PI * core::f64::consts::PI;
-                let f3 = f2 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f1 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_1 * l2_1;
-                let f11 = l1_1 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f2 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_1 * f17;
-                let f19 = l2_1 * rho_1;
-                let f20 = l1_1 * l1_1;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f2 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = rho_1 * 97.40909103400243;
-                let f28 = a_1 * a_1;
-                let f29 = f27 * f28;
-                let f30 = mode_m * mode_m;
-                let f31 = f30 / f20;
-                let f32 = mode_n * mode_n;
-                let f33 = f32 / f10;
-                let f34 = f31 + f33;
-                let f35 = f34 * f34;
-                let f36 = f29 * f35;
-                let f37 = f36 * f17;
-                let f38 = l2_1 * rho_1;
-                let f39 = f38 * f20;
-                let f40 = f39 * f2;
-                let f41 = f40 * f28;
-                let f42 = f41 * sign_m;
-                let f43 = f42 * f35;
-                let f44 = mode_m * mode_n;
-                let f45 = f43 * f7;
-                let f46 = f45 / f44;
-                let f47 = l1_1 * l2_1;
-                let f48 = f17 / f47;
-                let f49 = 4.0 * f48;
-                let f50 = l1_1 * sign_m;
-                let f51 = f2 * mode_m;
-                let f52 = f51 * mode_n;
-                let f53 = f50 * f7;
-                let f54 = f53 / f52;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f26;
-                elastic[0][t] = f37;
-                elastic[1][t] = f46;
-                inertial[0][t] = f49;
-                inertial[1][t] = f55;
-            }
-        }
-        for r in 0..3 {
-            let m = 2 + r * 2;
-            for j in 0..3 {
-                let n = 1 + j * 2;
-                let t = 18 + r * 3 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = l1_1 * l2_1;
-                let f1 = f0 * d2_1;
-                let f2 = core::f64::consts::PI * core::f64::consts::PI;
-                let f3 = f2 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f1 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_1 * l2_1;
-                let f11 = l1_1 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f2 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_1 * f17;
-                let f19 = l2_1 * rho_1;
-                let f20 = l1_1 * l1_1;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f2 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = rho_1 * 97.40909103400243;
-                let f28 = a_1 * a_1;
-                let f29 = f27 * f28;
-                let f30 = mode_m * mode_m;
-                let f31 = f30 / f20;
-                let f32 = mode_n * mode_n;
-                let f33 = f32 / f10;
-                let f34 = f31 + f33;
-                let f35 = f34 * f34;
-                let f36 = f29 * f35;
-                let f37 = f36 * f17;
-                let f38 = l2_1 * rho_1;
-                let f39 = f38 * f20;
-                let f40 = f39 * f2;
-                let f41 = f40 * f28;
-                let f42 = f41 * sign_m;
-                let f43 = f42 * f35;
-                let f44 = mode_m * mode_n;
-                let f45 = f43 * f7;
-                let f46 = f45 / f44;
-                let f47 = l1_1 * l2_1;
-                let f48 = f17 / f47;
-                let f49 = 4.0 * f48;
-                let f50 = l1_1 * sign_m;
-                let f51 = f2 * mode_m;
-                let f52 = f51 * mode_n;
-                let f53 = f50 * f7;
-                let f54 = f53 / f52;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f26;
-                elastic[0][t] = f37;
-                elastic[1][t] = f46;
-                inertial[0][t] = f49;
-                inertial[1][t] = f55;
+        let blocks: [[usize; 7]; 2] = [[1, 2, 3, 1, 1, 6, 0], [2, 2, 3, 1, 2, 3, 18]];
+        for [m0, ms, rows, n0, ns, cols, offset] in blocks {
+            for r in 0..rows {
+                let m = m0 + r * ms;
+                for j in 0..cols {
+                    let n = n0 + j * ns;
+                    let t = offset + r * cols + j;
+                    let mode_m = (m) as f64;
+                    let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let mode_n = (n) as f64;
+                    let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let f0 = l1_1 * l2_1;
+                    let f1 = f0 * d2_1;
+                    let f2 = core::f64::consts::PI * core::f64::consts::PI;
+                    let f3 = f2 * mode_m;
+                    let f4 = 1.0 - sign_m;
+                    let f5 = f1 * f4;
+                    let f6 = f3 * mode_n;
+                    let f7 = 1.0 - sign_n;
+                    let f8 = f5 * f7;
+                    let f9 = f8 / f6;
+                    let f10 = l2_1 * l2_1;
+                    let f11 = l1_1 * f10;
+                    let f12 = f11 * sign_n;
+                    let f13 = f2 * mode_m;
+                    let f14 = f12 * f4;
+                    let f15 = f13 * mode_n;
+                    let f16 = f14 / f15;
+                    let f17 = f9 - f16;
+                    let f18 = rho_1 * f17;
+                    let f19 = l2_1 * rho_1;
+                    let f20 = l1_1 * l1_1;
+                    let f21 = f19 * f20;
+                    let f22 = f21 * sign_m;
+                    let f23 = f2 * mode_m;
+                    let f24 = f23 * mode_n;
+                    let f25 = f22 * f7;
+                    let f26 = f25 / f24;
+                    let f27 = rho_1 * 97.40909103400243;
+                    let f28 = a_1 * a_1;
+                    let f29 = f27 * f28;
+                    let f30 = mode_m * mode_m;
+                    let f31 = f30 / f20;
+                    let f32 = mode_n * mode_n;
+                    let f33 = f32 / f10;
+                    let f34 = f31 + f33;
+                    let f35 = f34 * f34;
+                    let f36 = f29 * f35;
+                    let f37 = f36 * f17;
+                    let f38 = l2_1 * rho_1;
+                    let f39 = f38 * f20;
+                    let f40 = f39 * f2;
+                    let f41 = f40 * f28;
+                    let f42 = f41 * sign_m;
+                    let f43 = f42 * f35;
+                    let f44 = mode_m * mode_n;
+                    let f45 = f43 * f7;
+                    let f46 = f45 / f44;
+                    let f47 = l1_1 * l2_1;
+                    let f48 = f17 / f47;
+                    let f49 = 4.0 * f48;
+                    let f50 = l1_1 * sign_m;
+                    let f51 = f2 * mode_m;
+                    let f52 = f51 * mode_n;
+                    let f53 = f50 * f7;
+                    let f54 = f53 / f52;
+                    let f55 = 4.0 * f54;
+                    coupling[0][t] = f18;
+                    coupling[1][t] = f26;
+                    elastic[0][t] = f37;
+                    elastic[1][t] = f46;
+                    inertial[0][t] = f49;
+                    inertial[1][t] = f55;
+                }
             }
         }
         let mut gram1_0 = 0.0f64;
@@ -621,156 +555,83 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        for r in 0..3 {
-            let m = 1 + r * 2;
-            for j in 0..6 {
-                let n = 1 + j * 1;
-                let t = 27 + r * 6 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_2 * l2_2;
-                let f2 = f1 * d2_2;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_2 * l2_2;
-                let f11 = l1_2 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f16 - f9;
-                let f18 = rho_2 * f17;
-                let f19 = l2_2 * rho_2;
-                let f20 = l1_2 * l1_2;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f0 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = -f26;
-                let f28 = 97.40909103400243 * rho_2;
-                let f29 = a_2 * a_2;
-                let f30 = f28 * f29;
-                let f31 = mode_m * mode_m;
-                let f32 = f31 / f20;
-                let f33 = mode_n * mode_n;
-                let f34 = f33 / f10;
-                let f35 = f32 + f34;
-                let f36 = f35 * f35;
-                let f37 = f30 * f36;
-                let f38 = f37 * f17;
-                let f39 = f0 * l2_2;
-                let f40 = f39 * rho_2;
-                let f41 = f40 * f20;
-                let f42 = f41 * f29;
-                let f43 = f42 * sign_m;
-                let f44 = mode_m * mode_n;
-                let f45 = f43 * f7;
-                let f46 = f45 * f36;
-                let f47 = f46 / f44;
-                let f48 = -f47;
-                let f49 = l1_2 * l2_2;
-                let f50 = f17 / f49;
-                let f51 = 4.0 * f50;
-                let f52 = l1_2 * sign_m;
-                let f53 = f0 * mode_m;
-                let f54 = f53 * mode_n;
-                let f55 = f52 * f7;
-                let f56 = f55 / f54;
-                let f57 = 4.0 * f56;
-                let f58 = -f57;
-                coupling[0][t] = f18;
-                coupling[1][t] = f27;
-                elastic[0][t] = f38;
-                elastic[1][t] = f48;
-                inertial[0][t] = f51;
-                inertial[1][t] = f58;
-            }
-        }
-        for r in 0..3 {
-            let m = 2 + r * 2;
-            for j in 0..3 {
-                let n = 1 + j * 2;
-                let t = 45 + r * 3 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_2 * l2_2;
-                let f2 = f1 * d2_2;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_2 * l2_2;
-                let f11 = l1_2 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f16 - f9;
-                let f18 = rho_2 * f17;
-                let f19 = l2_2 * rho_2;
-                let f20 = l1_2 * l1_2;
-                let f21 = f19 * f20;
-                let f22 = f21 * sign_m;
-                let f23 = f0 * mode_m;
-                let f24 = f23 * mode_n;
-                let f25 = f22 * f7;
-                let f26 = f25 / f24;
-                let f27 = -f26;
-                let f28 = 97.40909103400243 * rho_2;
-                let f29 = a_2 * a_2;
-                let f30 = f28 * f29;
-                let f31 = mode_m * mode_m;
-                let f32 = f31 / f20;
-                let f33 = mode_n * mode_n;
-                let f34 = f33 / f10;
-                let f35 = f32 + f34;
-                let f36 = f35 * f35;
-                let f37 = f30 * f36;
-                let f38 = f37 * f17;
-                let f39 = f0 * l2_2;
-                let f40 = f39 * rho_2;
-                let f41 = f40 * f20;
-                let f42 = f41 * f29;
-                let f43 = f42 * sign_m;
-                let f44 = mode_m * mode_n;
-                let f45 = f43 * f7;
-                let f46 = f45 * f36;
-                let f47 = f46 / f44;
-                let f48 = -f47;
-                let f49 = l1_2 * l2_2;
-                let f50 = f17 / f49;
-                let f51 = 4.0 * f50;
-                let f52 = l1_2 * sign_m;
-                let f53 = f0 * mode_m;
-                let f54 = f53 * mode_n;
-                let f55 = f52 * f7;
-                let f56 = f55 / f54;
-                let f57 = 4.0 * f56;
-                let f58 = -f57;
-                coupling[0][t] = f18;
-                coupling[1][t] = f27;
-                elastic[0][t] = f38;
-                elastic[1][t] = f48;
-                inertial[0][t] = f51;
-                inertial[1][t] = f58;
+        let blocks: [[usize; 7]; 2] = [[1, 2, 3, 1, 1, 6, 27], [2, 2, 3, 1, 2, 3, 45]];
+        for [m0, ms, rows, n0, ns, cols, offset] in blocks {
+            for r in 0..rows {
+                let m = m0 + r * ms;
+                for j in 0..cols {
+                    let n = n0 + j * ns;
+                    let t = offset + r * cols + j;
+                    let mode_m = (m) as f64;
+                    let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let mode_n = (n) as f64;
+                    let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let f0 = core::f64::consts::PI * core::f64::consts::PI;
+                    let f1 = l1_2 * l2_2;
+                    let f2 = f1 * d2_2;
+                    let f3 = f0 * mode_m;
+                    let f4 = 1.0 - sign_m;
+                    let f5 = f2 * f4;
+                    let f6 = f3 * mode_n;
+                    let f7 = 1.0 - sign_n;
+                    let f8 = f5 * f7;
+                    let f9 = f8 / f6;
+                    let f10 = l2_2 * l2_2;
+                    let f11 = l1_2 * f10;
+                    let f12 = f11 * sign_n;
+                    let f13 = f0 * mode_m;
+                    let f14 = f12 * f4;
+                    let f15 = f13 * mode_n;
+                    let f16 = f14 / f15;
+                    let f17 = f16 - f9;
+                    let f18 = rho_2 * f17;
+                    let f19 = l2_2 * rho_2;
+                    let f20 = l1_2 * l1_2;
+                    let f21 = f19 * f20;
+                    let f22 = f21 * sign_m;
+                    let f23 = f0 * mode_m;
+                    let f24 = f23 * mode_n;
+                    let f25 = f22 * f7;
+                    let f26 = f25 / f24;
+                    let f27 = -f26;
+                    let f28 = 97.40909103400243 * rho_2;
+                    let f29 = a_2 * a_2;
+                    let f30 = f28 * f29;
+                    let f31 = mode_m * mode_m;
+                    let f32 = f31 / f20;
+                    let f33 = mode_n * mode_n;
+                    let f34 = f33 / f10;
+                    let f35 = f32 + f34;
+                    let f36 = f35 * f35;
+                    let f37 = f30 * f36;
+                    let f38 = f37 * f17;
+                    let f39 = f0 * l2_2;
+                    let f40 = f39 * rho_2;
+                    let f41 = f40 * f20;
+                    let f42 = f41 * f29;
+                    let f43 = f42 * sign_m;
+                    let f44 = mode_m * mode_n;
+                    let f45 = f43 * f7;
+                    let f46 = f45 * f36;
+                    let f47 = f46 / f44;
+                    let f48 = -f47;
+                    let f49 = l1_2 * l2_2;
+                    let f50 = f17 / f49;
+                    let f51 = 4.0 * f50;
+                    let f52 = l1_2 * sign_m;
+                    let f53 = f0 * mode_m;
+                    let f54 = f53 * mode_n;
+                    let f55 = f52 * f7;
+                    let f56 = f55 / f54;
+                    let f57 = 4.0 * f56;
+                    let f58 = -f57;
+                    coupling[0][t] = f18;
+                    coupling[1][t] = f27;
+                    elastic[0][t] = f38;
+                    elastic[1][t] = f48;
+                    inertial[0][t] = f51;
+                    inertial[1][t] = f58;
+                }
             }
         }
         let mut gram2_0 = 0.0f64;
@@ -808,150 +669,80 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        for r in 0..3 {
-            let m = 1 + r * 2;
-            for j in 0..6 {
-                let n = 1 + j * 1;
-                let t = 54 + r * 6 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_3 * l2_3;
-                let f2 = f1 * d2_3;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_3 * l2_3;
-                let f11 = l1_3 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_3 * f17;
-                let f19 = l1_3 * l2_3;
-                let f20 = f19 * d1_3;
-                let f21 = f0 * mode_m;
-                let f22 = f20 * f4;
-                let f23 = f21 * mode_n;
-                let f24 = f22 * f7;
-                let f25 = f24 / f23;
-                let f26 = l1_3 * l1_3;
-                let f27 = l2_3 * f26;
-                let f28 = f27 * sign_m;
-                let f29 = f0 * mode_m;
-                let f30 = f29 * mode_n;
-                let f31 = f28 * f7;
-                let f32 = f31 / f30;
-                let f33 = f32 - f25;
-                let f34 = rho_3 * f33;
-                let f35 = 97.40909103400243 * rho_3;
-                let f36 = mode_m * mode_m;
-                let f37 = f36 / f26;
-                let f38 = mode_n * mode_n;
-                let f39 = f38 / f10;
-                let f40 = f37 + f39;
-                let f41 = f40 * f40;
-                let f42 = f35 * f41;
-                let f43 = a_3 * a_3;
-                let f44 = f42 * f43;
-                let f45 = f44 * f17;
-                let f46 = 97.40909103400243 * rho_3;
-                let f47 = f46 * f41;
-                let f48 = f47 * f43;
-                let f49 = f48 * f33;
-                let f50 = l1_3 * l2_3;
-                let f51 = f17 / f50;
-                let f52 = 4.0 * f51;
-                let f53 = l1_3 * l2_3;
-                let f54 = f33 / f53;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f34;
-                elastic[0][t] = f45;
-                elastic[1][t] = f49;
-                inertial[0][t] = f52;
-                inertial[1][t] = f55;
-            }
-        }
-        for r in 0..3 {
-            let m = 2 + r * 2;
-            for j in 0..3 {
-                let n = 1 + j * 2;
-                let t = 72 + r * 3 + j;
-                let mode_m = (m) as f64;
-                let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let mode_n = (n) as f64;
-                let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
-                let f0 = core::f64::consts::PI * core::f64::consts::PI;
-                let f1 = l1_3 * l2_3;
-                let f2 = f1 * d2_3;
-                let f3 = f0 * mode_m;
-                let f4 = 1.0 - sign_m;
-                let f5 = f2 * f4;
-                let f6 = f3 * mode_n;
-                let f7 = 1.0 - sign_n;
-                let f8 = f5 * f7;
-                let f9 = f8 / f6;
-                let f10 = l2_3 * l2_3;
-                let f11 = l1_3 * f10;
-                let f12 = f11 * sign_n;
-                let f13 = f0 * mode_m;
-                let f14 = f12 * f4;
-                let f15 = f13 * mode_n;
-                let f16 = f14 / f15;
-                let f17 = f9 - f16;
-                let f18 = rho_3 * f17;
-                let f19 = l1_3 * l2_3;
-                let f20 = f19 * d1_3;
-                let f21 = f0 * mode_m;
-                let f22 = f20 * f4;
-                let f23 = f21 * mode_n;
-                let f24 = f22 * f7;
-                let f25 = f24 / f23;
-                let f26 = l1_3 * l1_3;
-                let f27 = l2_3 * f26;
-                let f28 = f27 * sign_m;
-                let f29 = f0 * mode_m;
-                let f30 = f29 * mode_n;
-                let f31 = f28 * f7;
-                let f32 = f31 / f30;
-                let f33 = f32 - f25;
-                let f34 = rho_3 * f33;
-                let f35 = 97.40909103400243 * rho_3;
-                let f36 = mode_m * mode_m;
-                let f37 = f36 / f26;
-                let f38 = mode_n * mode_n;
-                let f39 = f38 / f10;
-                let f40 = f37 + f39;
-                let f41 = f40 * f40;
-                let f42 = f35 * f41;
-                let f43 = a_3 * a_3;
-                let f44 = f42 * f43;
-                let f45 = f44 * f17;
-                let f46 = 97.40909103400243 * rho_3;
-                let f47 = f46 * f41;
-                let f48 = f47 * f43;
-                let f49 = f48 * f33;
-                let f50 = l1_3 * l2_3;
-                let f51 = f17 / f50;
-                let f52 = 4.0 * f51;
-                let f53 = l1_3 * l2_3;
-                let f54 = f33 / f53;
-                let f55 = 4.0 * f54;
-                coupling[0][t] = f18;
-                coupling[1][t] = f34;
-                elastic[0][t] = f45;
-                elastic[1][t] = f49;
-                inertial[0][t] = f52;
-                inertial[1][t] = f55;
+        let blocks: [[usize; 7]; 2] = [[1, 2, 3, 1, 1, 6, 54], [2, 2, 3, 1, 2, 3, 72]];
+        for [m0, ms, rows, n0, ns, cols, offset] in blocks {
+            for r in 0..rows {
+                let m = m0 + r * ms;
+                for j in 0..cols {
+                    let n = n0 + j * ns;
+                    let t = offset + r * cols + j;
+                    let mode_m = (m) as f64;
+                    let sign_m = if (m) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let mode_n = (n) as f64;
+                    let sign_n = if (n) % 2 == 0 { 1.0f64 } else { -1.0f64 };
+                    let f0 = core::f64::consts::PI * core::f64::consts::PI;
+                    let f1 = l1_3 * l2_3;
+                    let f2 = f1 * d2_3;
+                    let f3 = f0 * mode_m;
+                    let f4 = 1.0 - sign_m;
+                    let f5 = f2 * f4;
+                    let f6 = f3 * mode_n;
+                    let f7 = 1.0 - sign_n;
+                    let f8 = f5 * f7;
+                    let f9 = f8 / f6;
+                    let f10 = l2_3 * l2_3;
+                    let f11 = l1_3 * f10;
+                    let f12 = f11 * sign_n;
+                    let f13 = f0 * mode_m;
+                    let f14 = f12 * f4;
+                    let f15 = f13 * mode_n;
+                    let f16 = f14 / f15;
+                    let f17 = f9 - f16;
+                    let f18 = rho_3 * f17;
+                    let f19 = l1_3 * l2_3;
+                    let f20 = f19 * d1_3;
+                    let f21 = f0 * mode_m;
+                    let f22 = f20 * f4;
+                    let f23 = f21 * mode_n;
+                    let f24 = f22 * f7;
+                    let f25 = f24 / f23;
+                    let f26 = l1_3 * l1_3;
+                    let f27 = l2_3 * f26;
+                    let f28 = f27 * sign_m;
+                    let f29 = f0 * mode_m;
+                    let f30 = f29 * mode_n;
+                    let f31 = f28 * f7;
+                    let f32 = f31 / f30;
+                    let f33 = f32 - f25;
+                    let f34 = rho_3 * f33;
+                    let f35 = 97.40909103400243 * rho_3;
+                    let f36 = mode_m * mode_m;
+                    let f37 = f36 / f26;
+                    let f38 = mode_n * mode_n;
+                    let f39 = f38 / f10;
+                    let f40 = f37 + f39;
+                    let f41 = f40 * f40;
+                    let f42 = f35 * f41;
+                    let f43 = a_3 * a_3;
+                    let f44 = f42 * f43;
+                    let f45 = f44 * f17;
+                    let f46 = 97.40909103400243 * rho_3;
+                    let f47 = f46 * f41;
+                    let f48 = f47 * f43;
+                    let f49 = f48 * f33;
+                    let f50 = l1_3 * l2_3;
+                    let f51 = f17 / f50;
+                    let f52 = 4.0 * f51;
+                    let f53 = l1_3 * l2_3;
+                    let f54 = f33 / f53;
+                    let f55 = 4.0 * f54;
+                    coupling[0][t] = f18;
+                    coupling[1][t] = f34;
+                    elastic[0][t] = f45;
+                    elastic[1][t] = f49;
+                    inertial[0][t] = f52;
+                    inertial[1][t] = f55;
+                }
             }
         }
         let mut gram3_0 = 0.0f64;
@@ -2500,215 +2291,39 @@ impl Model {
     ///Cost per call: the straight-line core (120 operations) and loops over the tables: 81 coupled modes in 6 blocks, 27 uncoupled in 3 blocks.
     pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
         let (q, qdot) = x[12..].split_at(MODES);
-        let mut s0 = 0.0f64;
-        let mut s1 = 0.0f64;
-        let mut s2 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s4 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s6 = 0.0f64;
-        let mut s7 = 0.0f64;
-        let mut s8 = 0.0f64;
-        let mut s9 = 0.0f64;
-        let mut s10 = 0.0f64;
-        let mut s11 = 0.0f64;
+        let s1: f64;
+        let s3: f64;
+        let s5: f64;
+        let s7: f64;
+        let s9: f64;
+        let s11: f64;
+        let s0: f64;
+        let s2: f64;
+        let s4: f64;
+        let s6: f64;
+        let s8: f64;
+        let s10: f64;
         {
-            let mut lane0 = [0.0f64; LANES];
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane2 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 0 + r * 12;
-                let t = 0 + r * 6;
-                let qr = &q[base..][..6];
-                let qdr = &qdot[base..][..6];
-                let tab0 = &self.elastic[0][t..][..6];
-                let tab1 = &self.coupling[0][t..][..6];
-                let tab2 = &self.elastic[1][t..][..6];
-                let tab3 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane0[l] += tab0[j] * qr[j];
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane2[l] += tab2[j] * qr[j];
-                        lane3[l] += tab3[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane0[l] += tab0[j] * qr[j];
-                    lane1[l] += tab1[j] * qdr[j];
-                    lane2[l] += tab2[j] * qr[j];
-                    lane3[l] += tab3[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s0 += lane0[l];
-                s1 += lane1[l];
-                s2 += lane2[l];
-                s3 += lane3[l];
-            }
+            let sums = self.elastic_sums(q, qdot);
+            (s0, s2, s4, s6, s8, s10) = (
+                sums[0],
+                sums[2],
+                sums[4],
+                sums[6],
+                sums[8],
+                sums[10],
+            );
         }
         {
-            let mut lane2 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 6 + r * 12;
-                let t = 18 + r * 3;
-                let qr = &q[base..][..5];
-                let qdr = &qdot[base..][..5];
-                let tab2 = &self.elastic[1][t..][..3];
-                let tab3 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane2[l] += tab2[j] * qr[j * 2];
-                        lane3[l] += tab3[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane2[l] += tab2[j] * qr[j * 2];
-                    lane3[l] += tab3[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s2 += lane2[l];
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane4 = [0.0f64; LANES];
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane6 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 36 + r * 12;
-                let t = 27 + r * 6;
-                let qr = &q[base..][..6];
-                let qdr = &qdot[base..][..6];
-                let tab4 = &self.elastic[0][t..][..6];
-                let tab5 = &self.coupling[0][t..][..6];
-                let tab6 = &self.elastic[1][t..][..6];
-                let tab7 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane4[l] += tab4[j] * qr[j];
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane6[l] += tab6[j] * qr[j];
-                        lane7[l] += tab7[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane4[l] += tab4[j] * qr[j];
-                    lane5[l] += tab5[j] * qdr[j];
-                    lane6[l] += tab6[j] * qr[j];
-                    lane7[l] += tab7[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s4 += lane4[l];
-                s5 += lane5[l];
-                s6 += lane6[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane6 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 42 + r * 12;
-                let t = 45 + r * 3;
-                let qr = &q[base..][..5];
-                let qdr = &qdot[base..][..5];
-                let tab6 = &self.elastic[1][t..][..3];
-                let tab7 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane6[l] += tab6[j] * qr[j * 2];
-                        lane7[l] += tab7[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane6[l] += tab6[j] * qr[j * 2];
-                    lane7[l] += tab7[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s6 += lane6[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane8 = [0.0f64; LANES];
-            let mut lane9 = [0.0f64; LANES];
-            let mut lane10 = [0.0f64; LANES];
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 72 + r * 12;
-                let t = 54 + r * 6;
-                let qr = &q[base..][..6];
-                let qdr = &qdot[base..][..6];
-                let tab8 = &self.elastic[0][t..][..6];
-                let tab9 = &self.coupling[0][t..][..6];
-                let tab10 = &self.elastic[1][t..][..6];
-                let tab11 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane8[l] += tab8[j] * qr[j];
-                        lane9[l] += tab9[j] * qdr[j];
-                        lane10[l] += tab10[j] * qr[j];
-                        lane11[l] += tab11[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane8[l] += tab8[j] * qr[j];
-                    lane9[l] += tab9[j] * qdr[j];
-                    lane10[l] += tab10[j] * qr[j];
-                    lane11[l] += tab11[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s8 += lane8[l];
-                s9 += lane9[l];
-                s10 += lane10[l];
-                s11 += lane11[l];
-            }
-        }
-        {
-            let mut lane10 = [0.0f64; LANES];
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 78 + r * 12;
-                let t = 72 + r * 3;
-                let qr = &q[base..][..5];
-                let qdr = &qdot[base..][..5];
-                let tab10 = &self.elastic[1][t..][..3];
-                let tab11 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane10[l] += tab10[j] * qr[j * 2];
-                        lane11[l] += tab11[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane10[l] += tab10[j] * qr[j * 2];
-                    lane11[l] += tab11[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s10 += lane10[l];
-                s11 += lane11[l];
-            }
+            let sums = self.momentum_sums(q, qdot);
+            (s1, s3, s5, s7, s9, s11) = (
+                sums[1],
+                sums[3],
+                sums[5],
+                sums[7],
+                sums[9],
+                sums[11],
+            );
         }
         let t0 = x[1] * x[11];
         let t1 = x[2] * x[10];
@@ -2878,87 +2493,7 @@ impl Model {
         let v5 = t147;
         let (dq, dqd) = dx[12..].split_at_mut(MODES);
         dq.copy_from_slice(qdot);
-        for r in 0..3 {
-            let base = 0 + r * 12;
-            let t = 0 + r * 6;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial0 = &self.inertial[0][t..][..6];
-            let inertial1 = &self.inertial[1][t..][..6];
-            for j in 0..6 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
-            }
-        }
-        for r in 0..3 {
-            let base = 6 + r * 12;
-            let t = 18 + r * 3;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial1 = &self.inertial[1][t..][..3];
-            for j in 0..3 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..3 {
-            let base = 36 + r * 12;
-            let t = 27 + r * 6;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial0 = &self.inertial[0][t..][..6];
-            let inertial1 = &self.inertial[1][t..][..6];
-            for j in 0..6 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
-            }
-        }
-        for r in 0..3 {
-            let base = 42 + r * 12;
-            let t = 45 + r * 3;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial1 = &self.inertial[1][t..][..3];
-            for j in 0..3 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..3 {
-            let base = 72 + r * 12;
-            let t = 54 + r * 6;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial0 = &self.inertial[0][t..][..6];
-            let inertial1 = &self.inertial[1][t..][..6];
-            for j in 0..6 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v4 + inertial1[j] * v5);
-            }
-        }
-        for r in 0..3 {
-            let base = 78 + r * 12;
-            let t = 72 + r * 3;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial1 = &self.inertial[1][t..][..3];
-            for j in 0..3 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
+        self.accelerations(q, &[v0, v1, v2, v3, v4, v5], dqd);
     }
     /// Open-loop right-hand side `Phi(X)` under the torque `f`.
     pub fn rhs(&self, x: &[f64; DIM], f: &[f64; 3]) -> [f64; DIM] {
@@ -2970,158 +2505,22 @@ impl Model {
     pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = q;
-        let mut s1 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s7 = 0.0f64;
-        let mut s9 = 0.0f64;
-        let mut s11 = 0.0f64;
+        let s1: f64;
+        let s3: f64;
+        let s5: f64;
+        let s7: f64;
+        let s9: f64;
+        let s11: f64;
         {
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 0 + r * 12;
-                let t = 0 + r * 6;
-                let qdr = &qdot[base..][..6];
-                let tab1 = &self.coupling[0][t..][..6];
-                let tab3 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane3[l] += tab3[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane1[l] += tab1[j] * qdr[j];
-                    lane3[l] += tab3[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s1 += lane1[l];
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 6 + r * 12;
-                let t = 18 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab3 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane3[l] += tab3[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane3[l] += tab3[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 36 + r * 12;
-                let t = 27 + r * 6;
-                let qdr = &qdot[base..][..6];
-                let tab5 = &self.coupling[0][t..][..6];
-                let tab7 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane7[l] += tab7[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane5[l] += tab5[j] * qdr[j];
-                    lane7[l] += tab7[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s5 += lane5[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 42 + r * 12;
-                let t = 45 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab7 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane7[l] += tab7[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane7[l] += tab7[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane9 = [0.0f64; LANES];
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 72 + r * 12;
-                let t = 54 + r * 6;
-                let qdr = &qdot[base..][..6];
-                let tab9 = &self.coupling[0][t..][..6];
-                let tab11 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane9[l] += tab9[j] * qdr[j];
-                        lane11[l] += tab11[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane9[l] += tab9[j] * qdr[j];
-                    lane11[l] += tab11[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s9 += lane9[l];
-                s11 += lane11[l];
-            }
-        }
-        {
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 78 + r * 12;
-                let t = 72 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab11 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane11[l] += tab11[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane11[l] += tab11[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s11 += lane11[l];
-            }
+            let sums = self.momentum_sums(q, qdot);
+            (s1, s3, s5, s7, s9, s11) = (
+                sums[1],
+                sums[3],
+                sums[5],
+                sums[7],
+                sums[9],
+                sums[11],
+            );
         }
         let t0 = self.c[4] * x[9];
         let t1 = self.c[3] * x[10];
@@ -3187,158 +2586,22 @@ impl Model {
     ///Cost per call: the straight-line core (120 operations) and loops over the tables: 81 coupled modes in 6 blocks, 27 uncoupled in 3 blocks.
     pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
         let (q, qdot) = x[12..].split_at(MODES);
-        let mut s0 = 0.0f64;
-        let mut s2 = 0.0f64;
-        let mut s4 = 0.0f64;
-        let mut s6 = 0.0f64;
-        let mut s8 = 0.0f64;
-        let mut s10 = 0.0f64;
+        let s0: f64;
+        let s2: f64;
+        let s4: f64;
+        let s6: f64;
+        let s8: f64;
+        let s10: f64;
         {
-            let mut lane0 = [0.0f64; LANES];
-            let mut lane2 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 0 + r * 12;
-                let t = 0 + r * 6;
-                let qr = &q[base..][..6];
-                let tab0 = &self.elastic[0][t..][..6];
-                let tab2 = &self.elastic[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane0[l] += tab0[j] * qr[j];
-                        lane2[l] += tab2[j] * qr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane0[l] += tab0[j] * qr[j];
-                    lane2[l] += tab2[j] * qr[j];
-                }
-            }
-            for l in 0..LANES {
-                s0 += lane0[l];
-                s2 += lane2[l];
-            }
-        }
-        {
-            let mut lane2 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 6 + r * 12;
-                let t = 18 + r * 3;
-                let qr = &q[base..][..5];
-                let tab2 = &self.elastic[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane2[l] += tab2[j] * qr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane2[l] += tab2[j] * qr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s2 += lane2[l];
-            }
-        }
-        {
-            let mut lane4 = [0.0f64; LANES];
-            let mut lane6 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 36 + r * 12;
-                let t = 27 + r * 6;
-                let qr = &q[base..][..6];
-                let tab4 = &self.elastic[0][t..][..6];
-                let tab6 = &self.elastic[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane4[l] += tab4[j] * qr[j];
-                        lane6[l] += tab6[j] * qr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane4[l] += tab4[j] * qr[j];
-                    lane6[l] += tab6[j] * qr[j];
-                }
-            }
-            for l in 0..LANES {
-                s4 += lane4[l];
-                s6 += lane6[l];
-            }
-        }
-        {
-            let mut lane6 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 42 + r * 12;
-                let t = 45 + r * 3;
-                let qr = &q[base..][..5];
-                let tab6 = &self.elastic[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane6[l] += tab6[j] * qr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane6[l] += tab6[j] * qr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s6 += lane6[l];
-            }
-        }
-        {
-            let mut lane8 = [0.0f64; LANES];
-            let mut lane10 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 72 + r * 12;
-                let t = 54 + r * 6;
-                let qr = &q[base..][..6];
-                let tab8 = &self.elastic[0][t..][..6];
-                let tab10 = &self.elastic[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane8[l] += tab8[j] * qr[j];
-                        lane10[l] += tab10[j] * qr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane8[l] += tab8[j] * qr[j];
-                    lane10[l] += tab10[j] * qr[j];
-                }
-            }
-            for l in 0..LANES {
-                s8 += lane8[l];
-                s10 += lane10[l];
-            }
-        }
-        {
-            let mut lane10 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 78 + r * 12;
-                let t = 72 + r * 3;
-                let qr = &q[base..][..5];
-                let tab10 = &self.elastic[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane10[l] += tab10[j] * qr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane10[l] += tab10[j] * qr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s10 += lane10[l];
-            }
+            let sums = self.elastic_sums(q, qdot);
+            (s0, s2, s4, s6, s8, s10) = (
+                sums[0],
+                sums[2],
+                sums[4],
+                sums[6],
+                sums[8],
+                sums[10],
+            );
         }
         let t0 = x[1] * x[11];
         let t1 = x[2] * x[10];
@@ -3480,87 +2743,7 @@ impl Model {
         let v5 = t119;
         let (dq, dqd) = dx[12..].split_at_mut(MODES);
         dq.copy_from_slice(qdot);
-        for r in 0..3 {
-            let base = 0 + r * 12;
-            let t = 0 + r * 6;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial0 = &self.inertial[0][t..][..6];
-            let inertial1 = &self.inertial[1][t..][..6];
-            for j in 0..6 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
-            }
-        }
-        for r in 0..3 {
-            let base = 6 + r * 12;
-            let t = 18 + r * 3;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial1 = &self.inertial[1][t..][..3];
-            for j in 0..3 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..3 {
-            let base = 36 + r * 12;
-            let t = 27 + r * 6;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial0 = &self.inertial[0][t..][..6];
-            let inertial1 = &self.inertial[1][t..][..6];
-            for j in 0..6 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
-            }
-        }
-        for r in 0..3 {
-            let base = 42 + r * 12;
-            let t = 45 + r * 3;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial1 = &self.inertial[1][t..][..3];
-            for j in 0..3 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
-        for r in 0..3 {
-            let base = 72 + r * 12;
-            let t = 54 + r * 6;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial0 = &self.inertial[0][t..][..6];
-            let inertial1 = &self.inertial[1][t..][..6];
-            for j in 0..6 {
-                let i = j;
-                out[i] = restoring[i] * qr[i] - (inertial0[j] * v4 + inertial1[j] * v5);
-            }
-        }
-        for r in 0..3 {
-            let base = 78 + r * 12;
-            let t = 72 + r * 3;
-            let qr = &q[base..][..6];
-            let restoring = &self.restoring[base..][..6];
-            let out = &mut dqd[base..][..6];
-            let inertial1 = &self.inertial[1][t..][..3];
-            for j in 0..3 {
-                let i = 2 * j;
-                out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
-            }
-        }
+        self.accelerations(q, &[v0, v1, v2, v3, v4, v5], dqd);
     }
     /// Closed-loop right-hand side `Phi(X)` with `f = G(X)`.
     pub fn closed_loop(&self, x: &[f64; DIM]) -> [f64; DIM] {
@@ -3571,160 +2754,24 @@ impl Model {
     /// The Lyapunov functional `V(X)`.
     pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
         let (q, qdot) = x[12..].split_at(MODES);
-        let mut s1 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s7 = 0.0f64;
-        let mut s9 = 0.0f64;
-        let mut s11 = 0.0f64;
+        let s1: f64;
+        let s3: f64;
+        let s5: f64;
+        let s7: f64;
+        let s9: f64;
+        let s11: f64;
+        {
+            let sums = self.momentum_sums(q, qdot);
+            (s1, s3, s5, s7, s9, s11) = (
+                sums[1],
+                sums[3],
+                sums[5],
+                sums[7],
+                sums[9],
+                sums[11],
+            );
+        }
         let mut s12 = 0.0f64;
-        {
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 0 + r * 12;
-                let t = 0 + r * 6;
-                let qdr = &qdot[base..][..6];
-                let tab1 = &self.coupling[0][t..][..6];
-                let tab3 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane3[l] += tab3[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane1[l] += tab1[j] * qdr[j];
-                    lane3[l] += tab3[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s1 += lane1[l];
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 6 + r * 12;
-                let t = 18 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab3 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane3[l] += tab3[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane3[l] += tab3[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 36 + r * 12;
-                let t = 27 + r * 6;
-                let qdr = &qdot[base..][..6];
-                let tab5 = &self.coupling[0][t..][..6];
-                let tab7 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane7[l] += tab7[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane5[l] += tab5[j] * qdr[j];
-                    lane7[l] += tab7[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s5 += lane5[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 42 + r * 12;
-                let t = 45 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab7 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane7[l] += tab7[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane7[l] += tab7[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane9 = [0.0f64; LANES];
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 72 + r * 12;
-                let t = 54 + r * 6;
-                let qdr = &qdot[base..][..6];
-                let tab9 = &self.coupling[0][t..][..6];
-                let tab11 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane9[l] += tab9[j] * qdr[j];
-                        lane11[l] += tab11[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane9[l] += tab9[j] * qdr[j];
-                    lane11[l] += tab11[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s9 += lane9[l];
-                s11 += lane11[l];
-            }
-        }
-        {
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 78 + r * 12;
-                let t = 72 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab11 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane11[l] += tab11[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane11[l] += tab11[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s11 += lane11[l];
-            }
-        }
         for k in 0..MODES {
             s12
                 += self.modal_mass[k]
@@ -3874,78 +2921,6 @@ impl Model {
         jac[9][9] = self.c[50];
         jac[9][10] = self.c[51];
         jac[9][11] = self.c[52];
-        {
-            let d = self.c[0];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    jac[9][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[12];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    jac[9][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[53];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[54];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    jac[9][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
         jac[10][1] = self.c[55];
         jac[10][2] = self.c[56];
         jac[10][3] = self.c[57];
@@ -3955,78 +2930,6 @@ impl Model {
         jac[10][9] = self.c[51];
         jac[10][10] = self.c[61];
         jac[10][11] = self.c[62];
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[9];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    jac[10][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[15];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    jac[10][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[63];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[64];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    jac[10][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
         jac[11][1] = self.c[65];
         jac[11][2] = self.c[66];
         jac[11][3] = self.c[67];
@@ -4036,78 +2939,6 @@ impl Model {
         jac[11][9] = self.c[52];
         jac[11][10] = self.c[62];
         jac[11][11] = self.c[71];
-        {
-            let d = self.c[8];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    jac[11][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[14];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[16];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    jac[11][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[72];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[73];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    jac[11][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[0][1] = self.c[44];
         rv[0][2] = self.c[45];
         rv[0][3] = self.c[46];
@@ -4117,78 +2948,6 @@ impl Model {
         rv[0][9] = self.c[50];
         rv[0][10] = self.c[51];
         rv[0][11] = self.c[52];
-        {
-            let d = self.c[0];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[0][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[12];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[0][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[53];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[54];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[0][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[1][1] = self.c[55];
         rv[1][2] = self.c[56];
         rv[1][3] = self.c[57];
@@ -4198,78 +2957,6 @@ impl Model {
         rv[1][9] = self.c[51];
         rv[1][10] = self.c[61];
         rv[1][11] = self.c[62];
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[9];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[1][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[15];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[1][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[63];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[64];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[1][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[2][1] = self.c[74];
         rv[2][2] = self.c[75];
         rv[2][3] = self.c[68];
@@ -4279,78 +2966,6 @@ impl Model {
         rv[2][9] = self.c[78];
         rv[2][10] = self.c[79];
         rv[2][11] = self.c[80];
-        {
-            let d = self.c[12];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[2][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[0];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[2][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[81];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[82];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[2][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[3][1] = self.c[66];
         rv[3][2] = self.c[83];
         rv[3][3] = self.c[84];
@@ -4360,78 +2975,6 @@ impl Model {
         rv[3][9] = self.c[79];
         rv[3][10] = self.c[87];
         rv[3][11] = self.c[88];
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[15];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[3][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[9];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[3][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[89];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[90];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[3][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[4][1] = self.c[91];
         rv[4][2] = self.c[92];
         rv[4][3] = self.c[93];
@@ -4441,78 +2984,6 @@ impl Model {
         rv[4][9] = self.c[97];
         rv[4][10] = self.c[98];
         rv[4][11] = self.c[99];
-        {
-            let d = self.c[53];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[63];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[4][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[81];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[89];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[4][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[100];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[101];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[4][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[5][1] = self.c[102];
         rv[5][2] = self.c[103];
         rv[5][3] = self.c[104];
@@ -4522,75 +2993,172 @@ impl Model {
         rv[5][9] = self.c[108];
         rv[5][10] = self.c[109];
         rv[5][11] = self.c[110];
-        {
-            let d = self.c[54];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+        let mut d: [f64; 18];
+        d = [0.0; 18];
+        d[9] = self.c[0];
+        d[10] = self.c[6];
+        d[11] = self.c[8];
+        d[12] = self.c[0];
+        d[13] = self.c[6];
+        d[14] = self.c[12];
+        d[15] = self.c[13];
+        d[16] = self.c[53];
+        d[17] = self.c[54];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 0 + r * 12 + j;
+                let e = self.elastic[0][0 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[64];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+        d = [0.0; 18];
+        d[9] = self.c[6];
+        d[10] = self.c[9];
+        d[11] = self.c[10];
+        d[12] = self.c[6];
+        d[13] = self.c[9];
+        d[14] = self.c[13];
+        d[15] = self.c[15];
+        d[16] = self.c[63];
+        d[17] = self.c[64];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 0 + r * 12 + j;
+                let e = self.elastic[1][0 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
                 }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[5][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[82];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[90];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[5][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[101];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[0][54 + r * 6 + j];
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 12 + 6 + r * 12 + j * 2;
+                let e = self.elastic[1][18 + r * 3 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[111];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+        d = [0.0; 18];
+        d[9] = self.c[12];
+        d[10] = self.c[13];
+        d[11] = self.c[14];
+        d[12] = self.c[12];
+        d[13] = self.c[13];
+        d[14] = self.c[0];
+        d[15] = self.c[6];
+        d[16] = self.c[81];
+        d[17] = self.c[82];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 36 + r * 12 + j;
+                let e = self.elastic[0][27 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[5][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+        }
+        d = [0.0; 18];
+        d[9] = self.c[13];
+        d[10] = self.c[15];
+        d[11] = self.c[16];
+        d[12] = self.c[13];
+        d[13] = self.c[15];
+        d[14] = self.c[6];
+        d[15] = self.c[9];
+        d[16] = self.c[89];
+        d[17] = self.c[90];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 36 + r * 12 + j;
+                let e = self.elastic[1][27 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 12 + 42 + r * 12 + j * 2;
+                let e = self.elastic[1][45 + r * 3 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        d = [0.0; 18];
+        d[9] = self.c[53];
+        d[10] = self.c[63];
+        d[11] = self.c[72];
+        d[12] = self.c[53];
+        d[13] = self.c[63];
+        d[14] = self.c[81];
+        d[15] = self.c[89];
+        d[16] = self.c[100];
+        d[17] = self.c[101];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 72 + r * 12 + j;
+                let e = self.elastic[0][54 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        d = [0.0; 18];
+        d[9] = self.c[54];
+        d[10] = self.c[64];
+        d[11] = self.c[73];
+        d[12] = self.c[54];
+        d[13] = self.c[64];
+        d[14] = self.c[82];
+        d[15] = self.c[90];
+        d[16] = self.c[101];
+        d[17] = self.c[111];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 72 + r * 12 + j;
+                let e = self.elastic[1][54 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 12 + 78 + r * 12 + j * 2;
+                let e = self.elastic[1][72 + r * 3 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
@@ -4701,158 +3269,22 @@ impl Model {
         let _ = f;
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
-        let mut s1 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s7 = 0.0f64;
-        let mut s9 = 0.0f64;
-        let mut s11 = 0.0f64;
+        let s1: f64;
+        let s3: f64;
+        let s5: f64;
+        let s7: f64;
+        let s9: f64;
+        let s11: f64;
         {
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 0 + r * 12;
-                let t = 0 + r * 6;
-                let qdr = &qdot[base..][..6];
-                let tab1 = &self.coupling[0][t..][..6];
-                let tab3 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane3[l] += tab3[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane1[l] += tab1[j] * qdr[j];
-                    lane3[l] += tab3[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s1 += lane1[l];
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane3 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 6 + r * 12;
-                let t = 18 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab3 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane3[l] += tab3[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane3[l] += tab3[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s3 += lane3[l];
-            }
-        }
-        {
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 36 + r * 12;
-                let t = 27 + r * 6;
-                let qdr = &qdot[base..][..6];
-                let tab5 = &self.coupling[0][t..][..6];
-                let tab7 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane7[l] += tab7[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane5[l] += tab5[j] * qdr[j];
-                    lane7[l] += tab7[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s5 += lane5[l];
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane7 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 42 + r * 12;
-                let t = 45 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab7 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane7[l] += tab7[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane7[l] += tab7[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s7 += lane7[l];
-            }
-        }
-        {
-            let mut lane9 = [0.0f64; LANES];
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 72 + r * 12;
-                let t = 54 + r * 6;
-                let qdr = &qdot[base..][..6];
-                let tab9 = &self.coupling[0][t..][..6];
-                let tab11 = &self.coupling[1][t..][..6];
-                for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane9[l] += tab9[j] * qdr[j];
-                        lane11[l] += tab11[j] * qdr[j];
-                    }
-                }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane9[l] += tab9[j] * qdr[j];
-                    lane11[l] += tab11[j] * qdr[j];
-                }
-            }
-            for l in 0..LANES {
-                s9 += lane9[l];
-                s11 += lane11[l];
-            }
-        }
-        {
-            let mut lane11 = [0.0f64; LANES];
-            for r in 0..3 {
-                let base = 78 + r * 12;
-                let t = 72 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab11 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane11[l] += tab11[j] * qdr[j * 2];
-                    }
-                }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane11[l] += tab11[j] * qdr[j * 2];
-                }
-            }
-            for l in 0..LANES {
-                s11 += lane11[l];
-            }
+            let sums = self.momentum_sums(q, qdot);
+            (s1, s3, s5, s7, s9, s11) = (
+                sums[1],
+                sums[3],
+                sums[5],
+                sums[7],
+                sums[9],
+                sums[11],
+            );
         }
         let mut t = [0.0f64; 537];
         t[0] = -x[10];
@@ -5435,1323 +3867,364 @@ impl Model {
         jac[9][9] = t[46];
         jac[9][10] = t[78];
         jac[9][11] = t[112];
-        {
-            let d = self.c[0];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[115];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[9][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    jac[9][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[118];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[9][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    jac[9][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[12];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[121];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[9][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    jac[9][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[124];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[9][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    jac[9][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[53];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[139];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[9][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[54];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[9][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    jac[9][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[154];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[9][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    jac[9][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
-                }
-            }
-        }
         jac[10][9] = t[159];
         jac[10][10] = t[164];
         jac[10][11] = t[169];
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[172];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[10][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[9];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    jac[10][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[175];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[10][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    jac[10][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[178];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[10][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[15];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    jac[10][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[181];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[10][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    jac[10][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[63];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[186];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[10][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[64];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[10][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    jac[10][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[191];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[10][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    jac[10][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
-                }
-            }
-        }
         jac[11][9] = t[196];
         jac[11][10] = t[201];
         jac[11][11] = t[206];
-        {
-            let d = self.c[8];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[209];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[11][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[10];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    jac[11][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[212];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    jac[11][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    jac[11][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[14];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[215];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[11][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[16];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    jac[11][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[218];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    jac[11][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    jac[11][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[72];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[223];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[11][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[73];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[11][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    jac[11][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[228];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    jac[11][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    jac[11][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[0][9] = t[46];
         rv[0][10] = t[78];
         rv[0][11] = t[112];
-        {
-            let d = self.c[0];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[115];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[0][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[0][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[118];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[0][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[0][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[12];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[121];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[0][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[0][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[124];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[0][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[0][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[53];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[139];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[0][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[54];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[0][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[0][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[154];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[0][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[0][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[1][9] = t[159];
         rv[1][10] = t[164];
         rv[1][11] = t[169];
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[172];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[1][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[9];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[1][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[175];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[1][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[1][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[178];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[1][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[15];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[1][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[181];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[1][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[1][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[63];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[186];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[1][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[64];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[1][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[1][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[191];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[1][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[1][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[2][9] = t[233];
         rv[2][10] = t[238];
         rv[2][11] = t[243];
-        {
-            let d = self.c[12];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[121];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[2][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[2][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[124];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[2][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[2][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[0];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[115];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[2][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[2][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[118];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[2][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[2][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[81];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[248];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[2][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[82];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[2][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[2][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[253];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[2][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[2][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[3][9] = t[258];
         rv[3][10] = t[263];
         rv[3][11] = t[268];
-        {
-            let d = self.c[13];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[178];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[3][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[15];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[3][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[181];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[3][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[3][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[6];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[172];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[3][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[9];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[3][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[175];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[3][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[3][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[89];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[273];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[3][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[90];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[3][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[3][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[278];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[3][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[3][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[4][9] = t[295];
         rv[4][10] = t[312];
         rv[4][11] = t[329];
-        {
-            let d = self.c[53];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[340];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[4][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[63];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[4][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[351];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[4][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[4][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[81];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[362];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[4][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[89];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[4][12 + k] += d * self.elastic[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[373];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[4][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[4][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[100];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[390];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[4][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[101];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[4][12 + k] += d * self.elastic[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[4][12 + k] += d * self.elastic[1][72 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[407];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[4][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[4][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
-                }
-            }
-        }
         rv[5][9] = t[424];
         rv[5][10] = t[441];
         rv[5][11] = t[458];
-        {
-            let d = self.c[54];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[0][0 + r * 6 + j];
+        let mut d: [f64; 18];
+        d = [0.0; 18];
+        d[9] = self.c[0];
+        d[10] = self.c[6];
+        d[11] = self.c[8];
+        d[12] = self.c[0];
+        d[13] = self.c[6];
+        d[14] = self.c[12];
+        d[15] = self.c[13];
+        d[16] = self.c[53];
+        d[17] = self.c[54];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 0 + r * 12 + j;
+                let e = self.elastic[0][0 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = t[469];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[5][12 + MODES + k] += d * self.coupling[0][0 + r * 6 + j];
+        d = [0.0; 18];
+        d[9] = t[115];
+        d[10] = t[172];
+        d[11] = t[209];
+        d[12] = t[115];
+        d[13] = t[172];
+        d[14] = t[121];
+        d[15] = t[178];
+        d[16] = t[340];
+        d[17] = t[469];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + MODES + 0 + r * 12 + j;
+                let e = self.coupling[0][0 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[64];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[1][0 + r * 6 + j];
+        d = [0.0; 18];
+        d[9] = self.c[6];
+        d[10] = self.c[9];
+        d[11] = self.c[10];
+        d[12] = self.c[6];
+        d[13] = self.c[9];
+        d[14] = self.c[13];
+        d[15] = self.c[15];
+        d[16] = self.c[63];
+        d[17] = self.c[64];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 0 + r * 12 + j;
+                let e = self.elastic[1][0 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
                 }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[5][12 + k] += d * self.elastic[1][18 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = t[480];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 0 + r * 12 + j;
-                    rv[5][12 + MODES + k] += d * self.coupling[1][0 + r * 6 + j];
-                }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 6 + r * 12 + j * 2;
-                    rv[5][12 + MODES + k] += d * self.coupling[1][18 + r * 3 + j];
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[82];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[0][27 + r * 6 + j];
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 12 + 6 + r * 12 + j * 2;
+                let e = self.elastic[1][18 + r * 3 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = t[491];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[5][12 + MODES + k] += d * self.coupling[0][27 + r * 6 + j];
+        d = [0.0; 18];
+        d[9] = t[118];
+        d[10] = t[175];
+        d[11] = t[212];
+        d[12] = t[118];
+        d[13] = t[175];
+        d[14] = t[124];
+        d[15] = t[181];
+        d[16] = t[351];
+        d[17] = t[480];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + MODES + 0 + r * 12 + j;
+                let e = self.coupling[1][0 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[90];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[1][27 + r * 6 + j];
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 12 + MODES + 6 + r * 12 + j * 2;
+                let e = self.coupling[1][18 + r * 3 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
                 }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[5][12 + k] += d * self.elastic[1][45 + r * 3 + j];
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = t[502];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 36 + r * 12 + j;
-                    rv[5][12 + MODES + k] += d * self.coupling[1][27 + r * 6 + j];
+        d = [0.0; 18];
+        d[9] = self.c[12];
+        d[10] = self.c[13];
+        d[11] = self.c[14];
+        d[12] = self.c[12];
+        d[13] = self.c[13];
+        d[14] = self.c[0];
+        d[15] = self.c[6];
+        d[16] = self.c[81];
+        d[17] = self.c[82];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 36 + r * 12 + j;
+                let e = self.elastic[0][27 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
                 }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 42 + r * 12 + j * 2;
-                    rv[5][12 + MODES + k] += d * self.coupling[1][45 + r * 3 + j];
-                }
-            }
-        }
-        {
-            let d = self.c[101];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[0][54 + r * 6 + j];
-                }
-            }
-        }
-        {
-            let d = t[519];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[5][12 + MODES + k] += d * self.coupling[0][54 + r * 6 + j];
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = self.c[111];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[5][12 + k] += d * self.elastic[1][54 + r * 6 + j];
+        d = [0.0; 18];
+        d[9] = t[121];
+        d[10] = t[178];
+        d[11] = t[215];
+        d[12] = t[121];
+        d[13] = t[178];
+        d[14] = t[115];
+        d[15] = t[172];
+        d[16] = t[362];
+        d[17] = t[491];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + MODES + 36 + r * 12 + j;
+                let e = self.coupling[0][27 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
                 }
-            }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[5][12 + k] += d * self.elastic[1][72 + r * 3 + j];
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
-        {
-            let d = t[536];
-            for r in 0..3 {
-                for j in 0..6 {
-                    let k = 72 + r * 12 + j;
-                    rv[5][12 + MODES + k] += d * self.coupling[1][54 + r * 6 + j];
+        d = [0.0; 18];
+        d[9] = self.c[13];
+        d[10] = self.c[15];
+        d[11] = self.c[16];
+        d[12] = self.c[13];
+        d[13] = self.c[15];
+        d[14] = self.c[6];
+        d[15] = self.c[9];
+        d[16] = self.c[89];
+        d[17] = self.c[90];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 36 + r * 12 + j;
+                let e = self.elastic[1][27 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
-            for r in 0..3 {
-                for j in 0..3 {
-                    let k = 78 + r * 12 + j * 2;
-                    rv[5][12 + MODES + k] += d * self.coupling[1][72 + r * 3 + j];
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 12 + 42 + r * 12 + j * 2;
+                let e = self.elastic[1][45 + r * 3 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        d = [0.0; 18];
+        d[9] = t[124];
+        d[10] = t[181];
+        d[11] = t[218];
+        d[12] = t[124];
+        d[13] = t[181];
+        d[14] = t[118];
+        d[15] = t[175];
+        d[16] = t[373];
+        d[17] = t[502];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + MODES + 36 + r * 12 + j;
+                let e = self.coupling[1][27 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 12 + MODES + 42 + r * 12 + j * 2;
+                let e = self.coupling[1][45 + r * 3 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        d = [0.0; 18];
+        d[9] = self.c[53];
+        d[10] = self.c[63];
+        d[11] = self.c[72];
+        d[12] = self.c[53];
+        d[13] = self.c[63];
+        d[14] = self.c[81];
+        d[15] = self.c[89];
+        d[16] = self.c[100];
+        d[17] = self.c[101];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 72 + r * 12 + j;
+                let e = self.elastic[0][54 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        d = [0.0; 18];
+        d[9] = t[139];
+        d[10] = t[186];
+        d[11] = t[223];
+        d[12] = t[139];
+        d[13] = t[186];
+        d[14] = t[248];
+        d[15] = t[273];
+        d[16] = t[390];
+        d[17] = t[519];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + MODES + 72 + r * 12 + j;
+                let e = self.coupling[0][54 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        d = [0.0; 18];
+        d[9] = self.c[54];
+        d[10] = self.c[64];
+        d[11] = self.c[73];
+        d[12] = self.c[54];
+        d[13] = self.c[64];
+        d[14] = self.c[82];
+        d[15] = self.c[90];
+        d[16] = self.c[101];
+        d[17] = self.c[111];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + 72 + r * 12 + j;
+                let e = self.elastic[1][54 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 12 + 78 + r * 12 + j * 2;
+                let e = self.elastic[1][72 + r * 3 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        d = [0.0; 18];
+        d[9] = t[154];
+        d[10] = t[191];
+        d[11] = t[228];
+        d[12] = t[154];
+        d[13] = t[191];
+        d[14] = t[253];
+        d[15] = t[278];
+        d[16] = t[407];
+        d[17] = t[536];
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 12 + MODES + 72 + r * 12 + j;
+                let e = self.coupling[1][54 + r * 6 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 12 + MODES + 78 + r * 12 + j * 2;
+                let e = self.coupling[1][72 + r * 3 + j];
+                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                    row[k] += dr * e;
+                }
+                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                    row[k] += dr * e;
                 }
             }
         }
@@ -6960,6 +4433,412 @@ impl Model {
                 for i in 0..3 {
                     row[i] = -(g0 * rv[5][i]);
                 }
+            }
+        }
+    }
+    /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
+    /// entries 0).
+    #[inline(never)]
+    fn elastic_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+        let _ = (q, qdot);
+        let mut s0 = 0.0f64;
+        let mut s2 = 0.0f64;
+        let mut s4 = 0.0f64;
+        let mut s6 = 0.0f64;
+        let mut s8 = 0.0f64;
+        let mut s10 = 0.0f64;
+        {
+            let mut lane0 = [0.0f64; LANES];
+            let mut lane2 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 0 + r * 12;
+                let t = 0 + r * 6;
+                let qr = &q[base..][..6];
+                let tab0 = &self.elastic[0][t..][..6];
+                let tab2 = &self.elastic[1][t..][..6];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane0[l] += tab0[j] * qr[j];
+                        lane2[l] += tab2[j] * qr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane0[l] += tab0[j] * qr[j];
+                    lane2[l] += tab2[j] * qr[j];
+                }
+            }
+            for l in 0..LANES {
+                s0 += lane0[l];
+                s2 += lane2[l];
+            }
+        }
+        {
+            let mut lane2 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 6 + r * 12;
+                let t = 18 + r * 3;
+                let qr = &q[base..][..5];
+                let tab2 = &self.elastic[1][t..][..3];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane2[l] += tab2[j] * qr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane2[l] += tab2[j] * qr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s2 += lane2[l];
+            }
+        }
+        {
+            let mut lane4 = [0.0f64; LANES];
+            let mut lane6 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 36 + r * 12;
+                let t = 27 + r * 6;
+                let qr = &q[base..][..6];
+                let tab4 = &self.elastic[0][t..][..6];
+                let tab6 = &self.elastic[1][t..][..6];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane4[l] += tab4[j] * qr[j];
+                        lane6[l] += tab6[j] * qr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane4[l] += tab4[j] * qr[j];
+                    lane6[l] += tab6[j] * qr[j];
+                }
+            }
+            for l in 0..LANES {
+                s4 += lane4[l];
+                s6 += lane6[l];
+            }
+        }
+        {
+            let mut lane6 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 42 + r * 12;
+                let t = 45 + r * 3;
+                let qr = &q[base..][..5];
+                let tab6 = &self.elastic[1][t..][..3];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane6[l] += tab6[j] * qr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane6[l] += tab6[j] * qr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s6 += lane6[l];
+            }
+        }
+        {
+            let mut lane8 = [0.0f64; LANES];
+            let mut lane10 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 72 + r * 12;
+                let t = 54 + r * 6;
+                let qr = &q[base..][..6];
+                let tab8 = &self.elastic[0][t..][..6];
+                let tab10 = &self.elastic[1][t..][..6];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane8[l] += tab8[j] * qr[j];
+                        lane10[l] += tab10[j] * qr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane8[l] += tab8[j] * qr[j];
+                    lane10[l] += tab10[j] * qr[j];
+                }
+            }
+            for l in 0..LANES {
+                s8 += lane8[l];
+                s10 += lane10[l];
+            }
+        }
+        {
+            let mut lane10 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 78 + r * 12;
+                let t = 72 + r * 3;
+                let qr = &q[base..][..5];
+                let tab10 = &self.elastic[1][t..][..3];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane10[l] += tab10[j] * qr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane10[l] += tab10[j] * qr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s10 += lane10[l];
+            }
+        }
+        [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, s8, 0.0, s10, 0.0, 0.0]
+    }
+    /// `H_pc = sum_k beta_kc qdot_k` of every plate and component (the other entries 0).
+    #[inline(never)]
+    fn momentum_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+        let _ = (q, qdot);
+        let mut s1 = 0.0f64;
+        let mut s3 = 0.0f64;
+        let mut s5 = 0.0f64;
+        let mut s7 = 0.0f64;
+        let mut s9 = 0.0f64;
+        let mut s11 = 0.0f64;
+        {
+            let mut lane1 = [0.0f64; LANES];
+            let mut lane3 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 0 + r * 12;
+                let t = 0 + r * 6;
+                let qdr = &qdot[base..][..6];
+                let tab1 = &self.coupling[0][t..][..6];
+                let tab3 = &self.coupling[1][t..][..6];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane1[l] += tab1[j] * qdr[j];
+                        lane3[l] += tab3[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane1[l] += tab1[j] * qdr[j];
+                    lane3[l] += tab3[j] * qdr[j];
+                }
+            }
+            for l in 0..LANES {
+                s1 += lane1[l];
+                s3 += lane3[l];
+            }
+        }
+        {
+            let mut lane3 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 6 + r * 12;
+                let t = 18 + r * 3;
+                let qdr = &qdot[base..][..5];
+                let tab3 = &self.coupling[1][t..][..3];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane3[l] += tab3[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane3[l] += tab3[j] * qdr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s3 += lane3[l];
+            }
+        }
+        {
+            let mut lane5 = [0.0f64; LANES];
+            let mut lane7 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 36 + r * 12;
+                let t = 27 + r * 6;
+                let qdr = &qdot[base..][..6];
+                let tab5 = &self.coupling[0][t..][..6];
+                let tab7 = &self.coupling[1][t..][..6];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane5[l] += tab5[j] * qdr[j];
+                        lane7[l] += tab7[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane5[l] += tab5[j] * qdr[j];
+                    lane7[l] += tab7[j] * qdr[j];
+                }
+            }
+            for l in 0..LANES {
+                s5 += lane5[l];
+                s7 += lane7[l];
+            }
+        }
+        {
+            let mut lane7 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 42 + r * 12;
+                let t = 45 + r * 3;
+                let qdr = &qdot[base..][..5];
+                let tab7 = &self.coupling[1][t..][..3];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane7[l] += tab7[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane7[l] += tab7[j] * qdr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s7 += lane7[l];
+            }
+        }
+        {
+            let mut lane9 = [0.0f64; LANES];
+            let mut lane11 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 72 + r * 12;
+                let t = 54 + r * 6;
+                let qdr = &qdot[base..][..6];
+                let tab9 = &self.coupling[0][t..][..6];
+                let tab11 = &self.coupling[1][t..][..6];
+                for c in 0..1 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane9[l] += tab9[j] * qdr[j];
+                        lane11[l] += tab11[j] * qdr[j];
+                    }
+                }
+                for l in 0..2 {
+                    let j = 4 + l;
+                    lane9[l] += tab9[j] * qdr[j];
+                    lane11[l] += tab11[j] * qdr[j];
+                }
+            }
+            for l in 0..LANES {
+                s9 += lane9[l];
+                s11 += lane11[l];
+            }
+        }
+        {
+            let mut lane11 = [0.0f64; LANES];
+            for r in 0..3 {
+                let base = 78 + r * 12;
+                let t = 72 + r * 3;
+                let qdr = &qdot[base..][..5];
+                let tab11 = &self.coupling[1][t..][..3];
+                for c in 0..0 {
+                    for l in 0..LANES {
+                        let j = c * LANES + l;
+                        lane11[l] += tab11[j] * qdr[j * 2];
+                    }
+                }
+                for l in 0..3 {
+                    let j = 0 + l;
+                    lane11[l] += tab11[j] * qdr[j * 2];
+                }
+            }
+            for l in 0..LANES {
+                s11 += lane11[l];
+            }
+        }
+        [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0, s9, 0.0, s11, 0.0]
+    }
+    /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dqd`, from the
+    /// projections `v_pc = (R_p^T wdot)_c`.
+    #[inline(never)]
+    fn accelerations(&self, q: &[f64], v: &[f64; PROJECTIONS], dqd: &mut [f64]) {
+        let [v0, v1, v2, v3, v4, v5] = *v;
+        for r in 0..3 {
+            let base = 0 + r * 12;
+            let t = 0 + r * 6;
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
+            let inertial0 = &self.inertial[0][t..][..6];
+            let inertial1 = &self.inertial[1][t..][..6];
+            for j in 0..6 {
+                let i = j;
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v0 + inertial1[j] * v1);
+            }
+        }
+        for r in 0..3 {
+            let base = 6 + r * 12;
+            let t = 18 + r * 3;
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
+            let inertial1 = &self.inertial[1][t..][..3];
+            for j in 0..3 {
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
+            }
+        }
+        for r in 0..3 {
+            let base = 36 + r * 12;
+            let t = 27 + r * 6;
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
+            let inertial0 = &self.inertial[0][t..][..6];
+            let inertial1 = &self.inertial[1][t..][..6];
+            for j in 0..6 {
+                let i = j;
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v2 + inertial1[j] * v3);
+            }
+        }
+        for r in 0..3 {
+            let base = 42 + r * 12;
+            let t = 45 + r * 3;
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
+            let inertial1 = &self.inertial[1][t..][..3];
+            for j in 0..3 {
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
+            }
+        }
+        for r in 0..3 {
+            let base = 72 + r * 12;
+            let t = 54 + r * 6;
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
+            let inertial0 = &self.inertial[0][t..][..6];
+            let inertial1 = &self.inertial[1][t..][..6];
+            for j in 0..6 {
+                let i = j;
+                out[i] = restoring[i] * qr[i] - (inertial0[j] * v4 + inertial1[j] * v5);
+            }
+        }
+        for r in 0..3 {
+            let base = 78 + r * 12;
+            let t = 72 + r * 3;
+            let qr = &q[base..][..6];
+            let restoring = &self.restoring[base..][..6];
+            let out = &mut dqd[base..][..6];
+            let inertial1 = &self.inertial[1][t..][..3];
+            for j in 0..3 {
+                let i = 2 * j;
+                out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
+                let i = 2 * j + 1;
+                out[i] = restoring[i] * qr[i];
             }
         }
     }

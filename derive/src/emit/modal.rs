@@ -51,7 +51,7 @@ fn column(step: usize) -> TokenStream {
 
 /// Loops computing the modal sums in `used` (elastic and momentum sums of each plate and the
 /// energy sum), as locals `s<i>`.
-fn sums(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
+fn sum_loops(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
     let mut body = TokenStream::new();
     for &i in used {
         let s = format_ident!("s{}", i);
@@ -297,6 +297,100 @@ fn accelerations(tables: &Tables) -> TokenStream {
     body
 }
 
+/// The elastic and the momentum sums of every plate.
+fn sum_sets(tables: &Tables) -> (BTreeSet<usize>, BTreeSet<usize>) {
+    let mut elastic = BTreeSet::new();
+    let mut momentum = BTreeSet::new();
+    for t in &tables.plates {
+        elastic.extend(t.elastic_sum.iter().flatten());
+        momentum.extend(t.momentum_sum.iter().flatten());
+    }
+    (elastic, momentum)
+}
+
+/// The helper methods shared by the state functions and the Jacobians: the elastic sums, the
+/// momentum sums and the plate accelerations, each emitted once and not inlined (one copy to
+/// compile, whatever number of functions use it).
+fn helpers(tables: &Tables) -> TokenStream {
+    let (elastic, momentum) = sum_sets(tables);
+    let one = |set: &BTreeSet<usize>| {
+        let body = sum_loops(tables, set);
+        let values: Vec<TokenStream> = (0..tables.sums)
+            .map(|i| {
+                if set.contains(&i) {
+                    let s = format_ident!("s{}", i);
+                    quote!(#s)
+                } else {
+                    quote!(0.0)
+                }
+            })
+            .collect();
+        quote! {
+            let _ = (q, qdot);
+            #body
+            [#(#values),*]
+        }
+    };
+    let elastic_body = one(&elastic);
+    let momentum_body = one(&momentum);
+    let accelerations = accelerations(tables);
+    let v_names: Vec<proc_macro2::Ident> = (0..tables.projections.len())
+        .map(|j| format_ident!("v{}", j))
+        .collect();
+    quote! {
+        /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
+        /// entries 0).
+        #[inline(never)]
+        fn elastic_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+            #elastic_body
+        }
+
+        /// `H_pc = sum_k beta_kc qdot_k` of every plate and component (the other entries 0).
+        #[inline(never)]
+        fn momentum_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+            #momentum_body
+        }
+
+        /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dqd`, from the
+        /// projections `v_pc = (R_p^T wdot)_c`.
+        #[inline(never)]
+        fn accelerations(&self, q: &[f64], v: &[f64; PROJECTIONS], dqd: &mut [f64]) {
+            let [#(#v_names),*] = *v;
+            #accelerations
+        }
+    }
+}
+
+/// Calls of the sum helpers for the sums in `used`, bound to locals `s<i>`; the energy sum (of
+/// `lyapunov` only) is a loop in place.
+fn sums(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
+    let (elastic, momentum) = sum_sets(tables);
+    let mut body = TokenStream::new();
+    for (set, call) in [
+        (&elastic, quote!(self.elastic_sums(q, qdot))),
+        (&momentum, quote!(self.momentum_sums(q, qdot))),
+    ] {
+        let wanted: Vec<usize> = used.intersection(set).copied().collect();
+        if wanted.is_empty() {
+            continue;
+        }
+        let names: Vec<proc_macro2::Ident> =
+            wanted.iter().map(|i| format_ident!("s{}", i)).collect();
+        let indices: Vec<proc_macro2::Literal> = wanted.iter().map(|&i| idx(i)).collect();
+        body.extend(quote! {{
+            let sums = #call;
+            (#(#names),*,) = (#(sums[#indices]),*,);
+        }});
+        let decl: Vec<TokenStream> = names.iter().map(|n| quote!(let #n: f64;)).collect();
+        body = quote!(#(#decl)* #body);
+    }
+    if used.contains(&tables.energy_sum) {
+        let energy: BTreeSet<usize> = [tables.energy_sum].into();
+        body.extend(sum_loops(tables, &energy));
+    }
+    body
+}
+
 /// The body of `rhs_into` / `closed_loop_into`: sums, the core (storing `dx[0..12]`, binding
 /// the projections), `qdot`, and the plate accelerations.
 fn state_derivative(tables: &Tables, core: &Program) -> TokenStream {
@@ -315,7 +409,9 @@ fn state_derivative(tables: &Tables, core: &Program) -> TokenStream {
             quote!(let #v = #value;)
         })
         .collect();
-    let accelerations = accelerations(tables);
+    let v_names: Vec<proc_macro2::Ident> = (0..core.outputs.len() - 12)
+        .map(|j| format_ident!("v{}", j))
+        .collect();
     quote! {
         let (q, qdot) = x[12..].split_at(MODES);
         #sums
@@ -323,7 +419,7 @@ fn state_derivative(tables: &Tables, core: &Program) -> TokenStream {
         #(#projections)*
         let (dq, dqd) = dx[12..].split_at_mut(MODES);
         dq.copy_from_slice(qdot);
-        #accelerations
+        self.accelerations(q, &[#(#v_names),*], dqd);
     }
 }
 
@@ -375,33 +471,48 @@ fn fill_tables(tables: &Tables) -> TokenStream {
                 }
             }
         });
-        for b in &t.coupled {
-            let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
-            let (r0, rs, c0, cs) = (
-                idx(b.rows.start + 1),
-                idx(b.rows.step),
-                idx(b.cols.start + 1),
-                idx(b.cols.step),
-            );
-            let offset = idx(b.table_offset);
-            let (fill_coupled, out) = fill(&t.fill_coupled, "f", quote!(m), quote!(n));
-            let stores: Vec<TokenStream> = ["coupling", "elastic", "inertial"]
-                .iter()
-                .enumerate()
-                .flat_map(|(k, name)| {
-                    let name = format_ident!("{}", name);
-                    let (a, b) = (&out[2 * k], &out[2 * k + 1]);
-                    [quote!(#name[0][t] = #a;), quote!(#name[1][t] = #b;)]
-                })
-                .collect();
+        // One copy of the coupled closed forms per plate, run over the plate's blocks given
+        // as data: `(first m, step, rows, first n, step, columns, table offset)`.
+        let blocks: Vec<TokenStream> = t
+            .coupled
+            .iter()
+            .map(|b| {
+                let v = [
+                    b.rows.start + 1,
+                    b.rows.step,
+                    b.rows.count,
+                    b.cols.start + 1,
+                    b.cols.step,
+                    b.cols.count,
+                    b.table_offset,
+                ]
+                .map(idx);
+                quote!([#(#v),*])
+            })
+            .collect();
+        let n_blocks = idx(t.coupled.len());
+        let (fill_coupled, out) = fill(&t.fill_coupled, "f", quote!(m), quote!(n));
+        let stores: Vec<TokenStream> = ["coupling", "elastic", "inertial"]
+            .iter()
+            .enumerate()
+            .flat_map(|(k, name)| {
+                let name = format_ident!("{}", name);
+                let (a, b) = (&out[2 * k], &out[2 * k + 1]);
+                [quote!(#name[0][t] = #a;), quote!(#name[1][t] = #b;)]
+            })
+            .collect();
+        if !t.coupled.is_empty() {
             body.extend(quote! {
-                for r in 0..#rows {
-                    let m = #r0 + r * #rs;
-                    for j in 0..#cols {
-                        let n = #c0 + j * #cs;
-                        let t = #offset + r * #cols + j;
-                        #fill_coupled
-                        #(#stores)*
+                let blocks: [[usize; 7]; #n_blocks] = [#(#blocks),*];
+                for [m0, ms, rows, n0, ns, cols, offset] in blocks {
+                    for r in 0..rows {
+                        let m = m0 + r * ms;
+                        for j in 0..cols {
+                            let n = n0 + j * ns;
+                            let t = offset + r * cols + j;
+                            #fill_coupled
+                            #(#stores)*
+                        }
                     }
                 }
             });
@@ -440,6 +551,9 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
     } = k;
     let coupled = idx(tables.coupled);
     let lanes = idx(LANES);
+    let n_sums = idx(tables.sums);
+    let n_projections = idx(tables.projections.len());
+    let helper_fns = helpers(tables);
     let fill = fill_tables(tables);
     let rhs_body = state_derivative(tables, &c.rhs);
     let cl_body = state_derivative(tables, &c.closed_loop);
@@ -471,6 +585,10 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
         pub const COUPLED: usize = #coupled;
         /// Independent accumulators of each modal sum.
         const LANES: usize = #lanes;
+        /// Number of modal sums (elastic and momentum per plate and component, and the energy).
+        const SUMS: usize = #n_sums;
+        /// Number of plate-frame projections `v_pc` of `wdot`.
+        const PROJECTIONS: usize = #n_projections;
 
         /// A model with its closed forms evaluated for one set of parameters: the constants of
         /// the straight-line core and the modal tables (structure of arrays). The coupling
@@ -579,6 +697,8 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
             }
 
             #jacobian_fns
+
+            #helper_fns
         }
     }
 }
@@ -618,48 +738,76 @@ fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: boo
     let sums = sums(tables, &used_sums(&j.program));
     let width = if by_torque { quote!(3) } else { quote!(DIM) };
     let projections = idx(tables.projections.len());
+    // Core derivatives by the attitude, rate or torque go straight into their rows; those by
+    // the modal sums into `d[row][sum]`, spread over the columns of `q` / `qdot` by one loop
+    // per sum below (one loop per sum, not per entry, keeps the function small).
+    let core_rows = 12 + tables.projections.len();
+    let n_rows_all = idx(core_rows);
     let mut fill = TokenStream::new();
+    let mut by_sum: std::collections::BTreeMap<usize, Vec<(usize, TokenStream)>> =
+        Default::default();
     for (&(r, col), value) in j.entries.iter().zip(&out) {
-        let row = core_row(r);
         match col {
             CoreColumn::State(c) | CoreColumn::Torque(c) => {
+                let row = core_row(r);
                 let c = idx(c);
                 fill.extend(quote!(#row[#c] = #value;));
             }
-            CoreColumn::Sum(i) => {
-                let Some((t, c, elastic)) = sum_meaning(tables, i) else {
-                    continue;
-                };
-                let ci = idx(c);
-                let table = if elastic {
-                    quote!(self.elastic[#ci])
-                } else {
-                    quote!(self.coupling[#ci])
-                };
-                let column_base = if elastic {
-                    quote!(12)
-                } else {
-                    quote!(12 + MODES)
-                };
-                let mut loops = TokenStream::new();
-                for b in t.coupled.iter().filter(|b| b.components[c]) {
-                    let (first, row_stride, _) = row_geometry(t, b);
-                    let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
-                    let (first, row_stride, offset) =
-                        (idx(first), idx(row_stride), idx(b.table_offset));
-                    let col = column(b.cols.step);
-                    loops.extend(quote! {
-                        for r in 0..#rows {
-                            for j in 0..#cols {
-                                let k = #first + r * #row_stride + #col;
-                                #row[#column_base + k] += d * #table[#offset + r * #cols + j];
-                            }
-                        }
-                    });
-                }
-                fill.extend(quote! {{ let d = #value; #loops }});
-            }
+            CoreColumn::Sum(i) => by_sum.entry(i).or_default().push((r, value.clone())),
         }
+    }
+    if !by_sum.is_empty() {
+        let n_rows = idx(core_rows);
+        fill.extend(quote!(let mut d: [f64; #n_rows];));
+    }
+    for (i, entries) in &by_sum {
+        let Some((t, c, elastic)) = sum_meaning(tables, *i) else {
+            continue;
+        };
+        let ci = idx(c);
+        let table = if elastic {
+            quote!(self.elastic[#ci])
+        } else {
+            quote!(self.coupling[#ci])
+        };
+        let column_base = if elastic {
+            quote!(12)
+        } else {
+            quote!(12 + MODES)
+        };
+        let sets: Vec<TokenStream> = entries
+            .iter()
+            .map(|(r, v)| {
+                let r = idx(*r);
+                quote!(d[#r] = #v;)
+            })
+            .collect();
+        let mut loops = TokenStream::new();
+        for b in t.coupled.iter().filter(|b| b.components[c]) {
+            let (first, row_stride, _) = row_geometry(t, b);
+            let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
+            let (first, row_stride, offset) = (idx(first), idx(row_stride), idx(b.table_offset));
+            let col = column(b.cols.step);
+            loops.extend(quote! {
+                for r in 0..#rows {
+                    for j in 0..#cols {
+                        let k = #column_base + #first + r * #row_stride + #col;
+                        let e = #table[#offset + r * #cols + j];
+                        for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                            row[k] += dr * e;
+                        }
+                        for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                            row[k] += dr * e;
+                        }
+                    }
+                }
+            });
+        }
+        fill.extend(quote! {
+            d = [0.0; #n_rows_all];
+            #(#sets)*
+            #loops
+        });
     }
     let mut rows = TokenStream::new();
     if !by_torque {
