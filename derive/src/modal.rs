@@ -31,9 +31,11 @@ use crate::poly::PlatePoly;
 use model_spec::Spec;
 
 /// Models with more modal coordinates than this are emitted in the table form. Measured with
-/// `cargo xtask bench --form both` (README, "Performance"): the straight-line form is faster up to
-/// about this size and compiles in about a second there.
-pub const STRAIGHT_LINE_LIMIT: usize = 32;
+/// `cargo xtask bench --form both` (README, "Performance"): up to here the straight-line form is
+/// faster (by 1.5x at 6x6 modes on two plates) and compiles in under 2 s, and its Jacobians exist
+/// ([`crate::jacobian::MAX_MODES`]); above, its compile time grows quickly (3 s at N = 128, 7 s
+/// at N = 200) while its speed advantage fades (equal at N = 200).
+pub const STRAIGHT_LINE_LIMIT: usize = crate::jacobian::MAX_MODES;
 
 /// Which shape the emitted state functions have.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

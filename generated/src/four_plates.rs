@@ -2621,7 +2621,6 @@ impl Model {
     ///Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`.
     ///Cost per call: the straight-line core (142 operations) and loops over the tables: 3072 coupled modes in 8 blocks, 1024 uncoupled in 4 blocks.
     pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
-        let (q, qdot) = x[12..].split_at(MODES);
         let s1: f64;
         let s3: f64;
         let s5: f64;
@@ -2639,7 +2638,7 @@ impl Model {
         let s12: f64;
         let s14: f64;
         {
-            let sums = self.elastic_sums(q, qdot);
+            let sums = self.elastic_sums(x);
             (s0, s2, s4, s6, s8, s10, s12, s14) = (
                 sums[0],
                 sums[2],
@@ -2652,7 +2651,7 @@ impl Model {
             );
         }
         {
-            let sums = self.momentum_sums(q, qdot);
+            let sums = self.momentum_sums(x);
             (s1, s3, s5, s7, s9, s11, s13, s15) = (
                 sums[1],
                 sums[3],
@@ -2866,9 +2865,8 @@ impl Model {
         let v5 = t171;
         let v6 = t176;
         let v7 = t181;
-        let (dq, dqd) = dx[12..].split_at_mut(MODES);
-        dq.copy_from_slice(qdot);
-        self.accelerations(q, &[v0, v1, v2, v3, v4, v5, v6, v7], dqd);
+        dx[12..12 + MODES].copy_from_slice(&x[12 + MODES..]);
+        self.accelerations(x, &[v0, v1, v2, v3, v4, v5, v6, v7], dx);
     }
     /// Open-loop right-hand side `Phi(X)` under the torque `f`.
     pub fn rhs(&self, x: &[f64; DIM], f: &[f64; 3]) -> [f64; DIM] {
@@ -2878,8 +2876,6 @@ impl Model {
     }
     /// The feedback `G(X) = -k w + w x K + tau`.
     pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
-        let (q, qdot) = x[12..].split_at(MODES);
-        let _ = q;
         let s1: f64;
         let s3: f64;
         let s5: f64;
@@ -2889,7 +2885,7 @@ impl Model {
         let s13: f64;
         let s15: f64;
         {
-            let sums = self.momentum_sums(q, qdot);
+            let sums = self.momentum_sums(x);
             (s1, s3, s5, s7, s9, s11, s13, s15) = (
                 sums[1],
                 sums[3],
@@ -2976,7 +2972,6 @@ impl Model {
     ///Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`.
     ///Cost per call: the straight-line core (142 operations) and loops over the tables: 3072 coupled modes in 8 blocks, 1024 uncoupled in 4 blocks.
     pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
-        let (q, qdot) = x[12..].split_at(MODES);
         let s0: f64;
         let s2: f64;
         let s4: f64;
@@ -2986,7 +2981,7 @@ impl Model {
         let s12: f64;
         let s14: f64;
         {
-            let sums = self.elastic_sums(q, qdot);
+            let sums = self.elastic_sums_inline(x);
             (s0, s2, s4, s6, s8, s10, s12, s14) = (
                 sums[0],
                 sums[2],
@@ -3160,9 +3155,8 @@ impl Model {
         let v5 = t131;
         let v6 = t136;
         let v7 = t141;
-        let (dq, dqd) = dx[12..].split_at_mut(MODES);
-        dq.copy_from_slice(qdot);
-        self.accelerations(q, &[v0, v1, v2, v3, v4, v5, v6, v7], dqd);
+        dx[12..12 + MODES].copy_from_slice(&x[12 + MODES..]);
+        self.accelerations_inline(x, &[v0, v1, v2, v3, v4, v5, v6, v7], dx);
     }
     /// Closed-loop right-hand side `Phi(X)` with `f = G(X)`.
     pub fn closed_loop(&self, x: &[f64; DIM]) -> [f64; DIM] {
@@ -3182,7 +3176,7 @@ impl Model {
         let s13: f64;
         let s15: f64;
         {
-            let sums = self.momentum_sums(q, qdot);
+            let sums = self.momentum_sums(x);
             (s1, s3, s5, s7, s9, s11, s13, s15) = (
                 sums[1],
                 sums[3],
@@ -3287,8 +3281,9 @@ impl Model {
     }
     /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
     /// entries 0).
-    #[inline(never)]
-    fn elastic_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+    #[inline(always)]
+    fn elastic_sums_inline(&self, x: &[f64; DIM]) -> [f64; SUMS] {
+        let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
         let mut s0 = 0.0f64;
         let mut s2 = 0.0f64;
@@ -3460,9 +3455,15 @@ impl Model {
         }
         [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, s8, 0.0, s10, 0.0, s12, 0.0, s14, 0.0, 0.0]
     }
+    /// [`Model::elastic_sums_inline`], compiled once for the functions that are not hot.
+    #[inline(never)]
+    fn elastic_sums(&self, x: &[f64; DIM]) -> [f64; SUMS] {
+        self.elastic_sums_inline(x)
+    }
     /// `H_pc = sum_k beta_kc qdot_k` of every plate and component (the other entries 0).
     #[inline(never)]
-    fn momentum_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+    fn momentum_sums(&self, x: &[f64; DIM]) -> [f64; SUMS] {
+        let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
         let mut s1 = 0.0f64;
         let mut s3 = 0.0f64;
@@ -3634,11 +3635,18 @@ impl Model {
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0, s9, 0.0, s11, 0.0, s13, 0.0, s15, 0.0]
     }
-    /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dqd`, from the
+    /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dx`, from the
     /// projections `v_pc = (R_p^T wdot)_c`.
-    #[inline(never)]
-    fn accelerations(&self, q: &[f64], v: &[f64; PROJECTIONS], dqd: &mut [f64]) {
+    #[inline(always)]
+    fn accelerations_inline(
+        &self,
+        x: &[f64; DIM],
+        v: &[f64; PROJECTIONS],
+        dx: &mut [f64; DIM],
+    ) {
         let [v0, v1, v2, v3, v4, v5, v6, v7] = *v;
+        let q = &x[12..12 + MODES];
+        let dqd = &mut dx[12 + MODES..];
         for r in 0..16 {
             let base = 0 + r * 64;
             let t = 0 + r * 32;
@@ -3747,5 +3755,15 @@ impl Model {
                 out[i] = restoring[i] * qr[i];
             }
         }
+    }
+    /// [`Model::accelerations_inline`], compiled once for the functions that are not hot.
+    #[inline(never)]
+    fn accelerations(
+        &self,
+        x: &[f64; DIM],
+        v: &[f64; PROJECTIONS],
+        dx: &mut [f64; DIM],
+    ) {
+        self.accelerations_inline(x, v, dx)
     }
 }

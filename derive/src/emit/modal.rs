@@ -326,6 +326,7 @@ fn helpers(tables: &Tables) -> TokenStream {
             })
             .collect();
         quote! {
+            let (q, qdot) = x[12..].split_at(MODES);
             let _ = (q, qdot);
             #body
             [#(#values),*]
@@ -340,23 +341,37 @@ fn helpers(tables: &Tables) -> TokenStream {
     quote! {
         /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
         /// entries 0).
-        #[inline(never)]
-        fn elastic_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+        #[inline(always)]
+        fn elastic_sums_inline(&self, x: &[f64; DIM]) -> [f64; SUMS] {
             #elastic_body
+        }
+
+        /// [`Model::elastic_sums_inline`], compiled once for the functions that are not hot.
+        #[inline(never)]
+        fn elastic_sums(&self, x: &[f64; DIM]) -> [f64; SUMS] {
+            self.elastic_sums_inline(x)
         }
 
         /// `H_pc = sum_k beta_kc qdot_k` of every plate and component (the other entries 0).
         #[inline(never)]
-        fn momentum_sums(&self, q: &[f64], qdot: &[f64]) -> [f64; SUMS] {
+        fn momentum_sums(&self, x: &[f64; DIM]) -> [f64; SUMS] {
             #momentum_body
         }
 
-        /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dqd`, from the
+        /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dx`, from the
         /// projections `v_pc = (R_p^T wdot)_c`.
-        #[inline(never)]
-        fn accelerations(&self, q: &[f64], v: &[f64; PROJECTIONS], dqd: &mut [f64]) {
+        #[inline(always)]
+        fn accelerations_inline(&self, x: &[f64; DIM], v: &[f64; PROJECTIONS], dx: &mut [f64; DIM]) {
             let [#(#v_names),*] = *v;
+            let q = &x[12..12 + MODES];
+            let dqd = &mut dx[12 + MODES..];
             #accelerations
+        }
+
+        /// [`Model::accelerations_inline`], compiled once for the functions that are not hot.
+        #[inline(never)]
+        fn accelerations(&self, x: &[f64; DIM], v: &[f64; PROJECTIONS], dx: &mut [f64; DIM]) {
+            self.accelerations_inline(x, v, dx)
         }
     }
 }
@@ -364,11 +379,22 @@ fn helpers(tables: &Tables) -> TokenStream {
 /// Calls of the sum helpers for the sums in `used`, bound to locals `s<i>`; the energy sum (of
 /// `lyapunov` only) is a loop in place.
 fn sums(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
+    sums_calling(tables, used, false)
+}
+
+/// As [`sums`]; `hot` calls the inlined copy of the elastic sums (for `closed_loop_into`, the
+/// function a simulation calls).
+fn sums_calling(tables: &Tables, used: &BTreeSet<usize>, hot: bool) -> TokenStream {
     let (elastic, momentum) = sum_sets(tables);
     let mut body = TokenStream::new();
+    let elastic_call = if hot {
+        quote!(self.elastic_sums_inline(x))
+    } else {
+        quote!(self.elastic_sums(x))
+    };
     for (set, call) in [
-        (&elastic, quote!(self.elastic_sums(q, qdot))),
-        (&momentum, quote!(self.momentum_sums(q, qdot))),
+        (&elastic, elastic_call),
+        (&momentum, quote!(self.momentum_sums(x))),
     ] {
         let wanted: Vec<usize> = used.intersection(set).copied().collect();
         if wanted.is_empty() {
@@ -393,8 +419,13 @@ fn sums(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
 
 /// The body of `rhs_into` / `closed_loop_into`: sums, the core (storing `dx[0..12]`, binding
 /// the projections), `qdot`, and the plate accelerations.
-fn state_derivative(tables: &Tables, core: &Program) -> TokenStream {
-    let sums = sums(tables, &used_sums(core));
+fn state_derivative(tables: &Tables, core: &Program, hot: bool) -> TokenStream {
+    let sums = sums_calling(tables, &used_sums(core), hot);
+    let accelerations = if hot {
+        quote!(accelerations_inline)
+    } else {
+        quote!(accelerations)
+    };
     let stored = Program {
         instrs: core.instrs.clone(),
         outputs: core.outputs[..12].to_vec(),
@@ -413,13 +444,11 @@ fn state_derivative(tables: &Tables, core: &Program) -> TokenStream {
         .map(|j| format_ident!("v{}", j))
         .collect();
     quote! {
-        let (q, qdot) = x[12..].split_at(MODES);
         #sums
         #core_body
         #(#projections)*
-        let (dq, dqd) = dx[12..].split_at_mut(MODES);
-        dq.copy_from_slice(qdot);
-        self.accelerations(q, &[#(#v_names),*], dqd);
+        dx[12..12 + MODES].copy_from_slice(&x[12 + MODES..]);
+        self.#accelerations(x, &[#(#v_names),*], dx);
     }
 }
 
@@ -555,8 +584,8 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
     let n_projections = idx(tables.projections.len());
     let helper_fns = helpers(tables);
     let fill = fill_tables(tables);
-    let rhs_body = state_derivative(tables, &c.rhs);
-    let cl_body = state_derivative(tables, &c.closed_loop);
+    let rhs_body = state_derivative(tables, &c.rhs, false);
+    let cl_body = state_derivative(tables, &c.closed_loop, true);
     let ctl_sums = sums(tables, &used_sums(&c.control));
     let (ctl_body, ctl_out) = statements(&c.control, "t", Context::StateFunction);
     let v_sums = sums(tables, &used_sums(&c.lyapunov));
@@ -668,8 +697,6 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
 
             /// The feedback `G(X) = -k w + w x K + tau`.
             pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
-                let (q, qdot) = x[12..].split_at(MODES);
-                let _ = q;
                 #ctl_sums
                 #ctl_body
                 [#(#ctl_out),*]
