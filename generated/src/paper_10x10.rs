@@ -192,6 +192,8 @@ const LANES: usize = 4;
 const SUMS: usize = 9;
 /// Number of plate-frame projections `v_pc` of `wdot`.
 const PROJECTIONS: usize = 4;
+/// Rows of the core: `dg~` (9), `wdot` (3), the projections.
+const CORE_ROWS: usize = 12 + PROJECTIONS;
 /// A model with its closed forms evaluated for one set of parameters: the constants of
 /// the straight-line core and the modal tables (structure of arrays). The coupling
 /// tables hold the coupled modes only, plate by plate, block by block.
@@ -1327,6 +1329,246 @@ impl Model {
         let t48 = t40 + t47;
         t48
     }
+    /// Adds the derivatives by the modal sums, `ds[sum][core row]`, times the tables, into
+    /// the columns of `q` and `qdot` of the core rows (`jac[0..12]`, `rv`).
+    #[inline(never)]
+    fn jacobian_spread_sums(
+        &self,
+        ds: &[[f64; CORE_ROWS]; SUMS],
+        jac: &mut [[f64; DIM]; DIM],
+        rv: &mut [[f64; DIM]; PROJECTIONS],
+    ) {
+        let d = &ds[0];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 12 + 0 + r * 20 + j;
+                    let e = self.elastic[0][0 + r * 10 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[1];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 12 + MODES + 0 + r * 20 + j;
+                    let e = self.coupling[0][0 + r * 10 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[2];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 12 + 0 + r * 20 + j;
+                    let e = self.elastic[1][0 + r * 10 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 12 + 10 + r * 20 + j * 2;
+                    let e = self.elastic[1][50 + r * 5 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[3];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 12 + MODES + 0 + r * 20 + j;
+                    let e = self.coupling[1][0 + r * 10 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 12 + MODES + 10 + r * 20 + j * 2;
+                    let e = self.coupling[1][50 + r * 5 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[4];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 12 + 100 + r * 20 + j;
+                    let e = self.elastic[0][75 + r * 10 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[5];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 12 + MODES + 100 + r * 20 + j;
+                    let e = self.coupling[0][75 + r * 10 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[6];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 12 + 100 + r * 20 + j;
+                    let e = self.elastic[1][75 + r * 10 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 12 + 110 + r * 20 + j * 2;
+                    let e = self.elastic[1][125 + r * 5 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[7];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..5 {
+                for j in 0..10 {
+                    let k = 12 + MODES + 100 + r * 20 + j;
+                    let e = self.coupling[1][75 + r * 10 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+            for r in 0..5 {
+                for j in 0..5 {
+                    let k = 12 + MODES + 110 + r * 20 + j * 2;
+                    let e = self.coupling[1][125 + r * 5 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+    }
+    /// The rows of the coupled plate accelerations: `-(beta_k / mu_k) . d v_p`.
+    #[inline(never)]
+    fn jacobian_plate_rows<const W: usize>(
+        &self,
+        rv: &[[f64; W]; PROJECTIONS],
+        jac: &mut [[f64; W]; DIM],
+    ) {
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 0 + r * 20 + j;
+                let t = 0 + r * 10 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..W {
+                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
+                }
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 10 + r * 20 + j * 2;
+                let t = 50 + r * 5 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..W {
+                    row[i] = -(g0 * rv[1][i]);
+                }
+            }
+        }
+        for r in 0..5 {
+            for j in 0..10 {
+                let k = 100 + r * 20 + j;
+                let t = 75 + r * 10 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..W {
+                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
+                }
+            }
+        }
+        for r in 0..5 {
+            for j in 0..5 {
+                let k = 110 + r * 20 + j * 2;
+                let t = 125 + r * 5 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..W {
+                    row[i] = -(g0 * rv[3][i]);
+                }
+            }
+        }
+    }
+    /// `d qddot_k / d q_k` gains `-kappa_k / mu_k` (coupled rows hold the rest already,
+    /// uncoupled rows are zero otherwise).
+    #[inline(never)]
+    fn jacobian_plate_diagonal(&self, jac: &mut [[f64; DIM]; DIM]) {
+        for k in 0..MODES {
+            jac[12 + MODES + k][12 + k] += self.restoring[k];
+        }
+    }
     /// Jacobian of the closed loop `d Phi(X, G(X)) / dX`, written into `jac`
     /// (`jac[i][j]` = d output i / d input j); every entry is written. The matrix is
     /// `DIM x DIM` doubles: allocate it on the heap for large models.
@@ -1428,172 +1670,37 @@ impl Model {
         rv[3][7] = self.c[28];
         rv[3][9] = self.c[41];
         rv[3][10] = self.c[45];
-        let mut d: [f64; 16];
-        d = [0.0; 16];
-        d[9] = self.c[0];
-        d[10] = self.c[4];
-        d[12] = self.c[0];
-        d[13] = self.c[4];
-        d[14] = self.c[9];
-        d[15] = self.c[10];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + 0 + r * 20 + j;
-                let e = self.elastic[0][0 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 16];
-        d[9] = self.c[4];
-        d[10] = self.c[7];
-        d[12] = self.c[4];
-        d[13] = self.c[7];
-        d[14] = self.c[10];
-        d[15] = self.c[11];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + 0 + r * 20 + j;
-                let e = self.elastic[1][0 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 12 + 10 + r * 20 + j * 2;
-                let e = self.elastic[1][50 + r * 5 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 16];
-        d[9] = self.c[9];
-        d[10] = self.c[10];
-        d[12] = self.c[9];
-        d[13] = self.c[10];
-        d[14] = self.c[0];
-        d[15] = self.c[4];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + 100 + r * 20 + j;
-                let e = self.elastic[0][75 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 16];
-        d[9] = self.c[10];
-        d[10] = self.c[11];
-        d[12] = self.c[10];
-        d[13] = self.c[11];
-        d[14] = self.c[4];
-        d[15] = self.c[7];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + 100 + r * 20 + j;
-                let e = self.elastic[1][75 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 12 + 110 + r * 20 + j * 2;
-                let e = self.elastic[1][125 + r * 5 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
+        let mut ds = [[0.0f64; CORE_ROWS]; SUMS];
+        ds[0][9] = self.c[0];
+        ds[2][9] = self.c[4];
+        ds[4][9] = self.c[9];
+        ds[6][9] = self.c[10];
+        ds[0][10] = self.c[4];
+        ds[2][10] = self.c[7];
+        ds[4][10] = self.c[10];
+        ds[6][10] = self.c[11];
+        ds[0][12] = self.c[0];
+        ds[2][12] = self.c[4];
+        ds[4][12] = self.c[9];
+        ds[6][12] = self.c[10];
+        ds[0][13] = self.c[4];
+        ds[2][13] = self.c[7];
+        ds[4][13] = self.c[10];
+        ds[6][13] = self.c[11];
+        ds[0][14] = self.c[9];
+        ds[2][14] = self.c[10];
+        ds[4][14] = self.c[0];
+        ds[6][14] = self.c[4];
+        ds[0][15] = self.c[10];
+        ds[2][15] = self.c[11];
+        ds[4][15] = self.c[4];
+        ds[6][15] = self.c[7];
+        self.jacobian_spread_sums(&ds, jac, &mut rv);
         for k in 0..MODES {
             jac[12 + k][12 + MODES + k] = 1.0;
         }
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 0 + r * 20 + j;
-                let t = 0 + r * 10 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 10 + r * 20 + j * 2;
-                let t = 50 + r * 5 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[1][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 11 + r * 20 + j * 2;
-                jac[12 + MODES + k][12 + k] = self.restoring[k];
-            }
-        }
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 100 + r * 20 + j;
-                let t = 75 + r * 10 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 110 + r * 20 + j * 2;
-                let t = 125 + r * 5 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[3][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 111 + r * 20 + j * 2;
-                jac[12 + MODES + k][12 + k] = self.restoring[k];
-            }
-        }
+        self.jacobian_plate_rows(&rv, jac);
+        self.jacobian_plate_diagonal(jac);
     }
     /// Jacobian of the open loop `d Phi(X, f) / dX`, written into `jac`.
     pub fn rhs_jacobian_state(
@@ -1771,276 +1878,65 @@ impl Model {
         rv[3][9] = t[90];
         rv[3][10] = t[93];
         rv[3][11] = t[96];
-        let mut d: [f64; 16];
-        d = [0.0; 16];
-        d[9] = self.c[0];
-        d[10] = self.c[4];
-        d[12] = self.c[0];
-        d[13] = self.c[4];
-        d[14] = self.c[9];
-        d[15] = self.c[10];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + 0 + r * 20 + j;
-                let e = self.elastic[0][0 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 16];
-        d[9] = t[44];
-        d[10] = t[57];
-        d[11] = t[75];
-        d[12] = t[44];
-        d[13] = t[57];
-        d[14] = t[46];
-        d[15] = t[58];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + MODES + 0 + r * 20 + j;
-                let e = self.coupling[0][0 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 16];
-        d[9] = self.c[4];
-        d[10] = self.c[7];
-        d[12] = self.c[4];
-        d[13] = self.c[7];
-        d[14] = self.c[10];
-        d[15] = self.c[11];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + 0 + r * 20 + j;
-                let e = self.elastic[1][0 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 12 + 10 + r * 20 + j * 2;
-                let e = self.elastic[1][50 + r * 5 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 16];
-        d[9] = t[45];
-        d[10] = t[46];
-        d[11] = t[76];
-        d[12] = t[45];
-        d[13] = t[46];
-        d[14] = t[47];
-        d[15] = t[44];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + MODES + 0 + r * 20 + j;
-                let e = self.coupling[1][0 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 12 + MODES + 10 + r * 20 + j * 2;
-                let e = self.coupling[1][50 + r * 5 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 16];
-        d[9] = self.c[9];
-        d[10] = self.c[10];
-        d[12] = self.c[9];
-        d[13] = self.c[10];
-        d[14] = self.c[0];
-        d[15] = self.c[4];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + 100 + r * 20 + j;
-                let e = self.elastic[0][75 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 16];
-        d[9] = t[46];
-        d[10] = t[58];
-        d[11] = t[77];
-        d[12] = t[46];
-        d[13] = t[58];
-        d[14] = t[44];
-        d[15] = t[57];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + MODES + 100 + r * 20 + j;
-                let e = self.coupling[0][75 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 16];
-        d[9] = self.c[10];
-        d[10] = self.c[11];
-        d[12] = self.c[10];
-        d[13] = self.c[11];
-        d[14] = self.c[4];
-        d[15] = self.c[7];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + 100 + r * 20 + j;
-                let e = self.elastic[1][75 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 12 + 110 + r * 20 + j * 2;
-                let e = self.elastic[1][125 + r * 5 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 16];
-        d[9] = t[47];
-        d[10] = t[44];
-        d[11] = t[78];
-        d[12] = t[47];
-        d[13] = t[44];
-        d[14] = t[45];
-        d[15] = t[46];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 12 + MODES + 100 + r * 20 + j;
-                let e = self.coupling[1][75 + r * 10 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 12 + MODES + 110 + r * 20 + j * 2;
-                let e = self.coupling[1][125 + r * 5 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
+        let mut ds = [[0.0f64; CORE_ROWS]; SUMS];
+        ds[0][9] = self.c[0];
+        ds[1][9] = t[44];
+        ds[2][9] = self.c[4];
+        ds[3][9] = t[45];
+        ds[4][9] = self.c[9];
+        ds[5][9] = t[46];
+        ds[6][9] = self.c[10];
+        ds[7][9] = t[47];
+        ds[0][10] = self.c[4];
+        ds[1][10] = t[57];
+        ds[2][10] = self.c[7];
+        ds[3][10] = t[46];
+        ds[4][10] = self.c[10];
+        ds[5][10] = t[58];
+        ds[6][10] = self.c[11];
+        ds[7][10] = t[44];
+        ds[1][11] = t[75];
+        ds[3][11] = t[76];
+        ds[5][11] = t[77];
+        ds[7][11] = t[78];
+        ds[0][12] = self.c[0];
+        ds[1][12] = t[44];
+        ds[2][12] = self.c[4];
+        ds[3][12] = t[45];
+        ds[4][12] = self.c[9];
+        ds[5][12] = t[46];
+        ds[6][12] = self.c[10];
+        ds[7][12] = t[47];
+        ds[0][13] = self.c[4];
+        ds[1][13] = t[57];
+        ds[2][13] = self.c[7];
+        ds[3][13] = t[46];
+        ds[4][13] = self.c[10];
+        ds[5][13] = t[58];
+        ds[6][13] = self.c[11];
+        ds[7][13] = t[44];
+        ds[0][14] = self.c[9];
+        ds[1][14] = t[46];
+        ds[2][14] = self.c[10];
+        ds[3][14] = t[47];
+        ds[4][14] = self.c[0];
+        ds[5][14] = t[44];
+        ds[6][14] = self.c[4];
+        ds[7][14] = t[45];
+        ds[0][15] = self.c[10];
+        ds[1][15] = t[58];
+        ds[2][15] = self.c[11];
+        ds[3][15] = t[44];
+        ds[4][15] = self.c[4];
+        ds[5][15] = t[57];
+        ds[6][15] = self.c[7];
+        ds[7][15] = t[46];
+        self.jacobian_spread_sums(&ds, jac, &mut rv);
         for k in 0..MODES {
             jac[12 + k][12 + MODES + k] = 1.0;
         }
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 0 + r * 20 + j;
-                let t = 0 + r * 10 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 10 + r * 20 + j * 2;
-                let t = 50 + r * 5 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[1][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 11 + r * 20 + j * 2;
-                jac[12 + MODES + k][12 + k] = self.restoring[k];
-            }
-        }
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 100 + r * 20 + j;
-                let t = 75 + r * 10 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 110 + r * 20 + j * 2;
-                let t = 125 + r * 5 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[3][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 111 + r * 20 + j * 2;
-                jac[12 + MODES + k][12 + k] = self.restoring[k];
-            }
-        }
+        self.jacobian_plate_rows(&rv, jac);
+        self.jacobian_plate_diagonal(jac);
     }
     /// Jacobian of the open loop `d Phi(X, f) / df`, written into `jac`.
     pub fn rhs_jacobian_torque(
@@ -2069,52 +1965,7 @@ impl Model {
         rv[2][1] = self.c[10];
         rv[3][0] = self.c[10];
         rv[3][1] = self.c[11];
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 0 + r * 20 + j;
-                let t = 0 + r * 10 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..3 {
-                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
-                }
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 10 + r * 20 + j * 2;
-                let t = 50 + r * 5 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..3 {
-                    row[i] = -(g0 * rv[1][i]);
-                }
-            }
-        }
-        for r in 0..5 {
-            for j in 0..10 {
-                let k = 100 + r * 20 + j;
-                let t = 75 + r * 10 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..3 {
-                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
-                }
-            }
-        }
-        for r in 0..5 {
-            for j in 0..5 {
-                let k = 110 + r * 20 + j * 2;
-                let t = 125 + r * 5 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..3 {
-                    row[i] = -(g0 * rv[3][i]);
-                }
-            }
-        }
+        self.jacobian_plate_rows(&rv, jac);
     }
     /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
     /// entries 0).

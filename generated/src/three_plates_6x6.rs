@@ -201,6 +201,8 @@ const LANES: usize = 4;
 const SUMS: usize = 13;
 /// Number of plate-frame projections `v_pc` of `wdot`.
 const PROJECTIONS: usize = 6;
+/// Rows of the core: `dg~` (9), `wdot` (3), the projections.
+const CORE_ROWS: usize = 12 + PROJECTIONS;
 /// A model with its closed forms evaluated for one set of parameters: the constants of
 /// the straight-line core and the modal tables (structure of arrays). The coupling
 /// tables hold the coupled modes only, plate by plate, block by block.
@@ -2844,6 +2846,353 @@ impl Model {
         let t70 = t62 + t69;
         t70
     }
+    /// Adds the derivatives by the modal sums, `ds[sum][core row]`, times the tables, into
+    /// the columns of `q` and `qdot` of the core rows (`jac[0..12]`, `rv`).
+    #[inline(never)]
+    fn jacobian_spread_sums(
+        &self,
+        ds: &[[f64; CORE_ROWS]; SUMS],
+        jac: &mut [[f64; DIM]; DIM],
+        rv: &mut [[f64; DIM]; PROJECTIONS],
+    ) {
+        let d = &ds[0];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + 0 + r * 12 + j;
+                    let e = self.elastic[0][0 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[1];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + MODES + 0 + r * 12 + j;
+                    let e = self.coupling[0][0 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[2];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + 0 + r * 12 + j;
+                    let e = self.elastic[1][0 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 12 + 6 + r * 12 + j * 2;
+                    let e = self.elastic[1][18 + r * 3 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[3];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + MODES + 0 + r * 12 + j;
+                    let e = self.coupling[1][0 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 12 + MODES + 6 + r * 12 + j * 2;
+                    let e = self.coupling[1][18 + r * 3 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[4];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + 36 + r * 12 + j;
+                    let e = self.elastic[0][27 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[5];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + MODES + 36 + r * 12 + j;
+                    let e = self.coupling[0][27 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[6];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + 36 + r * 12 + j;
+                    let e = self.elastic[1][27 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 12 + 42 + r * 12 + j * 2;
+                    let e = self.elastic[1][45 + r * 3 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[7];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + MODES + 36 + r * 12 + j;
+                    let e = self.coupling[1][27 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 12 + MODES + 42 + r * 12 + j * 2;
+                    let e = self.coupling[1][45 + r * 3 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[8];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + 72 + r * 12 + j;
+                    let e = self.elastic[0][54 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[9];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + MODES + 72 + r * 12 + j;
+                    let e = self.coupling[0][54 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[10];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + 72 + r * 12 + j;
+                    let e = self.elastic[1][54 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 12 + 78 + r * 12 + j * 2;
+                    let e = self.elastic[1][72 + r * 3 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+        let d = &ds[11];
+        if d.iter().any(|v| *v != 0.0) {
+            for r in 0..3 {
+                for j in 0..6 {
+                    let k = 12 + MODES + 72 + r * 12 + j;
+                    let e = self.coupling[1][54 + r * 6 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+            for r in 0..3 {
+                for j in 0..3 {
+                    let k = 12 + MODES + 78 + r * 12 + j * 2;
+                    let e = self.coupling[1][72 + r * 3 + j];
+                    for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                        row[k] += dr * e;
+                    }
+                    for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                        row[k] += dr * e;
+                    }
+                }
+            }
+        }
+    }
+    /// The rows of the coupled plate accelerations: `-(beta_k / mu_k) . d v_p`.
+    #[inline(never)]
+    fn jacobian_plate_rows<const W: usize>(
+        &self,
+        rv: &[[f64; W]; PROJECTIONS],
+        jac: &mut [[f64; W]; DIM],
+    ) {
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 0 + r * 12 + j;
+                let t = 0 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..W {
+                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 6 + r * 12 + j * 2;
+                let t = 18 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..W {
+                    row[i] = -(g0 * rv[1][i]);
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 36 + r * 12 + j;
+                let t = 27 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..W {
+                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 42 + r * 12 + j * 2;
+                let t = 45 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..W {
+                    row[i] = -(g0 * rv[3][i]);
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..6 {
+                let k = 72 + r * 12 + j;
+                let t = 54 + r * 6 + j;
+                let g0 = self.inertial[0][t];
+                let g1 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..W {
+                    row[i] = -(g0 * rv[4][i] + g1 * rv[5][i]);
+                }
+            }
+        }
+        for r in 0..3 {
+            for j in 0..3 {
+                let k = 78 + r * 12 + j * 2;
+                let t = 72 + r * 3 + j;
+                let g0 = self.inertial[1][t];
+                let row = &mut jac[12 + MODES + k];
+                for i in 0..W {
+                    row[i] = -(g0 * rv[5][i]);
+                }
+            }
+        }
+    }
+    /// `d qddot_k / d q_k` gains `-kappa_k / mu_k` (coupled rows hold the rest already,
+    /// uncoupled rows are zero otherwise).
+    #[inline(never)]
+    fn jacobian_plate_diagonal(&self, jac: &mut [[f64; DIM]; DIM]) {
+        for k in 0..MODES {
+            jac[12 + MODES + k][12 + k] += self.restoring[k];
+        }
+    }
     /// Jacobian of the closed loop `d Phi(X, G(X)) / dX`, written into `jac`
     /// (`jac[i][j]` = d output i / d input j); every entry is written. The matrix is
     /// `DIM x DIM` doubles: allocate it on the heap for large models.
@@ -2987,271 +3336,67 @@ impl Model {
         rv[5][9] = self.c[108];
         rv[5][10] = self.c[109];
         rv[5][11] = self.c[110];
-        let mut d: [f64; 18];
-        d = [0.0; 18];
-        d[9] = self.c[0];
-        d[10] = self.c[6];
-        d[11] = self.c[8];
-        d[12] = self.c[0];
-        d[13] = self.c[6];
-        d[14] = self.c[12];
-        d[15] = self.c[13];
-        d[16] = self.c[53];
-        d[17] = self.c[54];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 0 + r * 12 + j;
-                let e = self.elastic[0][0 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = self.c[6];
-        d[10] = self.c[9];
-        d[11] = self.c[10];
-        d[12] = self.c[6];
-        d[13] = self.c[9];
-        d[14] = self.c[13];
-        d[15] = self.c[15];
-        d[16] = self.c[63];
-        d[17] = self.c[64];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 0 + r * 12 + j;
-                let e = self.elastic[1][0 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 12 + 6 + r * 12 + j * 2;
-                let e = self.elastic[1][18 + r * 3 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = self.c[12];
-        d[10] = self.c[13];
-        d[11] = self.c[14];
-        d[12] = self.c[12];
-        d[13] = self.c[13];
-        d[14] = self.c[0];
-        d[15] = self.c[6];
-        d[16] = self.c[81];
-        d[17] = self.c[82];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 36 + r * 12 + j;
-                let e = self.elastic[0][27 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = self.c[13];
-        d[10] = self.c[15];
-        d[11] = self.c[16];
-        d[12] = self.c[13];
-        d[13] = self.c[15];
-        d[14] = self.c[6];
-        d[15] = self.c[9];
-        d[16] = self.c[89];
-        d[17] = self.c[90];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 36 + r * 12 + j;
-                let e = self.elastic[1][27 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 12 + 42 + r * 12 + j * 2;
-                let e = self.elastic[1][45 + r * 3 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = self.c[53];
-        d[10] = self.c[63];
-        d[11] = self.c[72];
-        d[12] = self.c[53];
-        d[13] = self.c[63];
-        d[14] = self.c[81];
-        d[15] = self.c[89];
-        d[16] = self.c[100];
-        d[17] = self.c[101];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 72 + r * 12 + j;
-                let e = self.elastic[0][54 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = self.c[54];
-        d[10] = self.c[64];
-        d[11] = self.c[73];
-        d[12] = self.c[54];
-        d[13] = self.c[64];
-        d[14] = self.c[82];
-        d[15] = self.c[90];
-        d[16] = self.c[101];
-        d[17] = self.c[111];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 72 + r * 12 + j;
-                let e = self.elastic[1][54 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 12 + 78 + r * 12 + j * 2;
-                let e = self.elastic[1][72 + r * 3 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
+        let mut ds = [[0.0f64; CORE_ROWS]; SUMS];
+        ds[0][9] = self.c[0];
+        ds[2][9] = self.c[6];
+        ds[4][9] = self.c[12];
+        ds[6][9] = self.c[13];
+        ds[8][9] = self.c[53];
+        ds[10][9] = self.c[54];
+        ds[0][10] = self.c[6];
+        ds[2][10] = self.c[9];
+        ds[4][10] = self.c[13];
+        ds[6][10] = self.c[15];
+        ds[8][10] = self.c[63];
+        ds[10][10] = self.c[64];
+        ds[0][11] = self.c[8];
+        ds[2][11] = self.c[10];
+        ds[4][11] = self.c[14];
+        ds[6][11] = self.c[16];
+        ds[8][11] = self.c[72];
+        ds[10][11] = self.c[73];
+        ds[0][12] = self.c[0];
+        ds[2][12] = self.c[6];
+        ds[4][12] = self.c[12];
+        ds[6][12] = self.c[13];
+        ds[8][12] = self.c[53];
+        ds[10][12] = self.c[54];
+        ds[0][13] = self.c[6];
+        ds[2][13] = self.c[9];
+        ds[4][13] = self.c[13];
+        ds[6][13] = self.c[15];
+        ds[8][13] = self.c[63];
+        ds[10][13] = self.c[64];
+        ds[0][14] = self.c[12];
+        ds[2][14] = self.c[13];
+        ds[4][14] = self.c[0];
+        ds[6][14] = self.c[6];
+        ds[8][14] = self.c[81];
+        ds[10][14] = self.c[82];
+        ds[0][15] = self.c[13];
+        ds[2][15] = self.c[15];
+        ds[4][15] = self.c[6];
+        ds[6][15] = self.c[9];
+        ds[8][15] = self.c[89];
+        ds[10][15] = self.c[90];
+        ds[0][16] = self.c[53];
+        ds[2][16] = self.c[63];
+        ds[4][16] = self.c[81];
+        ds[6][16] = self.c[89];
+        ds[8][16] = self.c[100];
+        ds[10][16] = self.c[101];
+        ds[0][17] = self.c[54];
+        ds[2][17] = self.c[64];
+        ds[4][17] = self.c[82];
+        ds[6][17] = self.c[90];
+        ds[8][17] = self.c[101];
+        ds[10][17] = self.c[111];
+        self.jacobian_spread_sums(&ds, jac, &mut rv);
         for k in 0..MODES {
             jac[12 + k][12 + MODES + k] = 1.0;
         }
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 0 + r * 12 + j;
-                let t = 0 + r * 6 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 6 + r * 12 + j * 2;
-                let t = 18 + r * 3 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[1][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 7 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 36 + r * 12 + j;
-                let t = 27 + r * 6 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 42 + r * 12 + j * 2;
-                let t = 45 + r * 3 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[3][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 43 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 72 + r * 12 + j;
-                let t = 54 + r * 6 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[4][i] + g1 * rv[5][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 78 + r * 12 + j * 2;
-                let t = 72 + r * 3 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[5][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 79 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = self.restoring[k];
-            }
-        }
+        self.jacobian_plate_rows(&rv, jac);
+        self.jacobian_plate_diagonal(jac);
     }
     /// Jacobian of the open loop `d Phi(X, f) / dX`, written into `jac`.
     pub fn rhs_jacobian_state(
@@ -3885,439 +4030,121 @@ impl Model {
         rv[5][9] = t[424];
         rv[5][10] = t[441];
         rv[5][11] = t[458];
-        let mut d: [f64; 18];
-        d = [0.0; 18];
-        d[9] = self.c[0];
-        d[10] = self.c[6];
-        d[11] = self.c[8];
-        d[12] = self.c[0];
-        d[13] = self.c[6];
-        d[14] = self.c[12];
-        d[15] = self.c[13];
-        d[16] = self.c[53];
-        d[17] = self.c[54];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 0 + r * 12 + j;
-                let e = self.elastic[0][0 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = t[115];
-        d[10] = t[172];
-        d[11] = t[209];
-        d[12] = t[115];
-        d[13] = t[172];
-        d[14] = t[121];
-        d[15] = t[178];
-        d[16] = t[340];
-        d[17] = t[469];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + MODES + 0 + r * 12 + j;
-                let e = self.coupling[0][0 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = self.c[6];
-        d[10] = self.c[9];
-        d[11] = self.c[10];
-        d[12] = self.c[6];
-        d[13] = self.c[9];
-        d[14] = self.c[13];
-        d[15] = self.c[15];
-        d[16] = self.c[63];
-        d[17] = self.c[64];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 0 + r * 12 + j;
-                let e = self.elastic[1][0 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 12 + 6 + r * 12 + j * 2;
-                let e = self.elastic[1][18 + r * 3 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = t[118];
-        d[10] = t[175];
-        d[11] = t[212];
-        d[12] = t[118];
-        d[13] = t[175];
-        d[14] = t[124];
-        d[15] = t[181];
-        d[16] = t[351];
-        d[17] = t[480];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + MODES + 0 + r * 12 + j;
-                let e = self.coupling[1][0 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 12 + MODES + 6 + r * 12 + j * 2;
-                let e = self.coupling[1][18 + r * 3 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = self.c[12];
-        d[10] = self.c[13];
-        d[11] = self.c[14];
-        d[12] = self.c[12];
-        d[13] = self.c[13];
-        d[14] = self.c[0];
-        d[15] = self.c[6];
-        d[16] = self.c[81];
-        d[17] = self.c[82];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 36 + r * 12 + j;
-                let e = self.elastic[0][27 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = t[121];
-        d[10] = t[178];
-        d[11] = t[215];
-        d[12] = t[121];
-        d[13] = t[178];
-        d[14] = t[115];
-        d[15] = t[172];
-        d[16] = t[362];
-        d[17] = t[491];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + MODES + 36 + r * 12 + j;
-                let e = self.coupling[0][27 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = self.c[13];
-        d[10] = self.c[15];
-        d[11] = self.c[16];
-        d[12] = self.c[13];
-        d[13] = self.c[15];
-        d[14] = self.c[6];
-        d[15] = self.c[9];
-        d[16] = self.c[89];
-        d[17] = self.c[90];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 36 + r * 12 + j;
-                let e = self.elastic[1][27 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 12 + 42 + r * 12 + j * 2;
-                let e = self.elastic[1][45 + r * 3 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = t[124];
-        d[10] = t[181];
-        d[11] = t[218];
-        d[12] = t[124];
-        d[13] = t[181];
-        d[14] = t[118];
-        d[15] = t[175];
-        d[16] = t[373];
-        d[17] = t[502];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + MODES + 36 + r * 12 + j;
-                let e = self.coupling[1][27 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 12 + MODES + 42 + r * 12 + j * 2;
-                let e = self.coupling[1][45 + r * 3 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = self.c[53];
-        d[10] = self.c[63];
-        d[11] = self.c[72];
-        d[12] = self.c[53];
-        d[13] = self.c[63];
-        d[14] = self.c[81];
-        d[15] = self.c[89];
-        d[16] = self.c[100];
-        d[17] = self.c[101];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 72 + r * 12 + j;
-                let e = self.elastic[0][54 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = t[139];
-        d[10] = t[186];
-        d[11] = t[223];
-        d[12] = t[139];
-        d[13] = t[186];
-        d[14] = t[248];
-        d[15] = t[273];
-        d[16] = t[390];
-        d[17] = t[519];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + MODES + 72 + r * 12 + j;
-                let e = self.coupling[0][54 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = self.c[54];
-        d[10] = self.c[64];
-        d[11] = self.c[73];
-        d[12] = self.c[54];
-        d[13] = self.c[64];
-        d[14] = self.c[82];
-        d[15] = self.c[90];
-        d[16] = self.c[101];
-        d[17] = self.c[111];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + 72 + r * 12 + j;
-                let e = self.elastic[1][54 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 12 + 78 + r * 12 + j * 2;
-                let e = self.elastic[1][72 + r * 3 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        d = [0.0; 18];
-        d[9] = t[154];
-        d[10] = t[191];
-        d[11] = t[228];
-        d[12] = t[154];
-        d[13] = t[191];
-        d[14] = t[253];
-        d[15] = t[278];
-        d[16] = t[407];
-        d[17] = t[536];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 12 + MODES + 72 + r * 12 + j;
-                let e = self.coupling[1][54 + r * 6 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 12 + MODES + 78 + r * 12 + j * 2;
-                let e = self.coupling[1][72 + r * 3 + j];
-                for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                    row[k] += dr * e;
-                }
-                for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                    row[k] += dr * e;
-                }
-            }
-        }
+        let mut ds = [[0.0f64; CORE_ROWS]; SUMS];
+        ds[0][9] = self.c[0];
+        ds[1][9] = t[115];
+        ds[2][9] = self.c[6];
+        ds[3][9] = t[118];
+        ds[4][9] = self.c[12];
+        ds[5][9] = t[121];
+        ds[6][9] = self.c[13];
+        ds[7][9] = t[124];
+        ds[8][9] = self.c[53];
+        ds[9][9] = t[139];
+        ds[10][9] = self.c[54];
+        ds[11][9] = t[154];
+        ds[0][10] = self.c[6];
+        ds[1][10] = t[172];
+        ds[2][10] = self.c[9];
+        ds[3][10] = t[175];
+        ds[4][10] = self.c[13];
+        ds[5][10] = t[178];
+        ds[6][10] = self.c[15];
+        ds[7][10] = t[181];
+        ds[8][10] = self.c[63];
+        ds[9][10] = t[186];
+        ds[10][10] = self.c[64];
+        ds[11][10] = t[191];
+        ds[0][11] = self.c[8];
+        ds[1][11] = t[209];
+        ds[2][11] = self.c[10];
+        ds[3][11] = t[212];
+        ds[4][11] = self.c[14];
+        ds[5][11] = t[215];
+        ds[6][11] = self.c[16];
+        ds[7][11] = t[218];
+        ds[8][11] = self.c[72];
+        ds[9][11] = t[223];
+        ds[10][11] = self.c[73];
+        ds[11][11] = t[228];
+        ds[0][12] = self.c[0];
+        ds[1][12] = t[115];
+        ds[2][12] = self.c[6];
+        ds[3][12] = t[118];
+        ds[4][12] = self.c[12];
+        ds[5][12] = t[121];
+        ds[6][12] = self.c[13];
+        ds[7][12] = t[124];
+        ds[8][12] = self.c[53];
+        ds[9][12] = t[139];
+        ds[10][12] = self.c[54];
+        ds[11][12] = t[154];
+        ds[0][13] = self.c[6];
+        ds[1][13] = t[172];
+        ds[2][13] = self.c[9];
+        ds[3][13] = t[175];
+        ds[4][13] = self.c[13];
+        ds[5][13] = t[178];
+        ds[6][13] = self.c[15];
+        ds[7][13] = t[181];
+        ds[8][13] = self.c[63];
+        ds[9][13] = t[186];
+        ds[10][13] = self.c[64];
+        ds[11][13] = t[191];
+        ds[0][14] = self.c[12];
+        ds[1][14] = t[121];
+        ds[2][14] = self.c[13];
+        ds[3][14] = t[124];
+        ds[4][14] = self.c[0];
+        ds[5][14] = t[115];
+        ds[6][14] = self.c[6];
+        ds[7][14] = t[118];
+        ds[8][14] = self.c[81];
+        ds[9][14] = t[248];
+        ds[10][14] = self.c[82];
+        ds[11][14] = t[253];
+        ds[0][15] = self.c[13];
+        ds[1][15] = t[178];
+        ds[2][15] = self.c[15];
+        ds[3][15] = t[181];
+        ds[4][15] = self.c[6];
+        ds[5][15] = t[172];
+        ds[6][15] = self.c[9];
+        ds[7][15] = t[175];
+        ds[8][15] = self.c[89];
+        ds[9][15] = t[273];
+        ds[10][15] = self.c[90];
+        ds[11][15] = t[278];
+        ds[0][16] = self.c[53];
+        ds[1][16] = t[340];
+        ds[2][16] = self.c[63];
+        ds[3][16] = t[351];
+        ds[4][16] = self.c[81];
+        ds[5][16] = t[362];
+        ds[6][16] = self.c[89];
+        ds[7][16] = t[373];
+        ds[8][16] = self.c[100];
+        ds[9][16] = t[390];
+        ds[10][16] = self.c[101];
+        ds[11][16] = t[407];
+        ds[0][17] = self.c[54];
+        ds[1][17] = t[469];
+        ds[2][17] = self.c[64];
+        ds[3][17] = t[480];
+        ds[4][17] = self.c[82];
+        ds[5][17] = t[491];
+        ds[6][17] = self.c[90];
+        ds[7][17] = t[502];
+        ds[8][17] = self.c[101];
+        ds[9][17] = t[519];
+        ds[10][17] = self.c[111];
+        ds[11][17] = t[536];
+        self.jacobian_spread_sums(&ds, jac, &mut rv);
         for k in 0..MODES {
             jac[12 + k][12 + MODES + k] = 1.0;
         }
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 0 + r * 12 + j;
-                let t = 0 + r * 6 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 6 + r * 12 + j * 2;
-                let t = 18 + r * 3 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[1][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 7 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 36 + r * 12 + j;
-                let t = 27 + r * 6 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 42 + r * 12 + j * 2;
-                let t = 45 + r * 3 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[3][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 43 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 72 + r * 12 + j;
-                let t = 54 + r * 6 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[4][i] + g1 * rv[5][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 78 + r * 12 + j * 2;
-                let t = 72 + r * 3 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..DIM {
-                    row[i] = -(g0 * rv[5][i]);
-                }
-                jac[12 + MODES + k][12 + k] += self.restoring[k];
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 79 + r * 12 + j * 2;
-                jac[12 + MODES + k][12 + k] = self.restoring[k];
-            }
-        }
+        self.jacobian_plate_rows(&rv, jac);
+        self.jacobian_plate_diagonal(jac);
     }
     /// Jacobian of the open loop `d Phi(X, f) / df`, written into `jac`.
     pub fn rhs_jacobian_torque(
@@ -4360,75 +4187,7 @@ impl Model {
         rv[5][0] = self.c[54];
         rv[5][1] = self.c[64];
         rv[5][2] = self.c[73];
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 0 + r * 12 + j;
-                let t = 0 + r * 6 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..3 {
-                    row[i] = -(g0 * rv[0][i] + g1 * rv[1][i]);
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 6 + r * 12 + j * 2;
-                let t = 18 + r * 3 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..3 {
-                    row[i] = -(g0 * rv[1][i]);
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 36 + r * 12 + j;
-                let t = 27 + r * 6 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..3 {
-                    row[i] = -(g0 * rv[2][i] + g1 * rv[3][i]);
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 42 + r * 12 + j * 2;
-                let t = 45 + r * 3 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..3 {
-                    row[i] = -(g0 * rv[3][i]);
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..6 {
-                let k = 72 + r * 12 + j;
-                let t = 54 + r * 6 + j;
-                let g0 = self.inertial[0][t];
-                let g1 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..3 {
-                    row[i] = -(g0 * rv[4][i] + g1 * rv[5][i]);
-                }
-            }
-        }
-        for r in 0..3 {
-            for j in 0..3 {
-                let k = 78 + r * 12 + j * 2;
-                let t = 72 + r * 3 + j;
-                let g0 = self.inertial[1][t];
-                let row = &mut jac[12 + MODES + k];
-                for i in 0..3 {
-                    row[i] = -(g0 * rv[5][i]);
-                }
-            }
-        }
+        self.jacobian_plate_rows(&rv, jac);
     }
     /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
     /// entries 0).

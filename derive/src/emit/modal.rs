@@ -583,6 +583,14 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
     let n_sums = idx(tables.sums);
     let n_projections = idx(tables.projections.len());
     let helper_fns = helpers(tables);
+    let core_rows = if c.core_jacobians.is_some() {
+        quote! {
+            /// Rows of the core: `dg~` (9), `wdot` (3), the projections.
+            const CORE_ROWS: usize = 12 + PROJECTIONS;
+        }
+    } else {
+        TokenStream::new()
+    };
     let fill = fill_tables(tables);
     let rhs_body = state_derivative(tables, &c.rhs, false);
     let cl_body = state_derivative(tables, &c.closed_loop, true);
@@ -618,6 +626,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
         const SUMS: usize = #n_sums;
         /// Number of plate-frame projections `v_pc` of `wdot`.
         const PROJECTIONS: usize = #n_projections;
+        #core_rows
 
         /// A model with its closed forms evaluated for one set of parameters: the constants of
         /// the straight-line core and the modal tables (structure of arrays). The coupling
@@ -766,13 +775,10 @@ fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: boo
     let width = if by_torque { quote!(3) } else { quote!(DIM) };
     let projections = idx(tables.projections.len());
     // Core derivatives by the attitude, rate or torque go straight into their rows; those by
-    // the modal sums into `d[row][sum]`, spread over the columns of `q` / `qdot` by one loop
-    // per sum below (one loop per sum, not per entry, keeps the function small).
-    let core_rows = 12 + tables.projections.len();
-    let n_rows_all = idx(core_rows);
+    // the modal sums into `ds[sum][row]`, spread over the columns of `q` / `qdot` by a shared
+    // helper.
     let mut fill = TokenStream::new();
-    let mut by_sum: std::collections::BTreeMap<usize, Vec<(usize, TokenStream)>> =
-        Default::default();
+    let mut by_sum = Vec::new();
     for (&(r, col), value) in j.entries.iter().zip(&out) {
         match col {
             CoreColumn::State(c) | CoreColumn::Torque(c) => {
@@ -780,15 +786,52 @@ fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: boo
                 let c = idx(c);
                 fill.extend(quote!(#row[#c] = #value;));
             }
-            CoreColumn::Sum(i) => by_sum.entry(i).or_default().push((r, value.clone())),
+            CoreColumn::Sum(i) => {
+                let (i, r) = (idx(i), idx(r));
+                by_sum.push(quote!(ds[#i][#r] = #value;));
+            }
         }
     }
     if !by_sum.is_empty() {
-        let n_rows = idx(core_rows);
-        fill.extend(quote!(let mut d: [f64; #n_rows];));
+        fill.extend(quote! {
+            let mut ds = [[0.0f64; CORE_ROWS]; SUMS];
+            #(#by_sum)*
+            self.jacobian_spread_sums(&ds, jac, &mut rv);
+        });
     }
-    for (i, entries) in &by_sum {
-        let Some((t, c, elastic)) = sum_meaning(tables, *i) else {
+    let rows = if by_torque {
+        quote!(self.jacobian_plate_rows(&rv, jac);)
+    } else {
+        quote! {
+            for k in 0..MODES {
+                jac[12 + k][12 + MODES + k] = 1.0;
+            }
+            self.jacobian_plate_rows(&rv, jac);
+            self.jacobian_plate_diagonal(jac);
+        }
+    };
+    quote! {
+        let (q, qdot) = x[12..].split_at(MODES);
+        let _ = (q, qdot);
+        #sums
+        #body
+        for row in jac.iter_mut() {
+            *row = [0.0; #width];
+        }
+        // The rows of the projections v_pc = (R_p^T wdot)_c, through which every plate
+        // acceleration depends on the state.
+        let mut rv = [[0.0f64; #width]; #projections];
+        #fill
+        #rows
+    }
+}
+
+/// The helpers of the Jacobians, shared by the three: the chain rule through the modal sums,
+/// the rows of the plate accelerations, and their diagonal.
+fn jacobian_helpers(tables: &Tables) -> TokenStream {
+    let mut spread = TokenStream::new();
+    for i in 0..tables.sums {
+        let Some((t, c, elastic)) = sum_meaning(tables, i) else {
             continue;
         };
         let ci = idx(c);
@@ -802,13 +845,6 @@ fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: boo
         } else {
             quote!(12 + MODES)
         };
-        let sets: Vec<TokenStream> = entries
-            .iter()
-            .map(|(r, v)| {
-                let r = idx(*r);
-                quote!(d[#r] = #v;)
-            })
-            .collect();
         let mut loops = TokenStream::new();
         for b in t.coupled.iter().filter(|b| b.components[c]) {
             let (first, row_stride, _) = row_geometry(t, b);
@@ -830,20 +866,15 @@ fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: boo
                 }
             });
         }
-        fill.extend(quote! {
-            d = [0.0; #n_rows_all];
-            #(#sets)*
-            #loops
-        });
-    }
-    let mut rows = TokenStream::new();
-    if !by_torque {
-        rows.extend(quote! {
-            for k in 0..MODES {
-                jac[12 + k][12 + MODES + k] = 1.0;
+        let i = idx(i);
+        spread.extend(quote! {
+            let d = &ds[#i];
+            if d.iter().any(|v| *v != 0.0) {
+                #loops
             }
         });
     }
+    let mut rows = TokenStream::new();
     for t in &tables.plates {
         let terms: Vec<(usize, usize)> = tables
             .projections
@@ -878,11 +909,6 @@ fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: boo
                     quote!(rv[#j][i])
                 })
                 .collect();
-            let diagonal = if by_torque {
-                TokenStream::new()
-            } else {
-                quote!(jac[12 + MODES + k][12 + k] += self.restoring[k];)
-            };
             rows.extend(quote! {
                 for r in 0..#nrows {
                     for j in 0..#cols {
@@ -890,44 +916,45 @@ fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: boo
                         let t = #offset + r * #cols + j;
                         #(let #names = #weights;)*
                         let row = &mut jac[12 + MODES + k];
-                        for i in 0..#width {
+                        for i in 0..W {
                             row[i] = -(#(#names * #sources)+*);
                         }
-                        #diagonal
                     }
                 }
             });
         }
-        if !by_torque {
-            for b in &t.uncoupled {
-                let (first, row_stride, _) = row_geometry(t, b);
-                let (nrows, cols) = (idx(b.rows.count), idx(b.cols.count));
-                let (first, row_stride) = (idx(first), idx(row_stride));
-                let col = column(b.cols.step);
-                rows.extend(quote! {
-                    for r in 0..#nrows {
-                        for j in 0..#cols {
-                            let k = #first + r * #row_stride + #col;
-                            jac[12 + MODES + k][12 + k] = self.restoring[k];
-                        }
-                    }
-                });
-            }
-        }
     }
     quote! {
-        let (q, qdot) = x[12..].split_at(MODES);
-        let _ = (q, qdot);
-        #sums
-        #body
-        for row in jac.iter_mut() {
-            *row = [0.0; #width];
+        /// Adds the derivatives by the modal sums, `ds[sum][core row]`, times the tables, into
+        /// the columns of `q` and `qdot` of the core rows (`jac[0..12]`, `rv`).
+        #[inline(never)]
+        fn jacobian_spread_sums(
+            &self,
+            ds: &[[f64; CORE_ROWS]; SUMS],
+            jac: &mut [[f64; DIM]; DIM],
+            rv: &mut [[f64; DIM]; PROJECTIONS],
+        ) {
+            #spread
         }
-        // The rows of the projections v_pc = (R_p^T wdot)_c, through which every plate
-        // acceleration depends on the state.
-        let mut rv = [[0.0f64; #width]; #projections];
-        #fill
-        #rows
+
+        /// The rows of the coupled plate accelerations: `-(beta_k / mu_k) . d v_p`.
+        #[inline(never)]
+        fn jacobian_plate_rows<const W: usize>(
+            &self,
+            rv: &[[f64; W]; PROJECTIONS],
+            jac: &mut [[f64; W]; DIM],
+        ) {
+            #rows
+        }
+
+        /// `d qddot_k / d q_k` gains `-kappa_k / mu_k` (coupled rows hold the rest already,
+        /// uncoupled rows are zero otherwise).
+        #[inline(never)]
+        fn jacobian_plate_diagonal(&self, jac: &mut [[f64; DIM]; DIM]) {
+            for k in 0..MODES {
+                jac[12 + MODES + k][12 + k] += self.restoring[k];
+            }
+        }
     }
 }
 
@@ -936,7 +963,10 @@ fn jacobians(tables: &Tables, j: &crate::modal::CoreJacobians) -> TokenStream {
     let cl = jacobian_body(tables, &j.closed_loop, false);
     let xs = jacobian_body(tables, &j.rhs_state, false);
     let fs = jacobian_body(tables, &j.rhs_torque, true);
+    let helpers = jacobian_helpers(tables);
     quote! {
+        #helpers
+
         /// Jacobian of the closed loop `d Phi(X, G(X)) / dX`, written into `jac`
         /// (`jac[i][j]` = d output i / d input j); every entry is written. The matrix is
         /// `DIM x DIM` doubles: allocate it on the heap for large models.
