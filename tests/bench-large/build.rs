@@ -1,6 +1,7 @@
-//! Emits the paper spec at 10x10 and 20x20 modes into `OUT_DIR` with the generator, and a
-//! `models.rs` that declares them as modules (an `include!`d file may not carry the inner
-//! attributes of a generated module, a `#[path]` module may).
+//! Emits the paper spec at 10x10 and 20x20 modes into `OUT_DIR` with the generator (in the
+//! form it picks, the table form, and at 10x10 also in the straight-line form, module
+//! `paper_10x10_straight`), and a `models.rs` that declares them as modules (an `include!`d
+//! file may not carry the inner attributes of a generated module, a `#[path]` module may).
 
 use std::path::Path;
 
@@ -15,9 +16,16 @@ fn main() {
     let (spec, _) = model_spec::load(&spec_path).expect("model-spec/paper.toml is valid");
     let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
     let mut models = String::new();
-    for modes in [[10, 10], [20, 20]] {
-        let spec = spec.with_modes(modes);
-        let files = derive::generate(&spec, "tests/bench-large/build.rs").expect("emission");
+    let forms = [
+        ([10, 10], derive::modal::Form::Tables, ""),
+        ([10, 10], derive::modal::Form::StraightLine, "_straight"),
+        ([20, 20], derive::modal::Form::Tables, ""),
+    ];
+    for (modes, form, suffix) in forms {
+        let mut spec = spec.with_modes(modes);
+        spec.name.push_str(suffix);
+        let files =
+            derive::generate_as(&spec, form, "tests/bench-large/build.rs").expect("emission");
         let file = Path::new(&out).join(format!("{}.rs", files.name));
         std::fs::write(&file, files.module).expect("write the module");
         models.push_str(&format!(

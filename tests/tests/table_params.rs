@@ -1,0 +1,120 @@
+//! The table form with parameters changed at run time: `Model::new` fills the modal tables
+//! from the closed forms in loops, reading `Params`, so a table filled from the spec's values
+//! instead (or a parameter read from the wrong plate) would pass every test that uses
+//! `Params::default()`. Here every runtime field (inertia, gains, sizes, nonzero offsets,
+//! densities, stiffnesses) is scaled by a random factor in [0.8, 1.25], the oracle is built
+//! from the spec with the same values, and `rhs`, `closed_loop`, `lyapunov` are compared at
+//! random states in both formulations, to the differential test's 1e-10 (relative, max norm).
+
+use model_spec::{Formulation, Spec};
+use oracle::Evaluator;
+use plate_tests::compare::relative_max_error;
+use plate_tests::random::{self, Amplitudes, Attitude, ModalRates, Rng};
+use plate_tests::specs;
+use plate_tests::to_generated;
+
+const PARAMETER_SETS: usize = 12;
+const STATES: usize = 10;
+const TOLERANCE: f64 = 1e-10;
+
+macro_rules! runtime_parameters {
+    ($test:ident, $module:ident, $spec:expr, $seed:expr) => {
+        #[test]
+        fn $test() {
+            use generated::$module as m;
+            let base: Spec = $spec;
+            let mut rng = Rng::new($seed);
+            let mut worst = 0.0f64;
+            for set in 0..PARAMETER_SETS {
+                let mut factor = || rng.uniform(0.8, 1.25);
+                let mut spec = base.clone();
+                let mut params = m::Params::default();
+                for i in 0..3 {
+                    spec.body.inertia[i] *= factor();
+                    params.inertia[i] = spec.body.inertia[i];
+                    spec.control.alpha[i] *= factor();
+                    params.alpha[i] = spec.control.alpha[i];
+                }
+                spec.control.k *= factor();
+                params.k = spec.control.k;
+                for (sp, pp) in spec.plates.iter_mut().zip(params.plates.iter_mut()) {
+                    for a in 0..2 {
+                        sp.size[a] *= factor();
+                    }
+                    for a in 0..3 {
+                        // Offsets that are zero in the spec are structural zeros.
+                        sp.offset[a] *= factor();
+                    }
+                    sp.density *= factor();
+                    sp.stiffness *= factor();
+                    pp.size = sp.size;
+                    pp.offset = sp.offset;
+                    pp.density = sp.density;
+                    pp.stiffness = sp.stiffness;
+                }
+                for (fi, formulation) in Formulation::ALL.into_iter().enumerate() {
+                    params.formulation = to_generated!(m, formulation);
+                    let model = m::Model::new(&params).expect("perturbed parameters are valid");
+                    let oracle =
+                        Evaluator::new(&spec, formulation, spec.control.k, spec.control.alpha)
+                            .expect("the oracle accepts the perturbed spec");
+                    let mut states = Rng::new($seed ^ ((set * 2 + fi) as u64) << 17);
+                    for case in 0..STATES {
+                        let x: [f64; m::DIM] = random::state(
+                            &mut states,
+                            Attitude::Rotation,
+                            Amplitudes::Uniform,
+                            ModalRates::Uniform,
+                        );
+                        let f = random::torque(&mut states);
+                        let pairs = [
+                            (
+                                "rhs",
+                                model.rhs(&x, &f).to_vec(),
+                                oracle.rhs(&x, f).unwrap(),
+                            ),
+                            (
+                                "closed_loop",
+                                model.closed_loop(&x).to_vec(),
+                                oracle.closed_loop(&x).unwrap(),
+                            ),
+                            (
+                                "lyapunov",
+                                vec![model.lyapunov(&x)],
+                                vec![oracle.lyapunov(&x).unwrap()],
+                            ),
+                        ];
+                        for (what, generated, reference) in pairs {
+                            let err = relative_max_error(&generated, &reference);
+                            worst = worst.max(err);
+                            assert!(
+                                err <= TOLERANCE,
+                                "{} set {set} ({}) case {case}: {what} differs by {err:e}",
+                                stringify!($module),
+                                formulation.as_str()
+                            );
+                        }
+                    }
+                }
+            }
+            eprintln!(
+                "{}: {PARAMETER_SETS} parameter sets x {STATES} states x 2 formulations, \
+                 worst relative error {worst:.1e}",
+                stringify!($module)
+            );
+        }
+    };
+}
+
+runtime_parameters!(
+    paper_10x10_follows_its_parameters,
+    paper_10x10,
+    specs::paper_10x10(),
+    0x51ED_27E4_A3B1_0C77
+);
+runtime_parameters!(
+    three_plates_6x6_follows_its_parameters,
+    three_plates_6x6,
+    specs::three_plates_6x6(),
+    0x7F4A_7C15_9E37_79B9
+);
