@@ -231,18 +231,15 @@ fn param_access(p: Param) -> TokenStream {
     }
 }
 
-/// The pieces of `Model::new` that both forms share: parameter checks, parameter locals, the
-/// mass program, `inv(A)` and the constant slots.
+/// The pieces of `Model::new` that both forms share.
 pub(crate) struct Constructor {
-    pub checks: TokenStream,
-    pub used_params: Vec<TokenStream>,
-    pub mass_body: TokenStream,
-    pub paper_a: Vec<TokenStream>,
-    pub consistent_a: Vec<TokenStream>,
-    pub inverse_locals: Vec<TokenStream>,
-    pub const_body: TokenStream,
+    /// The parameter checks and the parameters as locals.
+    pub head: TokenStream,
+    /// The mass program, `A` of the formulation, `inv(A)` and the constant slots as locals
+    /// `c0, c1, ...` (may return the error of a matrix that is not positive definite).
+    pub constants: TokenStream,
+    /// `c0, c1, ...`.
     pub const_names: Vec<TokenStream>,
-    pub const_out: Vec<TokenStream>,
 }
 
 /// The whole module of one model, formatted.
@@ -378,16 +375,24 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
     let doc = format!("{}\n\n{jacobian_doc}", doc.trim_end());
     let emits_jacobians = c.jacobians.is_some() || c.core_jacobians.is_some();
     let constructor = Constructor {
-        checks: checks.clone(),
-        used_params: used_params.clone(),
-        mass_body: mass_body.clone(),
-        paper_a: paper_a.to_vec(),
-        consistent_a: consistent_a.to_vec(),
-        inverse_locals: inverse_locals.clone(),
-        const_body: const_body.clone(),
+        head: quote! {
+            #checks
+            #(#used_params)*
+        },
+        constants: quote! {
+            #mass_body
+            let a = match params.formulation {
+                Formulation::Paper => [#(#paper_a),*],
+                Formulation::Consistent => [#(#consistent_a),*],
+            };
+            let ainv = inverse_positive_definite(a, params.formulation)?;
+            #(#inverse_locals)*
+            #const_body
+            #(let #const_names = #const_out;)*
+        },
         const_names: const_names.clone(),
-        const_out: const_out.clone(),
     };
+    let (head, constants) = (&constructor.head, &constructor.constants);
     let model = match &c.tables {
         Some(tables) => modal::model(c, tables, &constructor),
         None => quote! {
@@ -402,17 +407,8 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
             /// Evaluates the closed forms once; refuses parameters that are not physical and an
             /// `A` that is not positive definite.
             pub fn new(params: &Params) -> Result<Model, Error> {
-                #checks
-                #(#used_params)*
-                #mass_body
-                let a = match params.formulation {
-                    Formulation::Paper => [#(#paper_a),*],
-                    Formulation::Consistent => [#(#consistent_a),*],
-                };
-                let ainv = inverse_positive_definite(a, params.formulation)?;
-                #(#inverse_locals)*
-                #const_body
-                #(let #const_names = #const_out;)*
+                #head
+                #constants
                 Ok(Model { c: [#(#const_names),*], formulation: params.formulation })
             }
 

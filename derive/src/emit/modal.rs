@@ -568,15 +568,9 @@ fn fill_tables(tables: &Tables) -> TokenStream {
 /// The `Model` of the table form: struct, constructor and state functions.
 pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStream {
     let Constructor {
-        checks,
-        used_params,
-        mass_body,
-        paper_a,
-        consistent_a,
-        inverse_locals,
-        const_body,
+        head,
+        constants,
         const_names,
-        const_out,
     } = k;
     let coupled = idx(tables.coupled);
     let lanes = idx(LANES);
@@ -653,23 +647,14 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
             /// numbers); refuses parameters that are not physical and an `A` that is not
             /// positive definite.
             pub fn new(params: &Params) -> Result<Model, Error> {
-                #checks
-                #(#used_params)*
+                #head
                 let mut restoring = [0.0f64; MODES];
                 let mut modal_mass = [0.0f64; MODES];
                 let mut coupling = [[0.0f64; COUPLED]; 2];
                 let mut elastic = [[0.0f64; COUPLED]; 2];
                 let mut inertial = [[0.0f64; COUPLED]; 2];
                 #fill
-                #mass_body
-                let a = match params.formulation {
-                    Formulation::Paper => [#(#paper_a),*],
-                    Formulation::Consistent => [#(#consistent_a),*],
-                };
-                let ainv = inverse_positive_definite(a, params.formulation)?;
-                #(#inverse_locals)*
-                #const_body
-                #(let #const_names = #const_out;)*
+                #constants
                 Ok(Model {
                     c: [#(#const_names),*],
                     formulation: params.formulation,
