@@ -15,11 +15,43 @@ fn committed_models_are_up_to_date() {
 
 #[test]
 fn generation_is_deterministic() {
-    let spec = plate_tests::specs::three_plates();
-    let a = derive::generate(&spec, "cmd").unwrap();
-    let b = derive::generate(&spec, "cmd").unwrap();
-    assert_eq!(a.module, b.module);
-    assert_eq!(a.report, b.report);
+    // Both forms: the table form lays out blocks and sums from maps that must not leak
+    // their iteration order into the text.
+    for spec in [
+        plate_tests::specs::three_plates(),
+        plate_tests::specs::three_plates_6x6(),
+        plate_tests::specs::four_plates(),
+    ] {
+        let a = derive::generate(&spec, "cmd").unwrap();
+        let b = derive::generate(&spec, "cmd").unwrap();
+        assert_eq!(a.module, b.module, "{}", spec.name);
+        assert_eq!(a.report, b.report, "{}", spec.name);
+    }
+}
+
+#[test]
+fn table_form_does_not_grow_with_the_modes() {
+    // The emitted module of the table form grows with the plates, not with N: the paper at
+    // 20x20 (N = 800) is within 10 % of 10x10 (N = 200), and far below the straight-line
+    // form's size at 10x10.
+    let paper = plate_tests::specs::paper();
+    let size = |modes: [u32; 2], form| {
+        derive::generate_as(&paper.with_modes(modes), form, "cmd")
+            .unwrap()
+            .module
+            .len()
+    };
+    let tables_10 = size([10, 10], derive::modal::Form::Tables);
+    let tables_20 = size([20, 20], derive::modal::Form::Tables);
+    let straight_10 = size([10, 10], derive::modal::Form::StraightLine);
+    assert!(
+        tables_20 * 10 <= tables_10 * 11,
+        "tables: {tables_10} bytes at 10x10, {tables_20} at 20x20"
+    );
+    assert!(
+        tables_10 * 4 < straight_10,
+        "tables {tables_10} bytes vs straight-line {straight_10} at 10x10"
+    );
 }
 
 #[test]
