@@ -29,6 +29,11 @@ enum Task {
 
 fn main() {
     let cli = Cli::parse();
+    // Every task acts on the checkout the user stands in, found from the current directory.
+    if let Err(failure) = xtask::workspace::locate() {
+        eprintln!("{failure}");
+        std::process::exit(failure.status);
+    }
     let result = match &cli.task {
         Task::Spec(a) => spec::run(a),
         Task::Gen(a) => generate::run(a),

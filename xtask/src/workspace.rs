@@ -1,15 +1,62 @@
 //! Where the workspace is, and how files are replaced: atomically, or not at all.
+//!
+//! The root is found at run time from the current directory, never from where the xtask
+//! binary was compiled: two clones that share one target directory share the binary, and
+//! each must act on the tree the user stands in.
 
 use crate::Failure;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
-/// The workspace root (the parent of the xtask crate).
+/// The first directory, from `start` upwards, whose `Cargo.toml` has a `[workspace]` table
+/// with the member `xtask`.
+pub fn locate_from(start: &Path) -> Result<PathBuf, Failure> {
+    for dir in start.ancestors() {
+        let manifest = dir.join("Cargo.toml");
+        let Ok(text) = std::fs::read_to_string(&manifest) else {
+            continue;
+        };
+        let Ok(value) = text.parse::<toml::Table>() else {
+            continue;
+        };
+        let has_xtask = value
+            .get("workspace")
+            .and_then(|w| w.get("members"))
+            .and_then(|m| m.as_array())
+            .is_some_and(|m| m.iter().any(|v| v.as_str() == Some("xtask")));
+        if has_xtask {
+            return Ok(dir.to_path_buf());
+        }
+    }
+    Err(Failure::input(format!(
+        "{}: not inside the plates project (no Cargo.toml with a [workspace] whose members \
+         include \"xtask\" here or above); run cargo xtask from a checkout of the project",
+        start.display()
+    )))
+}
+
+/// The workspace root for this process, from the current directory (see [`locate_from`]).
+pub fn locate() -> Result<PathBuf, Failure> {
+    static ROOT: OnceLock<Result<PathBuf, (i32, String)>> = OnceLock::new();
+    ROOT.get_or_init(|| {
+        let cwd = std::env::current_dir().map_err(|e| (2, format!("no current directory: {e}")))?;
+        locate_from(&cwd).map_err(|f| (f.status, f.message))
+    })
+    .clone()
+    .map_err(|(status, message)| Failure { status, message })
+}
+
+/// The workspace root; `main` has checked with [`locate`] that there is one, so this only
+/// exits (with the same message) when the library is used outside the project.
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."))
+    match locate() {
+        Ok(root) => root,
+        Err(failure) => {
+            eprintln!("{failure}");
+            std::process::exit(failure.status);
+        }
+    }
 }
 
 /// `path` relative to `root` with `/` separators when it lies inside; otherwise as given.

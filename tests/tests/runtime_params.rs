@@ -1,10 +1,13 @@
-//! The table form with parameters changed at run time: `Model::new` fills the modal tables
-//! from the closed forms in loops, reading `Params`, so a table filled from the spec's values
-//! instead (or a parameter read from the wrong plate) would pass every test that uses
-//! `Params::default()`. Here every runtime field (inertia, gains, sizes, nonzero offsets,
-//! densities, stiffnesses) is scaled by a random factor in [0.8, 1.25], the oracle is built
-//! from the spec with the same values, and `rhs`, `closed_loop`, `lyapunov` are compared at
-//! random states in both formulations, to the differential test's 1e-10 (relative, max norm).
+//! Every committed model with its parameters changed at run time. `Model::new` evaluates the
+//! closed forms (in the table form: fills the modal tables in loops) from `Params`, so a
+//! constant taken from the spec's values instead, or a parameter read from the wrong plate,
+//! would pass every test that uses `Params::default()`. Here every runtime field (inertia,
+//! gains, sizes, nonzero offsets, densities, stiffnesses) is scaled by a random factor in
+//! [0.8, 1.25], the oracle is built from the spec with the same values, and `rhs`,
+//! `closed_loop`, `lyapunov` are compared at random states in both formulations, to the
+//! differential test's 1e-10 (relative, max norm). 200 parameter sets x 5 states per model
+//! and formulation; `four_plates` (N = 4096, where the oracle factors a 4099-square matrix per
+//! set) gets 2.
 
 use model_spec::{Formulation, Spec};
 use oracle::Evaluator;
@@ -13,19 +16,23 @@ use plate_tests::random::{self, Amplitudes, Attitude, ModalRates, Rng};
 use plate_tests::specs;
 use plate_tests::to_generated;
 
-const PARAMETER_SETS: usize = 12;
-const STATES: usize = 10;
+const PARAMETER_SETS: usize = 200;
+const STATES: usize = 5;
 const TOLERANCE: f64 = 1e-10;
 
 macro_rules! runtime_parameters {
     ($test:ident, $module:ident, $spec:expr, $seed:expr) => {
+        runtime_parameters!($test, $module, $spec, $seed, PARAMETER_SETS);
+    };
+    ($test:ident, $module:ident, $spec:expr, $seed:expr, $sets:expr) => {
         #[test]
         fn $test() {
+            let sets: usize = $sets;
             use generated::$module as m;
             let base: Spec = $spec;
             let mut rng = Rng::new($seed);
             let mut worst = 0.0f64;
-            for set in 0..PARAMETER_SETS {
+            for set in 0..sets {
                 let mut factor = || rng.uniform(0.8, 1.25);
                 let mut spec = base.clone();
                 let mut params = m::Params::default();
@@ -98,7 +105,7 @@ macro_rules! runtime_parameters {
                 }
             }
             eprintln!(
-                "{}: {PARAMETER_SETS} parameter sets x {STATES} states x 2 formulations, \
+                "{}: {sets} parameter sets x {STATES} states x 2 formulations, \
                  worst relative error {worst:.1e}",
                 stringify!($module)
             );
@@ -117,4 +124,29 @@ runtime_parameters!(
     three_plates_6x6,
     specs::three_plates_6x6(),
     0x7F4A_7C15_9E37_79B9
+);
+runtime_parameters!(
+    paper_follows_its_parameters,
+    paper,
+    specs::paper(),
+    0x1B87_3593_0C2E_A1F5
+);
+runtime_parameters!(
+    paper_3x3_follows_its_parameters,
+    paper_3x3,
+    specs::paper_3x3(),
+    0x2C1B_3C6D_94D0_49BB
+);
+runtime_parameters!(
+    three_plates_follows_its_parameters,
+    three_plates,
+    specs::three_plates(),
+    0x3A8F_05C5_D6E8_FEB1
+);
+runtime_parameters!(
+    four_plates_follows_its_parameters,
+    four_plates,
+    specs::four_plates(),
+    0x4CF5_AD43_2745_937F,
+    2
 );

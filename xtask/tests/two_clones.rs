@@ -1,0 +1,113 @@
+//! Two checkouts, one xtask binary (as with a shared `CARGO_TARGET_DIR`): each command acts on
+//! the checkout it is run in, and outside any checkout it refuses with a clear error.
+//!
+//! The checkouts are copies of what `gen` reads and writes (the workspace manifest, the specs
+//! and `generated/`), made under the system's temporary directory; the binary is the one
+//! cargo built for this test. In checkout B a committed module is edited: `gen --check` must
+//! fail in B and pass in A, and `gen` in B must repair B and leave A alone. A binary that took
+//! its root from where it was compiled would check and write this repository in both.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// This repository's root (the parent of the xtask crate).
+fn repository() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask has a parent")
+        .to_path_buf()
+}
+
+fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_tree(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), &target).unwrap();
+        }
+    }
+}
+
+/// A checkout with what `gen` needs.
+fn checkout(dir: &Path) {
+    let _ = std::fs::remove_dir_all(dir);
+    std::fs::create_dir_all(dir).unwrap();
+    let repo = repository();
+    std::fs::copy(repo.join("Cargo.toml"), dir.join("Cargo.toml")).unwrap();
+    copy_tree(&repo.join("generated"), &dir.join("generated"));
+    std::fs::create_dir_all(dir.join("model-spec")).unwrap();
+    for entry in std::fs::read_dir(repo.join("model-spec")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            std::fs::copy(
+                &path,
+                dir.join("model-spec").join(path.file_name().unwrap()),
+            )
+            .unwrap();
+        }
+    }
+}
+
+fn xtask(cwd: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("the xtask binary runs")
+}
+
+#[test]
+fn each_checkout_is_its_own() {
+    let base = std::env::temp_dir().join(format!("plates-two-clones-{}", std::process::id()));
+    let (a, b) = (base.join("a"), base.join("b"));
+    checkout(&a);
+    checkout(&b);
+    let module = Path::new("generated/src/paper.rs");
+    let edited = format!(
+        "{}// edited in checkout B\n",
+        std::fs::read_to_string(b.join(module)).unwrap()
+    );
+    std::fs::write(b.join(module), &edited).unwrap();
+
+    let in_b = xtask(&b, &["gen", "--check"]);
+    let stderr = String::from_utf8_lossy(&in_b.stderr);
+    assert!(!in_b.status.success(), "gen --check in B passed: {stderr}");
+    assert!(stderr.contains("generated/src/paper.rs"), "{stderr}");
+
+    // From a subdirectory of A, A is checked (and is fresh).
+    let in_a = xtask(&a.join("generated/src"), &["gen", "--check"]);
+    assert!(
+        in_a.status.success(),
+        "gen --check in A failed: {}",
+        String::from_utf8_lossy(&in_a.stderr)
+    );
+
+    // `gen` in B repairs B's module and writes nothing into A.
+    let a_before = std::fs::read(a.join(module)).unwrap();
+    let repaired = xtask(&b, &["gen"]);
+    assert!(
+        repaired.status.success(),
+        "{}",
+        String::from_utf8_lossy(&repaired.stderr)
+    );
+    assert_eq!(
+        std::fs::read(b.join(module)).unwrap(),
+        std::fs::read(repository().join(module)).unwrap()
+    );
+    assert_eq!(std::fs::read(a.join(module)).unwrap(), a_before);
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn outside_a_checkout_is_an_error() {
+    let dir = std::env::temp_dir().join(format!("plates-no-checkout-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = xtask(&dir, &["gen", "--check"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("not inside the plates project"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
