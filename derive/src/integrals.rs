@@ -1,6 +1,6 @@
 //! Closed-form integrals over a plate `[0, l1] x [0, l2]` of polynomial x sine products.
 //!
-//! Every plate constant of MODEL.md (`mu_k`, `kappa_k`, `b_k`, `J`, `C`) is a sum of products
+//! Every plate constant of the model (README, "The model") (`mu_k`, `kappa_k`, `b_k`, `J`, `C`) is a sum of products
 //! of the one-dimensional integrals below, which are exact expressions in `l`, `m` and `pi`.
 //! There is no numeric quadrature here; the tests compare with quadrature.
 

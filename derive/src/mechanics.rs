@@ -1,4 +1,4 @@
-//! The mechanics of MODEL.md, derived symbolically: plate geometry, the frozen inertia `J`,
+//! The mechanics of the model (README, "The model"), derived symbolically: plate geometry, the frozen inertia `J`,
 //! the couplings `b_k`, `C`, the mass-matrix blocks `I + J`, `L` and the Schur complement `S`,
 //! then the right-hand side `Phi(X)` (body, plates, Poisson), the feedback `G(X)` and the
 //! Lyapunov functional `V`.

@@ -4,7 +4,7 @@
 //! default formulation `consistent`. The closed forms and their values are in
 //! `generated/reports/four_plates.md`.
 //!
-//! State layout (`X`, MODEL.md's order):
+//! State layout (`X`, the state order of the README):
 //!
 //! | index | coordinates |
 //! |---|---|

@@ -4,7 +4,7 @@
 //! default formulation `paper`. The closed forms and their values are in
 //! `generated/reports/paper_3x3.md`.
 //!
-//! State layout (`X`, MODEL.md's order):
+//! State layout (`X`, the state order of the README):
 //!
 //! | index | coordinates |
 //! |---|---|

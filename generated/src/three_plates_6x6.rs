@@ -4,7 +4,7 @@
 //! default formulation `consistent`. The closed forms and their values are in
 //! `generated/reports/three_plates_6x6.md`.
 //!
-//! State layout (`X`, MODEL.md's order):
+//! State layout (`X`, the state order of the README):
 //!
 //! | index | coordinates |
 //! |---|---|

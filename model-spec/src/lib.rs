@@ -50,7 +50,7 @@ pub use parse::{Diagnostic, Diagnostics, MAX_SPEC_BYTES, Severity, load, parse_s
 pub const MAX_MODES_PER_AXIS: u32 = 32;
 
 /// The plate stiffness `a = sqrt(E h^3 / (12 rho (1 - nu^2)))` from Young's modulus `E`, the
-/// thickness `h`, the Poisson ratio `nu` and the area density `rho` (MODEL.md).
+/// thickness `h`, the Poisson ratio `nu` and the area density `rho` (README, "The model").
 pub fn stiffness_from_material(
     youngs_modulus: f64,
     thickness: f64,
@@ -61,7 +61,7 @@ pub fn stiffness_from_material(
     (youngs_modulus * h * h * h / (12.0 * density * (1.0 - poisson_ratio * poisson_ratio))).sqrt()
 }
 
-/// How the 3x3 matrix `A` in `A wdot = ...` is formed (see MODEL.md).
+/// How the 3x3 matrix `A` in `A wdot = ...` is formed (see the README's model section).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Formulation {
     /// `A = L = I + J - C`: the plate accelerations eliminated before truncation (the paper).
@@ -177,7 +177,7 @@ pub struct Spec {
     pub plates: Vec<Plate>,
 }
 
-/// Where each group of coordinates sits in the state vector `X` (MODEL.md's order).
+/// Where each group of coordinates sits in the state vector `X` (the state order of the README).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct StateLayout {
     /// Total dimension `12 + 2 N`.

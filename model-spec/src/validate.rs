@@ -1,6 +1,6 @@
 //! The spec schema: checks a parsed document key by key and builds a [`Spec`].
 //!
-//! Rules (see the crate docs and MODEL.md):
+//! Rules (see the crate docs and the README's model section):
 //! - top level: `name` (`[a-z][a-z0-9_]*`, at most 64 characters, not a Rust keyword),
 //!   `formulation` (`paper` or `consistent`), tables `[body]`, `[control]`, zero or more
 //!   `[[plate]]`; nothing else;

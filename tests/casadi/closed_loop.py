@@ -4,8 +4,8 @@ compiled with gcc and timed, to compare with the generated Rust (`cargo xtask be
 
 For each mode grid the script
 1. computes the constants (mu_k, kappa_k, b_k, J, C, L or S) in closed form, following
-   /work/shared/MODEL.md (products of one-dimensional integrals), with the numbers baked in;
-2. builds X -> dX with CasADi SX in MODEL.md's state layout, already reduced to the closed
+   the README's section "The model" (products of one-dimensional integrals), with the numbers baked in;
+2. builds X -> dX with CasADi SX in the README's state layout, already reduced to the closed
    loop (the gyroscopic terms w x K cancel): A wdot = -k w + tau + sum (kappa/mu) b q, with
    inv(A) as a constant DM, qddot_k = -(kappa_k/mu_k) q_k - (b_k . wdot)/mu_k and the
    Poisson equations d/dt g~_i = -w x (g~_i + e_i);
@@ -42,7 +42,7 @@ VARIANTS = [
 GCC_FLAGS = ["-O3", "-march=native"]
 
 
-# ---------------------------------------------------------------- constants (MODEL.md)
+# ---------------------------------------------------------------- constants (README, "The model")
 
 def sin_integral(m, l):
     """int_0^l sin(m pi x / l) dx."""

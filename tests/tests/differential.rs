@@ -3,7 +3,7 @@
 //! The generated code (`generated::paper`, `generated::paper_3x3`, `generated::three_plates`)
 //! and the oracle (`oracle::Evaluator`: Gauss–Legendre quadrature and dense linear algebra)
 //! share nothing but the spec types, so agreement to rounding level on many random states is
-//! strong evidence that both evaluate MODEL.md's equations. For each model and BOTH
+//! strong evidence that both evaluate the model's equations (README, "The model"). For each model and BOTH
 //! formulations, [`CASES`] random states and torques are drawn from a fixed-seed xorshift
 //! generator (deterministic: a failure reproduces), and `rhs`, `control`, `closed_loop` and
 //! `lyapunov` are compared.

@@ -12,7 +12,7 @@
 //! The configuration is deliberately general within the paper's setting: TWO UNEQUAL plates
 //! with one mode each, nonzero `d1, d2, d3` on both, plate 2 mounted with `e'_i = -e_i`
 //! (`R = -Id`), different sizes, densities and stiffnesses. The paper's formulas are written
-//! in each plate's own coordinates and are the same expressions for both plates (MODEL.md:
+//! in each plate's own coordinates and are the same expressions for both plates (the README's model section:
 //! for `R = -Id`, `r0 x n = (x2 + d2, -(x1 + d1), 0)` in primed coordinates, which is why both
 //! plate equations carry the same sign). The spec is built in code and compared, in the PAPER
 //! formulation, with (a) the oracle and (b) the generator's lowered programs run by
@@ -434,7 +434,7 @@ fn matrices_match_the_paper() {
     assert!(e_inv <= TOLERANCE, "J-hat L - Id = {e_inv:e}");
     assert!(paper.d > 0.0, "D = {}", paper.d);
 
-    // The couplings b_k = rho (S2, -S1, 0) (MODEL.md), mu = rho l1 l2 / 4, kappa = mu a^2 beta^2.
+    // The couplings b_k = rho (S2, -S1, 0) (README, "The model"), mu = rho l1 l2 / 4, kappa = mu a^2 beta^2.
     for (n, p) in paper.plates.iter().enumerate() {
         let b = [p.rho * p.s2(), -p.rho * p.s1(), 0.0];
         let e_b = relative_max_error(&c.b[n], &b);

@@ -1,6 +1,6 @@
 //! Physics of the generated models: dissipation, energy conservation, orthogonality.
 //!
-//! - Consistent formulation: `grad V . Phi(X) = -k |w|^2` exactly (MODEL.md), checked with the
+//! - Consistent formulation: `grad V . Phi(X) = -k |w|^2` exactly (README, "The model"), checked with the
 //!   oracle's exact gradient of V and the GENERATED closed loop (paper_3x3, three_plates, and
 //!   the paper model too). Tolerance 1e-10 relative to the size of the computation,
 //!   `sum_i |dV/dX_i Phi_i| + k |w|^2`: the dot product has terms of order `|K| |wdot|` that
@@ -8,7 +8,7 @@
 //! - Paper formulation: the identity fails after truncation; the relative defect
 //!   `|grad V . Phi + k |w|^2| / (k |w|^2)` is measured and printed (median and max); the test
 //!   asserts it is finite and, for the paper spec, not at rounding level. It also checks that
-//!   the defect is exactly `w^T (S - L) wdot` (1e-10 of the terms): from MODEL.md's equations,
+//!   the defect is exactly `w^T (S - L) wdot` (1e-10 of the terms): from the model's equations (README, "The model"),
 //!   `grad V . Phi = w^T S wdot - w . elastic + ...` while the paper's `wdot` solves
 //!   `L wdot = ...`, so this is the only defect truncation can cause.
 //! - With `f = 0` and `alpha = 0`, `grad V . Phi(X, 0) = 0` for the consistent formulation
@@ -77,7 +77,7 @@ macro_rules! dissipation_defects {
             defects.push(defect / (k * w2));
             let scaled = defect / (size + k * w2);
             worst_scaled = worst_scaled.max(scaled);
-            // The whole defect is explained by the two matrices (MODEL.md's equations):
+            // The whole defect is explained by the two matrices (the model's equations (README, "The model")):
             // grad V . Phi + k |w|^2 = w^T (S - L) wdot in the paper formulation, 0 in the
             // consistent one. A defect of any other form would be a bug, not the truncation.
             if formulation == Formulation::Paper {

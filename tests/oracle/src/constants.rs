@@ -1,6 +1,6 @@
 //! The constant coefficients of the model, by quadrature on each plate.
 //!
-//! Everything MODEL.md lists as closed form is recomputed here numerically, independently of
+//! Everything the README's model section lists as closed form is recomputed here numerically, independently of
 //! the symbolic generator: `mu_k`, `kappa_k`, the couplings `b_k`, the frozen-plate inertia
 //! `J`, the matrix `C`, and from them `L = I + J - C` (the paper's matrix) and the Schur
 //! complement `S = I + J - sum_k b_k b_k^T / mu_k` (the consistent one).

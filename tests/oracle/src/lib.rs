@@ -1,6 +1,6 @@
 //! Generic runtime evaluator ("the oracle") of the rigid body with Kirchhoff plates.
 //!
-//! It evaluates MODEL.md's equations for any [`Spec`] at run time, without code generation
+//! It evaluates the model's equations (README, "The model") for any [`Spec`] at run time, without code generation
 //! and without the generator's closed-form integrals, so that generated code can be checked
 //! against something that shares nothing with it but the spec types:
 //!

@@ -64,7 +64,7 @@ fn consistent_lyapunov_derivative_is_minus_k_w_squared() {
 
 #[test]
 fn paper_formulation_breaks_the_identity_after_truncation() {
-    // MODEL.md: Vdot = -k|w|^2 + w^T (S - L) wdot for the paper's A; it does not vanish.
+    // the README's model section: Vdot = -k|w|^2 + w^T (S - L) wdot for the paper's A; it does not vanish.
     let mut rng = Rng::new(2);
     let eval = Evaluator::from_spec(&paper_spec()).unwrap();
     let c = eval.constants();
@@ -391,7 +391,7 @@ fn indefinite_a_is_refused_with_the_exact_message() {
              leading principal minor 1 is {s11:e}"
         )
     );
-    // The paper's "J = I" read literally (A = I + J - C with J := I): MODEL.md says A is
+    // The paper's "J = I" read literally (A = I + J - C with J := I): the README's model section says A is
     // then indefinite; here the frozen inertia cannot be overridden, so a bare negative body
     // stands in, and `new` with an explicit formulation overrides the spec's.
     assert!(Evaluator::new(&spec, Formulation::Paper, 1.0, [1.0; 3]).is_err());

@@ -1,8 +1,8 @@
-//! The engine-agnostic face of a model: whatever evaluates MODEL.md's equations (the
+//! The engine-agnostic face of a model: whatever evaluates the model's equations (README, "The model") (the
 //! interpreting oracle, or a generated module compiled into a runner) implements [`Engine`],
 //! and every task ([`crate::trajectory::simulate`], the runner's `eval`) is written against it.
 //!
-//! State order is MODEL.md's: `X = (g~11..g~33, w1..w3, q_1..q_N, qdot_1..qdot_N)`.
+//! State order is the README's: `X = (g~11..g~33, w1..w3, q_1..q_N, qdot_1..qdot_N)`.
 
 /// One model in one formulation with fixed feedback gains.
 ///

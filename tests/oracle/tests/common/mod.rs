@@ -7,7 +7,7 @@
 
 use model_spec::{Body, Control, Formulation, Plate, Spec};
 
-/// The paper's numerical case (MODEL.md): two plates `[1, 2]`, offset `(0, 1, 0)`,
+/// The paper's numerical case (README, "The model"): two plates `[1, 2]`, offset `(0, 1, 0)`,
 /// `R_1 = Id`, `R_2 = -Id`, rho 1, a 0.5, one mode, I = diag(1, 1, 1), k 5, alpha (1, 1, 1).
 pub fn paper_spec() -> Spec {
     let plate = |name: &str, s: f64| Plate {
