@@ -143,6 +143,24 @@ pub fn emit_entry(root: &Path, entry: &Entry) -> Result<Vec<(PathBuf, String)>, 
     ])
 }
 
+/// Takes the tree's generation lock (`target/xtask-gen.lock`), waiting for another `gen`.
+fn lock(root: &Path) -> Result<std::fs::File, Failure> {
+    let path = root.join("target/xtask-gen.lock");
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Failure::other(format!("cannot create {}: {e}", dir.display())))?;
+    }
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| Failure::other(format!("cannot open {}: {e}", path.display())))?;
+    file.lock()
+        .map_err(|e| Failure::other(format!("cannot lock {}: {e}", path.display())))?;
+    Ok(file)
+}
+
 /// The manifest entry for `--spec`/`--modes`.
 fn entry_for(root: &Path, spec: Option<&Path>, modes: Option<[u32; 2]>) -> Result<Entry, Failure> {
     let spec_path = spec
@@ -195,6 +213,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     if let Some(dir) = &args.out {
         return emit_into(&root, args, dir);
     }
+    // One `gen` at a time per tree: each reads the manifest and rewrites it with its own
+    // entry, so two at once could each drop the other's model. The lock is released when the
+    // file is closed, also if the process dies.
+    let _lock = lock(&root)?;
     let mut entries = read_manifest(&root)?;
     let targets: Vec<Entry> = if args.spec.is_some() || args.modes.is_some() {
         let e = entry_for(&root, args.spec.as_deref(), args.modes)?;

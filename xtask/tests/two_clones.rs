@@ -111,3 +111,59 @@ fn outside_a_checkout_is_an_error() {
     assert!(stderr.contains("not inside the plates project"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn concurrent_gens_leave_the_tree_consistent() {
+    // Two `gen --spec` runs at once, each registering a new model: both end up in
+    // generated/models.toml and generated/src/lib.rs, and `gen --check` passes afterwards.
+    let dir = std::env::temp_dir().join(format!("plates-concurrent-gen-{}", std::process::id()));
+    checkout(&dir);
+    let mut specs = Vec::new();
+    for name in ["first", "second"] {
+        let text = std::fs::read_to_string(dir.join("model-spec/paper.toml"))
+            .unwrap()
+            .replace("name = \"paper\"", &format!("name = \"{name}\""));
+        let path = dir.join(format!("model-spec/{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        specs.push(path);
+    }
+    let handles: Vec<_> = specs
+        .iter()
+        .cloned()
+        .map(|spec| {
+            let dir = dir.clone();
+            std::thread::spawn(move || {
+                Command::new(env!("CARGO_BIN_EXE_xtask"))
+                    .args(["gen", "--spec"])
+                    .arg(&spec)
+                    .current_dir(&dir)
+                    .output()
+                    .expect("xtask runs")
+            })
+        })
+        .collect();
+    for h in handles {
+        let out = h.join().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let manifest = std::fs::read_to_string(dir.join("generated/models.toml")).unwrap();
+    let lib = std::fs::read_to_string(dir.join("generated/src/lib.rs")).unwrap();
+    for name in ["first", "second"] {
+        assert!(
+            manifest.contains(&format!("name = \"{name}\"")),
+            "{manifest}"
+        );
+        assert!(lib.contains(&format!("pub mod {name};")), "{lib}");
+    }
+    let check = xtask(&dir, &["gen", "--check"]);
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
