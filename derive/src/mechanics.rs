@@ -151,7 +151,152 @@ pub struct PlateDerivation {
     pub plates: Vec<PlateSymbols>,
 }
 
-/// Derives `J`, `C` and the per-mode constants of the first `mode_limit` modes.
+/// The symbols of plate `p` and the polynomials of its geometry: `r0(x) = R (d + (x1, x2, 0))`,
+/// `n = R e3`, the arm `r0 x n` and `|r0|^2`.
+fn plate_geometry(
+    arena: &mut Arena,
+    spec: &Spec,
+    p: usize,
+    structural_zeros: &mut Vec<Param>,
+) -> (PlateSymbols, PolyVec, PlatePoly) {
+    let plate = &spec.plates[p];
+    let zero = arena.int(0);
+    let rot = plate.rotation();
+    let mut r = [[zero; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            r[i][j] =
+                orientation_entry(arena, rot[i][j], &format!("R{}_{}{}", p + 1, i + 1, j + 1));
+        }
+    }
+    let size = [0, 1].map(|axis| {
+        param(
+            arena,
+            spec,
+            Param::Size { plate: p, axis },
+            structural_zeros,
+        )
+    });
+    let offset = [0, 1, 2].map(|axis| {
+        param(
+            arena,
+            spec,
+            Param::Offset { plate: p, axis },
+            structural_zeros,
+        )
+    });
+    let rho = param(arena, spec, Param::Density { plate: p }, structural_zeros);
+    let a = param(arena, spec, Param::Stiffness { plate: p }, structural_zeros);
+
+    // r0(x) = R (d + (x1, x2, 0)) and n = R e3, as polynomials in (x1, x2).
+    let one = arena.int(1);
+    let local: PolyVec = [
+        PlatePoly::constant(arena, offset[0]).add(arena, &PlatePoly::monomial(arena, one, 1, 0)),
+        PlatePoly::constant(arena, offset[1]).add(arena, &PlatePoly::monomial(arena, one, 0, 1)),
+        PlatePoly::constant(arena, offset[2]),
+    ];
+    let mut r0: PolyVec = Default::default();
+    let mut normal: PolyVec = Default::default();
+    for i in 0..3 {
+        for j in 0..3 {
+            let t = local[j].scale(arena, r[i][j]);
+            r0[i] = r0[i].add(arena, &t);
+        }
+        normal[i] = PlatePoly::constant(arena, r[i][2]);
+    }
+    let arm = poly::cross(arena, &r0, &normal); // r0 x n
+    let r0_sq = poly::dot(arena, &r0, &r0);
+    let det = rot[0][0] * (rot[1][1] * rot[2][2] - rot[1][2] * rot[2][1])
+        - rot[0][1] * (rot[1][0] * rot[2][2] - rot[1][2] * rot[2][0])
+        + rot[0][2] * (rot[1][0] * rot[2][1] - rot[1][1] * rot[2][0]);
+    let symbols = PlateSymbols {
+        rotation: r,
+        orientation_sign: if det < 0.0 { -1 } else { 1 },
+        size,
+        offset,
+        density: rho,
+        stiffness: a,
+        arm,
+    };
+    (symbols, r0, r0_sq)
+}
+
+/// Adds a plate's `rho ∫ (|r0|^2 Id - r0 r0^T)` to `J` and `rho ∫ (r0 x n)(r0 x n)^T` to `C`.
+fn add_frozen_inertia_and_coupling(
+    arena: &mut Arena,
+    sym: &PlateSymbols,
+    r0: &PolyVec,
+    r0_sq: &PlatePoly,
+    frozen_inertia: &mut Mat3,
+    coupling_gram: &mut Mat3,
+) {
+    let (l, rho, arm) = (sym.size, sym.density, &sym.arm);
+    for i in 0..3 {
+        for j in 0..3 {
+            // J += rho ∫ (|r0|^2 delta_ij - r0_i r0_j)
+            let minus = arena.int(-1);
+            let mut integrand = r0[i].mul(arena, &r0[j]).scale(arena, minus);
+            if i == j {
+                integrand = integrand.add(arena, r0_sq);
+            }
+            let v = integrals::plate_polynomial(arena, &integrand, l);
+            let v = arena.mul2(rho, v);
+            frozen_inertia[i][j] = arena.add2(frozen_inertia[i][j], v);
+            // C += rho ∫ (r0 x n)_i (r0 x n)_j
+            let cc = arm[i].mul(arena, &arm[j]);
+            let v = integrals::plate_polynomial(arena, &cc, l);
+            let v = arena.mul2(rho, v);
+            coupling_gram[i][j] = arena.add2(coupling_gram[i][j], v);
+        }
+    }
+}
+
+/// `mu_k`, `kappa_k` and `b_k` of plate `p`'s modes, appended to `modes` until it holds
+/// `mode_limit` entries.
+fn plate_modes(
+    arena: &mut Arena,
+    spec: &Spec,
+    p: usize,
+    sym: &PlateSymbols,
+    mode_limit: usize,
+    modes: &mut Vec<Mode>,
+) {
+    let (l, rho, a) = (sym.size, sym.density, sym.stiffness);
+    // mu_k = rho l1 l2 / 4, the same for every mode of the plate.
+    let area = arena.mul2(l[0], l[1]);
+    let quarter = arena.rational(1, 4);
+    let modal_mass = arena.mul(&[quarter, rho, area]);
+    let pi = arena.pi();
+    for (m, n) in spec.plates[p].mode_numbers() {
+        if modes.len() >= mode_limit {
+            break;
+        }
+        // beta_k = pi^2 (m^2 / l1^2 + n^2 / l2^2), kappa_k = rho a^2 beta_k^2 l1 l2 / 4.
+        let pi2 = arena.pow(pi, 2);
+        let t1 = arena.pow(l[0], -2);
+        let t1 = arena.scale(crate::expr::q((m * m) as i64, 1), t1);
+        let t2 = arena.pow(l[1], -2);
+        let t2 = arena.scale(crate::expr::q((n * n) as i64, 1), t2);
+        let sum = arena.add2(t1, t2);
+        let beta = arena.mul2(pi2, sum);
+        let beta2 = arena.pow(beta, 2);
+        let a2 = arena.pow(a, 2);
+        let modal_stiffness = arena.mul(&[modal_mass, a2, beta2]);
+        let coupling = [0, 1, 2].map(|i| {
+            let v = integrals::plate_polynomial_mode(arena, &sym.arm[i], l, (m, n));
+            arena.mul2(rho, v)
+        });
+        modes.push(Mode {
+            plate: p,
+            numbers: (m, n),
+            modal_mass,
+            modal_stiffness,
+            coupling,
+        });
+    }
+}
+
+/// Derives `J`, `C` and the per-mode constants of the first `mode_limit` modes, plate by plate.
 pub fn derive_plates(
     arena: &mut Arena,
     spec: &Spec,
@@ -162,125 +307,25 @@ pub fn derive_plates(
     let mut frozen_inertia = [[zero; 3]; 3];
     let mut coupling_gram = [[zero; 3]; 3];
     let mut modes = Vec::new();
-    let mut symbols = Vec::new();
-
-    for (p, plate) in spec.plates.iter().enumerate() {
-        let rot = plate.rotation();
-        let mut r = [[zero; 3]; 3];
-        for i in 0..3 {
-            for j in 0..3 {
-                r[i][j] =
-                    orientation_entry(arena, rot[i][j], &format!("R{}_{}{}", p + 1, i + 1, j + 1));
-            }
-        }
-        let size = [0, 1].map(|axis| {
-            param(
-                arena,
-                spec,
-                Param::Size { plate: p, axis },
-                structural_zeros,
-            )
-        });
-        let offset = [0, 1, 2].map(|axis| {
-            param(
-                arena,
-                spec,
-                Param::Offset { plate: p, axis },
-                structural_zeros,
-            )
-        });
-        let rho = param(arena, spec, Param::Density { plate: p }, structural_zeros);
-        let a = param(arena, spec, Param::Stiffness { plate: p }, structural_zeros);
-
-        // r0(x) = R (d + (x1, x2, 0)) and n = R e3, as polynomials in (x1, x2).
-        let one = arena.int(1);
-        let local: PolyVec = [
-            PlatePoly::constant(arena, offset[0])
-                .add(arena, &PlatePoly::monomial(arena, one, 1, 0)),
-            PlatePoly::constant(arena, offset[1])
-                .add(arena, &PlatePoly::monomial(arena, one, 0, 1)),
-            PlatePoly::constant(arena, offset[2]),
-        ];
-        let mut r0: PolyVec = Default::default();
-        let mut normal: PolyVec = Default::default();
-        for i in 0..3 {
-            for j in 0..3 {
-                let t = local[j].scale(arena, r[i][j]);
-                r0[i] = r0[i].add(arena, &t);
-            }
-            normal[i] = PlatePoly::constant(arena, r[i][2]);
-        }
-        let arm = poly::cross(arena, &r0, &normal); // r0 x n
-        let r0_sq = poly::dot(arena, &r0, &r0);
-        let l = size;
-        for i in 0..3 {
-            for j in 0..3 {
-                // J += rho ∫ (|r0|^2 delta_ij - r0_i r0_j)
-                let minus = arena.int(-1);
-                let mut integrand = r0[i].mul(arena, &r0[j]).scale(arena, minus);
-                if i == j {
-                    integrand = integrand.add(arena, &r0_sq);
-                }
-                let v = integrals::plate_polynomial(arena, &integrand, l);
-                let v = arena.mul2(rho, v);
-                frozen_inertia[i][j] = arena.add2(frozen_inertia[i][j], v);
-                // C += rho ∫ (r0 x n)_i (r0 x n)_j
-                let cc = arm[i].mul(arena, &arm[j]);
-                let v = integrals::plate_polynomial(arena, &cc, l);
-                let v = arena.mul2(rho, v);
-                coupling_gram[i][j] = arena.add2(coupling_gram[i][j], v);
-            }
-        }
-        // mu_k = rho l1 l2 / 4, the same for every mode of the plate.
-        let area = arena.mul2(l[0], l[1]);
-        let quarter = arena.rational(1, 4);
-        let modal_mass = arena.mul(&[quarter, rho, area]);
-        let pi = arena.pi();
-        for (m, n) in plate.mode_numbers() {
-            if modes.len() >= mode_limit {
-                break;
-            }
-            // beta_k = pi^2 (m^2 / l1^2 + n^2 / l2^2), kappa_k = rho a^2 beta_k^2 l1 l2 / 4.
-            let pi2 = arena.pow(pi, 2);
-            let t1 = arena.pow(l[0], -2);
-            let t1 = arena.scale(crate::expr::q((m * m) as i64, 1), t1);
-            let t2 = arena.pow(l[1], -2);
-            let t2 = arena.scale(crate::expr::q((n * n) as i64, 1), t2);
-            let sum = arena.add2(t1, t2);
-            let beta = arena.mul2(pi2, sum);
-            let beta2 = arena.pow(beta, 2);
-            let a2 = arena.pow(a, 2);
-            let modal_stiffness = arena.mul(&[modal_mass, a2, beta2]);
-            let coupling = [0, 1, 2].map(|i| {
-                let v = integrals::plate_polynomial_mode(arena, &arm[i], l, (m, n));
-                arena.mul2(rho, v)
-            });
-            modes.push(Mode {
-                plate: p,
-                numbers: (m, n),
-                modal_mass,
-                modal_stiffness,
-                coupling,
-            });
-        }
-        let det = rot[0][0] * (rot[1][1] * rot[2][2] - rot[1][2] * rot[2][1])
-            - rot[0][1] * (rot[1][0] * rot[2][2] - rot[1][2] * rot[2][0])
-            + rot[0][2] * (rot[1][0] * rot[2][1] - rot[1][1] * rot[2][0]);
-        symbols.push(PlateSymbols {
-            rotation: r,
-            orientation_sign: if det < 0.0 { -1 } else { 1 },
-            size,
-            offset,
-            density: rho,
-            stiffness: a,
-            arm,
-        });
+    let mut plates = Vec::new();
+    for p in 0..spec.plates.len() {
+        let (sym, r0, r0_sq) = plate_geometry(arena, spec, p, structural_zeros);
+        add_frozen_inertia_and_coupling(
+            arena,
+            &sym,
+            &r0,
+            &r0_sq,
+            &mut frozen_inertia,
+            &mut coupling_gram,
+        );
+        plate_modes(arena, spec, p, &sym, mode_limit, &mut modes);
+        plates.push(sym);
     }
     PlateDerivation {
         frozen_inertia,
         coupling_gram,
         modes,
-        plates: symbols,
+        plates,
     }
 }
 
@@ -337,17 +382,7 @@ pub fn equations(
     let elastic: Vec3 = [0, 1, 2].map(|i| modal.elastic(arena, i));
     // Attitude torque tau from g~ (row-major g~_ij = X[3(i-1) + (j-1)]).
     let g = |i: usize, j: usize| state[3 * (i - 1) + (j - 1)];
-    let alpha = [0, 1, 2].map(|i| param(arena, spec, Param::Alpha(i), structural_zeros));
-    let tau_pair = |arena: &mut Arena, a: Id, x: Id, b: Id, y: Id| {
-        let s = arena.mul2(a, x);
-        let t = arena.mul2(b, y);
-        arena.sub(s, t)
-    };
-    let tau: Vec3 = [
-        tau_pair(arena, alpha[1], g(2, 3), alpha[2], g(3, 2)),
-        tau_pair(arena, alpha[2], g(3, 1), alpha[0], g(1, 3)),
-        tau_pair(arena, alpha[0], g(1, 2), alpha[1], g(2, 1)),
-    ];
+    let (alpha, tau) = attitude_torque(arena, spec, state, structural_zeros);
     let k = param(arena, spec, Param::Gain, structural_zeros);
     // G(X): f = -k w + w x K + tau
     let control: Vec3 = [0, 1, 2].map(|i| {
@@ -379,7 +414,50 @@ pub fn equations(
     let rhs = phi(arena, &torque);
     let closed_loop = phi(arena, &control);
 
-    // V = 1/2 [w^T (I+J) w + 2 w . sum b_k qdot_k + sum mu qdot^2 + sum kappa q^2] + 1/2 sum alpha_i g~_ij^2
+    let lyapunov = lyapunov(arena, state, &iw, &alpha, modal);
+    Equations {
+        rhs,
+        control,
+        closed_loop,
+        lyapunov,
+        torque,
+    }
+}
+
+/// `alpha` and the attitude torque
+/// `tau = (alpha2 g~23 - alpha3 g~32, alpha3 g~31 - alpha1 g~13, alpha1 g~12 - alpha2 g~21)`.
+fn attitude_torque(
+    arena: &mut Arena,
+    spec: &Spec,
+    state: &[Id],
+    structural_zeros: &mut Vec<Param>,
+) -> (Vec3, Vec3) {
+    let g = |i: usize, j: usize| state[3 * (i - 1) + (j - 1)];
+    let alpha = [0, 1, 2].map(|i| param(arena, spec, Param::Alpha(i), structural_zeros));
+    let tau_pair = |arena: &mut Arena, a: Id, x: Id, b: Id, y: Id| {
+        let s = arena.mul2(a, x);
+        let t = arena.mul2(b, y);
+        arena.sub(s, t)
+    };
+    let tau: Vec3 = [
+        tau_pair(arena, alpha[1], g(2, 3), alpha[2], g(3, 2)),
+        tau_pair(arena, alpha[2], g(3, 1), alpha[0], g(1, 3)),
+        tau_pair(arena, alpha[0], g(1, 2), alpha[1], g(2, 1)),
+    ];
+    (alpha, tau)
+}
+
+/// `V = 1/2 [w^T (I+J) w + 2 w . sum b_k qdot_k + sum mu qdot^2 + sum kappa q^2]
+/// + 1/2 sum alpha_i g~_ij^2`, given `(I + J) w`.
+fn lyapunov(
+    arena: &mut Arena,
+    state: &[Id],
+    iw: &Vec3,
+    alpha: &Vec3,
+    modal: &mut dyn ModalTerms,
+) -> Id {
+    let g = |i: usize, j: usize| state[3 * (i - 1) + (j - 1)];
+    let w: Vec3 = [state[9], state[10], state[11]];
     let mut v_terms = Vec::new();
     let half = arena.rational(1, 2);
     for i in 0..3 {
@@ -392,14 +470,7 @@ pub fn equations(
             v_terms.push(arena.mul(&[half, alpha[i - 1], g2]));
         }
     }
-    let lyapunov = arena.add(&v_terms);
-    Equations {
-        rhs,
-        control,
-        closed_loop,
-        lyapunov,
-        torque,
-    }
+    arena.add(&v_terms)
 }
 
 /// The modal terms written out mode by mode.
