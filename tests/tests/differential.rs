@@ -330,6 +330,21 @@ refuses_negative_inertia!(
     three_plates,
     specs::three_plates()
 );
+refuses_negative_inertia!(
+    paper_10x10_refuses_negative_inertia,
+    paper_10x10,
+    specs::paper_10x10()
+);
+refuses_negative_inertia!(
+    three_plates_6x6_refuses_negative_inertia,
+    three_plates_6x6,
+    specs::three_plates_6x6()
+);
+refuses_negative_inertia!(
+    four_plates_refuses_negative_inertia,
+    four_plates,
+    specs::four_plates()
+);
 
 /// The paper's d1 is 0 in the spec, hence a structural zero of the emitted code: a nonzero
 /// value must be refused, not silently ignored.
