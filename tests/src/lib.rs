@@ -13,6 +13,7 @@ macro_rules! to_generated {
     };
 }
 
+pub mod fuzzing;
 pub mod random {
     //! A fixed-seed xorshift64* generator and the random rotations, states and torques drawn
     //! from it (deterministic: a failure reproduces; no dependency).
@@ -157,7 +158,45 @@ pub mod random {
 }
 
 pub mod compare {
-    //! Error measures in the max norm.
+    //! Error measures in the max norm, and [`MaxNorm`], which lets `approx`'s
+    //! `relative_eq!` / `abs_diff_eq!` compare whole vectors the way the tests state their
+    //! tolerances: `max_i |a_i - b_i| <= max_relative * max_i |b_i|` (or `<= epsilon`), `b`
+    //! the reference.
+
+    use approx::{AbsDiffEq, RelativeEq};
+
+    /// A vector compared in the max norm, relative to the reference's largest entry (the
+    /// right-hand side of the comparison).
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct MaxNorm<'a>(pub &'a [f64]);
+
+    impl AbsDiffEq for MaxNorm<'_> {
+        type Epsilon = f64;
+
+        fn default_epsilon() -> f64 {
+            f64::EPSILON
+        }
+
+        /// `max_i |a_i - b_i| <= epsilon`; vectors of different lengths, or with a NaN
+        /// difference, are never equal.
+        fn abs_diff_eq(&self, other: &Self, epsilon: f64) -> bool {
+            self.0.len() == other.0.len() && {
+                let (worst, _) = worst_difference(self.0, other.0);
+                worst <= epsilon
+            }
+        }
+    }
+
+    impl RelativeEq for MaxNorm<'_> {
+        fn default_max_relative() -> f64 {
+            f64::EPSILON
+        }
+
+        /// Within `epsilon`, or `max_i |a_i - b_i| <= max_relative * max_i |b_i|`.
+        fn relative_eq(&self, other: &Self, epsilon: f64, max_relative: f64) -> bool {
+            self.abs_diff_eq(other, epsilon.max(max_relative * max_abs(other.0)))
+        }
+    }
 
     /// `max_i |v_i|`.
     pub fn max_abs(v: &[f64]) -> f64 {

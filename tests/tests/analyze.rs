@@ -32,8 +32,14 @@ fn paper_keeps_one_antisymmetric_pair_undamped() {
         assert_eq!(a.undamped.len(), 2, "{formulation}: {:#?}", a.undamped);
         assert_eq!(a.undamped_mode_count(), 1);
         let (u, v) = (&a.undamped[0], &a.undamped[1]);
-        assert!((u.im - omega).abs() < 1e-9 * omega, "{u:?}");
-        assert!((v.im + omega).abs() < 1e-9 * omega, "{v:?}");
+        assert!(
+            approx::abs_diff_eq!(u.im, omega, epsilon = 1e-9 * omega),
+            "{u:?}"
+        );
+        assert!(
+            approx::abs_diff_eq!(v.im, -omega, epsilon = 1e-9 * omega),
+            "{v:?}"
+        );
         for u in &a.undamped {
             assert!(u.re.abs() <= a.tolerance);
             assert!(
@@ -42,8 +48,12 @@ fn paper_keeps_one_antisymmetric_pair_undamped() {
                 u.reason
             );
             assert_eq!(u.modes, ["plate-1 (1,1)", "plate-2 (1,1)"]);
-            assert!((u.coefficients[0] - 1.0).abs() < 1e-9);
-            assert!((u.coefficients[1] + 1.0).abs() < 1e-9);
+            assert!(approx::abs_diff_eq!(u.coefficients[0], 1.0, epsilon = 1e-9));
+            assert!(approx::abs_diff_eq!(
+                u.coefficients[1],
+                -1.0,
+                epsilon = 1e-9
+            ));
         }
         // Everything else decays.
         let damped = a
@@ -91,8 +101,11 @@ fn density_alone_does_not_break_the_symmetry() {
     let a = run(&s, Formulation::Consistent);
     assert_eq!(a.undamped_mode_count(), 1, "{:#?}", a.undamped);
     let u = &a.undamped[0];
-    assert!((u.coefficients[0] - 1.0).abs() < 1e-9);
-    assert!((u.coefficients[1] + 1.0 / 1.3).abs() < 1e-9, "{u:?}");
+    assert!(approx::abs_diff_eq!(u.coefficients[0], 1.0, epsilon = 1e-9));
+    assert!(
+        approx::abs_diff_eq!(u.coefficients[1], -1.0 / 1.3, epsilon = 1e-9),
+        "{u:?}"
+    );
 }
 
 /// The full `12 + 2N` Jacobian has the reduced spectrum plus six zeros: the symmetric part of
@@ -117,7 +130,11 @@ fn reduced_spectrum_is_the_full_one_without_six_zeros() {
             full.sort_by(|x, y| x.norm().total_cmp(&y.norm()));
             let radius = full.last().map(|z| z.norm()).unwrap_or(1.0);
             for z in &full[..6] {
-                assert!(z.norm() < 1e-9 * radius, "{}: zero {z}", s.name);
+                assert!(
+                    approx::abs_diff_eq!(z.norm(), 0.0, epsilon = 1e-9 * radius),
+                    "{}: zero {z}",
+                    s.name
+                );
             }
             let mut rest: Vec<_> = full[6..].to_vec();
             for e in &a.eigenvalues {
@@ -128,13 +145,17 @@ fn reduced_spectrum_is_the_full_one_without_six_zeros() {
                     .min_by(|x, y| x.1.total_cmp(&y.1))
                     .expect("one left");
                 assert!(
-                    d < 1e-8 * radius.max(1.0),
+                    approx::abs_diff_eq!(d, 0.0, epsilon = 1e-8 * radius.max(1.0)),
                     "{} {formulation}: {e:?} off by {d}",
                     s.name
                 );
                 rest.remove(i);
             }
-            assert!(a.full_mismatch < 1e-8 * radius.max(1.0));
+            assert!(approx::abs_diff_eq!(
+                a.full_mismatch,
+                0.0,
+                epsilon = 1e-8 * radius.max(1.0)
+            ));
         }
     }
 }
@@ -159,7 +180,11 @@ fn vanishing_coupling_is_undamped_with_that_reason() {
         assert_eq!(hits.len(), 2, "{name}: {:#?}", a.undamped);
         for u in hits {
             assert!(u.reason.contains("vanishes"), "{}", u.reason);
-            assert!((u.im.abs() - omega).abs() < 1e-9 * omega);
+            assert!(approx::abs_diff_eq!(
+                u.im.abs(),
+                omega,
+                epsilon = 1e-9 * omega
+            ));
         }
     }
     for (m, n) in [(1, 1), (1, 2), (2, 1)] {

@@ -50,7 +50,7 @@ modes = [2, 3]
 
 fn close(a: f64, b: f64, scale: f64, what: &str) {
     assert!(
-        (a - b).abs() <= 1e-12 * scale.max(1.0),
+        approx::abs_diff_eq!(a, b, epsilon = 1e-12 * scale.max(1.0)),
         "{what}: closed form {a:e} vs quadrature {b:e}"
     );
 }
@@ -198,7 +198,9 @@ fn compare_tables(spec: &Spec) {
                     let k = t.first_mode + row * t.grid[1] + col;
                     covered[k] += 1;
                     assert!(
-                        q.b[k].iter().all(|v| v.abs() < 1e-13),
+                        q.b[k]
+                            .iter()
+                            .all(|v| approx::abs_diff_eq!(*v, 0.0, epsilon = 1e-13)),
                         "mode {k}: {:?}",
                         q.b[k]
                     );

@@ -27,7 +27,7 @@
 
 use model_spec::{Formulation, Spec};
 use oracle::Evaluator;
-use plate_tests::compare::{max_abs, worst_difference};
+use plate_tests::compare::{MaxNorm, max_abs, worst_difference};
 use plate_tests::random::{self, Amplitudes, Attitude, ModalRates, Rng};
 use plate_tests::specs;
 use plate_tests::to_generated;
@@ -99,7 +99,16 @@ fn check(
     let (err, at) = relative_error(generated, reference);
     *worst = worst.max(err);
     assert!(
-        err <= TOLERANCE,
+        approx::relative_eq!(
+            MaxNorm(generated),
+            MaxNorm(reference),
+            epsilon = if max_abs(reference) == 0.0 {
+                ZERO_FLOOR
+            } else {
+                0.0
+            },
+            max_relative = TOLERANCE
+        ),
         "{model} ({formulation}) case {case}: {what} differs from the oracle by {err:e} \
          (relative, max norm) at component {at}: generated {} vs oracle {}\n\
          X = {x:?}\nf = {f:?}\ngenerated = {generated:?}\noracle = {reference:?}",

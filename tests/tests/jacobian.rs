@@ -11,6 +11,7 @@
 //! coefficient, which would be off by O(1) relative.
 
 use model_spec::{Formulation, Spec};
+use plate_tests::compare::MaxNorm;
 use plate_tests::random::Rng;
 use plate_tests::specs;
 
@@ -69,13 +70,13 @@ fn compare(
         for (j, (&g, &n)) in g_row.iter().zip(n_row).enumerate() {
             if structure.contains(&(i, j)) {
                 assert!(
-                    (g - n).abs() <= 1e-6 * scale,
+                    approx::abs_diff_eq!(g, n, epsilon = 1e-6 * scale),
                     "{what}: [{i}][{j}] generated {g} vs differences {n}"
                 );
             } else {
                 assert_eq!(g, 0.0, "{what}: structural zero [{i}][{j}] written as {g}");
                 assert!(
-                    n.abs() <= zero_tol * scale,
+                    approx::abs_diff_eq!(n, 0.0, epsilon = zero_tol * scale),
                     "{what}: structural zero [{i}][{j}] is {n:e} in the differences"
                 );
             }
@@ -132,7 +133,11 @@ macro_rules! check_model {
                         for j in 0..DIM {
                             let want = if j == 12 + n + k { 1.0 } else { 0.0 };
                             assert_eq!(jac[12 + k][j], want);
-                            assert!((numeric[12 + k][j] - want).abs() < 1e-9);
+                            assert!(approx::abs_diff_eq!(
+                                numeric[12 + k][j],
+                                want,
+                                epsilon = 1e-9
+                            ));
                         }
                     }
 
@@ -201,6 +206,19 @@ fn worst_relative(generated: &[Vec<f64>], numeric: &[Vec<f64>]) -> f64 {
         / scale
 }
 
+/// Whether two matrices agree to `tolerance` of the largest entry of either (the scale of
+/// [`worst_relative`]), entry by entry in the max norm.
+fn matrices_close(generated: &[Vec<f64>], numeric: &[Vec<f64>], tolerance: f64) -> bool {
+    let scale = generated
+        .iter()
+        .chain(numeric)
+        .flatten()
+        .fold(1.0_f64, |m, v| m.max(v.abs()));
+    let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
+    let (g, n) = (flat(generated), flat(numeric));
+    approx::abs_diff_eq!(MaxNorm(&g), MaxNorm(&n), epsilon = tolerance * scale)
+}
+
 /// A `DIM x W` matrix on the heap, filled with NaN so that an entry left unwritten shows.
 fn heap_matrix<const W: usize, const D: usize>() -> Box<[[f64; W]; D]> {
     vec![[f64::NAN; W]; D]
@@ -243,7 +261,7 @@ macro_rules! check_table_model {
                 model.closed_loop_jacobian(&xa, &mut jac);
                 let numeric = central(|y| oracle.closed_loop(y).expect("eval"), &x, DIM);
                 let err = worst_relative(&rows(&jac[..]), &numeric);
-                assert!(err <= 1e-6, "closed loop: {err:e}");
+                assert!(matrices_close(&rows(&jac[..]), &numeric, 1e-6), "closed loop: {err:e}");
                 for k in 0..n {
                     for j in 0..DIM {
                         let want = if j == 12 + n + k { 1.0 } else { 0.0 };
@@ -254,7 +272,7 @@ macro_rules! check_table_model {
                 model.rhs_jacobian_state(&xa, &f, &mut jac_x);
                 let numeric = central(|y| oracle.rhs(y, f).expect("eval"), &x, DIM);
                 let err_x = worst_relative(&rows(&jac_x[..]), &numeric);
-                assert!(err_x <= 1e-6, "rhs / dX: {err_x:e}");
+                assert!(matrices_close(&rows(&jac_x[..]), &numeric, 1e-6), "rhs / dX: {err_x:e}");
                 let mut jac_f = heap_matrix::<3, DIM>();
                 model.rhs_jacobian_torque(&xa, &f, &mut jac_f);
                 // Phi is linear in f: a unit step has no truncation error and keeps the
@@ -272,7 +290,7 @@ macro_rules! check_table_model {
                 }
                 let generated: Vec<Vec<f64>> = jac_f.iter().map(|r| r.to_vec()).collect();
                 let err_f = worst_relative(&generated, &numeric);
-                assert!(err_f <= 1e-6, "rhs / df: {err_f:e}");
+                assert!(matrices_close(&generated, &numeric, 1e-6), "rhs / df: {err_f:e}");
                 for row in jac_f.iter().take(9) {
                     assert_eq!(row, &[0.0; 3]);
                 }

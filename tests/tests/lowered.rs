@@ -26,7 +26,7 @@
 
 use derive::compile::compile;
 use model_spec::{Formulation, Spec};
-use plate_tests::compare::relative_max_error;
+use plate_tests::compare::{MaxNorm, relative_max_error};
 use plate_tests::interpreter::{self, run};
 use plate_tests::random::{self, Amplitudes, Attitude, ModalRates, Rng};
 use plate_tests::specs;
@@ -79,7 +79,12 @@ macro_rules! lowered {
                     let err = if a == b { 0.0 } else { (a - b).abs() / b.abs() };
                     worst_constant = worst_constant.max(err);
                     assert!(
-                        err <= CONSTANT_TOLERANCE,
+                        approx::relative_eq!(
+                            MaxNorm(&[*a]),
+                            MaxNorm(&[*b]),
+                            epsilon = 0.0,
+                            max_relative = CONSTANT_TOLERANCE
+                        ),
                         "{name} ({}): constant slot {slot}: interpreter {a:e}, emitted {b:e}",
                         formulation.as_str()
                     );
@@ -103,7 +108,12 @@ macro_rules! lowered {
                         worst[q] = worst[q].max(err);
                         bit_identical += identical(interpreted, emitted) as usize;
                         assert!(
-                            err <= FUNCTION_TOLERANCE,
+                            approx::relative_eq!(
+                                MaxNorm(interpreted),
+                                MaxNorm(emitted),
+                                epsilon = 0.0,
+                                max_relative = FUNCTION_TOLERANCE
+                            ),
                             "{name} ({}) case {case}: {what}: interpreter and emitted code differ \
                              by {err:e}\nX = {x:?}\nf = {f:?}\ninterpreted = {interpreted:?}\n\
                              emitted = {emitted:?}",

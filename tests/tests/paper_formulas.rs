@@ -25,13 +25,24 @@
 //! `Delta phi = -beta phi`, `beta = pi^2 (1/l1^2 + 1/l2^2)`, so `∫ g Delta^2 w = beta^2 q ∫ g phi`
 //! and `∫ (Delta w)^2 = beta^2 q^2 l1 l2 / 4`.
 
+use approx::{abs_diff_eq, relative_eq};
 use derive::compile::{UPPER, compile};
 use model_spec::{Body, Control, Formulation, Plate, Spec};
 use oracle::Evaluator;
-use plate_tests::compare::relative_max_error;
+use plate_tests::compare::{MaxNorm, relative_max_error};
 use plate_tests::interpreter::{self, run};
 use plate_tests::random::{self, Amplitudes, Attitude, ModalRates, Rng};
 use std::f64::consts::PI;
+
+/// `a` equals the reference `b` to [`TOLERANCE`], relative to `b`'s largest entry.
+fn close(a: &[f64], b: &[f64]) -> bool {
+    relative_eq!(
+        MaxNorm(a),
+        MaxNorm(b),
+        epsilon = 0.0,
+        max_relative = TOLERANCE
+    )
+}
 
 const TOLERANCE: f64 = 1e-12;
 const CASES: usize = 1000;
@@ -393,21 +404,21 @@ fn matrices_match_the_paper() {
     let c = oracle.constants();
     let e_j = relative_max_error(&flat(&c.frozen_inertia), &flat(&paper.j));
     assert!(
-        e_j <= TOLERANCE,
+        close(&flat(&c.frozen_inertia), &flat(&paper.j)),
         "J: oracle {:?} vs paper {:?}",
         c.frozen_inertia,
         paper.j
     );
     let e_l = relative_max_error(&flat(&c.paper_l), &flat(&paper.lhs));
     assert!(
-        e_l <= TOLERANCE,
+        close(&flat(&c.paper_l), &flat(&paper.lhs)),
         "L: oracle {:?} vs paper {:?}",
         c.paper_l,
         paper.lhs
     );
     // The paper's zero L12 is the exact cancellation of J12 against C12.
     assert!(
-        c.paper_l[0][1].abs() <= 1e-14 * c.paper_l[0][0],
+        abs_diff_eq!(c.paper_l[0][1], 0.0, epsilon = 1e-14 * c.paper_l[0][0]),
         "L12 = {}",
         c.paper_l[0][1]
     );
@@ -416,7 +427,7 @@ fn matrices_match_the_paper() {
     let (mass, _) = interpreter::constants(&compiled, Formulation::Paper);
     let e_gen_l = relative_max_error(&mass[0..6], &upper(&paper.lhs));
     assert!(
-        e_gen_l <= TOLERANCE,
+        close(&mass[0..6], &upper(&paper.lhs)),
         "L: generator {:?} vs paper {:?}",
         &mass[0..6],
         upper(&paper.lhs)
@@ -431,24 +442,27 @@ fn matrices_match_the_paper() {
             e_inv = e_inv.max((p - id).abs());
         }
     }
-    assert!(e_inv <= TOLERANCE, "J-hat L - Id = {e_inv:e}");
+    assert!(
+        abs_diff_eq!(e_inv, 0.0, epsilon = TOLERANCE),
+        "J-hat L - Id = {e_inv:e}"
+    );
     assert!(paper.d > 0.0, "D = {}", paper.d);
 
     // The couplings b_k = rho (S2, -S1, 0) (README, "The model"), mu = rho l1 l2 / 4, kappa = mu a^2 beta^2.
     for (n, p) in paper.plates.iter().enumerate() {
         let b = [p.rho * p.s2(), -p.rho * p.s1(), 0.0];
-        let e_b = relative_max_error(&c.b[n], &b);
         assert!(
-            e_b <= TOLERANCE,
-            "b_{}: oracle {:?} vs paper {:?}",
+            close(&c.b[n], &b),
+            "b_{}: oracle {:?} vs paper {:?} ({:e} relative)",
             n + 1,
             c.b[n],
-            b
+            b,
+            relative_max_error(&c.b[n], &b)
         );
         let mu = p.rho * p.phi2();
         let kappa = mu * p.a * p.a * p.beta() * p.beta();
-        assert!(relative_max_error(&[c.mu[n]], &[mu]) <= TOLERANCE);
-        assert!(relative_max_error(&[c.kappa[n]], &[kappa]) <= TOLERANCE);
+        assert!(close(&[c.mu[n]], &[mu]), "mu_{}", n + 1);
+        assert!(close(&[c.kappa[n]], &[kappa]), "kappa_{}", n + 1);
     }
     eprintln!(
         "matrices: J rel {e_j:.1e}, L (oracle) rel {e_l:.1e}, L (generator) rel {e_gen_l:.1e}, \
@@ -498,7 +512,7 @@ fn equations_match_the_paper() {
                 let err = relative_max_error(&values[q], &reference[q]);
                 worst[s][q] = worst[s][q].max(err);
                 assert!(
-                    err <= TOLERANCE,
+                    close(&values[q], &reference[q]),
                     "case {case}: {} of the {source} differs from the paper's formulas by {err:e}\n\
                      X = {x:?}\nf = {f:?}\n{source} = {:?}\npaper = {:?}",
                     names[q],
@@ -512,7 +526,7 @@ fn equations_match_the_paper() {
         let err = relative_max_error(&via_operator, &reference[0]);
         worst_operator = worst_operator.max(err);
         assert!(
-            err <= TOLERANCE,
+            close(&via_operator, &reference[0]),
             "case {case}: (op_A) + (op_B) vs (omega_DE): {err:e}"
         );
     }

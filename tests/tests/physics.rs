@@ -95,7 +95,11 @@ macro_rules! dissipation_defects {
                 let rel = unexplained / (size + k * w2 + predicted_size);
                 worst_unexplained = worst_unexplained.max(rel);
                 assert!(
-                    rel <= 1e-10,
+                    approx::abs_diff_eq!(
+                        vdot + k * w2,
+                        predicted,
+                        epsilon = 1e-10 * (size + k * w2 + predicted_size)
+                    ),
                     "{} (paper) case {case}: grad V . Phi + k|w|^2 = {:e} but w^T (S - L) wdot \
                      = {predicted:e}\nX = {x:?}",
                     stringify!($module),
@@ -104,7 +108,7 @@ macro_rules! dissipation_defects {
             }
             if let Some(tol) = $tolerance {
                 assert!(
-                    scaled <= tol,
+                    approx::abs_diff_eq!(vdot, -k * w2, epsilon = tol * (size + k * w2)),
                     "{} ({}) case {case}: grad V . Phi = {vdot:e}, -k|w|^2 = {:e}, \
                      defect {defect:e} ({scaled:e} of the terms)\nX = {x:?}",
                     stringify!($module),
@@ -249,7 +253,7 @@ macro_rules! energy_conserved {
                 let rel = vdot.abs() / size;
                 worst = worst.max(rel);
                 assert!(
-                    rel <= 1e-10,
+                    approx::abs_diff_eq!(vdot, 0.0, epsilon = 1e-10 * size),
                     "{} case {case}: dV/dt = {vdot:e} with f = 0 ({rel:e} of the terms)\nX = {x:?}",
                     stringify!($module)
                 );
@@ -301,7 +305,7 @@ macro_rules! stays_orthogonal {
                                 .sum();
                             worst = worst.max(s.abs());
                             assert!(
-                                s.abs() <= 1e-12,
+                                approx::abs_diff_eq!(s, 0.0, epsilon = 1e-12),
                                 "{} case {case}: d/dt (G G^T)_{}{} = {s:e}\nX = {x:?}",
                                 stringify!($module),
                                 i + 1,

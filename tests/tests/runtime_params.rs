@@ -11,7 +11,7 @@
 
 use model_spec::{Formulation, Spec};
 use oracle::Evaluator;
-use plate_tests::compare::relative_max_error;
+use plate_tests::compare::{MaxNorm, relative_max_error};
 use plate_tests::random::{self, Amplitudes, Attitude, ModalRates, Rng};
 use plate_tests::specs;
 use plate_tests::to_generated;
@@ -95,7 +95,12 @@ macro_rules! runtime_parameters {
                             let err = relative_max_error(&generated, &reference);
                             worst = worst.max(err);
                             assert!(
-                                err <= TOLERANCE,
+                                approx::relative_eq!(
+                                    MaxNorm(&generated),
+                                    MaxNorm(&reference),
+                                    epsilon = 0.0,
+                                    max_relative = TOLERANCE
+                                ),
                                 "{} set {set} ({}) case {case}: {what} differs by {err:e}",
                                 stringify!($module),
                                 formulation.as_str()

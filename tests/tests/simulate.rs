@@ -65,7 +65,11 @@ fn default_run_decays_and_consistent_is_dissipative() {
         // DOP853 at rtol = 1e-9 over 40 s: the Poisson equations keep G G^T = Id to roughly
         // the accumulated local error, far below 1e-7.
         let orth = run.trajectory.max_orthogonality();
-        assert!(orth < 1e-7, "{}: max |G G^T - Id| = {orth:e}", run.label());
+        assert!(
+            approx::abs_diff_eq!(orth, 0.0, epsilon = 1e-7),
+            "{}: max |G G^T - Id| = {orth:e}",
+            run.label()
+        );
     }
     for formulation in ["paper", "consistent"] {
         let slow = find(&runs, formulation, "1")
@@ -192,14 +196,21 @@ fn generated_and_interpreted_trajectories_agree() {
                     .zip(&i.x)
                     .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
             worst = worst.max(diff / scale);
-            assert!((g.lyapunov - i.lyapunov).abs() <= 1e-8 * i.lyapunov.abs().max(1e-300));
+            assert!(approx::abs_diff_eq!(
+                g.lyapunov,
+                i.lyapunov,
+                epsilon = 1e-8 * i.lyapunov.abs().max(1e-300)
+            ));
         }
         println!(
             "{formulation}: generated vs interp, max relative difference {worst:e}; \
              steps {} vs {}",
             generated.stats.steps, interp.stats.steps
         );
-        assert!(worst <= 1e-8, "{formulation}: {worst:e}");
+        assert!(
+            approx::abs_diff_eq!(worst, 0.0, epsilon = 1e-8),
+            "{formulation}: {worst:e}"
+        );
     }
 }
 

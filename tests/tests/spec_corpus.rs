@@ -172,7 +172,11 @@ fn committed_specs_load_without_errors_or_warnings() {
     assert_eq!(three.dim(), 12 + 2 * (1 + 1 + 6));
     // Axes are stored exactly as written.
     assert_eq!(three.plates[2].axes[0], [0.36, 0.8, -0.48]);
-    assert!((three.plates[2].determinant() - 1.0).abs() < 1e-12);
+    assert!(approx::abs_diff_eq!(
+        three.plates[2].determinant(),
+        1.0,
+        epsilon = 1e-12
+    ));
     // The first two plates are the paper's.
     assert_eq!(three.plates[..2], paper.plates[..]);
 }
@@ -182,7 +186,11 @@ fn stiffness_from_youngs_modulus_thickness_and_poisson_ratio() {
     let three = load_spec(&committed("three-plates.toml")).unwrap();
     let p = &three.plates[2];
     let expected = (1400.0f64 * 0.1f64.powi(3) / (12.0 * 0.8 * (1.0 - 0.3f64.powi(2)))).sqrt();
-    assert!((p.stiffness - expected).abs() < 1e-15, "{}", p.stiffness);
+    assert!(
+        approx::abs_diff_eq!(p.stiffness, expected, epsilon = 1e-15),
+        "{}",
+        p.stiffness
+    );
 
     // E h^3 / (12 rho (1 - nu^2)) = 12 * 1 / (12 * 1 * 1) = 1 exactly, so a = 1; integers
     // are accepted for every number.
@@ -223,7 +231,7 @@ fn orientation_presets_and_axis_angle() {
     let axes = spec.plates[0].axes;
     let expected = [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
     for (a, b) in axes.iter().flatten().zip(expected.iter().flatten()) {
-        assert!((a - b).abs() < 1e-15, "{axes:?}");
+        assert!(approx::abs_diff_eq!(a, b, epsilon = 1e-15), "{axes:?}");
     }
 }
 

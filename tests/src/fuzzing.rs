@@ -1,0 +1,170 @@
+//! What the fuzz targets (`tests/fuzz/`) run on one input, shared with the stable test that
+//! replays their committed corpora (`tests/tests/fuzz_corpus.rs`): none of these may panic,
+//! and [`derivation`] fails loudly when the derived model and the evaluator disagree.
+
+use arbitrary::{Arbitrary, Unstructured};
+use std::fmt::Write as _;
+
+/// Spec bytes: parse and validate. Errors are fine; panics are not.
+pub fn spec_bytes(data: &[u8]) {
+    if let Ok(text) = std::str::from_utf8(data) {
+        let _ = model_spec::parse_str("fuzz.toml", text);
+    }
+}
+
+/// Eval-state bytes: the JSON state reader of `cargo xtask eval`, against the paper spec.
+pub fn eval_state_bytes(data: &[u8]) {
+    static PAPER: std::sync::OnceLock<model_spec::Spec> = std::sync::OnceLock::new();
+    let spec = PAPER.get_or_init(|| {
+        model_spec::parse_str("paper.toml", include_str!("../../model-spec/paper.toml"))
+            .expect("the paper spec parses")
+            .0
+    });
+    if let Ok(text) = std::str::from_utf8(data) {
+        let _ = xtask::eval::parse_state(text, spec);
+    }
+}
+
+/// A small plate, decoded from fuzz bytes.
+#[derive(Arbitrary, Debug)]
+struct FuzzPlate {
+    size: [u8; 2],
+    offset: [i8; 3],
+    orientation: FuzzOrientation,
+    density: u8,
+    stiffness: u8,
+    modes: [u8; 2],
+}
+
+#[derive(Arbitrary, Debug)]
+enum FuzzOrientation {
+    Identity,
+    Inverted,
+    AxisAngle { axis: [i8; 3], degrees: i16 },
+}
+
+/// A small spec: 0..=3 plates, 1..=4 modes per direction.
+#[derive(Arbitrary, Debug)]
+struct FuzzSpec {
+    inertia: [u8; 3],
+    k: u8,
+    alpha: [u8; 3],
+    consistent: bool,
+    plates: Vec<FuzzPlate>,
+    state: [i8; 16],
+}
+
+impl FuzzSpec {
+    /// The spec as TOML text, every number inside the validator's ranges (it may still refuse
+    /// a zero rotation axis).
+    fn toml(&self) -> String {
+        let positive = |v: u8, scale: f64| (f64::from(v) + 1.0) * scale;
+        let mut s = format!(
+            "name = \"fuzz\"\nformulation = \"{}\"\n[body]\ninertia = [{:?}, {:?}, {:?}]\n\
+             [control]\nk = {:?}\nalpha = [{:?}, {:?}, {:?}]\n",
+            if self.consistent {
+                "consistent"
+            } else {
+                "paper"
+            },
+            positive(self.inertia[0], 0.05),
+            positive(self.inertia[1], 0.05),
+            positive(self.inertia[2], 0.05),
+            f64::from(self.k) * 0.05,
+            f64::from(self.alpha[0]) * 0.05,
+            f64::from(self.alpha[1]) * 0.05,
+            f64::from(self.alpha[2]) * 0.05,
+        );
+        for (i, p) in self.plates.iter().take(3).enumerate() {
+            let orientation = match &p.orientation {
+                FuzzOrientation::Identity => "orientation = \"identity\"".to_string(),
+                FuzzOrientation::Inverted => "orientation = \"inverted\"".to_string(),
+                FuzzOrientation::AxisAngle { axis, degrees } => format!(
+                    "axis_angle = {{ axis = [{:?}, {:?}, {:?}], degrees = {:?} }}",
+                    f64::from(axis[0]),
+                    f64::from(axis[1]),
+                    f64::from(axis[2]),
+                    f64::from(*degrees) / 4.0
+                ),
+            };
+            let _ = write!(
+                s,
+                "[[plate]]\nname = \"p{i}\"\nsize = [{:?}, {:?}]\noffset = [{:?}, {:?}, {:?}]\n\
+                 {orientation}\ndensity = {:?}\nstiffness = {:?}\nmodes = [{}, {}]\n",
+                positive(p.size[0], 0.02),
+                positive(p.size[1], 0.02),
+                f64::from(p.offset[0]) * 0.02,
+                f64::from(p.offset[1]) * 0.02,
+                f64::from(p.offset[2]) * 0.02,
+                positive(p.density, 0.02),
+                positive(p.stiffness, 0.02),
+                1 + p.modes[0] % 4,
+                1 + p.modes[1] % 4,
+            );
+        }
+        s
+    }
+}
+
+/// A small valid spec from structured bytes: derive, lower, interpret the lowered programs and
+/// compare `rhs`, `closed_loop`, `lyapunov` with the evaluator at a state from the same bytes.
+/// A spec the validator refuses, or whose `A` either side refuses, is skipped; a disagreement
+/// beyond 1e-9 (relative, max norm) panics.
+pub fn derivation(data: &[u8]) {
+    let Ok(fuzz) = FuzzSpec::arbitrary(&mut Unstructured::new(data)) else {
+        return;
+    };
+    let Ok((spec, _)) = model_spec::parse_str("fuzz.toml", &fuzz.toml()) else {
+        return;
+    };
+    let compiled = derive::compile::compile(&spec);
+    let formulation = spec.formulation;
+    let Some((_, constants)) = derive::compile::model_constants(
+        &spec,
+        &compiled.mass,
+        &compiled.constant_program,
+        formulation,
+    ) else {
+        return;
+    };
+    let Ok(oracle) = oracle::Evaluator::new(&spec, formulation, spec.control.k, spec.control.alpha)
+    else {
+        return;
+    };
+    let dim = spec.dim();
+    let x: Vec<f64> = (0..dim)
+        .map(|i| f64::from(fuzz.state[i % fuzz.state.len()]) / 64.0)
+        .collect();
+    let f = [0.5, -0.25, 0.125];
+    let run = |p: &derive::lower::Program| crate::interpreter::run(p, &x, &f, &constants);
+    let pairs = [
+        (
+            "rhs",
+            run(&compiled.rhs),
+            oracle.rhs(&x, f).expect("dimension"),
+        ),
+        (
+            "closed_loop",
+            run(&compiled.closed_loop),
+            oracle.closed_loop(&x).expect("dimension"),
+        ),
+        (
+            "lyapunov",
+            run(&compiled.lyapunov),
+            vec![oracle.lyapunov(&x).expect("dimension")],
+        ),
+    ];
+    for (what, derived, reference) in pairs {
+        let scale = reference.iter().fold(1e-300f64, |m, v| m.max(v.abs()));
+        let err = derived
+            .iter()
+            .zip(&reference)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            / scale;
+        assert!(
+            err <= 1e-9 || scale < 1e-12,
+            "{what}: derived and evaluator differ by {err:e} (relative)\nspec:\n{}\nX = {x:?}",
+            fuzz.toml()
+        );
+    }
+}
