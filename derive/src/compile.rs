@@ -42,8 +42,6 @@ pub struct Compiled {
     /// The Jacobians of the closed and open loop, `None` above [`crate::jacobian::MAX_MODES`]
     /// modal coordinates.
     pub jacobians: Option<crate::jacobian::LoweredJacobians>,
-    /// The shape of the state functions.
-    pub form: Form,
     /// In the table form, the tables and their programs; the state programs above are then the
     /// core around the modal loops (inputs include the modal sums, and `rhs`, `closed_loop`
     /// end with the projections `v_pc` instead of `qdot`, `qddot`).
@@ -92,9 +90,8 @@ fn derive_tables(arena: &mut Arena, spec: &Spec) -> (Mechanics, Tables) {
     let schur_complement = mechanics::mat_add(arena, &total_inertia, &gram, -1);
     let inverse_mass = mechanics::inverse_mass_symbols(arena, &paper_mass, &schur_complement);
     let state = mechanics::state_symbols(arena, spec);
-    let summed = modal::SummedModes::new(arena, &tables, &plates.plates);
+    let mut summed = modal::SummedModes::new(arena, &tables, &plates.plates);
     let sum_symbols = summed.symbols();
-    let mut summed = summed;
     let eq = mechanics::equations(
         arena,
         spec,
@@ -218,17 +215,31 @@ fn lower_all(
         closed_loop,
         lyapunov,
         jacobians,
-        form: if tables.is_some() {
-            Form::Tables
-        } else {
-            Form::StraightLine
-        },
         tables,
         core_jacobians,
     }
 }
 
 impl Compiled {
+    /// The shape of the state functions.
+    pub fn form(&self) -> Form {
+        if self.tables.is_some() {
+            Form::Tables
+        } else {
+            Form::StraightLine
+        }
+    }
+
+    /// The modal sums a program reads (table form; empty otherwise).
+    pub fn modal_sums_read(program: &Program) -> BTreeSet<usize> {
+        operands(program)
+            .filter_map(|op| match op {
+                Operand::Modal(i) => Some(i),
+                _ => None,
+            })
+            .collect()
+    }
+
     /// Additions and multiplications of one `closed_loop` call: the lowered program's own
     /// count, plus, in the table form, the operations of the loops (read off the layout).
     pub fn closed_loop_flops(&self) -> usize {
@@ -237,12 +248,7 @@ impl Compiled {
         let Some(tables) = &self.tables else {
             return flops;
         };
-        let used: BTreeSet<usize> = operands(&self.closed_loop)
-            .filter_map(|op| match op {
-                Operand::Modal(i) => Some(i),
-                _ => None,
-            })
-            .collect();
+        let used = Compiled::modal_sums_read(&self.closed_loop);
         for t in &tables.plates {
             for b in &t.coupled {
                 let comps = (0..2).filter(|&c| b.components[c]).count();
@@ -251,8 +257,8 @@ impl Compiled {
                     .filter(|&c| t.elastic_sum[c].is_some_and(|i| used.contains(&i)))
                     .count();
                 // Sums: a multiply-add per mode and component, one add per lane at the end.
-                flops += sums * (2 * b.len() + b.cols.count);
-                // qddot: w2 q, the dot product with v, and the subtraction.
+                flops += sums * (2 * b.len() + modal::SUM_LANES);
+                // qddot: restoring * q, the dot product with v, and the subtraction.
                 flops += b.len() * (1 + 2 * comps);
             }
             flops += t.uncoupled.iter().map(|b| b.len()).sum::<usize>();
@@ -274,15 +280,7 @@ pub fn plate_grams(c: &Compiled) -> Vec<[f64; 3]> {
         for b in &t.coupled {
             for row in b.rows.indices() {
                 for col in b.cols.indices() {
-                    let (m, n) = (row + 1, col + 1);
-                    let v = crate::lower::interpret(&t.fill_coupled, |op| match op {
-                        Operand::Param(p) => p.value(&c.spec),
-                        Operand::ModeNumber(0) => m as f64,
-                        Operand::ModeNumber(_) => n as f64,
-                        Operand::ModeSign(0) => sign(m),
-                        Operand::ModeSign(_) => sign(n),
-                        _ => f64::NAN,
-                    });
+                    let v = modal::fill_values(&t.fill_coupled, &c.spec, row + 1, col + 1);
                     // Outputs: beta (2), elastic (2), inertial (2).
                     gram[0] += v[0] * v[4];
                     gram[1] += v[0] * v[5];
@@ -293,11 +291,6 @@ pub fn plate_grams(c: &Compiled) -> Vec<[f64; 3]> {
         out[t.plate] = gram;
     }
     out
-}
-
-/// `(-1)^m`.
-fn sign(m: usize) -> f64 {
-    if m.is_multiple_of(2) { 1.0 } else { -1.0 }
 }
 
 /// Every operand of a program, instructions and outputs.

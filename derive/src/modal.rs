@@ -76,6 +76,24 @@ impl Form {
     }
 }
 
+/// Independent accumulators of each modal sum in the emitted loops: enough chains to hide the
+/// latency of an addition and to fill a vector register, few enough to stay in registers.
+pub const SUM_LANES: usize = 4;
+
+/// The outputs of a table-filling program ([`PlateTables::fill_modes`], `fill_coupled`) at the
+/// spec's parameter values and mode numbers `(m, n)`, computed as `Model::new` computes them.
+pub fn fill_values(program: &Program, spec: &Spec, m: usize, n: usize) -> Vec<f64> {
+    let sign = |k: usize| if k.is_multiple_of(2) { 1.0 } else { -1.0 };
+    crate::lower::interpret(program, |op| match op {
+        crate::lower::Operand::Param(p) => p.value(spec),
+        crate::lower::Operand::ModeNumber(0) => m as f64,
+        crate::lower::Operand::ModeNumber(_) => n as f64,
+        crate::lower::Operand::ModeSign(0) => sign(m),
+        crate::lower::Operand::ModeSign(_) => sign(n),
+        _ => f64::NAN,
+    })
+}
+
 /// `start, start + step, ..., start + (count - 1) step` (0-based indices).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Progression {

@@ -155,15 +155,19 @@ pub fn derivation(data: &[u8]) {
         ),
     ];
     for (what, derived, reference) in pairs {
-        let scale = reference.iter().fold(1e-300f64, |m, v| m.max(v.abs()));
-        let err = derived
-            .iter()
-            .zip(&reference)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
-            / scale;
+        use crate::compare::{MaxNorm, max_abs, relative_max_error};
+        // Near-zero outputs (a state at rest) carry no relative information.
+        let agrees = max_abs(&reference) < 1e-12
+            || approx::relative_eq!(
+                MaxNorm(&derived),
+                MaxNorm(&reference),
+                epsilon = 0.0,
+                max_relative = 1e-9
+            );
         assert!(
-            err <= 1e-9 || scale < 1e-12,
-            "{what}: derived and evaluator differ by {err:e} (relative)\nspec:\n{}\nX = {x:?}",
+            agrees,
+            "{what}: derived and evaluator differ by {:e} (relative)\nspec:\n{}\nX = {x:?}",
+            relative_max_error(&derived, &reference),
             fuzz.toml()
         );
     }

@@ -128,17 +128,11 @@ fn skew_orientation_closed_forms_match_quadrature() {
     compare(&skew_spec());
 }
 
-/// `(-1)^m`.
-fn sign(m: usize) -> f64 {
-    if m.is_multiple_of(2) { 1.0 } else { -1.0 }
-}
-
 /// The table form's closed forms, functions of the mode numbers, evaluated by interpreting
 /// the programs that fill the tables in `Model::new` at every `(m, n)`: `mu_k`,
 /// `kappa_k = mu_k (kappa_k / mu_k)` and `b_k = R_p beta_k` against the quadrature; modes
 /// the layout leaves out of the coupling tables have `b_k = 0` in the quadrature too.
 fn compare_tables(spec: &Spec) {
-    use derive::lower::{Operand, interpret};
     let compiled = derive::compile::compile_as(spec, derive::modal::Form::Tables);
     let tables = compiled.tables.as_ref().expect("table form");
     let oracle = oracle::Evaluator::new(spec, Formulation::Consistent, 1.0, [1.0; 3]).unwrap();
@@ -146,16 +140,7 @@ fn compare_tables(spec: &Spec) {
     let mut covered = vec![0usize; spec.modal_count()];
     for (t, plate) in tables.plates.iter().zip(&spec.plates) {
         let rotation = plate.rotation();
-        let run = |program: &derive::lower::Program, m: usize, n: usize| {
-            interpret(program, |op| match op {
-                Operand::Param(p) => p.value(spec),
-                Operand::ModeNumber(0) => m as f64,
-                Operand::ModeNumber(_) => n as f64,
-                Operand::ModeSign(0) => sign(m),
-                Operand::ModeSign(_) => sign(n),
-                _ => f64::NAN,
-            })
-        };
+        let run = |program, m, n| derive::modal::fill_values(program, spec, m, n);
         for m in 1..=t.grid[0] {
             for n in 1..=t.grid[1] {
                 let k = t.first_mode + (m - 1) * t.grid[1] + (n - 1);

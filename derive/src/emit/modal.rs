@@ -10,24 +10,10 @@
 use super::{Constructor, Context, idx, operand, statements, statements_storing};
 use crate::compile::Compiled;
 use crate::lower::{Operand, Program};
-use crate::modal::{Block, PlateTables, Tables};
+use crate::modal::{Block, PlateTables, SUM_LANES as LANES, Tables};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 use std::collections::BTreeSet;
-
-/// Accumulators per sum: enough independent chains to hide the latency of an addition and
-/// to fill a vector register, few enough to stay in registers.
-const LANES: usize = 4;
-
-/// The modal sums a program reads.
-fn used_sums(program: &Program) -> BTreeSet<usize> {
-    crate::compile::operands(program)
-        .filter_map(|op| match op {
-            Operand::Modal(i) => Some(i),
-            _ => None,
-        })
-        .collect()
-}
 
 /// The global state-order index of the first mode of row `r` of a block, and the span of
 /// modes one block row covers.
@@ -420,7 +406,7 @@ fn sums_calling(tables: &Tables, used: &BTreeSet<usize>, hot: bool) -> TokenStre
 /// The body of `rhs_into` / `closed_loop_into`: sums, the core (storing `dx[0..12]`, binding
 /// the projections), `qdot`, and the plate accelerations.
 fn state_derivative(tables: &Tables, core: &Program, hot: bool) -> TokenStream {
-    let sums = sums_calling(tables, &used_sums(core), hot);
+    let sums = sums_calling(tables, &Compiled::modal_sums_read(core), hot);
     let accelerations = if hot {
         quote!(accelerations_inline)
     } else {
@@ -588,9 +574,9 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
     let fill = fill_tables(tables);
     let rhs_body = state_derivative(tables, &c.rhs, false);
     let cl_body = state_derivative(tables, &c.closed_loop, true);
-    let ctl_sums = sums(tables, &used_sums(&c.control));
+    let ctl_sums = sums(tables, &Compiled::modal_sums_read(&c.control));
     let (ctl_body, ctl_out) = statements(&c.control, "t", Context::StateFunction);
-    let v_sums = sums(tables, &used_sums(&c.lyapunov));
+    let v_sums = sums(tables, &Compiled::modal_sums_read(&c.lyapunov));
     let (v_body, v_out) = statements(&c.lyapunov, "t", Context::StateFunction);
     let v_out = &v_out[0];
     let jacobian_fns = c
@@ -756,7 +742,7 @@ fn core_row(r: usize) -> TokenStream {
 fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: bool) -> TokenStream {
     use crate::modal::CoreColumn;
     let (body, out) = super::array_statements(&j.program, Context::StateFunction);
-    let sums = sums(tables, &used_sums(&j.program));
+    let sums = sums(tables, &Compiled::modal_sums_read(&j.program));
     let width = if by_torque { quote!(3) } else { quote!(DIM) };
     let projections = idx(tables.projections.len());
     // Core derivatives by the attitude, rate or torque go straight into their rows; those by
