@@ -41,7 +41,7 @@ fn paper_keeps_one_antisymmetric_pair_undamped() {
             "{v:?}"
         );
         for u in &a.undamped {
-            assert!(u.re.abs() <= a.tolerance);
+            assert!(approx::abs_diff_eq!(u.re, 0.0, epsilon = a.tolerance));
             assert!(
                 u.reason.contains("plate-1 (1,1) minus plate-2 (1,1)"),
                 "{}",

@@ -44,7 +44,7 @@ fn assert_close(what: &str, a: &[f64], b: &[f64], tol: f64) {
         .max(f64::MIN_POSITIVE);
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
         assert!(
-            (x - y).abs() <= tol * scale,
+            approx::abs_diff_eq!(*x, *y, epsilon = tol * scale),
             "{what}[{i}]: {x} vs {y} (scale {scale})"
         );
     }
