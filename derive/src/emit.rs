@@ -7,7 +7,7 @@
 
 use crate::compile::Compiled;
 use crate::lower::{Instr, Operand, Program};
-use crate::params::Param;
+use crate::params::{Param, Requirement};
 use proc_macro2::{Span, TokenStream};
 use quote::{format_ident, quote};
 
@@ -273,55 +273,32 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
         })
         .collect();
 
-    // Parameter checks of Model::new.
+    // Parameter checks of Model::new, one per parameter from its requirement, which also
+    // words the error message.
     let mut checks = TokenStream::new();
-    for &p in &c.structural_zeros {
-        let access = param_access(p);
-        let what = p.describe(spec);
-        checks.extend(quote! {
-            if #access != 0.0 {
-                return Err(Error::FixedParameter { parameter: #what });
-            }
-        });
-    }
     for p in Param::all(spec) {
-        if matches!(p, Param::Offset { .. }) {
-            continue;
-        }
         let access = param_access(p);
         let what = p.describe(spec);
-        // Body inertia is left to the positive-definiteness check of A, which names the minor.
-        if matches!(p, Param::Inertia(_)) {
-            let access = param_access(p);
-            checks.extend(quote! {
-                if !#access.is_finite() {
-                    return Err(Error::NonPhysical { parameter: #what, value: #access });
-                }
-            });
-            continue;
-        }
-        let positive = !matches!(p, Param::Gain | Param::Alpha(_));
-        let ok = if positive {
-            quote!(#access > 0.0 && #access.is_finite())
-        } else {
-            quote!(#access >= 0.0 && #access.is_finite())
+        let requirement = p.requirement(c.structural_zeros.contains(&p));
+        let phrase = requirement.phrase();
+        let ok = match requirement {
+            Requirement::StructuralZero => {
+                checks.extend(quote! {
+                    if #access != 0.0 {
+                        return Err(Error::FixedParameter { parameter: #what });
+                    }
+                });
+                continue;
+            }
+            Requirement::Finite => quote!(#access.is_finite()),
+            Requirement::NonNegative => quote!(#access >= 0.0 && #access.is_finite()),
+            Requirement::Positive => quote!(#access > 0.0 && #access.is_finite()),
         };
         checks.extend(quote! {
             if !(#ok) {
-                return Err(Error::NonPhysical { parameter: #what, value: #access });
+                return Err(Error::NonPhysical { parameter: #what, requirement: #phrase, value: #access });
             }
         });
-    }
-    for p in Param::all(spec) {
-        if matches!(p, Param::Offset { .. }) && !c.structural_zeros.contains(&p) {
-            let access = param_access(p);
-            let what = p.describe(spec);
-            checks.extend(quote! {
-                if !#access.is_finite() {
-                    return Err(Error::NonPhysical { parameter: #what, value: #access });
-                }
-            });
-        }
     }
     let used_params: Vec<TokenStream> = c
         .used_params
@@ -503,6 +480,29 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
             }
         }
 
+        /// A name that is neither `paper` nor `consistent`.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub struct UnknownFormulation;
+
+        impl core::fmt::Display for UnknownFormulation {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                f.write_str("unknown formulation (expected `paper` or `consistent`)")
+            }
+        }
+
+        impl core::str::FromStr for Formulation {
+            type Err = UnknownFormulation;
+
+            /// Parses the spelling of [`Formulation::as_str`]; anything else is refused.
+            fn from_str(name: &str) -> Result<Formulation, UnknownFormulation> {
+                match name {
+                    "paper" => Ok(Formulation::Paper),
+                    "consistent" => Ok(Formulation::Consistent),
+                    _ => Err(UnknownFormulation),
+                }
+            }
+        }
+
         /// Why `Model::new` refused a set of parameters.
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub enum Error {
@@ -520,10 +520,13 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
                 /// Which parameter.
                 parameter: &'static str,
             },
-            /// A parameter is non-finite, or not positive where it must be.
+            /// A parameter's value breaks its requirement (finite; finite and >= 0; finite and
+            /// positive).
             NonPhysical {
                 /// Which parameter.
                 parameter: &'static str,
+                /// What its value must be, e.g. `finite and >= 0`.
+                requirement: &'static str,
                 /// Its value.
                 value: f64,
             },
@@ -548,8 +551,8 @@ pub fn module(c: &Compiled, doc: &str) -> Result<String, String> {
                         "the {} is zero in the spec and a structural zero of this model; regenerate from a spec with a nonzero value to vary it",
                         parameter
                     ),
-                    Error::NonPhysical { parameter, value } => {
-                        write!(f, "the {} must be finite and positive, found {:e}", parameter, value)
+                    Error::NonPhysical { parameter, requirement, value } => {
+                        write!(f, "the {} must be {}, found {:e}", parameter, requirement, value)
                     }
                 }
             }

@@ -7,6 +7,31 @@
 
 use model_spec::Spec;
 
+/// What a parameter's value must be for `Model::new` to accept it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Requirement {
+    /// Any finite number.
+    Finite,
+    /// Finite and `>= 0`.
+    NonNegative,
+    /// Finite and `> 0`.
+    Positive,
+    /// Exactly zero: the spec's zero made it vanish from the model.
+    StructuralZero,
+}
+
+impl Requirement {
+    /// The requirement as the error message words it: "the gain k must be {phrase}".
+    pub fn phrase(self) -> &'static str {
+        match self {
+            Requirement::Finite => "finite",
+            Requirement::NonNegative => "finite and >= 0",
+            Requirement::Positive => "finite and positive",
+            Requirement::StructuralZero => "zero (a structural zero of this model)",
+        }
+    }
+}
+
 /// One scalar parameter of the model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Param {
@@ -73,6 +98,23 @@ impl Param {
     /// are: every other parameter is positive or a gain that may be tuned at run time.
     pub fn zero_is_structural(self) -> bool {
         matches!(self, Param::Offset { .. })
+    }
+
+    /// What the generated `Model::new` requires of this parameter's value; `structural` says
+    /// whether the model made it a structural zero. The one table behind both the checks and
+    /// their error messages.
+    pub fn requirement(self, structural: bool) -> Requirement {
+        match self {
+            Param::Offset { .. } if structural => Requirement::StructuralZero,
+            // Offsets take any sign; body inertia is left to the positive-definiteness check
+            // of `A`, which names the failing minor.
+            Param::Offset { .. } | Param::Inertia(_) => Requirement::Finite,
+            // Gains may be switched off.
+            Param::Gain | Param::Alpha(_) => Requirement::NonNegative,
+            Param::Size { .. } | Param::Density { .. } | Param::Stiffness { .. } => {
+                Requirement::Positive
+            }
+        }
     }
 
     /// Every parameter of a spec, in the order of the generated `Params`.

@@ -53,6 +53,25 @@ impl Formulation {
         }
     }
 }
+/// A name that is neither `paper` nor `consistent`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct UnknownFormulation;
+impl core::fmt::Display for UnknownFormulation {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("unknown formulation (expected `paper` or `consistent`)")
+    }
+}
+impl core::str::FromStr for Formulation {
+    type Err = UnknownFormulation;
+    /// Parses the spelling of [`Formulation::as_str`]; anything else is refused.
+    fn from_str(name: &str) -> Result<Formulation, UnknownFormulation> {
+        match name {
+            "paper" => Ok(Formulation::Paper),
+            "consistent" => Ok(Formulation::Consistent),
+            _ => Err(UnknownFormulation),
+        }
+    }
+}
 /// Why `Model::new` refused a set of parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Error {
@@ -70,10 +89,13 @@ pub enum Error {
         /// Which parameter.
         parameter: &'static str,
     },
-    /// A parameter is non-finite, or not positive where it must be.
+    /// A parameter's value breaks its requirement (finite; finite and >= 0; finite and
+    /// positive).
     NonPhysical {
         /// Which parameter.
         parameter: &'static str,
+        /// What its value must be, e.g. `finite and >= 0`.
+        requirement: &'static str,
         /// Its value.
         value: f64,
     },
@@ -99,10 +121,8 @@ impl core::fmt::Display for Error {
                     parameter
                 )
             }
-            Error::NonPhysical { parameter, value } => {
-                write!(
-                    f, "the {} must be finite and positive, found {:e}", parameter, value
-                )
+            Error::NonPhysical { parameter, requirement, value } => {
+                write!(f, "the {} must be {}, found {:e}", parameter, requirement, value)
             }
         }
     }
@@ -195,9 +215,79 @@ impl Model {
     /// Evaluates the closed forms once; refuses parameters that are not physical and an
     /// `A` that is not positive definite.
     pub fn new(params: &Params) -> Result<Model, Error> {
+        if !(params.inertia[0].is_finite()) {
+            return Err(Error::NonPhysical {
+                parameter: "body inertia I1",
+                requirement: "finite",
+                value: params.inertia[0],
+            });
+        }
+        if !(params.inertia[1].is_finite()) {
+            return Err(Error::NonPhysical {
+                parameter: "body inertia I2",
+                requirement: "finite",
+                value: params.inertia[1],
+            });
+        }
+        if !(params.inertia[2].is_finite()) {
+            return Err(Error::NonPhysical {
+                parameter: "body inertia I3",
+                requirement: "finite",
+                value: params.inertia[2],
+            });
+        }
+        if !(params.k >= 0.0 && params.k.is_finite()) {
+            return Err(Error::NonPhysical {
+                parameter: "gain k",
+                requirement: "finite and >= 0",
+                value: params.k,
+            });
+        }
+        if !(params.alpha[0] >= 0.0 && params.alpha[0].is_finite()) {
+            return Err(Error::NonPhysical {
+                parameter: "attitude weight alpha1",
+                requirement: "finite and >= 0",
+                value: params.alpha[0],
+            });
+        }
+        if !(params.alpha[1] >= 0.0 && params.alpha[1].is_finite()) {
+            return Err(Error::NonPhysical {
+                parameter: "attitude weight alpha2",
+                requirement: "finite and >= 0",
+                value: params.alpha[1],
+            });
+        }
+        if !(params.alpha[2] >= 0.0 && params.alpha[2].is_finite()) {
+            return Err(Error::NonPhysical {
+                parameter: "attitude weight alpha3",
+                requirement: "finite and >= 0",
+                value: params.alpha[2],
+            });
+        }
+        if !(params.plates[0].size[0] > 0.0 && params.plates[0].size[0].is_finite()) {
+            return Err(Error::NonPhysical {
+                parameter: "size l1 of plate-1",
+                requirement: "finite and positive",
+                value: params.plates[0].size[0],
+            });
+        }
+        if !(params.plates[0].size[1] > 0.0 && params.plates[0].size[1].is_finite()) {
+            return Err(Error::NonPhysical {
+                parameter: "size l2 of plate-1",
+                requirement: "finite and positive",
+                value: params.plates[0].size[1],
+            });
+        }
         if params.plates[0].offset[0] != 0.0 {
             return Err(Error::FixedParameter {
                 parameter: "offset d1 of plate-1",
+            });
+        }
+        if !(params.plates[0].offset[1].is_finite()) {
+            return Err(Error::NonPhysical {
+                parameter: "offset d2 of plate-1",
+                requirement: "finite",
+                value: params.plates[0].offset[1],
             });
         }
         if params.plates[0].offset[2] != 0.0 {
@@ -205,73 +295,10 @@ impl Model {
                 parameter: "offset d3 of plate-1",
             });
         }
-        if params.plates[1].offset[0] != 0.0 {
-            return Err(Error::FixedParameter {
-                parameter: "offset d1 of plate-2",
-            });
-        }
-        if params.plates[1].offset[2] != 0.0 {
-            return Err(Error::FixedParameter {
-                parameter: "offset d3 of plate-2",
-            });
-        }
-        if !params.inertia[0].is_finite() {
-            return Err(Error::NonPhysical {
-                parameter: "body inertia I1",
-                value: params.inertia[0],
-            });
-        }
-        if !params.inertia[1].is_finite() {
-            return Err(Error::NonPhysical {
-                parameter: "body inertia I2",
-                value: params.inertia[1],
-            });
-        }
-        if !params.inertia[2].is_finite() {
-            return Err(Error::NonPhysical {
-                parameter: "body inertia I3",
-                value: params.inertia[2],
-            });
-        }
-        if !(params.k >= 0.0 && params.k.is_finite()) {
-            return Err(Error::NonPhysical {
-                parameter: "gain k",
-                value: params.k,
-            });
-        }
-        if !(params.alpha[0] >= 0.0 && params.alpha[0].is_finite()) {
-            return Err(Error::NonPhysical {
-                parameter: "attitude weight alpha1",
-                value: params.alpha[0],
-            });
-        }
-        if !(params.alpha[1] >= 0.0 && params.alpha[1].is_finite()) {
-            return Err(Error::NonPhysical {
-                parameter: "attitude weight alpha2",
-                value: params.alpha[1],
-            });
-        }
-        if !(params.alpha[2] >= 0.0 && params.alpha[2].is_finite()) {
-            return Err(Error::NonPhysical {
-                parameter: "attitude weight alpha3",
-                value: params.alpha[2],
-            });
-        }
-        if !(params.plates[0].size[0] > 0.0 && params.plates[0].size[0].is_finite()) {
-            return Err(Error::NonPhysical {
-                parameter: "size l1 of plate-1",
-                value: params.plates[0].size[0],
-            });
-        }
-        if !(params.plates[0].size[1] > 0.0 && params.plates[0].size[1].is_finite()) {
-            return Err(Error::NonPhysical {
-                parameter: "size l2 of plate-1",
-                value: params.plates[0].size[1],
-            });
-        }
         if !(params.plates[0].density > 0.0 && params.plates[0].density.is_finite()) {
             return Err(Error::NonPhysical {
                 parameter: "density rho of plate-1",
+                requirement: "finite and positive",
                 value: params.plates[0].density,
             });
         }
@@ -279,24 +306,45 @@ impl Model {
         {
             return Err(Error::NonPhysical {
                 parameter: "stiffness a of plate-1",
+                requirement: "finite and positive",
                 value: params.plates[0].stiffness,
             });
         }
         if !(params.plates[1].size[0] > 0.0 && params.plates[1].size[0].is_finite()) {
             return Err(Error::NonPhysical {
                 parameter: "size l1 of plate-2",
+                requirement: "finite and positive",
                 value: params.plates[1].size[0],
             });
         }
         if !(params.plates[1].size[1] > 0.0 && params.plates[1].size[1].is_finite()) {
             return Err(Error::NonPhysical {
                 parameter: "size l2 of plate-2",
+                requirement: "finite and positive",
                 value: params.plates[1].size[1],
+            });
+        }
+        if params.plates[1].offset[0] != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "offset d1 of plate-2",
+            });
+        }
+        if !(params.plates[1].offset[1].is_finite()) {
+            return Err(Error::NonPhysical {
+                parameter: "offset d2 of plate-2",
+                requirement: "finite",
+                value: params.plates[1].offset[1],
+            });
+        }
+        if params.plates[1].offset[2] != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "offset d3 of plate-2",
             });
         }
         if !(params.plates[1].density > 0.0 && params.plates[1].density.is_finite()) {
             return Err(Error::NonPhysical {
                 parameter: "density rho of plate-2",
+                requirement: "finite and positive",
                 value: params.plates[1].density,
             });
         }
@@ -304,19 +352,8 @@ impl Model {
         {
             return Err(Error::NonPhysical {
                 parameter: "stiffness a of plate-2",
+                requirement: "finite and positive",
                 value: params.plates[1].stiffness,
-            });
-        }
-        if !params.plates[0].offset[1].is_finite() {
-            return Err(Error::NonPhysical {
-                parameter: "offset d2 of plate-1",
-                value: params.plates[0].offset[1],
-            });
-        }
-        if !params.plates[1].offset[1].is_finite() {
-            return Err(Error::NonPhysical {
-                parameter: "offset d2 of plate-2",
-                value: params.plates[1].offset[1],
             });
         }
         let I1 = params.inertia[0];

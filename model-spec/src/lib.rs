@@ -62,7 +62,15 @@ pub fn stiffness_from_material(
 }
 
 /// How the 3x3 matrix `A` in `A wdot = ...` is formed (see the README's model section).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+///
+/// The one spelling of the formulation for every command, spec and protocol: `paper` or
+/// `consistent`, through [`FromStr`](std::str::FromStr), serde and (feature `cli`) clap's
+/// `ValueEnum`; anything else is refused.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Formulation {
     /// `A = L = I + J - C`: the plate accelerations eliminated before truncation (the paper).
     Paper,
@@ -81,15 +89,35 @@ impl Formulation {
 
     /// Parses the spelling used in specs and on the command line.
     pub fn from_name(name: &str) -> Option<Formulation> {
-        match name {
-            "paper" => Some(Formulation::Paper),
-            "consistent" => Some(Formulation::Consistent),
-            _ => None,
-        }
+        Formulation::ALL.into_iter().find(|f| f.as_str() == name)
     }
 
     /// Both formulations, in a fixed order.
     pub const ALL: [Formulation; 2] = [Formulation::Paper, Formulation::Consistent];
+}
+
+/// A name that is not a formulation.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownFormulation(pub String);
+
+impl std::fmt::Display for UnknownFormulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "unknown formulation `{}` (expected `paper` or `consistent`)",
+            self.0
+        )
+    }
+}
+
+impl std::error::Error for UnknownFormulation {}
+
+impl std::str::FromStr for Formulation {
+    type Err = UnknownFormulation;
+
+    fn from_str(text: &str) -> Result<Formulation, UnknownFormulation> {
+        Formulation::from_name(text).ok_or_else(|| UnknownFormulation(text.to_string()))
+    }
 }
 
 impl std::fmt::Display for Formulation {

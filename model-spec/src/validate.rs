@@ -422,6 +422,11 @@ fn orientation(cx: &mut Ctx<'_>, t: &Table<'_, '_>) -> Option<[[f64; 3]; 3]> {
     }
 }
 
+/// What to do about axes that miss the tolerance, typically because they were rounded
+/// (`0.7071` for `1/sqrt(2)`).
+const AXES_HINT: &str = "; write the axes to full precision (about 16 digits), or give the \
+                         rotation as `axis_angle = { axis = [x, y, z], degrees = ... }` instead";
+
 fn axes(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>) -> Option<[[f64; 3]; 3]> {
     let rows = cx.array(v, key, 3, "axes `[e'1, e'2, e'3]` (each `[x, y, z]`)")?;
     let mut axes = [[0.0; 3]; 3];
@@ -443,7 +448,7 @@ fn axes(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>) -> Option<[[f64; 3]; 3]> {
                 &index(key, axis),
                 format!(
                     "expected a unit vector (the axes must be orthonormal within \
-                     {ORTHONORMAL_TOLERANCE:e}), found |e'{}| = {}, off by {:.3e}",
+                     {ORTHONORMAL_TOLERANCE:e}), found |e'{}| = {}, off by {:.3e}{AXES_HINT}",
                     axis + 1,
                     show(norm),
                     (norm - 1.0).abs()
@@ -454,7 +459,7 @@ fn axes(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>) -> Option<[[f64; 3]; 3]> {
                 &index(key, second),
                 format!(
                     "expected e'{} and e'{} to be orthogonal (within {ORTHONORMAL_TOLERANCE:e}), \
-                     found e'{} . e'{} = {dot:.3e}",
+                     found e'{} . e'{} = {dot:.3e}{AXES_HINT}",
                     first + 1,
                     second + 1,
                     first + 1,

@@ -247,3 +247,117 @@ fn cli_plot_and_json() {
     assert!(first["re"].is_f64() && first["im"].is_f64());
     assert!(v["undamped"][0]["reason"].is_string());
 }
+
+/// The paper's body and plates with a third plate added as TOML text.
+fn paper_with_third_plate(name: &str, plate3: &str) -> Spec {
+    let paper = std::fs::read_to_string(specs::path("paper.toml")).unwrap();
+    let text = format!(
+        "{}\n[[plate]]\nname = \"plate-3\"\n{plate3}",
+        paper.replacen("name = \"paper\"", &format!("name = \"{name}\""), 1)
+    );
+    model_spec::parse_str(name, &text).expect("valid spec").0
+}
+
+/// The eigenvalue with `Im > 0` nearest to `omega`.
+fn near(a: &Analysis, omega: f64) -> &analyze::Eigenvalue {
+    a.eigenvalues
+        .iter()
+        .filter(|e| e.im > 0.0)
+        .min_by(|x, y| (x.im - omega).abs().total_cmp(&(y.im - omega).abs()))
+        .expect("an oscillating eigenvalue")
+}
+
+/// Three plates with well separated frequencies (stiffness 0.5, 0.5 and 4 with a smaller third
+/// plate: its (1,1) mode is 13x faster than the others), and no mirror symmetry broken: every
+/// label is known in advance. The pair at the third plate's frequency is that plate alone;
+/// the antisymmetric pair of the paper's plates is those two at 50 % each; every share is
+/// in (0, 1], listed largest first, and the whole-energy shares add up to at most 1.
+#[test]
+fn participation_of_well_separated_plates() {
+    let s = paper_with_third_plate(
+        "separated",
+        "size = [0.5, 0.8]\noffset = [0.0, 0.0, 1.0]\naxis_angle = { axis = [1.0, 0.0, 0.0], \
+         degrees = 90.0 }\ndensity = 1.0\nstiffness = 4.0\nmodes = [1, 1]\n",
+    );
+    let a = run(&s, Formulation::Consistent);
+    let omega3 = modal_omega(4.0, [0.5, 0.8], 1.0, 1.0);
+    let e3 = near(&a, omega3);
+    assert!(
+        (e3.im - omega3).abs() < 0.1 * omega3,
+        "{} vs {omega3}",
+        e3.im
+    );
+    assert_eq!(
+        e3.participation[0].coordinate, "plate-3 (1,1)",
+        "{}",
+        e3.mode
+    );
+    assert!(e3.participation[0].share > 0.9, "{}", e3.mode);
+    assert!(e3.mode.starts_with("plate-3 (1,1) 9"), "{}", e3.mode);
+
+    let antisymmetric = near(&a, modal_omega(0.5, [1.0, 2.0], 1.0, 1.0));
+    assert_eq!(antisymmetric.mode, "plate-1 (1,1) 50%, plate-2 (1,1) 50%");
+
+    for e in &a.eigenvalues {
+        let total: f64 = e.participation.iter().map(|p| p.share).sum();
+        assert!(total <= 1.0 + 1e-12 && total > 0.5, "{}: {total}", e.mode);
+        for pair in e.participation.windows(2) {
+            assert!(pair[0].share >= pair[1].share - 1e-6, "{}", e.mode);
+        }
+        assert!(
+            e.participation
+                .iter()
+                .all(|p| p.share >= analyze::PARTICIPATION_THRESHOLD && p.share <= 1.0)
+        );
+    }
+}
+
+/// The mixed case of a tilted third plate with a 2x2 grid: the pairs at 11.96, 20.87 and
+/// 25.59 rad/s share their energy between all three plates, and each label lists plate-3's
+/// modes with the paper's two (before, all were labelled "plate-1 (1,1) and plate-2 (1,1)").
+/// The slow pair at 0.28 rad/s is a rigid rotation about e3 whose elastic energy is 91 %
+/// plate-3 (1,1); its label says so (before: "body axis e3" alone).
+#[test]
+fn participation_of_a_mixed_three_plate_spacecraft() {
+    let s = paper_with_third_plate(
+        "mixed",
+        "size = [0.8, 1.5]\noffset = [0.3, 0.5, 0.2]\naxis_angle = { axis = [1.0, 1.0, 0.0], \
+         degrees = 35.0 }\ndensity = 0.8\nstiffness = 0.7\nmodes = [2, 2]\n",
+    );
+    let a = run(&s, Formulation::Paper);
+    let share = |e: &analyze::Eigenvalue, name: &str| {
+        e.participation
+            .iter()
+            .find(|p| p.coordinate == name)
+            .map_or(0.0, |p| p.share)
+    };
+    for (omega, plate3) in [
+        (11.96, &["plate-3 (1,1)"][..]),
+        (20.87, &["plate-3 (1,1)", "plate-3 (1,2)"][..]),
+        (25.59, &["plate-3 (1,1)", "plate-3 (1,2)"][..]),
+    ] {
+        let e = near(&a, omega);
+        assert!((e.im - omega).abs() < 0.01, "{} vs {omega}", e.im);
+        for name in ["plate-1 (1,1)", "plate-2 (1,1)"].iter().chain(plate3) {
+            assert!(share(e, name) > 0.09, "{name} in {}", e.mode);
+            assert!(e.mode.contains(name), "{name} not in {}", e.mode);
+        }
+        let third: f64 = plate3.iter().map(|n| share(e, n)).sum();
+        assert!(third > 0.2, "plate-3 carries {third} of {}", e.mode);
+    }
+    let slow = near(&a, 0.28);
+    assert!((slow.im - 0.2818).abs() < 1e-3, "{}", slow.im);
+    assert_eq!(slow.participation[0].coordinate, "body axis e3");
+    let elastic = &slow.elastic_participation[0];
+    assert_eq!(elastic.coordinate, "plate-3 (1,1)");
+    assert!((elastic.share - 0.91).abs() < 0.01, "{}", elastic.share);
+    assert!(
+        slow.mode.contains("elastic energy: plate-3 (1,1) 91%"),
+        "{}",
+        slow.mode
+    );
+    // The JSON report carries the same shares.
+    let json = analyze::json_report(&a);
+    let first = &json["eigenvalues"][0]["participation"][0];
+    assert!(first["coordinate"].is_string() && first["share"].is_f64());
+}

@@ -381,3 +381,85 @@ fn paper_refuses_structural_zero_offset() {
     params.plates[1].offset[1] = 1.25;
     assert!(m::Model::new(&params).is_ok());
 }
+
+/// Each parameter's error message states the constraint its check enforces: gains may be 0
+/// (">= 0"), offsets and inertia need only be finite (the inertia's sign is left to the
+/// positive-definiteness of A), sizes, densities and stiffnesses must be positive. Before, all
+/// said "finite and positive". Every message is checked against the value it refuses, and the
+/// boundary value the requirement allows is accepted.
+#[test]
+fn model_new_states_the_real_constraint() {
+    use generated::three_plates as m;
+    type Edit = fn(&mut m::Params, f64);
+    let cases: [(Edit, &str, f64, Option<f64>, &str); 6] = [
+        (|p, v| p.k = v, "gain k", -1.0, Some(0.0), "finite and >= 0"),
+        (
+            |p, v| p.alpha[2] = v,
+            "attitude weight alpha3",
+            -0.5,
+            Some(0.0),
+            "finite and >= 0",
+        ),
+        (
+            |p, v| p.inertia[1] = v,
+            "body inertia I2",
+            f64::NAN,
+            None,
+            "finite",
+        ),
+        (
+            |p, v| p.plates[2].size[1] = v,
+            "size l2 of",
+            0.0,
+            None,
+            "finite and positive",
+        ),
+        (
+            |p, v| p.plates[0].density = v,
+            "density rho of",
+            -1.0,
+            None,
+            "finite and positive",
+        ),
+        (
+            |p, v| p.plates[1].stiffness = v,
+            "stiffness a of",
+            f64::INFINITY,
+            None,
+            "finite and positive",
+        ),
+    ];
+    for (edit, parameter, bad, boundary, requirement) in cases {
+        let mut params = m::Params::default();
+        edit(&mut params, bad);
+        let err = m::Model::new(&params).expect_err(parameter);
+        let text = err.to_string();
+        assert!(
+            text.starts_with(&format!("the {parameter}"))
+                && text.contains(&format!("must be {requirement}, found")),
+            "{parameter}: {text}"
+        );
+        if let Some(v) = boundary {
+            let mut params = m::Params::default();
+            edit(&mut params, v);
+            assert!(m::Model::new(&params).is_ok(), "{parameter} = {v} refused");
+        }
+    }
+}
+
+/// The emitted `Formulation` reads the spelling of the spec's type and refuses anything
+/// else (the benchmark runner parses its argument with it).
+#[test]
+fn emitted_formulation_parses_the_spec_spelling() {
+    use generated::paper as m;
+    for f in Formulation::ALL {
+        let parsed: m::Formulation = f.as_str().parse().expect("known name");
+        assert_eq!(parsed.as_str(), f.as_str());
+        assert_eq!(f.as_str().parse::<Formulation>(), Ok(f));
+    }
+    for bad in ["both", "Paper", ""] {
+        assert!(bad.parse::<m::Formulation>().is_err(), "{bad}");
+        let err = bad.parse::<Formulation>().unwrap_err();
+        assert!(err.to_string().contains("expected `paper` or `consistent`"));
+    }
+}

@@ -6,6 +6,7 @@
 //! The generated engine builds a scratch runner on first use (tens of seconds once; cargo
 //! caches it afterwards); only the paper spec is built here.
 
+use model_spec::Formulation;
 use std::path::PathBuf;
 use xtask::Failure;
 use xtask::engine::EngineKind;
@@ -52,11 +53,11 @@ fn assert_close(what: &str, a: &[f64], b: &[f64], tol: f64) {
 
 #[test]
 fn interp_and_generated_agree_on_the_paper_spec() {
-    for formulation in ["paper", "consistent"] {
+    for formulation in Formulation::ALL {
         for state in [PAPER_X0, GENERIC] {
             let run = |engine| {
                 let a = Args {
-                    formulation: Some(formulation.to_string()),
+                    formulation: Some(formulation),
                     ..args(engine)
                 };
                 evaluate(&a, state).unwrap_or_else(|f| panic!("{engine:?}: {f}"))
@@ -137,7 +138,9 @@ fn bad_states_exit_2_with_messages() {
         ),
         (r#"{"x": [0, NaN]}"#, &["malformed JSON", "line 1 column"]),
         (r#"{"y": []}"#, &["malformed JSON", "unknown field `y`"]),
-        (r#"[1, 2]"#, &["malformed JSON"]),
+        (r#"[1, 2]"#, &["x has length 2", "expected dim X = 16"]),
+        (r#"[1, "a"]"#, &["malformed JSON", "bare array"]),
+        (r#"{"x": "a"}"#, &["malformed JSON", "or a bare array"]),
     ];
     for (state, needles) in cases {
         let f = refused(&a, state);
@@ -189,13 +192,6 @@ fn bad_options_exit_2_with_messages() {
                 ..base.clone()
             },
             "alpha2 must be finite and >= 0",
-        ),
-        (
-            Args {
-                formulation: Some("exact".into()),
-                ..base.clone()
-            },
-            "expected `paper` or `consistent`",
         ),
         (
             Args {
@@ -253,7 +249,7 @@ fn non_positive_definite_a_exits_2_with_the_engines_message() {
     let mut spec = xtask::spec::load_spec(&path).unwrap();
     spec.body.inertia = [1.0, 1.0, -30.0];
     let request = dynamics::runner::EvalRequest {
-        formulation: "paper".into(),
+        formulation: Formulation::Paper,
         k: 5.0,
         alpha: [1.0; 3],
         x: vec![0.0; 16],

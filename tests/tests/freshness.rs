@@ -72,6 +72,8 @@ fn a_bad_spec_leaves_generated_untouched() {
         check: false,
         out: None,
         form: None,
+        replace: false,
+        remove: None,
     };
     let err = xtask::generate::run(&args).expect_err("a bad spec is refused");
     assert_eq!(err.status, 2);

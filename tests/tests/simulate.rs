@@ -4,6 +4,7 @@
 //! and the interpreting engine give the same trajectory; the files have the documented names
 //! and header; bad options exit 2.
 
+use model_spec::Formulation;
 use std::path::PathBuf;
 use xtask::engine::EngineKind;
 use xtask::options::ModelOptions;
@@ -37,7 +38,8 @@ fn scratch_dir(name: &str) -> PathBuf {
 #[test]
 fn default_run_decays_and_consistent_is_dissipative() {
     let args = Args {
-        formulation: Some("paper,consistent".into()),
+        formulation: Formulation::ALL.to_vec(),
+        k: Some("1,5".into()),
         ..paper_args()
     };
     let plan = plan(&args).unwrap();
@@ -47,10 +49,12 @@ fn default_run_decays_and_consistent_is_dissipative() {
     );
     let runs = simulate_plan(&plan, false).unwrap();
     assert_eq!(runs.len(), 4);
-    // Without --formulation only the spec's formulation runs.
+    // Without --formulation only the spec's formulation runs, and without --k the spec's k.
+    let defaults = xtask::simulate::plan(&paper_args()).unwrap();
+    assert_eq!(defaults.formulations, vec![model_spec::Formulation::Paper]);
     assert_eq!(
-        xtask::simulate::plan(&paper_args()).unwrap().formulations,
-        vec![model_spec::Formulation::Paper]
+        defaults.gains.iter().map(|g| g.value).collect::<Vec<_>>(),
+        [5.0]
     );
     print!("{}", xtask::simulate::summary(&plan, &runs));
 
@@ -135,10 +139,20 @@ fn default_run_decays_and_consistent_is_dissipative() {
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header.len(), 1 + 16 + 6);
-    assert_eq!(header[..3], ["t", "x0", "x1"]);
+    // The state columns are named as `cargo xtask spec` lists the layout.
+    assert_eq!(header[..3], ["t", "g11", "g12"]);
+    assert_eq!(header[10..14], ["w1", "w2", "w3", "q_1_1_1"]);
     assert_eq!(
         header[16..],
-        ["x15", "norm", "lyapunov", "f1", "f2", "f3", "orthogonality"]
+        [
+            "qdot_2_1_1",
+            "norm",
+            "lyapunov",
+            "f1",
+            "f2",
+            "f3",
+            "orthogonality"
+        ]
     );
     // The numbers read back exactly.
     let last: Vec<f64> = csv
@@ -171,11 +185,11 @@ fn default_run_decays_and_consistent_is_dissipative() {
 /// trajectories agree to 1e-8 relative (sample by sample, max-norm relative to ||X||_inf).
 #[test]
 fn generated_and_interpreted_trajectories_agree() {
-    for formulation in ["paper", "consistent"] {
+    for formulation in Formulation::ALL {
         let run = |engine| {
             let args = Args {
-                formulation: Some(formulation.into()),
-                k: "5".into(),
+                formulation: vec![formulation],
+                k: Some("5".into()),
                 t_end: 5.0,
                 rtol: 1e-12,
                 engine,
@@ -217,8 +231,8 @@ fn generated_and_interpreted_trajectories_agree() {
 #[test]
 fn gains_keep_their_spelling_in_file_names() {
     let args = Args {
-        formulation: Some("paper".into()),
-        k: "2.5, 0".into(),
+        formulation: vec![Formulation::Paper],
+        k: Some("2.5, 0".into()),
         t_end: 0.5,
         engine: EngineKind::Interp,
         ..paper_args()
@@ -244,21 +258,21 @@ fn bad_options_exit_2() {
     let cases = [
         (
             Args {
-                k: "1,-2".into(),
+                k: Some("1,-2".into()),
                 ..paper_args()
             },
             "gain k must be finite and >= 0",
         ),
         (
             Args {
-                k: "1,one".into(),
+                k: Some("1,one".into()),
                 ..paper_args()
             },
             "`one` is not a number",
         ),
         (
             Args {
-                k: "5,5".into(),
+                k: Some("5,5".into()),
                 ..paper_args()
             },
             "given twice",
@@ -276,13 +290,6 @@ fn bad_options_exit_2() {
                 ..paper_args()
             },
             "--rtol",
-        ),
-        (
-            Args {
-                formulation: Some("both".into()),
-                ..paper_args()
-            },
-            "expected `paper` or `consistent`",
         ),
         (
             Args {

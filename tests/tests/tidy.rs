@@ -1,5 +1,6 @@
-//! Tidy checks of the source tree: every Rust file opens with a `//!` module doc, and every
-//! generated file names the command that regenerates it.
+//! Tidy checks of the source tree: every Rust file opens with a `//!` module doc, every
+//! generated file names the command that regenerates it, and every link of the Markdown files
+//! a user reads resolves inside the repository.
 
 use plate_tests::specs::root;
 use std::path::{Path, PathBuf};
@@ -55,4 +56,89 @@ fn generated_files_name_their_command() {
             p.display()
         );
     }
+}
+
+/// GitHub's anchor of a heading: lower case, punctuation other than `-` and `_` dropped,
+/// spaces to `-`.
+fn anchor(heading: &str) -> String {
+    heading
+        .trim()
+        .to_lowercase()
+        .chars()
+        .filter(|c| c.is_alphanumeric() || matches!(c, ' ' | '-' | '_'))
+        .map(|c| if c == ' ' { '-' } else { c })
+        .collect()
+}
+
+/// The targets of the inline links `[text](target)` and images `![alt](target)` of `text`,
+/// outside code blocks and code spans.
+fn link_targets(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut in_block = false;
+    for line in text.lines() {
+        if line.trim_start().starts_with("```") {
+            in_block = !in_block;
+            continue;
+        }
+        if in_block {
+            continue;
+        }
+        // Drop code spans, where `](` may appear literally.
+        let mut plain = String::new();
+        for (i, part) in line.split('`').enumerate() {
+            if i % 2 == 0 {
+                plain.push_str(part);
+            }
+        }
+        let mut rest = plain.as_str();
+        while let Some(i) = rest.find("](") {
+            let after = &rest[i + 2..];
+            let Some(end) = after.find(')') else { break };
+            out.push(after[..end].to_string());
+            rest = &after[end..];
+        }
+    }
+    out
+}
+
+/// Every link of the README and the other committed Markdown files a user reads points to a
+/// file of the repository or to a heading of its file; nothing points outside the
+/// repository (such as `../shared`), which would be dead in a clone.
+#[test]
+fn every_link_resolves_in_a_clone() {
+    let files = ["README.md", "tests/corpus/README.md"];
+    let mut checked = 0;
+    for file in files {
+        let path = root().join(file);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let anchors: Vec<String> = text
+            .lines()
+            .filter_map(|l| l.strip_prefix('#'))
+            .map(|h| anchor(h.trim_start_matches('#')))
+            .collect();
+        for target in link_targets(&text) {
+            checked += 1;
+            if target.starts_with("http://") || target.starts_with("https://") {
+                continue;
+            }
+            let (file_part, fragment) = target.split_once('#').unwrap_or((&target, ""));
+            assert!(
+                !file_part.starts_with("..") && !file_part.starts_with('/'),
+                "{file}: link `{target}` leaves the repository"
+            );
+            if file_part.is_empty() {
+                assert!(
+                    anchors.contains(&fragment.to_string()),
+                    "{file}: no heading for `#{fragment}` (headings: {anchors:?})"
+                );
+            } else {
+                let resolved = path.parent().unwrap().join(file_part);
+                assert!(
+                    resolved.exists(),
+                    "{file}: link `{target}` does not resolve"
+                );
+            }
+        }
+    }
+    assert!(checked >= 3, "found only {checked} links");
 }

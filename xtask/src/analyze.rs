@@ -35,7 +35,7 @@ pub struct Args {
     #[arg(long, value_parser = model_spec::parse_modes)]
     pub modes: Option<[u32; 2]>,
     /// `paper` (A = L) or `consistent` (A = S); default: the spec's.
-    #[arg(long, value_parser = parse_formulation)]
+    #[arg(long, value_enum)]
     pub formulation: Option<Formulation>,
     /// Damping gain k (>= 0); default: the spec's.
     #[arg(long, allow_negative_numbers = true)]
@@ -46,11 +46,6 @@ pub struct Args {
     /// Write the spectrum in the complex plane to this file (`.svg` or `.png`).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-}
-
-fn parse_formulation(text: &str) -> Result<Formulation, String> {
-    Formulation::from_name(text)
-        .ok_or_else(|| format!("expected `paper` or `consistent`, found `{text}`"))
 }
 
 /// `|Re| <= TOLERANCE * spectral radius` counts as on the imaginary axis.
@@ -93,9 +88,26 @@ pub struct Eigenvalue {
     pub im: f64,
     /// Where it lies.
     pub status: Status,
-    /// The coordinates that dominate its eigenvector: a body axis or a plate mode.
+    /// Every coordinate with at least [`PARTICIPATION_THRESHOLD`] of the mode's energy, with
+    /// its share, largest first: `plate-1 (1,1) 35%, plate-2 (1,1) 35%, plate-3 (1,1) 21%`.
     pub mode: String,
+    /// The participants of `mode` as numbers: shares of the mode's whole energy.
+    pub participation: Vec<Participation>,
+    /// Shares of the energy of the modal coordinates alone (the plates' part of the mode).
+    pub elastic_participation: Vec<Participation>,
 }
+
+/// One coordinate's share of a mode's energy.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Participation {
+    /// `body axis e1` .. `body axis e3`, or a modal coordinate `plate-2 (1,3)`.
+    pub coordinate: String,
+    /// Its share in `[0, 1]`; the shares of all coordinates sum to 1.
+    pub share: f64,
+}
+
+/// Coordinates below this share of a mode's energy are left out of its label.
+pub const PARTICIPATION_THRESHOLD: f64 = 0.05;
 
 impl Eigenvalue {
     /// Decay rate `-Re` (1/s).
@@ -205,18 +217,19 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         plot_extension(file)?;
     }
     let analysis = analyze(&spec, formulation, k)?;
-    if args.json {
-        println!("{}", json_report(&analysis));
-    } else {
-        print!("{}", text_report(&analysis));
-    }
+    // The plot first, so that a reader who stops early (`| head`) still gets the file.
     if let Some(file) = &args.plot {
         plot(&analysis, file)?;
-        if !args.json {
-            println!("\nspectrum plotted to {}", file.display());
-        }
     }
-    Ok(())
+    let mut text = if args.json {
+        format!("{}\n", json_report(&analysis))
+    } else {
+        text_report(&analysis)
+    };
+    if let Some(file) = args.plot.as_ref().filter(|_| !args.json) {
+        let _ = write!(text, "\nspectrum plotted to {}\n", file.display());
+    }
+    crate::terminal::print(&text)
 }
 
 /// Names of the modal coordinates: `plate-1 (1,1)`.
@@ -251,17 +264,23 @@ pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis
 
     let mut eigenvalues: Vec<Eigenvalue> = reduced_values
         .iter()
-        .map(|&z| Eigenvalue {
-            re: z.re,
-            im: z.im,
-            status: if z.re < -tolerance {
-                Status::Damped
-            } else if z.re > tolerance {
-                Status::Growing
-            } else {
-                Status::Undamped
-            },
-            mode: dominant_coordinates(&reduced, z, &names),
+        .map(|&z| {
+            let (participation, elastic_participation) =
+                participation(&reduced, z, constants, alpha, &names);
+            Eigenvalue {
+                re: z.re,
+                im: z.im,
+                status: if z.re < -tolerance {
+                    Status::Damped
+                } else if z.re > tolerance {
+                    Status::Growing
+                } else {
+                    Status::Undamped
+                },
+                mode: participation_label(&participation, &elastic_participation),
+                participation,
+                elastic_participation,
+            }
         })
         .collect();
     // Slowest decay first: descending real part, then descending imaginary part.
@@ -324,36 +343,100 @@ pub fn compare_spectra(reduced: &[Complex64], full: &[Complex64]) -> (f64, f64) 
     (worst, removed)
 }
 
-/// Which coordinates dominate the eigenvector of `lambda`: the body axis `i` (weight
-/// `|theta_i|^2 + |w_i|^2`) or the plate mode `k` (`|q_k|^2 + |qdot_k|^2`). Two names when the
-/// second is at least half as large as the first (which combination is not implied).
-fn dominant_coordinates(reduced: &DMatrix<f64>, lambda: Complex64, names: &[String]) -> String {
-    let n = names.len();
+/// The energies of the coordinates in the eigenvector of `lambda`, from the diagonal of the
+/// linearised energy: body axis `i` weighs `P_ii |theta_i|^2 + A_ii |w_i|^2` (attitude spring
+/// and kinetic energy, `P = diag(alpha2 + alpha3, ...)`), modal coordinate `k` weighs
+/// `kappa_k |q_k|^2 + mu_k |qdot_k|^2`. The coupling terms of the energy are left out, so
+/// the `3 + N` energies add up to the total that the shares are taken of.
+fn coordinate_energies(
+    reduced: &DMatrix<f64>,
+    lambda: Complex64,
+    c: &PlateConstants,
+    alpha: [f64; 3],
+) -> Vec<f64> {
+    let n = c.modal_count();
     let v = linear::eigenvector(reduced, lambda);
-    let mut weights: Vec<(f64, String)> = (0..3)
-        .map(|i| {
-            (
-                v[i].norm_sqr() + v[3 + i].norm_sqr(),
-                format!("body axis e{}", i + 1),
-            )
-        })
-        .collect();
-    for (kk, name) in names.iter().enumerate() {
-        weights.push((
-            v[6 + kk].norm_sqr() + v[6 + n + kk].norm_sqr(),
-            name.clone(),
-        ));
+    let spring = [
+        alpha[1] + alpha[2],
+        alpha[0] + alpha[2],
+        alpha[0] + alpha[1],
+    ];
+    let body = (0..3).map(|i| spring[i] * v[i].norm_sqr() + c.a_matrix[i][i] * v[3 + i].norm_sqr());
+    let modal =
+        (0..n).map(|k| c.kappa[k] * v[6 + k].norm_sqr() + c.mu[k] * v[6 + n + k].norm_sqr());
+    body.chain(modal).collect()
+}
+
+/// The coordinates among `indices` whose share of those coordinates' energy is at least
+/// [`PARTICIPATION_THRESHOLD`], largest first. Shares are compared to 1e-6, then in state
+/// order, so that an eigenvalue and its conjugate list equal shares alike.
+fn shares_of(
+    energies: &[f64],
+    indices: std::ops::Range<usize>,
+    names: &[String],
+) -> Vec<Participation> {
+    let total: f64 = energies[indices.clone()].iter().sum();
+    if !(total > 0.0 && total.is_finite()) {
+        return Vec::new();
     }
-    // Stable sort: ties keep state order, and two names are printed in state order.
-    let mut order: Vec<usize> = (0..weights.len()).collect();
-    order.sort_by(|&a, &b| weights[b].0.total_cmp(&weights[a].0));
-    match order.as_slice() {
-        [first, second, ..] if weights[*second].0 >= 0.5 * weights[*first].0 => {
-            let (a, b) = (*first.min(second), *first.max(second));
-            format!("{} and {}", weights[a].1, weights[b].1)
-        }
-        [first, ..] => weights[*first].1.clone(),
-        [] => String::new(),
+    let mut shares: Vec<(i64, usize, f64)> = indices
+        .map(|i| (energies[i] / total, i))
+        .filter(|&(share, _)| share >= PARTICIPATION_THRESHOLD)
+        .map(|(share, i)| (-(share * 1e6).round() as i64, i, share))
+        .collect();
+    shares.sort_by_key(|&(key, i, _)| (key, i));
+    shares
+        .into_iter()
+        .map(|(_, i, share)| Participation {
+            coordinate: names[i].clone(),
+            share,
+        })
+        .collect()
+}
+
+/// The names of the `3 + N` coordinates of [`coordinate_energies`].
+fn coordinate_names(modes: &[String]) -> Vec<String> {
+    (1..=3)
+        .map(|i| format!("body axis e{i}"))
+        .chain(modes.iter().cloned())
+        .collect()
+}
+
+/// A mode's participants: `participation` in its whole energy, `elastic` in the energy of the
+/// modal coordinates alone (which shows the plates of a mode that is mostly rigid rotation).
+pub fn participation(
+    reduced: &DMatrix<f64>,
+    lambda: Complex64,
+    c: &PlateConstants,
+    alpha: [f64; 3],
+    modes: &[String],
+) -> (Vec<Participation>, Vec<Participation>) {
+    let energies = coordinate_energies(reduced, lambda, c, alpha);
+    let names = coordinate_names(modes);
+    (
+        shares_of(&energies, 0..energies.len(), &names),
+        shares_of(&energies, 3..energies.len(), &names),
+    )
+}
+
+/// `plate-1 (1,1) 35%, plate-2 (1,1) 35%, plate-3 (1,1) 21%`; when a plate mode takes a share
+/// of the elastic energy but not of the whole, the elastic shares follow:
+/// `body axis e3 100%; elastic energy: plate-3 (1,1) 91%, plate-1 (1,1) 5%`.
+fn participation_label(whole: &[Participation], elastic: &[Participation]) -> String {
+    let list = |shares: &[Participation]| {
+        shares
+            .iter()
+            .map(|p| format!("{} {:.0}%", p.coordinate, 100.0 * p.share))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let hidden = elastic
+        .iter()
+        .any(|e| !whole.iter().any(|w| w.coordinate == e.coordinate));
+    if hidden {
+        format!("{}; elastic energy: {}", list(whole), list(elastic))
+    } else {
+        list(whole)
     }
 }
 
@@ -610,12 +693,12 @@ pub fn text_report(a: &Analysis) -> String {
     let undamped = a.undamped_mode_count();
     let slowest = match a.slowest_damped() {
         Some(e) => format!(
-            "{} 1/s (mode {}, lambda = {} {} {}i)",
+            "{} 1/s (lambda = {} {} {}i; mode: {})",
             short(e.decay_rate()),
-            e.mode,
             short(e.re),
             if e.im < 0.0 { "-" } else { "+" },
-            short(e.im.abs())
+            short(e.im.abs()),
+            e.mode
         ),
         None => "none (no eigenvalue is damped)".into(),
     };
@@ -689,6 +772,11 @@ pub fn text_report(a: &Analysis) -> String {
 /// The `--json` object.
 pub fn json_report(a: &Analysis) -> serde_json::Value {
     use serde_json::json;
+    let shares = |list: &[Participation]| -> Vec<serde_json::Value> {
+        list.iter()
+            .map(|p| json!({"coordinate": p.coordinate, "share": p.share}))
+            .collect()
+    };
     let eigenvalues: Vec<_> = a
         .eigenvalues
         .iter()
@@ -705,6 +793,8 @@ pub fn json_report(a: &Analysis) -> serde_json::Value {
                     Status::Growing => "growing",
                 },
                 "mode": e.mode,
+                "participation": shares(&e.participation),
+                "elastic_participation": shares(&e.elastic_participation),
             })
         })
         .collect();

@@ -35,7 +35,7 @@ pub struct Args {
     #[arg(long)]
     pub spec: Option<PathBuf>,
     /// `paper` or `consistent`; default the spec's own formulation.
-    #[arg(long, value_parser = parse_formulation)]
+    #[arg(long, value_enum)]
     pub formulation: Option<Formulation>,
     /// Comma-separated mode grids applied to every plate, e.g. `1x1,3x3,10x10`.
     #[arg(long, default_value = "1x1,3x3,10x10,20x20", value_delimiter = ',', value_parser = model_spec::parse_modes)]
@@ -92,11 +92,6 @@ fn parse_forms(text: &str) -> Result<Forms, String> {
             format!("expected `auto`, `both`, `straight` or `tables`, found `{other}`")
         }),
     }
-}
-
-fn parse_formulation(text: &str) -> Result<Formulation, String> {
-    Formulation::from_name(text)
-        .ok_or_else(|| format!("expected `paper` or `consistent`, found `{text}`"))
 }
 
 /// Timed batches per engine and grid (odd, so the median is one batch).
@@ -193,9 +188,12 @@ use std::io::Read;
 fn main() {{
     let args: Vec<String> = std::env::args().collect();
     let mut params = model::Params::default();
-    params.formulation = match args[1].as_str() {{
-        "consistent" => model::Formulation::Consistent,
-        _ => model::Formulation::Paper,
+    params.formulation = match args[1].parse() {{
+        Ok(f) => f,
+        Err(e) => {{
+            eprintln!("{{e}}, found `{{}}`", args[1]);
+            std::process::exit(2);
+        }}
     }};
     let batches: usize = args[2].parse().expect("batches");
     let min_batch_ns: f64 = args[3].parse().expect("minimum batch length");
@@ -561,9 +559,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         }
     }
     if args.json {
-        println!("{}", json(&records));
+        crate::terminal::print(&format!("{}\n", json(&records)))?;
     } else {
-        print!("{}", table(&records, formulation, &base.name));
+        crate::terminal::print(&table(&records, formulation, &base.name))?;
     }
     Ok(())
 }

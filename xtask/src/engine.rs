@@ -97,24 +97,15 @@ pub fn check_gains(k: f64, alpha: &[f64; 3]) -> Result<(), Failure> {
     Ok(())
 }
 
-fn formulation(name: &str) -> Result<Formulation, Failure> {
-    Formulation::from_name(name).ok_or_else(|| {
-        Failure::input(format!(
-            "unknown formulation `{name}` (expected `paper` or `consistent`)"
-        ))
-    })
-}
-
 /// The interpreting engine for one formulation and gains; a non-positive-definite `A` is
 /// the user's input error (exit 2).
 pub fn interpreted(
     spec: &Spec,
-    formulation_name: &str,
+    formulation: Formulation,
     k: f64,
     alpha: [f64; 3],
 ) -> Result<Interpreted, Failure> {
     check_gains(k, &alpha)?;
-    let formulation = formulation(formulation_name)?;
     oracle::Evaluator::new(spec, formulation, k, alpha)
         .map(Interpreted)
         .map_err(|e| Failure::input(e.to_string()))
@@ -129,6 +120,7 @@ const RUNNER_MAIN: &str = r#"//! Scratch runner written by `cargo xtask` (xtask/
 mod model;
 
 use dynamics::Engine;
+use model_spec::Formulation;
 
 /// The generated model as an engine; slices of the wrong length give NaN (see the trait).
 struct Generated(model::Model);
@@ -179,10 +171,10 @@ fn copy_out(dx: &[f64; model::DIM], out: &mut [f64]) {
 
 fn main() {
     dynamics::runner::runner_main(|formulation, k, alpha| {
+        // Exhaustive: a formulation added to the spec type must be mapped here.
         let formulation = match formulation {
-            "paper" => model::Formulation::Paper,
-            "consistent" => model::Formulation::Consistent,
-            other => return Err(format!("unknown formulation `{other}`")),
+            Formulation::Paper => model::Formulation::Paper,
+            Formulation::Consistent => model::Formulation::Consistent,
         };
         let params = model::Params { formulation, k, alpha, ..model::Params::default() };
         match model::Model::new(&params) {
@@ -207,10 +199,16 @@ pub fn generated_runner(spec: &Spec) -> Result<PathBuf, Failure> {
     }
     let dynamics = workspace::root().join("xtask/dynamics");
     // No plots in the runner: it only integrates, and plotters is the slowest dependency.
-    let dependencies = [format!(
-        "dynamics = {{ path = {:?}, default-features = false }}",
-        dynamics.display().to_string()
-    )];
+    let dependencies = [
+        format!(
+            "dynamics = {{ path = {:?}, default-features = false }}",
+            dynamics.display().to_string()
+        ),
+        format!(
+            "model-spec = {{ path = {:?} }}",
+            workspace::root().join("model-spec").display().to_string()
+        ),
+    ];
     let binary = scratch::build(
         spec,
         &scratch::Runner {
@@ -301,11 +299,10 @@ pub fn evaluate(
     check_gains(request.k, &request.alpha)?;
     match kind {
         EngineKind::Interp => {
-            let engine = interpreted(spec, &request.formulation, request.k, request.alpha)?;
+            let engine = interpreted(spec, request.formulation, request.k, request.alpha)?;
             dynamics::runner::evaluate(&engine, &request.x, &request.f).map_err(Failure::input)
         }
         EngineKind::Generated => {
-            formulation(&request.formulation)?;
             let binary = generated_runner(spec)?;
             send(&binary, &Request::Eval(request.clone()), &mut |_| {})
         }
@@ -331,7 +328,7 @@ pub fn simulate(
     }
     match kind {
         EngineKind::Interp => {
-            let engine = interpreted(spec, &request.formulation, request.k, request.alpha)?;
+            let engine = interpreted(spec, request.formulation, request.k, request.alpha)?;
             dynamics::simulate(
                 &engine,
                 &request.x0,
@@ -343,7 +340,6 @@ pub fn simulate(
             .map_err(|e| Failure::other(e.to_string()))
         }
         EngineKind::Generated => {
-            formulation(&request.formulation)?;
             let binary = generated_runner(spec)?;
             send(&binary, &Request::Simulate(request.clone()), progress)
         }

@@ -2,16 +2,16 @@
 //! Lyapunov functional of a model at one state.
 //!
 //! The state comes as JSON `{"x": [...], "f": [f1, f2, f3]}` (`f` optional, zero by default)
-//! from a file or stdin (`--state -`); the answer is ONE JSON object on stdout,
+//! or as a bare array of `x` (then `f = 0`), from a file or stdin (`--state -`); the answer is ONE JSON object on stdout,
 //! `{"dim": n, "rhs": [...], "control": [...], "closed_loop": [...], "lyapunov": v}`, with
 //! numbers that read back exactly. Every input problem (spec, options, state) is exit 2 with
 //! a message on stderr.
 
 use crate::Failure;
 use crate::engine::{self, EngineKind};
-use crate::options::{ModelOptions, parse_formulation};
+use crate::options::ModelOptions;
 use dynamics::runner::{EvalRequest, Evaluation};
-use model_spec::Spec;
+use model_spec::{Formulation, Spec};
 use serde::Deserialize;
 use std::io::Read;
 
@@ -21,9 +21,9 @@ pub struct Args {
     /// `--spec` and `--modes`.
     #[command(flatten)]
     pub model: ModelOptions,
-    /// `paper` or `consistent`; default: the spec's.
-    #[arg(long)]
-    pub formulation: Option<String>,
+    /// Which `A`: `paper` (A = L) or `consistent` (A = S); default: the spec's.
+    #[arg(long, value_enum)]
+    pub formulation: Option<Formulation>,
     /// Which implementation evaluates the model.
     #[arg(long, value_enum, default_value_t = EngineKind::Interp)]
     pub engine: EngineKind,
@@ -33,8 +33,11 @@ pub struct Args {
     /// Attitude weights `A1,A2,A3`; default: the spec's.
     #[arg(long, value_name = "A1,A2,A3", allow_hyphen_values = true)]
     pub alpha: Option<String>,
-    /// The state: a JSON file, or `-` for stdin.
-    #[arg(long, value_name = "FILE|-")]
+    /// The state: a JSON file, or `-` for stdin. Either `{"x": [...], "f": [f1, f2, f3]}`
+    /// (`f` is the torque of the open-loop `rhs` and may be left out: f = 0) or a bare array
+    /// `[...]` of x. x has 12 + 2N numbers in the order g~11..g~33, w1..w3, q_1..q_N,
+    /// qdot_1..qdot_N (`cargo xtask spec` prints the layout).
+    #[arg(long, value_name = "FILE|-", verbatim_doc_comment)]
     pub state: String,
 }
 
@@ -44,7 +47,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let evaluation = evaluate(args, &text)?;
     let json = serde_json::to_string(&evaluation)
         .map_err(|e| Failure::other(format!("cannot encode the result: {e}")))?;
-    crate::simulate::print_stdout(&format!("{json}\n"))
+    crate::terminal::print(&format!("{json}\n"))
 }
 
 /// Parses `--alpha A1,A2,A3`: three finite numbers >= 0.
@@ -106,9 +109,25 @@ fn check_finite(what: &str, values: &[f64]) -> Result<(), Failure> {
 
 /// Parses and checks the state document against the spec's dimension.
 pub fn parse_state(text: &str, spec: &Spec) -> Result<(Vec<f64>, [f64; 3]), Failure> {
-    // serde_json reports line:column; a literal like 1e999 is "number out of range" there.
-    let input: StateInput = serde_json::from_str(text)
+    // serde_json reports line:column while parsing text; a literal like 1e999 is "number out
+    // of range" there. The shape is checked on the parsed value.
+    let value: serde_json::Value = serde_json::from_str(text)
         .map_err(|e| Failure::input(format!("state: malformed JSON: {e}")))?;
+    let input = if value.is_array() {
+        let x: Vec<f64> = serde_json::from_value(value).map_err(|e| {
+            Failure::input(format!(
+                "state: malformed JSON: a bare array must hold the numbers of x: {e}"
+            ))
+        })?;
+        StateInput { x, f: None }
+    } else {
+        StateInput::deserialize(value).map_err(|e| {
+            Failure::input(format!(
+                "state: malformed JSON: {e} (expected {{\"x\": [...], \"f\": [f1, f2, f3]}} \
+                 or a bare array of x)"
+            ))
+        })?
+    };
     let dim = spec.dim();
     if input.x.len() != dim {
         return Err(Failure::input(format!(
@@ -139,10 +158,7 @@ pub fn parse_state(text: &str, spec: &Spec) -> Result<(Vec<f64>, [f64; 3]), Fail
 /// The task without its I/O: options and the state text in, the evaluation out.
 pub fn evaluate(args: &Args, state: &str) -> Result<Evaluation, Failure> {
     let spec = args.model.load()?;
-    let formulation = match &args.formulation {
-        Some(text) => parse_formulation(text)?,
-        None => spec.formulation,
-    };
+    let formulation = args.formulation.unwrap_or(spec.formulation);
     let k = args.k.unwrap_or(spec.control.k);
     let alpha = match &args.alpha {
         Some(text) => parse_alpha(text)?,
@@ -151,7 +167,7 @@ pub fn evaluate(args: &Args, state: &str) -> Result<Evaluation, Failure> {
     engine::check_gains(k, &alpha)?;
     let (x, f) = parse_state(state, &spec)?;
     let request = EvalRequest {
-        formulation: formulation.as_str().to_string(),
+        formulation,
         k,
         alpha,
         x,

@@ -36,6 +36,14 @@ pub struct Args {
     /// one the model's size calls for).
     #[arg(long, requires = "out", value_parser = derive::modal::Form::parse)]
     pub form: Option<derive::modal::Form>,
+    /// With `--spec`: rebind a model name that is registered for another spec file to this
+    /// one (without it, `gen` refuses to overwrite another spec's model).
+    #[arg(long, requires = "spec", conflicts_with_all = ["check", "out"])]
+    pub replace: bool,
+    /// Unregister the model NAME: delete its module and report and drop it from
+    /// generated/models.toml and generated/src/lib.rs.
+    #[arg(long, value_name = "NAME", conflicts_with_all = ["spec", "modes", "check", "out"])]
+    pub remove: Option<String>,
 }
 
 /// One committed model: the spec it comes from and the options it was generated with.
@@ -70,9 +78,26 @@ impl Entry {
         }
     }
 
-    /// Loads the spec and applies the mode override.
+    /// Loads the spec and applies the mode override. The errors say that the spec path comes
+    /// from the manifest, and how to unregister a model whose spec is gone.
     pub fn load(&self, root: &Path) -> Result<Spec, Failure> {
-        let spec = crate::spec::load_spec(&root.join(&self.spec))?;
+        let path = root.join(&self.spec);
+        if !path.is_file() {
+            return Err(Failure::input(format!(
+                "{MANIFEST}: model `{name}` is registered with the spec `{spec}`, which does not \
+                 exist; restore that file, or unregister the model with \
+                 `cargo xtask gen --remove {name}`",
+                name = self.name,
+                spec = self.spec
+            )));
+        }
+        let spec = crate::spec::load_spec(&path).map_err(|f| Failure {
+            status: f.status,
+            message: format!(
+                "{}\n(the spec of model `{}`, registered in {MANIFEST})",
+                f.message, self.name
+            ),
+        })?;
         Ok(match &self.modes {
             Some(m) => spec.with_modes(model_spec::parse_modes(m).map_err(Failure::input)?),
             None => spec,
@@ -218,8 +243,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     // file is closed, also if the process dies.
     let _lock = lock(&root)?;
     let mut entries = read_manifest(&root)?;
+    if let Some(name) = &args.remove {
+        return remove(&root, entries, name);
+    }
     let targets: Vec<Entry> = if args.spec.is_some() || args.modes.is_some() {
         let e = entry_for(&root, args.spec.as_deref(), args.modes)?;
+        if let Some(registered) = entries.iter().find(|x| x.name == e.name)
+            && (registered.spec != e.spec || registered.modes != e.modes)
+            && !args.replace
+        {
+            return Err(rebinding(&root, registered, &e));
+        }
         entries.retain(|x| x.name != e.name);
         entries.push(e.clone());
         vec![e]
@@ -255,6 +289,67 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         "{} file(s) written, {} unchanged",
         written,
         files.len() - written
+    );
+    Ok(())
+}
+
+/// The refusal to rebind the registered model `registered.name` to another spec (or mode grid).
+fn rebinding(root: &Path, registered: &Entry, new: &Entry) -> Failure {
+    // Point at the `name` key of the new spec, where the fix goes.
+    let text = std::fs::read_to_string(root.join(&new.spec)).unwrap_or_default();
+    let line = text
+        .lines()
+        .position(|l| l.trim_start().starts_with("name") && l.contains('='))
+        .map_or(1, |i| i + 1);
+    let with = |e: &Entry| match &e.modes {
+        Some(m) => format!("`{}` with --modes {m}", e.spec),
+        None => format!("`{}`", e.spec),
+    };
+    Failure::input(format!(
+        "{spec}:{line}: error: name: the model name `{name}` is already registered in \
+         {MANIFEST} for {old}; generating {new} under the same name would overwrite \
+         generated/src/{name}.rs.\n  help: give this spec a `name` of its own, or pass \
+         --replace to rebind `{name}` to {new} on purpose",
+        spec = new.spec,
+        name = new.name,
+        old = with(registered),
+        new = with(new),
+    ))
+}
+
+/// `--remove NAME`: the manifest and the crate root without the model first (each replaced
+/// atomically), then its module and report deleted; an interruption leaves at most files that
+/// nothing refers to.
+fn remove(root: &Path, mut entries: Vec<Entry>, name: &str) -> Result<(), Failure> {
+    if !entries.iter().any(|e| e.name == name) {
+        let names: Vec<&str> = entries.iter().map(|e| e.name.as_str()).collect();
+        return Err(Failure::input(format!(
+            "--remove {name}: no model `{name}` is registered in {MANIFEST} (registered: {})",
+            names.join(", ")
+        )));
+    }
+    entries.retain(|e| e.name != name);
+    for (path, text) in shared_files(root, &entries)? {
+        workspace::write_atomically(&path, &text)?;
+    }
+    for path in [
+        root.join("generated/src").join(format!("{name}.rs")),
+        root.join("generated/reports").join(format!("{name}.md")),
+    ] {
+        match std::fs::remove_file(&path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => {
+                return Err(Failure::other(format!(
+                    "cannot delete {}: {e}",
+                    path.display()
+                )));
+            }
+        }
+    }
+    eprintln!(
+        "removed model `{name}` (generated/src/{name}.rs, generated/reports/{name}.md, its \
+         entry in {MANIFEST}); code that uses `generated::{name}` must go too"
     );
     Ok(())
 }

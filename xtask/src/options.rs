@@ -1,11 +1,12 @@
 //! The options that say which model a command works on, shared by `eval`, `simulate` and
 //! `analyze`: the spec file (default `model-spec/paper.toml` in the workspace), the mode grid
-//! that replaces every plate's, and the formulation.
+//! that replaces every plate's. (The formulation is `model_spec::Formulation`, a clap
+//! `ValueEnum` of its own.)
 
 use crate::Failure;
 use crate::spec::load_spec;
 use crate::workspace;
-use model_spec::{Formulation, Spec};
+use model_spec::Spec;
 use std::path::{Path, PathBuf};
 
 /// `--spec` and `--modes` of `cargo xtask eval` and `cargo xtask simulate` (flattened into
@@ -47,14 +48,5 @@ pub fn load_with_modes(spec: Option<&Path>, modes: Option<[u32; 2]>) -> Result<S
     Ok(match modes {
         None => spec,
         Some(m) => spec.with_modes(m),
-    })
-}
-
-/// Parses `--formulation` (of `eval` and `simulate`).
-pub fn parse_formulation(text: &str) -> Result<Formulation, Failure> {
-    Formulation::from_name(text.trim()).ok_or_else(|| {
-        Failure::input(format!(
-            "--formulation: expected `paper` or `consistent`, found `{text}`"
-        ))
     })
 }

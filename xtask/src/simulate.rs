@@ -10,7 +10,7 @@
 
 use crate::Failure;
 use crate::engine::{self, EngineKind};
-use crate::options::{ModelOptions, parse_formulation};
+use crate::options::ModelOptions;
 use crate::workspace;
 use dynamics::plot::{Figure, PlotKind, Series, write_png, write_svg};
 use dynamics::runner::{MethodName, SimulateRequest};
@@ -22,8 +22,6 @@ use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-/// Default gains: the two curves of the paper's Fig. 2 discussion.
-pub const DEFAULT_K: &str = "1,5";
 /// Default horizon.
 pub const DEFAULT_T_END: f64 = 40.0;
 /// Default relative tolerance; the absolute one is `rtol * 1e-3`.
@@ -42,11 +40,12 @@ pub struct Args {
     #[command(flatten)]
     pub model: ModelOptions,
     /// Comma-separated formulations, `paper` and/or `consistent`; default: the spec's.
-    #[arg(long)]
-    pub formulation: Option<String>,
-    /// Comma-separated gains; each is kept as typed in file names (`2.5` -> `paper-k2.5.csv`).
-    #[arg(long, default_value = DEFAULT_K, allow_hyphen_values = true)]
-    pub k: String,
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub formulation: Vec<Formulation>,
+    /// Comma-separated gains, each kept as typed in file names (`2.5` -> `paper-k2.5.csv`);
+    /// default: the spec's k. The paper's Fig. 2 compares `--k 1,5`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub k: Option<String>,
     /// Final time.
     #[arg(long, default_value_t = DEFAULT_T_END)]
     pub t_end: f64,
@@ -72,8 +71,8 @@ impl Default for Args {
     fn default() -> Args {
         Args {
             model: ModelOptions::default(),
-            formulation: None,
-            k: DEFAULT_K.to_string(),
+            formulation: Vec::new(),
+            k: None,
             t_end: DEFAULT_T_END,
             rtol: DEFAULT_RTOL,
             dt: DEFAULT_DT,
@@ -150,18 +149,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     for path in written {
         let _ = writeln!(text, "wrote {}", workspace::relative(&root, &path));
     }
-    print_stdout(&text)
-}
-
-/// Writes to stdout; a closed pipe (`| head`) ends quietly instead of panicking like `print!`.
-pub fn print_stdout(text: &str) -> Result<(), Failure> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(Failure::other(format!("cannot write to stdout: {e}")))
-        }
-        _ => Ok(()),
-    }
+    crate::terminal::print(&text)
 }
 
 /// Parses `--k 1,2.5,5`: finite gains >= 0, each once.
@@ -239,20 +227,19 @@ pub fn read_initial_state(path: &Path, dim: usize) -> Result<Vec<f64>, Failure> 
 /// Checks the options and loads the spec and X(0).
 pub fn plan(args: &Args) -> Result<Plan, Failure> {
     let spec = args.model.load()?;
-    let formulations = match &args.formulation {
-        Some(text) => {
-            let mut list = Vec::new();
-            for item in text.split(',') {
-                let f = parse_formulation(item.trim())?;
-                if !list.contains(&f) {
-                    list.push(f);
-                }
-            }
-            list
+    let mut formulations: Vec<Formulation> = Vec::new();
+    for &f in &args.formulation {
+        if !formulations.contains(&f) {
+            formulations.push(f);
         }
-        None => vec![spec.formulation],
+    }
+    if formulations.is_empty() {
+        formulations.push(spec.formulation);
+    }
+    let gains = match &args.k {
+        Some(text) => parse_gains(text)?,
+        None => parse_gains(&format!("{}", spec.control.k))?,
     };
-    let gains = parse_gains(&args.k)?;
     if !(args.t_end.is_finite() && args.t_end > 0.0) {
         return Err(Failure::input(format!(
             "--t-end must be positive, found {}",
@@ -332,7 +319,7 @@ pub fn simulate_plan(plan: &Plan, show_progress: bool) -> Result<Vec<Run>, Failu
     for &formulation in &plan.formulations {
         for gain in &plan.gains {
             let request = SimulateRequest {
-                formulation: formulation.as_str().to_string(),
+                formulation,
                 k: gain.value,
                 alpha: plan.spec.control.alpha,
                 x0: plan.x0.clone(),
@@ -381,11 +368,12 @@ fn csv_number(x: f64) -> String {
     }
 }
 
-/// The CSV of one run: `t,x0,...,x{n-1},norm,lyapunov,f1,f2,f3,orthogonality`.
-pub fn csv(trajectory: &Trajectory) -> String {
+/// The CSV of one run: `t`, the state coordinates by name (`g11 .. g33, w1 .. w3, q_1_1_1,
+/// ..., qdot_..`, as `cargo xtask spec` lists them), then `norm,lyapunov,f1,f2,f3,orthogonality`.
+pub fn csv(trajectory: &Trajectory, state_names: &[String]) -> String {
     let mut out = String::from("t");
-    for i in 0..trajectory.dim {
-        let _ = write!(out, ",x{i}");
+    for name in state_names {
+        let _ = write!(out, ",{name}");
     }
     out.push_str(",norm,lyapunov,f1,f2,f3,orthogonality\n");
     for s in &trajectory.samples {
@@ -429,24 +417,30 @@ fn figure(
     }
 }
 
+/// Whether `spec` is the paper's numerical case (the committed `model-spec/paper.toml` with
+/// its one mode per plate), whose norm plot is the paper's Fig. 2.
+pub fn is_paper_case(spec: &Spec) -> bool {
+    let root = workspace::root();
+    model_spec::load(&root.join("model-spec/paper.toml")).is_ok_and(|(paper, _)| paper == *spec)
+}
+
 /// Writes the CSVs and the two figures (SVG and PNG) into `dir`; returns the paths.
 pub fn write_outputs(plan: &Plan, runs: &[Run], dir: &Path) -> Result<Vec<PathBuf>, Failure> {
     let mut written = Vec::new();
     for run in runs {
         let path = dir.join(format!("{}.csv", run.file_stem()));
-        workspace::write_atomically(&path, &csv(&run.trajectory))?;
+        workspace::write_atomically(&path, &csv(&run.trajectory, &plan.spec.state_names()))?;
         written.push(path);
     }
+    let norm_title = if is_paper_case(&plan.spec) {
+        "Closed loop ||X(t)|| (the paper's Fig. 2)"
+    } else {
+        "Closed loop ||X(t)||"
+    };
     let figures = [
         (
             "norm",
-            figure(
-                plan,
-                runs,
-                "Closed loop ||X(t)|| (the paper's Fig. 2)",
-                "||X(t)||",
-                |s| s.norm,
-            ),
+            figure(plan, runs, norm_title, "||X(t)||", |s| s.norm),
         ),
         (
             "lyapunov",

@@ -18,7 +18,7 @@ pub struct Args {
 /// Runs the task: validates the spec and prints the summary to stdout.
 pub fn run(args: &Args) -> Result<(), Failure> {
     let spec = load_spec(&args.file)?;
-    print!("{}", summary(&spec, &args.file.display().to_string()));
+    crate::terminal::print(&summary(&spec, &args.file.display().to_string()))?;
     Ok(())
 }
 

@@ -7,57 +7,12 @@
 //! fail in B and pass in A, and `gen` in B must repair B and leave A alone. A binary that took
 //! its root from where it was compiled would check and write this repository in both.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Command;
 
-/// This repository's root (the parent of the xtask crate).
-fn repository() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask has a parent")
-        .to_path_buf()
-}
+mod common;
 
-fn copy_tree(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let entry = entry.unwrap();
-        let target = to.join(entry.file_name());
-        if entry.file_type().unwrap().is_dir() {
-            copy_tree(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), &target).unwrap();
-        }
-    }
-}
-
-/// A checkout with what `gen` needs.
-fn checkout(dir: &Path) {
-    let _ = std::fs::remove_dir_all(dir);
-    std::fs::create_dir_all(dir).unwrap();
-    let repo = repository();
-    std::fs::copy(repo.join("Cargo.toml"), dir.join("Cargo.toml")).unwrap();
-    copy_tree(&repo.join("generated"), &dir.join("generated"));
-    std::fs::create_dir_all(dir.join("model-spec")).unwrap();
-    for entry in std::fs::read_dir(repo.join("model-spec")).unwrap() {
-        let path = entry.unwrap().path();
-        if path.extension().is_some_and(|e| e == "toml") {
-            std::fs::copy(
-                &path,
-                dir.join("model-spec").join(path.file_name().unwrap()),
-            )
-            .unwrap();
-        }
-    }
-}
-
-fn xtask(cwd: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("the xtask binary runs")
-}
+use common::{checkout, repository, xtask};
 
 #[test]
 fn each_checkout_is_its_own() {

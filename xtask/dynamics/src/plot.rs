@@ -198,10 +198,11 @@ fn padded(lo: f64, hi: f64, log: bool) -> Range<f64> {
         return if log { 1.0..10.0 } else { 0.0..1.0 };
     }
     if log {
-        // Half a decade of headroom (at least) keeps curves off the frame.
+        // A little headroom keeps curves off the frame; the axis then ends on whole decades,
+        // so that every decade the data reaches into is labelled.
         let (l, h) = (lo.log10(), hi.log10());
-        let pad = ((h - l) * 0.05).max(0.25);
-        return 10f64.powf(l - pad)..10f64.powf(h + pad);
+        let pad = ((h - l) * 0.02).max(0.05);
+        return 10f64.powf((l - pad).floor())..10f64.powf((h + pad).ceil());
     }
     if hi - lo <= f64::EPSILON * lo.abs().max(hi.abs()) {
         let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
@@ -240,8 +241,9 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure) -> Resu
         .x_label_area_size(55)
         .y_label_area_size(90);
     if fig.log_y {
+        let ticks = decades(&yr);
         let chart = builder
-            .build_cartesian_2d(xr, yr.log_scale())
+            .build_cartesian_2d(xr, yr.log_scale().with_key_points(ticks))
             .map_err(|e| e.to_string())?;
         draw_chart(chart, fig)
     } else {
@@ -268,7 +270,13 @@ where
         .axis_desc_style(("sans-serif", 20))
         .label_style(("sans-serif", 16))
         .x_label_formatter(&|v| tick_label(*v))
-        .y_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| {
+            if fig.log_y {
+                decade_label(*v)
+            } else {
+                tick_label(*v)
+            }
+        })
         .light_line_style(RGBColor(0, 0, 0).mix(0.05))
         .draw()
         .map_err(e)?;
@@ -356,6 +364,34 @@ fn tick_label(v: f64) -> String {
     }
 }
 
+/// The powers of ten in a log axis' range (whose ends are powers of ten, see [`padded`]),
+/// every one of them while there are at most 13, else every second, third, ... so that the
+/// labels stay legible, counted down from the top decade.
+fn decades(range: &Range<f64>) -> Vec<f64> {
+    let (lo, hi) = (
+        range.start.log10().round() as i32,
+        range.end.log10().round() as i32,
+    );
+    let stride = ((hi - lo) / 12 + 1).max(1);
+    let mut ks: Vec<i32> = (0..)
+        .map(|i| hi - i * stride)
+        .take_while(|&k| k >= lo)
+        .collect();
+    ks.reverse();
+    // Parsed from text: the double nearest to 10^k (powi is off by an ulp far from 1).
+    ks.into_iter()
+        .map(|k| format!("1e{k}").parse().unwrap_or(f64::NAN))
+        .collect()
+}
+
+/// A log axis' tick label, all in one format: `1e-3`, `1e0`, `1e2`.
+fn decade_label(v: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return tick_label(v);
+    }
+    format!("1e{}", v.log10().round() as i32)
+}
+
 /// The corner of the plot that the data crowds least, for the legend box.
 fn legend_corner(fig: &Figure) -> SeriesLabelPosition {
     let (xr, yr) = ranges(fig);
@@ -390,7 +426,27 @@ fn legend_corner(fig: &Figure) -> SeriesLabelPosition {
 
 #[cfg(test)]
 mod label_tests {
-    use super::tick_label;
+    use super::{decade_label, decades, padded, tick_label};
+
+    /// Data from 3e-7 to 1.5 (a decaying norm): the axis runs from 1e-7 to 1e1, the decade
+    /// above the data included, and every decade is labelled in the same format.
+    #[test]
+    fn log_axes_label_every_decade_alike() {
+        let range = padded(3e-7, 1.5, true);
+        assert_eq!(range.start, 1e-7);
+        assert_eq!(range.end, 10.0);
+        let labels: Vec<String> = decades(&range).into_iter().map(decade_label).collect();
+        assert_eq!(
+            labels,
+            [
+                "1e-7", "1e-6", "1e-5", "1e-4", "1e-3", "1e-2", "1e-1", "1e0", "1e1"
+            ]
+        );
+        // Thirty decades: every third, from the top.
+        let wide = decades(&(1e-30..1.0));
+        assert_eq!(wide.len(), 11);
+        assert_eq!((wide[0], wide[10]), (1e-30, 1.0));
+    }
 
     #[test]
     fn tick_labels_are_short() {

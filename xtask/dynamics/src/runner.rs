@@ -12,6 +12,7 @@
 use crate::engine::Engine;
 use crate::integrate::{Method, Options};
 use crate::trajectory::{Trajectory, simulate};
+use model_spec::Formulation;
 use serde::{Deserialize, Serialize};
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
@@ -32,8 +33,8 @@ pub enum Request {
 /// Which model instance: formulation and feedback gains (the geometry is compiled in).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EngineParams {
-    /// `paper` or `consistent`.
-    pub formulation: String,
+    /// `paper` or `consistent`; any other name is refused when the request is read.
+    pub formulation: Formulation,
     /// Damping gain `k >= 0`.
     pub k: f64,
     /// Attitude weights `alpha`.
@@ -45,7 +46,7 @@ pub struct EngineParams {
 #[serde(deny_unknown_fields)]
 pub struct EvalRequest {
     /// The model instance.
-    pub formulation: String,
+    pub formulation: Formulation,
     /// Damping gain.
     pub k: f64,
     /// Attitude weights.
@@ -82,7 +83,7 @@ impl From<MethodName> for Method {
 #[serde(deny_unknown_fields)]
 pub struct SimulateRequest {
     /// The model instance.
-    pub formulation: String,
+    pub formulation: Formulation,
     /// Damping gain.
     pub k: f64,
     /// Attitude weights.
@@ -187,7 +188,7 @@ pub fn evaluate(engine: &dyn Engine, x: &[f64], f: &[f64; 3]) -> Result<Evaluati
 
 /// The constructor a runner is built around: `(formulation, k, alpha)` to an engine, or the
 /// reason it refuses them.
-pub type MakeEngine<'a> = &'a dyn Fn(&str, f64, [f64; 3]) -> Result<Box<dyn Engine>, String>;
+pub type MakeEngine<'a> = &'a dyn Fn(Formulation, f64, [f64; 3]) -> Result<Box<dyn Engine>, String>;
 
 /// Answers one request given as JSON text: the JSON of the response, or of the error.
 pub fn serve(
@@ -202,14 +203,14 @@ pub fn serve(
     };
     match request {
         Request::Eval(r) => {
-            let engine = make(&r.formulation, r.k, r.alpha)
+            let engine = make(r.formulation, r.k, r.alpha)
                 .map_err(|e| ErrorResponse::new(ErrorKind::Input, e))?;
             let evaluation = evaluate(engine.as_ref(), &r.x, &r.f)
                 .map_err(|e| ErrorResponse::new(ErrorKind::Input, e))?;
             to_json(serde_json::to_string(&evaluation))
         }
         Request::Simulate(r) => {
-            let engine = make(&r.formulation, r.k, r.alpha)
+            let engine = make(r.formulation, r.k, r.alpha)
                 .map_err(|e| ErrorResponse::new(ErrorKind::Input, e))?;
             if r.x0.len() != engine.dim() {
                 return Err(ErrorResponse::new(
@@ -237,7 +238,7 @@ pub fn serve(
 
 /// The whole `main` of a runner: one request from stdin, one response on stdout. Exits with
 /// status 1 after writing an [`ErrorResponse`].
-pub fn runner_main(make: impl Fn(&str, f64, [f64; 3]) -> Result<Box<dyn Engine>, String>) {
+pub fn runner_main(make: impl Fn(Formulation, f64, [f64; 3]) -> Result<Box<dyn Engine>, String>) {
     let mut text = String::new();
     let answer = match std::io::stdin().read_to_string(&mut text) {
         Err(e) => Err(ErrorResponse::new(
@@ -303,9 +304,9 @@ mod tests {
         }
     }
 
-    fn make(formulation: &str, k: f64, _alpha: [f64; 3]) -> Result<Box<dyn Engine>, String> {
-        if formulation != "paper" {
-            return Err(format!("unknown formulation `{formulation}`"));
+    fn make(formulation: Formulation, k: f64, _alpha: [f64; 3]) -> Result<Box<dyn Engine>, String> {
+        if formulation != Formulation::Paper {
+            return Err(format!("formulation `{formulation}` not built in"));
         }
         Ok(Box::new(Decay(k)))
     }
@@ -314,7 +315,7 @@ mod tests {
     fn eval_round_trip() {
         let x: Vec<f64> = (0..12).map(|i| 0.1 * f64::from(i) + 1e-17).collect();
         let request = Request::Eval(EvalRequest {
-            formulation: "paper".into(),
+            formulation: Formulation::Paper,
             k: 2.0,
             alpha: [1.0; 3],
             x: x.clone(),
@@ -346,9 +347,13 @@ mod tests {
         let bad = |text: &str| serve(text, &make, &mut |_| {}).unwrap_err();
         assert_eq!(bad("{").kind, ErrorKind::Protocol);
         assert_eq!(bad(r#"{"task":"fly"}"#).kind, ErrorKind::Protocol);
+        // An unknown formulation is refused when the request is read, before any engine.
         let e = bad(r#"{"task":"eval","formulation":"other","k":1,"alpha":[1,1,1],"x":[]}"#);
+        assert_eq!(e.kind, ErrorKind::Protocol);
+        assert!(e.error.contains("unknown variant `other`"), "{}", e.error);
+        let e = bad(r#"{"task":"eval","formulation":"consistent","k":1,"alpha":[1,1,1],"x":[]}"#);
         assert_eq!(e.kind, ErrorKind::Input);
-        assert!(e.error.contains("other"));
+        assert!(e.error.contains("consistent"));
         let e = bad(r#"{"task":"eval","formulation":"paper","k":1,"alpha":[1,1,1],"x":[1]}"#);
         assert_eq!(e.kind, ErrorKind::Input);
         assert!(e.error.contains("length 1, expected 12"), "{}", e.error);

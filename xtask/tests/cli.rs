@@ -1,0 +1,309 @@
+//! What a new user meets on the command line, through the xtask binary: registering a copied
+//! spec, unregistering a model, the `eval` input, a closed stdout, `simulate`'s defaults and
+//! names, and the one spelling of the formulation. Commands that write run in scratch
+//! checkouts (see `common`); the others in this repository, which they only read.
+
+mod common;
+
+use common::{checkout, repository, xtask};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn scratch(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("plates-cli-{name}-{}", std::process::id()))
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Every file under `dir` with its content, for before/after comparisons.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                out.push((path.clone(), std::fs::read(&path).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Item 1: a copy of paper.toml that keeps `name = "paper"` is refused with both files named
+/// and the remedy, and nothing in `generated/` changes; `--replace` rebinds on purpose.
+#[test]
+fn gen_refuses_to_rebind_a_registered_name() {
+    let dir = scratch("rebind");
+    checkout(&dir);
+    std::fs::copy(
+        dir.join("model-spec/paper.toml"),
+        dir.join("model-spec/samename.toml"),
+    )
+    .unwrap();
+    let before = snapshot(&dir.join("generated"));
+    let out = xtask(&dir, &["gen", "--spec", "model-spec/samename.toml"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    for needle in [
+        "model-spec/samename.toml:3: error: name:",
+        "`paper` is already registered in generated/models.toml for `model-spec/paper.toml`",
+        "generated/src/paper.rs",
+        "--replace",
+    ] {
+        assert!(err.contains(needle), "{needle:?} not in {err}");
+    }
+    assert!(
+        before == snapshot(&dir.join("generated")),
+        "generated/ changed"
+    );
+
+    let out = xtask(
+        &dir,
+        &["gen", "--spec", "model-spec/samename.toml", "--replace"],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let manifest = std::fs::read_to_string(dir.join("generated/models.toml")).unwrap();
+    assert!(
+        manifest.contains("name = \"paper\"\nspec = \"model-spec/samename.toml\""),
+        "{manifest}"
+    );
+    // Regenerating a model from its own spec needs no --replace.
+    let out = xtask(&dir, &["gen", "--spec", "model-spec/three-plates.toml"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Item 2: a model whose spec is gone is reported with the manifest named and the remedy;
+/// `gen --remove` unregisters it (module, report, manifest entry, `lib.rs`), after which
+/// `gen --check` passes; removing an unknown name is refused with the registered ones listed.
+#[test]
+fn gen_removes_a_model() {
+    let dir = scratch("remove");
+    checkout(&dir);
+    std::fs::copy(
+        dir.join("model-spec/paper.toml"),
+        dir.join("model-spec/mine.toml"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(dir.join("model-spec/mine.toml"))
+        .unwrap()
+        .replace("name = \"paper\"", "name = \"mine\"");
+    std::fs::write(dir.join("model-spec/mine.toml"), text).unwrap();
+    let out = xtask(&dir, &["gen", "--spec", "model-spec/mine.toml"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(dir.join("generated/src/mine.rs").is_file());
+
+    std::fs::rename(
+        dir.join("model-spec/mine.toml"),
+        dir.join("model-spec/mine.toml.moved"),
+    )
+    .unwrap();
+    let out = xtask(&dir, &["gen", "--check"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    for needle in [
+        "generated/models.toml: model `mine` is registered with the spec `model-spec/mine.toml`",
+        "cargo xtask gen --remove mine",
+    ] {
+        assert!(err.contains(needle), "{needle:?} not in {err}");
+    }
+
+    let out = xtask(&dir, &["gen", "--remove", "mine"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!dir.join("generated/src/mine.rs").exists());
+    assert!(!dir.join("generated/reports/mine.md").exists());
+    let manifest = std::fs::read_to_string(dir.join("generated/models.toml")).unwrap();
+    let lib = std::fs::read_to_string(dir.join("generated/src/lib.rs")).unwrap();
+    assert!(!manifest.contains("mine"), "{manifest}");
+    assert!(!lib.contains("mine"), "{lib}");
+    // Back to the repository's committed state.
+    for file in ["generated/models.toml", "generated/src/lib.rs"] {
+        assert_eq!(
+            std::fs::read(dir.join(file)).unwrap(),
+            std::fs::read(repository().join(file)).unwrap(),
+            "{file}"
+        );
+    }
+    let out = xtask(&dir, &["gen", "--check"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+
+    let out = xtask(&dir, &["gen", "--remove", "nosuch"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("no model `nosuch`") && err.contains("paper_3x3"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Runs the binary in this repository with `input` on stdin.
+fn with_stdin(args: &[&str], input: &str) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .current_dir(repository())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("xtask runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+/// Item 4: `eval --state` takes a bare array as `simulate --x0` does (then f = 0), gives the
+/// same answer as the object form, and `--help` documents both forms and the optional `f`.
+#[test]
+fn eval_accepts_a_bare_array() {
+    let x = "[0,0,0, 0,-1,1, 0,-1,-1, 0.1,0.2,0.3, 0.01,0.02, 0,0]";
+    let bare = with_stdin(&["eval", "--state", "-"], x);
+    assert!(bare.status.success(), "{}", stderr(&bare));
+    let object = with_stdin(
+        &["eval", "--state", "-"],
+        &format!(r#"{{"x": {x}, "f": [0, 0, 0]}}"#),
+    );
+    assert!(object.status.success(), "{}", stderr(&object));
+    assert_eq!(stdout(&bare), stdout(&object));
+    let parsed: serde_json::Value = serde_json::from_str(&stdout(&bare)).unwrap();
+    assert_eq!(parsed["dim"], 16);
+
+    let help = xtask(&repository(), &["eval", "--help"]);
+    let text = stdout(&help);
+    for needle in [
+        "bare array",
+        "may be left out: f = 0",
+        "\"f\": [f1, f2, f3]",
+    ] {
+        assert!(text.contains(needle), "{needle:?} not in {text}");
+    }
+}
+
+/// Item 5: a reader that goes away ends every command quietly, as it ends `cat`: killed by
+/// SIGPIPE, no panic, nothing on stderr. The pipe is closed before the command writes.
+#[test]
+fn closed_stdout_ends_quietly() {
+    let plot = scratch("pipe").with_extension("png");
+    let plot_arg = plot.display().to_string();
+    let commands: [&[&str]; 4] = [
+        &["spec", "model-spec/paper.toml"],
+        &["analyze", "--plot", &plot_arg],
+        &["analyze", "--json"],
+        &["eval", "--state", "-"],
+    ];
+    for args in commands {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+            .args(args)
+            .current_dir(repository())
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("xtask runs");
+        drop(child.stdout.take());
+        if let Some(mut input) = child.stdin.take() {
+            let _ = input.write_all(b"[0,0,0, 0,-1,1, 0,-1,-1, 0,0,0, 0,0, 0,0]");
+        }
+        let out = child.wait_with_output().unwrap();
+        let err = stderr(&out);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(!err.contains("Broken pipe"), "{args:?}: {err}");
+        #[cfg(unix)]
+        {
+            use std::os::unix::process::ExitStatusExt;
+            assert_eq!(
+                out.status.signal(),
+                Some(13),
+                "{args:?}: {:?} {err}",
+                out.status
+            );
+        }
+    }
+    assert!(plot.is_file(), "the plot is written before the report");
+    let _ = std::fs::remove_file(&plot);
+}
+
+/// Item 7: `simulate` without `--k` runs the spec's k; the CSV columns carry the state names;
+/// the norm plot says "Fig. 2" for the paper's case only and names the spec.
+#[test]
+fn simulate_defaults_and_names() {
+    let run = |spec: &str, out: &Path| {
+        let out_arg = out.display().to_string();
+        let o = xtask(
+            &repository(),
+            &[
+                "simulate", "--spec", spec, "--engine", "interp", "--t-end", "0.5", "--out",
+                &out_arg,
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    let paper = scratch("sim-paper");
+    run("model-spec/paper.toml", &paper);
+    let csvs: Vec<String> = std::fs::read_dir(&paper)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".csv"))
+        .collect();
+    assert_eq!(csvs, ["paper-k5.csv"], "the paper spec's k is 5");
+    let csv = std::fs::read_to_string(paper.join("paper-k5.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("t,g11,g12,g13,g21,")
+            && header.contains(",w3,q_1_1_1,q_2_1_1,qdot_1_1_1,"),
+        "{header}"
+    );
+    let svg = std::fs::read_to_string(paper.join("norm.svg")).unwrap();
+    assert!(
+        svg.contains("Fig. 2") && svg.contains("paper"),
+        "paper title"
+    );
+
+    let three = scratch("sim-three");
+    run("model-spec/three-plates.toml", &three);
+    let svg = std::fs::read_to_string(three.join("norm.svg")).unwrap();
+    assert!(!svg.contains("Fig. 2"), "three_plates is not Fig. 2");
+    assert!(svg.contains("three_plates"), "the title names the spec");
+    for d in [paper, three] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// Item 8: one spelling of the formulation everywhere; an unknown name is refused by every
+/// command with exit status 2 and the valid names.
+#[test]
+fn unknown_formulations_are_refused_everywhere() {
+    let commands: [&[&str]; 5] = [
+        &["eval", "--formulation", "both", "--state", "-"],
+        &["simulate", "--formulation", "paper,both"],
+        &["analyze", "--formulation", "Paper"],
+        &["bench", "--formulation", "exact", "--modes", "1x1"],
+        &["gen", "--check", "--formulation", "paper"],
+    ];
+    for args in commands {
+        let out = xtask(&repository(), args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        if args[0] != "gen" {
+            assert!(
+                err.contains("possible values: paper, consistent"),
+                "{args:?}: {err}"
+            );
+        }
+    }
+}
