@@ -1,7 +1,7 @@
 //! The chain, spelled out: spec -> mechanics -> lowered programs -> module text and report.
 
 use crate::expr::Arena;
-use crate::lower::{ConstantTable, Lowerer, Operand, Program};
+use crate::lower::{ConstantTable, Operand, Program, constant_program};
 use crate::mechanics::{self, Mechanics};
 use crate::modal::{self, Form, Tables};
 use crate::params::Param;
@@ -129,14 +129,7 @@ fn lower_all(
     tables: Option<Tables>,
 ) -> Compiled {
     let mut constants = ConstantTable::default();
-    let runtime = |arena: &mut Arena, table: &mut ConstantTable, outputs: &[crate::expr::Id]| {
-        let mut l = Lowerer::runtime(arena, table);
-        l.count_uses(outputs);
-        for &o in outputs {
-            l.output(o);
-        }
-        l.finish()
-    };
+    let runtime = crate::lower::runtime_program;
     let rhs = runtime(&mut arena, &mut constants, &mechanics.rhs);
     let control = runtime(&mut arena, &mut constants, &mechanics.control);
     let closed_loop = runtime(&mut arena, &mut constants, &mechanics.closed_loop);
@@ -159,20 +152,13 @@ fn lower_all(
         Some(_) => (None, None),
     };
 
-    let mut l = Lowerer::constants(&mut arena);
-    for &(i, j) in &UPPER {
-        l.output(mechanics.paper_mass[i][j]);
-    }
-    for &(i, j) in &UPPER {
-        l.output(mechanics.schur_complement[i][j]);
-    }
-    let mass = l.finish();
-
-    let mut l = Lowerer::constants(&mut arena);
-    for &slot in &constants.slots {
-        l.output(slot);
-    }
-    let constant_program = l.finish();
+    let masses: Vec<crate::expr::Id> = UPPER
+        .iter()
+        .map(|&(i, j)| mechanics.paper_mass[i][j])
+        .chain(UPPER.iter().map(|&(i, j)| mechanics.schur_complement[i][j]))
+        .collect();
+    let mass = constant_program(&mut arena, &masses);
+    let constant_program = constant_program(&mut arena, &constants.slots);
 
     let mut params = BTreeSet::new();
     let mut inverse = BTreeSet::new();

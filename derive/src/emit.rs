@@ -635,7 +635,7 @@ fn baked_functions(c: &Compiled) -> TokenStream {
         return TokenStream::new();
     };
     let ctx = Context::Baked(values);
-    let special = |p: &Program| crate::lower::specialize(p, values);
+    let special = |p: &Program| crate::specialize::specialize(p, values);
     let rhs_body = statements_storing(&special(&c.rhs), ctx, "dx");
     let cl_body = statements_storing(&special(&c.closed_loop), ctx, "dx");
     let (ctl_body, ctl_out) = statements(&special(&c.control), "t", ctx);

@@ -10,7 +10,7 @@
 
 use crate::expr::diff::Differentiator;
 use crate::expr::{Arena, Id};
-use crate::lower::{ConstantTable, Lowerer, Program};
+use crate::lower::{ConstantTable, Program, runtime_program};
 use crate::mechanics::Mechanics;
 
 /// Jacobians are emitted for models with at most this many modal coordinates `N`.
@@ -97,15 +97,13 @@ pub fn derive(arena: &mut Arena, m: &Mechanics) -> Jacobians {
 
 /// Lowers one Jacobian with a runtime lowerer sharing the model's constant table.
 pub fn lower_one(arena: &mut Arena, table: &mut ConstantTable, j: &Jacobian) -> LoweredJacobian {
-    let mut l = Lowerer::runtime(arena, table);
-    for &(_, _, e) in &j.entries {
-        l.output(e);
-    }
+    let roots: Vec<_> = j.entries.iter().map(|e| e.2).collect();
+    let program = runtime_program(arena, table, &roots);
     LoweredJacobian {
         rows: j.rows,
         cols: j.cols,
         entries: j.entries.iter().map(|&(r, c, _)| (r, c)).collect(),
-        program: l.finish(),
+        program,
     }
 }
 

@@ -17,6 +17,7 @@ pub mod modal;
 pub mod params;
 pub mod poly;
 pub mod report;
+pub mod specialize;
 
 /// The emitted text of one model.
 pub struct ModelFiles {

@@ -1,5 +1,7 @@
 //! Lowering: from expression DAGs to straight-line code over named slots, with
-//! common-subexpression elimination (each interned node is computed once per program).
+//! common-subexpression elimination (each interned node is computed once per program), and
+//! the interpreter of that code. (The specialisation of a program to known constants, for
+//! `Baked`, is the next stage: `specialize.rs`.)
 //!
 //! In a state-dependent program, every maximal subexpression that does not depend on the state
 //! or the torque is *hoisted*: it becomes a slot of the model's constant table, evaluated once
@@ -112,49 +114,49 @@ impl ConstantTable {
 }
 
 /// Lowers expressions of one arena into one program.
-pub struct Lowerer<'a> {
+struct Lowerer<'a> {
     arena: &'a mut Arena,
     hoist: Option<&'a mut ConstantTable>,
     memo: HashMap<Id, Operand>,
     numeric: HashMap<Id, Option<f64>>,
-    /// Parents per node in the program's DAG (filled by `count_uses`; empty means unknown).
+    /// Parents per node in the program's DAG (filled by `count_uses`).
     uses: HashMap<Id, usize>,
     program: Program,
 }
 
+/// Lowers the state-dependent expressions `roots` into one program (its outputs, in order),
+/// hoisting their constant parts into `table`.
+pub fn runtime_program(arena: &mut Arena, table: &mut ConstantTable, roots: &[Id]) -> Program {
+    Lowerer::new(arena, Some(table), roots).finish()
+}
+
+/// Lowers expressions of the parameters only (the body of `Model::new`) into one program.
+pub fn constant_program(arena: &mut Arena, roots: &[Id]) -> Program {
+    Lowerer::new(arena, None, roots).finish()
+}
+
 impl<'a> Lowerer<'a> {
-    /// A lowerer for state-dependent code, hoisting constants into `table`.
-    pub fn runtime(arena: &'a mut Arena, table: &'a mut ConstantTable) -> Self {
-        Lowerer {
+    /// A lowerer of `roots`: the uses of every node are counted first (so that no caller can
+    /// lower without them and miss the distribution of factors), then each root becomes the
+    /// next output.
+    fn new(arena: &'a mut Arena, hoist: Option<&'a mut ConstantTable>, roots: &[Id]) -> Self {
+        let mut l = Lowerer {
             arena,
-            hoist: Some(table),
+            hoist,
             memo: HashMap::new(),
             numeric: HashMap::new(),
             uses: HashMap::new(),
             program: Program::default(),
+        };
+        l.count_uses(roots);
+        for &r in roots {
+            let op = l.lower(r);
+            l.program.outputs.push(op);
         }
+        l
     }
 
-    /// A lowerer for code that depends on the parameters only (the body of `Model::new`).
-    pub fn constants(arena: &'a mut Arena) -> Self {
-        Lowerer {
-            arena,
-            hoist: None,
-            memo: HashMap::new(),
-            numeric: HashMap::new(),
-            uses: HashMap::new(),
-            program: Program::default(),
-        }
-    }
-
-    /// Adds `id` as the next output.
-    pub fn output(&mut self, id: Id) {
-        let op = self.lower(id);
-        self.program.outputs.push(op);
-    }
-
-    /// The finished program.
-    pub fn finish(self) -> Program {
+    fn finish(self) -> Program {
         self.program
     }
 
@@ -196,7 +198,7 @@ impl<'a> Lowerer<'a> {
 
     /// Counts, for every node reachable from `roots`, how many distinct parents use it; a
     /// constant factor may then be distributed over a sum that has a single user.
-    pub fn count_uses(&mut self, roots: &[Id]) {
+    fn count_uses(&mut self, roots: &[Id]) {
         let mut seen = std::collections::HashSet::new();
         let mut stack: Vec<Id> = Vec::new();
         for &r in roots {
@@ -513,10 +515,7 @@ mod tests {
         let p = a.mul2(s, x);
         let r = a.mul2(s, y);
         let mut table = ConstantTable::default();
-        let mut l = Lowerer::runtime(&mut a, &mut table);
-        l.output(p);
-        l.output(r);
-        let prog = l.finish();
+        let prog = runtime_program(&mut a, &mut table, &[p, r]);
         // x + y once, then two products.
         assert_eq!(
             prog.op_count(),
@@ -545,9 +544,7 @@ mod tests {
         let t = a.mul(&[rho, l1, pi, x]);
         let t = a.scale(q(-3, 4), t);
         let mut table = ConstantTable::default();
-        let mut l = Lowerer::runtime(&mut a, &mut table);
-        l.output(t);
-        let prog = l.finish();
+        let prog = runtime_program(&mut a, &mut table, &[t]);
         assert_eq!(table.slots.len(), 1);
         // The sign of -3/4 is carried by the constant slot: no negation at run time.
         assert_eq!(
@@ -562,169 +559,16 @@ mod tests {
     }
 
     #[test]
-    fn specialisation_drops_exact_operations() {
-        // dx = c0 * x + c1 * y + c2 * x with c0 = 0, c1 = -1, c2 = 2: becomes 2 x - y.
-        let program = Program {
-            instrs: vec![
-                Instr::Mul(Operand::Constant(0), Operand::State(0)),
-                Instr::Mul(Operand::Constant(1), Operand::State(1)),
-                Instr::Mul(Operand::Constant(2), Operand::State(0)),
-                Instr::Add(Operand::Temp(0), Operand::Temp(1)),
-                Instr::Add(Operand::Temp(3), Operand::Temp(2)),
-            ],
-            outputs: vec![Operand::Temp(4)],
-        };
-        let s = specialize(&program, &[0.0, -1.0, 2.0]);
-        assert_eq!(
-            s.op_count(),
-            OpCount {
-                add: 1,
-                mul: 1,
-                div: 0,
-                neg: 0
-            }
-        );
-        let input = |op| match op {
-            Operand::State(0) => 3.0,
-            Operand::State(1) => 5.0,
-            _ => f64::NAN,
-        };
-        assert_eq!(interpret(&s, input), vec![1.0]);
-    }
-
-    #[test]
     fn negative_terms_become_subtractions() {
         let mut a = Arena::new();
         let x = a.symbol("x", SymbolKind::State(0));
         let y = a.symbol("y", SymbolKind::State(1));
         let d = a.sub(x, y);
         let mut table = ConstantTable::default();
-        let mut l = Lowerer::runtime(&mut a, &mut table);
-        l.output(d);
-        let prog = l.finish();
+        let prog = runtime_program(&mut a, &mut table, &[d]);
         assert_eq!(
             prog.instrs,
             vec![Instr::Sub(Operand::State(0), Operand::State(1))]
         );
     }
-}
-
-/// A value while specialising: exactly zero, or an operand with a pending sign.
-#[derive(Clone, Copy)]
-enum Known {
-    Zero,
-    Signed(bool, Operand),
-}
-
-/// The program being built by [`specialize`], with its instructions deduplicated: equal
-/// constants (e.g. of two identical plates) make instructions equal, computed once. `{:?}` of
-/// an instruction is a faithful key, since it prints floats so that they round-trip.
-#[derive(Default)]
-struct Specialized {
-    program: Program,
-    seen: HashMap<String, Operand>,
-}
-
-impl Specialized {
-    fn emit(&mut self, instr: Instr) -> Operand {
-        let key = format!("{instr:?}");
-        if let Some(&op) = self.seen.get(&key) {
-            return op;
-        }
-        self.program.instrs.push(instr);
-        let op = Operand::Temp(self.program.instrs.len() as u32 - 1);
-        self.seen.insert(key, op);
-        op
-    }
-
-    fn sum(&mut self, a: Known, b: Known) -> Known {
-        match (a, b) {
-            (Known::Zero, x) | (x, Known::Zero) => x,
-            (Known::Signed(na, a), Known::Signed(nb, b)) => match (na, nb) {
-                (false, false) => Known::Signed(false, self.emit(Instr::Add(a, b))),
-                (false, true) => Known::Signed(false, self.emit(Instr::Sub(a, b))),
-                (true, false) => Known::Signed(false, self.emit(Instr::Sub(b, a))),
-                (true, true) => Known::Signed(true, self.emit(Instr::Add(a, b))),
-            },
-        }
-    }
-}
-
-fn negate(k: Known) -> Known {
-    match k {
-        Known::Zero => Known::Zero,
-        Known::Signed(n, x) => Known::Signed(!n, x),
-    }
-}
-
-/// Specialises a state-dependent program to known constant values (the spec's defaults):
-/// constant slots become literals, products with an exact 0 vanish, factors of ±1 and
-/// additions of 0 disappear, signs fold into subtractions, and equal instructions are
-/// computed once. Negation and ±1 are exact, so the result equals the original for finite
-/// inputs, bit for bit (up to the sign of a zero result); a product `0 * x` with a non-finite
-/// `x` is where the two may differ.
-pub fn specialize(program: &Program, constants: &[f64]) -> Program {
-    let mut out = Specialized::default();
-    let mut temps: Vec<Known> = Vec::with_capacity(program.instrs.len());
-    let known = |temps: &Vec<Known>, op: Operand| -> Known {
-        let literal = |v: f64| {
-            if v == 0.0 {
-                Known::Zero
-            } else {
-                Known::Signed(v < 0.0, Operand::Literal(v.abs()))
-            }
-        };
-        match op {
-            Operand::Temp(t) => temps[t as usize],
-            Operand::Constant(i) => literal(constants[i]),
-            Operand::Literal(v) => literal(v),
-            other => Known::Signed(false, other),
-        }
-    };
-    for instr in &program.instrs {
-        let value = match *instr {
-            Instr::Add(a, b) => {
-                let (a, b) = (known(&temps, a), known(&temps, b));
-                out.sum(a, b)
-            }
-            Instr::Sub(a, b) => {
-                let (a, b) = (known(&temps, a), negate(known(&temps, b)));
-                out.sum(a, b)
-            }
-            Instr::Neg(a) => negate(known(&temps, a)),
-            Instr::Mul(a, b) => match (known(&temps, a), known(&temps, b)) {
-                (Known::Zero, _) | (_, Known::Zero) => Known::Zero,
-                (Known::Signed(na, Operand::Literal(one)), Known::Signed(nb, x))
-                | (Known::Signed(nb, x), Known::Signed(na, Operand::Literal(one)))
-                    if one == 1.0 =>
-                {
-                    Known::Signed(na != nb, x)
-                }
-                (Known::Signed(na, a), Known::Signed(nb, b)) => {
-                    Known::Signed(na != nb, out.emit(Instr::Mul(a, b)))
-                }
-            },
-            Instr::Div(a, b) => match (known(&temps, a), known(&temps, b)) {
-                (Known::Zero, _) => Known::Zero,
-                (Known::Signed(na, a), Known::Signed(nb, b)) => {
-                    Known::Signed(na != nb, out.emit(Instr::Div(a, b)))
-                }
-                // A division by an exact zero is kept as it is (it cannot occur in a model
-                // whose A is positive definite).
-                (Known::Signed(na, a), Known::Zero) => {
-                    Known::Signed(na, out.emit(Instr::Div(a, Operand::Literal(0.0))))
-                }
-            },
-        };
-        temps.push(value);
-    }
-    for &op in &program.outputs {
-        let result = match known(&temps, op) {
-            Known::Zero => Operand::Literal(0.0),
-            Known::Signed(false, x) => x,
-            Known::Signed(true, x) => out.emit(Instr::Neg(x)),
-        };
-        out.program.outputs.push(result);
-    }
-    out.program
 }

@@ -25,7 +25,7 @@
 
 use crate::expr::{Arena, Id, SymbolKind};
 use crate::integrals::{self, SymbolicMode};
-use crate::lower::{Lowerer, Program};
+use crate::lower::{Program, constant_program, runtime_program};
 use crate::mechanics::{ModalTerms, PlateSymbols, Vec3};
 use crate::poly::PlatePoly;
 use model_spec::Spec;
@@ -313,19 +313,15 @@ pub fn core_jacobians(
     let mut one = |arena: &mut Arena, outputs: &[Id], columns: Vec<(CoreColumn, Id)>| {
         let vars: Vec<Id> = columns.iter().map(|c| c.1).collect();
         let j = crate::jacobian::jacobian(arena, outputs, &vars);
-        let mut l = Lowerer::runtime(arena, table);
         let roots: Vec<Id> = j.entries.iter().map(|e| e.2).collect();
-        l.count_uses(&roots);
-        for &r in &roots {
-            l.output(r);
-        }
+        let program = runtime_program(arena, table, &roots);
         CoreJacobian {
             entries: j
                 .entries
                 .iter()
                 .map(|&(r, c, _)| (r, columns[c].0))
                 .collect(),
-            program: l.finish(),
+            program,
         }
     };
     let state_and_sums: Vec<(CoreColumn, Id)> = (0..12)
@@ -445,23 +441,20 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
             }
         }
         let cf = closed_forms(arena, sym, &arm);
-        let fill_modes = {
-            let mut l = Lowerer::constants(arena);
-            l.output(cf.frequency_squared);
-            l.output(cf.modal_mass);
-            l.finish()
-        };
+        let fill_modes = constant_program(arena, &[cf.frequency_squared, cf.modal_mass]);
         let fill_coupled = {
             let zero = arena.int(0);
             let beta = [0, 1].map(|c| if components[c] { cf.coupling[c] } else { zero });
             let elastic = beta.map(|b| arena.mul2(cf.frequency_squared, b));
             let inv_mu = arena.pow(cf.modal_mass, -1);
             let inertial = beta.map(|b| arena.mul2(b, inv_mu));
-            let mut l = Lowerer::constants(arena);
-            for id in beta.iter().chain(&elastic).chain(&inertial) {
-                l.output(*id);
-            }
-            l.finish()
+            let roots: Vec<Id> = beta
+                .iter()
+                .chain(&elastic)
+                .chain(&inertial)
+                .copied()
+                .collect();
+            constant_program(arena, &roots)
         };
         out.push(PlateTables {
             plate: p,
