@@ -368,7 +368,7 @@ pub fn equations(
     structural_zeros: &mut Vec<Param>,
 ) -> Equations {
     let torque = [0, 1, 2].map(|i| arena.symbol(&format!("f{}", i + 1), SymbolKind::Torque(i)));
-    let w: Vec3 = [state[9], state[10], state[11]];
+    let w: Vec3 = rate_of(state);
 
     // K = (I + J) w + sum_k b_k qdot_k
     let iw = mat_vec(arena, total_inertia, &w);
@@ -457,7 +457,7 @@ fn lyapunov(
     modal: &mut dyn ModalTerms,
 ) -> Id {
     let g = |i: usize, j: usize| state[3 * (i - 1) + (j - 1)];
-    let w: Vec3 = [state[9], state[10], state[11]];
+    let w: Vec3 = rate_of(state);
     let mut v_terms = Vec::new();
     let half = arena.rational(1, 2);
     for i in 0..3 {
@@ -586,11 +586,11 @@ pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
     let inverse_mass = inverse_mass_symbols(arena, &paper_mass, &schur_complement);
 
     let state = state_symbols(arena, spec);
-    let n_modes = modes.len();
+    let layout = spec.layout();
     let mut explicit = ExplicitModes {
         modes: &modes,
-        q: state[12..12 + n_modes].to_vec(),
-        qdot: state[12 + n_modes..].to_vec(),
+        q: state[layout.deflection_range()].to_vec(),
+        qdot: state[layout.deflection_rate_range()].to_vec(),
     };
     let eq = equations(
         arena,
@@ -661,4 +661,10 @@ fn cofactor(arena: &mut Arena, m: &Mat3, i: usize, j: usize) -> Id {
     } else {
         minor
     }
+}
+
+/// The rate `w` of a state vector of symbols, through the layout.
+fn rate_of(state: &[Id]) -> Vec3 {
+    let r = model_spec::StateLayout::with_modal(0).rate_range();
+    [state[r.start], state[r.start + 1], state[r.start + 2]]
 }

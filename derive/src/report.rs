@@ -207,13 +207,14 @@ fn number(v: f64) -> String {
 fn layout(c: &Compiled) -> (Vec<LayoutRow>, Vec<PlateRow>) {
     let spec = &c.spec;
     let l = spec.layout();
+    let range = |r: std::ops::Range<usize>| format!("{}..{}", r.start, r.end);
     let mut rows = vec![
         LayoutRow {
-            range: "0..9".into(),
+            range: range(l.attitude_range()),
             what: "g~11, g~12, g~13, g~21, ..., g~33 (G = g~ + Id, rows g_i)".into(),
         },
         LayoutRow {
-            range: "9..12".into(),
+            range: range(l.rate_range()),
             what: "w1, w2, w3 (angular velocity, body frame)".into(),
         },
     ];
@@ -260,21 +261,29 @@ fn base_context(c: &Compiled, command: &str) -> Context {
     ctx
 }
 
-fn render(template: &str, ctx: &Context) -> Result<String, String> {
+fn render(name: &str, template: &str, ctx: &Context) -> Result<String, crate::Error> {
+    let fail = |what: &str, e: &dyn std::fmt::Display| {
+        crate::Error::new(
+            crate::Stage::Report,
+            format!("template {name}"),
+            format!("{what}: {e}"),
+        )
+    };
     let mut tera = Tera::new();
-    tera.add_raw_template("t", template)
-        .map_err(|e| format!("report template: {e}"))?;
-    tera.render("t", ctx)
-        .map_err(|e| format!("report rendering: {e}"))
+    tera.add_raw_template(name, template)
+        .map_err(|e| fail("it does not compile", &e))?;
+    tera.render(name, ctx)
+        .map_err(|e| fail("it does not render", &e))
 }
 
 /// The `//!` documentation of an emitted module.
-pub fn module_doc(c: &Compiled, command: &str) -> Result<String, String> {
-    render(MODULE_DOC, &base_context(c, command))
+pub fn module_doc(c: &Compiled, command: &str) -> Result<String, crate::Error> {
+    render("module doc", MODULE_DOC, &base_context(c, command))
 }
 
-/// The markdown report of a model.
-pub fn report(c: &Compiled, command: &str) -> Result<String, String> {
+/// The markdown report of a model. Long because it fills every table of the template (layout,
+/// plates, closed forms, costs) in the template's order; each block is a few lines.
+pub fn report(c: &Compiled, command: &str) -> Result<String, crate::Error> {
     let spec = &c.spec;
     let arena = &c.arena;
     let grams = crate::compile::plate_grams(c);
@@ -397,5 +406,5 @@ pub fn report(c: &Compiled, command: &str) -> Result<String, String> {
     ctx.insert("table_flops", &c.closed_loop_flops());
     ctx.insert("straight_limit", &crate::modal::STRAIGHT_LINE_LIMIT);
     ctx.insert("ops", &ops);
-    render(REPORT, &ctx)
+    render("report", REPORT, &ctx)
 }

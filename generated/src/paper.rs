@@ -61,6 +61,7 @@ impl core::fmt::Display for UnknownFormulation {
         f.write_str("unknown formulation (expected `paper` or `consistent`)")
     }
 }
+impl core::error::Error for UnknownFormulation {}
 impl core::str::FromStr for Formulation {
     type Err = UnknownFormulation;
     /// Parses the spelling of [`Formulation::as_str`]; anything else is refused.
@@ -127,6 +128,8 @@ impl core::fmt::Display for Error {
         }
     }
 }
+/// So that `?` turns it into `Box<dyn Error>` in the caller's code.
+impl core::error::Error for Error {}
 /// Parameters of one plate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlateParams {
@@ -2014,7 +2017,8 @@ impl Model {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Baked;
 impl Baked {
-    /// Open-loop right-hand side under the torque `f`, written into `dx`.
+    ///Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`.
+    ///Cost per call: 31 additions, 43 multiplications, 0 divisions, 0 negations.
     pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
         dx[12] = x[14];
         dx[13] = x[15];
@@ -2107,7 +2111,8 @@ impl Baked {
         let t73 = t70 - t72;
         dx[15] = t73;
     }
-    /// The feedback `G(X)`.
+    ///The feedback `G(X) = -k w + w x K + tau`.
+    ///Cost per call: 18 additions, 19 multiplications, 0 divisions, 0 negations.
     pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
         let t0 = x[10] * x[11];
         let t1 = 19.666666666666664 * t0;
@@ -2148,7 +2153,8 @@ impl Baked {
         let t36 = t33 + t35;
         [t14, t29, t36]
     }
-    /// Closed-loop right-hand side, written into `dx`.
+    ///Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`.
+    ///Cost per call: 25 additions, 31 multiplications, 0 divisions, 0 negations.
     pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
         dx[12] = x[14];
         dx[13] = x[15];
@@ -2223,7 +2229,8 @@ impl Baked {
         let t55 = t52 - t54;
         dx[15] = t55;
     }
-    /// The Lyapunov functional `V(X)`.
+    ///The Lyapunov functional `V(X)`.
+    ///Cost per call: 21 additions, 44 multiplications, 0 divisions, 0 negations.
     pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
         let t0 = 18.333333333333332 * x[9];
         let t1 = 4.0 * x[10];

@@ -61,6 +61,7 @@ impl core::fmt::Display for UnknownFormulation {
         f.write_str("unknown formulation (expected `paper` or `consistent`)")
     }
 }
+impl core::error::Error for UnknownFormulation {}
 impl core::str::FromStr for Formulation {
     type Err = UnknownFormulation;
     /// Parses the spelling of [`Formulation::as_str`]; anything else is refused.
@@ -127,6 +128,8 @@ impl core::fmt::Display for Error {
         }
     }
 }
+/// So that `?` turns it into `Box<dyn Error>` in the caller's code.
+impl core::error::Error for Error {}
 /// Parameters of one plate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlateParams {
@@ -10246,7 +10249,8 @@ impl Model {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Baked;
 impl Baked {
-    /// Open-loop right-hand side under the torque `f`, written into `dx`.
+    ///Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`.
+    ///Cost per call: 87 additions, 107 multiplications, 0 divisions, 6 negations.
     pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
         dx[12] = x[30];
         dx[13] = x[31];
@@ -10497,7 +10501,8 @@ impl Baked {
         let t199 = -t187;
         dx[44] = t199;
     }
-    /// The feedback `G(X)`.
+    ///The feedback `G(X) = -k w + w x K + tau`.
+    ///Cost per call: 38 additions, 39 multiplications, 0 divisions, 0 negations.
     pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
         let t0 = x[10] * x[11];
         let t1 = 19.666666666666664 * t0;
@@ -10578,7 +10583,8 @@ impl Baked {
         let t76 = t73 + t75;
         [t34, t69, t76]
     }
-    /// Closed-loop right-hand side, written into `dx`.
+    ///Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`.
+    ///Cost per call: 61 additions, 75 multiplications, 0 divisions, 6 negations.
     pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
         dx[12] = x[30];
         dx[13] = x[31];
@@ -10771,7 +10777,8 @@ impl Baked {
         let t141 = -t129;
         dx[44] = t141;
     }
-    /// The Lyapunov functional `V(X)`.
+    ///The Lyapunov functional `V(X)`.
+    ///Cost per call: 73 additions, 148 multiplications, 0 divisions, 0 negations.
     pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
         let t0 = 18.333333333333332 * x[9];
         let t1 = 4.0 * x[10];

@@ -64,6 +64,7 @@ impl core::fmt::Display for UnknownFormulation {
         f.write_str("unknown formulation (expected `paper` or `consistent`)")
     }
 }
+impl core::error::Error for UnknownFormulation {}
 impl core::str::FromStr for Formulation {
     type Err = UnknownFormulation;
     /// Parses the spelling of [`Formulation::as_str`]; anything else is refused.
@@ -130,6 +131,8 @@ impl core::fmt::Display for Error {
         }
     }
 }
+/// So that `?` turns it into `Box<dyn Error>` in the caller's code.
+impl core::error::Error for Error {}
 /// Parameters of one plate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlateParams {
@@ -7426,7 +7429,8 @@ impl Model {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Baked;
 impl Baked {
-    /// Open-loop right-hand side under the torque `f`, written into `dx`.
+    ///Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`.
+    ///Cost per call: 86 additions, 105 multiplications, 0 divisions, 1 negations.
     pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
         dx[12] = x[20];
         dx[13] = x[21];
@@ -7649,7 +7653,8 @@ impl Baked {
         let t191 = -t183;
         dx[26] = t191;
     }
-    /// The feedback `G(X)`.
+    ///The feedback `G(X) = -k w + w x K + tau`.
+    ///Cost per call: 37 additions, 37 multiplications, 0 divisions, 0 negations.
     pub fn control(&self, x: &[f64; DIM]) -> [f64; 3] {
         let t0 = 0.6748323839999999 * x[9];
         let t1 = 0.3000115200000001 * x[10];
@@ -7727,7 +7732,8 @@ impl Baked {
         let t73 = t70 + t72;
         [t40, t66, t73]
     }
-    /// Closed-loop right-hand side, written into `dx`.
+    ///Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`.
+    ///Cost per call: 61 additions, 74 multiplications, 0 divisions, 1 negations.
     pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
         dx[12] = x[20];
         dx[13] = x[21];
@@ -7894,7 +7900,8 @@ impl Baked {
         let t135 = -t127;
         dx[26] = t135;
     }
-    /// The Lyapunov functional `V(X)`.
+    ///The Lyapunov functional `V(X)`.
+    ///Cost per call: 52 additions, 103 multiplications, 0 divisions, 0 negations.
     pub fn lyapunov(&self, x: &[f64; DIM]) -> f64 {
         let t0 = 24.014817621333332 * x[9];
         let t1 = 4.55259136 * x[10];

@@ -63,6 +63,7 @@ impl core::fmt::Display for UnknownFormulation {
         f.write_str("unknown formulation (expected `paper` or `consistent`)")
     }
 }
+impl core::error::Error for UnknownFormulation {}
 impl core::str::FromStr for Formulation {
     type Err = UnknownFormulation;
     /// Parses the spelling of [`Formulation::as_str`]; anything else is refused.
@@ -129,6 +130,8 @@ impl core::fmt::Display for Error {
         }
     }
 }
+/// So that `?` turns it into `Box<dyn Error>` in the caller's code.
+impl core::error::Error for Error {}
 /// Parameters of one plate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlateParams {

@@ -222,6 +222,41 @@ pub struct StateLayout {
     pub deflection_rate: usize,
 }
 
+impl StateLayout {
+    /// The layout of a state with `modal` modal coordinates (the same for every spec with
+    /// that many).
+    pub const fn with_modal(modal: usize) -> StateLayout {
+        StateLayout {
+            dim: 12 + 2 * modal,
+            modal,
+            attitude: 0,
+            rate: 9,
+            deflection: 12,
+            deflection_rate: 12 + modal,
+        }
+    }
+
+    /// Where `g~11 .. g~33` are: `0..9`.
+    pub fn attitude_range(&self) -> std::ops::Range<usize> {
+        self.attitude..self.rate
+    }
+
+    /// Where `w1, w2, w3` are: `9..12`.
+    pub fn rate_range(&self) -> std::ops::Range<usize> {
+        self.rate..self.deflection
+    }
+
+    /// Where `q_1 .. q_N` are: `12..12 + N`.
+    pub fn deflection_range(&self) -> std::ops::Range<usize> {
+        self.deflection..self.deflection_rate
+    }
+
+    /// Where `qdot_1 .. qdot_N` are: `12 + N..12 + 2N`.
+    pub fn deflection_rate_range(&self) -> std::ops::Range<usize> {
+        self.deflection_rate..self.dim
+    }
+}
+
 impl Spec {
     /// Number of modal coordinates `N` over all plates.
     pub fn modal_count(&self) -> usize {
@@ -230,20 +265,12 @@ impl Spec {
 
     /// The state dimension `12 + 2 N`.
     pub fn dim(&self) -> usize {
-        12 + 2 * self.modal_count()
+        self.layout().dim
     }
 
     /// The index layout of the state vector.
     pub fn layout(&self) -> StateLayout {
-        let n = self.modal_count();
-        StateLayout {
-            dim: 12 + 2 * n,
-            modal: n,
-            attitude: 0,
-            rate: 9,
-            deflection: 12,
-            deflection_rate: 12 + n,
-        }
+        StateLayout::with_modal(self.modal_count())
     }
 
     /// The same spec with every plate's mode grid replaced by `modes`; the name then carries

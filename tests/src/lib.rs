@@ -15,67 +15,10 @@ macro_rules! to_generated {
 
 pub mod fuzzing;
 pub mod random {
-    //! A fixed-seed xorshift64* generator and the random rotations, states and torques drawn
-    //! from it (deterministic: a failure reproduces; no dependency).
+    //! The random states and torques of the tests, drawn from the shared fixed-seed generator
+    //! and rotations of the `seeded` crate (deterministic: a failure reproduces).
 
-    /// xorshift64* with a fixed seed.
-    pub struct Rng(u64);
-
-    impl Rng {
-        /// A generator seeded with `seed` (0, a fixed point of xorshift, is replaced by 1).
-        pub fn new(seed: u64) -> Rng {
-            Rng(seed.max(1))
-        }
-        pub fn next_u64(&mut self) -> u64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-        }
-        /// Uniform in [0, 1).
-        pub fn unit(&mut self) -> f64 {
-            (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-        }
-        /// Uniform in [lo, hi).
-        pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-            lo + (hi - lo) * self.unit()
-        }
-        /// +1 or -1 with equal probability.
-        pub fn sign(&mut self) -> f64 {
-            if self.next_u64() & 1 == 0 { 1.0 } else { -1.0 }
-        }
-        /// Standard normal (Box–Muller).
-        pub fn normal(&mut self) -> f64 {
-            let u = 1.0 - self.unit();
-            let v = self.unit();
-            (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-        }
-    }
-
-    /// A uniformly random rotation matrix (row-major) from a normalised Gaussian quaternion.
-    pub fn rotation(rng: &mut Rng) -> [[f64; 3]; 3] {
-        let mut q = [rng.normal(), rng.normal(), rng.normal(), rng.normal()];
-        let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-        q.iter_mut().for_each(|v| *v /= n);
-        let [w, x, y, z] = q;
-        [
-            [
-                1.0 - 2.0 * (y * y + z * z),
-                2.0 * (x * y - w * z),
-                2.0 * (x * z + w * y),
-            ],
-            [
-                2.0 * (x * y + w * z),
-                1.0 - 2.0 * (x * x + z * z),
-                2.0 * (y * z - w * x),
-            ],
-            [
-                2.0 * (x * z - w * y),
-                2.0 * (y * z + w * x),
-                1.0 - 2.0 * (x * x + y * y),
-            ],
-        ]
-    }
+    pub use seeded::{Rng, rotation};
 
     /// How the attitude part `g~ = G - Id` (row-major, `X[0..9]`) of a state is drawn.
     #[derive(Clone, Copy, Debug)]

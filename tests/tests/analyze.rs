@@ -214,8 +214,7 @@ fn negative_gain_is_bad_input() {
 #[test]
 fn cli_plot_and_json() {
     let args = |plot: Option<std::path::PathBuf>| analyze::Args {
-        spec: None,
-        modes: None,
+        model: xtask::options::ModelOptions::default(),
         formulation: Some(Formulation::Consistent),
         k: Some(1.0),
         json: true,

@@ -445,6 +445,20 @@ fn model_new_states_the_real_constraint() {
             assert!(m::Model::new(&params).is_ok(), "{parameter} = {v} refused");
         }
     }
+    // The error is a `core::error::Error`, so `?` works in a caller returning `Box<dyn Error>`.
+    fn build(k: f64) -> Result<m::Model, Box<dyn std::error::Error>> {
+        let params = m::Params {
+            k,
+            ..m::Params::default()
+        };
+        Ok(m::Model::new(&params)?)
+    }
+    assert!(build(1.0).is_ok());
+    let err = build(-1.0).unwrap_err();
+    assert!(
+        err.to_string().contains("gain k must be finite and >= 0"),
+        "{err}"
+    );
 }
 
 /// The emitted `Formulation` reads the spelling of the spec's type and refuses anything

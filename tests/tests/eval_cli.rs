@@ -196,16 +196,6 @@ fn bad_options_exit_2_with_messages() {
         (
             Args {
                 model: ModelOptions {
-                    modes: Some("0x3".into()),
-                    ..base.model.clone()
-                },
-                ..base.clone()
-            },
-            "mode counts must be between 1",
-        ),
-        (
-            Args {
-                model: ModelOptions {
                     spec: Some(PathBuf::from("/nonexistent/spec.toml")),
                     ..base.model.clone()
                 },
@@ -230,7 +220,7 @@ fn modes_change_the_dimension() {
     let base = args(EngineKind::Interp);
     let a = Args {
         model: ModelOptions {
-            modes: Some("3x3".into()),
+            modes: Some([3, 3]),
             ..base.model.clone()
         },
         ..base

@@ -227,58 +227,16 @@ fn main() {{
     )
 }
 
-/// A deterministic pseudo-random generator (SplitMix64): the same state on every run.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [-1, 1).
-    fn signed(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
-
 /// A realistic state of dimension `12 + 2 n`: `g~ = R - Id` for a rotation `R` (from a
 /// random unit quaternion), `|w| = 1`, deflections of order 1e-2 and their rates of order
-/// 1e-1, so no term is zero and none dominates artificially.
+/// 1e-1, so no term is zero and none dominates artificially. The same on every run.
 pub fn bench_state(n: usize) -> Vec<f64> {
-    let mut rng = SplitMix(0x5eed_0f91_a7e5);
-    let mut quat = [0.0f64; 4];
-    for v in &mut quat {
-        *v = rng.signed();
-    }
-    let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let [a, b, c, d] = quat.map(|v| v / norm);
-    let rotation = [
-        [
-            a * a + b * b - c * c - d * d,
-            2.0 * (b * c - a * d),
-            2.0 * (b * d + a * c),
-        ],
-        [
-            2.0 * (b * c + a * d),
-            a * a - b * b + c * c - d * d,
-            2.0 * (c * d - a * b),
-        ],
-        [
-            2.0 * (b * d - a * c),
-            2.0 * (c * d + a * b),
-            a * a - b * b - c * c + d * d,
-        ],
-    ];
-    let mut x = Vec::with_capacity(12 + 2 * n);
-    for (i, row) in rotation.iter().enumerate() {
-        for (j, &r) in row.iter().enumerate() {
-            x.push(r - if i == j { 1.0 } else { 0.0 });
-        }
-    }
+    let mut rng = seeded::Rng::spread(0x5eed_0f91_a7e5);
+    let quaternion = [rng.signed(), rng.signed(), rng.signed(), rng.signed()];
+    let mut x = Vec::with_capacity(model_spec::StateLayout::with_modal(n).dim);
+    x.extend(seeded::attitude_of(seeded::rotation_of_quaternion(
+        quaternion,
+    )));
     let w = [rng.signed(), rng.signed(), rng.signed()];
     let w_norm = w.iter().map(|v| v * v).sum::<f64>().sqrt();
     x.extend(w.map(|v| v / w_norm));
@@ -481,11 +439,7 @@ fn time_evaluator(
 
 /// Runs the task.
 pub fn run(args: &Args) -> Result<(), Failure> {
-    let path = args
-        .spec
-        .clone()
-        .unwrap_or_else(|| workspace::root().join("model-spec/paper.toml"));
-    let base = load_spec(&path)?;
+    let base = load_spec(&crate::options::spec_path(args.spec.as_deref()))?;
     let formulation = args.formulation.unwrap_or(base.formulation);
     if args.modes.is_empty() {
         return Err(Failure::input("--modes needs at least one grid"));
@@ -695,7 +649,8 @@ mod tests {
                 assert!((dot - expected).abs() < 1e-14);
             }
         }
-        let w = (x[9] * x[9] + x[10] * x[10] + x[11] * x[11]).sqrt();
+        let rate = &x[model_spec::StateLayout::with_modal(3).rate_range()];
+        let w = rate.iter().map(|v| v * v).sum::<f64>().sqrt();
         assert!((w - 1.0).abs() < 1e-14);
     }
 

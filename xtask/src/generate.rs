@@ -67,7 +67,6 @@ struct Manifest {
 }
 
 const MANIFEST: &str = "generated/models.toml";
-const DEFAULT_SPEC: &str = "model-spec/paper.toml";
 
 impl Entry {
     /// The command that regenerates this model, as written in its headers.
@@ -110,12 +109,12 @@ fn default_entries() -> Vec<Entry> {
     vec![
         Entry {
             name: "paper".into(),
-            spec: DEFAULT_SPEC.into(),
+            spec: workspace::DEFAULT_SPEC.into(),
             modes: None,
         },
         Entry {
             name: "paper_3x3".into(),
-            spec: DEFAULT_SPEC.into(),
+            spec: workspace::DEFAULT_SPEC.into(),
             modes: Some("3x3".into()),
         },
         Entry {
@@ -190,7 +189,7 @@ fn lock(root: &Path) -> Result<std::fs::File, Failure> {
 fn entry_for(root: &Path, spec: Option<&Path>, modes: Option<[u32; 2]>) -> Result<Entry, Failure> {
     let spec_path = spec
         .map(Path::to_path_buf)
-        .unwrap_or_else(|| root.join(DEFAULT_SPEC));
+        .unwrap_or_else(|| root.join(workspace::DEFAULT_SPEC));
     let relative = workspace::relative(root, &spec_path);
     let loaded = crate::spec::load_spec(&root.join(&relative))?;
     let name = match modes {
@@ -306,7 +305,7 @@ fn rebinding(root: &Path, registered: &Entry, new: &Entry) -> Failure {
         None => format!("`{}`", e.spec),
     };
     Failure::input(format!(
-        "{spec}:{line}: error: name: the model name `{name}` is already registered in \
+        "{spec}:{line}:1: error: name: the model name `{name}` is already registered in \
          {MANIFEST} for {old}; generating {new} under the same name would overwrite \
          generated/src/{name}.rs.\n  help: give this spec a `name` of its own, or pass \
          --replace to rebind `{name}` to {new} on purpose",
@@ -356,7 +355,8 @@ fn remove(root: &Path, mut entries: Vec<Entry>, name: &str) -> Result<(), Failur
 
 fn shared_files(root: &Path, entries: &[Entry]) -> Result<Vec<(PathBuf, String)>, Failure> {
     let names: Vec<String> = entries.iter().map(|e| e.name.clone()).collect();
-    let lib = derive::crate_root(&names, "cargo xtask gen").map_err(Failure::other)?;
+    let lib =
+        derive::crate_root(&names, "cargo xtask gen").map_err(|e| Failure::other(e.to_string()))?;
     Ok(vec![
         (root.join("generated/src/lib.rs"), lib),
         (root.join(MANIFEST), manifest_text(entries)?),

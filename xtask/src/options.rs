@@ -17,29 +17,21 @@ pub struct ModelOptions {
     #[arg(long)]
     pub spec: Option<PathBuf>,
     /// Replace every plate's mode grid, e.g. `3x3`.
-    #[arg(long, value_name = "MxN")]
-    pub modes: Option<String>,
+    #[arg(long, value_name = "MxN", value_parser = model_spec::parse_modes)]
+    pub modes: Option<[u32; 2]>,
 }
 
 impl ModelOptions {
     /// The spec of `--spec` (default: the paper's) with `--modes` applied.
     pub fn load(&self) -> Result<Spec, Failure> {
-        let path = spec_path(self.spec.as_deref());
-        let spec = load_spec(&path)?;
-        match self.modes.as_deref() {
-            None => Ok(spec),
-            Some(text) => {
-                let modes = model_spec::parse_modes(text).map_err(Failure::input)?;
-                Ok(spec.with_modes(modes))
-            }
-        }
+        load_with_modes(self.spec.as_deref(), self.modes)
     }
 }
 
 /// `spec`, or `model-spec/paper.toml` in the workspace when it is not given.
 pub fn spec_path(spec: Option<&Path>) -> PathBuf {
     spec.map(Path::to_path_buf)
-        .unwrap_or_else(|| workspace::root().join("model-spec/paper.toml"))
+        .unwrap_or_else(|| workspace::root().join(workspace::DEFAULT_SPEC))
 }
 
 /// The spec at [`spec_path`]`(spec)` with every plate's mode grid replaced by `modes`, if given.

@@ -421,7 +421,7 @@ fn figure(
 /// its one mode per plate), whose norm plot is the paper's Fig. 2.
 pub fn is_paper_case(spec: &Spec) -> bool {
     let root = workspace::root();
-    model_spec::load(&root.join("model-spec/paper.toml")).is_ok_and(|(paper, _)| paper == *spec)
+    model_spec::load(&root.join(workspace::DEFAULT_SPEC)).is_ok_and(|(paper, _)| paper == *spec)
 }
 
 /// Writes the CSVs and the two figures (SVG and PNG) into `dir`; returns the paths.

@@ -80,7 +80,8 @@ fn name_range(names: &[String], range: std::ops::Range<usize>) -> String {
     }
 }
 
-/// The human-readable summary printed by `cargo xtask spec`.
+/// The human-readable summary printed by `cargo xtask spec`. Long because it writes the
+/// summary top to bottom (model, body, control, each plate, the state layout) as it reads.
 pub fn summary(spec: &Spec, file: &str) -> String {
     let mut out = String::new();
     let layout = spec.layout();

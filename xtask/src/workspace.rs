@@ -9,6 +9,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+/// The spec every command uses when none is given, relative to the workspace root.
+pub const DEFAULT_SPEC: &str = "model-spec/paper.toml";
+
 /// The first directory, from `start` upwards, whose `Cargo.toml` has a `[workspace]` table
 /// with the member `xtask`.
 pub fn locate_from(start: &Path) -> Result<PathBuf, Failure> {

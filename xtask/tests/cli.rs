@@ -56,7 +56,7 @@ fn gen_refuses_to_rebind_a_registered_name() {
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");
     for needle in [
-        "model-spec/samename.toml:3: error: name:",
+        "model-spec/samename.toml:3:1: error: name:",
         "`paper` is already registered in generated/models.toml for `model-spec/paper.toml`",
         "generated/src/paper.rs",
         "--replace",
@@ -195,7 +195,7 @@ fn eval_accepts_a_bare_array() {
 }
 
 /// Item 5: a reader that goes away ends every command quietly, as it ends `cat`: killed by
-/// SIGPIPE, no panic, nothing on stderr. The pipe is closed before the command writes.
+/// SIGPIPE, no panic, nothing on stderr.
 #[test]
 fn closed_stdout_ends_quietly() {
     let plot = scratch("pipe").with_extension("png");
@@ -207,15 +207,18 @@ fn closed_stdout_ends_quietly() {
         &["eval", "--state", "-"],
     ];
     for args in commands {
+        // The reader is gone before the command starts (closing it after the spawn would race
+        // with a fast command that has written everything by then).
+        let (reader, writer) = std::io::pipe().expect("a pipe");
+        drop(reader);
         let mut child = Command::new(env!("CARGO_BIN_EXE_xtask"))
             .args(args)
             .current_dir(repository())
             .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
+            .stdout(writer)
             .stderr(Stdio::piped())
             .spawn()
             .expect("xtask runs");
-        drop(child.stdout.take());
         if let Some(mut input) = child.stdin.take() {
             let _ = input.write_all(b"[0,0,0, 0,-1,1, 0,-1,-1, 0,0,0, 0,0, 0,0]");
         }
@@ -305,5 +308,27 @@ fn unknown_formulations_are_refused_everywhere() {
                 "{args:?}: {err}"
             );
         }
+    }
+}
+
+/// `--modes` is read the same way by every command (as a grid, by clap), and a bad grid is
+/// refused with exit status 2 and the reason.
+#[test]
+fn every_command_reads_modes_alike() {
+    let commands: [&[&str]; 5] = [
+        &["eval", "--modes", "0x3", "--state", "-"],
+        &["simulate", "--modes", "0x3"],
+        &["analyze", "--modes", "0x3"],
+        &["bench", "--modes", "0x3"],
+        &["gen", "--modes", "0x3"],
+    ];
+    for args in commands {
+        let out = xtask(&repository(), args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("mode counts must be between 1 and 32"),
+            "{args:?}: {err}"
+        );
     }
 }

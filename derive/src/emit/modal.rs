@@ -153,7 +153,8 @@ fn interleaved(b: &Block, u: &Block) -> bool {
 }
 
 /// Loops writing `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dqd`, with the
-/// projections `v_pc` as locals `v<j>` (index into `tables.projections`).
+/// projections `v_pc` as locals `v<j>` (index into `tables.projections`). Long because it is
+/// mostly the `quote!` of the emitted loops, one per block kind of the layout.
 fn accelerations(tables: &Tables) -> TokenStream {
     let mut body = TokenStream::new();
     for t in &tables.plates {
@@ -551,7 +552,8 @@ fn fill_tables(tables: &Tables) -> TokenStream {
     body
 }
 
-/// The `Model` of the table form: struct, constructor and state functions.
+/// The `Model` of the table form: struct, constructor and state functions. Long because it is
+/// one `quote!` of the emitted struct and its methods, which reads best in one piece.
 pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStream {
     let Constructor {
         head,
@@ -798,7 +800,8 @@ fn jacobian_body(tables: &Tables, j: &crate::modal::CoreJacobian, by_torque: boo
 }
 
 /// The helpers of the Jacobians, shared by the three: the chain rule through the modal sums,
-/// the rows of the plate accelerations, and their diagonal.
+/// the rows of the plate accelerations, and their diagonal. Long because it is the `quote!` of
+/// three emitted functions.
 fn jacobian_helpers(tables: &Tables) -> TokenStream {
     let mut spread = TokenStream::new();
     for i in 0..tables.sums {

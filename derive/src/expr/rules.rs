@@ -57,163 +57,206 @@ impl Rule {
 #[cfg(test)]
 mod tests {
     use super::Rule;
-    use crate::expr::{Arena, Node, SymbolKind, q};
+    use crate::expr::{Arena, Id, Node, SymbolKind, q};
 
-    fn fired(arena: &Arena, rule: Rule) -> bool {
-        arena.rule_counts.get(&rule).copied().unwrap_or(0) > 0
+    /// One row of the rule table: `input(x, y)` built from scratch must fire `rule` and give
+    /// the same (hash-consed) node as `expected(x, y)`.
+    struct Case {
+        rule: Rule,
+        input: fn(&mut Arena, Id, Id) -> Id,
+        expected: fn(&mut Arena, Id, Id) -> Id,
     }
 
-    fn setup() -> (Arena, crate::expr::Id, crate::expr::Id) {
+    /// The rules as data: at least one row per rule.
+    const CASES: &[Case] = &[
+        Case {
+            rule: Rule::FoldConstants,
+            input: |a, _, _| {
+                let (two, three) = (a.int(2), a.int(3));
+                a.add2(two, three)
+            },
+            expected: |a, _, _| a.int(5),
+        },
+        Case {
+            rule: Rule::FoldConstants,
+            input: |a, _, _| {
+                let (two, three) = (a.int(2), a.int(3));
+                a.mul2(two, three)
+            },
+            expected: |a, _, _| a.int(6),
+        },
+        Case {
+            rule: Rule::FoldConstants,
+            input: |a, _, _| {
+                let half = a.rational(1, 2);
+                a.pow(half, 2)
+            },
+            expected: |a, _, _| a.rational(1, 4),
+        },
+        Case {
+            rule: Rule::FlattenSum,
+            input: |a, x, y| {
+                let (xy, pi) = (a.add2(x, y), a.pi());
+                a.add2(xy, pi)
+            },
+            expected: |a, x, y| {
+                let pi = a.pi();
+                a.add(&[x, y, pi])
+            },
+        },
+        Case {
+            rule: Rule::FlattenProduct,
+            input: |a, x, y| {
+                let (xy, pi) = (a.mul2(x, y), a.pi());
+                a.mul2(xy, pi)
+            },
+            expected: |a, x, y| {
+                let pi = a.pi();
+                a.mul(&[x, y, pi])
+            },
+        },
+        Case {
+            rule: Rule::CollectLikeTerms,
+            input: |a, x, _| {
+                let (x2, x3) = (a.scale(q(2, 1), x), a.scale(q(3, 1), x));
+                a.add2(x2, x3)
+            },
+            expected: |a, x, _| a.scale(q(5, 1), x),
+        },
+        Case {
+            rule: Rule::DropZeroTerms,
+            input: |a, x, y| {
+                let s = a.add2(x, y);
+                a.sub(s, x)
+            },
+            expected: |_, _, y| y,
+        },
+        Case {
+            rule: Rule::DropZeroTerms,
+            input: |a, x, _| a.sub(x, x),
+            expected: |a, _, _| a.int(0),
+        },
+        Case {
+            rule: Rule::DropUnitFactor,
+            input: |a, x, _| {
+                let one = a.int(1);
+                a.mul2(x, one)
+            },
+            expected: |_, x, _| x,
+        },
+        Case {
+            rule: Rule::ZeroFactor,
+            input: |a, x, y| {
+                let zero = a.int(0);
+                a.mul(&[x, zero, y])
+            },
+            expected: |a, _, _| a.int(0),
+        },
+        Case {
+            rule: Rule::CombinePowers,
+            input: |a, x, _| {
+                let (x2, xinv) = (a.pow(x, 2), a.pow(x, -1));
+                a.mul2(x2, xinv)
+            },
+            expected: |_, x, _| x,
+        },
+        Case {
+            rule: Rule::TrivialExponent,
+            input: |a, x, _| a.pow(x, 0),
+            expected: |a, _, _| a.int(1),
+        },
+        Case {
+            rule: Rule::TrivialExponent,
+            input: |a, x, y| {
+                let xinv = a.pow(x, -1);
+                a.mul(&[x, y, xinv])
+            },
+            expected: |_, _, y| y,
+        },
+        Case {
+            rule: Rule::PowerOfPower,
+            input: |a, x, _| {
+                let x2 = a.pow(x, 2);
+                a.pow(x2, 3)
+            },
+            expected: |a, x, _| a.pow(x, 6),
+        },
+        Case {
+            rule: Rule::PowerOfProduct,
+            input: |a, x, y| {
+                let two = a.int(2);
+                let p = a.mul(&[two, x, y]);
+                a.pow(p, 2)
+            },
+            expected: |a, x, y| {
+                let (four, x2, y2) = (a.int(4), a.pow(x, 2), a.pow(y, 2));
+                a.mul(&[four, x2, y2])
+            },
+        },
+        Case {
+            rule: Rule::SingleTermSum,
+            input: |a, x, y| {
+                let zero = a.int(0);
+                let z = a.sub(y, y);
+                a.add(&[x, zero, z])
+            },
+            expected: |_, x, _| x,
+        },
+        Case {
+            rule: Rule::DistributeCoefficient,
+            input: |a, x, y| {
+                let s = a.add2(x, y);
+                a.sub(x, s)
+            },
+            expected: |a, _, y| a.neg(y),
+        },
+        Case {
+            rule: Rule::DistributeCoefficient,
+            input: |a, x, y| {
+                let s = a.add2(x, y);
+                a.scale(q(2, 1), s)
+            },
+            expected: |a, x, y| {
+                let (x2, y2) = (a.scale(q(2, 1), x), a.scale(q(2, 1), y));
+                a.add2(x2, y2)
+            },
+        },
+    ];
+
+    /// Every rule has a row, and every row's input fires its rule and simplifies to the
+    /// expected node. The expected node is built first, in the same arena, and the rule
+    /// counts are cleared before the input is built, so the count is the input's alone.
+    #[test]
+    fn every_rule_fires_on_its_rows() {
+        for rule in Rule::ALL {
+            assert!(
+                CASES.iter().any(|c| c.rule == rule),
+                "rule {rule:?} has no row in the table"
+            );
+        }
+        for (i, case) in CASES.iter().enumerate() {
+            let mut a = Arena::new();
+            let x = a.symbol("x", SymbolKind::State(0));
+            let y = a.symbol("y", SymbolKind::State(1));
+            let expected = (case.expected)(&mut a, x, y);
+            a.rule_counts.clear();
+            let got = (case.input)(&mut a, x, y);
+            let fired = a.rule_counts.get(&case.rule).copied().unwrap_or(0);
+            assert!(fired > 0, "row {i}: {:?} did not fire", case.rule);
+            assert_eq!(got, expected, "row {i} ({:?}): wrong result", case.rule);
+        }
+    }
+
+    /// What the rules leave alone: a symbol times a shared sum stays a product (only numbers
+    /// distribute), so the sum is computed once.
+    #[test]
+    fn symbols_do_not_distribute() {
         let mut a = Arena::new();
         let x = a.symbol("x", SymbolKind::State(0));
         let y = a.symbol("y", SymbolKind::State(1));
-        a.rule_counts.clear();
-        (a, x, y)
-    }
-
-    #[test]
-    fn fold_constants() {
-        let (mut a, _, _) = setup();
-        let two = a.int(2);
-        let three = a.int(3);
-        let s = a.add2(two, three);
-        assert_eq!(a.as_num(s), Some(&q(5, 1)));
-        let p = a.mul2(two, three);
-        assert_eq!(a.as_num(p), Some(&q(6, 1)));
-        let half = a.rational(1, 2);
-        let sq = a.pow(half, 2);
-        assert_eq!(a.as_num(sq), Some(&q(1, 4)));
-        assert!(fired(&a, Rule::FoldConstants));
-    }
-
-    #[test]
-    fn flatten_sum() {
-        let (mut a, x, y) = setup();
-        let z = a.pi();
-        let xy = a.add2(x, y);
-        let s = a.add2(xy, z);
-        assert!(matches!(a.node(s), Node::Add(ts) if ts.len() == 3));
-        assert!(fired(&a, Rule::FlattenSum));
-    }
-
-    #[test]
-    fn flatten_product() {
-        let (mut a, x, y) = setup();
-        let z = a.pi();
-        let xy = a.mul2(x, y);
-        let p = a.mul2(xy, z);
-        assert!(matches!(a.node(p), Node::Mul(fs) if fs.len() == 3));
-        assert!(fired(&a, Rule::FlattenProduct));
-    }
-
-    #[test]
-    fn collect_like_terms() {
-        let (mut a, x, _) = setup();
-        let x2 = a.scale(q(2, 1), x);
-        let x3 = a.scale(q(3, 1), x);
-        let s = a.add2(x2, x3);
-        let expected = a.scale(q(5, 1), x);
-        assert_eq!(s, expected);
-        assert!(fired(&a, Rule::CollectLikeTerms));
-    }
-
-    #[test]
-    fn drop_zero_terms() {
-        let (mut a, x, y) = setup();
         let s = a.add2(x, y);
-        let d = a.sub(s, x);
-        assert_eq!(d, y);
-        assert!(fired(&a, Rule::DropZeroTerms));
-        let z = a.sub(x, x);
-        assert!(a.is_zero(z));
-    }
-
-    #[test]
-    fn drop_unit_factor() {
-        let (mut a, x, _) = setup();
-        let one = a.int(1);
-        assert_eq!(a.mul2(x, one), x);
-        assert!(fired(&a, Rule::DropUnitFactor));
-    }
-
-    #[test]
-    fn zero_factor() {
-        let (mut a, x, y) = setup();
-        let zero = a.int(0);
-        let p = a.mul(&[x, zero, y]);
-        assert!(a.is_zero(p));
-        assert!(fired(&a, Rule::ZeroFactor));
-    }
-
-    #[test]
-    fn combine_powers() {
-        let (mut a, x, _) = setup();
-        let x2 = a.pow(x, 2);
-        let xinv = a.pow(x, -1);
-        assert_eq!(a.mul2(x2, xinv), x);
-        assert!(fired(&a, Rule::CombinePowers));
-    }
-
-    #[test]
-    fn trivial_exponent() {
-        let (mut a, x, y) = setup();
-        let x0 = a.pow(x, 0);
-        assert_eq!(a.as_num(x0), Some(&q(1, 1)));
-        let xinv = a.pow(x, -1);
-        let p = a.mul(&[x, y, xinv]);
-        assert_eq!(p, y);
-        assert!(fired(&a, Rule::TrivialExponent));
-    }
-
-    #[test]
-    fn power_of_power() {
-        let (mut a, x, _) = setup();
-        let x2 = a.pow(x, 2);
-        let x6 = a.pow(x2, 3);
-        assert!(matches!(a.node(x6), Node::Pow(b, 6) if *b == x));
-        assert!(fired(&a, Rule::PowerOfPower));
-    }
-
-    #[test]
-    fn power_of_product() {
-        let (mut a, x, y) = setup();
-        let two = a.int(2);
-        let p = a.mul(&[two, x, y]);
-        let sq = a.pow(p, 2);
-        let x2 = a.pow(x, 2);
-        let y2 = a.pow(y, 2);
-        let four = a.int(4);
-        let expected = a.mul(&[four, x2, y2]);
-        assert_eq!(sq, expected);
-        assert!(fired(&a, Rule::PowerOfProduct));
-    }
-
-    #[test]
-    fn single_term_sum() {
-        let (mut a, x, y) = setup();
-        let zero = a.int(0);
-        let z = a.sub(y, y);
-        let s = a.add(&[x, zero, z]);
-        assert_eq!(s, x);
-        assert!(fired(&a, Rule::SingleTermSum));
-    }
-
-    #[test]
-    fn distribute_coefficient() {
-        let (mut a, x, y) = setup();
-        let s = a.add2(x, y);
-        let d = a.sub(x, s);
-        let ny = a.neg(y);
-        assert_eq!(d, ny);
-        assert!(fired(&a, Rule::DistributeCoefficient));
-        // A symbol times a sum stays a product.
         let p = a.mul2(x, s);
         assert!(matches!(a.node(p), Node::Mul(_)));
-    }
-
-    #[test]
-    fn every_rule_has_a_test() {
-        // Keeps the table and the tests above in step: a new rule needs a new test.
-        assert_eq!(Rule::ALL.len(), 13);
+        assert!(!a.rule_counts.contains_key(&Rule::DistributeCoefficient));
     }
 }

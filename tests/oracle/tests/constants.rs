@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{Rng, assert_close, axes_of, generic_spec, paper_spec};
+use common::{Draws, Rng, assert_close, axes_of, generic_spec, paper_spec};
 use model_spec::{Formulation, Plate, Spec};
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use oracle::PlateConstants;
@@ -240,7 +240,7 @@ fn modal_constants_match_one_dimensional_closed_forms() {
 #[test]
 fn constants_rotate_covariantly() {
     // For r0 = R r, n = R e3: J = R J' R^T, C = R C' R^T, b = det(R) R b', mu, kappa unchanged.
-    let mut rng = Rng::new(7);
+    let mut rng = Rng::spread(7);
     for case in 0..6 {
         let mut r = rng.rotation();
         if case % 2 == 1 {
@@ -291,7 +291,7 @@ fn default_quadrature_order_has_converged_at_the_mode_limit() {
         name: "big".into(),
         size: [1.3, 0.8],
         offset: [0.2, 0.4, 0.3],
-        axes: axes_of(Rng::new(3).rotation()),
+        axes: axes_of(Rng::spread(3).rotation()),
         density: 1.1,
         stiffness: 0.7,
         modes: [32, 32],

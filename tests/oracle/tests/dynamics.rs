@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{Rng, assert_close, generic_spec, paper_initial_state, paper_spec};
+use common::{Draws, Rng, assert_close, generic_spec, paper_initial_state, paper_spec};
 use model_spec::{Formulation, Spec};
 use nalgebra::{Matrix3, Vector3};
 use oracle::{Error, Evaluator, PlateConstants};
@@ -42,7 +42,7 @@ fn specs(formulation: Formulation) -> Vec<Spec> {
 
 #[test]
 fn consistent_lyapunov_derivative_is_minus_k_w_squared() {
-    let mut rng = Rng::new(1);
+    let mut rng = Rng::spread(1);
     for spec in specs(Formulation::Consistent) {
         let eval = Evaluator::from_spec(&spec).unwrap();
         let k = spec.control.k;
@@ -65,7 +65,7 @@ fn consistent_lyapunov_derivative_is_minus_k_w_squared() {
 #[test]
 fn paper_formulation_breaks_the_identity_after_truncation() {
     // the README's model section: Vdot = -k|w|^2 + w^T (S - L) wdot for the paper's A; it does not vanish.
-    let mut rng = Rng::new(2);
+    let mut rng = Rng::spread(2);
     let eval = Evaluator::from_spec(&paper_spec()).unwrap();
     let c = eval.constants();
     let gap = mat(&c.schur) - mat(&c.paper_l);
@@ -92,7 +92,7 @@ fn paper_formulation_breaks_the_identity_after_truncation() {
 
 #[test]
 fn consistent_free_motion_conserves_energy() {
-    let mut rng = Rng::new(3);
+    let mut rng = Rng::spread(3);
     for spec in specs(Formulation::Consistent) {
         let eval = Evaluator::new(&spec, Formulation::Consistent, 0.0, [0.0; 3]).unwrap();
         for _ in 0..100 {
@@ -123,7 +123,7 @@ fn consistent_free_motion_conserves_energy() {
 fn lagrange_solve_equals_schur_elimination() {
     // M [wdot; qddot] = [f - w x K; -kappa q]  <=>  S wdot = f - w x K + sum (kappa/mu) b q,
     // qddot = -(kappa/mu) q - (b . wdot)/mu.
-    let mut rng = Rng::new(4);
+    let mut rng = Rng::spread(4);
     for spec in specs(Formulation::Consistent) {
         let eval = Evaluator::from_spec(&spec).unwrap();
         let c = eval.constants();
@@ -161,7 +161,7 @@ fn lagrange_solve_equals_schur_elimination() {
 #[test]
 fn closed_loop_cancels_the_gyroscopic_terms() {
     // A wdot = -k w + tau + sum (kappa/mu) b q in both formulations.
-    let mut rng = Rng::new(5);
+    let mut rng = Rng::spread(5);
     for formulation in Formulation::ALL {
         for spec in specs(formulation) {
             let eval = Evaluator::from_spec(&spec).unwrap();
@@ -193,7 +193,7 @@ fn closed_loop_cancels_the_gyroscopic_terms() {
 
 #[test]
 fn cached_factorisation_matches_a_fresh_lu_and_rhs_into() {
-    let mut rng = Rng::new(6);
+    let mut rng = Rng::spread(6);
     for formulation in Formulation::ALL {
         for spec in specs(formulation) {
             let eval = Evaluator::from_spec(&spec).unwrap();
@@ -217,7 +217,7 @@ fn cached_factorisation_matches_a_fresh_lu_and_rhs_into() {
 
 #[test]
 fn lyapunov_gradient_matches_central_differences() {
-    let mut rng = Rng::new(7);
+    let mut rng = Rng::spread(7);
     for spec in specs(Formulation::Consistent) {
         let eval = Evaluator::from_spec(&spec).unwrap();
         let x = rng.state(eval.dim(), false);
@@ -237,7 +237,7 @@ fn lyapunov_gradient_matches_central_differences() {
 
 #[test]
 fn poisson_equations_are_z_n_15_and_keep_g_orthogonal() {
-    let mut rng = Rng::new(8);
+    let mut rng = Rng::spread(8);
     let eval = Evaluator::from_spec(&generic_spec(Formulation::Consistent)).unwrap();
     for trial in 0..100 {
         let x = rng.state(eval.dim(), trial % 2 == 0);
@@ -459,7 +459,7 @@ fn specs_built_in_code_are_checked() {
 
 #[test]
 fn from_spec_uses_the_specs_formulation_and_gains() {
-    let mut rng = Rng::new(9);
+    let mut rng = Rng::spread(9);
     for formulation in Formulation::ALL {
         let spec = generic_spec(formulation);
         let a = Evaluator::from_spec(&spec).unwrap();

@@ -365,6 +365,9 @@ impl Grid {
     }
 }
 
+/// The adaptive loop: one attempted step per iteration (error estimate, step-size control,
+/// acceptance), then the dense output of the accepted step. Kept in one function because the
+/// step-size controller's state (last error, rejection flag) is shared by all of its parts.
 fn run<S, F, O, P>(p: Problem<'_>, f: F, mut output: O, mut progress: P) -> Result<Stats, Error>
 where
     S: Scheme,

@@ -283,6 +283,9 @@ mod tests {
     /// `xdot = -k x` on 12 coordinates, V = |x|^2 / 2: enough to exercise the protocol.
     struct Decay(f64);
 
+    /// Index of `w1`, where the torque `f1` acts.
+    const W1: usize = model_spec::StateLayout::with_modal(0).rate;
+
     impl Engine for Decay {
         fn dim(&self) -> usize {
             12
@@ -291,10 +294,10 @@ mod tests {
             for (o, v) in out.iter_mut().zip(x) {
                 *o = -self.0 * v;
             }
-            out[9] += f[0];
+            out[W1] += f[0];
         }
         fn control(&self, x: &[f64]) -> [f64; 3] {
-            [-x[9], 0.0, 0.0]
+            [-x[W1], 0.0, 0.0]
         }
         fn closed_loop(&self, x: &[f64], out: &mut [f64]) {
             self.rhs(x, &self.control(x), out)
@@ -328,7 +331,7 @@ mod tests {
         assert_eq!(e.dim, 12);
         // Bit-exact through JSON (float_roundtrip).
         assert_eq!(e.rhs[3], -2.0 * x[3]);
-        assert_eq!(e.rhs[9], -2.0 * x[9] + 0.5);
+        assert_eq!(e.rhs[W1], -2.0 * x[W1] + 0.5);
         assert_eq!(e.lyapunov, Decay(2.0).lyapunov(&x));
     }
 

@@ -134,6 +134,7 @@ pub fn simulate(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use model_spec::StateLayout;
 
     /// A rigid body spinning about e3 with no plates and no feedback torque: the attitude
     /// rotates, `||w||` is conserved, V is constant.
@@ -144,7 +145,8 @@ mod tests {
             12
         }
         fn rhs(&self, x: &[f64], _f: &[f64; 3], out: &mut [f64]) {
-            let w = [x[9], x[10], x[11]];
+            let rate = StateLayout::with_modal(0).rate_range();
+            let w = [x[rate.start], x[rate.start + 1], x[rate.start + 2]];
             for i in 0..3 {
                 let g = [
                     x[3 * i] + f64::from(u8::from(i == 0)),
@@ -156,7 +158,7 @@ mod tests {
                 out[3 * i + 1] = -(w[2] * g[0] - w[0] * g[2]);
                 out[3 * i + 2] = -(w[0] * g[1] - w[1] * g[0]);
             }
-            out[9..12].fill(0.0);
+            out[rate].fill(0.0);
         }
         fn control(&self, _x: &[f64]) -> [f64; 3] {
             [0.0; 3]
@@ -165,7 +167,8 @@ mod tests {
             self.rhs(x, &[0.0; 3], out)
         }
         fn lyapunov(&self, x: &[f64]) -> f64 {
-            0.5 * (x[9] * x[9] + x[10] * x[10] + x[11] * x[11])
+            let w = &x[StateLayout::with_modal(0).rate_range()];
+            0.5 * w.iter().map(|v| v * v).sum::<f64>()
         }
     }
 

@@ -40,68 +40,35 @@ pub fn paper_initial_state(dim: usize) -> Vec<f64> {
     x
 }
 
-/// A deterministic xorshift64* generator.
-pub struct Rng(u64);
+pub use seeded::Rng;
 
-impl Rng {
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
+/// The draws of the evaluator's tests, on the shared generator (seeded with
+/// [`Rng::spread`]).
+pub trait Draws {
+    /// `n` numbers uniform in `[-scale, scale)`.
+    fn vector(&mut self, n: usize, scale: f64) -> Vec<f64>;
+    /// A random proper rotation (row-major), from a normalised uniform quaternion.
+    fn rotation(&mut self) -> [[f64; 3]; 3];
+    /// A random state of `dim`; the attitude part is `G - Id` for a random rotation `G`
+    /// when `orthogonal`, otherwise arbitrary.
+    fn state(&mut self, dim: usize, orthogonal: bool) -> Vec<f64>;
+}
 
-    pub fn next_u64(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.0 = x;
-        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-
-    /// Uniform in `[-1, 1)`.
-    pub fn signed(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-
-    pub fn vector(&mut self, n: usize, scale: f64) -> Vec<f64> {
+impl Draws for Rng {
+    fn vector(&mut self, n: usize, scale: f64) -> Vec<f64> {
         (0..n).map(|_| scale * self.signed()).collect()
     }
 
-    /// A random proper rotation (row-major), from a normalised quaternion.
-    pub fn rotation(&mut self) -> [[f64; 3]; 3] {
-        let mut q = [self.signed(), self.signed(), self.signed(), self.signed()];
-        let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-3);
-        q.iter_mut().for_each(|v| *v /= norm);
-        let [w, x, y, z] = q;
-        [
-            [
-                1.0 - 2.0 * (y * y + z * z),
-                2.0 * (x * y - w * z),
-                2.0 * (x * z + w * y),
-            ],
-            [
-                2.0 * (x * y + w * z),
-                1.0 - 2.0 * (x * x + z * z),
-                2.0 * (y * z - w * x),
-            ],
-            [
-                2.0 * (x * z - w * y),
-                2.0 * (y * z + w * x),
-                1.0 - 2.0 * (x * x + y * y),
-            ],
-        ]
+    fn rotation(&mut self) -> [[f64; 3]; 3] {
+        let q = [self.signed(), self.signed(), self.signed(), self.signed()];
+        seeded::rotation_of_quaternion(q)
     }
 
-    /// A random state of `dim`; the attitude part is `G - Id` for a random rotation `G`
-    /// when `orthogonal`, otherwise arbitrary.
-    pub fn state(&mut self, dim: usize, orthogonal: bool) -> Vec<f64> {
+    fn state(&mut self, dim: usize, orthogonal: bool) -> Vec<f64> {
         let mut x = self.vector(dim, 1.0);
         if orthogonal {
             let g = self.rotation();
-            for i in 0..3 {
-                for j in 0..3 {
-                    x[3 * i + j] = g[i][j] - if i == j { 1.0 } else { 0.0 };
-                }
-            }
+            x[..9].copy_from_slice(&seeded::attitude_of(g));
         }
         x
     }
@@ -115,7 +82,7 @@ pub fn axes_of(r: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
 /// A spec off every symmetry: three plates, random proper and improper orientations,
 /// offsets with `d3 != 0`, unequal sizes, densities, stiffnesses and mode grids.
 pub fn generic_spec(formulation: Formulation) -> Spec {
-    let mut rng = Rng::new(42);
+    let mut rng = Rng::spread(42);
     let mut plates = Vec::new();
     let grids = [[2, 3], [1, 1], [3, 2]];
     for (p, modes) in grids.into_iter().enumerate() {

@@ -1,0 +1,219 @@
+//! The items before the model in every module: its sizes, `Formulation`, `Error` with the
+//! messages of `Model::new`, `PlateParams` and `Params` with the spec's values as defaults,
+//! and the checked inverse of `A`. The same for both forms.
+
+use super::{idx, literal};
+use crate::compile::Compiled;
+use proc_macro2::TokenStream;
+use quote::quote;
+
+/// The prelude of the module of `c`.
+pub(super) fn prelude(c: &Compiled) -> TokenStream {
+    let spec = &c.spec;
+    let dim = idx(spec.dim());
+    let modes = idx(spec.modal_count());
+    let plates = idx(spec.plates.len());
+    let n_constants = idx(c.constants.slots.len());
+    let default_formulation = match spec.formulation {
+        model_spec::Formulation::Paper => quote!(Formulation::Paper),
+        model_spec::Formulation::Consistent => quote!(Formulation::Consistent),
+    };
+    let inertia = spec.body.inertia.map(literal);
+    let k = literal(spec.control.k);
+    let alpha = spec.control.alpha.map(literal);
+    let plate_defaults: Vec<TokenStream> = spec
+        .plates
+        .iter()
+        .map(|p| {
+            let size = p.size.map(literal);
+            let offset = p.offset.map(literal);
+            let density = literal(p.density);
+            let stiffness = literal(p.stiffness);
+            quote!(PlateParams {
+                size: [#(#size),*],
+                offset: [#(#offset),*],
+                density: #density,
+                stiffness: #stiffness,
+            })
+        })
+        .collect();
+
+    let emits_jacobians = c.jacobians.is_some() || c.core_jacobians.is_some();
+    quote! {
+        /// Dimension of the state vector `X = (g~, w, q, qdot)`.
+        pub const DIM: usize = #dim;
+        /// Number of modal coordinates `N` over all plates.
+        pub const MODES: usize = #modes;
+        /// Number of plates.
+        pub const PLATES: usize = #plates;
+        /// Number of precomputed constants of a `Model`.
+        pub const CONSTANTS: usize = #n_constants;
+        /// Whether the Jacobian functions are emitted (straight-line form: at most 64 modal
+        /// coordinates; table form: at most 1024).
+        pub const JACOBIANS: bool = #emits_jacobians;
+
+        /// How the 3x3 matrix `A` of `A wdot = ...` is formed.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Formulation {
+            /// `A = L = I + J - C` (the paper's elimination before truncation).
+            Paper,
+            /// `A = S = I + J - sum_k b_k b_k^T / mu_k` (the truncated Lagrange equations).
+            Consistent,
+        }
+
+        impl Formulation {
+            /// The spelling used in specs and on the command line.
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    Formulation::Paper => "paper",
+                    Formulation::Consistent => "consistent",
+                }
+            }
+        }
+
+        /// A name that is neither `paper` nor `consistent`.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub struct UnknownFormulation;
+
+        impl core::fmt::Display for UnknownFormulation {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                f.write_str("unknown formulation (expected `paper` or `consistent`)")
+            }
+        }
+
+        impl core::error::Error for UnknownFormulation {}
+
+        impl core::str::FromStr for Formulation {
+            type Err = UnknownFormulation;
+
+            /// Parses the spelling of [`Formulation::as_str`]; anything else is refused.
+            fn from_str(name: &str) -> Result<Formulation, UnknownFormulation> {
+                match name {
+                    "paper" => Ok(Formulation::Paper),
+                    "consistent" => Ok(Formulation::Consistent),
+                    _ => Err(UnknownFormulation),
+                }
+            }
+        }
+
+        /// Why `Model::new` refused a set of parameters.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub enum Error {
+            /// The chosen `A` is not positive definite.
+            NotPositiveDefinite {
+                /// The formulation whose `A` failed.
+                formulation: Formulation,
+                /// The first leading principal minor (1..=3) that is not positive.
+                minor: usize,
+                /// Its value.
+                value: f64,
+            },
+            /// A parameter that was zero in the spec is a structural zero of this model.
+            FixedParameter {
+                /// Which parameter.
+                parameter: &'static str,
+            },
+            /// A parameter's value breaks its requirement (finite; finite and >= 0; finite and
+            /// positive).
+            NonPhysical {
+                /// Which parameter.
+                parameter: &'static str,
+                /// What its value must be, e.g. `finite and >= 0`.
+                requirement: &'static str,
+                /// Its value.
+                value: f64,
+            },
+        }
+
+        impl core::fmt::Display for Error {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                match self {
+                    Error::NotPositiveDefinite { formulation, minor, value } => {
+                        let what = match formulation {
+                            Formulation::Paper => "I + J - C",
+                            Formulation::Consistent => "I + J - sum b b^T / mu",
+                        };
+                        write!(
+                            f,
+                            "A = {} (formulation \"{}\") is not positive definite: leading principal minor {} is {:e}",
+                            what, formulation.as_str(), minor, value
+                        )
+                    }
+                    Error::FixedParameter { parameter } => write!(
+                        f,
+                        "the {} is zero in the spec and a structural zero of this model; regenerate from a spec with a nonzero value to vary it",
+                        parameter
+                    ),
+                    Error::NonPhysical { parameter, requirement, value } => {
+                        write!(f, "the {} must be {}, found {:e}", parameter, requirement, value)
+                    }
+                }
+            }
+        }
+
+        /// So that `?` turns it into `Box<dyn Error>` in the caller's code.
+        impl core::error::Error for Error {}
+
+        /// Parameters of one plate.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct PlateParams {
+            /// Sides `l1, l2`.
+            pub size: [f64; 2],
+            /// Offset `d` in the plate frame.
+            pub offset: [f64; 3],
+            /// Area density `rho`.
+            pub density: f64,
+            /// Stiffness `a`.
+            pub stiffness: f64,
+        }
+
+        /// The physical parameters and gains; `Default` gives the spec's values.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Params {
+            /// Which `A` the model uses.
+            pub formulation: Formulation,
+            /// Body inertia `I1, I2, I3`.
+            pub inertia: [f64; 3],
+            /// Feedback gain `k`.
+            pub k: f64,
+            /// Attitude weights `alpha_1..3`.
+            pub alpha: [f64; 3],
+            /// The plates, in state order.
+            pub plates: [PlateParams; PLATES],
+        }
+
+        impl Default for Params {
+            fn default() -> Self {
+                Params {
+                    formulation: #default_formulation,
+                    inertia: [#(#inertia),*],
+                    k: #k,
+                    alpha: [#(#alpha),*],
+                    plates: [#(#plate_defaults),*],
+                }
+            }
+        }
+
+        /// Inverts a symmetric 3x3 matrix given as `(a11, a12, a13, a22, a23, a33)` after checking
+        /// that it is positive definite by its leading principal minors.
+        fn inverse_positive_definite(a: [f64; 6], formulation: Formulation) -> Result<[f64; 6], Error> {
+            let [a11, a12, a13, a22, a23, a33] = a;
+            let c11 = a22 * a33 - a23 * a23;
+            let c12 = a13 * a23 - a12 * a33;
+            let c13 = a12 * a23 - a13 * a22;
+            let minors = [a11, a11 * a22 - a12 * a12, a11 * c11 + a12 * c12 + a13 * c13];
+            let mut i = 0;
+            while i < 3 {
+                if !(minors[i] > 0.0) {
+                    return Err(Error::NotPositiveDefinite { formulation, minor: i + 1, value: minors[i] });
+                }
+                i += 1;
+            }
+            let det = minors[2];
+            let c22 = a11 * a33 - a13 * a13;
+            let c23 = a12 * a13 - a11 * a23;
+            let c33 = a11 * a22 - a12 * a12;
+            Ok([c11 / det, c12 / det, c13 / det, c22 / det, c23 / det, c33 / det])
+        }
+    }
+}

@@ -1,0 +1,610 @@
+//! The classification of the linearised closed loop: every eigenvalue of the reduced chart
+//! with its status (damped, undamped, growing) and its participants (energy shares of the
+//! body axes and modal coordinates), the modal motions the feedback cannot reach (from the
+//! couplings alone), and the explanation of each undamped eigenvalue.
+
+use super::linear::{self, Complex64};
+use super::report::short;
+use crate::Failure;
+use model_spec::{Formulation, Spec};
+use nalgebra::DMatrix;
+use oracle::{Evaluator, PlateConstants};
+use std::fmt::Write as _;
+
+/// `|Re| <= TOLERANCE * spectral radius` counts as on the imaginary axis.
+pub const TOLERANCE: f64 = 1e-9;
+/// Modal frequencies `kappa/mu` equal within this relative difference form one group.
+pub const FREQUENCY_TOLERANCE: f64 = 1e-12;
+/// A coupling `|b_k| <= COUPLING_TOLERANCE * max |b|` vanishes (quadrature leaves ~1e-16).
+pub const COUPLING_TOLERANCE: f64 = 1e-9;
+/// Step of the central differences of the full Jacobian (exact for the quadratic closed loop).
+const STEP: f64 = 1e-6;
+
+/// Where an eigenvalue lies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// `Re < -tol`: the mode decays.
+    Damped,
+    /// `|Re| <= tol`: on the imaginary axis.
+    Undamped,
+    /// `Re > tol`: the mode grows (possible only where dissipativity fails, i.e. the paper
+    /// formulation after truncation).
+    Growing,
+}
+
+impl Status {
+    pub(super) fn as_str(self) -> &'static str {
+        match self {
+            Status::Damped => "damped",
+            Status::Undamped => "UNDAMPED",
+            Status::Growing => "GROWING",
+        }
+    }
+}
+
+/// One eigenvalue of the reduced linearisation.
+#[derive(Clone, Debug)]
+pub struct Eigenvalue {
+    /// Real part (1/s).
+    pub re: f64,
+    /// Imaginary part (rad/s).
+    pub im: f64,
+    /// Where it lies.
+    pub status: Status,
+    /// Every coordinate with at least [`PARTICIPATION_THRESHOLD`] of the mode's energy, with
+    /// its share, largest first: `plate-1 (1,1) 35%, plate-2 (1,1) 35%, plate-3 (1,1) 21%`.
+    pub mode: String,
+    /// The participants of `mode` as numbers: shares of the mode's whole energy.
+    pub participation: Vec<Participation>,
+    /// Shares of the energy of the modal coordinates alone (the plates' part of the mode).
+    pub elastic_participation: Vec<Participation>,
+}
+
+/// One coordinate's share of a mode's energy.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Participation {
+    /// `body axis e1` .. `body axis e3`, or a modal coordinate `plate-2 (1,3)`.
+    pub coordinate: String,
+    /// Its share in `[0, 1]`; the shares of all coordinates sum to 1.
+    pub share: f64,
+}
+
+/// Coordinates below this share of a mode's energy are left out of its label.
+pub const PARTICIPATION_THRESHOLD: f64 = 0.05;
+
+impl Eigenvalue {
+    /// Decay rate `-Re` (1/s).
+    pub fn decay_rate(&self) -> f64 {
+        -self.re
+    }
+
+    /// Angular frequency `|Im|` (rad/s).
+    pub fn angular_frequency(&self) -> f64 {
+        self.im.abs()
+    }
+
+    /// Frequency `|Im| / 2 pi` (Hz).
+    pub fn frequency(&self) -> f64 {
+        self.im.abs() / (2.0 * std::f64::consts::PI)
+    }
+}
+
+/// A modal motion that does not reach the body: `sum_k c_k q_k` with `sum_k c_k b_k = 0`
+/// inside one group of equal modal frequencies.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unreachable {
+    /// `kappa/mu` of the group: the motion oscillates at `omega = sqrt(kappa/mu)`.
+    pub omega_squared: f64,
+    /// The modes with a nonzero coefficient, as indices into the modal coordinates.
+    pub modes: Vec<usize>,
+    /// Their coefficients `c_k` (the largest in magnitude is 1 or leading entries are 1).
+    pub coefficients: Vec<f64>,
+    /// Human-readable reason.
+    pub reason: String,
+}
+
+/// An undamped eigenvalue with its explanation.
+#[derive(Clone, Debug)]
+pub struct Undamped {
+    /// Real part (at rounding level).
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+    /// Why the feedback does not reach it.
+    pub reason: String,
+    /// The modes involved (`plate-1 (1,1)`), empty when unexplained.
+    pub modes: Vec<String>,
+    /// The coefficients of the combination, one per entry of `modes`.
+    pub coefficients: Vec<f64>,
+}
+
+/// The result of the analysis.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    /// The spec's name.
+    pub spec: String,
+    /// Formulation analysed.
+    pub formulation: Formulation,
+    /// Damping gain.
+    pub k: f64,
+    /// Attitude weights.
+    pub alpha: [f64; 3],
+    /// Names of the modal coordinates, `plate-1 (1,1)`, in state order.
+    pub mode_names: Vec<String>,
+    /// The `6 + 2N` eigenvalues of the reduced linearisation, slowest decay first.
+    pub eigenvalues: Vec<Eigenvalue>,
+    /// The undamped eigenvalues with their reasons (one entry per eigenvalue).
+    pub undamped: Vec<Undamped>,
+    /// The unreachable modal motions found from the couplings alone.
+    pub unreachable: Vec<Unreachable>,
+    /// The `12 + 2N` eigenvalues of the full Jacobian.
+    pub full_eigenvalues: Vec<Complex64>,
+    /// Largest distance between the reduced eigenvalues and the full ones after removing the
+    /// six smallest in magnitude (greedy nearest matching).
+    pub full_mismatch: f64,
+    /// Largest magnitude of the six removed eigenvalues (should be rounding level).
+    pub removed_zeros: f64,
+    /// Absolute tolerance on `Re` used for the classification.
+    pub tolerance: f64,
+}
+
+impl Analysis {
+    /// The slowest damped eigenvalue (smallest decay rate), if any eigenvalue is damped.
+    pub fn slowest_damped(&self) -> Option<&Eigenvalue> {
+        self.eigenvalues
+            .iter()
+            .filter(|e| e.status == Status::Damped)
+            .min_by(|a, b| a.decay_rate().total_cmp(&b.decay_rate()))
+    }
+
+    /// Number of undamped modes: conjugate pairs count once, real eigenvalues once each.
+    pub fn undamped_mode_count(&self) -> usize {
+        self.undamped.iter().filter(|u| u.im >= 0.0).count()
+    }
+
+    /// Number of growing eigenvalues.
+    pub fn growing_count(&self) -> usize {
+        self.eigenvalues
+            .iter()
+            .filter(|e| e.status == Status::Growing)
+            .count()
+    }
+}
+
+/// Names of the modal coordinates: `plate-1 (1,1)`.
+pub fn mode_names(spec: &Spec) -> Vec<String> {
+    spec.plates
+        .iter()
+        .flat_map(|p| {
+            p.mode_numbers()
+                .map(move |(m, n)| format!("{} ({m},{n})", p.name))
+        })
+        .collect()
+}
+
+/// Linearises the closed loop of `spec` in `formulation` with gain `k` (the spec's alpha) and
+/// classifies every eigenvalue.
+pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis, Failure> {
+    if !k.is_finite() || k < 0.0 {
+        return Err(Failure::input(format!(
+            "the gain k must be finite and >= 0, found {k}"
+        )));
+    }
+    let alpha = spec.control.alpha;
+    let evaluator = Evaluator::new(spec, formulation, k, alpha)
+        .map_err(|e| Failure::input(format!("spec `{}`: {e}", spec.name)))?;
+    let constants = evaluator.constants();
+    let names = mode_names(spec);
+
+    let reduced = linear::reduced_jacobian(constants, k, alpha);
+    let reduced_values = linear::eigenvalues(&reduced);
+    let radius = reduced_values.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let tolerance = TOLERANCE * radius.max(f64::MIN_POSITIVE);
+
+    let mut eigenvalues: Vec<Eigenvalue> = reduced_values
+        .iter()
+        .map(|&z| {
+            let (participation, elastic_participation) =
+                participation(&reduced, z, constants, alpha, &names);
+            Eigenvalue {
+                re: z.re,
+                im: z.im,
+                status: if z.re < -tolerance {
+                    Status::Damped
+                } else if z.re > tolerance {
+                    Status::Growing
+                } else {
+                    Status::Undamped
+                },
+                mode: participation_label(&participation, &elastic_participation),
+                participation,
+                elastic_participation,
+            }
+        })
+        .collect();
+    // Slowest decay first: descending real part, then descending imaginary part.
+    eigenvalues.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+
+    let unreachable = unreachable_modes(constants, &names);
+    let mut undamped = explain_undamped(&eigenvalues, &unreachable, &names, k, alpha);
+    // Lowest frequency first, +i before -i.
+    undamped.sort_by(|a, b| {
+        a.im.abs()
+            .total_cmp(&b.im.abs())
+            .then(b.im.total_cmp(&a.im))
+    });
+
+    let full = linear::full_jacobian(&evaluator, STEP)
+        .map_err(|e| Failure::other(format!("full Jacobian: {e}")))?;
+    let full_eigenvalues = linear::eigenvalues(&full);
+    let (full_mismatch, removed_zeros) = compare_spectra(&reduced_values, &full_eigenvalues);
+
+    Ok(Analysis {
+        spec: spec.name.clone(),
+        formulation,
+        k,
+        alpha,
+        mode_names: names,
+        eigenvalues,
+        undamped,
+        unreachable,
+        full_eigenvalues,
+        full_mismatch,
+        removed_zeros,
+        tolerance,
+    })
+}
+
+/// Removes the `full.len() - reduced.len()` eigenvalues of `full` smallest in magnitude and
+/// matches the rest to `reduced` greedily by distance; returns the largest matched distance and
+/// the largest magnitude removed.
+pub fn compare_spectra(reduced: &[Complex64], full: &[Complex64]) -> (f64, f64) {
+    let mut full: Vec<Complex64> = full.to_vec();
+    full.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
+    let extra = full.len().saturating_sub(reduced.len());
+    let removed = full[..extra].iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let mut rest: Vec<Option<Complex64>> = full[extra..].iter().copied().map(Some).collect();
+    let mut worst: f64 = 0.0;
+    for &z in reduced {
+        let best = rest
+            .iter()
+            .enumerate()
+            .filter_map(|(i, w)| w.map(|w| (i, (w - z).norm())))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        match best {
+            Some((i, d)) => {
+                rest[i] = None;
+                worst = worst.max(d);
+            }
+            None => worst = f64::INFINITY,
+        }
+    }
+    (worst, removed)
+}
+
+/// The energies of the coordinates in the eigenvector of `lambda`, from the diagonal of the
+/// linearised energy: body axis `i` weighs `P_ii |theta_i|^2 + A_ii |w_i|^2` (attitude spring
+/// and kinetic energy, `P = diag(alpha2 + alpha3, ...)`), modal coordinate `k` weighs
+/// `kappa_k |q_k|^2 + mu_k |qdot_k|^2`. The coupling terms of the energy are left out, so
+/// the `3 + N` energies add up to the total that the shares are taken of.
+fn coordinate_energies(
+    reduced: &DMatrix<f64>,
+    lambda: Complex64,
+    c: &PlateConstants,
+    alpha: [f64; 3],
+) -> Vec<f64> {
+    let n = c.modal_count();
+    let v = linear::eigenvector(reduced, lambda);
+    let spring = [
+        alpha[1] + alpha[2],
+        alpha[0] + alpha[2],
+        alpha[0] + alpha[1],
+    ];
+    let body = (0..3).map(|i| spring[i] * v[i].norm_sqr() + c.a_matrix[i][i] * v[3 + i].norm_sqr());
+    let modal =
+        (0..n).map(|k| c.kappa[k] * v[6 + k].norm_sqr() + c.mu[k] * v[6 + n + k].norm_sqr());
+    body.chain(modal).collect()
+}
+
+/// The coordinates among `indices` whose share of those coordinates' energy is at least
+/// [`PARTICIPATION_THRESHOLD`], largest first. Shares are compared to 1e-6, then in state
+/// order, so that an eigenvalue and its conjugate list equal shares alike.
+fn shares_of(
+    energies: &[f64],
+    indices: std::ops::Range<usize>,
+    names: &[String],
+) -> Vec<Participation> {
+    let total: f64 = energies[indices.clone()].iter().sum();
+    if !(total > 0.0 && total.is_finite()) {
+        return Vec::new();
+    }
+    let mut shares: Vec<(i64, usize, f64)> = indices
+        .map(|i| (energies[i] / total, i))
+        .filter(|&(share, _)| share >= PARTICIPATION_THRESHOLD)
+        .map(|(share, i)| (-(share * 1e6).round() as i64, i, share))
+        .collect();
+    shares.sort_by_key(|&(key, i, _)| (key, i));
+    shares
+        .into_iter()
+        .map(|(_, i, share)| Participation {
+            coordinate: names[i].clone(),
+            share,
+        })
+        .collect()
+}
+
+/// The names of the `3 + N` coordinates of [`coordinate_energies`].
+fn coordinate_names(modes: &[String]) -> Vec<String> {
+    (1..=3)
+        .map(|i| format!("body axis e{i}"))
+        .chain(modes.iter().cloned())
+        .collect()
+}
+
+/// A mode's participants: `participation` in its whole energy, `elastic` in the energy of the
+/// modal coordinates alone (which shows the plates of a mode that is mostly rigid rotation).
+pub fn participation(
+    reduced: &DMatrix<f64>,
+    lambda: Complex64,
+    c: &PlateConstants,
+    alpha: [f64; 3],
+    modes: &[String],
+) -> (Vec<Participation>, Vec<Participation>) {
+    let energies = coordinate_energies(reduced, lambda, c, alpha);
+    let names = coordinate_names(modes);
+    (
+        shares_of(&energies, 0..energies.len(), &names),
+        shares_of(&energies, 3..energies.len(), &names),
+    )
+}
+
+/// `plate-1 (1,1) 35%, plate-2 (1,1) 35%, plate-3 (1,1) 21%`; when a plate mode takes a share
+/// of the elastic energy but not of the whole, the elastic shares follow:
+/// `body axis e3 100%; elastic energy: plate-3 (1,1) 91%, plate-1 (1,1) 5%`.
+fn participation_label(whole: &[Participation], elastic: &[Participation]) -> String {
+    let list = |shares: &[Participation]| {
+        shares
+            .iter()
+            .map(|p| format!("{} {:.0}%", p.coordinate, 100.0 * p.share))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let hidden = elastic
+        .iter()
+        .any(|e| !whole.iter().any(|w| w.coordinate == e.coordinate));
+    if hidden {
+        format!("{}; elastic energy: {}", list(whole), list(elastic))
+    } else {
+        list(whole)
+    }
+}
+
+/// The modal motions that do not reach the body, from the couplings: per group of equal
+/// frequency `kappa/mu`, first every mode whose `b_k` vanishes, then the null space of the
+/// `3 x r` matrix of the remaining couplings (in reduced row echelon form, so that mirror-image
+/// plates give `(1, -1)`).
+pub fn unreachable_modes(c: &PlateConstants, names: &[String]) -> Vec<Unreachable> {
+    let n = c.modal_count();
+    let omega2: Vec<f64> = c.kappa.iter().zip(&c.mu).map(|(k, m)| k / m).collect();
+    let norm = |b: &[f64; 3]| b.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let b_max = c.b.iter().map(norm).fold(0.0, f64::max);
+    let vanishing = |k: usize| norm(&c.b[k]) <= COUPLING_TOLERANCE * b_max;
+
+    // Groups of equal frequency, in order of first appearance.
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for k in 0..n {
+        match groups.iter_mut().find(|g| {
+            let w = omega2[g[0]];
+            (omega2[k] - w).abs() <= FREQUENCY_TOLERANCE * w.abs().max(omega2[k].abs())
+        }) {
+            Some(g) => g.push(k),
+            None => groups.push(vec![k]),
+        }
+    }
+
+    let mut out = Vec::new();
+    for group in &groups {
+        let w2 = omega2[group[0]];
+        for &k in group.iter().filter(|&&k| vanishing(k)) {
+            out.push(Unreachable {
+                omega_squared: w2,
+                modes: vec![k],
+                coefficients: vec![1.0],
+                reason: format!(
+                    "coupling b_k of {} vanishes: the mode exerts no torque on the body",
+                    names[k]
+                ),
+            });
+        }
+        let coupled: Vec<usize> = group.iter().copied().filter(|&k| !vanishing(k)).collect();
+        if coupled.len() < 2 {
+            continue;
+        }
+        for c_vec in null_space(&coupled.iter().map(|&k| c.b[k]).collect::<Vec<_>>(), b_max) {
+            let (modes, coefficients): (Vec<usize>, Vec<f64>) = coupled
+                .iter()
+                .zip(&c_vec)
+                .filter(|(_, c)| c.abs() > 1e-9)
+                .map(|(&k, &c)| (k, c))
+                .unzip();
+            let members: Vec<&str> = group.iter().map(|&k| names[k].as_str()).collect();
+            let reason = format!(
+                "equal modal frequencies ({}) whose couplings are linearly dependent: \
+                 the combination {} does not reach the body (sum c_k b_k = 0)",
+                members.join(", "),
+                combination(&modes, &coefficients, names)
+            );
+            out.push(Unreachable {
+                omega_squared: w2,
+                modes,
+                coefficients,
+                reason,
+            });
+        }
+    }
+    out
+}
+
+/// The null space of the `3 x r` matrix with columns `b`, one vector per row, in reduced row
+/// echelon form. Singular values below `COUPLING_TOLERANCE * scale` count as zero.
+fn null_space(b: &[[f64; 3]], scale: f64) -> Vec<Vec<f64>> {
+    let r = b.len();
+    // Pad to at least r rows so that the SVD returns the full r x r V^T.
+    let rows = r.max(3);
+    let m = DMatrix::from_fn(rows, r, |i, j| if i < 3 { b[j][i] } else { 0.0 });
+    let svd = m.svd(false, true);
+    let Some(v_t) = svd.v_t else {
+        return Vec::new();
+    };
+    let mut basis: Vec<Vec<f64>> = svd
+        .singular_values
+        .iter()
+        .enumerate()
+        .filter(|&(_, &s)| s <= COUPLING_TOLERANCE * scale)
+        .map(|(i, _)| v_t.row(i).iter().copied().collect())
+        .collect();
+    rref(&mut basis);
+    basis
+}
+
+/// Reduced row echelon form of the rows of a basis (linearly independent rows): the pivot
+/// columns are the leftmost ones that raise the rank (nalgebra's SVD rank), and the rows become
+/// `P^-1 B` with `P` the basis' pivot columns (nalgebra's LU), so that `P` becomes the
+/// identity. Entries below 1e-12 become 0.
+fn rref(rows: &mut [Vec<f64>]) {
+    let Some(width) = rows.first().map(Vec::len) else {
+        return;
+    };
+    let basis = DMatrix::from_fn(rows.len(), width, |i, j| rows[i][j]);
+    let mut pivots: Vec<usize> = Vec::new();
+    for j in 0..width {
+        if pivots.len() == rows.len() {
+            break;
+        }
+        let mut candidate = pivots.clone();
+        candidate.push(j);
+        if basis.select_columns(&candidate).rank(1e-9) == candidate.len() {
+            pivots = candidate;
+        }
+    }
+    let Some(reduced) = basis.select_columns(&pivots).lu().solve(&basis) else {
+        return;
+    };
+    for (i, row) in rows.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            let v = reduced[(i, j)];
+            *x = if v.abs() < 1e-12 { 0.0 } else { v };
+        }
+    }
+}
+
+/// `plate-1 (1,1) minus plate-2 (1,1)`, `plate-1 (1,1) - 0.5 plate-3 (1,1)`.
+fn combination(modes: &[usize], coefficients: &[f64], names: &[String]) -> String {
+    let mut out = String::new();
+    for (i, (&k, &c)) in modes.iter().zip(coefficients).enumerate() {
+        let unit = (c.abs() - 1.0).abs() < 1e-9;
+        let magnitude = if unit {
+            String::new()
+        } else {
+            format!("{} ", short(c.abs()))
+        };
+        let _ = match (i, c < 0.0) {
+            (0, false) => write!(out, "{magnitude}{}", names[k]),
+            (0, true) => write!(out, "-{magnitude}{}", names[k]),
+            (_, false) if unit => write!(out, " plus {}", names[k]),
+            (_, true) if unit => write!(out, " minus {}", names[k]),
+            (_, false) => write!(out, " + {magnitude}{}", names[k]),
+            (_, true) => write!(out, " - {magnitude}{}", names[k]),
+        };
+    }
+    out
+}
+
+/// Matches each undamped eigenvalue to an unreachable motion of the same frequency (each
+/// motion accounts for one eigenvalue with `Im > 0` and one with `Im < 0`).
+fn explain_undamped(
+    eigenvalues: &[Eigenvalue],
+    unreachable: &[Unreachable],
+    names: &[String],
+    k: f64,
+    alpha: [f64; 3],
+) -> Vec<Undamped> {
+    // used[i] = (positive slot taken, negative slot taken)
+    let mut used = vec![(false, false); unreachable.len()];
+    let mut out = Vec::new();
+    for e in eigenvalues.iter().filter(|e| e.status == Status::Undamped) {
+        let omega = e.im.abs();
+        let positive = e.im >= 0.0;
+        let found = unreachable.iter().enumerate().position(|(i, u)| {
+            let w = u.omega_squared.sqrt();
+            let slot = if positive { used[i].0 } else { used[i].1 };
+            !slot && (w - omega).abs() <= 1e-6 * w.max(1e-300)
+        });
+        match found {
+            Some(i) => {
+                if positive {
+                    used[i].0 = true;
+                } else {
+                    used[i].1 = true;
+                }
+                let u = &unreachable[i];
+                out.push(Undamped {
+                    re: e.re,
+                    im: e.im,
+                    reason: u.reason.clone(),
+                    modes: u.modes.iter().map(|&k| names[k].clone()).collect(),
+                    coefficients: u.coefficients.clone(),
+                });
+            }
+            None => {
+                let reason = if k == 0.0 {
+                    "no damping: the gain k is 0".to_string()
+                } else if omega == 0.0 || alpha.contains(&0.0) {
+                    "rigid-body motion not restored: an attitude weight alpha_i is 0".to_string()
+                } else {
+                    "undamped, but not explained by a vanishing coupling or an equal-frequency \
+                     group"
+                        .to_string()
+                };
+                out.push(Undamped {
+                    re: e.re,
+                    im: e.im,
+                    reason,
+                    modes: Vec::new(),
+                    coefficients: Vec::new(),
+                });
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn combinations_read_naturally() {
+        let names: Vec<String> = ["a (1,1)", "b (1,1)", "c (1,1)"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(
+            combination(&[0, 1], &[1.0, -1.0], &names),
+            "a (1,1) minus b (1,1)"
+        );
+        assert_eq!(
+            combination(&[0, 2], &[1.0, -0.5], &names),
+            "a (1,1) - 0.5 c (1,1)"
+        );
+    }
+
+    #[test]
+    fn null_space_of_mirror_couplings() {
+        // Two equal couplings: the null space is spanned by (1, -1).
+        let b = [[0.3, -0.2, 0.0], [0.3, -0.2, 0.0]];
+        let n = null_space(&b, 0.36);
+        assert_eq!(n.len(), 1);
+        assert!((n[0][0] - 1.0).abs() < 1e-12 && (n[0][1] + 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,251 @@
+//! The outputs of `cargo xtask analyze`: the text report, the `--json` object and the plot of
+//! the spectrum.
+
+use super::classify::{Analysis, Eigenvalue, Participation, Status};
+use crate::Failure;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A number with 6 significant digits, without trailing zeros.
+pub(super) fn short(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    if x.abs() >= 1e-4 && x.abs() < 1e6 {
+        let digits = (5 - x.abs().log10().floor() as i32).max(0) as usize;
+        let s = format!("{x:.digits$}");
+        let s = if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        };
+        if s == "-0" { "0".into() } else { s }
+    } else {
+        format!("{x:.5e}")
+    }
+}
+
+/// The readable report: headline, eigenvalue table, undamped list, the full-Jacobian check.
+pub fn text_report(a: &Analysis) -> String {
+    let mut out = String::new();
+    let n = a.mode_names.len();
+    let _ = writeln!(
+        out,
+        "spec `{}`, formulation {}, k = {}, alpha = ({}, {}, {}): closed loop linearised at X = 0 \
+         on the attitude manifold, {} states (theta, w, q, qdot)",
+        a.spec,
+        a.formulation,
+        short(a.k),
+        short(a.alpha[0]),
+        short(a.alpha[1]),
+        short(a.alpha[2]),
+        6 + 2 * n
+    );
+    let _ = writeln!(out);
+    let growing = a.growing_count();
+    if growing > 0 {
+        let _ = writeln!(
+            out,
+            "UNSTABLE: {growing} eigenvalue{} with Re > 0 (the linearisation grows)",
+            if growing == 1 { "" } else { "s" }
+        );
+    }
+    let undamped = a.undamped_mode_count();
+    let slowest = match a.slowest_damped() {
+        Some(e) => format!(
+            "{} 1/s (lambda = {} {} {}i; mode: {})",
+            short(e.decay_rate()),
+            short(e.re),
+            if e.im < 0.0 { "-" } else { "+" },
+            short(e.im.abs()),
+            e.mode
+        ),
+        None => "none (no eigenvalue is damped)".into(),
+    };
+    if undamped > 0 {
+        let _ = writeln!(
+            out,
+            "{undamped} mode{} undamped; slowest decay among damped: {slowest}",
+            if undamped == 1 { "" } else { "s" }
+        );
+    } else {
+        let _ = writeln!(out, "slowest decay rate: {slowest}");
+    }
+    let _ = writeln!(out);
+    let _ = writeln!(
+        out,
+        "eigenvalues (decay = -Re in 1/s; omega = |Im| in rad/s; f = |Im|/2pi in Hz; \
+         undamped when |Re| <= {:.1e}):",
+        a.tolerance
+    );
+    let _ = writeln!(
+        out,
+        "  {:>14} {:>14} {:>12} {:>12} {:>12}  {:<9} mode",
+        "Re", "Im", "decay", "omega", "f", "status"
+    );
+    for e in &a.eigenvalues {
+        let _ = writeln!(
+            out,
+            "  {:>14} {:>14} {:>12} {:>12} {:>12}  {:<9} {}",
+            format!("{:.6e}", e.re),
+            format!("{:.6e}", e.im),
+            short(e.decay_rate()),
+            short(e.angular_frequency()),
+            short(e.frequency()),
+            e.status.as_str(),
+            e.mode
+        );
+    }
+    let _ = writeln!(out);
+    if a.undamped.is_empty() {
+        let _ = writeln!(out, "undamped: none, every mode decays");
+    } else {
+        let _ = writeln!(out, "undamped:");
+        for u in &a.undamped {
+            let _ = writeln!(
+                out,
+                "  lambda = {:.3e} {} {}i (omega = {} rad/s, f = {} Hz): {}",
+                u.re,
+                if u.im < 0.0 { "-" } else { "+" },
+                short(u.im.abs()),
+                short(u.im.abs()),
+                short(u.im.abs() / (2.0 * std::f64::consts::PI)),
+                u.reason
+            );
+        }
+    }
+    let _ = writeln!(out);
+    let _ = writeln!(
+        out,
+        "check: full {d}x{d} Jacobian (central differences of the oracle): the {z} eigenvalues \
+         of the directions leaving SO(3) are at most {:.1e}, the other {r} match the reduced \
+         ones to {:.1e}",
+        a.removed_zeros,
+        a.full_mismatch,
+        d = 12 + 2 * n,
+        z = a.full_eigenvalues.len() - a.eigenvalues.len(),
+        r = a.eigenvalues.len(),
+    );
+    out
+}
+
+/// The `--json` object.
+pub fn json_report(a: &Analysis) -> serde_json::Value {
+    use serde_json::json;
+    let shares = |list: &[Participation]| -> Vec<serde_json::Value> {
+        list.iter()
+            .map(|p| json!({"coordinate": p.coordinate, "share": p.share}))
+            .collect()
+    };
+    let eigenvalues: Vec<_> = a
+        .eigenvalues
+        .iter()
+        .map(|e| {
+            json!({
+                "re": e.re,
+                "im": e.im,
+                "decay_rate": e.decay_rate(),
+                "angular_frequency": e.angular_frequency(),
+                "frequency_hz": e.frequency(),
+                "status": match e.status {
+                    Status::Damped => "damped",
+                    Status::Undamped => "undamped",
+                    Status::Growing => "growing",
+                },
+                "mode": e.mode,
+                "participation": shares(&e.participation),
+                "elastic_participation": shares(&e.elastic_participation),
+            })
+        })
+        .collect();
+    let undamped: Vec<_> = a
+        .undamped
+        .iter()
+        .map(|u| {
+            json!({
+                "re": u.re,
+                "im": u.im,
+                "reason": u.reason,
+                "modes": u.modes,
+                "coefficients": u.coefficients,
+            })
+        })
+        .collect();
+    json!({
+        "spec": a.spec,
+        "formulation": a.formulation.as_str(),
+        "k": a.k,
+        "alpha": a.alpha,
+        "eigenvalues": eigenvalues,
+        "undamped": undamped,
+        "undamped_modes": a.undamped_mode_count(),
+        "growing": a.growing_count(),
+        "slowest_decay_rate": a.slowest_damped().map(Eigenvalue::decay_rate),
+        "tolerance": a.tolerance,
+        "full_jacobian": {
+            "dim": a.full_eigenvalues.len(),
+            "removed_zeros_max": a.removed_zeros,
+            "mismatch": a.full_mismatch,
+        },
+    })
+}
+
+/// `svg` or `png` from the file name; anything else is bad input.
+pub(super) fn plot_extension(path: &Path) -> Result<String, Failure> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if ext == "svg" || ext == "png" {
+        Ok(ext)
+    } else {
+        Err(Failure::input(format!(
+            "--plot {}: the file must end in .svg or .png",
+            path.display()
+        )))
+    }
+}
+
+/// Writes the spectrum (x = Re, y = Im) as SVG or PNG by the file's extension.
+pub fn plot(a: &Analysis, path: &Path) -> Result<(), Failure> {
+    use dynamics::plot::{Figure, PlotKind, Series, write_png, write_svg};
+    let ext = plot_extension(path)?;
+    let mut series = Vec::new();
+    for (status, label) in [
+        (Status::Damped, "damped"),
+        (Status::Undamped, "undamped"),
+        (Status::Growing, "growing"),
+    ] {
+        let points: Vec<(f64, f64)> = a
+            .eigenvalues
+            .iter()
+            .filter(|e| e.status == status)
+            .map(|e| (e.re, e.im))
+            .collect();
+        if !points.is_empty() {
+            series.push(Series {
+                label: label.into(),
+                points,
+            });
+        }
+    }
+    let fig = Figure {
+        title: format!(
+            "spectrum of the linearised closed loop: {} ({}, k = {})",
+            a.spec,
+            a.formulation,
+            short(a.k)
+        ),
+        x_label: "Re lambda (1/s)".into(),
+        y_label: "Im lambda (rad/s)".into(),
+        log_y: false,
+        kind: PlotKind::Scatter,
+        series,
+    };
+    let result = if ext == "svg" {
+        write_svg(&fig, path)
+    } else {
+        write_png(&fig, path)
+    };
+    result.map_err(|e| Failure::other(e.to_string()))
+}
