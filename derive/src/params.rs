@@ -94,6 +94,36 @@ impl Param {
         }
     }
 
+    /// Sets the parameter's value in `spec` (the inverse of [`Param::value`]): how a design
+    /// study evaluates a point with the evaluator.
+    pub fn set(self, spec: &mut Spec, v: f64) {
+        match self {
+            Param::Inertia(i) => spec.body.inertia[i] = v,
+            Param::Gain => spec.control.k = v,
+            Param::Alpha(i) => spec.control.alpha[i] = v,
+            Param::Size { plate, axis } => spec.plates[plate].size[axis] = v,
+            Param::Offset { plate, axis } => spec.plates[plate].offset[axis] = v,
+            Param::Density { plate } => spec.plates[plate].density = v,
+            Param::Stiffness { plate } => spec.plates[plate].stiffness = v,
+        }
+    }
+
+    /// The parameter's name on the command line of `cargo xtask sweep`: `k`, `alpha.2`,
+    /// `inertia.1`, `plate-2.size.1`, `plate-1.offset.3`, `plate-1.density`,
+    /// `plate-1.stiffness` (indices from 1).
+    pub fn path(self, spec: &Spec) -> String {
+        let plate_name = |p: usize| spec.plates[p].name.clone();
+        match self {
+            Param::Inertia(i) => format!("inertia.{}", i + 1),
+            Param::Gain => "k".to_string(),
+            Param::Alpha(i) => format!("alpha.{}", i + 1),
+            Param::Size { plate, axis } => format!("{}.size.{}", plate_name(plate), axis + 1),
+            Param::Offset { plate, axis } => format!("{}.offset.{}", plate_name(plate), axis + 1),
+            Param::Density { plate } => format!("{}.density", plate_name(plate)),
+            Param::Stiffness { plate } => format!("{}.stiffness", plate_name(plate)),
+        }
+    }
+
     /// Whether a zero value in the spec makes this parameter a structural zero. Only offsets
     /// are: every other parameter is positive or a gain that may be tuned at run time.
     pub fn zero_is_structural(self) -> bool {

@@ -37,7 +37,7 @@ mod check;
 pub mod geometry;
 mod location;
 mod parse;
-mod suggest;
+pub mod suggest;
 mod validate;
 
 pub use geometry::ORTHONORMAL_TOLERANCE;

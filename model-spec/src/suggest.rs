@@ -7,7 +7,7 @@
 /// The candidate closest to `word`, if it is close enough to be a plausible typo: no edit for a
 /// single character (only a change of case), at most one edit for words of up to four
 /// characters, at most two for up to eight, else three.
-pub(crate) fn closest<'c>(word: &str, candidates: &[&'c str]) -> Option<&'c str> {
+pub fn closest<'c>(word: &str, candidates: &[&'c str]) -> Option<&'c str> {
     let norm = |s: &str| -> Vec<char> {
         s.chars()
             .map(|c| {

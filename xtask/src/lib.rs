@@ -11,6 +11,7 @@ pub mod options;
 pub mod scratch;
 pub mod simulate;
 pub mod spec;
+pub mod sweep;
 pub mod terminal;
 pub mod workspace;
 

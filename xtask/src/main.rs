@@ -1,7 +1,7 @@
 //! Entry point of `cargo xtask`: parses the command line and dispatches to one task module.
 
 use clap::{Parser, Subcommand};
-use xtask::{analyze, bench, eval, generate, simulate, spec};
+use xtask::{analyze, bench, eval, generate, simulate, spec, sweep};
 
 /// Derive, generate, check and simulate rigid bodies with elastic Kirchhoff plates.
 #[derive(Parser)]
@@ -25,6 +25,8 @@ enum Task {
     Analyze(analyze::Args),
     /// Time closed_loop per call for the generated code and the evaluator.
     Bench(bench::Args),
+    /// Design studies: parameter grids and Monte Carlo, metrics per point, on every core.
+    Sweep(sweep::Args),
 }
 
 fn main() {
@@ -41,6 +43,7 @@ fn main() {
         Task::Simulate(a) => simulate::run(a),
         Task::Analyze(a) => analyze::run(a),
         Task::Bench(a) => bench::run(a),
+        Task::Sweep(a) => sweep::run(a),
     };
     if let Err(failure) = result {
         eprintln!("{failure}");

@@ -17,6 +17,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+pub mod study;
+
 /// Pixel size of the written images (SVG user units for SVG).
 pub const SIZE: (u32, u32) = (1000, 600);
 

@@ -171,6 +171,23 @@ impl Analysis {
     }
 }
 
+/// The absolute tolerance on `Re` of a spectrum: [`TOLERANCE`] times its spectral radius.
+pub fn tolerance(values: &[Complex64]) -> f64 {
+    let radius = values.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    TOLERANCE * radius.max(f64::MIN_POSITIVE)
+}
+
+/// Where an eigenvalue with real part `re` lies, given the spectrum's [`tolerance`].
+pub fn status(re: f64, tolerance: f64) -> Status {
+    if re < -tolerance {
+        Status::Damped
+    } else if re > tolerance {
+        Status::Growing
+    } else {
+        Status::Undamped
+    }
+}
+
 /// Names of the modal coordinates: `plate-1 (1,1)`.
 pub fn mode_names(spec: &Spec) -> Vec<String> {
     spec.plates
@@ -198,8 +215,7 @@ pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis
 
     let reduced = linear::reduced_jacobian(constants, k, alpha);
     let reduced_values = linear::eigenvalues(&reduced);
-    let radius = reduced_values.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    let tolerance = TOLERANCE * radius.max(f64::MIN_POSITIVE);
+    let tolerance = tolerance(&reduced_values);
 
     let mut eigenvalues: Vec<Eigenvalue> = reduced_values
         .iter()
@@ -209,13 +225,7 @@ pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis
             Eigenvalue {
                 re: z.re,
                 im: z.im,
-                status: if z.re < -tolerance {
-                    Status::Damped
-                } else if z.re > tolerance {
-                    Status::Growing
-                } else {
-                    Status::Undamped
-                },
+                status: status(z.re, tolerance),
                 mode: participation_label(&participation, &elastic_participation),
                 participation,
                 elastic_participation,

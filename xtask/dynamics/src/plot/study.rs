@@ -1,0 +1,484 @@
+//! The figures of a design study: a metric against one parameter with its optimum marked
+//! ([`Profile`]), a metric over two parameters as a heat map ([`HeatMap`]), and the
+//! distribution of a metric over Monte Carlo samples ([`Histogram`]). SVG or PNG by the file's
+//! extension, written atomically like the other plots.
+
+use super::{
+    PlotError, SIZE, colour, decade_label, draw_error, register_font, tick_label, write_atomically,
+};
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// A metric against one parameter.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Profile {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    /// Logarithmic x axis (a log-spaced parameter).
+    pub log_x: bool,
+    /// The points, in parameter order; non-finite values are skipped.
+    pub points: Vec<(f64, f64)>,
+    /// The optimum, marked and labelled.
+    pub best: Option<(f64, f64)>,
+}
+
+/// A metric over a grid of two parameters.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct HeatMap {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub log_x: bool,
+    pub log_y: bool,
+    /// The grid values of the first parameter.
+    pub xs: Vec<f64>,
+    /// The grid values of the second parameter.
+    pub ys: Vec<f64>,
+    /// `values[ix * ys.len() + iy]`; `None` where the metric is undefined (drawn grey).
+    pub values: Vec<Option<f64>>,
+    /// The optimum, marked.
+    pub best: Option<(f64, f64)>,
+}
+
+/// The distribution of a metric.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Histogram {
+    pub title: String,
+    pub x_label: String,
+    /// The samples; non-finite ones are left out.
+    pub values: Vec<f64>,
+    /// Number of bins.
+    pub bins: usize,
+}
+
+/// Something drawable on a backend.
+trait Draw {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+/// Writes `figure` as SVG or PNG by the extension of `path`.
+fn write<F: Draw>(figure: &F, path: &Path) -> Result<(), PlotError> {
+    register_font();
+    let png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if png {
+        write_atomically(path, |tmp| {
+            let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
+            figure.draw(&root).map_err(|m| draw_error(path, m))?;
+            root.present().map_err(|e| draw_error(path, e.to_string()))
+        })
+    } else {
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+            figure.draw(&root).map_err(|m| draw_error(path, m))?;
+            root.present()
+                .map_err(|e| draw_error(path, e.to_string()))?;
+        }
+        write_atomically(path, |tmp| {
+            std::fs::write(tmp, svg.as_bytes()).map_err(|source| PlotError::Io {
+                path: path.to_path_buf(),
+                source,
+            })
+        })
+    }
+}
+
+/// Writes a profile.
+pub fn write_profile(p: &Profile, path: &Path) -> Result<(), PlotError> {
+    write(p, path)
+}
+
+/// Writes a heat map.
+pub fn write_heat_map(h: &HeatMap, path: &Path) -> Result<(), PlotError> {
+    write(h, path)
+}
+
+/// Writes a histogram.
+pub fn write_histogram(h: &Histogram, path: &Path) -> Result<(), PlotError> {
+    write(h, path)
+}
+
+/// `lo..hi` with 5 % margins, or around the value when degenerate; in log space when `log`.
+fn span(values: impl Iterator<Item = f64>, log: bool) -> std::ops::Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite() && (!log || *v > 0.0)) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if lo > hi {
+        return if log { 1.0..10.0 } else { 0.0..1.0 };
+    }
+    if log {
+        let (l, h) = (lo.log10(), hi.log10());
+        let pad = ((h - l) * 0.03).max(0.05);
+        return 10f64.powf(l - pad)..10f64.powf(h + pad);
+    }
+    if hi - lo <= f64::EPSILON * lo.abs().max(hi.abs()) {
+        let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+        return lo - d..hi + d;
+    }
+    let pad = 0.05 * (hi - lo);
+    lo - pad..hi + pad
+}
+
+fn label(v: f64, log: bool) -> String {
+    if log && (v.log10() - v.log10().round()).abs() < 1e-9 {
+        decade_label(v)
+    } else {
+        tick_label(v)
+    }
+}
+
+/// Builds the chart on `x` (linear or log) and hands it to `body`.
+macro_rules! with_x_axis {
+    ($builder:expr, $log:expr, $xr:expr, $yr:expr, $body:expr) => {
+        if $log {
+            let chart = $builder
+                .build_cartesian_2d($xr.log_scale(), $yr)
+                .map_err(|e| e.to_string())?;
+            $body(chart)
+        } else {
+            let chart = $builder
+                .build_cartesian_2d($xr, $yr)
+                .map_err(|e| e.to_string())?;
+            $body(chart)
+        }
+    };
+}
+
+impl Draw for Profile {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let xr = span(self.points.iter().map(|p| p.0), self.log_x);
+        let yr = span(self.points.iter().map(|p| p.1), false);
+        let mut builder = ChartBuilder::on(root);
+        builder
+            .caption(&self.title, ("sans-serif", 26))
+            .margin(20)
+            .x_label_area_size(55)
+            .y_label_area_size(90);
+        with_x_axis!(builder, self.log_x, xr, yr, |chart| self.lines(chart))
+    }
+}
+
+impl Profile {
+    fn lines<'a, DB, X>(
+        &self,
+        mut chart: ChartContext<'a, DB, Cartesian2d<X, RangedCoordf64>>,
+    ) -> Result<(), String>
+    where
+        DB: DrawingBackend + 'a,
+        X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let log_x = self.log_x;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .axis_desc_style(("sans-serif", 20))
+            .label_style(("sans-serif", 16))
+            .x_label_formatter(&|v| label(*v, log_x))
+            .y_label_formatter(&|v| tick_label(*v))
+            .light_line_style(RGBColor(0, 0, 0).mix(0.05))
+            .draw()
+            .map_err(e)?;
+        // Break the line where the metric is undefined.
+        let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        for &p in &self.points {
+            if p.0.is_finite() && p.1.is_finite() {
+                runs.last_mut().unwrap_or(&mut Vec::new()).push(p);
+            } else if runs.last().is_some_and(|r| !r.is_empty()) {
+                runs.push(Vec::new());
+            }
+        }
+        let c = colour(0);
+        chart
+            .draw_series(
+                runs.into_iter()
+                    .map(|r| PathElement::new(r, c.stroke_width(2))),
+            )
+            .map_err(e)?
+            .label(self.y_label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
+        if let Some(best) = self.best {
+            let red = colour(3);
+            chart
+                .draw_series(std::iter::once(Circle::new(best, 7, red.filled())))
+                .map_err(e)?
+                .label(format!(
+                    "optimum: {} at {}",
+                    tick_label(best.1),
+                    tick_label(best.0)
+                ))
+                .legend(move |(x, y)| Circle::new((x + 12, y), 6, red.filled()));
+        }
+        // The legend goes to the upper corner away from the optimum, which it would hide.
+        let right_half = self.best.is_some_and(|(bx, _)| {
+            let (lo, hi) = self
+                .points
+                .iter()
+                .filter(|p| p.0.is_finite())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                    (l.min(p.0), h.max(p.0))
+                });
+            let mid = if self.log_x {
+                (lo * hi).sqrt()
+            } else {
+                0.5 * (lo + hi)
+            };
+            bx > mid
+        });
+        chart
+            .configure_series_labels()
+            .position(if right_half {
+                SeriesLabelPosition::UpperLeft
+            } else {
+                SeriesLabelPosition::UpperRight
+            })
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.5))
+            .label_font(("sans-serif", 18))
+            .draw()
+            .map_err(e)?;
+        Ok(())
+    }
+}
+
+/// Cell edges around grid values: midpoints (geometric on a log axis), the ends extended by
+/// half a step.
+fn edges(values: &[f64], log: bool) -> Vec<f64> {
+    let f = |v: f64| if log { v.ln() } else { v };
+    let g = |v: f64| if log { v.exp() } else { v };
+    let t: Vec<f64> = values.iter().map(|&v| f(v)).collect();
+    if t.len() == 1 {
+        let d = if t[0] == 0.0 {
+            0.5
+        } else {
+            0.1 * t[0].abs().max(0.5)
+        };
+        return vec![g(t[0] - d), g(t[0] + d)];
+    }
+    let mut out = vec![g(t[0] - 0.5 * (t[1] - t[0]))];
+    out.extend(t.windows(2).map(|w| g(0.5 * (w[0] + w[1]))));
+    let n = t.len();
+    out.push(g(t[n - 1] + 0.5 * (t[n - 1] - t[n - 2])));
+    out
+}
+
+/// A perceptually ordered colour for `u` in [0, 1] (dark blue, teal, green, yellow).
+fn ramp(u: f64) -> RGBColor {
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let u = u.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
+    let i = (u.floor() as usize).min(STOPS.len() - 2);
+    let t = u - i as f64;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    let mix = |x: f64, y: f64| (x + t * (y - x)).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+impl Draw for HeatMap {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (xe, ye) = (edges(&self.xs, self.log_x), edges(&self.ys, self.log_y));
+        let (lo, hi) = self
+            .values
+            .iter()
+            .flatten()
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+                (l.min(v), h.max(v))
+            });
+        let title = if lo <= hi {
+            format!(
+                "{} (dark {} to light {})",
+                self.title,
+                tick_label(lo),
+                tick_label(hi)
+            )
+        } else {
+            self.title.clone()
+        };
+        let mut builder = ChartBuilder::on(root);
+        builder
+            .caption(&title, ("sans-serif", 24))
+            .margin(20)
+            .x_label_area_size(55)
+            .y_label_area_size(90);
+        let xr = xe[0]..xe[xe.len() - 1];
+        let yr = ye[0]..ye[ye.len() - 1];
+        // Both axes may be logarithmic: four chart types, one drawing routine.
+        match (self.log_x, self.log_y) {
+            (false, false) => {
+                let c = builder
+                    .build_cartesian_2d(xr, yr)
+                    .map_err(|e| e.to_string())?;
+                self.cells(c, &xe, &ye, lo, hi)
+            }
+            (true, false) => {
+                let c = builder
+                    .build_cartesian_2d(xr.log_scale(), yr)
+                    .map_err(|e| e.to_string())?;
+                self.cells(c, &xe, &ye, lo, hi)
+            }
+            (false, true) => {
+                let c = builder
+                    .build_cartesian_2d(xr, yr.log_scale())
+                    .map_err(|e| e.to_string())?;
+                self.cells(c, &xe, &ye, lo, hi)
+            }
+            (true, true) => {
+                let c = builder
+                    .build_cartesian_2d(xr.log_scale(), yr.log_scale())
+                    .map_err(|e| e.to_string())?;
+                self.cells(c, &xe, &ye, lo, hi)
+            }
+        }
+    }
+}
+
+impl HeatMap {
+    fn cells<'a, DB, X, Y>(
+        &self,
+        mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>,
+        xe: &[f64],
+        ye: &[f64],
+        lo: f64,
+        hi: f64,
+    ) -> Result<(), String>
+    where
+        DB: DrawingBackend + 'a,
+        X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+        Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let (log_x, log_y) = (self.log_x, self.log_y);
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .axis_desc_style(("sans-serif", 20))
+            .label_style(("sans-serif", 16))
+            .x_label_formatter(&|v| label(*v, log_x))
+            .y_label_formatter(&|v| label(*v, log_y))
+            .draw()
+            .map_err(e)?;
+        let ny = self.ys.len();
+        let scale = if hi > lo { hi - lo } else { 1.0 };
+        let cells = (0..self.xs.len()).flat_map(|ix| (0..ny).map(move |iy| (ix, iy)));
+        chart
+            .draw_series(cells.map(|(ix, iy)| {
+                let fill = match self.values.get(ix * ny + iy).copied().flatten() {
+                    Some(v) if v.is_finite() => ramp((v - lo) / scale),
+                    _ => RGBColor(200, 200, 200),
+                };
+                Rectangle::new([(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])], fill.filled())
+            }))
+            .map_err(e)?;
+        if let Some(best) = self.best {
+            chart
+                .draw_series(std::iter::once(Circle::new(best, 8, RED.stroke_width(3))))
+                .map_err(e)?
+                .label("optimum")
+                .legend(|(x, y)| Circle::new((x + 12, y), 6, RED.stroke_width(3)));
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK.mix(0.5))
+                .label_font(("sans-serif", 18))
+                .draw()
+                .map_err(e)?;
+        }
+        Ok(())
+    }
+}
+
+impl Draw for Histogram {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let values: Vec<f64> = self
+            .values
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
+        let bins = self.bins.max(1);
+        let (lo, hi) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+                (l.min(v), h.max(v))
+            });
+        let (lo, hi) = if lo > hi {
+            (0.0, 1.0)
+        } else if hi - lo <= f64::EPSILON * lo.abs().max(hi.abs()) {
+            let d = if lo == 0.0 { 0.5 } else { 0.05 * lo.abs() };
+            (lo - d, hi + d)
+        } else {
+            (lo, hi)
+        };
+        let width = (hi - lo) / bins as f64;
+        let mut counts = vec![0usize; bins];
+        for v in &values {
+            let i = (((v - lo) / width) as usize).min(bins - 1);
+            counts[i] += 1;
+        }
+        let top = counts.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.08;
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!("{} ({} samples)", self.title, values.len()),
+                ("sans-serif", 26),
+            )
+            .margin(20)
+            .x_label_area_size(55)
+            .y_label_area_size(90)
+            .build_cartesian_2d(lo..hi, 0.0..top)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc("samples")
+            .axis_desc_style(("sans-serif", 20))
+            .label_style(("sans-serif", 16))
+            .x_label_formatter(&|v| tick_label(*v))
+            .y_label_formatter(&|v| tick_label(*v))
+            .light_line_style(RGBColor(0, 0, 0).mix(0.05))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let c = colour(0);
+        chart
+            .draw_series(counts.iter().enumerate().map(|(i, &n)| {
+                let x0 = lo + i as f64 * width;
+                Rectangle::new([(x0, 0.0), (x0 + width, n as f64)], c.mix(0.8).filled())
+            }))
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cell_edges_surround_the_grid() {
+        assert_eq!(edges(&[1.0, 2.0, 3.0], false), [0.5, 1.5, 2.5, 3.5]);
+        let e = edges(&[1.0, 100.0], true);
+        assert!((e[1] - 10.0).abs() < 1e-12 && (e[0] - 0.1).abs() < 1e-12);
+        assert_eq!(ramp(0.0), RGBColor(68, 1, 84));
+        assert_eq!(ramp(1.0), RGBColor(253, 231, 37));
+    }
+}

@@ -1,0 +1,357 @@
+//! `cargo xtask sweep`: design studies over the runtime parameters of a spec. A grid
+//! (`--vary NAME=FROM:TO:COUNT[:log]`, repeatable, the product of the axes), Monte Carlo
+//! samples (`--samples N --seed S --perturb 'NAME=normal(1, 0.05)'`, relative factors, N per
+//! grid point), or both; per point the metrics of the linearisation and, with `--simulate`,
+//! of a closed-loop simulation ([`metrics`]). Every point sets the parameters at run time on
+//! the evaluator (`--engine interp`); nothing is regenerated.
+//!
+//! Points run on all cores (rayon) with a progress bar on stderr; the rows come out in the
+//! points' order whatever the number of threads, and a point's random factors depend only on
+//! the seed and its number ([`space`]). `--shard I/N` evaluates a contiguous slice of the
+//! points, and `cargo xtask sweep merge DIR...` joins the shards' outputs into the files the
+//! unsharded run writes, byte for byte ([`output`]).
+
+pub mod metrics;
+pub mod output;
+pub mod space;
+
+use crate::Failure;
+use crate::options::ModelOptions;
+use crate::workspace;
+use metrics::{Settings, Simulation};
+use model_spec::Formulation;
+use output::{AxisRecord, Row, Study};
+use rayon::prelude::*;
+use space::Space;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Default output directory.
+pub const DEFAULT_OUT: &str = "target/sweep";
+
+/// Options of `cargo xtask sweep`.
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct Args {
+    /// `merge DIR... [--out DIR]`: join the outputs of the shards of one study.
+    #[command(subcommand)]
+    pub merge: Option<MergeCommand>,
+    /// The study.
+    #[command(flatten)]
+    pub study: StudyArgs,
+}
+
+/// `cargo xtask sweep merge`.
+#[derive(Debug, clap::Subcommand)]
+pub enum MergeCommand {
+    /// Join the outputs of the shards `--shard 1/N` .. `N/N` of one study into the files the
+    /// unsharded run writes.
+    Merge(MergeArgs),
+}
+
+/// Options of `cargo xtask sweep merge`.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The shards' output directories, in any order.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where the merged study goes.
+    #[arg(long, default_value = DEFAULT_OUT)]
+    pub out: PathBuf,
+}
+
+/// Options of a study.
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct StudyArgs {
+    /// `--spec` and `--modes`.
+    #[command(flatten)]
+    pub model: ModelOptions,
+    /// `paper` or `consistent`; default: the spec's.
+    #[arg(long, value_enum)]
+    pub formulation: Option<Formulation>,
+    /// A grid axis `NAME=FROM:TO:COUNT` or `NAME=FROM:TO:COUNT:log` (repeatable: the grid is
+    /// the product). NAME: `k`, `alpha`, `alpha.2`, `inertia.1`, `plate-2.size.1`,
+    /// `plate-1.offset.2`, `plate-1.density`, `plate-*.stiffness` (every plate), ...
+    #[arg(long, value_name = "NAME=FROM:TO:COUNT[:log]")]
+    pub vary: Vec<String>,
+    /// A relative perturbation `NAME=normal(MEAN, SD)` or `NAME=uniform(LO, HI)`, one factor
+    /// per point (repeatable; needs --samples).
+    #[arg(long, value_name = "NAME=DIST")]
+    pub perturb: Vec<String>,
+    /// Monte Carlo samples per grid point.
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Seed of the perturbations.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Also simulate every point from the paper's X(0) (final_norm, settling_time,
+    /// peak_lyapunov, peak_torque, peak_deflection).
+    #[arg(long)]
+    pub simulate: bool,
+    /// Final time of --simulate.
+    #[arg(long, default_value_t = crate::simulate::DEFAULT_T_END, requires = "simulate")]
+    pub t_end: f64,
+    /// Evaluate only the slice I of N of the points (1 <= I <= N); join with `sweep merge`.
+    #[arg(long, value_name = "I/N", value_parser = space::parse_shard)]
+    pub shard: Option<(usize, usize)>,
+    /// Worker threads (default: every core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output directory.
+    #[arg(long, default_value = DEFAULT_OUT)]
+    pub out: PathBuf,
+}
+
+/// Runs the task.
+pub fn run(args: &Args) -> Result<(), Failure> {
+    match &args.merge {
+        Some(MergeCommand::Merge(m)) => merge(m),
+        None => study(&args.study),
+    }
+}
+
+/// A study, checked: its points, how they are evaluated, and its record.
+pub struct Plan {
+    /// The spec with `--modes` applied.
+    pub spec: model_spec::Spec,
+    /// The points.
+    pub space: Space,
+    /// How each point is evaluated.
+    pub settings: Settings,
+    /// The record written with the results.
+    pub study: Study,
+}
+
+/// Checks every option and builds the plan; bad input is exit 2 before anything runs.
+pub fn plan(args: &StudyArgs) -> Result<Plan, Failure> {
+    let spec = args.model.load()?;
+    let axes = args
+        .vary
+        .iter()
+        .map(|t| space::parse_axis(&spec, t))
+        .collect::<Result<Vec<_>, _>>()?;
+    let perturbations = args
+        .perturb
+        .iter()
+        .map(|t| space::parse_perturbation(&spec, t))
+        .collect::<Result<Vec<_>, _>>()?;
+    let samples = match (args.samples, perturbations.is_empty()) {
+        (Some(0), _) => return Err(Failure::input("--samples must be at least 1")),
+        (Some(n), false) => n,
+        (None, true) => 1,
+        (Some(_), true) => return Err(Failure::input("--samples needs at least one --perturb")),
+        (None, false) => return Err(Failure::input("--perturb needs --samples N")),
+    };
+    if axes.is_empty() && perturbations.is_empty() {
+        return Err(Failure::input(
+            "nothing to vary: give --vary NAME=FROM:TO:COUNT and/or --perturb with --samples",
+        ));
+    }
+    let space = Space {
+        axes,
+        perturbations,
+        samples,
+        seed: args.seed,
+    };
+    let columns = space.columns();
+    if let Some(dup) = columns
+        .iter()
+        .enumerate()
+        .find_map(|(i, c)| columns[..i].contains(c).then_some(c))
+    {
+        return Err(Failure::input(format!(
+            "`{dup}` is given twice (one column per NAME)"
+        )));
+    }
+    if !(args.t_end.is_finite() && args.t_end > 0.0) {
+        return Err(Failure::input(format!(
+            "--t-end must be positive, found {}",
+            args.t_end
+        )));
+    }
+    if args.threads == Some(0) {
+        return Err(Failure::input("--threads must be at least 1"));
+    }
+    let settings = Settings {
+        formulation: args.formulation.unwrap_or(spec.formulation),
+        simulation: args.simulate.then_some(Simulation {
+            t_end: args.t_end,
+            dt: crate::simulate::DEFAULT_DT,
+            rtol: crate::simulate::DEFAULT_RTOL,
+        }),
+    };
+    let spec_path = crate::options::spec_path(args.model.spec.as_deref());
+    let bytes = std::fs::read(&spec_path).unwrap_or_default();
+    let study = Study {
+        command: command_line(args, &spec_path),
+        spec: spec.name.clone(),
+        spec_hash: output::fingerprint(&bytes),
+        columns,
+        metrics: settings.metrics().iter().map(|m| m.to_string()).collect(),
+        axes: space
+            .axes
+            .iter()
+            .map(|a| AxisRecord {
+                name: a.name.clone(),
+                from: a.from,
+                to: a.to,
+                count: a.count,
+                log: a.log,
+            })
+            .collect(),
+        samples,
+        points: space.len(),
+    };
+    Ok(Plan {
+        spec,
+        space,
+        settings,
+        study,
+    })
+}
+
+/// The study's command line in a canonical form (the options that change the result, in a
+/// fixed order), the same for every shard and for any `--out` or `--threads`.
+fn command_line(args: &StudyArgs, spec_path: &std::path::Path) -> String {
+    let root = workspace::root();
+    let mut parts = vec![
+        "cargo xtask sweep".to_string(),
+        format!("--spec {}", workspace::relative(&root, spec_path)),
+    ];
+    if let Some([m, n]) = args.model.modes {
+        parts.push(format!("--modes {m}x{n}"));
+    }
+    if let Some(f) = args.formulation {
+        parts.push(format!("--formulation {f}"));
+    }
+    parts.extend(args.vary.iter().map(|v| format!("--vary {v}")));
+    parts.extend(args.perturb.iter().map(|p| format!("--perturb '{p}'")));
+    if let Some(n) = args.samples {
+        parts.push(format!("--samples {n} --seed {}", args.seed));
+    }
+    if args.simulate {
+        parts.push(format!("--simulate --t-end {}", args.t_end));
+    }
+    parts.join(" ")
+}
+
+/// Evaluates the points `range` of the plan on `threads` threads (all cores when `None`), in
+/// order; `progress` is told of every finished point.
+pub fn evaluate(
+    plan: &Plan,
+    range: std::ops::Range<usize>,
+    threads: Option<usize>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Row>, Failure> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| Failure::other(format!("cannot start the worker threads: {e}")))?;
+    let width = plan.study.metrics.len();
+    Ok(pool.install(|| {
+        range
+            .into_par_iter()
+            .map(|index| {
+                let point = plan.space.point(&plan.spec, index);
+                let result = metrics::evaluate(&plan.spec, &point, &plan.settings);
+                progress();
+                let (metrics, failure) = match result {
+                    Ok(m) => (m, None),
+                    Err(reason) => (vec![None; width], Some(reason)),
+                };
+                Row {
+                    index,
+                    columns: point.columns,
+                    metrics,
+                    failure,
+                }
+            })
+            .collect()
+    }))
+}
+
+/// A progress bar with ETA on stderr (drawn only on a terminal).
+fn progress_bar(len: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{msg} [{bar:40}] {pos}/{len} points, {elapsed} elapsed, ETA {eta}",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message("sweep");
+    bar
+}
+
+fn study(args: &StudyArgs) -> Result<(), Failure> {
+    let plan = plan(args)?;
+    let range = match args.shard {
+        Some(shard) => space::shard_range(plan.space.len(), shard),
+        None => 0..plan.space.len(),
+    };
+    let start = Instant::now();
+    let bar = progress_bar(range.len());
+    let rows = evaluate(&plan, range.clone(), args.threads, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let seconds = start.elapsed().as_secs_f64();
+    let written = output::write(
+        &args.out,
+        &plan.study,
+        &rows,
+        args.shard.map(|s| (s, range.start)),
+    )?;
+    let mut text = output::summary(&plan.study, &rows);
+    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
+    text.push_str(&format!(
+        "\n{} points in {seconds:.2} s on {threads} thread(s){}\n",
+        rows.len(),
+        match args.shard {
+            Some((i, n)) => format!(", shard {i}/{n} (points {}..{})", range.start, range.end),
+            None => String::new(),
+        }
+    ));
+    let root = workspace::root();
+    for path in written {
+        text.push_str(&format!("wrote {}\n", workspace::relative(&root, &path)));
+    }
+    crate::terminal::print(&text)
+}
+
+fn merge(args: &MergeArgs) -> Result<(), Failure> {
+    let mut shards = Vec::new();
+    for dir in &args.dirs {
+        shards.push(output::read_shard(dir)?);
+    }
+    shards.sort_by_key(|(_, (i, _), _)| *i);
+    let (study, (_, n), _) = &shards[0];
+    let (study, n) = (study.clone(), *n);
+    for (other, (i, m), _) in &shards {
+        if *other != study || *m != n {
+            return Err(Failure::input(format!(
+                "shard {i}/{m} belongs to another study than shard 1/{n} (different command, \
+                 spec or shard count)"
+            )));
+        }
+    }
+    let numbers: Vec<usize> = shards.iter().map(|(_, (i, _), _)| *i).collect();
+    if numbers != (1..=n).collect::<Vec<_>>() {
+        return Err(Failure::input(format!(
+            "the shards given are {numbers:?}; a study of {n} shards needs each of 1..={n} once"
+        )));
+    }
+    let rows: Vec<Row> = shards.into_iter().flat_map(|(_, _, r)| r).collect();
+    if rows.len() != study.points {
+        return Err(Failure::input(format!(
+            "the shards hold {} points, the study has {}",
+            rows.len(),
+            study.points
+        )));
+    }
+    let written = output::write(&args.out, &study, &rows, None)?;
+    let mut text = output::summary(&study, &rows);
+    text.push('\n');
+    let root = workspace::root();
+    for path in written {
+        text.push_str(&format!("wrote {}\n", workspace::relative(&root, &path)));
+    }
+    crate::terminal::print(&text)
+}

@@ -1,0 +1,231 @@
+//! `cargo xtask sweep` through the binary: the gain study of the paper's spec, the same files
+//! for any thread count and for sharded-then-merged runs, and bad arguments refused before
+//! anything is written.
+
+mod common;
+
+use common::{repository, xtask};
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("plates-sweep-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn run(args: &[&str], out: &Path) -> Output {
+    let mut all: Vec<&str> = vec!["sweep"];
+    all.extend(args);
+    let out_arg = out.display().to_string();
+    all.extend(["--out", &out_arg]);
+    let o = xtask(&repository(), &all);
+    assert!(
+        o.status.success(),
+        "{all:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+/// The rows of a sweep.csv: header and cells.
+fn table(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+/// The acceptance case: 200 gains from 0.1 to 20 (log), the slowest decay rate per gain. The
+/// best k is the row with the largest decay rate, the record and the summary name it, the
+/// plot marks it, and its decay rate is what `analyze` finds at that k.
+#[test]
+fn the_gain_that_damps_fastest() {
+    let dir = scratch("gain");
+    let o = run(&["--vary", "k=0.1:20:200:log"], &dir);
+    let (header, rows) = table(&dir);
+    assert_eq!(header, ["k", "decay_rate", "undamped", "slowest_frequency"]);
+    assert_eq!(rows.len(), 200);
+    let num = |s: &str| s.parse::<f64>().unwrap();
+    let (best_row, best_rate) = rows
+        .iter()
+        .map(|r| (r, num(&r[1])))
+        .fold(None, |acc: Option<(&Vec<String>, f64)>, (r, v)| match acc {
+            Some((_, w)) if w >= v => acc,
+            _ => Some((r, v)),
+        })
+        .unwrap();
+    let k = num(&best_row[0]);
+    assert!(k > 0.1 && k < 20.0, "an interior optimum, found k = {k}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(json["best"]["decay_rate"]["point"]["k"].as_f64(), Some(k));
+    assert_eq!(
+        json["best"]["decay_rate"]["value"].as_f64(),
+        Some(best_rate)
+    );
+    assert!(
+        json["study"]["command"]
+            .as_str()
+            .unwrap()
+            .contains("--vary k=0.1:20:200:log")
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("at k = "), "{stdout}");
+    let svg = std::fs::read_to_string(dir.join("decay_rate.svg")).unwrap();
+    assert!(svg.contains("optimum"), "the optimum is marked");
+
+    let spec = xtask::spec::load_spec(&repository().join("model-spec/paper.toml")).unwrap();
+    let a = xtask::analyze::analyze(&spec, spec.formulation, k).unwrap();
+    let expected = a.slowest_damped().unwrap().decay_rate();
+    assert!(
+        (expected - best_rate).abs() <= 1e-12 * expected,
+        "{expected} vs {best_rate}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every file a study writes, by name.
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// A grid with Monte Carlo samples and simulations: one thread and two give the same files,
+/// and three shards (run with different thread counts) merged give the same files as the
+/// unsharded run, byte for byte: CSV, JSON and every figure.
+#[test]
+fn threads_and_shards_change_nothing() {
+    let study = [
+        "--vary",
+        "k=1:5:3",
+        "--samples",
+        "4",
+        "--seed",
+        "11",
+        "--perturb",
+        "inertia=normal(1, 0.1)",
+        "--perturb",
+        "plate-*.stiffness=uniform(0.9, 1.1)",
+        "--simulate",
+        "--t-end",
+        "5",
+    ];
+    fn with<'a>(study: &[&'a str], extra: &[&'a str]) -> Vec<&'a str> {
+        study.iter().chain(extra).copied().collect()
+    }
+    let one = scratch("threads-1");
+    let two = scratch("threads-2");
+    run(&with(&study, &["--threads", "1"]), &one);
+    run(&with(&study, &["--threads", "2"]), &two);
+    let reference = files(&one);
+    assert!(
+        reference
+            .iter()
+            .any(|(n, _)| n == "settling_time-histogram.png")
+    );
+    assert_eq!(reference, files(&two), "thread count changed the output");
+
+    let mut shard_dirs = Vec::new();
+    for (i, threads) in [(1, "2"), (2, "1"), (3, "2")] {
+        let dir = scratch(&format!("shard-{i}"));
+        let shard = format!("{i}/3");
+        run(
+            &with(&study, &["--shard", &shard, "--threads", threads]),
+            &dir,
+        );
+        shard_dirs.push(dir);
+    }
+    let merged = scratch("merged");
+    let mut args: Vec<String> = vec!["sweep".into(), "merge".into()];
+    // Given in another order than their numbers.
+    for d in shard_dirs.iter().rev() {
+        args.push(d.display().to_string());
+    }
+    args.extend(["--out".into(), merged.display().to_string()]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = xtask(&repository(), &refs);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let merged_files = files(&merged);
+    assert_eq!(
+        reference.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        merged_files.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    for ((name, a), (_, b)) in reference.iter().zip(&merged_files) {
+        assert!(
+            a == b,
+            "{name} differs between the unsharded run and the merge"
+        );
+    }
+    // A shard missing is refused.
+    let partial = scratch("partial");
+    let o = xtask(
+        &repository(),
+        &[
+            "sweep",
+            "merge",
+            &shard_dirs[0].display().to_string(),
+            &shard_dirs[2].display().to_string(),
+            "--out",
+            &partial.display().to_string(),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!partial.exists());
+    for d in shard_dirs.iter().chain([&one, &two, &merged]) {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// Bad arguments: exit status 2, a message that says what is wrong, nothing written.
+#[test]
+fn bad_arguments_write_nothing() {
+    let cases: [(&[&str], &str); 9] = [
+        (&["--vary", "kk=1:2:3"], "did you mean `k`?"),
+        (
+            &["--vary", "plate-1.densty=1:2:3"],
+            "did you mean `plate-1.density`?",
+        ),
+        (&["--vary", "k=1:1:5"], "the range is empty"),
+        (
+            &["--vary", "k=1:2:-3"],
+            "the count must be at least 1, found -3",
+        ),
+        (&["--vary", "k=-1:2:3"], "must be finite and >= 0"),
+        (
+            &["--samples", "3", "--perturb", "k=gauss(1, 1)"],
+            "unknown distribution `gauss`",
+        ),
+        (
+            &["--perturb", "k=normal(1, 0.1)"],
+            "--perturb needs --samples N",
+        ),
+        (&["--vary", "k=1:2:3", "--shard", "0/2"], "1 <= I <= N"),
+        (&[], "nothing to vary"),
+    ];
+    for (args, needle) in cases {
+        let dir = scratch("bad");
+        let mut all = vec!["sweep"];
+        all.extend(args);
+        let dir_arg = dir.display().to_string();
+        all.extend(["--out", &dir_arg]);
+        let o = xtask(&repository(), &all);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {needle:?} not in {err}");
+        assert!(!dir.exists(), "{args:?} wrote {}", dir.display());
+    }
+}
