@@ -226,11 +226,7 @@ fn figures(dir: &Path, study: &Study, rows: &[Row]) -> Result<Vec<PathBuf>, Fail
         let mut files: Vec<PathBuf> = Vec::new();
         if study.samples > 1 {
             let h = Histogram {
-                title: format!(
-                    "{metric} over {} samples, spec `{}`",
-                    rows.len(),
-                    study.spec
-                ),
+                title: format!("{metric}, spec `{}`", study.spec),
                 x_label: metric.clone(),
                 values: rows.iter().map(value).collect(),
                 bins: 30,
