@@ -206,34 +206,10 @@ fn array_statements(program: &Program, ctx: Context<'_>) -> (TokenStream, Vec<To
 }
 
 fn param_access(p: Param) -> TokenStream {
-    let idx = |i: usize| idx(i);
-    match p {
-        Param::Inertia(i) => {
-            let i = idx(i);
-            quote!(params.inertia[#i])
-        }
-        Param::Gain => quote!(params.k),
-        Param::Alpha(i) => {
-            let i = idx(i);
-            quote!(params.alpha[#i])
-        }
-        Param::Size { plate, axis } => {
-            let (plate, axis) = (idx(plate), idx(axis));
-            quote!(params.plates[#plate].size[#axis])
-        }
-        Param::Offset { plate, axis } => {
-            let (plate, axis) = (idx(plate), idx(axis));
-            quote!(params.plates[#plate].offset[#axis])
-        }
-        Param::Density { plate } => {
-            let plate = idx(plate);
-            quote!(params.plates[#plate].density)
-        }
-        Param::Stiffness { plate } => {
-            let plate = idx(plate);
-            quote!(params.plates[#plate].stiffness)
-        }
-    }
+    // The field path is written once, in `Param::field` (the sweep runner sets it too).
+    format!("params.{}", p.field())
+        .parse()
+        .unwrap_or_else(|_| quote!(compile_error!("unparsable parameter path")))
 }
 
 /// The whole module of one model, formatted.

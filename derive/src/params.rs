@@ -108,6 +108,20 @@ impl Param {
         }
     }
 
+    /// The parameter's place in the generated `Params`: `inertia[0]`, `k`, `alpha[2]`,
+    /// `plates[1].size[0]`, `plates[0].offset[2]`, `plates[0].density`, `plates[0].stiffness`.
+    pub fn field(self) -> String {
+        match self {
+            Param::Inertia(i) => format!("inertia[{i}]"),
+            Param::Gain => "k".to_string(),
+            Param::Alpha(i) => format!("alpha[{i}]"),
+            Param::Size { plate, axis } => format!("plates[{plate}].size[{axis}]"),
+            Param::Offset { plate, axis } => format!("plates[{plate}].offset[{axis}]"),
+            Param::Density { plate } => format!("plates[{plate}].density"),
+            Param::Stiffness { plate } => format!("plates[{plate}].stiffness"),
+        }
+    }
+
     /// The parameter's name on the command line of `cargo xtask sweep`: `k`, `alpha.2`,
     /// `inertia.1`, `plate-2.size.1`, `plate-1.offset.3`, `plate-1.density`,
     /// `plate-1.stiffness` (indices from 1).

@@ -23,7 +23,6 @@ use crate::workspace;
 use derive::modal::Form;
 use model_spec::{Formulation, Spec};
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::Instant;
@@ -340,31 +339,23 @@ fn time_generated(
         form.as_str(),
         started.elapsed().as_secs_f64()
     );
-    let mut child = Command::new(&binary)
-        .args([
-            formulation.as_str().to_string(),
-            BATCHES.to_string(),
-            MIN_BATCH_NS.to_string(),
-            if baked { "baked" } else { "model" }.to_string(),
-        ])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .map_err(|e| Failure::other(format!("cannot run {}: {e}", binary.display())))?;
+    let args = [
+        formulation.as_str().to_string(),
+        BATCHES.to_string(),
+        MIN_BATCH_NS.to_string(),
+        if baked { "baked" } else { "model" }.to_string(),
+    ];
     let text: String = state.iter().map(|v| format!("{v:e}\n")).collect();
-    if let Some(mut stdin) = child.stdin.take() {
-        stdin
-            .write_all(text.as_bytes())
-            .map_err(|e| Failure::other(format!("cannot feed the runner: {e}")))?;
-    }
+    let child = crate::engine::spawn_with_input(&binary, &args, &text)?;
     let output = child
         .wait_with_output()
         .map_err(|e| Failure::other(format!("runner failed: {e}")))?;
     if !output.status.success() {
         return Err(Failure::other(format!(
-            "the benchmark runner {} failed ({})",
+            "the benchmark runner {} failed ({}): {}",
             binary.display(),
-            output.status
+            output.status,
+            String::from_utf8_lossy(&output.stderr).trim()
         )));
     }
     let parsed: serde_json::Value = serde_json::from_slice(&output.stdout)

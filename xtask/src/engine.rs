@@ -111,17 +111,8 @@ pub fn interpreted(
         .map_err(|e| Failure::input(e.to_string()))
 }
 
-/// `src/main.rs` of the runner: the generated `model::Model` as a [`dynamics::Engine`].
-const RUNNER_MAIN: &str = r#"//! Scratch runner written by `cargo xtask` (xtask/src/engine.rs): the generated model of one
-//! spec behind the JSON protocol of `dynamics::runner`. Do not edit; it is rewritten.
-// The generated module carries more API than a runner uses.
-#![allow(dead_code)]
-
-mod model;
-
-use dynamics::Engine;
-use model_spec::Formulation;
-
+/// The generated `model::Model` as a [`dynamics::Engine`], shared by the runners' mains.
+const GENERATED_ENGINE: &str = r#"
 /// The generated model as an engine; slices of the wrong length give NaN (see the trait).
 struct Generated(model::Model);
 
@@ -168,7 +159,19 @@ fn copy_out(dx: &[f64; model::DIM], out: &mut [f64]) {
         out.fill(f64::NAN);
     }
 }
+"#;
 
+/// `src/main.rs` of the runner: the generated `model::Model` behind the runner protocol.
+const RUNNER_MAIN: &str = r#"//! Scratch runner written by `cargo xtask` (xtask/src/engine.rs): the generated model of one
+//! spec behind the JSON protocol of `dynamics::runner`. Do not edit; it is rewritten.
+// The generated module carries more API than a runner uses.
+#![allow(dead_code)]
+
+mod model;
+
+use dynamics::Engine;
+use model_spec::Formulation;
+{GENERATED_ENGINE}
 fn main() {
     dynamics::runner::runner_main(|formulation, k, alpha| {
         // Exhaustive: a formulation added to the spec type must be mapped here.
@@ -185,6 +188,158 @@ fn main() {
 }
 "#;
 
+/// The `[dependencies]` of the runners: the integrators and protocols, and the spec types.
+fn runner_dependencies() -> Vec<String> {
+    let root = workspace::root();
+    // No plots in the runners: they only integrate, and plotters is the slowest dependency.
+    vec![
+        format!(
+            "dynamics = {{ path = {:?}, default-features = false }}",
+            root.join("xtask/dynamics").display().to_string()
+        ),
+        format!(
+            "model-spec = {{ path = {:?} }}",
+            root.join("model-spec").display().to_string()
+        ),
+    ]
+}
+
+/// `src/main.rs` of the sweep runner of `spec`: batches of points, each a set of parameters
+/// (by their index in `derive::params::Param::all`) set on `Params` at run time, answered with
+/// the metrics of `dynamics::study` from the model and its closed-loop Jacobian at `X = 0`.
+fn sweep_runner_main(spec: &Spec) -> String {
+    let arms: String = derive::params::Param::all(spec)
+        .iter()
+        .enumerate()
+        .map(|(i, p)| format!("        {i} => params.{} = v,\n", p.field()))
+        .collect();
+    format!(
+        r#"//! Sweep runner written by `cargo xtask sweep` (xtask/src/engine.rs): the generated model
+//! of one spec evaluating batches of points with their parameters set at run time. Do not
+//! edit; it is rewritten.
+// The generated module carries more API than a runner uses.
+#![allow(dead_code)]
+
+mod model;
+
+use dynamics::Engine;
+use model_spec::Formulation;
+{GENERATED_ENGINE}
+/// Sets parameter `index` (the order of `derive::params::Param::all` for this spec).
+fn set(params: &mut model::Params, index: usize, v: f64) -> Result<(), String> {{
+    match index {{
+{arms}        _ => return Err(format!("no parameter {{index}} in this model")),
+    }}
+    Ok(())
+}}
+
+fn main() {{
+    dynamics::study::sweep_runner_main(|formulation, settings| {{
+        let formulation = match formulation {{
+            Formulation::Paper => model::Formulation::Paper,
+            Formulation::Consistent => model::Formulation::Consistent,
+        }};
+        let mut params = model::Params {{ formulation, ..model::Params::default() }};
+        for &(index, v) in settings {{
+            set(&mut params, index, v)?;
+        }}
+        let m = model::Model::new(&params).map_err(|e| e.to_string())?;
+        let mut jacobian = vec![[0.0f64; model::DIM]; model::DIM];
+        let rows: &mut [[f64; model::DIM]; model::DIM] = jacobian
+            .as_mut_slice()
+            .try_into()
+            .map_err(|_| "Jacobian size".to_string())?;
+        m.closed_loop_jacobian(&[0.0; model::DIM], rows);
+        let flat: Vec<f64> = jacobian.iter().flatten().copied().collect();
+        Ok((Box::new(Generated(m)) as Box<dyn Engine>, flat))
+    }})
+}}
+"#
+    )
+}
+
+/// Whether the generated model of `spec` has the closed-loop Jacobian that the sweep runner
+/// needs (straight-line form always; table form up to its Jacobian limit).
+pub fn generated_has_jacobian(spec: &Spec) -> bool {
+    let n = spec.modal_count();
+    match derive::modal::Form::for_modes(n) {
+        derive::modal::Form::StraightLine => n <= derive::jacobian::MAX_MODES,
+        derive::modal::Form::Tables => n <= derive::modal::JACOBIAN_LIMIT,
+    }
+}
+
+/// Builds (or finds in cargo's cache) the sweep runner of `spec` and returns its binary.
+pub fn sweep_runner(spec: &Spec) -> Result<PathBuf, Failure> {
+    let main = sweep_runner_main(spec);
+    scratch::build(
+        spec,
+        &scratch::Runner {
+            purpose: "sweep",
+            main: &main,
+            dependencies: &runner_dependencies(),
+            rustflags: None,
+            form: None,
+        },
+    )
+}
+
+/// Starts `binary args` with `input` written to its stdin (which it closes), stdout and
+/// stderr piped. The runners read all of stdin before they write anything, so writing first
+/// cannot deadlock.
+pub fn spawn_with_input(
+    binary: &Path,
+    args: &[String],
+    input: &str,
+) -> Result<std::process::Child, Failure> {
+    let mut child = Command::new(binary)
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| Failure::other(format!("cannot run {}: {e}", binary.display())))?;
+    if let Some(mut stdin) = child.stdin.take() {
+        stdin.write_all(input.as_bytes()).map_err(|e| {
+            Failure::other(format!(
+                "cannot write the input of {}: {e}",
+                binary.display()
+            ))
+        })?;
+    }
+    Ok(child)
+}
+
+/// Runs the sweep runner on one batch; one answer per point, in order.
+pub fn sweep_batch(
+    binary: &Path,
+    request: &dynamics::study::SweepRequest,
+) -> Result<Vec<dynamics::study::PointAnswer>, Failure> {
+    let text = serde_json::to_string(request)
+        .map_err(|e| Failure::other(format!("cannot encode the sweep request: {e}")))?;
+    let child = spawn_with_input(binary, &[], &text)?;
+    let output = child
+        .wait_with_output()
+        .map_err(|e| Failure::other(format!("the sweep runner failed: {e}")))?;
+    if !output.status.success() {
+        return Err(Failure::other(format!(
+            "the sweep runner {} failed ({}): {}",
+            binary.display(),
+            output.status,
+            String::from_utf8_lossy(&output.stderr).trim()
+        )));
+    }
+    let answers: Vec<dynamics::study::PointAnswer> = serde_json::from_slice(&output.stdout)
+        .map_err(|e| Failure::other(format!("cannot read the sweep runner's answer: {e}")))?;
+    if answers.len() != request.points.len() {
+        return Err(Failure::other(format!(
+            "the sweep runner answered {} points of {}",
+            answers.len(),
+            request.points.len()
+        )));
+    }
+    Ok(answers)
+}
+
 /// Builds (or finds in cargo's cache) the runner of `spec` and returns its binary. Within one
 /// process a spec is built once; the lock also keeps concurrent callers (parallel tests) from
 /// writing the same scratch files at once.
@@ -197,23 +352,12 @@ pub fn generated_runner(spec: &Spec) -> Result<PathBuf, Failure> {
     if let Some(path) = built.as_ref().and_then(|m| m.get(&key)) {
         return Ok(path.clone());
     }
-    let dynamics = workspace::root().join("xtask/dynamics");
-    // No plots in the runner: it only integrates, and plotters is the slowest dependency.
-    let dependencies = [
-        format!(
-            "dynamics = {{ path = {:?}, default-features = false }}",
-            dynamics.display().to_string()
-        ),
-        format!(
-            "model-spec = {{ path = {:?} }}",
-            workspace::root().join("model-spec").display().to_string()
-        ),
-    ];
+    let dependencies = runner_dependencies();
     let binary = scratch::build(
         spec,
         &scratch::Runner {
             purpose: "runner",
-            main: RUNNER_MAIN,
+            main: &RUNNER_MAIN.replace("{GENERATED_ENGINE}", GENERATED_ENGINE),
             dependencies: &dependencies,
             rustflags: None,
             form: None,
@@ -234,18 +378,7 @@ pub fn send<T: DeserializeOwned>(
 ) -> Result<T, Failure> {
     let text = serde_json::to_string(request)
         .map_err(|e| Failure::other(format!("cannot encode the runner request: {e}")))?;
-    let mut child = Command::new(binary)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .map_err(|e| Failure::other(format!("cannot run {}: {e}", binary.display())))?;
-    // The runner reads all of stdin before it writes anything, so writing first is safe.
-    if let Some(mut stdin) = child.stdin.take() {
-        stdin
-            .write_all(text.as_bytes())
-            .map_err(|e| Failure::other(format!("cannot send the request to the runner: {e}")))?;
-    }
+    let mut child = spawn_with_input(binary, &[], &text)?;
     let mut stdout = child.stdout.take();
     let reader = std::thread::spawn(move || {
         let mut answer = String::new();

@@ -176,15 +176,7 @@ pub fn parse_gains(text: &str) -> Result<Vec<Gain>, Failure> {
     Ok(gains)
 }
 
-/// The paper's `X(0) = (0,0,0, 0,-1,1, 0,-1,-1, 0, ..., 0)` for a state of dimension `dim`:
-/// `g1 = e1, g2 = e3, g3 = -e2`, a rotation by pi/2 about x1, at rest, plates undeformed.
-pub fn paper_initial_state(dim: usize) -> Vec<f64> {
-    let mut x = vec![0.0; dim];
-    for (i, v) in [(4, -1.0), (5, 1.0), (7, -1.0), (8, -1.0)] {
-        x[i] = v;
-    }
-    x
-}
+pub use dynamics::study::paper_initial_state;
 
 /// The `--x0` document: `{"x": [...]}` or a bare array.
 #[derive(Deserialize)]

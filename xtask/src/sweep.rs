@@ -2,8 +2,9 @@
 //! (`--vary NAME=FROM:TO:COUNT[:log]`, repeatable, the product of the axes), Monte Carlo
 //! samples (`--samples N --seed S --perturb 'NAME=normal(1, 0.05)'`, relative factors, N per
 //! grid point), or both; per point the metrics of the linearisation and, with `--simulate`,
-//! of a closed-loop simulation ([`metrics`]). Every point sets the parameters at run time on
-//! the evaluator (`--engine interp`); nothing is regenerated.
+//! of a closed-loop simulation ([`metrics`]). Every point sets the parameters at run time on the
+//! generated model, compiled once into a sweep runner (`--engine generated`, the default), or
+//! on the evaluator (`--engine interp`); nothing is regenerated per point.
 //!
 //! Points run on all cores (rayon) with a progress bar on stderr; the rows come out in the
 //! points' order whatever the number of threads, and a point's random factors depend only on
@@ -16,9 +17,11 @@ pub mod output;
 pub mod space;
 
 use crate::Failure;
+use crate::engine::EngineKind;
 use crate::options::ModelOptions;
 use crate::workspace;
-use metrics::{Settings, Simulation};
+use dynamics::study::Simulation;
+use metrics::Settings;
 use model_spec::Formulation;
 use output::{AxisRecord, Row, Study};
 use rayon::prelude::*;
@@ -61,7 +64,7 @@ pub struct MergeArgs {
 }
 
 /// Options of a study.
-#[derive(Clone, Debug, Default, clap::Args)]
+#[derive(Clone, Debug, clap::Args)]
 pub struct StudyArgs {
     /// `--spec` and `--modes`.
     #[command(flatten)]
@@ -94,6 +97,10 @@ pub struct StudyArgs {
     /// Evaluate only the slice I of N of the points (1 <= I <= N); join with `sweep merge`.
     #[arg(long, value_name = "I/N", value_parser = space::parse_shard)]
     pub shard: Option<(usize, usize)>,
+    /// Which implementation evaluates the points: the generated model, compiled once into a
+    /// sweep runner that sets each point's parameters at run time, or the evaluator.
+    #[arg(long, value_enum, default_value_t = EngineKind::Generated)]
+    pub engine: EngineKind,
     /// Worker threads (default: every core).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -120,6 +127,8 @@ pub struct Plan {
     pub settings: Settings,
     /// The record written with the results.
     pub study: Study,
+    /// Which implementation evaluates the points.
+    pub engine: EngineKind,
 }
 
 /// Checks every option and builds the plan; bad input is exit 2 before anything runs.
@@ -202,11 +211,22 @@ pub fn plan(args: &StudyArgs) -> Result<Plan, Failure> {
         samples,
         points: space.len(),
     };
+    if args.engine == EngineKind::Generated && !crate::engine::generated_has_jacobian(&spec) {
+        return Err(Failure::input(format!(
+            "spec `{}` has {} modal coordinates: its generated model has no Jacobian \
+             (straight-line form up to {}, tables up to {}); use --engine interp",
+            spec.name,
+            spec.modal_count(),
+            derive::jacobian::MAX_MODES,
+            derive::modal::JACOBIAN_LIMIT
+        )));
+    }
     Ok(Plan {
         spec,
         space,
         settings,
         study,
+        engine: args.engine,
     })
 }
 
@@ -224,6 +244,8 @@ fn command_line(args: &StudyArgs, spec_path: &std::path::Path) -> String {
     if let Some(f) = args.formulation {
         parts.push(format!("--formulation {f}"));
     }
+    // The engines agree to rounding, not to the bit: shards must use the same.
+    parts.push(format!("--engine {}", args.engine.as_str()));
     parts.extend(args.vary.iter().map(|v| format!("--vary {v}")));
     parts.extend(args.perturb.iter().map(|p| format!("--perturb '{p}'")));
     if let Some(n) = args.samples {
@@ -236,38 +258,109 @@ fn command_line(args: &StudyArgs, spec_path: &std::path::Path) -> String {
 }
 
 /// Evaluates the points `range` of the plan on `threads` threads (all cores when `None`), in
-/// order; `progress` is told of every finished point.
+/// order; `progress(n)` is told of every `n` finished points. With the generated engine,
+/// `runner` is the sweep runner ([`crate::engine::sweep_runner`], built before the timing).
 pub fn evaluate(
     plan: &Plan,
     range: std::ops::Range<usize>,
     threads: Option<usize>,
-    progress: &(dyn Fn() + Sync),
+    runner: Option<&std::path::Path>,
+    progress: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<Row>, Failure> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(|e| Failure::other(format!("cannot start the worker threads: {e}")))?;
     let width = plan.study.metrics.len();
-    Ok(pool.install(|| {
-        range
-            .into_par_iter()
-            .map(|index| {
-                let point = plan.space.point(&plan.spec, index);
-                let result = metrics::evaluate(&plan.spec, &point, &plan.settings);
-                progress();
-                let (metrics, failure) = match result {
-                    Ok(m) => (m, None),
-                    Err(reason) => (vec![None; width], Some(reason)),
-                };
-                Row {
-                    index,
-                    columns: point.columns,
-                    metrics,
-                    failure,
+    let row = |index: usize, point: space::Point, result: Result<Vec<Option<f64>>, String>| {
+        let (metrics, failure) = match result {
+            Ok(m) => (m, None),
+            Err(reason) => (vec![None; width], Some(reason)),
+        };
+        Row {
+            index,
+            columns: point.columns,
+            metrics,
+            failure,
+        }
+    };
+    match plan.engine {
+        EngineKind::Interp => Ok(pool.install(|| {
+            range
+                .into_par_iter()
+                .map(|index| {
+                    let point = plan.space.point(&plan.spec, index);
+                    let result = metrics::evaluate(&plan.spec, &point, &plan.settings);
+                    progress(1);
+                    row(index, point, result)
+                })
+                .collect()
+        })),
+        EngineKind::Generated => {
+            let built;
+            let binary = match runner {
+                Some(b) => b,
+                None => {
+                    built = crate::engine::sweep_runner(&plan.spec)?;
+                    built.as_path()
                 }
-            })
-            .collect()
-    }))
+            };
+            let all = derive::params::Param::all(&plan.spec);
+            // Batches of points, one runner process each: large enough that starting the
+            // process does not count, small enough to keep every thread busy to the end.
+            let threads = threads.unwrap_or_else(|| pool.current_num_threads()).max(1);
+            let batch = (range.len() / (8 * threads)).clamp(1, 256);
+            let starts: Vec<usize> = range.clone().step_by(batch).collect();
+            let batches: Vec<Result<Vec<Row>, Failure>> = pool.install(|| {
+                starts
+                    .into_par_iter()
+                    .map(|start| {
+                        let indices = start..(start + batch).min(range.end);
+                        let points: Vec<space::Point> = indices
+                            .clone()
+                            .map(|i| plan.space.point(&plan.spec, i))
+                            .collect();
+                        let request = dynamics::study::SweepRequest {
+                            formulation: plan.settings.formulation,
+                            simulation: plan.settings.simulation,
+                            plate_modes: metrics::plate_modes(&plan.spec),
+                            points: points
+                                .iter()
+                                .map(|p| {
+                                    p.settings
+                                        .iter()
+                                        .map(|(param, v)| {
+                                            let i = all.iter().position(|q| q == param);
+                                            (i.unwrap_or(usize::MAX), *v)
+                                        })
+                                        .collect()
+                                })
+                                .collect(),
+                        };
+                        // The checks the evaluator path makes, with its messages.
+                        let checked: Vec<Option<String>> = points
+                            .iter()
+                            .map(|p| metrics::with_point(&plan.spec, p).err())
+                            .collect();
+                        let answers = crate::engine::sweep_batch(binary, &request)?;
+                        progress(points.len());
+                        Ok(indices
+                            .zip(points)
+                            .zip(answers.into_iter().zip(checked))
+                            .map(|((index, point), (answer, check))| {
+                                row(index, point, check.map_or(answer, Err))
+                            })
+                            .collect())
+                    })
+                    .collect()
+            });
+            let mut rows = Vec::with_capacity(range.len());
+            for b in batches {
+                rows.extend(b?);
+            }
+            Ok(rows)
+        }
+    }
 }
 
 /// A progress bar with ETA on stderr (drawn only on a terminal).
@@ -288,9 +381,25 @@ fn study(args: &StudyArgs) -> Result<(), Failure> {
         Some(shard) => space::shard_range(plan.space.len(), shard),
         None => 0..plan.space.len(),
     };
+    let runner = match plan.engine {
+        EngineKind::Generated => {
+            eprintln!(
+                "building the sweep runner of `{}` (the generated model, once; cached afterwards)",
+                plan.spec.name
+            );
+            Some(crate::engine::sweep_runner(&plan.spec)?)
+        }
+        EngineKind::Interp => None,
+    };
     let start = Instant::now();
     let bar = progress_bar(range.len());
-    let rows = evaluate(&plan, range.clone(), args.threads, &|| bar.inc(1))?;
+    let rows = evaluate(
+        &plan,
+        range.clone(),
+        args.threads,
+        runner.as_deref(),
+        &|n| bar.inc(n as u64),
+    )?;
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     let written = output::write(
@@ -302,7 +411,7 @@ fn study(args: &StudyArgs) -> Result<(), Failure> {
     let mut text = output::summary(&plan.study, &rows);
     let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
     text.push_str(&format!(
-        "\n{} points in {seconds:.2} s on {threads} thread(s){}\n",
+        "\n{} points in {seconds:.3} s on {threads} thread(s){}\n",
         rows.len(),
         match args.shard {
             Some((i, n)) => format!(", shard {i}/{n} (points {}..{})", range.start, range.end),

@@ -45,7 +45,7 @@ fn table(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 #[test]
 fn the_gain_that_damps_fastest() {
     let dir = scratch("gain");
-    let o = run(&["--vary", "k=0.1:20:200:log"], &dir);
+    let o = run(&["--vary", "k=0.1:20:200:log", "--engine", "interp"], &dir);
     let (header, rows) = table(&dir);
     assert_eq!(header, ["k", "decay_rate", "undamped", "slowest_frequency"]);
     assert_eq!(rows.len(), 200);
@@ -110,6 +110,8 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 #[test]
 fn threads_and_shards_change_nothing() {
     let study = [
+        "--engine",
+        "interp",
         "--vary",
         "k=1:5:3",
         "--samples",
@@ -227,5 +229,65 @@ fn bad_arguments_write_nothing() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {needle:?} not in {err}");
         assert!(!dir.exists(), "{args:?} wrote {}", dir.display());
+    }
+}
+
+/// The generated model (one sweep runner, the parameters set at run time on `Params`) and the
+/// evaluator give the same metrics to rounding: the linearisation from the emitted Jacobian
+/// and from the evaluator's constants, the simulations from the two right-hand sides. A
+/// parameter that is a structural zero of the generated model fails its points with the
+/// model's message.
+#[test]
+fn generated_and_interpreted_agree() {
+    let study = [
+        "--vary",
+        "k=0.5:8:4:log",
+        "--vary",
+        "plate-2.size.2=1.5:2.5:3",
+        "--simulate",
+        "--t-end",
+        "10",
+    ];
+    let (g, i) = (scratch("generated"), scratch("interp"));
+    let with = |engine: &'static str| -> Vec<&str> {
+        let mut v = study.to_vec();
+        v.extend(["--engine", engine]);
+        v
+    };
+    run(&with("generated"), &g);
+    run(&with("interp"), &i);
+    let ((hg, rg), (hi, ri)) = (table(&g), table(&i));
+    assert_eq!(hg, hi);
+    assert_eq!(rg.len(), 12);
+    for (a, b) in rg.iter().zip(&ri) {
+        for (x, y) in a.iter().zip(b) {
+            // An undefined metric (no settling by T) is empty in both.
+            assert_eq!(x.is_empty(), y.is_empty(), "{a:?} vs {b:?}");
+            if x.is_empty() {
+                continue;
+            }
+            let (x, y) = (x.parse::<f64>().unwrap(), y.parse::<f64>().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-8 * x.abs().max(y.abs()).max(1e-12),
+                "{a:?} vs {b:?}"
+            );
+        }
+    }
+    // The paper's d1 is 0 in the spec: a structural zero of the generated model.
+    let o = run(&["--vary", "plate-1.offset.1=0.1:0.2:2"], &g);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(g.join("sweep.json")).unwrap()).unwrap();
+    let failed = json["failed"].as_array().unwrap();
+    assert_eq!(failed.len(), 2, "{json}");
+    assert!(
+        failed[0]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("structural zero"),
+        "{json}"
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(2 failed)"));
+    for d in [g, i] {
+        let _ = std::fs::remove_dir_all(d);
     }
 }

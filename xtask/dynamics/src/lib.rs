@@ -1,14 +1,15 @@
 //! Numerical building blocks of the `simulate` command: adaptive Runge–Kutta
 //! integration with dense output ([`integrate`]), the engine-agnostic model
 //! interface ([`engine`]), the closed-loop simulation task ([`trajectory`]),
-//! the JSON request/response protocol of compiled model runners ([`runner`])
-//! and line/scatter plots ([`plot`], feature `plot`, on by default).
+//! the JSON request/response protocol of compiled model runners ([`runner`]), the metrics
+//! of design studies and the sweep runner ([`study`]) and line/scatter plots ([`plot`], feature `plot`, on by default).
 
 pub mod engine;
 pub mod integrate;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod runner;
+pub mod study;
 pub mod trajectory;
 
 pub use engine::Engine;

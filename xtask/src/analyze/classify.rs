@@ -11,36 +11,14 @@ use nalgebra::DMatrix;
 use oracle::{Evaluator, PlateConstants};
 use std::fmt::Write as _;
 
-/// `|Re| <= TOLERANCE * spectral radius` counts as on the imaginary axis.
-pub const TOLERANCE: f64 = 1e-9;
+pub use dynamics::study::{Status, TOLERANCE, status, tolerance};
+
 /// Modal frequencies `kappa/mu` equal within this relative difference form one group.
 pub const FREQUENCY_TOLERANCE: f64 = 1e-12;
 /// A coupling `|b_k| <= COUPLING_TOLERANCE * max |b|` vanishes (quadrature leaves ~1e-16).
 pub const COUPLING_TOLERANCE: f64 = 1e-9;
 /// Step of the central differences of the full Jacobian (exact for the quadratic closed loop).
 const STEP: f64 = 1e-6;
-
-/// Where an eigenvalue lies.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Status {
-    /// `Re < -tol`: the mode decays.
-    Damped,
-    /// `|Re| <= tol`: on the imaginary axis.
-    Undamped,
-    /// `Re > tol`: the mode grows (possible only where dissipativity fails, i.e. the paper
-    /// formulation after truncation).
-    Growing,
-}
-
-impl Status {
-    pub(super) fn as_str(self) -> &'static str {
-        match self {
-            Status::Damped => "damped",
-            Status::Undamped => "UNDAMPED",
-            Status::Growing => "GROWING",
-        }
-    }
-}
 
 /// One eigenvalue of the reduced linearisation.
 #[derive(Clone, Debug)]
@@ -168,23 +146,6 @@ impl Analysis {
             .iter()
             .filter(|e| e.status == Status::Growing)
             .count()
-    }
-}
-
-/// The absolute tolerance on `Re` of a spectrum: [`TOLERANCE`] times its spectral radius.
-pub fn tolerance(values: &[Complex64]) -> f64 {
-    let radius = values.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    TOLERANCE * radius.max(f64::MIN_POSITIVE)
-}
-
-/// Where an eigenvalue with real part `re` lies, given the spectrum's [`tolerance`].
-pub fn status(re: f64, tolerance: f64) -> Status {
-    if re < -tolerance {
-        Status::Damped
-    } else if re > tolerance {
-        Status::Growing
-    } else {
-        Status::Undamped
     }
 }
 

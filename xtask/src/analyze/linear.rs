@@ -27,9 +27,8 @@
 //! `g~`, which leave SO(3)) it is zero, because `d/dt g~` is always skew at first order. So the
 //! full spectrum is the reduced one plus six meaningless zeros.
 
+pub use dynamics::study::{Complex64, eigenvalues};
 use nalgebra::{DMatrix, DVector, Matrix3};
-/// A complex number (nalgebra re-exports num-complex).
-pub type Complex64 = nalgebra::Complex<f64>;
 use oracle::{Evaluator, PlateConstants};
 
 /// The reduced Jacobian (`6 + 2N` square), state order `(theta, w, q, qdot)`.
@@ -100,11 +99,6 @@ pub fn full_jacobian(evaluator: &Evaluator, h: f64) -> Result<DMatrix<f64>, orac
         }
     }
     Ok(j)
-}
-
-/// All eigenvalues of a real square matrix (real Schur form).
-pub fn eigenvalues(m: &DMatrix<f64>) -> Vec<Complex64> {
-    m.clone().complex_eigenvalues().iter().copied().collect()
 }
 
 /// An eigenvector of `m` for the eigenvalue `lambda`, by two steps of inverse iteration with a

@@ -25,6 +25,15 @@ pub(super) fn short(x: f64) -> String {
     }
 }
 
+/// The status column of the text report: the exceptions in capitals.
+fn status_text(s: Status) -> &'static str {
+    match s {
+        Status::Damped => "damped",
+        Status::Undamped => "UNDAMPED",
+        Status::Growing => "GROWING",
+    }
+}
+
 /// The readable report: headline, eigenvalue table, undamped list, the full-Jacobian check.
 pub fn text_report(a: &Analysis) -> String {
     let mut out = String::new();
@@ -92,7 +101,7 @@ pub fn text_report(a: &Analysis) -> String {
             short(e.decay_rate()),
             short(e.angular_frequency()),
             short(e.frequency()),
-            e.status.as_str(),
+            status_text(e.status),
             e.mode
         );
     }
