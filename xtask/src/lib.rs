@@ -5,6 +5,7 @@ pub mod analyze;
 pub mod bench;
 pub mod engine;
 pub mod eval;
+pub mod export;
 pub mod failure;
 pub mod generate;
 pub mod options;

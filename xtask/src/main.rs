@@ -1,7 +1,7 @@
 //! Entry point of `cargo xtask`: parses the command line and dispatches to one task module.
 
 use clap::{Parser, Subcommand};
-use xtask::{analyze, bench, eval, generate, simulate, spec, sweep};
+use xtask::{analyze, bench, eval, export, generate, simulate, spec, sweep};
 
 /// Derive, generate, check and simulate rigid bodies with elastic Kirchhoff plates.
 #[derive(Parser)]
@@ -27,6 +27,8 @@ enum Task {
     Bench(bench::Args),
     /// Design studies: parameter grids and Monte Carlo, metrics per point, on every core.
     Sweep(sweep::Args),
+    /// The model for use elsewhere: a C library with its header.
+    Export(export::Args),
 }
 
 fn main() {
@@ -44,6 +46,7 @@ fn main() {
         Task::Analyze(a) => analyze::run(a),
         Task::Bench(a) => bench::run(a),
         Task::Sweep(a) => sweep::run(a),
+        Task::Export(a) => export::run(a),
     };
     if let Err(failure) = result {
         eprintln!("{failure}");

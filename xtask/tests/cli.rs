@@ -332,3 +332,38 @@ fn every_command_reads_modes_alike() {
         );
     }
 }
+
+/// `export` of a malformed spec: the usual located error, exit 2, nothing in `--out`.
+#[test]
+fn export_of_a_bad_spec_writes_nothing() {
+    let dir = scratch("export-bad");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("bad.toml");
+    std::fs::write(
+        &spec,
+        "name = \"bad\"\nformulation = \"paper\"\n[body]\ninertia = [1, 1]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = xtask(
+        &repository(),
+        &[
+            "export",
+            "--spec",
+            spec.to_str().unwrap(),
+            "--to",
+            "c",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("bad.toml:4:") && err.contains("inertia"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
