@@ -149,3 +149,25 @@ fn the_c_interface_gives_the_rust_numbers_bit_for_bit() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The FMU of the same spec is the same file twice (fixed zip times, deterministic
+/// description and library), and holds the description and the linux64 binary. FMPy's
+/// validation and simulation of it run in `.ci/run` (`tests/export/fmu_check.py`).
+#[test]
+fn the_fmu_is_deterministic() {
+    let base = std::env::temp_dir().join(format!("plates-export-fmu-{}", std::process::id()));
+    let (a, b) = (base.join("a"), base.join("b"));
+    let spec = specs::paper();
+    xtask::export::export_fmu(&spec, &a, "test").unwrap();
+    xtask::export::export_fmu(&spec, &b, "test").unwrap();
+    let (fa, fb) = (
+        std::fs::read(a.join("paper.fmu")).unwrap(),
+        std::fs::read(b.join("paper.fmu")).unwrap(),
+    );
+    assert!(fa == fb, "two exports of one spec differ");
+    let text = String::from_utf8_lossy(&fa);
+    for entry in ["modelDescription.xml", "binaries/linux64/paper.so"] {
+        assert!(text.contains(entry), "{entry} not in the FMU");
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}

@@ -4,11 +4,13 @@
 //! (default `target/export/<name>/`).
 //!
 //! `--to c` ([`c`]): `lib<name>.so`, `lib<name>.a` and the C99 header `<name>.h`.
+//! `--to fmu` ([`fmu`]): `<name>.fmu`, an FMI 2.0 Model Exchange unit for linux64.
 //!
 //! The spec is loaded and the model derived before anything is written, so a malformed spec
 //! leaves `--out` untouched; each product is replaced atomically.
 
 pub mod c;
+pub mod fmu;
 
 use crate::Failure;
 use crate::options::ModelOptions;
@@ -22,6 +24,8 @@ use std::process::Command;
 pub enum Target {
     /// A shared and a static library with a C99 header.
     C,
+    /// An FMI 2.0 Model Exchange unit.
+    Fmu,
 }
 
 /// Options of `cargo xtask export`.
@@ -47,6 +51,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         .unwrap_or_else(|| workspace::root().join("target/export").join(&spec.name));
     let written = match args.to {
         Target::C => export_c(&spec, &out, &command(args))?,
+        Target::Fmu => export_fmu(&spec, &out, &command(args))?,
     };
     let root = workspace::root();
     let mut text = String::new();
@@ -67,7 +72,10 @@ fn command(args: &Args) -> String {
     if let Some([m, n]) = args.model.modes {
         s.push_str(&format!(" --modes {m}x{n}"));
     }
-    s.push_str(" --to c");
+    s.push_str(match args.to {
+        Target::C => " --to c",
+        Target::Fmu => " --to fmu",
+    });
     s
 }
 
@@ -94,7 +102,8 @@ fn build_crate(
             workspace::write_atomically(&path, text)?;
         }
     }
-    let target = root.join("target/export-target");
+    // One target directory per crate: the C and the FMU crate both make `lib<name>.so`.
+    let target = root.join("target/export-target").join(dir_name);
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .args(["build", "--release", "--quiet", "--manifest-path"])
         .arg(dir.join("Cargo.toml"))
@@ -156,4 +165,54 @@ pub fn export_c(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathBuf>, 
         written.push(to);
     }
     Ok(written)
+}
+
+/// The FMU export of `spec` into `out/<name>.fmu`; returns the path written.
+pub fn export_fmu(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathBuf>, Failure> {
+    use std::io::Write as _;
+    let files = derive::generate(spec, command)
+        .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", spec.name)))?;
+    let name = &spec.name;
+    let guid = fmu::guid(&files.module);
+    let manifest = format!(
+        "[package]\nname = \"{}-fmu\"\nversion = \"0.0.0\"\nedition = \"2024\"\npublish = false\n\n\
+         [lib]\nname = \"{name}\"\ncrate-type = [\"cdylib\"]\n\n\
+         [profile.release]\ncodegen-units = 1\n\n[workspace]\n",
+        name.replace('_', "-")
+    );
+    let release = build_crate(
+        spec,
+        &format!("{name}-fmu"),
+        &manifest,
+        &[
+            ("src/model.rs", files.module),
+            ("src/lib.rs", fmu::wrapper(spec).replace("{GUID}", &guid)),
+        ],
+    )?;
+    let library = std::fs::read(release.join(format!("lib{name}.so")))
+        .map_err(|e| Failure::other(format!("cannot read the FMU's library: {e}")))?;
+    let description = fmu::model_description(spec, &guid, command);
+    // The zip in memory, entries with the zip format's fixed default time: the same spec
+    // gives the same bytes.
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    let fail = |e: &dyn std::fmt::Display| Failure::other(format!("cannot write the FMU: {e}"));
+    for (entry, bytes) in [
+        ("modelDescription.xml".to_string(), description.as_bytes()),
+        (format!("binaries/linux64/{name}.so"), library.as_slice()),
+    ] {
+        zip.start_file(entry, options).map_err(|e| fail(&e))?;
+        zip.write_all(bytes).map_err(|e| fail(&e))?;
+    }
+    let bytes = zip.finish().map_err(|e| fail(&e))?.into_inner();
+    let path = out.join(format!("{name}.fmu"));
+    std::fs::create_dir_all(out).map_err(|e| fail(&e))?;
+    let tmp = out.join(format!(".{name}.fmu.tmp{}", std::process::id()));
+    std::fs::write(&tmp, &bytes).map_err(|e| fail(&e))?;
+    std::fs::rename(&tmp, &path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        fail(&e)
+    })?;
+    Ok(vec![path])
 }

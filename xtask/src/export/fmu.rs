@@ -1,0 +1,694 @@
+//! The FMU export: an FMI 2.0 Model Exchange unit. A wrapper crate (`cdylib`) implements the
+//! FMI 2.0 C functions around the emitted module, and `modelDescription.xml` declares its
+//! variables; both are zipped into `<name>.fmu` (`binaries/linux64/<name>.so`).
+//!
+//! Variables (value references in this order, one per line of `modelDescription.xml`):
+//! - the `12 + 2N` states `x`, named as the state layout (`g11`, ..., `qdot_2_1_1`), with the
+//!   start values of `cargo xtask simulate` (the paper's `X(0)`);
+//! - their derivatives `der(g11)`, ...;
+//! - every runtime parameter of `Params`, named as `cargo xtask sweep` names them (`inertia.1`,
+//!   `k`, `alpha.2`, `plate-1.size.1`, ...), start value the spec's, and the Integer parameter
+//!   `formulation` (0 paper, 1 consistent);
+//! - the inputs `disturbance.1..3`, an external torque added to the feedback;
+//! - the outputs `norm` (`||X||`), `lyapunov` (`V(X)`) and `torque.1..3` (the feedback `G(X)`).
+//!
+//! The derivatives are `Phi(X, G(X) + disturbance)`. Parameters take effect when they are
+//! set (the model is rebuilt before the next evaluation); values that `Model::new` refuses
+//! make the next call fail with `fmi2Error` and the model's message in the log.
+
+use model_spec::Spec;
+use std::fmt::Write as _;
+
+/// The XML-escaped text.
+fn xml(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// A stable GUID of the model: the fingerprint of its emitted module.
+pub fn guid(module: &str) -> String {
+    let h = crate::sweep::output::fingerprint(module.as_bytes());
+    let g = crate::sweep::output::fingerprint(format!("{h}{module}").as_bytes());
+    format!(
+        "{{{}-{}-{}-{}-{}{}}}",
+        &h[0..8],
+        &h[8..12],
+        &h[12..16],
+        &g[0..4],
+        &g[4..16],
+        ""
+    )
+}
+
+/// `modelDescription.xml`.
+pub fn model_description(spec: &Spec, guid: &str, command: &str) -> String {
+    let n = &spec.name;
+    let dim = spec.dim();
+    let names = spec.state_names();
+    let x0 = dynamics::study::paper_initial_state(dim);
+    let params = derive::params::Param::all(spec);
+    let mut v = String::new();
+    let mut index = 0usize;
+    let mut next = |v: &mut String, line: String| {
+        index += 1;
+        let _ = writeln!(v, "    <!-- {index} -->\n{line}");
+        index
+    };
+    let mut derivatives = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        next(
+            &mut v,
+            format!(
+                "    <ScalarVariable name=\"{}\" valueReference=\"{i}\" causality=\"local\" \
+                 variability=\"continuous\" initial=\"exact\">\n      <Real start=\"{:?}\"/>\n    </ScalarVariable>",
+                xml(name),
+                x0[i]
+            ),
+        );
+    }
+    for (i, name) in names.iter().enumerate() {
+        let at = next(
+            &mut v,
+            format!(
+                "    <ScalarVariable name=\"der({})\" valueReference=\"{}\" causality=\"local\" \
+                 variability=\"continuous\" initial=\"calculated\">\n      <Real derivative=\"{}\"/>\n    </ScalarVariable>",
+                xml(name),
+                dim + i,
+                i + 1
+            ),
+        );
+        derivatives.push(at);
+    }
+    for (j, p) in params.iter().enumerate() {
+        next(
+            &mut v,
+            format!(
+                "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" \
+                 causality=\"parameter\" variability=\"tunable\" initial=\"exact\">\n      <Real start=\"{:?}\"/>\n    </ScalarVariable>",
+                xml(&p.path(spec)),
+                2 * dim + j,
+                xml(&p.describe(spec)),
+                p.value(spec)
+            ),
+        );
+    }
+    let formulation = match spec.formulation {
+        model_spec::Formulation::Paper => 0,
+        model_spec::Formulation::Consistent => 1,
+    };
+    next(
+        &mut v,
+        format!(
+            "    <ScalarVariable name=\"formulation\" valueReference=\"0\" description=\"0: A = L \
+             (paper), 1: A = S (consistent)\" causality=\"parameter\" variability=\"fixed\" \
+             initial=\"exact\">\n      <Integer start=\"{formulation}\" min=\"0\" max=\"1\"/>\n    </ScalarVariable>"
+        ),
+    );
+    let first_input = 2 * dim + params.len();
+    for i in 0..3 {
+        next(
+            &mut v,
+            format!(
+                "    <ScalarVariable name=\"disturbance.{}\" valueReference=\"{}\" description=\"external \
+                 torque about e{}, added to the feedback\" causality=\"input\" variability=\"continuous\">\n      <Real start=\"0.0\"/>\n    </ScalarVariable>",
+                i + 1,
+                first_input + i,
+                i + 1
+            ),
+        );
+    }
+    let first_output = first_input + 3;
+    let mut outputs = Vec::new();
+    for (k, (name, what)) in [
+        ("norm", "||X||"),
+        ("lyapunov", "the Lyapunov functional V(X)"),
+        ("torque.1", "feedback torque G(X) about e1"),
+        ("torque.2", "feedback torque G(X) about e2"),
+        ("torque.3", "feedback torque G(X) about e3"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        outputs.push(next(
+            &mut v,
+            format!(
+                "    <ScalarVariable name=\"{name}\" valueReference=\"{}\" description=\"{}\" \
+                 causality=\"output\" variability=\"continuous\" initial=\"calculated\">\n      <Real/>\n    </ScalarVariable>",
+                first_output + k,
+                xml(what)
+            ),
+        ));
+    }
+    let unknowns = |list: &[usize]| -> String {
+        list.iter()
+            .map(|i| format!("      <Unknown index=\"{i}\"/>\n"))
+            .collect()
+    };
+    let initial: Vec<usize> = derivatives.iter().chain(&outputs).copied().collect();
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="{n}"
+  guid="{guid}"
+  description="Rigid body with {plates} Kirchhoff plate(s) ({modes} modal coordinates) under the stabilising feedback, derived and emitted by the plates toolchain"
+  generationTool="plates: {tool}"
+  variableNamingConvention="flat"
+  numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="{n}" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false"/>
+  <DefaultExperiment startTime="0.0" stopTime="40.0" tolerance="1e-9"/>
+  <ModelVariables>
+{v}  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+{outputs}    </Outputs>
+    <Derivatives>
+{derivatives}    </Derivatives>
+    <InitialUnknowns>
+{initial}    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
+"#,
+        plates = spec.plates.len(),
+        modes = spec.modal_count(),
+        tool = xml(command),
+        outputs = unknowns(&outputs),
+        derivatives = unknowns(&derivatives),
+        initial = unknowns(&initial),
+    )
+}
+
+/// `src/lib.rs` of the FMU's wrapper crate.
+pub fn wrapper(spec: &Spec) -> String {
+    let dim = spec.dim();
+    let params = derive::params::Param::all(spec);
+    let set_arms: String = params
+        .iter()
+        .enumerate()
+        .map(|(j, p)| {
+            format!(
+                "            {} => self.params.{} = v,\n",
+                2 * dim + j,
+                p.field()
+            )
+        })
+        .collect();
+    let get_arms: String = params
+        .iter()
+        .enumerate()
+        .map(|(j, p)| {
+            format!(
+                "            {} => self.params.{},\n",
+                2 * dim + j,
+                p.field()
+            )
+        })
+        .collect();
+    let first_input = 2 * dim + params.len();
+    let first_output = first_input + 3;
+    format!(
+        r##"//! FMI 2.0 Model Exchange interface of the model `{name}`, written by
+//! `cargo xtask export --to fmu` around the emitted module (`model.rs`). Do not edit.
+#![allow(dead_code, non_snake_case, clippy::all)]
+
+mod model;
+
+use core::ffi::{{c_char, c_int, c_uint, c_void}};
+
+type Status = c_int;
+const OK: Status = 0;
+const ERROR: Status = 3;
+
+const DIM: usize = model::DIM;
+const FIRST_INPUT: usize = {first_input};
+const FIRST_OUTPUT: usize = {first_output};
+
+/// One instance: the parameters, the model built from them (rebuilt after a change), the
+/// time, the state and the disturbance input.
+struct Instance {{
+    params: model::Params,
+    model: Option<model::Model>,
+    time: f64,
+    x: [f64; DIM],
+    disturbance: [f64; 3],
+    logger: Option<Logger>,
+    environment: *mut c_void,
+    name: Vec<u8>,
+}}
+
+/// `fmi2CallbackLogger` (variadic in C; called here with a plain "%s" message).
+type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char, ...);
+
+/// The first field of `fmi2CallbackFunctions`, the only one used.
+#[repr(C)]
+pub struct Callbacks {{
+    logger: Option<Logger>,
+    allocate: *const c_void,
+    free: *const c_void,
+    step_finished: *const c_void,
+    environment: *mut c_void,
+}}
+
+/// `fmi2EventInfo`.
+#[repr(C)]
+pub struct EventInfo {{
+    new_discrete_states_needed: c_int,
+    terminate_simulation: c_int,
+    nominals_changed: c_int,
+    values_changed: c_int,
+    next_event_time_defined: c_int,
+    next_event_time: f64,
+}}
+
+impl Instance {{
+    fn log(&self, message: &str) {{
+        if let Some(logger) = self.logger {{
+            let mut text = message.as_bytes().to_vec();
+            text.push(0);
+            // SAFETY: the logger is the importer's; the strings are NUL-terminated.
+            unsafe {{
+                logger(
+                    self.environment,
+                    self.name.as_ptr() as *const c_char,
+                    ERROR,
+                    b"error\0".as_ptr() as *const c_char,
+                    b"%s\0".as_ptr() as *const c_char,
+                    text.as_ptr() as *const c_char,
+                );
+            }}
+        }}
+    }}
+
+    /// The model of the current parameters, built if they changed.
+    fn model(&mut self) -> Result<&model::Model, Status> {{
+        if self.model.is_none() {{
+            match model::Model::new(&self.params) {{
+                Ok(m) => self.model = Some(m),
+                Err(e) => {{
+                    self.log(&e.to_string());
+                    return Err(ERROR);
+                }}
+            }}
+        }}
+        self.model.as_ref().ok_or(ERROR)
+    }}
+
+    fn get_real(&mut self, vr: usize) -> Result<f64, Status> {{
+        if vr < DIM {{
+            return Ok(self.x[vr]);
+        }}
+        if vr < 2 * DIM {{
+            let (x, d) = (self.x, self.disturbance);
+            let m = self.model()?;
+            let g = m.control(&x);
+            let f = [g[0] + d[0], g[1] + d[1], g[2] + d[2]];
+            return Ok(m.rhs(&x, &f)[vr - DIM]);
+        }}
+        if vr >= FIRST_INPUT && vr < FIRST_OUTPUT {{
+            return Ok(self.disturbance[vr - FIRST_INPUT]);
+        }}
+        if vr >= FIRST_OUTPUT && vr < FIRST_OUTPUT + 5 {{
+            let x = self.x;
+            return Ok(match vr - FIRST_OUTPUT {{
+                0 => x.iter().map(|v| v * v).sum::<f64>().sqrt(),
+                1 => self.model()?.lyapunov(&x),
+                k => self.model()?.control(&x)[k - 2],
+            }});
+        }}
+        Ok(match vr {{
+{get_arms}            _ => return Err(ERROR),
+        }})
+    }}
+
+    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), Status> {{
+        if vr < DIM {{
+            self.x[vr] = v;
+            return Ok(());
+        }}
+        if vr >= FIRST_INPUT && vr < FIRST_OUTPUT {{
+            self.disturbance[vr - FIRST_INPUT] = v;
+            return Ok(());
+        }}
+        match vr {{
+{set_arms}            _ => return Err(ERROR),
+        }}
+        self.model = None;
+        Ok(())
+    }}
+}}
+
+/// Runs `f` on the instance, a panic becoming `fmi2Error`.
+fn with(c: *mut c_void, f: impl FnOnce(&mut Instance) -> Result<(), Status>) -> Status {{
+    // SAFETY: `c` is an instance of fmi2Instantiate (or NULL).
+    let Some(instance) = (unsafe {{ (c as *mut Instance).as_mut() }}) else {{
+        return ERROR;
+    }};
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(instance))) {{
+        Ok(Ok(())) => OK,
+        Ok(Err(s)) => s,
+        Err(_) => ERROR,
+    }}
+}}
+
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], Status> {{
+    if n == 0 {{
+        return Ok(&[]);
+    }}
+    if p.is_null() {{
+        return Err(ERROR);
+    }}
+    Ok(unsafe {{ core::slice::from_raw_parts(p, n) }})
+}}
+
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Result<&'a mut [T], Status> {{
+    if n == 0 {{
+        return Ok(&mut []);
+    }}
+    if p.is_null() {{
+        return Err(ERROR);
+    }}
+    Ok(unsafe {{ core::slice::from_raw_parts_mut(p, n) }})
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {{
+    b"default\0".as_ptr() as *const c_char
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {{
+    b"2.0\0".as_ptr() as *const c_char
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetDebugLogging(c: *mut c_void, _on: c_int, _n: usize, _categories: *const *const c_char) -> Status {{
+    with(c, |_| Ok(()))
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    name: *const c_char,
+    kind: c_int,
+    guid: *const c_char,
+    _resources: *const c_char,
+    callbacks: *const Callbacks,
+    _visible: c_int,
+    _logging: c_int,
+) -> *mut c_void {{
+    // Model Exchange only (fmi2ModelExchange = 0), and only this model.
+    let guid_ok = !guid.is_null()
+        && unsafe {{ core::ffi::CStr::from_ptr(guid) }}.to_bytes() == b"{guid}";
+    if kind != 0 || !guid_ok {{
+        return core::ptr::null_mut();
+    }}
+    let mut label = if name.is_null() {{
+        b"{name}".to_vec()
+    }} else {{
+        unsafe {{ core::ffi::CStr::from_ptr(name) }}.to_bytes().to_vec()
+    }};
+    label.push(0);
+    let (logger, environment) = match unsafe {{ callbacks.as_ref() }} {{
+        Some(cb) => (cb.logger, cb.environment),
+        None => (None, core::ptr::null_mut()),
+    }};
+    let instance = Instance {{
+        params: model::Params::default(),
+        model: None,
+        time: 0.0,
+        x: [{x0}],
+        disturbance: [0.0; 3],
+        logger,
+        environment,
+        name: label,
+    }};
+    Box::into_raw(Box::new(instance)) as *mut c_void
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {{
+    if !c.is_null() {{
+        drop(unsafe {{ Box::from_raw(c as *mut Instance) }});
+    }}
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetupExperiment(c: *mut c_void, _tol_defined: c_int, _tol: f64, start: f64, _stop_defined: c_int, _stop: f64) -> Status {{
+    with(c, |i| {{
+        i.time = start;
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> Status {{
+    with(c, |_| Ok(()))
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> Status {{
+    // The parameters are final here: refuse them now if the model does.
+    with(c, |i| i.model().map(|_| ()))
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2Terminate(c: *mut c_void) -> Status {{
+    with(c, |_| Ok(()))
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2Reset(c: *mut c_void) -> Status {{
+    with(c, |i| {{
+        i.params = model::Params::default();
+        i.model = None;
+        i.time = 0.0;
+        i.x = [{x0}];
+        i.disturbance = [0.0; 3];
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetReal(c: *mut c_void, vr: *const c_uint, n: usize, values: *mut f64) -> Status {{
+    with(c, |i| {{
+        let (vr, values) = unsafe {{ (slice(vr, n)?, slice_mut(values, n)?) }};
+        for (r, v) in vr.iter().zip(values) {{
+            *v = i.get_real(*r as usize)?;
+        }}
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(c: *mut c_void, vr: *const c_uint, n: usize, values: *const f64) -> Status {{
+    with(c, |i| {{
+        let (vr, values) = unsafe {{ (slice(vr, n)?, slice(values, n)?) }};
+        for (r, v) in vr.iter().zip(values) {{
+            i.set_real(*r as usize, *v)?;
+        }}
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetInteger(c: *mut c_void, vr: *const c_uint, n: usize, values: *mut c_int) -> Status {{
+    with(c, |i| {{
+        let (vr, values) = unsafe {{ (slice(vr, n)?, slice_mut(values, n)?) }};
+        for (r, v) in vr.iter().zip(values) {{
+            if *r != 0 {{
+                return Err(ERROR);
+            }}
+            *v = match i.params.formulation {{
+                model::Formulation::Paper => 0,
+                model::Formulation::Consistent => 1,
+            }};
+        }}
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetInteger(c: *mut c_void, vr: *const c_uint, n: usize, values: *const c_int) -> Status {{
+    with(c, |i| {{
+        let (vr, values) = unsafe {{ (slice(vr, n)?, slice(values, n)?) }};
+        for (r, v) in vr.iter().zip(values) {{
+            i.params.formulation = match (*r, *v) {{
+                (0, 0) => model::Formulation::Paper,
+                (0, 1) => model::Formulation::Consistent,
+                _ => return Err(ERROR),
+            }};
+            i.model = None;
+        }}
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetBoolean(_c: *mut c_void, _vr: *const c_uint, n: usize, _v: *mut c_int) -> Status {{
+    if n == 0 {{ OK }} else {{ ERROR }}
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetBoolean(_c: *mut c_void, _vr: *const c_uint, n: usize, _v: *const c_int) -> Status {{
+    if n == 0 {{ OK }} else {{ ERROR }}
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetString(_c: *mut c_void, _vr: *const c_uint, n: usize, _v: *mut *const c_char) -> Status {{
+    if n == 0 {{ OK }} else {{ ERROR }}
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetString(_c: *mut c_void, _vr: *const c_uint, n: usize, _v: *const *const c_char) -> Status {{
+    if n == 0 {{ OK }} else {{ ERROR }}
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetFMUstate(_c: *mut c_void, _s: *mut *mut c_void) -> Status {{
+    ERROR
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetFMUstate(_c: *mut c_void, _s: *mut c_void) -> Status {{
+    ERROR
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2FreeFMUstate(_c: *mut c_void, _s: *mut *mut c_void) -> Status {{
+    ERROR
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SerializedFMUstateSize(_c: *mut c_void, _s: *mut c_void, _n: *mut usize) -> Status {{
+    ERROR
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SerializeFMUstate(_c: *mut c_void, _s: *mut c_void, _b: *mut c_char, _n: usize) -> Status {{
+    ERROR
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2DeSerializeFMUstate(_c: *mut c_void, _b: *const c_char, _n: usize, _s: *mut *mut c_void) -> Status {{
+    ERROR
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetDirectionalDerivative(
+    _c: *mut c_void,
+    _u: *const c_uint,
+    _nu: usize,
+    _k: *const c_uint,
+    _nk: usize,
+    _dv: *const f64,
+    _df: *mut f64,
+) -> Status {{
+    ERROR
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2EnterEventMode(c: *mut c_void) -> Status {{
+    with(c, |_| Ok(()))
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(c: *mut c_void, info: *mut EventInfo) -> Status {{
+    with(c, |_| {{
+        let info = unsafe {{ info.as_mut() }}.ok_or(ERROR)?;
+        *info = EventInfo {{
+            new_discrete_states_needed: 0,
+            terminate_simulation: 0,
+            nominals_changed: 0,
+            values_changed: 0,
+            next_event_time_defined: 0,
+            next_event_time: 0.0,
+        }};
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2EnterContinuousTimeMode(c: *mut c_void) -> Status {{
+    with(c, |_| Ok(()))
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(c: *mut c_void, _no_prior: c_int, enter_event: *mut c_int, terminate: *mut c_int) -> Status {{
+    with(c, |_| {{
+        unsafe {{
+            *enter_event.as_mut().ok_or(ERROR)? = 0;
+            *terminate.as_mut().ok_or(ERROR)? = 0;
+        }}
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2SetTime(c: *mut c_void, t: f64) -> Status {{
+    with(c, |i| {{
+        i.time = t;
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetContinuousStates(c: *mut c_void, x: *const f64, n: usize) -> Status {{
+    with(c, |i| {{
+        if n != DIM {{
+            return Err(ERROR);
+        }}
+        i.x.copy_from_slice(unsafe {{ slice(x, n)? }});
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetContinuousStates(c: *mut c_void, x: *mut f64, n: usize) -> Status {{
+    with(c, |i| {{
+        if n != DIM {{
+            return Err(ERROR);
+        }}
+        unsafe {{ slice_mut(x, n)? }}.copy_from_slice(&i.x);
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDerivatives(c: *mut c_void, dx: *mut f64, n: usize) -> Status {{
+    with(c, |i| {{
+        if n != DIM {{
+            return Err(ERROR);
+        }}
+        let (x, d) = (i.x, i.disturbance);
+        let m = i.model()?;
+        let g = m.control(&x);
+        let f = [g[0] + d[0], g[1] + d[1], g[2] + d[2]];
+        let out: &mut [f64; DIM] = unsafe {{ slice_mut(dx, n)? }}.try_into().map_err(|_| ERROR)?;
+        m.rhs_into(&x, &f, out);
+        Ok(())
+    }})
+}}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetEventIndicators(c: *mut c_void, _z: *mut f64, n: usize) -> Status {{
+    with(c, |_| if n == 0 {{ Ok(()) }} else {{ Err(ERROR) }})
+}}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: *mut c_void, x: *mut f64, n: usize) -> Status {{
+    with(c, |_| {{
+        unsafe {{ slice_mut(x, n)? }}.fill(1.0);
+        Ok(())
+    }})
+}}
+"##,
+        name = spec.name,
+        guid = "{GUID}",
+        x0 = dynamics::study::paper_initial_state(dim)
+            .iter()
+            .map(|v| format!("{v:?}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+    )
+}
