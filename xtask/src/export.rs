@@ -5,12 +5,14 @@
 //!
 //! `--to c` ([`c`]): `lib<name>.so`, `lib<name>.a` and the C99 header `<name>.h`.
 //! `--to fmu` ([`fmu`]): `<name>.fmu`, an FMI 2.0 Model Exchange unit for linux64.
+//! `--to python` ([`python`]): a wheel `<name>-0.1.0-*.whl` built by maturin (PyO3).
 //!
 //! The spec is loaded and the model derived before anything is written, so a malformed spec
 //! leaves `--out` untouched; each product is replaced atomically.
 
 pub mod c;
 pub mod fmu;
+pub mod python;
 
 use crate::Failure;
 use crate::options::ModelOptions;
@@ -26,6 +28,8 @@ pub enum Target {
     C,
     /// An FMI 2.0 Model Exchange unit.
     Fmu,
+    /// A Python wheel (PyO3, built with maturin).
+    Python,
 }
 
 /// Options of `cargo xtask export`.
@@ -52,6 +56,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let written = match args.to {
         Target::C => export_c(&spec, &out, &command(args))?,
         Target::Fmu => export_fmu(&spec, &out, &command(args))?,
+        Target::Python => export_python(&spec, &out, &command(args))?,
     };
     let root = workspace::root();
     let mut text = String::new();
@@ -75,6 +80,7 @@ fn command(args: &Args) -> String {
     s.push_str(match args.to {
         Target::C => " --to c",
         Target::Fmu => " --to fmu",
+        Target::Python => " --to python",
     });
     s
 }
@@ -85,25 +91,32 @@ fn has_jacobians(spec: &Spec) -> bool {
 }
 
 /// Writes the wrapper crate `target/export-build/<dir>/` (files rewritten only when they
-/// change, so a second export rebuilds nothing) and builds it; returns the directory of the
-/// build products.
+/// change, so a second export rebuilds nothing); returns its directory.
+fn write_crate(dir_name: &str, files: &[(&str, String)]) -> Result<PathBuf, Failure> {
+    let dir = workspace::root().join("target/export-build").join(dir_name);
+    for (path, text) in files {
+        let path = dir.join(path);
+        if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
+            workspace::write_atomically(&path, text)?;
+        }
+    }
+    Ok(dir)
+}
+
+/// Writes and builds the wrapper crate; returns the directory of the build products.
 fn build_crate(
     spec: &Spec,
     dir_name: &str,
     manifest: &str,
     files: &[(&str, String)],
 ) -> Result<PathBuf, Failure> {
-    let root = workspace::root();
-    let dir = root.join("target/export-build").join(dir_name);
-    let mut all: Vec<(PathBuf, &str)> = vec![(dir.join("Cargo.toml"), manifest)];
-    all.extend(files.iter().map(|(p, t)| (dir.join(p), t.as_str())));
-    for (path, text) in all {
-        if std::fs::read_to_string(&path).ok().as_deref() != Some(text) {
-            workspace::write_atomically(&path, text)?;
-        }
-    }
+    let mut all = vec![("Cargo.toml", manifest.to_string())];
+    all.extend(files.iter().cloned());
+    let dir = write_crate(dir_name, &all)?;
     // One target directory per crate: the C and the FMU crate both make `lib<name>.so`.
-    let target = root.join("target/export-target").join(dir_name);
+    let target = workspace::root()
+        .join("target/export-target")
+        .join(dir_name);
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .args(["build", "--release", "--quiet", "--manifest-path"])
         .arg(dir.join("Cargo.toml"))
@@ -215,4 +228,82 @@ pub fn export_fmu(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathBuf>
         fail(&e)
     })?;
     Ok(vec![path])
+}
+
+/// maturin and the Python it builds for: `$MATURIN` and `$PYTHON` if set, else the ones of
+/// the virtual environment `target/venv` if it has them, else `maturin` and `python3` from
+/// the `PATH`.
+fn maturin_and_python() -> (PathBuf, PathBuf) {
+    let venv = workspace::root().join("target/venv/bin");
+    let pick = |var: &str, name: &str| {
+        std::env::var_os(var)
+            .map(PathBuf::from)
+            .or_else(|| Some(venv.join(name)).filter(|p| p.is_file()))
+            .unwrap_or_else(|| PathBuf::from(name))
+    };
+    (pick("MATURIN", "maturin"), pick("PYTHON", "python3"))
+}
+
+/// The Python export of `spec`: the wheel in `out`; returns its path.
+pub fn export_python(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathBuf>, Failure> {
+    let files = derive::generate(spec, command)
+        .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", spec.name)))?;
+    let name = &spec.name;
+    let dir = write_crate(
+        &format!("{name}-python"),
+        &[
+            ("Cargo.toml", python::manifest(spec)),
+            ("pyproject.toml", python::pyproject(spec)),
+            ("src/model.rs", files.module),
+            ("src/lib.rs", python::wrapper(spec, has_jacobians(spec))),
+        ],
+    )?;
+    let (maturin, python) = maturin_and_python();
+    let wheels = dir.join("wheels");
+    let _ = std::fs::remove_dir_all(&wheels);
+    let status = Command::new(&maturin)
+        .args(["build", "--release", "--quiet", "--interpreter"])
+        .arg(&python)
+        .arg("--out")
+        .arg(&wheels)
+        .current_dir(&dir)
+        .env(
+            "CARGO_TARGET_DIR",
+            workspace::root()
+                .join("target/export-target")
+                .join(format!("{name}-python")),
+        )
+        .env_remove("RUSTFLAGS")
+        .status()
+        .map_err(|e| {
+            Failure::other(format!(
+                "cannot run {} ({e}): the Python export needs maturin (`pip install maturin`, \
+                 or set MATURIN to its path)",
+                maturin.display()
+            ))
+        })?;
+    if !status.success() {
+        return Err(Failure::other(format!(
+            "maturin failed to build the wheel of `{name}` in {}",
+            dir.display()
+        )));
+    }
+    let mut written = Vec::new();
+    let entries = std::fs::read_dir(&wheels)
+        .map_err(|e| Failure::other(format!("no wheel in {}: {e}", wheels.display())))?;
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.extension().is_some_and(|e| e == "whl") {
+            let to = out.join(entry.file_name());
+            copy_atomically(&path, &to)?;
+            written.push(to);
+        }
+    }
+    if written.is_empty() {
+        return Err(Failure::other(format!(
+            "maturin wrote no wheel into {}",
+            wheels.display()
+        )));
+    }
+    Ok(written)
 }

@@ -31,6 +31,9 @@ use std::time::Instant;
 
 /// Default output directory.
 pub const DEFAULT_OUT: &str = "target/sweep";
+/// The most points one run (or one shard) evaluates: every row is kept in memory until the
+/// files are written. Larger studies are split with `--shard`.
+pub const MAX_POINTS_PER_RUN: usize = 10_000_000;
 
 /// Options of `cargo xtask sweep`.
 #[derive(Debug, clap::Args)]
@@ -162,6 +165,28 @@ pub fn plan(args: &StudyArgs) -> Result<Plan, Failure> {
         samples,
         seed: args.seed,
     };
+    let Some(points) = space.checked_len() else {
+        return Err(Failure::input(
+            "the study has more points than can be counted; use fewer or smaller axes",
+        ));
+    };
+    let per_run = match args.shard {
+        Some(shard) => space::shard_range(points, shard).len(),
+        None => points,
+    };
+    if per_run > MAX_POINTS_PER_RUN {
+        return Err(Failure::input(format!(
+            "the study has {points} points{}, more than the {MAX_POINTS_PER_RUN} one run \
+             evaluates: split it with --shard I/N (N >= {}) and join the shards with \
+             `cargo xtask sweep merge`",
+            if args.shard.is_some() {
+                format!(", {per_run} in this shard")
+            } else {
+                String::new()
+            },
+            points.div_ceil(MAX_POINTS_PER_RUN)
+        )));
+    }
     let columns = space.columns();
     if let Some(dup) = columns
         .iter()

@@ -195,7 +195,11 @@ fn threads_and_shards_change_nothing() {
 /// Bad arguments: exit status 2, a message that says what is wrong, nothing written.
 #[test]
 fn bad_arguments_write_nothing() {
-    let cases: [(&[&str], &str); 9] = [
+    let cases: [(&[&str], &str); 10] = [
+        (
+            &["--vary", "k=1:2:100000", "--vary", "alpha=1:2:100000"],
+            "split it with --shard I/N (N >= 1000)",
+        ),
         (&["--vary", "kk=1:2:3"], "did you mean `k`?"),
         (
             &["--vary", "plate-1.densty=1:2:3"],

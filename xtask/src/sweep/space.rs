@@ -131,7 +131,14 @@ impl Space {
 
     /// Number of points.
     pub fn len(&self) -> usize {
-        self.axes.iter().map(|a| a.count).product::<usize>() * self.samples
+        self.checked_len().unwrap_or(usize::MAX)
+    }
+
+    /// Number of points, `None` if it overflows.
+    pub fn checked_len(&self) -> Option<usize> {
+        self.axes
+            .iter()
+            .try_fold(self.samples, |acc, a| acc.checked_mul(a.count))
     }
 
     /// Whether the study has no points (never: every axis has a value).
@@ -375,7 +382,9 @@ pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
 /// The points of shard `i` of `n`: a contiguous slice, so that the shards in order are the
 /// whole study in order.
 pub fn shard_range(points: usize, (i, n): (usize, usize)) -> std::ops::Range<usize> {
-    (i - 1) * points / n..i * points / n
+    // In 128 bits: `i * points` may not fit in 64.
+    let at = |i: usize| (i as u128 * points as u128 / n as u128) as usize;
+    at(i - 1)..at(i)
 }
 
 #[cfg(test)]
