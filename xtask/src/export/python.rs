@@ -46,20 +46,16 @@ pub fn wrapper(spec: &Spec, has_jacobians: bool) -> String {
         r#"
     /// d closed_loop / dX at x: shape (dim, dim), or (n, dim, dim) for a batch.
     fn jacobian<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let (xs, batch) = states(x)?;
         let m = &self.inner;
-        let out: Vec<f64> = py.detach(|| {
+        evaluate(py, x, &[model::DIM, model::DIM], |x, o| {
             let mut jac = vec![[0.0f64; model::DIM]; model::DIM];
-            let mut out = Vec::with_capacity(xs.len() * model::DIM * model::DIM);
-            for x in &xs {
-                let rows: &mut [[f64; model::DIM]; model::DIM] =
-                    jac.as_mut_slice().try_into().expect("DIM rows");
-                m.closed_loop_jacobian(x, rows);
-                out.extend(jac.iter().flatten());
+            let rows: &mut [[f64; model::DIM]; model::DIM] =
+                jac.as_mut_slice().try_into().expect("DIM rows");
+            m.closed_loop_jacobian(x, rows);
+            for (o, v) in o.iter_mut().zip(jac.iter().flatten()) {
+                *o = *v;
             }
-            out
-        });
-        shaped(py, out, batch, &[model::DIM, model::DIM])
+        })
     }
 "#
     } else {
@@ -79,32 +75,48 @@ use pyo3::types::{{PyDict, PyList}};
 
 const STATE_NAMES: [&str; model::DIM] = [{names}];
 
-/// The states of `x`: one for shape (DIM,), n for a batch (n, DIM); the batch size if any.
-fn states(x: &Bound<'_, PyAny>) -> PyResult<(Vec<[f64; model::DIM]>, Option<usize>)> {{
-    rows::<{{ model::DIM }}>(x, "x")
-}}
-
-/// The rows of length `L` of a float64 array of shape (L,) or (n, L).
-fn rows<const L: usize>(a: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<[f64; L]>, Option<usize>)> {{
+/// The numbers of a float64 array of shape (L,) or (n, L), copied (the evaluation runs
+/// without the interpreter, which could change the array meanwhile), and the batch size.
+fn rows(a: &Bound<'_, PyAny>, l: usize, what: &str) -> PyResult<(Vec<f64>, Option<usize>)> {{
     let array: PyReadonlyArrayDyn<'_, f64> = a.extract().map_err(|_| {{
         PyValueError::new_err(format!("{{what}} must be a NumPy array of float64"))
     }})?;
     let shape = array.shape().to_vec();
+    let batch = match shape.as_slice() {{
+        [n] if *n == l => None,
+        [n, m] if *m == l => Some(*n),
+        _ => {{
+            return Err(PyValueError::new_err(format!(
+                "{{what}} must have shape ({{l}},) or (n, {{l}}), found {{shape:?}}"
+            )))
+        }}
+    }};
     // Contiguous input is copied in one go; anything else element by element.
     let flat: Vec<f64> = match array.as_slice() {{
         Ok(s) => s.to_vec(),
         Err(_) => array.as_array().iter().copied().collect(),
     }};
-    let to_rows = |flat: &[f64]| -> Vec<[f64; L]> {{
-        flat.chunks_exact(L).map(|c| c.try_into().expect("chunk of L")).collect()
-    }};
-    match shape.as_slice() {{
-        [l] if *l == L => Ok((to_rows(&flat), None)),
-        [n, l] if *l == L => Ok((to_rows(&flat), Some(*n))),
-        _ => Err(PyValueError::new_err(format!(
-            "{{what}} must have shape ({{L}},) or (n, {{L}}), found {{shape:?}}"
-        ))),
-    }}
+    Ok((flat, batch))
+}}
+
+/// `f(x, out)` for every state of `x`, `out` the state's `item`-shaped result, without the
+/// interpreter; one array of shape `item` (or (n, *item)).
+fn evaluate<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    item: &[usize],
+    f: impl Fn(&[f64; model::DIM], &mut [f64]) + Send + Sync,
+) -> PyResult<Bound<'py, PyAny>> {{
+    let (flat, batch) = rows(x, model::DIM, "x")?;
+    let width: usize = item.iter().product();
+    let out = py.detach(|| {{
+        let mut out = vec![0.0; flat.len() / model::DIM * width];
+        for (x, o) in flat.chunks_exact(model::DIM).zip(out.chunks_exact_mut(width)) {{
+            f(x.try_into().expect("a state"), o);
+        }}
+        out
+    }});
+    shaped(py, out, batch, item)
 }}
 
 /// `values` as an array of shape `item` (or (n, *item) for a batch).
@@ -211,41 +223,53 @@ impl PyModel {{
 
     /// Phi(X) with f = G(X): shape (dim,), or (n, dim) for a batch.
     fn closed_loop<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {{
-        let (xs, batch) = states(x)?;
         let m = &self.inner;
-        let out: Vec<f64> = py.detach(|| xs.iter().flat_map(|x| m.closed_loop(x)).collect());
-        shaped(py, out, batch, &[model::DIM])
+        evaluate(py, x, &[model::DIM], |x, o| {{
+            m.closed_loop_into(x, o.try_into().expect("DIM"))
+        }})
     }}
 
     /// Phi(X) under the torque f (shape (3,), or (n, 3) with a batch of states).
     fn rhs<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, f: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {{
-        let (xs, batch) = states(x)?;
-        let (fs, fbatch) = rows::<3>(f, "f")?;
+        let (xs, batch) = rows(x, model::DIM, "x")?;
+        let (fs, fbatch) = rows(f, 3, "f")?;
         if fbatch != batch {{
             return Err(PyValueError::new_err("f must have shape (3,) for one state, (n, 3) for n states"));
         }}
         let m = &self.inner;
-        let out: Vec<f64> = py.detach(|| xs.iter().zip(&fs).flat_map(|(x, f)| m.rhs(x, f)).collect());
+        let out = py.detach(|| {{
+            let mut out = vec![0.0; xs.len()];
+            for ((x, f), o) in xs
+                .chunks_exact(model::DIM)
+                .zip(fs.chunks_exact(3))
+                .zip(out.chunks_exact_mut(model::DIM))
+            {{
+                m.rhs_into(
+                    x.try_into().expect("a state"),
+                    f.try_into().expect("a torque"),
+                    o.try_into().expect("DIM"),
+                );
+            }}
+            out
+        }});
         shaped(py, out, batch, &[model::DIM])
     }}
 
     /// The feedback G(X): shape (3,), or (n, 3).
     fn control<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {{
-        let (xs, batch) = states(x)?;
         let m = &self.inner;
-        let out: Vec<f64> = py.detach(|| xs.iter().flat_map(|x| m.control(x)).collect());
-        shaped(py, out, batch, &[3])
+        evaluate(py, x, &[3], |x, o| o.copy_from_slice(&m.control(x)))
     }}
 
     /// The Lyapunov functional V(X): a float, or shape (n,) for a batch.
     fn lyapunov<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {{
-        let (xs, batch) = states(x)?;
         let m = &self.inner;
-        let out: Vec<f64> = py.detach(|| xs.iter().map(|x| m.lyapunov(x)).collect());
-        match batch {{
-            None => Ok(out[0].into_pyobject(py)?.into_any()),
-            Some(_) => shaped(py, out, batch, &[]),
+        let values = evaluate(py, x, &[], |x, o| o[0] = m.lyapunov(x))?;
+        // One state: a float, not a 0-d array.
+        if values.cast::<numpy::PyUntypedArray>().is_ok_and(|a| a.ndim() == 0) {{
+            return values.call_method0("item");
         }}
+        Ok(values)
     }}
 {jacobian}}}
 
