@@ -32,11 +32,16 @@ pub fn build(spec: &Spec, runner: &Runner<'_>) -> Result<PathBuf, Failure> {
         .unwrap_or_else(|| derive::modal::Form::for_modes(spec.modal_count()));
     let files = derive::generate_as(spec, form, "cargo xtask (scratch build)")
         .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", spec.name)))?;
+    // The fingerprint of the model and the main in the name: two specs of one name (or one
+    // spec edited) never share a binary, so a running task is not switched to another model
+    // by a build for another spec.
+    let tag = workspace::fingerprint(format!("{}{}", files.module, runner.main).as_bytes());
     let package = format!(
-        "{}-{}-{}",
+        "{}-{}-{}-{}",
         runner.purpose,
         spec.name.replace('_', "-"),
-        form.as_str()
+        form.as_str(),
+        &tag[..12]
     );
     let dir = root.join("target/scratch").join(&package);
     let manifest = format!(

@@ -187,15 +187,59 @@ pub fn plan(args: &StudyArgs) -> Result<Plan, Failure> {
             points.div_ceil(MAX_POINTS_PER_RUN)
         )));
     }
+    // Two axes, or two perturbations, must not set one parameter: the second would silently
+    // override (or compound) the first, and its column would not say so. An axis and a
+    // perturbation may: the perturbation scales the grid's value.
+    let overlap = |names: Vec<(&String, &Vec<derive::params::Param>)>, option: &str| {
+        for (i, (a, pa)) in names.iter().enumerate() {
+            for (b, pb) in &names[..i] {
+                if let Some(p) = pa.iter().find(|p| pb.contains(p)) {
+                    return Err(Failure::input(format!(
+                        "{option} `{b}` and {option} `{a}` both set {} (`{}`); give each \
+                         parameter once",
+                        p.describe(&spec),
+                        p.path(&spec)
+                    )));
+                }
+            }
+        }
+        Ok(())
+    };
+    overlap(
+        space.axes.iter().map(|a| (&a.name, &a.params)).collect(),
+        "--vary",
+    )?;
+    overlap(
+        space
+            .perturbations
+            .iter()
+            .map(|p| (&p.name, &p.params))
+            .collect(),
+        "--perturb",
+    )?;
     let columns = space.columns();
-    if let Some(dup) = columns
-        .iter()
-        .enumerate()
-        .find_map(|(i, c)| columns[..i].contains(c).then_some(c))
-    {
-        return Err(Failure::input(format!(
-            "`{dup}` is given twice (one column per NAME)"
-        )));
+    if args.engine == EngineKind::Generated {
+        let structural = |params: &[derive::params::Param]| {
+            params
+                .iter()
+                .find(|p| p.zero_is_structural() && p.value(&spec) == 0.0)
+                .copied()
+        };
+        let all = space
+            .axes
+            .iter()
+            .map(|a| &a.params)
+            .chain(space.perturbations.iter().map(|p| &p.params));
+        for params in all {
+            if let Some(p) = structural(params) {
+                return Err(Failure::input(format!(
+                    "`{}` is zero in the spec, a structural zero of the generated model: it \
+                     cannot vary there; use --engine interp, or regenerate from a spec with a \
+                     nonzero value",
+                    p.path(&spec)
+                )));
+            }
+        }
     }
     if !(args.t_end.is_finite() && args.t_end > 0.0) {
         return Err(Failure::input(format!(

@@ -103,3 +103,13 @@ pub fn write_atomically(path: &Path, text: &str) -> Result<(), Failure> {
         Failure::other(format!("cannot write {}: {e}", path.display()))
     })
 }
+
+/// FNV-1a, 64 bit, in hex: a stable fingerprint of some bytes (not a security hash).
+pub fn fingerprint(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}

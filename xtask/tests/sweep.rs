@@ -195,7 +195,22 @@ fn threads_and_shards_change_nothing() {
 /// Bad arguments: exit status 2, a message that says what is wrong, nothing written.
 #[test]
 fn bad_arguments_write_nothing() {
-    let cases: [(&[&str], &str); 10] = [
+    let cases: [(&[&str], &str); 12] = [
+        (
+            &["--vary", "alpha=1:2:2", "--vary", "alpha.2=5:6:2"],
+            "--vary `alpha` and --vary `alpha.2` both set",
+        ),
+        (
+            &[
+                "--samples",
+                "2",
+                "--perturb",
+                "plate-*.stiffness=uniform(2, 3)",
+                "--perturb",
+                "plate-1.stiffness=uniform(3, 4)",
+            ],
+            "both set stiffness a of plate-1",
+        ),
         (
             &["--vary", "k=1:2:100000", "--vary", "alpha=1:2:100000"],
             "split it with --shard I/N (N >= 1000)",
@@ -239,8 +254,7 @@ fn bad_arguments_write_nothing() {
 /// The generated model (one sweep runner, the parameters set at run time on `Params`) and the
 /// evaluator give the same metrics to rounding: the linearisation from the emitted Jacobian
 /// and from the evaluator's constants, the simulations from the two right-hand sides. A
-/// parameter that is a structural zero of the generated model fails its points with the
-/// model's message.
+/// parameter that is a structural zero of the generated model is refused with that engine.
 #[test]
 fn generated_and_interpreted_agree() {
     let study = [
@@ -277,20 +291,31 @@ fn generated_and_interpreted_agree() {
             );
         }
     }
-    // The paper's d1 is 0 in the spec: a structural zero of the generated model.
-    let o = run(&["--vary", "plate-1.offset.1=0.1:0.2:2"], &g);
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(g.join("sweep.json")).unwrap()).unwrap();
-    let failed = json["failed"].as_array().unwrap();
-    assert_eq!(failed.len(), 2, "{json}");
-    assert!(
-        failed[0]["reason"]
-            .as_str()
-            .unwrap()
-            .contains("structural zero"),
-        "{json}"
+    // The paper's d1 is 0 in the spec: a structural zero of the generated model, refused
+    // before anything runs (the evaluator takes it).
+    let refused = scratch("structural");
+    let refused_arg = refused.display().to_string();
+    let o = xtask(
+        &repository(),
+        &[
+            "sweep",
+            "--vary",
+            "plate-1.offset.1=0.1:0.2:2",
+            "--out",
+            &refused_arg,
+        ],
     );
-    assert!(String::from_utf8_lossy(&o.stdout).contains("(2 failed)"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("structural zero") && err.contains("--engine interp"),
+        "{err}"
+    );
+    assert!(!refused.exists());
+    run(
+        &["--vary", "plate-1.offset.1=0.1:0.2:2", "--engine", "interp"],
+        &i,
+    );
     for d in [g, i] {
         let _ = std::fs::remove_dir_all(d);
     }

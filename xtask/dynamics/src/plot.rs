@@ -204,7 +204,8 @@ fn padded(lo: f64, hi: f64, log: bool) -> Range<f64> {
         // so that every decade the data reaches into is labelled.
         let (l, h) = (lo.log10(), hi.log10());
         let pad = ((h - l) * 0.02).max(0.05);
-        return 10f64.powf((l - pad).floor())..10f64.powf((h + pad).ceil());
+        // Within the normal doubles: a subnormal bound stalls the log scale.
+        return 10f64.powf((l - pad).floor().max(-307.0))..10f64.powf((h + pad).ceil().min(307.0));
     }
     if hi - lo <= f64::EPSILON * lo.abs().max(hi.abs()) {
         let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };

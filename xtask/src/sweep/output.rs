@@ -82,19 +82,13 @@ struct Document {
     best: serde_json::Map<String, serde_json::Value>,
 }
 
-/// FNV-1a, 64 bit: a stable fingerprint of the spec file (not a security hash).
-pub fn fingerprint(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
-}
+pub use crate::workspace::fingerprint;
 
-/// A number that reads back exactly (Rust's shortest round-trip form).
+/// A number that reads back exactly, short at any magnitude (`0.5`, `1e-7`, `1e300`).
 fn number(v: f64) -> String {
-    format!("{v}")
+    let text = format!("{v:?}");
+    // `{:?}` writes integral values as `2.0`; the CSV keeps them as `2`.
+    text.strip_suffix(".0").map_or(text.clone(), str::to_string)
 }
 
 /// The CSV: the columns, then the metrics; an undefined metric is an empty cell.

@@ -31,29 +31,25 @@ pub struct Axis {
 }
 
 impl Axis {
-    /// The axis' values, `from` and `to` included (exactly).
-    pub fn values(&self) -> Vec<f64> {
-        if self.count == 1 {
-            return vec![self.from];
+    /// Value `i` of the axis (`from` and `to` exactly as given at the ends).
+    pub fn value(&self, i: usize) -> f64 {
+        if i == 0 || self.count == 1 {
+            return self.from;
         }
-        let last = (self.count - 1) as f64;
-        (0..self.count)
-            .map(|i| {
-                // The ends exactly as given (exp(ln(0.1)) is not 0.1).
-                if i == 0 {
-                    return self.from;
-                }
-                if i == self.count - 1 {
-                    return self.to;
-                }
-                let t = i as f64 / last;
-                if self.log {
-                    (self.from.ln() + t * (self.to.ln() - self.from.ln())).exp()
-                } else {
-                    self.from + t * (self.to - self.from)
-                }
-            })
-            .collect()
+        if i == self.count - 1 {
+            return self.to;
+        }
+        let t = i as f64 / (self.count - 1) as f64;
+        if self.log {
+            (self.from.ln() + t * (self.to.ln() - self.from.ln())).exp()
+        } else {
+            self.from + t * (self.to - self.from)
+        }
+    }
+
+    /// The axis' values.
+    pub fn values(&self) -> Vec<f64> {
+        (0..self.count).map(|i| self.value(i)).collect()
     }
 }
 
@@ -120,12 +116,19 @@ pub struct Point {
 }
 
 impl Space {
-    /// The column headers: the NAMEs as given, axes first.
+    /// The column headers: the NAMEs as given, axes first; a perturbation's column holds its
+    /// factor, headed `NAME factor` when an axis has the same NAME.
     pub fn columns(&self) -> Vec<String> {
         self.axes
             .iter()
             .map(|a| a.name.clone())
-            .chain(self.perturbations.iter().map(|p| p.name.clone()))
+            .chain(self.perturbations.iter().map(|p| {
+                if self.axes.iter().any(|a| a.name == p.name) {
+                    format!("{} factor", p.name)
+                } else {
+                    p.name.clone()
+                }
+            }))
             .collect()
     }
 
@@ -148,7 +151,6 @@ impl Space {
 
     /// Point `index` of the study, with the spec's values as the base.
     pub fn point(&self, spec: &Spec, index: usize) -> Point {
-        let values: Vec<Vec<f64>> = self.axes.iter().map(Axis::values).collect();
         let mut grid = index / self.samples;
         let mut at = vec![0; self.axes.len()];
         for (slot, axis) in at.iter_mut().zip(&self.axes).rev() {
@@ -157,9 +159,10 @@ impl Space {
         }
         let mut columns = Vec::new();
         let mut settings = Vec::new();
-        for ((axis, vals), &i) in self.axes.iter().zip(&values).zip(&at) {
-            columns.push(vals[i]);
-            settings.extend(axis.params.iter().map(|&p| (p, vals[i])));
+        for (axis, &i) in self.axes.iter().zip(&at) {
+            let v = axis.value(i);
+            columns.push(v);
+            settings.extend(axis.params.iter().map(|&p| (p, v)));
         }
         let mut rng =
             seeded::Rng::spread(self.seed ^ (index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));

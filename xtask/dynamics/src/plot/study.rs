@@ -117,7 +117,8 @@ fn span(values: impl Iterator<Item = f64>, log: bool) -> std::ops::Range<f64> {
     if log {
         let (l, h) = (lo.log10(), hi.log10());
         let pad = ((h - l) * 0.03).max(0.05);
-        return 10f64.powf(l - pad)..10f64.powf(h + pad);
+        // Within the normal doubles: a subnormal bound stalls the log scale.
+        return 10f64.powf((l - pad).max(-307.0))..10f64.powf((h + pad).min(307.0));
     }
     if hi - lo <= f64::EPSILON * lo.abs().max(hi.abs()) {
         let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
@@ -135,12 +136,30 @@ fn label(v: f64, log: bool) -> String {
     }
 }
 
+/// The decades inside a log axis' range, at most 13 (every second, third, ... beyond), as its
+/// tick positions: plotters' own log key points take forever on ranges of hundreds of decades.
+fn decade_ticks(range: &std::ops::Range<f64>) -> Vec<f64> {
+    let (lo, hi) = (
+        range.start.log10().ceil() as i32,
+        range.end.log10().floor() as i32,
+    );
+    if lo > hi {
+        return vec![range.start, range.end];
+    }
+    let stride = ((hi - lo) / 12 + 1).max(1) as usize;
+    (lo..=hi)
+        .step_by(stride)
+        .map(|k| format!("1e{k}").parse().unwrap_or(f64::NAN))
+        .collect()
+}
+
 /// Builds the chart on `x` (linear or log) and hands it to `body`.
 macro_rules! with_x_axis {
     ($builder:expr, $log:expr, $xr:expr, $yr:expr, $body:expr) => {
         if $log {
+            let ticks = decade_ticks(&$xr);
             let chart = $builder
-                .build_cartesian_2d($xr.log_scale(), $yr)
+                .build_cartesian_2d($xr.log_scale().with_key_points(ticks), $yr)
                 .map_err(|e| e.to_string())?;
             $body(chart)
         } else {
@@ -328,20 +347,26 @@ impl Draw for HeatMap {
                 self.cells(c, &xe, &ye, lo, hi)
             }
             (true, false) => {
+                let xk = decade_ticks(&xr);
                 let c = builder
-                    .build_cartesian_2d(xr.log_scale(), yr)
+                    .build_cartesian_2d(xr.log_scale().with_key_points(xk), yr)
                     .map_err(|e| e.to_string())?;
                 self.cells(c, &xe, &ye, lo, hi)
             }
             (false, true) => {
+                let yk = decade_ticks(&yr);
                 let c = builder
-                    .build_cartesian_2d(xr, yr.log_scale())
+                    .build_cartesian_2d(xr, yr.log_scale().with_key_points(yk))
                     .map_err(|e| e.to_string())?;
                 self.cells(c, &xe, &ye, lo, hi)
             }
             (true, true) => {
+                let (xk, yk) = (decade_ticks(&xr), decade_ticks(&yr));
                 let c = builder
-                    .build_cartesian_2d(xr.log_scale(), yr.log_scale())
+                    .build_cartesian_2d(
+                        xr.log_scale().with_key_points(xk),
+                        yr.log_scale().with_key_points(yk),
+                    )
                     .map_err(|e| e.to_string())?;
                 self.cells(c, &xe, &ye, lo, hi)
             }
@@ -472,6 +497,14 @@ impl Draw for Histogram {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Hundreds of decades: a handful of ticks (plotters' own key points never finish there).
+    #[test]
+    fn wide_log_axes_get_few_ticks() {
+        let ticks = decade_ticks(&(1e-307..1.0));
+        assert!(ticks.len() <= 13 && ticks.len() >= 10, "{ticks:?}");
+        assert_eq!(decade_ticks(&(0.5..20.0)), [1.0, 10.0]);
+    }
 
     #[test]
     fn cell_edges_surround_the_grid() {
