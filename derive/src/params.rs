@@ -21,6 +21,16 @@ pub enum Requirement {
 }
 
 impl Requirement {
+    /// Whether `v` meets the requirement: what the emitted check of `Model::new` tests.
+    pub fn admits(self, v: f64) -> bool {
+        match self {
+            Requirement::Finite => v.is_finite(),
+            Requirement::NonNegative => v.is_finite() && v >= 0.0,
+            Requirement::Positive => v.is_finite() && v > 0.0,
+            Requirement::StructuralZero => v == 0.0,
+        }
+    }
+
     /// The requirement as the error message words it: "the gain k must be {phrase}".
     pub fn phrase(self) -> &'static str {
         match self {

@@ -136,30 +136,34 @@ fn build_crate(
 
 /// Copies `from` to `to` through a temporary file and a rename.
 fn copy_atomically(from: &Path, to: &Path) -> Result<(), Failure> {
-    let tmp = to.with_extension(format!("tmp{}", std::process::id()));
-    let fail = |e: std::io::Error| Failure::other(format!("cannot write {}: {e}", to.display()));
-    if let Some(parent) = to.parent() {
-        std::fs::create_dir_all(parent).map_err(fail)?;
-    }
-    std::fs::copy(from, &tmp).map_err(fail)?;
-    std::fs::rename(&tmp, to).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(e)
-    })
+    let bytes = std::fs::read(from)
+        .map_err(|e| Failure::other(format!("cannot read {}: {e}", from.display())))?;
+    workspace::write_bytes_atomically(to, &bytes)
+}
+
+/// The module `gen` emits for `spec`.
+fn emit(spec: &Spec, command: &str) -> Result<derive::ModelFiles, Failure> {
+    derive::generate(spec, command)
+        .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", spec.name)))
+}
+
+/// `Cargo.toml` of a library wrapper crate `<name>-<kind>` whose library is `<name>`.
+fn library_manifest(spec: &Spec, kind: &str, crate_types: &str) -> String {
+    let name = &spec.name;
+    format!(
+        "[package]\nname = \"{}-{kind}\"\nversion = \"0.0.0\"\nedition = \"2024\"\npublish = false\n\n\
+         [lib]\nname = \"{name}\"\ncrate-type = [{crate_types}]\n\n\
+         [profile.release]\ncodegen-units = 1\n\n[workspace]\n",
+        name.replace('_', "-")
+    )
 }
 
 /// The C export of `spec` into `out`; returns the paths written.
 pub fn export_c(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathBuf>, Failure> {
-    let files = derive::generate(spec, command)
-        .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", spec.name)))?;
+    let files = emit(spec, command)?;
     let jacobians = has_jacobians(spec);
     let name = &spec.name;
-    let manifest = format!(
-        "[package]\nname = \"{}-c\"\nversion = \"0.0.0\"\nedition = \"2024\"\npublish = false\n\n\
-         [lib]\nname = \"{name}\"\ncrate-type = [\"cdylib\", \"staticlib\"]\n\n\
-         [profile.release]\ncodegen-units = 1\n\n[workspace]\n",
-        name.replace('_', "-")
-    );
+    let manifest = library_manifest(spec, "c", "\"cdylib\", \"staticlib\"");
     let release = build_crate(
         spec,
         &format!("{name}-c"),
@@ -183,16 +187,10 @@ pub fn export_c(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathBuf>, 
 /// The FMU export of `spec` into `out/<name>.fmu`; returns the path written.
 pub fn export_fmu(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathBuf>, Failure> {
     use std::io::Write as _;
-    let files = derive::generate(spec, command)
-        .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", spec.name)))?;
+    let files = emit(spec, command)?;
     let name = &spec.name;
     let guid = fmu::guid(&files.module);
-    let manifest = format!(
-        "[package]\nname = \"{}-fmu\"\nversion = \"0.0.0\"\nedition = \"2024\"\npublish = false\n\n\
-         [lib]\nname = \"{name}\"\ncrate-type = [\"cdylib\"]\n\n\
-         [profile.release]\ncodegen-units = 1\n\n[workspace]\n",
-        name.replace('_', "-")
-    );
+    let manifest = library_manifest(spec, "fmu", "\"cdylib\"");
     let release = build_crate(
         spec,
         &format!("{name}-fmu"),
@@ -220,13 +218,7 @@ pub fn export_fmu(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathBuf>
     }
     let bytes = zip.finish().map_err(|e| fail(&e))?.into_inner();
     let path = out.join(format!("{name}.fmu"));
-    std::fs::create_dir_all(out).map_err(|e| fail(&e))?;
-    let tmp = out.join(format!(".{name}.fmu.tmp{}", std::process::id()));
-    std::fs::write(&tmp, &bytes).map_err(|e| fail(&e))?;
-    std::fs::rename(&tmp, &path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(&e)
-    })?;
+    workspace::write_bytes_atomically(&path, &bytes)?;
     Ok(vec![path])
 }
 
@@ -246,8 +238,7 @@ fn maturin_and_python() -> (PathBuf, PathBuf) {
 
 /// The Python export of `spec`: the wheel in `out`; returns its path.
 pub fn export_python(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathBuf>, Failure> {
-    let files = derive::generate(spec, command)
-        .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", spec.name)))?;
+    let files = emit(spec, command)?;
     let name = &spec.name;
     let dir = write_crate(
         &format!("{name}-python"),

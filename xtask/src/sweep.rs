@@ -263,7 +263,7 @@ pub fn plan(args: &StudyArgs) -> Result<Plan, Failure> {
     let study = Study {
         command: command_line(args, &spec_path),
         spec: spec.name.clone(),
-        spec_hash: output::fingerprint(&bytes),
+        spec_hash: workspace::fingerprint(&bytes),
         columns,
         metrics: settings.metrics().iter().map(|m| m.to_string()).collect(),
         axes: space

@@ -84,6 +84,11 @@ pub fn relative(root: &Path, path: &Path) -> String {
 /// Replaces `path` by `text` atomically: a temporary file in the same directory, flushed,
 /// then renamed over the target.
 pub fn write_atomically(path: &Path, text: &str) -> Result<(), Failure> {
+    write_bytes_atomically(path, text.as_bytes())
+}
+
+/// As [`write_atomically`], for any bytes (libraries, archives).
+pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)
         .map_err(|e| Failure::other(format!("cannot create {}: {e}", dir.display())))?;
@@ -94,7 +99,7 @@ pub fn write_atomically(path: &Path, text: &str) -> Result<(), Failure> {
     let tmp = dir.join(format!(".{file_name}.tmp{}", std::process::id()));
     let result = (|| -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(text.as_bytes())?;
+        f.write_all(bytes)?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)
     })();

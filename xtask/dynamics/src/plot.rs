@@ -87,13 +87,33 @@ impl std::error::Error for PlotError {
     }
 }
 
-/// Writes `fig` as an SVG file at `path` (atomically).
-pub fn write_svg(fig: &Figure, path: &Path) -> Result<(), PlotError> {
+/// Something drawable on any plotters backend: a [`Figure`] here, the study figures in
+/// [`study`].
+trait Draw {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+impl Draw for Figure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw(root, self)
+    }
+}
+
+/// Writes `figure` at `path` (atomically), as PNG when `png`, else as SVG.
+fn write_as<F: Draw>(figure: &F, path: &Path, png: bool) -> Result<(), PlotError> {
     register_font();
+    if png {
+        return write_atomically(path, |tmp| {
+            let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
+            figure.draw(&root).map_err(|m| draw_error(path, m))?;
+            // present() encodes and saves; dropping without it would hide errors.
+            root.present().map_err(|e| draw_error(path, e.to_string()))
+        });
+    }
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        draw(&root, fig).map_err(|message| draw_error(path, message))?;
+        figure.draw(&root).map_err(|m| draw_error(path, m))?;
         root.present()
             .map_err(|e| draw_error(path, e.to_string()))?;
     }
@@ -105,15 +125,14 @@ pub fn write_svg(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     })
 }
 
+/// Writes `fig` as an SVG file at `path` (atomically).
+pub fn write_svg(fig: &Figure, path: &Path) -> Result<(), PlotError> {
+    write_as(fig, path, false)
+}
+
 /// Writes `fig` as a PNG file at `path` (atomically).
 pub fn write_png(fig: &Figure, path: &Path) -> Result<(), PlotError> {
-    register_font();
-    write_atomically(path, |tmp| {
-        let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
-        draw(&root, fig).map_err(|message| draw_error(path, message))?;
-        // present() encodes and saves; dropping without it would hide errors.
-        root.present().map_err(|e| draw_error(path, e.to_string()))
-    })
+    write_as(fig, path, true)
 }
 
 /// Registers the embedded font for the "sans-serif" family used by every

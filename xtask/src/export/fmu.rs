@@ -27,18 +27,17 @@ fn xml(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// A stable GUID of the model: the fingerprint of its emitted module.
+/// A stable GUID of the model, from fingerprints of its emitted module.
 pub fn guid(module: &str) -> String {
-    let h = crate::sweep::output::fingerprint(module.as_bytes());
-    let g = crate::sweep::output::fingerprint(format!("{h}{module}").as_bytes());
+    let h = crate::workspace::fingerprint(module.as_bytes());
+    let g = crate::workspace::fingerprint(format!("{h}{module}").as_bytes());
     format!(
-        "{{{}-{}-{}-{}-{}{}}}",
+        "{{{}-{}-{}-{}-{}}}",
         &h[0..8],
         &h[8..12],
         &h[12..16],
         &g[0..4],
-        &g[4..16],
-        ""
+        &g[4..16]
     )
 }
 

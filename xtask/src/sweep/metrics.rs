@@ -67,16 +67,16 @@ impl Settings {
 pub fn with_point(spec: &Spec, point: &Point) -> Result<Spec, String> {
     let mut s = spec.clone();
     for &(param, value) in &point.settings {
-        param.set(&mut s, value);
-    }
-    crate::engine::check_gains(s.control.k, &s.control.alpha).map_err(|f| f.message)?;
-    for plate in &s.plates {
-        if !(plate.density > 0.0 && plate.stiffness > 0.0 && plate.size.iter().all(|&l| l > 0.0)) {
+        // The requirement table of `Model::new`, with its wording.
+        let requirement = param.requirement(false);
+        if !requirement.admits(value) {
             return Err(format!(
-                "plate `{}` has a size, density or stiffness <= 0",
-                plate.name
+                "the {} must be {}, found {value:e}",
+                param.describe(spec),
+                requirement.phrase()
             ));
         }
+        param.set(&mut s, value);
     }
     Ok(s)
 }

@@ -82,8 +82,6 @@ struct Document {
     best: serde_json::Map<String, serde_json::Value>,
 }
 
-pub use crate::workspace::fingerprint;
-
 /// A number that reads back exactly, short at any magnitude (`0.5`, `1e-7`, `1e300`).
 fn number(v: f64) -> String {
     let text = format!("{v:?}");

@@ -261,14 +261,7 @@ fn check_value(
     v: f64,
 ) -> Result<(), Failure> {
     for &p in params {
-        let ok = match p.requirement(false) {
-            derive::params::Requirement::Finite => v.is_finite(),
-            derive::params::Requirement::NonNegative => v.is_finite() && v >= 0.0,
-            derive::params::Requirement::Positive | derive::params::Requirement::StructuralZero => {
-                v.is_finite() && v > 0.0
-            }
-        };
-        if !ok {
+        if !p.requirement(false).admits(v) {
             return Err(Failure::input(format!(
                 "{option} {name}: the {} must be {}, and the range reaches {v}",
                 p.describe(spec),

@@ -3,9 +3,7 @@
 //! distribution of a metric over Monte Carlo samples ([`Histogram`]). SVG or PNG by the file's
 //! extension, written atomically like the other plots.
 
-use super::{
-    PlotError, SIZE, colour, decade_label, draw_error, register_font, tick_label, write_atomically,
-};
+use super::{Draw, PlotError, colour, decade_label, tick_label, write_as};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
@@ -55,38 +53,12 @@ pub struct Histogram {
     pub bins: usize,
 }
 
-/// Something drawable on a backend.
-trait Draw {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
-}
-
 /// Writes `figure` as SVG or PNG by the extension of `path`.
 fn write<F: Draw>(figure: &F, path: &Path) -> Result<(), PlotError> {
-    register_font();
     let png = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    if png {
-        write_atomically(path, |tmp| {
-            let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
-            figure.draw(&root).map_err(|m| draw_error(path, m))?;
-            root.present().map_err(|e| draw_error(path, e.to_string()))
-        })
-    } else {
-        let mut svg = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-            figure.draw(&root).map_err(|m| draw_error(path, m))?;
-            root.present()
-                .map_err(|e| draw_error(path, e.to_string()))?;
-        }
-        write_atomically(path, |tmp| {
-            std::fs::write(tmp, svg.as_bytes()).map_err(|source| PlotError::Io {
-                path: path.to_path_buf(),
-                source,
-            })
-        })
-    }
+    write_as(figure, path, png)
 }
 
 /// Writes a profile.
