@@ -242,12 +242,17 @@ impl Compiled {
                     .filter(|&c| b.components[c])
                     .filter(|&c| t.elastic_sum[c].is_some_and(|i| used.contains(&i)))
                     .count();
-                // Sums: a multiply-add per mode and component, one add per lane at the end.
-                flops += sums * (2 * b.len() + modal::SUM_LANES);
-                // qddot: restoring * q, the dot product with v, and the subtraction.
-                flops += b.len() * (1 + 2 * comps);
+                // Sums: a multiply-add per mode and component (two with damping), one add
+                // per lane at the end.
+                let per_mode = if tables.damped { 4 } else { 2 };
+                flops += sums * (per_mode * b.len() + modal::SUM_LANES);
+                // qddot: restoring * q (plus damper * qdot), the dot product with v, and the
+                // subtraction.
+                let own = if tables.damped { 3 } else { 1 };
+                flops += b.len() * (own + 2 * comps);
             }
-            flops += t.uncoupled.iter().map(|b| b.len()).sum::<usize>();
+            let own = if tables.damped { 3 } else { 1 };
+            flops += own * t.uncoupled.iter().map(|b| b.len()).sum::<usize>();
         }
         flops
     }
@@ -266,7 +271,7 @@ pub fn plate_grams(c: &Compiled) -> Vec<[f64; 3]> {
         for b in &t.coupled {
             for row in b.rows.indices() {
                 for col in b.cols.indices() {
-                    let v = modal::fill_values(&t.fill_coupled, &c.spec, row + 1, col + 1);
+                    let v = modal::fill_values(&t.fill_coupled, &c.spec, t, row + 1, col + 1);
                     // Outputs: beta (2), elastic (2), inertial (2).
                     gram[0] += v[0] * v[4];
                     gram[1] += v[0] * v[5];

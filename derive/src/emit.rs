@@ -96,6 +96,10 @@ fn operand(op: Operand, prefix: &str, ctx: Context<'_>) -> TokenStream {
             let id = format_ident!("{}", ["sign_m", "sign_n"][axis]);
             quote!(#id)
         }
+        Operand::ModeData(c) => {
+            let c = idx(c);
+            quote!(mode_data[#c])
+        }
     }
 }
 

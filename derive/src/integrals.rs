@@ -113,6 +113,23 @@ pub fn plate_polynomial(arena: &mut Arena, p: &PlatePoly, l: [Id; 2]) -> Id {
     arena.add(&terms)
 }
 
+/// `∫∫ p(x1, x2) phi dA` for a polynomial of degree at most one, given the moments
+/// `(∫ phi, ∫ x1 phi, ∫ x2 phi)` of a mode of a Ritz basis (numbers from
+/// [`crate::ritz`]).
+pub fn plate_polynomial_moments(arena: &mut Arena, p: &PlatePoly, moments: [Id; 3]) -> Id {
+    let mut terms = Vec::with_capacity(p.terms.len());
+    for (&(a, b), &c) in &p.terms {
+        let moment = match (a, b) {
+            (0, 0) => moments[0],
+            (1, 0) => moments[1],
+            (0, 1) => moments[2],
+            _ => unreachable!("the coupling arm r0 x n is linear in (x1, x2)"),
+        };
+        terms.push(arena.mul2(c, moment));
+    }
+    arena.add(&terms)
+}
+
 /// `∫∫ p(x1, x2) sin(m pi x1 / l1) sin(n pi x2 / l2) dA` over the plate.
 pub fn plate_polynomial_mode(arena: &mut Arena, p: &PlatePoly, l: [Id; 2], mode: (u32, u32)) -> Id {
     let mut terms = Vec::with_capacity(p.terms.len());

@@ -141,7 +141,7 @@ mod tests {
     fn no_jacobians_above_the_mode_limit() {
         // 2 plates x 6x6 modes = 72 > 64: in the straight-line form the dense q-block would
         // have 72^2 entries per function.
-        let spec = paper().with_modes([6, 6]);
+        let spec = paper().with_modes([6, 6]).unwrap();
         let c = crate::compile::compile_as(&spec, crate::modal::Form::StraightLine);
         assert!(c.jacobians.is_none());
         let module = crate::emit::module(&c, " doc\n").expect("emits");
@@ -154,7 +154,7 @@ mod tests {
         assert!(module.contains("pub const JACOBIANS: bool = true;"));
         assert!(module.contains("fn closed_loop_jacobian"));
         // 2 plates x 23x23 = 1058 > 1024.
-        let c = crate::compile::compile(&paper().with_modes([23, 23]));
+        let c = crate::compile::compile(&paper().with_modes([23, 23]).unwrap());
         assert!(c.core_jacobians.is_none());
         let module = crate::emit::module(&c, " doc\n").expect("emits");
         assert!(module.contains("pub const JACOBIANS: bool = false;"));

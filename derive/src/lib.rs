@@ -18,6 +18,7 @@ pub mod modal;
 pub mod params;
 pub mod poly;
 pub mod report;
+pub mod ritz;
 pub mod specialize;
 
 pub use error::{Error, Stage};

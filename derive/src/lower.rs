@@ -38,6 +38,8 @@ pub enum Operand {
     ModeNumber(usize),
     /// `(-1)` to the mode number of `axis` (only in the table-filling programs).
     ModeSign(usize),
+    /// Column `c` of the plate's per-mode data (only in the table-filling programs).
+    ModeData(usize),
 }
 
 /// One instruction; instruction `i` defines `Temp(i)`.
@@ -271,6 +273,7 @@ impl<'a> Lowerer<'a> {
                     SymbolKind::PlateGram { plate, entry } => Operand::Gram(plate, entry),
                     SymbolKind::ModeNumber(axis) => Operand::ModeNumber(axis),
                     SymbolKind::ModeSign(axis) => Operand::ModeSign(axis),
+                    SymbolKind::ModeData(c) => Operand::ModeData(c),
                     SymbolKind::MassPattern => {
                         unreachable!("placeholders of A only shape the adjugate of A")
                     }

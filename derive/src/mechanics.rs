@@ -26,14 +26,18 @@ pub type Vec3 = [Id; 3];
 pub struct Mode {
     /// Index of the plate in the spec.
     pub plate: usize,
-    /// Mode numbers `(m, n)`.
-    pub numbers: (u32, u32),
+    /// Mode numbers `(m, n)` of a sine mode; `None` for a mode of a Ritz basis.
+    pub numbers: Option<(u32, u32)>,
+    /// The mode's place among its plate's modes (state order, from 0).
+    pub rank: usize,
     /// `mu_k = rho ∫ phi_k^2`.
     pub modal_mass: Id,
     /// `kappa_k = rho a^2 ∫ (Delta phi_k)^2`.
     pub modal_stiffness: Id,
     /// `b_k = rho ∫ (r0 x n) phi_k`, body coordinates.
     pub coupling: Vec3,
+    /// `d_k = 2 zeta_k sqrt(kappa_k mu_k)` (0 for an undamped plate).
+    pub damping: Id,
 }
 
 /// Everything derived from a spec.
@@ -135,8 +139,13 @@ pub struct PlateSymbols {
     pub density: Id,
     /// `a`.
     pub stiffness: Id,
+    /// The damping scale (0 where it is a structural zero).
+    pub damping: Id,
     /// `r0 x n` in body coordinates, as polynomials in `(x1, x2)`.
     pub arm: PolyVec,
+    /// The modes of a plate that is not simply supported all round, computed from its Ritz
+    /// basis for the spec's size and Poisson ratio; `None` for sine modes.
+    pub basis: Option<std::sync::Arc<crate::ritz::PlateBasis>>,
 }
 
 /// What the plates contribute before the equations of motion are written.
@@ -187,6 +196,18 @@ fn plate_geometry(
     });
     let rho = param(arena, spec, Param::Density { plate: p }, structural_zeros);
     let a = param(arena, spec, Param::Stiffness { plate: p }, structural_zeros);
+    let damping = param(arena, spec, Param::Damping { plate: p }, structural_zeros);
+    let basis = (!plate.is_simply_supported()).then(|| {
+        let nu = plate
+            .poisson_ratio
+            .expect("a validated spec has a Poisson ratio for edges other than SSSS");
+        std::sync::Arc::new(crate::ritz::plate_modes(
+            plate.edges,
+            nu,
+            plate.size,
+            plate.modes,
+        ))
+    });
 
     // r0(x) = R (d + (x1, x2, 0)) and n = R e3, as polynomials in (x1, x2).
     let one = arena.int(1);
@@ -216,7 +237,9 @@ fn plate_geometry(
         offset,
         density: rho,
         stiffness: a,
+        damping,
         arm,
+        basis,
     };
     (symbols, r0, r0_sq)
 }
@@ -251,7 +274,33 @@ fn add_frozen_inertia_and_coupling(
     }
 }
 
-/// `mu_k`, `kappa_k` and `b_k` of plate `p`'s modes, appended to `modes` until it holds
+/// `d_k = 2 zeta_k sqrt(kappa_k mu_k) = 2 zeta_k mu_k a omega_hat_k` of mode `rank` of plate
+/// `p`, with `omega_hat_k = sqrt(kappa_k / mu_k) / a` given; 0 for an undamped plate.
+fn damping_coefficient(
+    arena: &mut Arena,
+    spec: &Spec,
+    p: usize,
+    rank: usize,
+    sym: &PlateSymbols,
+    modal_mass: Id,
+    omega_hat: Id,
+) -> Id {
+    let zeta = match &spec.plates[p].damping.profile {
+        None => sym.damping,
+        Some(profile) if profile[rank] == 0.0 => arena.int(0),
+        Some(profile) => {
+            let shape = arena.symbol(
+                &format!("zeta_{}_{}", p + 1, rank + 1),
+                SymbolKind::Literal(profile[rank]),
+            );
+            arena.mul2(sym.damping, shape)
+        }
+    };
+    let two = arena.int(2);
+    arena.mul(&[two, zeta, modal_mass, sym.stiffness, omega_hat])
+}
+
+/// `mu_k`, `kappa_k`, `b_k` and `d_k` of plate `p`'s modes, appended to `modes` until it holds
 /// `mode_limit` entries.
 fn plate_modes(
     arena: &mut Arena,
@@ -262,12 +311,58 @@ fn plate_modes(
     modes: &mut Vec<Mode>,
 ) {
     let (l, rho, a) = (sym.size, sym.density, sym.stiffness);
-    // mu_k = rho l1 l2 / 4, the same for every mode of the plate.
+    // mu_k = rho l1 l2 / 4, the same for every mode of the plate (the Ritz modes are
+    // normalised to the sines' norm).
     let area = arena.mul2(l[0], l[1]);
     let quarter = arena.rational(1, 4);
     let modal_mass = arena.mul(&[quarter, rho, area]);
+    if let Some(basis) = &sym.basis {
+        // kappa_k = rho a^2 lambda_k l1 l2 / 4 and b_k from the moments of phi_k, numbers of
+        // the basis solved at generation time.
+        for (rank, mode) in basis.modes.iter().enumerate() {
+            if modes.len() >= mode_limit {
+                break;
+            }
+            let name = |what: &str| format!("{what}_{}_{}", p + 1, rank + 1);
+            let lambda = arena.symbol(&name("lambda"), SymbolKind::Literal(mode.stiffness_ratio));
+            let a2 = arena.pow(a, 2);
+            let modal_stiffness = arena.mul(&[modal_mass, a2, lambda]);
+            // Moments that vanish by symmetry are exact zeros of the basis: keep them so.
+            let mut number = |what: &str, v: f64| {
+                if v == 0.0 {
+                    arena.int(0)
+                } else {
+                    arena.symbol(&name(what), SymbolKind::Literal(v))
+                }
+            };
+            let moments = [
+                number("int", mode.integral),
+                number("int_x1", mode.first_moment[0]),
+                number("int_x2", mode.first_moment[1]),
+            ];
+            let coupling = [0, 1, 2].map(|i| {
+                let v = integrals::plate_polynomial_moments(arena, &sym.arm[i], moments);
+                arena.mul2(rho, v)
+            });
+            let omega_hat = arena.symbol(
+                &name("omega"),
+                SymbolKind::Literal(mode.stiffness_ratio.sqrt()),
+            );
+            let damping = damping_coefficient(arena, spec, p, rank, sym, modal_mass, omega_hat);
+            modes.push(Mode {
+                plate: p,
+                numbers: None,
+                rank,
+                modal_mass,
+                modal_stiffness,
+                coupling,
+                damping,
+            });
+        }
+        return;
+    }
     let pi = arena.pi();
-    for (m, n) in spec.plates[p].mode_numbers() {
+    for (rank, (m, n)) in spec.plates[p].mode_numbers().enumerate() {
         if modes.len() >= mode_limit {
             break;
         }
@@ -286,14 +381,40 @@ fn plate_modes(
             let v = integrals::plate_polynomial_mode(arena, &sym.arm[i], l, (m, n));
             arena.mul2(rho, v)
         });
+        // sqrt(kappa_k / mu_k) / a = beta_k
+        let damping = damping_coefficient(arena, spec, p, rank, sym, modal_mass, beta);
         modes.push(Mode {
             plate: p,
-            numbers: (m, n),
+            numbers: Some((m, n)),
+            rank,
             modal_mass,
             modal_stiffness,
             coupling,
+            damping,
         });
     }
+}
+
+/// The natural frequencies `omega_k` (rad/s) of plate `p` on a fixed body, in state order:
+/// `a pi^2 (m^2 / l1^2 + n^2 / l2^2)` for sine modes, `a sqrt(lambda_k)` (ascending) for a
+/// Ritz basis.
+pub fn fixed_body_frequencies(spec: &Spec, p: usize) -> Vec<f64> {
+    let plate = &spec.plates[p];
+    let a = plate.stiffness;
+    if plate.is_simply_supported() {
+        let pi2 = std::f64::consts::PI * std::f64::consts::PI;
+        let [l1, l2] = plate.size;
+        return plate
+            .mode_numbers()
+            .map(|(m, n)| a * pi2 * ((m * m) as f64 / (l1 * l1) + (n * n) as f64 / (l2 * l2)))
+            .collect();
+    }
+    let nu = plate.poisson_ratio.unwrap_or(0.0);
+    crate::ritz::plate_modes(plate.edges, nu, plate.size, plate.modes)
+        .modes
+        .iter()
+        .map(|m| a * m.stiffness_ratio.sqrt())
+        .collect()
 }
 
 /// Derives `J`, `C` and the per-mode constants of the first `mode_limit` modes, plate by plate.
@@ -335,7 +456,8 @@ pub fn derive_plates(
 pub trait ModalTerms {
     /// The terms of `sum_k b_k qdot_k`, component `i`, added to `(I + J) w` in `K`.
     fn momentum(&mut self, arena: &mut Arena, i: usize) -> Vec<Id>;
-    /// Component `i` of the elastic torque `sum_k (kappa_k / mu_k) b_k q_k`.
+    /// Component `i` of the elastic and damping torque
+    /// `sum_k b_k (kappa_k q_k + d_k qdot_k) / mu_k`.
     fn elastic(&mut self, arena: &mut Arena, i: usize) -> Id;
     /// The outputs after `wdot`, given `wdot`.
     fn accelerations(&mut self, arena: &mut Arena, wdot: &Vec3) -> Vec<Id>;
@@ -378,7 +500,7 @@ pub fn equations(
         arena.add(&terms)
     });
     let gyroscopic = cross(arena, &w, &momentum); // w x K
-    // Elastic restoring torque: sum_k (kappa_k / mu_k) b_k q_k
+    // Elastic restoring and damping torque: sum_k b_k (kappa_k q_k + d_k qdot_k) / mu_k
     let elastic: Vec3 = [0, 1, 2].map(|i| modal.elastic(arena, i));
     // Attitude torque tau from g~ (row-major g~_ij = X[3(i-1) + (j-1)]).
     let g = |i: usize, j: usize| state[3 * (i - 1) + (j - 1)];
@@ -494,9 +616,14 @@ impl ModalTerms for ExplicitModes<'_> {
             .modes
             .iter()
             .zip(&self.q)
-            .map(|(md, &qk)| {
+            .zip(&self.qdot)
+            .flat_map(|((md, &qk), &qd)| {
                 let inv = arena.pow(md.modal_mass, -1);
-                arena.mul(&[md.modal_stiffness, inv, md.coupling[i], qk])
+                let elastic = arena.mul(&[md.modal_stiffness, inv, md.coupling[i], qk]);
+                // The structural damping force d_k qdot_k, projected like the elastic one.
+                let damped = (!arena.is_zero(md.damping))
+                    .then(|| arena.mul(&[md.damping, inv, md.coupling[i], qd]));
+                std::iter::once(elastic).chain(damped)
             })
             .collect();
         arena.add(&terms)
@@ -504,10 +631,14 @@ impl ModalTerms for ExplicitModes<'_> {
 
     fn accelerations(&mut self, arena: &mut Arena, wdot: &Vec3) -> Vec<Id> {
         let mut out = self.qdot.clone();
-        // Plates: qddot_k = -(kappa_k / mu_k) q_k - (b_k . wdot) / mu_k
-        for (md, &qk) in self.modes.iter().zip(&self.q) {
+        // Plates: qddot_k = -(kappa_k q_k + d_k qdot_k) / mu_k - (b_k . wdot) / mu_k
+        for (md, (&qk, &qd)) in self.modes.iter().zip(self.q.iter().zip(&self.qdot)) {
             let inv = arena.pow(md.modal_mass, -1);
-            let restoring = arena.mul(&[md.modal_stiffness, inv, qk]);
+            let mut restoring = arena.mul(&[md.modal_stiffness, inv, qk]);
+            if !arena.is_zero(md.damping) {
+                let damped = arena.mul(&[md.damping, inv, qd]);
+                restoring = arena.add2(restoring, damped);
+            }
             let dot: Vec<Id> = (0..3)
                 .map(|i| arena.mul2(md.coupling[i], wdot[i]))
                 .collect();

@@ -80,16 +80,25 @@ impl Form {
 /// latency of an addition and to fill a vector register, few enough to stay in registers.
 pub const SUM_LANES: usize = 4;
 
-/// The outputs of a table-filling program ([`PlateTables::fill_modes`], `fill_coupled`) at the
-/// spec's parameter values and mode numbers `(m, n)`, computed as `Model::new` computes them.
-pub fn fill_values(program: &Program, spec: &Spec, m: usize, n: usize) -> Vec<f64> {
+/// The outputs of a table-filling program ([`PlateTables::fill_modes`], `fill_coupled`) of
+/// plate table `t` at the spec's parameter values and mode numbers `(m, n)` (1-based grid
+/// position), computed as `Model::new` computes them.
+pub fn fill_values(
+    program: &Program,
+    spec: &Spec,
+    t: &PlateTables,
+    m: usize,
+    n: usize,
+) -> Vec<f64> {
     let sign = |k: usize| if k.is_multiple_of(2) { 1.0 } else { -1.0 };
+    let row = (m - 1) * t.grid[1] + (n - 1);
     crate::lower::interpret(program, |op| match op {
         crate::lower::Operand::Param(p) => p.value(spec),
         crate::lower::Operand::ModeNumber(0) => m as f64,
         crate::lower::Operand::ModeNumber(_) => n as f64,
         crate::lower::Operand::ModeSign(0) => sign(m),
         crate::lower::Operand::ModeSign(_) => sign(n),
+        crate::lower::Operand::ModeData(c) => t.mode_data[row][c],
         _ => f64::NAN,
     })
 }
@@ -227,22 +236,30 @@ pub struct PlateTables {
     pub elastic_sum: [Option<usize>; 2],
     /// Modal sum index of `H_pc = sum_k beta_kc qdot_k`.
     pub momentum_sum: [Option<usize>; 2],
-    /// Per mode (state order), outputs `kappa_k / mu_k`, `mu_k`, in `m`, `n` and the parameters.
+    /// Per mode (state order), outputs `kappa_k / mu_k`, `mu_k` (and `d_k / mu_k` in a damped
+    /// model), in `m`, `n`, the mode data and the parameters.
     pub fill_modes: Program,
     /// Per coupled mode, outputs `beta_k1, beta_k2, (kappa/mu) beta_k1, (kappa/mu) beta_k2,
-    /// beta_k1 / mu_k, beta_k2 / mu_k` (0 for an absent component).
+    /// beta_k1 / mu_k, beta_k2 / mu_k` (and `(d/mu) beta_k1, (d/mu) beta_k2` in a damped
+    /// model; 0 for an absent component).
     pub fill_coupled: Program,
+    /// Per mode of the plate (state order), the columns of [`SymbolKind::ModeData`]: for a
+    /// Ritz basis `lambda, omega, ∫ phi, ∫ x1 phi, ∫ x2 phi` (`omega = sqrt(lambda)`), then
+    /// the damping profile if the plate has one; empty rows for sine modes without one.
+    pub mode_data: Vec<Vec<f64>>,
 }
 
 /// The closed forms of one plate as functions of the mode numbers, before lowering.
 #[derive(Clone, Debug)]
 pub struct ClosedForms {
-    /// `kappa / mu = a^2 pi^4 (m^2 / l1^2 + n^2 / l2^2)^2`.
+    /// `kappa / mu = a^2 pi^4 (m^2 / l1^2 + n^2 / l2^2)^2` (`a^2 lambda_k` for a Ritz basis).
     pub frequency_squared: Id,
     /// `mu = rho l1 l2 / 4`.
     pub modal_mass: Id,
     /// `beta_1, beta_2` (plate frame).
     pub coupling: [Id; 2],
+    /// `d / mu = 2 zeta a omega_hat` (0 for an undamped plate).
+    pub damping_rate: Id,
 }
 
 /// The layout of the table form and where its pieces are.
@@ -263,6 +280,9 @@ pub struct Tables {
     pub projections: Vec<(usize, usize)>,
     /// The symbol of each modal sum, by index (filled by [`SummedModes::new`]).
     pub sum_symbols: Vec<Id>,
+    /// Whether some plate is damped: then the model has the tables `damper` (`-d_k / mu_k`)
+    /// and `damped` (`(d_k / mu_k) beta_k`), and the elastic sums read `qdot` as well.
+    pub damped: bool,
 }
 
 /// Table-form Jacobians are emitted up to this many modal coordinates: their output is the
@@ -357,45 +377,96 @@ fn plate_frame_arm(arena: &mut Arena, p: &PlateSymbols) -> [PlatePoly; 2] {
     [x2_d2.scale(arena, det), x1_d1.scale(arena, minus_det)]
 }
 
-/// The closed forms of a plate with symbolic mode numbers.
-fn closed_forms(arena: &mut Arena, p: &PlateSymbols, arm: &[PlatePoly; 2]) -> ClosedForms {
-    let mode = [0, 1].map(|axis| SymbolicMode {
-        number: arena.symbol(["m", "n"][axis], SymbolKind::ModeNumber(axis)),
-        sign: arena.symbol(["(-1)^m", "(-1)^n"][axis], SymbolKind::ModeSign(axis)),
-    });
-    let l = p.size;
-    let pi = arena.pi();
-    let pi2 = arena.pow(pi, 2);
-    let t: Vec<Id> = (0..2)
-        .map(|axis| {
-            let m2 = arena.pow(mode[axis].number, 2);
-            let inv = arena.pow(l[axis], -2);
-            arena.mul2(m2, inv)
-        })
-        .collect();
-    let sum = arena.add(&t);
-    let beta = arena.mul2(pi2, sum);
-    let beta2 = arena.pow(beta, 2);
-    let a2 = arena.pow(p.stiffness, 2);
-    let frequency_squared = arena.mul2(a2, beta2);
+/// The closed forms of a plate with symbolic mode numbers, and the per-mode data they read
+/// (one row per mode of the plate): for a Ritz basis its numbers, for a damping profile its
+/// ratios.
+fn closed_forms(
+    arena: &mut Arena,
+    spec: &Spec,
+    p: usize,
+    sym: &PlateSymbols,
+    arm: &[PlatePoly; 2],
+) -> (ClosedForms, Vec<Vec<f64>>) {
+    let l = sym.size;
+    let a2 = arena.pow(sym.stiffness, 2);
     let area = arena.mul2(l[0], l[1]);
     let quarter = arena.rational(1, 4);
-    let modal_mass = arena.mul(&[quarter, p.density, area]);
-    let coupling = [0, 1].map(|c| {
-        let v = integrals::plate_polynomial_mode_symbolic(arena, &arm[c], l, mode);
-        arena.mul2(p.density, v)
-    });
-    ClosedForms {
-        frequency_squared,
-        modal_mass,
-        coupling,
-    }
+    let modal_mass = arena.mul(&[quarter, sym.density, area]);
+    let mut columns: Vec<Vec<f64>> = Vec::new();
+    let mut data = |arena: &mut Arena, name: &str, values: Vec<f64>| {
+        let id = arena.symbol(name, SymbolKind::ModeData(columns.len()));
+        columns.push(values);
+        id
+    };
+    let (frequency_squared, coupling, omega_hat) = if let Some(basis) = &sym.basis {
+        let column = |f: &dyn Fn(&crate::ritz::RitzMode) -> f64| -> Vec<f64> {
+            basis.modes.iter().map(f).collect()
+        };
+        let lambda = data(arena, "lambda_k", column(&|m| m.stiffness_ratio));
+        let omega = data(arena, "omega_k", column(&|m| m.stiffness_ratio.sqrt()));
+        let moments = [
+            data(arena, "int_k", column(&|m| m.integral)),
+            data(arena, "int_x1_k", column(&|m| m.first_moment[0])),
+            data(arena, "int_x2_k", column(&|m| m.first_moment[1])),
+        ];
+        let coupling = [0, 1].map(|c| {
+            let v = integrals::plate_polynomial_moments(arena, &arm[c], moments);
+            arena.mul2(sym.density, v)
+        });
+        (arena.mul2(a2, lambda), coupling, omega)
+    } else {
+        let mode = [0, 1].map(|axis| SymbolicMode {
+            number: arena.symbol(["m", "n"][axis], SymbolKind::ModeNumber(axis)),
+            sign: arena.symbol(["(-1)^m", "(-1)^n"][axis], SymbolKind::ModeSign(axis)),
+        });
+        let pi = arena.pi();
+        let pi2 = arena.pow(pi, 2);
+        let t: Vec<Id> = (0..2)
+            .map(|axis| {
+                let m2 = arena.pow(mode[axis].number, 2);
+                let inv = arena.pow(l[axis], -2);
+                arena.mul2(m2, inv)
+            })
+            .collect();
+        let sum = arena.add(&t);
+        let beta = arena.mul2(pi2, sum);
+        let beta2 = arena.pow(beta, 2);
+        let coupling = [0, 1].map(|c| {
+            let v = integrals::plate_polynomial_mode_symbolic(arena, &arm[c], l, mode);
+            arena.mul2(sym.density, v)
+        });
+        (arena.mul2(a2, beta2), coupling, beta)
+    };
+    // d / mu = 2 zeta sqrt(kappa / mu) = 2 zeta a omega_hat
+    let zeta = match &spec.plates[p].damping.profile {
+        Some(profile) if !arena.is_zero(sym.damping) => {
+            let shape = data(arena, "zeta_k", profile.clone());
+            arena.mul2(sym.damping, shape)
+        }
+        _ => sym.damping,
+    };
+    let two = arena.int(2);
+    let damping_rate = arena.mul(&[two, zeta, sym.stiffness, omega_hat]);
+    let count = spec.plates[p].mode_count();
+    let rows = (0..count)
+        .map(|k| columns.iter().map(|c| c[k]).collect())
+        .collect();
+    (
+        ClosedForms {
+            frequency_squared,
+            modal_mass,
+            coupling,
+            damping_rate,
+        },
+        rows,
+    )
 }
 
 /// Lays out the tables of every plate, allocates the modal sums and lowers the programs that
 /// fill the tables. The mask of coupled modes comes from the exact closed forms at each
 /// concrete `(m, n)`, so "uncoupled" means "exactly zero".
 pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables {
+    let damped = plates.iter().any(|p| !arena.is_zero(p.damping));
     let mut out = Vec::new();
     let mut forms = Vec::new();
     let mut first_mode = 0;
@@ -406,10 +477,17 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
         let grid = [plate.modes[0] as usize, plate.modes[1] as usize];
         let arm = plate_frame_arm(arena, sym);
         let mut nonzero = [Vec::new(), Vec::new()];
-        for (m, n) in plate.mode_numbers() {
+        if sym.basis.is_some() {
+            // The moments of a Ritz mode are numbers: no coupling is an exact zero.
             for (c, arm_c) in arm.iter().enumerate() {
-                let v = integrals::plate_polynomial_mode(arena, arm_c, sym.size, (m, n));
-                nonzero[c].push(!arena.is_zero(v));
+                nonzero[c] = vec![!arm_c.terms.is_empty(); plate.mode_count()];
+            }
+        } else {
+            for (m, n) in plate.mode_numbers() {
+                for (c, arm_c) in arm.iter().enumerate() {
+                    let v = integrals::plate_polynomial_mode(arena, arm_c, sym.size, (m, n));
+                    nonzero[c].push(!arena.is_zero(v));
+                }
             }
         }
         let mask: Vec<bool> = nonzero[0]
@@ -440,20 +518,27 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
                 projections.push((p, c));
             }
         }
-        let cf = closed_forms(arena, sym, &arm);
-        let fill_modes = constant_program(arena, &[cf.frequency_squared, cf.modal_mass]);
+        let (cf, mode_data) = closed_forms(arena, spec, p, sym, &arm);
+        let mut per_mode = vec![cf.frequency_squared, cf.modal_mass];
+        if damped {
+            per_mode.push(cf.damping_rate);
+        }
+        let fill_modes = constant_program(arena, &per_mode);
         let fill_coupled = {
             let zero = arena.int(0);
             let beta = [0, 1].map(|c| if components[c] { cf.coupling[c] } else { zero });
             let elastic = beta.map(|b| arena.mul2(cf.frequency_squared, b));
             let inv_mu = arena.pow(cf.modal_mass, -1);
             let inertial = beta.map(|b| arena.mul2(b, inv_mu));
-            let roots: Vec<Id> = beta
+            let mut roots: Vec<Id> = beta
                 .iter()
                 .chain(&elastic)
                 .chain(&inertial)
                 .copied()
                 .collect();
+            if damped {
+                roots.extend(beta.map(|b| arena.mul2(cf.damping_rate, b)));
+            }
             constant_program(arena, &roots)
         };
         out.push(PlateTables {
@@ -469,6 +554,7 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
             momentum_sum,
             fill_modes,
             fill_coupled,
+            mode_data,
         });
         forms.push(cf);
         first_mode += grid[0] * grid[1];
@@ -482,6 +568,7 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
         sums: sums + 1,
         projections,
         sum_symbols: Vec::new(),
+        damped,
     }
 }
 

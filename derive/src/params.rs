@@ -18,6 +18,9 @@ pub enum Requirement {
     Positive,
     /// Exactly zero: the spec's zero made it vanish from the model.
     StructuralZero,
+    /// Exactly the spec's value (its bits): the side of a plate with clamped or free edges,
+    /// whose modal basis is computed for that size when the model is generated.
+    SpecValue(u64),
 }
 
 impl Requirement {
@@ -28,6 +31,7 @@ impl Requirement {
             Requirement::NonNegative => v.is_finite() && v >= 0.0,
             Requirement::Positive => v.is_finite() && v > 0.0,
             Requirement::StructuralZero => v == 0.0,
+            Requirement::SpecValue(bits) => v == f64::from_bits(bits),
         }
     }
 
@@ -38,6 +42,9 @@ impl Requirement {
             Requirement::NonNegative => "finite and >= 0",
             Requirement::Positive => "finite and positive",
             Requirement::StructuralZero => "zero (a structural zero of this model)",
+            Requirement::SpecValue(_) => {
+                "its value in the spec (the plate's modes were computed for it)"
+            }
         }
     }
 }
@@ -59,6 +66,9 @@ pub enum Param {
     Density { plate: usize },
     /// Stiffness `a` of a plate.
     Stiffness { plate: usize },
+    /// Damping scale of a plate: its modal damping ratio, or the factor on its per-mode
+    /// ratios ([`model_spec::Damping`]).
+    Damping { plate: usize },
 }
 
 impl Param {
@@ -72,6 +82,7 @@ impl Param {
             Param::Offset { plate, axis } => format!("d{}_{}", axis + 1, plate + 1),
             Param::Density { plate } => format!("rho_{}", plate + 1),
             Param::Stiffness { plate } => format!("a_{}", plate + 1),
+            Param::Damping { plate } => format!("zeta_{}", plate + 1),
         }
     }
 
@@ -88,6 +99,7 @@ impl Param {
             }
             Param::Density { plate } => format!("density rho of {}", plate_name(plate)),
             Param::Stiffness { plate } => format!("stiffness a of {}", plate_name(plate)),
+            Param::Damping { plate } => format!("damping of {}", plate_name(plate)),
         }
     }
 
@@ -101,6 +113,7 @@ impl Param {
             Param::Offset { plate, axis } => spec.plates[plate].offset[axis],
             Param::Density { plate } => spec.plates[plate].density,
             Param::Stiffness { plate } => spec.plates[plate].stiffness,
+            Param::Damping { plate } => spec.plates[plate].damping.scale,
         }
     }
 
@@ -115,6 +128,7 @@ impl Param {
             Param::Offset { plate, axis } => spec.plates[plate].offset[axis] = v,
             Param::Density { plate } => spec.plates[plate].density = v,
             Param::Stiffness { plate } => spec.plates[plate].stiffness = v,
+            Param::Damping { plate } => spec.plates[plate].damping.scale = v,
         }
     }
 
@@ -129,6 +143,7 @@ impl Param {
             Param::Offset { plate, axis } => format!("plates[{plate}].offset[{axis}]"),
             Param::Density { plate } => format!("plates[{plate}].density"),
             Param::Stiffness { plate } => format!("plates[{plate}].stiffness"),
+            Param::Damping { plate } => format!("plates[{plate}].damping"),
         }
     }
 
@@ -145,26 +160,36 @@ impl Param {
             Param::Offset { plate, axis } => format!("{}.offset.{}", plate_name(plate), axis + 1),
             Param::Density { plate } => format!("{}.density", plate_name(plate)),
             Param::Stiffness { plate } => format!("{}.stiffness", plate_name(plate)),
+            Param::Damping { plate } => format!("{}.damping", plate_name(plate)),
         }
     }
 
-    /// Whether a zero value in the spec makes this parameter a structural zero. Only offsets
-    /// are: every other parameter is positive or a gain that may be tuned at run time.
+    /// Whether a zero value in the spec makes this parameter a structural zero. Offsets and
+    /// damping scales are (an undamped plate has no damping terms at all); every other
+    /// parameter is positive or a gain that may be tuned at run time.
     pub fn zero_is_structural(self) -> bool {
-        matches!(self, Param::Offset { .. })
+        matches!(self, Param::Offset { .. } | Param::Damping { .. })
     }
 
     /// What the generated `Model::new` requires of this parameter's value; `structural` says
     /// whether the model made it a structural zero. The one table behind both the checks and
     /// their error messages.
-    pub fn requirement(self, structural: bool) -> Requirement {
+    pub fn requirement(self, spec: &Spec, structural: bool) -> Requirement {
         match self {
-            Param::Offset { .. } if structural => Requirement::StructuralZero,
+            Param::Offset { .. } | Param::Damping { .. } if structural => {
+                Requirement::StructuralZero
+            }
+            // The Ritz basis of a plate that is not simply supported all round is solved for
+            // its aspect ratio when the model is generated; emitting an eigen-solver for
+            // `Model::new` would trade a one-off cost for every constructor call.
+            Param::Size { plate, axis } if !spec.plates[plate].is_simply_supported() => {
+                Requirement::SpecValue(spec.plates[plate].size[axis].to_bits())
+            }
             // Offsets take any sign; body inertia is left to the positive-definiteness check
             // of `A`, which names the failing minor.
             Param::Offset { .. } | Param::Inertia(_) => Requirement::Finite,
             // Gains may be switched off.
-            Param::Gain | Param::Alpha(_) => Requirement::NonNegative,
+            Param::Gain | Param::Alpha(_) | Param::Damping { .. } => Requirement::NonNegative,
             Param::Size { .. } | Param::Density { .. } | Param::Stiffness { .. } => {
                 Requirement::Positive
             }
@@ -181,6 +206,7 @@ impl Param {
             out.extend((0..3).map(|axis| Param::Offset { plate, axis }));
             out.push(Param::Density { plate });
             out.push(Param::Stiffness { plate });
+            out.push(Param::Damping { plate });
         }
         out
     }

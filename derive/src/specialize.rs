@@ -27,6 +27,7 @@ enum OperandKey {
     Gram(usize, usize),
     ModeNumber(usize),
     ModeSign(usize),
+    ModeData(usize),
 }
 
 impl From<Operand> for OperandKey {
@@ -43,6 +44,7 @@ impl From<Operand> for OperandKey {
             Operand::Gram(p, e) => OperandKey::Gram(p, e),
             Operand::ModeNumber(a) => OperandKey::ModeNumber(a),
             Operand::ModeSign(a) => OperandKey::ModeSign(a),
+            Operand::ModeData(c) => OperandKey::ModeData(c),
         }
     }
 }
@@ -170,7 +172,68 @@ pub fn specialize(program: &Program, constants: &[f64]) -> Program {
         };
         out.program.outputs.push(result);
     }
-    out.program
+    without_dead_code(out.program)
+}
+
+/// The program without the instructions no output depends on (a product computed before a
+/// factor turned out to be an exact zero), temporaries renumbered in order.
+fn without_dead_code(program: Program) -> Program {
+    let operands = |i: &Instr| -> [Option<Operand>; 2] {
+        match *i {
+            Instr::Add(a, b) | Instr::Sub(a, b) | Instr::Mul(a, b) | Instr::Div(a, b) => {
+                [Some(a), Some(b)]
+            }
+            Instr::Neg(a) => [Some(a), None],
+        }
+    };
+    let mut live = vec![false; program.instrs.len()];
+    for op in &program.outputs {
+        if let Operand::Temp(t) = *op {
+            live[t as usize] = true;
+        }
+    }
+    // Operands come before their users, so one backward pass marks everything needed.
+    for i in (0..program.instrs.len()).rev() {
+        if live[i] {
+            for op in operands(&program.instrs[i]).into_iter().flatten() {
+                if let Operand::Temp(t) = op {
+                    live[t as usize] = true;
+                }
+            }
+        }
+    }
+    if live.iter().all(|&l| l) {
+        return program;
+    }
+    let mut renumbered = vec![0u32; program.instrs.len()];
+    let mut next = 0u32;
+    for (i, &l) in live.iter().enumerate() {
+        if l {
+            renumbered[i] = next;
+            next += 1;
+        }
+    }
+    let map = |op: Operand| match op {
+        Operand::Temp(t) => Operand::Temp(renumbered[t as usize]),
+        other => other,
+    };
+    let instrs = program
+        .instrs
+        .iter()
+        .zip(&live)
+        .filter(|(_, l)| **l)
+        .map(|(i, _)| match *i {
+            Instr::Add(a, b) => Instr::Add(map(a), map(b)),
+            Instr::Sub(a, b) => Instr::Sub(map(a), map(b)),
+            Instr::Mul(a, b) => Instr::Mul(map(a), map(b)),
+            Instr::Div(a, b) => Instr::Div(map(a), map(b)),
+            Instr::Neg(a) => Instr::Neg(map(a)),
+        })
+        .collect();
+    Program {
+        instrs,
+        outputs: program.outputs.into_iter().map(map).collect(),
+    }
 }
 
 #[cfg(test)]
@@ -207,6 +270,27 @@ mod tests {
             _ => f64::NAN,
         };
         assert_eq!(interpret(&s, input), vec![1.0]);
+    }
+
+    /// A product whose only user is multiplied by an exact zero is not emitted.
+    #[test]
+    fn products_made_dead_by_a_zero_are_dropped() {
+        let program = Program {
+            instrs: vec![
+                Instr::Mul(Operand::State(0), Operand::State(1)),
+                Instr::Mul(Operand::Constant(0), Operand::Temp(0)),
+                Instr::Mul(Operand::Constant(1), Operand::State(1)),
+                Instr::Add(Operand::Temp(1), Operand::Temp(2)),
+            ],
+            outputs: vec![Operand::Temp(3)],
+        };
+        let s = specialize(&program, &[0.0, 3.0]);
+        assert_eq!(s.instrs.len(), 1, "{:?}", s.instrs);
+        let input = |op| match op {
+            Operand::State(1) => 2.0,
+            _ => 7.0,
+        };
+        assert_eq!(interpret(&s, input), vec![6.0]);
     }
 
     /// Literals are told apart by their bits: `x * 0.5` and `x * -0.5` (whose sign folds) and

@@ -93,6 +93,14 @@ pub enum Error {
         /// Which parameter.
         parameter: &'static str,
     },
+    /// A parameter is fixed at its spec value: the side of a plate whose modes were
+    /// computed for it when the model was generated.
+    SpecValue {
+        /// Which parameter.
+        parameter: &'static str,
+        /// The only value the model accepts.
+        value: f64,
+    },
     /// A parameter's value breaks its requirement (finite; finite and >= 0; finite and
     /// positive).
     NonPhysical {
@@ -125,6 +133,13 @@ impl core::fmt::Display for Error {
                     parameter
                 )
             }
+            Error::SpecValue { parameter, value } => {
+                write!(
+                    f,
+                    "the {} is fixed at {:e} in this model, since the plate's modes were computed for it; regenerate from a spec with the new value to change it",
+                    parameter, value
+                )
+            }
             Error::NonPhysical { parameter, requirement, value } => {
                 write!(f, "the {} must be {}, found {:e}", parameter, requirement, value)
             }
@@ -144,6 +159,8 @@ pub struct PlateParams {
     pub density: f64,
     /// Stiffness `a`.
     pub stiffness: f64,
+    /// Damping scale: the modal damping ratio, or the factor on the per-mode ratios.
+    pub damping: f64,
 }
 /// The physical parameters and gains; `Default` gives the spec's values.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -172,24 +189,28 @@ impl Default for Params {
                     offset: [0.0, 1.0, 0.0],
                     density: 1.0,
                     stiffness: 0.5,
+                    damping: 0.0,
                 },
                 PlateParams {
                     size: [1.0, 2.0],
                     offset: [0.0, 1.0, 0.0],
                     density: 1.0,
                     stiffness: 0.5,
+                    damping: 0.0,
                 },
                 PlateParams {
                     size: [0.8, 1.2],
                     offset: [0.2, (-0.5), 1.5],
                     density: 0.8,
                     stiffness: 0.4003203845127178,
+                    damping: 0.0,
                 },
                 PlateParams {
                     size: [1.5, 0.7],
                     offset: [0.1, 0.3, (-0.4)],
                     density: 0.6,
                     stiffness: 0.9,
+                    damping: 0.0,
                 },
             ],
         }
@@ -350,6 +371,11 @@ impl Model {
                 value: params.plates[0].stiffness,
             });
         }
+        if params.plates[0].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-1",
+            });
+        }
         if !(params.plates[1].size[0] > 0.0 && params.plates[1].size[0].is_finite()) {
             return Err(Error::NonPhysical {
                 parameter: "size l1 of plate-2",
@@ -394,6 +420,11 @@ impl Model {
                 parameter: "stiffness a of plate-2",
                 requirement: "finite and positive",
                 value: params.plates[1].stiffness,
+            });
+        }
+        if params.plates[1].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-2",
             });
         }
         if !(params.plates[2].size[0] > 0.0 && params.plates[2].size[0].is_finite()) {
@@ -446,6 +477,11 @@ impl Model {
                 value: params.plates[2].stiffness,
             });
         }
+        if params.plates[2].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-3",
+            });
+        }
         if !(params.plates[3].size[0] > 0.0 && params.plates[3].size[0].is_finite()) {
             return Err(Error::NonPhysical {
                 parameter: "size l1 of plate-4",
@@ -494,6 +530,11 @@ impl Model {
                 parameter: "stiffness a of plate-4",
                 requirement: "finite and positive",
                 value: params.plates[3].stiffness,
+            });
+        }
+        if params.plates[3].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-4",
             });
         }
         let I1 = params.inertia[0];
@@ -651,17 +692,17 @@ impl Model {
                 let k = 1024 + (m - 1) * 32 + (n - 1);
                 let mode_m = (m) as f64;
                 let mode_n = (n) as f64;
-                let f0 = mode_m * mode_m;
-                let f1 = l1_2 * l1_2;
-                let f2 = f0 / f1;
-                let f3 = mode_n * mode_n;
-                let f4 = l2_2 * l2_2;
-                let f5 = f3 / f4;
-                let f6 = f2 + f5;
-                let f7 = f6 * f6;
-                let f8 = 97.40909103400243 * f7;
-                let f9 = a_2 * a_2;
-                let f10 = f8 * f9;
+                let f0 = a_2 * a_2;
+                let f1 = 97.40909103400243 * f0;
+                let f2 = mode_m * mode_m;
+                let f3 = l1_2 * l1_2;
+                let f4 = f2 / f3;
+                let f5 = mode_n * mode_n;
+                let f6 = l2_2 * l2_2;
+                let f7 = f5 / f6;
+                let f8 = f4 + f7;
+                let f9 = f8 * f8;
+                let f10 = f1 * f9;
                 let f11 = l1_2 * l2_2;
                 let f12 = f11 * rho_2;
                 let f13 = 0.25 * f12;
@@ -712,15 +753,15 @@ impl Model {
                     let f26 = f25 / f24;
                     let f27 = -f26;
                     let f28 = 97.40909103400243 * rho_2;
-                    let f29 = mode_m * mode_m;
-                    let f30 = f29 / f20;
-                    let f31 = mode_n * mode_n;
-                    let f32 = f31 / f10;
-                    let f33 = f30 + f32;
-                    let f34 = f33 * f33;
-                    let f35 = f28 * f34;
-                    let f36 = a_2 * a_2;
-                    let f37 = f35 * f36;
+                    let f29 = a_2 * a_2;
+                    let f30 = f28 * f29;
+                    let f31 = mode_m * mode_m;
+                    let f32 = f31 / f20;
+                    let f33 = mode_n * mode_n;
+                    let f34 = f33 / f10;
+                    let f35 = f32 + f34;
+                    let f36 = f35 * f35;
+                    let f37 = f30 * f36;
                     let f38 = f37 * f17;
                     let f39 = f0 * l2_2;
                     let f40 = f39 * rho_2;
@@ -728,7 +769,7 @@ impl Model {
                     let f42 = f41 * sign_m;
                     let f43 = mode_m * mode_n;
                     let f44 = f42 * f7;
-                    let f45 = f44 * f34;
+                    let f45 = f44 * f29;
                     let f46 = f45 * f36;
                     let f47 = f46 / f43;
                     let f48 = -f47;
@@ -768,17 +809,17 @@ impl Model {
                 let k = 2048 + (m - 1) * 32 + (n - 1);
                 let mode_m = (m) as f64;
                 let mode_n = (n) as f64;
-                let f0 = mode_m * mode_m;
-                let f1 = l1_3 * l1_3;
-                let f2 = f0 / f1;
-                let f3 = mode_n * mode_n;
-                let f4 = l2_3 * l2_3;
-                let f5 = f3 / f4;
-                let f6 = f2 + f5;
-                let f7 = f6 * f6;
-                let f8 = 97.40909103400243 * f7;
-                let f9 = a_3 * a_3;
-                let f10 = f8 * f9;
+                let f0 = a_3 * a_3;
+                let f1 = 97.40909103400243 * f0;
+                let f2 = mode_m * mode_m;
+                let f3 = l1_3 * l1_3;
+                let f4 = f2 / f3;
+                let f5 = mode_n * mode_n;
+                let f6 = l2_3 * l2_3;
+                let f7 = f5 / f6;
+                let f8 = f4 + f7;
+                let f9 = f8 * f8;
+                let f10 = f1 * f9;
                 let f11 = l1_3 * l2_3;
                 let f12 = f11 * rho_3;
                 let f13 = 0.25 * f12;
@@ -836,18 +877,18 @@ impl Model {
                     let f33 = f32 - f25;
                     let f34 = rho_3 * f33;
                     let f35 = 97.40909103400243 * rho_3;
-                    let f36 = mode_m * mode_m;
-                    let f37 = f36 / f26;
-                    let f38 = mode_n * mode_n;
-                    let f39 = f38 / f10;
-                    let f40 = f37 + f39;
-                    let f41 = f40 * f40;
-                    let f42 = f35 * f41;
-                    let f43 = a_3 * a_3;
-                    let f44 = f42 * f43;
+                    let f36 = a_3 * a_3;
+                    let f37 = f35 * f36;
+                    let f38 = mode_m * mode_m;
+                    let f39 = f38 / f26;
+                    let f40 = mode_n * mode_n;
+                    let f41 = f40 / f10;
+                    let f42 = f39 + f41;
+                    let f43 = f42 * f42;
+                    let f44 = f37 * f43;
                     let f45 = f44 * f17;
                     let f46 = 97.40909103400243 * rho_3;
-                    let f47 = f46 * f41;
+                    let f47 = f46 * f36;
                     let f48 = f47 * f43;
                     let f49 = f48 * f33;
                     let f50 = l1_3 * l2_3;
@@ -882,17 +923,17 @@ impl Model {
                 let k = 3072 + (m - 1) * 32 + (n - 1);
                 let mode_m = (m) as f64;
                 let mode_n = (n) as f64;
-                let f0 = mode_m * mode_m;
-                let f1 = l1_4 * l1_4;
-                let f2 = f0 / f1;
-                let f3 = mode_n * mode_n;
-                let f4 = l2_4 * l2_4;
-                let f5 = f3 / f4;
-                let f6 = f2 + f5;
-                let f7 = f6 * f6;
-                let f8 = 97.40909103400243 * f7;
-                let f9 = a_4 * a_4;
-                let f10 = f8 * f9;
+                let f0 = a_4 * a_4;
+                let f1 = 97.40909103400243 * f0;
+                let f2 = mode_m * mode_m;
+                let f3 = l1_4 * l1_4;
+                let f4 = f2 / f3;
+                let f5 = mode_n * mode_n;
+                let f6 = l2_4 * l2_4;
+                let f7 = f5 / f6;
+                let f8 = f4 + f7;
+                let f9 = f8 * f8;
+                let f10 = f1 * f9;
                 let f11 = l1_4 * l2_4;
                 let f12 = f11 * rho_4;
                 let f13 = 0.25 * f12;
@@ -950,18 +991,18 @@ impl Model {
                     let f33 = f32 - f25;
                     let f34 = rho_4 * f33;
                     let f35 = 97.40909103400243 * rho_4;
-                    let f36 = mode_m * mode_m;
-                    let f37 = f36 / f26;
-                    let f38 = mode_n * mode_n;
-                    let f39 = f38 / f10;
-                    let f40 = f37 + f39;
-                    let f41 = f40 * f40;
-                    let f42 = f35 * f41;
-                    let f43 = a_4 * a_4;
-                    let f44 = f42 * f43;
+                    let f36 = a_4 * a_4;
+                    let f37 = f35 * f36;
+                    let f38 = mode_m * mode_m;
+                    let f39 = f38 / f26;
+                    let f40 = mode_n * mode_n;
+                    let f41 = f40 / f10;
+                    let f42 = f39 + f41;
+                    let f43 = f42 * f42;
+                    let f44 = f37 * f43;
                     let f45 = f44 * f17;
                     let f46 = 97.40909103400243 * rho_4;
-                    let f47 = f46 * f41;
+                    let f47 = f46 * f36;
                     let f48 = f47 * f43;
                     let f49 = f48 * f33;
                     let f50 = l1_4 * l2_4;
@@ -3333,8 +3374,8 @@ impl Model {
         let t82 = t74 + t81;
         t82
     }
-    /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
-    /// entries 0).
+    /// `S_pc = sum_k beta_kc (kappa_k q_k + d_k qdot_k) / mu_k` of every plate and
+    /// component (the other entries 0; `d_k = 0` without damping).
     #[inline(always)]
     fn elastic_sums_inline(&self, x: &[f64; DIM]) -> [f64; SUMS] {
         let (q, qdot) = x[12..].split_at(MODES);
@@ -3689,8 +3730,8 @@ impl Model {
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0, s9, 0.0, s11, 0.0, s13, 0.0, s15, 0.0]
     }
-    /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dx`, from the
-    /// projections `v_pc = (R_p^T wdot)_c`.
+    /// `qddot_k = -(kappa_k q_k + d_k qdot_k) / mu_k - (beta_k / mu_k) . v_p` into `dx`,
+    /// from the projections `v_pc = (R_p^T wdot)_c` (`d_k = 0` without damping).
     #[inline(always)]
     fn accelerations_inline(
         &self,

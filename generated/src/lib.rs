@@ -5,7 +5,13 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #[rustfmt::skip]
+pub mod cantilever_pair;
+#[rustfmt::skip]
+pub mod cantilever_pair_8x8;
+#[rustfmt::skip]
 pub mod four_plates;
+#[rustfmt::skip]
+pub mod mixed_spacecraft;
 #[rustfmt::skip]
 pub mod paper;
 #[rustfmt::skip]

@@ -89,6 +89,14 @@ pub enum Error {
         /// Which parameter.
         parameter: &'static str,
     },
+    /// A parameter is fixed at its spec value: the side of a plate whose modes were
+    /// computed for it when the model was generated.
+    SpecValue {
+        /// Which parameter.
+        parameter: &'static str,
+        /// The only value the model accepts.
+        value: f64,
+    },
     /// A parameter's value breaks its requirement (finite; finite and >= 0; finite and
     /// positive).
     NonPhysical {
@@ -121,6 +129,13 @@ impl core::fmt::Display for Error {
                     parameter
                 )
             }
+            Error::SpecValue { parameter, value } => {
+                write!(
+                    f,
+                    "the {} is fixed at {:e} in this model, since the plate's modes were computed for it; regenerate from a spec with the new value to change it",
+                    parameter, value
+                )
+            }
             Error::NonPhysical { parameter, requirement, value } => {
                 write!(f, "the {} must be {}, found {:e}", parameter, requirement, value)
             }
@@ -140,6 +155,8 @@ pub struct PlateParams {
     pub density: f64,
     /// Stiffness `a`.
     pub stiffness: f64,
+    /// Damping scale: the modal damping ratio, or the factor on the per-mode ratios.
+    pub damping: f64,
 }
 /// The physical parameters and gains; `Default` gives the spec's values.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -168,12 +185,14 @@ impl Default for Params {
                     offset: [0.0, 1.0, 0.0],
                     density: 1.0,
                     stiffness: 0.5,
+                    damping: 0.0,
                 },
                 PlateParams {
                     size: [1.0, 2.0],
                     offset: [0.0, 1.0, 0.0],
                     density: 1.0,
                     stiffness: 0.5,
+                    damping: 0.0,
                 },
             ],
         }
@@ -336,6 +355,11 @@ impl Model {
                 value: params.plates[0].stiffness,
             });
         }
+        if params.plates[0].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-1",
+            });
+        }
         if !(params.plates[1].size[0] > 0.0 && params.plates[1].size[0].is_finite()) {
             return Err(Error::NonPhysical {
                 parameter: "size l1 of plate-2",
@@ -380,6 +404,11 @@ impl Model {
                 parameter: "stiffness a of plate-2",
                 requirement: "finite and positive",
                 value: params.plates[1].stiffness,
+            });
+        }
+        if params.plates[1].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-2",
             });
         }
         let I1 = params.inertia[0];
@@ -520,17 +549,17 @@ impl Model {
                 let k = 100 + (m - 1) * 10 + (n - 1);
                 let mode_m = (m) as f64;
                 let mode_n = (n) as f64;
-                let f0 = mode_m * mode_m;
-                let f1 = l1_2 * l1_2;
-                let f2 = f0 / f1;
-                let f3 = mode_n * mode_n;
-                let f4 = l2_2 * l2_2;
-                let f5 = f3 / f4;
-                let f6 = f2 + f5;
-                let f7 = f6 * f6;
-                let f8 = 97.40909103400243 * f7;
-                let f9 = a_2 * a_2;
-                let f10 = f8 * f9;
+                let f0 = a_2 * a_2;
+                let f1 = 97.40909103400243 * f0;
+                let f2 = mode_m * mode_m;
+                let f3 = l1_2 * l1_2;
+                let f4 = f2 / f3;
+                let f5 = mode_n * mode_n;
+                let f6 = l2_2 * l2_2;
+                let f7 = f5 / f6;
+                let f8 = f4 + f7;
+                let f9 = f8 * f8;
+                let f10 = f1 * f9;
                 let f11 = l1_2 * l2_2;
                 let f12 = f11 * rho_2;
                 let f13 = 0.25 * f12;
@@ -578,15 +607,15 @@ impl Model {
                     let f26 = f25 / f24;
                     let f27 = -f26;
                     let f28 = 97.40909103400243 * rho_2;
-                    let f29 = mode_m * mode_m;
-                    let f30 = f29 / f20;
-                    let f31 = mode_n * mode_n;
-                    let f32 = f31 / f10;
-                    let f33 = f30 + f32;
-                    let f34 = f33 * f33;
-                    let f35 = f28 * f34;
-                    let f36 = a_2 * a_2;
-                    let f37 = f35 * f36;
+                    let f29 = a_2 * a_2;
+                    let f30 = f28 * f29;
+                    let f31 = mode_m * mode_m;
+                    let f32 = f31 / f20;
+                    let f33 = mode_n * mode_n;
+                    let f34 = f33 / f10;
+                    let f35 = f32 + f34;
+                    let f36 = f35 * f35;
+                    let f37 = f30 * f36;
                     let f38 = f37 * f17;
                     let f39 = f0 * l2_2;
                     let f40 = f39 * rho_2;
@@ -594,7 +623,7 @@ impl Model {
                     let f42 = f41 * sign_m;
                     let f43 = mode_m * mode_n;
                     let f44 = f42 * f7;
-                    let f45 = f44 * f34;
+                    let f45 = f44 * f29;
                     let f46 = f45 * f36;
                     let f47 = f46 / f43;
                     let f48 = -f47;
@@ -1601,8 +1630,9 @@ impl Model {
             }
         }
     }
-    /// `d qddot_k / d q_k` gains `-kappa_k / mu_k` (coupled rows hold the rest already,
-    /// uncoupled rows are zero otherwise).
+    /// `d qddot_k / d q_k` gains `-kappa_k / mu_k` and `d qddot_k / d qdot_k` gains
+    /// `-d_k / mu_k` (coupled rows hold the rest already, uncoupled rows are zero
+    /// otherwise).
     #[inline(never)]
     fn jacobian_plate_diagonal(&self, jac: &mut [[f64; DIM]; DIM]) {
         for k in 0..MODES {
@@ -2007,8 +2037,8 @@ impl Model {
         rv[3][1] = self.c[11];
         self.jacobian_plate_rows(&rv, jac);
     }
-    /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
-    /// entries 0).
+    /// `S_pc = sum_k beta_kc (kappa_k q_k + d_k qdot_k) / mu_k` of every plate and
+    /// component (the other entries 0; `d_k = 0` without damping).
     #[inline(always)]
     fn elastic_sums_inline(&self, x: &[f64; DIM]) -> [f64; SUMS] {
         let (q, qdot) = x[12..].split_at(MODES);
@@ -2231,8 +2261,8 @@ impl Model {
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0]
     }
-    /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dx`, from the
-    /// projections `v_pc = (R_p^T wdot)_c`.
+    /// `qddot_k = -(kappa_k q_k + d_k qdot_k) / mu_k - (beta_k / mu_k) . v_p` into `dx`,
+    /// from the projections `v_pc = (R_p^T wdot)_c` (`d_k = 0` without damping).
     #[inline(always)]
     fn accelerations_inline(
         &self,

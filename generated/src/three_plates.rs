@@ -93,6 +93,14 @@ pub enum Error {
         /// Which parameter.
         parameter: &'static str,
     },
+    /// A parameter is fixed at its spec value: the side of a plate whose modes were
+    /// computed for it when the model was generated.
+    SpecValue {
+        /// Which parameter.
+        parameter: &'static str,
+        /// The only value the model accepts.
+        value: f64,
+    },
     /// A parameter's value breaks its requirement (finite; finite and >= 0; finite and
     /// positive).
     NonPhysical {
@@ -125,6 +133,13 @@ impl core::fmt::Display for Error {
                     parameter
                 )
             }
+            Error::SpecValue { parameter, value } => {
+                write!(
+                    f,
+                    "the {} is fixed at {:e} in this model, since the plate's modes were computed for it; regenerate from a spec with the new value to change it",
+                    parameter, value
+                )
+            }
             Error::NonPhysical { parameter, requirement, value } => {
                 write!(f, "the {} must be {}, found {:e}", parameter, requirement, value)
             }
@@ -144,6 +159,8 @@ pub struct PlateParams {
     pub density: f64,
     /// Stiffness `a`.
     pub stiffness: f64,
+    /// Damping scale: the modal damping ratio, or the factor on the per-mode ratios.
+    pub damping: f64,
 }
 /// The physical parameters and gains; `Default` gives the spec's values.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -172,18 +189,21 @@ impl Default for Params {
                     offset: [0.0, 1.0, 0.0],
                     density: 1.0,
                     stiffness: 0.5,
+                    damping: 0.0,
                 },
                 PlateParams {
                     size: [1.0, 2.0],
                     offset: [0.0, 1.0, 0.0],
                     density: 1.0,
                     stiffness: 0.5,
+                    damping: 0.0,
                 },
                 PlateParams {
                     size: [0.8, 1.2],
                     offset: [0.2, (-0.5), 1.5],
                     density: 0.8,
                     stiffness: 0.4003203845127178,
+                    damping: 0.0,
                 },
             ],
         }
@@ -322,6 +342,11 @@ impl Model {
                 value: params.plates[0].stiffness,
             });
         }
+        if params.plates[0].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-1",
+            });
+        }
         if !(params.plates[1].size[0] > 0.0 && params.plates[1].size[0].is_finite()) {
             return Err(Error::NonPhysical {
                 parameter: "size l1 of plate-2",
@@ -366,6 +391,11 @@ impl Model {
                 parameter: "stiffness a of plate-2",
                 requirement: "finite and positive",
                 value: params.plates[1].stiffness,
+            });
+        }
+        if params.plates[1].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-2",
             });
         }
         if !(params.plates[2].size[0] > 0.0 && params.plates[2].size[0].is_finite()) {
@@ -416,6 +446,11 @@ impl Model {
                 parameter: "stiffness a of plate-3",
                 requirement: "finite and positive",
                 value: params.plates[2].stiffness,
+            });
+        }
+        if params.plates[2].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-3",
             });
         }
         let I1 = params.inertia[0];

@@ -92,6 +92,14 @@ pub enum Error {
         /// Which parameter.
         parameter: &'static str,
     },
+    /// A parameter is fixed at its spec value: the side of a plate whose modes were
+    /// computed for it when the model was generated.
+    SpecValue {
+        /// Which parameter.
+        parameter: &'static str,
+        /// The only value the model accepts.
+        value: f64,
+    },
     /// A parameter's value breaks its requirement (finite; finite and >= 0; finite and
     /// positive).
     NonPhysical {
@@ -124,6 +132,13 @@ impl core::fmt::Display for Error {
                     parameter
                 )
             }
+            Error::SpecValue { parameter, value } => {
+                write!(
+                    f,
+                    "the {} is fixed at {:e} in this model, since the plate's modes were computed for it; regenerate from a spec with the new value to change it",
+                    parameter, value
+                )
+            }
             Error::NonPhysical { parameter, requirement, value } => {
                 write!(f, "the {} must be {}, found {:e}", parameter, requirement, value)
             }
@@ -143,6 +158,8 @@ pub struct PlateParams {
     pub density: f64,
     /// Stiffness `a`.
     pub stiffness: f64,
+    /// Damping scale: the modal damping ratio, or the factor on the per-mode ratios.
+    pub damping: f64,
 }
 /// The physical parameters and gains; `Default` gives the spec's values.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -171,18 +188,21 @@ impl Default for Params {
                     offset: [0.0, 1.0, 0.0],
                     density: 1.0,
                     stiffness: 0.5,
+                    damping: 0.0,
                 },
                 PlateParams {
                     size: [1.0, 2.0],
                     offset: [0.0, 1.0, 0.0],
                     density: 1.0,
                     stiffness: 0.5,
+                    damping: 0.0,
                 },
                 PlateParams {
                     size: [0.8, 1.2],
                     offset: [0.2, (-0.5), 1.5],
                     density: 0.8,
                     stiffness: 0.4003203845127178,
+                    damping: 0.0,
                 },
             ],
         }
@@ -345,6 +365,11 @@ impl Model {
                 value: params.plates[0].stiffness,
             });
         }
+        if params.plates[0].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-1",
+            });
+        }
         if !(params.plates[1].size[0] > 0.0 && params.plates[1].size[0].is_finite()) {
             return Err(Error::NonPhysical {
                 parameter: "size l1 of plate-2",
@@ -389,6 +414,11 @@ impl Model {
                 parameter: "stiffness a of plate-2",
                 requirement: "finite and positive",
                 value: params.plates[1].stiffness,
+            });
+        }
+        if params.plates[1].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-2",
             });
         }
         if !(params.plates[2].size[0] > 0.0 && params.plates[2].size[0].is_finite()) {
@@ -439,6 +469,11 @@ impl Model {
                 parameter: "stiffness a of plate-3",
                 requirement: "finite and positive",
                 value: params.plates[2].stiffness,
+            });
+        }
+        if params.plates[2].damping != 0.0 {
+            return Err(Error::FixedParameter {
+                parameter: "damping of plate-3",
             });
         }
         let I1 = params.inertia[0];
@@ -700,17 +735,17 @@ impl Model {
                 let k = 72 + (m - 1) * 6 + (n - 1);
                 let mode_m = (m) as f64;
                 let mode_n = (n) as f64;
-                let f0 = mode_m * mode_m;
-                let f1 = l1_3 * l1_3;
-                let f2 = f0 / f1;
-                let f3 = mode_n * mode_n;
-                let f4 = l2_3 * l2_3;
-                let f5 = f3 / f4;
-                let f6 = f2 + f5;
-                let f7 = f6 * f6;
-                let f8 = 97.40909103400243 * f7;
-                let f9 = a_3 * a_3;
-                let f10 = f8 * f9;
+                let f0 = a_3 * a_3;
+                let f1 = 97.40909103400243 * f0;
+                let f2 = mode_m * mode_m;
+                let f3 = l1_3 * l1_3;
+                let f4 = f2 / f3;
+                let f5 = mode_n * mode_n;
+                let f6 = l2_3 * l2_3;
+                let f7 = f5 / f6;
+                let f8 = f4 + f7;
+                let f9 = f8 * f8;
+                let f10 = f1 * f9;
                 let f11 = l1_3 * l2_3;
                 let f12 = f11 * rho_3;
                 let f13 = 0.25 * f12;
@@ -765,18 +800,18 @@ impl Model {
                     let f33 = f32 - f25;
                     let f34 = rho_3 * f33;
                     let f35 = 97.40909103400243 * rho_3;
-                    let f36 = mode_m * mode_m;
-                    let f37 = f36 / f26;
-                    let f38 = mode_n * mode_n;
-                    let f39 = f38 / f10;
-                    let f40 = f37 + f39;
-                    let f41 = f40 * f40;
-                    let f42 = f35 * f41;
-                    let f43 = a_3 * a_3;
-                    let f44 = f42 * f43;
+                    let f36 = a_3 * a_3;
+                    let f37 = f35 * f36;
+                    let f38 = mode_m * mode_m;
+                    let f39 = f38 / f26;
+                    let f40 = mode_n * mode_n;
+                    let f41 = f40 / f10;
+                    let f42 = f39 + f41;
+                    let f43 = f42 * f42;
+                    let f44 = f37 * f43;
                     let f45 = f44 * f17;
                     let f46 = 97.40909103400243 * rho_3;
-                    let f47 = f46 * f41;
+                    let f47 = f46 * f36;
                     let f48 = f47 * f43;
                     let f49 = f48 * f33;
                     let f50 = l1_3 * l2_3;
@@ -3232,8 +3267,9 @@ impl Model {
             }
         }
     }
-    /// `d qddot_k / d q_k` gains `-kappa_k / mu_k` (coupled rows hold the rest already,
-    /// uncoupled rows are zero otherwise).
+    /// `d qddot_k / d q_k` gains `-kappa_k / mu_k` and `d qddot_k / d qdot_k` gains
+    /// `-d_k / mu_k` (coupled rows hold the rest already, uncoupled rows are zero
+    /// otherwise).
     #[inline(never)]
     fn jacobian_plate_diagonal(&self, jac: &mut [[f64; DIM]; DIM]) {
         for k in 0..MODES {
@@ -4236,8 +4272,8 @@ impl Model {
         rv[5][2] = self.c[73];
         self.jacobian_plate_rows(&rv, jac);
     }
-    /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
-    /// entries 0).
+    /// `S_pc = sum_k beta_kc (kappa_k q_k + d_k qdot_k) / mu_k` of every plate and
+    /// component (the other entries 0; `d_k = 0` without damping).
     #[inline(always)]
     fn elastic_sums_inline(&self, x: &[f64; DIM]) -> [f64; SUMS] {
         let (q, qdot) = x[12..].split_at(MODES);
@@ -4562,8 +4598,8 @@ impl Model {
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0, s9, 0.0, s11, 0.0]
     }
-    /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dx`, from the
-    /// projections `v_pc = (R_p^T wdot)_c`.
+    /// `qddot_k = -(kappa_k q_k + d_k qdot_k) / mu_k - (beta_k / mu_k) . v_p` into `dx`,
+    /// from the projections `v_pc = (R_p^T wdot)_c` (`d_k = 0` without damping).
     #[inline(always)]
     fn accelerations_inline(
         &self,

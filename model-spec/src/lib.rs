@@ -27,6 +27,11 @@
 //! density = 1.0                  # rho > 0
 //! stiffness = 0.5                # a > 0, or youngs_modulus, thickness and poisson_ratio
 //! modes = [1, 1]                 # 1..=32 each
+//! edges = "SSSS"                 # optional: x0, y0, x1, y1 each C, S or F (default all S),
+//! # or: edges = { x0 = "clamped", y0 = "free", x1 = "free", y1 = "free" }
+//! # a plate needs a clamped edge or two simply supported ones; other than SSSS needs:
+//! # poisson_ratio = 0.3          # -1 < nu < 0.5 (also allowed beside `stiffness`)
+//! damping = 0.0                  # optional: modal damping ratio >= 0, or one per mode
 //! ```
 //!
 //! Integers are accepted wherever a number is expected; numbers must be finite. The axes must
@@ -142,7 +147,112 @@ pub struct Control {
     pub alpha: [f64; 3],
 }
 
-/// One simply supported rectangular Kirchhoff plate attached to the body.
+/// The condition of one edge of a plate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Edge {
+    /// `w = 0` and `dw/dn = 0`.
+    Clamped,
+    /// `w = 0`, no bending moment.
+    SimplySupported,
+    /// No geometric condition.
+    Free,
+}
+
+impl Edge {
+    /// The letter of the four-letter form (`"CFFF"`).
+    pub fn letter(self) -> char {
+        match self {
+            Edge::Clamped => 'C',
+            Edge::SimplySupported => 'S',
+            Edge::Free => 'F',
+        }
+    }
+
+    /// The spelling of the table form (`x0 = "clamped"`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Edge::Clamped => "clamped",
+            Edge::SimplySupported => "simply-supported",
+            Edge::Free => "free",
+        }
+    }
+
+    /// Reads a letter of the four-letter form (either case).
+    pub fn from_letter(c: char) -> Option<Edge> {
+        match c.to_ascii_uppercase() {
+            'C' => Some(Edge::Clamped),
+            'S' => Some(Edge::SimplySupported),
+            'F' => Some(Edge::Free),
+            _ => None,
+        }
+    }
+
+    /// Reads the spelling of the table form.
+    pub fn from_name(name: &str) -> Option<Edge> {
+        [Edge::Clamped, Edge::SimplySupported, Edge::Free]
+            .into_iter()
+            .find(|e| e.as_str() == name)
+    }
+}
+
+/// The names of the four edges in the order of [`Plate::edges`]: `x0` is the edge `x1 = 0`,
+/// `y0` the edge `x2 = 0`, `x1` the edge `x1 = l1`, `y1` the edge `x2 = l2` (plate frame).
+pub const EDGE_NAMES: [&str; 4] = ["x0", "y0", "x1", "y1"];
+
+/// Modal damping ratios of a plate: `zeta_k = scale * profile_k`.
+///
+/// `damping = zeta` in a spec is `scale = zeta` without a profile (every mode the same);
+/// `damping = [z1, z2, ...]` is `scale = 1` with the list as the profile. The scale is the
+/// plate's damping parameter at run time (the generated `Params`, design studies).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Damping {
+    /// The factor on the profile; the ratio itself without one.
+    pub scale: f64,
+    /// One factor per retained mode, in the plate's state order; `None`: all 1.
+    pub profile: Option<Vec<f64>>,
+}
+
+impl Damping {
+    /// The same ratio `zeta` for every mode.
+    pub fn uniform(zeta: f64) -> Damping {
+        Damping {
+            scale: zeta,
+            profile: None,
+        }
+    }
+
+    /// One ratio per mode.
+    pub fn per_mode(ratios: Vec<f64>) -> Damping {
+        Damping {
+            scale: 1.0,
+            profile: Some(ratios),
+        }
+    }
+
+    /// No damping.
+    pub fn none() -> Damping {
+        Damping::uniform(0.0)
+    }
+
+    /// The ratio of the plate's mode `k` (0-based, state order).
+    pub fn ratio(&self, k: usize) -> f64 {
+        match &self.profile {
+            None => self.scale,
+            Some(z) => self.scale * z[k],
+        }
+    }
+
+    /// Whether every ratio is exactly zero.
+    pub fn is_zero(&self) -> bool {
+        self.scale == 0.0
+            || self
+                .profile
+                .as_ref()
+                .is_some_and(|z| z.iter().all(|z| *z == 0.0))
+    }
+}
+
+/// One rectangular Kirchhoff plate attached to the body.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plate {
     /// A unique name, used in reports and error messages.
@@ -158,8 +268,15 @@ pub struct Plate {
     pub density: f64,
     /// Stiffness `a`, with `a^2 = E h^3 / (12 rho (1 - nu^2))`.
     pub stiffness: f64,
-    /// Mode grid `m1 x m2` of sine modes.
+    /// Mode grid `m1 x m2`: sine modes when every edge is simply supported, otherwise the
+    /// beam functions of the Ritz basis (`m1` along `x1`, `m2` along `x2`).
     pub modes: [u32; 2],
+    /// Edge conditions in the order of [`EDGE_NAMES`] (`x0, y0, x1, y1`).
+    pub edges: [Edge; 4],
+    /// Poisson's ratio `nu`; required unless every edge is simply supported.
+    pub poisson_ratio: Option<f64>,
+    /// Modal damping ratios.
+    pub damping: Damping,
 }
 
 impl Plate {
@@ -179,9 +296,33 @@ impl Plate {
         geometry::determinant(&self.axes)
     }
 
+    /// Whether every edge is simply supported: the exact sine modes of the first round, in
+    /// the order of the mode numbers `(m, n)`. Otherwise the modes come from the Ritz basis,
+    /// ordered by ascending frequency.
+    pub fn is_simply_supported(&self) -> bool {
+        self.edges.iter().all(|e| *e == Edge::SimplySupported)
+    }
+
+    /// The edges in the four-letter form, e.g. `CFFF`.
+    pub fn edge_letters(&self) -> String {
+        self.edges.iter().map(|e| e.letter()).collect()
+    }
+
     /// Number of modal coordinates `m1 * m2` of this plate.
     pub fn mode_count(&self) -> usize {
         self.modes[0] as usize * self.modes[1] as usize
+    }
+
+    /// The labels of the plate's modes in state order, as in the state names: `m_n` for sine
+    /// modes, the 1-based rank by frequency `k` for the modes of a Ritz basis.
+    pub fn mode_labels(&self) -> Vec<String> {
+        if self.is_simply_supported() {
+            self.mode_numbers()
+                .map(|(m, n)| format!("{m}_{n}"))
+                .collect()
+        } else {
+            (1..=self.mode_count()).map(|k| k.to_string()).collect()
+        }
     }
 
     /// The mode numbers `(m, n)` in state order: `m` outer, `n` inner, both from 1.
@@ -274,18 +415,32 @@ impl Spec {
     }
 
     /// The same spec with every plate's mode grid replaced by `modes`; the name then carries
-    /// the grid (`paper` becomes `paper_3x3`).
-    pub fn with_modes(&self, modes: [u32; 2]) -> Spec {
+    /// the grid (`paper` becomes `paper_3x3`). Refused for a plate with one damping ratio per
+    /// mode when the grid changes its mode count (the list would no longer match).
+    pub fn with_modes(&self, modes: [u32; 2]) -> Result<Spec, String> {
         let mut spec = self.clone();
         spec.name = format!("{}_{}x{}", self.name, modes[0], modes[1]);
         for plate in &mut spec.plates {
+            let count = modes[0] as usize * modes[1] as usize;
+            if let Some(profile) = plate.damping.profile.as_ref().filter(|p| p.len() != count) {
+                return Err(format!(
+                    "plate `{}` has one damping ratio per mode ({} of them), so its mode grid \
+                     cannot become {}x{} ({count} modes): give one `damping` ratio for every \
+                     mode, or edit its list and `modes` in the spec",
+                    plate.name,
+                    profile.len(),
+                    modes[0],
+                    modes[1]
+                ));
+            }
             plate.modes = modes;
         }
-        spec
+        Ok(spec)
     }
 
     /// Names of the state coordinates in order: `g11 .. g33`, `w1 .. w3`, then `q_<plate>_<m>_<n>`
-    /// and `qdot_<plate>_<m>_<n>` with the plate's index from 1.
+    /// and `qdot_<plate>_<m>_<n>` with the plate's index from 1 (`q_<plate>_<k>` for the
+    /// modes of a plate that is not simply supported all round, `k` from 1 by frequency).
     pub fn state_names(&self) -> Vec<String> {
         let mut names = Vec::with_capacity(self.dim());
         for i in 1..=3 {
@@ -298,8 +453,8 @@ impl Spec {
         }
         for prefix in ["q", "qdot"] {
             for (p, plate) in self.plates.iter().enumerate() {
-                for (m, n) in plate.mode_numbers() {
-                    names.push(format!("{prefix}_{}_{m}_{n}", p + 1));
+                for label in plate.mode_labels() {
+                    names.push(format!("{prefix}_{}_{label}", p + 1));
                 }
             }
         }

@@ -10,7 +10,11 @@
 //!   numbers; exactly one of `axes` (orthonormal within [`ORTHONORMAL_TOLERANCE`], det = -1
 //!   allowed), `orientation` (a preset name) or `axis_angle = { axis, degrees }`;
 //!   `density` > 0; either `stiffness` > 0 or all of `youngs_modulus` > 0, `thickness` > 0,
-//!   `poisson_ratio` in (-1, 0.5); `modes` two integers in `1..=MAX_MODES_PER_AXIS`.
+//!   `poisson_ratio` in (-1, 0.5); `modes` two integers in `1..=MAX_MODES_PER_AXIS`;
+//!   optional `edges` (`"CFFF"` or a table of the four edges x0, y0, x1, y1; default all
+//!   simply supported), which must hold the plate (a clamped edge or two simply supported
+//!   ones) and then needs `poisson_ratio` (alone or with the material form); optional
+//!   `damping`, one ratio >= 0 or one per retained mode.
 //!
 //! Integers are accepted wherever a number is expected.
 
@@ -18,7 +22,9 @@ use crate::check::{Ctx, Table, Value, index, show};
 use crate::geometry::{self, AxesDefect, ORIENTATION_PRESETS, ORTHONORMAL_TOLERANCE};
 use crate::location::LineIndex;
 use crate::parse::{Diagnostic, Diagnostics, Severity};
-use crate::{Body, Control, Formulation, MAX_MODES_PER_AXIS, Plate, Spec, suggest};
+use crate::{
+    Body, Control, Damping, EDGE_NAMES, Edge, Formulation, MAX_MODES_PER_AXIS, Plate, Spec, suggest,
+};
 use std::ops::Range;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
@@ -26,7 +32,7 @@ use toml::de::{DeTable, DeValue};
 const TOP_KEYS: [&str; 5] = ["name", "formulation", "body", "control", "plate"];
 const BODY_KEYS: [&str; 1] = ["inertia"];
 const CONTROL_KEYS: [&str; 2] = ["k", "alpha"];
-const PLATE_KEYS: [&str; 12] = [
+const PLATE_KEYS: [&str; 14] = [
     "name",
     "size",
     "offset",
@@ -39,10 +45,14 @@ const PLATE_KEYS: [&str; 12] = [
     "thickness",
     "poisson_ratio",
     "modes",
+    "edges",
+    "damping",
 ];
 const AXIS_ANGLE_KEYS: [&str; 2] = ["axis", "degrees"];
 const ORIENTATION_FORMS: [&str; 3] = ["axes", "orientation", "axis_angle"];
 const MATERIAL_KEYS: [&str; 3] = ["youngs_modulus", "thickness", "poisson_ratio"];
+/// The material keys that conflict with `stiffness` (`poisson_ratio` may accompany it).
+const MODULUS_KEYS: [&str; 2] = ["youngs_modulus", "thickness"];
 
 /// The longest model name accepted.
 const MAX_NAME_LEN: usize = 64;
@@ -325,10 +335,27 @@ fn plate(
                 "a density greater than 0",
             )
         });
-    let stiffness = stiffness(cx, t, density);
+    let poisson_ratio = t.get("poisson_ratio").map(|v| {
+        cx.number_where(
+            v,
+            &t.key("poisson_ratio"),
+            |x| x > -1.0 && x < 0.5,
+            "a Poisson ratio with -1 < nu < 0.5",
+        )
+    });
+    let stiffness = stiffness(cx, t, density, poisson_ratio.flatten());
     let modes = cx
         .required(t, "modes", "the mode grid `[m1, m2]`")
         .and_then(|v| modes(cx, t, v));
+    let edges = edges(cx, t, poisson_ratio.is_some());
+    let damping = match (t.get("damping"), modes) {
+        (None, _) => Some(Damping::none()),
+        (Some(v), modes) => damping(cx, &t.key("damping"), v, modes),
+    };
+    let poisson_ratio = match poisson_ratio {
+        None => None,
+        Some(nu) => Some(nu?),
+    };
     Some(Plate {
         name: name?,
         size: size?,
@@ -337,7 +364,146 @@ fn plate(
         density: density?,
         stiffness: stiffness?,
         modes: modes?,
+        edges: edges?,
+        poisson_ratio,
+        damping: damping?,
     })
+}
+
+/// The edge conditions: `"CFFF"` (x0, y0, x1, y1) or a table with the four edge names. A
+/// plate that is not held (no clamped edge and fewer than two simply supported ones) has a
+/// rigid motion without stiffness and is refused; so is a plate with an edge that is not
+/// simply supported and no `poisson_ratio` (`has_nu`), since nu enters its strain energy.
+fn edges(cx: &mut Ctx<'_>, t: &Table<'_, '_>, has_nu: bool) -> Option<[Edge; 4]> {
+    let key = t.key("edges");
+    let Some(v) = t.get("edges") else {
+        return Some([Edge::SimplySupported; 4]);
+    };
+    const WHAT: &str = "the edge conditions, four letters C, S or F for the edges x0, y0, x1, \
+                        y1 (e.g. `\"CFFF\"`), or a table `{ x0 = \"clamped\", y0 = \"free\", \
+                        x1 = \"free\", y1 = \"free\" }` of `clamped`, `simply-supported` or `free`";
+    let edges = match v.get_ref() {
+        DeValue::String(letters) => {
+            let parsed: Vec<Option<Edge>> = letters.chars().map(Edge::from_letter).collect();
+            if parsed.len() != 4 || parsed.iter().any(Option::is_none) {
+                let lit = cx.literal(v);
+                cx.error(&v.span(), &key, format!("expected {WHAT}, found `{lit}`"));
+                return None;
+            }
+            let mut edges = [Edge::SimplySupported; 4];
+            for (slot, e) in edges.iter_mut().zip(parsed) {
+                *slot = e?;
+            }
+            edges
+        }
+        DeValue::Table(_) => {
+            let table = cx.table(v, &key, WHAT)?;
+            cx.unknown_keys(&table, &EDGE_NAMES, |_| None);
+            let names: Vec<&str> = [Edge::Clamped, Edge::SimplySupported, Edge::Free]
+                .iter()
+                .map(|e| e.as_str())
+                .collect();
+            let mut edges = [Some(Edge::SimplySupported); 4];
+            for (slot, edge) in edges.iter_mut().zip(EDGE_NAMES) {
+                let expected = "an edge condition, `\"clamped\"`, `\"simply-supported\"` or \
+                                `\"free\"`";
+                *slot = cx
+                    .required(&table, edge, expected)
+                    .and_then(|v| cx.string(v, &table.key(edge), expected).map(|s| (v, s)))
+                    .and_then(|(v, s)| {
+                        Edge::from_name(s).or_else(|| {
+                            let lit = cx.literal(v);
+                            let hint = match suggest::closest(s, &names) {
+                                Some(best) => format!("; did you mean `\"{best}\"`?"),
+                                None => String::new(),
+                            };
+                            cx.error(
+                                &v.span(),
+                                &table.key(edge),
+                                format!(
+                                    "unknown edge condition `{lit}`: expected {expected}{hint}"
+                                ),
+                            );
+                            None
+                        })
+                    });
+            }
+            let mut out = [Edge::SimplySupported; 4];
+            for (slot, e) in out.iter_mut().zip(edges) {
+                *slot = e?;
+            }
+            out
+        }
+        _ => {
+            let found = cx.found(v);
+            cx.error(&v.span(), &key, format!("expected {WHAT}, found {found}"));
+            return None;
+        }
+    };
+    let letters: String = edges.iter().map(|e| e.letter()).collect();
+    let clamped = edges.iter().filter(|e| **e == Edge::Clamped).count();
+    let supported = edges
+        .iter()
+        .filter(|e| **e == Edge::SimplySupported)
+        .count();
+    if clamped == 0 && supported < 2 {
+        cx.error(
+            &v.span(),
+            &key,
+            format!(
+                "expected a plate that is held (at least one clamped edge, or at least two simply \
+                 supported edges), found edges `{letters}`: such a plate has a rigid-body motion \
+                 with zero stiffness"
+            ),
+        );
+        return None;
+    }
+    if supported < 4 && !has_nu {
+        cx.error(
+            &v.span(),
+            &t.key("poisson_ratio"),
+            format!(
+                "missing key `poisson_ratio` in `{}`: the edges `{letters}` are not all simply \
+                 supported, and the Poisson ratio nu (-1 < nu < 0.5) enters the strain energy \
+                 there",
+                t.path
+            ),
+        );
+        return None;
+    }
+    Some(edges)
+}
+
+/// The modal damping ratio: one number >= 0 for every mode of the plate, or a list with one
+/// per retained mode (`modes`, when known, gives the expected length).
+fn damping(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>, modes: Option<[u32; 2]>) -> Option<Damping> {
+    const EXPECTED: &str = "a damping ratio >= 0";
+    match v.get_ref() {
+        DeValue::Array(items) => {
+            let count = modes.map(|m| m[0] as usize * m[1] as usize);
+            if let Some(count) = count.filter(|c| *c != items.len()) {
+                let found = cx.found(v);
+                cx.error(
+                    &v.span(),
+                    key,
+                    format!(
+                        "expected one damping ratio per retained mode ({count} for the mode \
+                         grid), found {found}"
+                    ),
+                );
+                return None;
+            }
+            let mut ratios = Vec::with_capacity(items.len());
+            for (i, item) in items.iter().enumerate() {
+                ratios.push(cx.number_where(item, &index(key, i), |x| x >= 0.0, EXPECTED));
+            }
+            let ratios: Option<Vec<f64>> = ratios.into_iter().collect();
+            Some(Damping::per_mode(ratios?))
+        }
+        _ => cx
+            .number_where(v, key, |x| x >= 0.0, EXPECTED)
+            .map(Damping::uniform),
+    }
 }
 
 /// The plate's name, checked against the names in `seen` (name, value span, plate number),
@@ -532,7 +698,12 @@ fn axis_angle(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>) -> Option<[[f64; 3]; 3
     axes
 }
 
-fn stiffness(cx: &mut Ctx<'_>, t: &Table<'_, '_>, density: Option<f64>) -> Option<f64> {
+fn stiffness(
+    cx: &mut Ctx<'_>,
+    t: &Table<'_, '_>,
+    density: Option<f64>,
+    poisson_ratio: Option<f64>,
+) -> Option<f64> {
     // The material keys given, in file order.
     let mut material: Vec<&str> = MATERIAL_KEYS
         .iter()
@@ -547,7 +718,11 @@ fn stiffness(cx: &mut Ctx<'_>, t: &Table<'_, '_>, density: Option<f64>) -> Optio
             |x| x > 0.0,
             "a stiffness greater than 0",
         );
-        if let Some(first) = material.first() {
+        // `poisson_ratio` alone may accompany `stiffness` (edges other than simply supported).
+        if let Some(first) = material
+            .first()
+            .filter(|_| MODULUS_KEYS.iter().any(|k| material.contains(k)))
+        {
             let line = cx.line_of(v.span().start);
             let span = t.key_span(first).unwrap_or(t.span.clone());
             let given = material
@@ -625,14 +800,7 @@ fn stiffness(cx: &mut Ctx<'_>, t: &Table<'_, '_>, density: Option<f64>) -> Optio
             "a thickness greater than 0",
         )
     });
-    let nu = t.get("poisson_ratio").and_then(|v| {
-        cx.number_where(
-            v,
-            &t.key("poisson_ratio"),
-            |x| x > -1.0 && x < 0.5,
-            "a Poisson ratio with -1 < nu < 0.5",
-        )
-    });
+    let nu = poisson_ratio;
     if !missing.is_empty() {
         return None;
     }

@@ -22,7 +22,7 @@ fn main() {
         ([20, 20], derive::modal::Form::Tables, ""),
     ];
     for (modes, form, suffix) in forms {
-        let mut spec = spec.with_modes(modes);
+        let mut spec = spec.with_modes(modes).expect("the paper spec has no per-mode damping");
         spec.name.push_str(suffix);
         let files =
             derive::generate_as(&spec, form, "tests/bench-large/build.rs").expect("emission");

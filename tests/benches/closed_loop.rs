@@ -19,6 +19,7 @@ fn paper_spec(modes: [u32; 2]) -> model_spec::Spec {
         spec
     } else {
         spec.with_modes(modes)
+            .expect("the paper spec has no per-mode damping")
     }
 }
 

@@ -203,7 +203,7 @@ pub mod specs {
 
     /// `paper.toml` with 3 x 3 modes per plate.
     pub fn paper_3x3() -> Spec {
-        load("paper.toml").with_modes([3, 3])
+        load("paper.toml").with_modes([3, 3]).unwrap()
     }
 
     /// `three-plates.toml`.
@@ -213,7 +213,7 @@ pub mod specs {
 
     /// `paper.toml` with 10 x 10 modes per plate (emitted in the table form).
     pub fn paper_10x10() -> Spec {
-        load("paper.toml").with_modes([10, 10])
+        load("paper.toml").with_modes([10, 10]).unwrap()
     }
 
     /// `four-plates.toml`: four plates at 32 x 32 modes, N = 4096 (the table form).
@@ -221,9 +221,26 @@ pub mod specs {
         load("four-plates.toml")
     }
 
+    /// `cantilever-pair.toml`: the paper's body with two cantilevered, damped arrays (Ritz
+    /// modes, straight-line form).
+    pub fn cantilever_pair() -> Spec {
+        load("cantilever-pair.toml")
+    }
+
+    /// `cantilever-pair.toml` with an 8 x 8 basis per plate (N = 128, the table form).
+    pub fn cantilever_pair_8x8() -> Spec {
+        load("cantilever-pair.toml").with_modes([8, 8]).unwrap()
+    }
+
+    /// `mixed-spacecraft.toml`: a cantilevered array and a panel on two opposite simple
+    /// supports, both damped (one with a ratio per mode).
+    pub fn mixed_spacecraft() -> Spec {
+        load("mixed-spacecraft.toml")
+    }
+
     /// `three-plates.toml` with 6 x 6 modes per plate (emitted in the table form).
     pub fn three_plates_6x6() -> Spec {
-        load("three-plates.toml").with_modes([6, 6])
+        load("three-plates.toml").with_modes([6, 6]).unwrap()
     }
 }
 

@@ -117,7 +117,7 @@ fn reduced_spectrum_is_the_full_one_without_six_zeros() {
     let paper = specs::load("paper.toml");
     for s in [
         paper.clone(),
-        paper.with_modes([2, 2]),
+        paper.with_modes([2, 2]).unwrap(),
         specs::load("three-plates.toml"),
     ] {
         for formulation in Formulation::ALL {
@@ -166,7 +166,7 @@ fn reduced_spectrum_is_the_full_one_without_six_zeros() {
 /// `omega = a pi^2 (4 + 1)`; the three other equal-frequency pairs give mirror combinations.
 #[test]
 fn vanishing_coupling_is_undamped_with_that_reason() {
-    let s = specs::load("paper.toml").with_modes([2, 2]);
+    let s = specs::load("paper.toml").with_modes([2, 2]).unwrap();
     let omega = modal_omega(0.5, [1.0, 2.0], 2.0, 2.0);
     let a = run(&s, Formulation::Paper);
     assert_eq!(a.undamped_mode_count(), 5, "{:#?}", a.undamped);

@@ -115,7 +115,7 @@ fn compare(spec: &Spec) {
 #[test]
 fn paper_closed_forms_match_quadrature() {
     compare(&load("paper.toml"));
-    compare(&load("paper.toml").with_modes([4, 5]));
+    compare(&load("paper.toml").with_modes([4, 5]).unwrap());
 }
 
 #[test]
@@ -140,7 +140,7 @@ fn compare_tables(spec: &Spec) {
     let mut covered = vec![0usize; spec.modal_count()];
     for (t, plate) in tables.plates.iter().zip(&spec.plates) {
         let rotation = plate.rotation();
-        let run = |program, m, n| derive::modal::fill_values(program, spec, m, n);
+        let run = |program, m, n| derive::modal::fill_values(program, spec, t, m, n);
         for m in 1..=t.grid[0] {
             for n in 1..=t.grid[1] {
                 let k = t.first_mode + (m - 1) * t.grid[1] + (n - 1);
@@ -199,20 +199,20 @@ fn compare_tables(spec: &Spec) {
 
 #[test]
 fn table_closed_forms_match_quadrature() {
-    compare_tables(&load("paper.toml").with_modes([5, 4]));
-    compare_tables(&skew_spec().with_modes([4, 5]));
-    compare_tables(&load("three-plates.toml").with_modes([3, 6]));
+    compare_tables(&load("paper.toml").with_modes([5, 4]).unwrap());
+    compare_tables(&skew_spec().with_modes([4, 5]).unwrap());
+    compare_tables(&load("three-plates.toml").with_modes([3, 6]).unwrap());
 }
 
 #[test]
 fn even_even_modes_do_not_couple() {
     // By the symmetry of sin(m pi x / l) about l/2, a mode with m and n both even integrates
     // to zero against any linear function: b_k vanishes exactly, not just numerically.
-    let spec = load("paper.toml").with_modes([2, 2]);
+    let spec = load("paper.toml").with_modes([2, 2]).unwrap();
     let compiled = derive::compile::compile_as(&spec, derive::modal::Form::StraightLine);
     for mode in &compiled.mechanics.modes {
         let zero = mode.coupling.iter().all(|&b| compiled.arena.is_zero(b));
-        assert_eq!(zero, mode.numbers == (2, 2), "{:?}", mode.numbers);
+        assert_eq!(zero, mode.numbers == Some((2, 2)), "{:?}", mode.numbers);
     }
 }
 

@@ -39,11 +39,19 @@ const TOLERANCE: f64 = 1e-10;
 /// Only used when the reference vector is identically zero.
 const ZERO_FLOOR: f64 = 1e-14;
 
-/// `m * n` of every modal coordinate, in state order (used to scale the amplitudes).
+/// `m * n` of every sine mode and the rank `k` (from 1, by frequency) of every Ritz mode, in
+/// state order (used to scale the amplitudes).
 fn mode_scales(spec: &Spec) -> Vec<f64> {
     spec.plates
         .iter()
-        .flat_map(|p| p.mode_numbers().map(|(m, n)| (m * n) as f64))
+        .flat_map(|p| {
+            let scales: Vec<f64> = if p.is_simply_supported() {
+                p.mode_numbers().map(|(m, n)| (m * n) as f64).collect()
+            } else {
+                (1..=p.mode_count()).map(|k| k as f64).collect()
+            };
+            scales
+        })
         .collect()
 }
 
@@ -236,6 +244,27 @@ differential!(
     0x94D0_49BB_1331_11EB
 );
 
+// Plates held by clamped and free edges, with damping: Ritz modes in the straight-line form
+// (with a per-mode damping profile) and in the table form.
+differential!(
+    cantilever_pair_matches_oracle,
+    cantilever_pair,
+    specs::cantilever_pair(),
+    0x4F1B_BCDC_BFA5_3E0B
+);
+differential!(
+    mixed_spacecraft_matches_oracle,
+    mixed_spacecraft,
+    specs::mixed_spacecraft(),
+    0x6C8E_9CF5_7093_2BD5
+);
+differential!(
+    cantilever_pair_8x8_matches_oracle,
+    cantilever_pair_8x8,
+    specs::cantilever_pair_8x8(),
+    0x2F0B_3A49_1C3D_7E85
+);
+
 // N = 4096: the oracle factors the 4099-square mass matrix once and solves with it at every
 // call, so a few hundred states per formulation.
 differential!(
@@ -266,12 +295,18 @@ macro_rules! defaults {
                 assert_eq!(pp.density, sp.density, "plate {} density", i + 1);
                 // three-plates gives plate 3 as E, h, nu: the spec holds the derived `a`.
                 assert_eq!(pp.stiffness, sp.stiffness, "plate {} stiffness", i + 1);
+                assert_eq!(pp.damping, sp.damping.scale, "plate {} damping", i + 1);
             }
         }
     };
 }
 
 defaults!(paper_defaults_are_the_spec, paper, specs::paper());
+defaults!(
+    mixed_spacecraft_defaults_are_the_spec,
+    mixed_spacecraft,
+    specs::mixed_spacecraft()
+);
 defaults!(
     paper_3x3_defaults_are_the_spec,
     paper_3x3,

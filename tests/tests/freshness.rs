@@ -36,7 +36,7 @@ fn table_form_does_not_grow_with_the_modes() {
     // form's size at 10x10.
     let paper = plate_tests::specs::paper();
     let size = |modes: [u32; 2], form| {
-        derive::generate_as(&paper.with_modes(modes), form, "cmd")
+        derive::generate_as(&paper.with_modes(modes).unwrap(), form, "cmd")
             .unwrap()
             .module
             .len()

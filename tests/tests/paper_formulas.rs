@@ -27,7 +27,7 @@
 
 use approx::{abs_diff_eq, relative_eq};
 use derive::compile::{UPPER, compile};
-use model_spec::{Body, Control, Formulation, Plate, Spec};
+use model_spec::{Body, Control, Damping, Edge, Formulation, Plate, Spec};
 use oracle::Evaluator;
 use plate_tests::compare::{MaxNorm, relative_max_error};
 use plate_tests::interpreter::{self, run};
@@ -350,6 +350,9 @@ fn configuration() -> (Paper, Spec) {
         density: p.rho,
         stiffness: p.a,
         modes: [1, 1],
+        edges: [Edge::SimplySupported; 4],
+        poisson_ratio: None,
+        damping: Damping::none(),
     };
     let spec = Spec {
         name: "two_unequal_plates".to_string(),

@@ -437,7 +437,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     let mut records = Vec::new();
     for &modes in &args.modes {
-        let spec = base.with_modes(modes);
+        let spec = base.with_modes(modes).map_err(Failure::input)?;
         let state = bench_state(spec.modal_count());
         eprintln!(
             "bench {} ({} formulation, N = {}, DIM = {})",

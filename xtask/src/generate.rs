@@ -98,7 +98,9 @@ impl Entry {
             ),
         })?;
         Ok(match &self.modes {
-            Some(m) => spec.with_modes(model_spec::parse_modes(m).map_err(Failure::input)?),
+            Some(m) => spec
+                .with_modes(model_spec::parse_modes(m).map_err(Failure::input)?)
+                .map_err(Failure::input)?,
             None => spec,
         })
     }
@@ -193,7 +195,7 @@ fn entry_for(root: &Path, spec: Option<&Path>, modes: Option<[u32; 2]>) -> Resul
     let relative = workspace::relative(root, &spec_path);
     let loaded = crate::spec::load_spec(&root.join(&relative))?;
     let name = match modes {
-        Some(m) => loaded.with_modes(m).name,
+        Some(m) => loaded.with_modes(m).map_err(Failure::input)?.name,
         None => loaded.name,
     };
     Ok(Entry {

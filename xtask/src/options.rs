@@ -39,6 +39,6 @@ pub fn load_with_modes(spec: Option<&Path>, modes: Option<[u32; 2]>) -> Result<S
     let spec = load_spec(&spec_path(spec))?;
     Ok(match modes {
         None => spec,
-        Some(m) => spec.with_modes(m),
+        Some(m) => spec.with_modes(m).map_err(Failure::input)?,
     })
 }

@@ -152,20 +152,66 @@ pub fn summary(spec: &Spec, file: &str) -> String {
         );
         let q = first_q..first_q + count;
         let qd = layout.modal + q.start..layout.modal + q.end;
-        let pairs: Vec<String> = plate
-            .mode_numbers()
-            .map(|(m, n)| format!("({m},{n})"))
+        let edges: Vec<String> = model_spec::EDGE_NAMES
+            .iter()
+            .zip(&plate.edges)
+            .map(|(name, e)| format!("{name} = {}", e.as_str()))
             .collect();
-        let shown = if pairs.len() <= 12 {
-            pairs.join(" ")
+        let _ = writeln!(
+            out,
+            "    edges      {} ({})",
+            plate.edge_letters(),
+            edges.join(", ")
+        );
+        if let Some(nu) = plate.poisson_ratio {
+            let _ = writeln!(out, "    poisson    nu = {}", num(nu));
+        }
+        let damping = match &plate.damping.profile {
+            _ if plate.damping.is_zero() => "none".to_string(),
+            None => format!("zeta = {} (every mode)", num(plate.damping.scale)),
+            Some(profile) => {
+                let z: Vec<String> = (0..profile.len())
+                    .map(|k| num(plate.damping.ratio(k)))
+                    .collect();
+                format!("zeta_k = {}", shortened(&z, 12))
+            }
+        };
+        let _ = writeln!(out, "    damping    {damping}");
+        let shown = if plate.is_simply_supported() {
+            let pairs: Vec<String> = plate
+                .mode_numbers()
+                .map(|(m, n)| format!("({m},{n})"))
+                .collect();
+            if pairs.len() <= 12 {
+                pairs.join(" ")
+            } else {
+                format!(
+                    "{} ... {} (m outer, n inner)",
+                    pairs[..6].join(" "),
+                    pairs[pairs.len() - 2..].join(" ")
+                )
+            }
         } else {
             format!(
-                "{} ... {} (m outer, n inner)",
-                pairs[..6].join(" "),
-                pairs[pairs.len() - 2..].join(" ")
+                "Ritz basis of {} x {} beam functions, modes by ascending frequency",
+                plate.modes[0], plate.modes[1]
             )
         };
-        let _ = writeln!(out, "    (m, n)     {shown}");
+        let label = if plate.is_simply_supported() {
+            "(m, n)"
+        } else {
+            "basis"
+        };
+        let _ = writeln!(out, "    {label:<10} {shown}");
+        let omega: Vec<String> = derive::mechanics::fixed_body_frequencies(spec, p)
+            .iter()
+            .map(|&w| rounded(w))
+            .collect();
+        let _ = writeln!(
+            out,
+            "    omega      {} rad/s (fixed body, state order)",
+            shortened(&omega, 12)
+        );
         let _ = writeln!(
             out,
             "    q          X[{}..{}]  {}",
@@ -221,6 +267,20 @@ pub fn summary(spec: &Spec, file: &str) -> String {
         );
     }
     out
+}
+
+/// At most `keep` items joined by spaces; longer lists show their first and last few.
+fn shortened(items: &[String], keep: usize) -> String {
+    if items.len() <= keep {
+        items.join(" ")
+    } else {
+        format!(
+            "{} ... {} ({} values)",
+            items[..keep - 2].join(" "),
+            items[items.len() - 2..].join(" "),
+            items.len()
+        )
+    }
 }
 
 #[cfg(test)]

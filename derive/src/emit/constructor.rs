@@ -28,13 +28,22 @@ pub(crate) fn constructor(c: &Compiled) -> Constructor {
     for p in Param::all(spec) {
         let access = param_access(p);
         let what = p.describe(spec);
-        let requirement = p.requirement(c.structural_zeros.contains(&p));
+        let requirement = p.requirement(spec, c.structural_zeros.contains(&p));
         let phrase = requirement.phrase();
         let ok = match requirement {
             Requirement::StructuralZero => {
                 checks.extend(quote! {
                     if #access != 0.0 {
                         return Err(Error::FixedParameter { parameter: #what });
+                    }
+                });
+                continue;
+            }
+            Requirement::SpecValue(bits) => {
+                let value = super::literal(f64::from_bits(bits));
+                checks.extend(quote! {
+                    if #access != #value {
+                        return Err(Error::SpecValue { parameter: #what, value: #value });
                     }
                 });
                 continue;

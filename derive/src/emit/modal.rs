@@ -44,22 +44,28 @@ fn sum_loops(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
         body.extend(quote!(let mut #s = 0.0f64;));
     }
     for t in &tables.plates {
-        // (sum index, component, table, reads q or qdot)
-        let mut plate_parts: Vec<(usize, usize, TokenStream, bool)> = Vec::new();
+        // (sum index, component, its terms: (table, reads q or qdot)); with damping the
+        // elastic sums gain `(d_k / mu_k) beta_k qdot_k`.
+        type Terms = Vec<(TokenStream, bool)>;
+        let mut plate_parts: Vec<(usize, usize, Terms)> = Vec::new();
         for c in 0..2 {
             let ci = idx(c);
             if let Some(i) = t.elastic_sum[c].filter(|i| used.contains(i)) {
-                plate_parts.push((i, c, quote!(self.elastic[#ci]), true));
+                let mut terms = vec![(quote!(self.elastic[#ci]), true)];
+                if tables.damped {
+                    terms.push((quote!(self.damped[#ci]), false));
+                }
+                plate_parts.push((i, c, terms));
             }
             if let Some(i) = t.momentum_sum[c].filter(|i| used.contains(i)) {
-                plate_parts.push((i, c, quote!(self.coupling[#ci]), false));
+                plate_parts.push((i, c, vec![(quote!(self.coupling[#ci]), false)]));
             }
         }
         for b in &t.coupled {
-            let parts: Vec<(usize, TokenStream, bool)> = plate_parts
+            let parts: Vec<(usize, Terms)> = plate_parts
                 .iter()
                 .filter(|p| b.components[p.1])
-                .map(|p| (p.0, p.2.clone(), p.3))
+                .map(|p| (p.0, p.2.clone()))
                 .collect();
             if parts.is_empty() {
                 continue;
@@ -73,22 +79,26 @@ fn sum_loops(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
             let mut slices = TokenStream::new();
             let mut step = TokenStream::new();
             let mut fold = TokenStream::new();
-            let needs_q = parts.iter().any(|p| p.2);
-            let needs_qdot = parts.iter().any(|p| !p.2);
+            let needs_q = parts.iter().any(|p| p.1.iter().any(|t| t.1));
+            let needs_qdot = parts.iter().any(|p| p.1.iter().any(|t| !t.1));
             if needs_q {
                 slices.extend(quote!(let qr = &q[base..][..#span];));
             }
             if needs_qdot {
                 slices.extend(quote!(let qdr = &qdot[base..][..#span];));
             }
-            for (i, table, reads_q) in &parts {
+            for (i, terms) in &parts {
                 let lane = format_ident!("lane{}", i);
-                let tab = format_ident!("tab{}", i);
                 let s = format_ident!("s{}", i);
                 lanes.extend(quote!(let mut #lane = [0.0f64; LANES];));
-                slices.extend(quote!(let #tab = &#table[t..][..#cols];));
-                let x = if *reads_q { quote!(qr) } else { quote!(qdr) };
-                step.extend(quote!(#lane[l] += #tab[j] * #x[#col];));
+                let mut products = Vec::new();
+                for (n, (table, reads_q)) in terms.iter().enumerate() {
+                    let tab = format_ident!("{}{}", ["tab", "tabd"][n], i);
+                    slices.extend(quote!(let #tab = &#table[t..][..#cols];));
+                    let x = if *reads_q { quote!(qr) } else { quote!(qdr) };
+                    products.push(quote!(#tab[j] * #x[#col]));
+                }
+                step.extend(quote!(#lane[l] += #(#products)+*;));
                 fold.extend(quote!(#s += #lane[l];));
             }
             let full = idx(b.cols.count / LANES);
@@ -152,11 +162,31 @@ fn interleaved(b: &Block, u: &Block) -> bool {
         && (first.cols.count == second.cols.count || first.cols.count == second.cols.count + 1)
 }
 
-/// Loops writing `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dqd`, with the
+/// Loops writing `qddot_k = -(kappa_k q_k + d_k qdot_k) / mu_k - (beta_k / mu_k) . v_p` into
+/// `dqd` (`d_k` only in a damped model), with the
 /// projections `v_pc` as locals `v<j>` (index into `tables.projections`). Long because it is
 /// mostly the `quote!` of the emitted loops, one per block kind of the layout.
 fn accelerations(tables: &Tables) -> TokenStream {
     let mut body = TokenStream::new();
+    // A mode's own acceleration `-(kappa q + d qdot) / mu`, at row-slice index `i`, and the
+    // slices it reads besides `qr` and `restoring`.
+    let own = |i: TokenStream| {
+        if tables.damped {
+            quote!(restoring[#i] * qr[#i] + damper[#i] * qdr[#i])
+        } else {
+            quote!(restoring[#i] * qr[#i])
+        }
+    };
+    let own_slices = |span: &proc_macro2::Literal| {
+        if tables.damped {
+            quote! {
+                let qdr = &qdot[base..][..#span];
+                let damper = &self.damper[base..][..#span];
+            }
+        } else {
+            TokenStream::new()
+        }
+    };
     for t in &tables.plates {
         let terms: Vec<(usize, usize)> = tables
             .projections
@@ -206,34 +236,39 @@ fn accelerations(tables: &Tables) -> TokenStream {
                     (quote!(2 * j + 1), quote!(2 * j))
                 };
                 let pairs_lit = idx(pairs);
+                let own_i = own(quote!(i));
                 let tail_code = match (tail, coupled_first) {
                     (false, _) => TokenStream::new(),
                     // The longer progression is the one that starts first.
                     (true, true) => {
                         let at = idx(2 * pairs);
+                        let own_at = own(quote!(#at));
                         quote! {{
                             let j = #pairs_lit;
-                            out[#at] = restoring[#at] * qr[#at] - (#(#dots)+*);
+                            out[#at] = #own_at - (#(#dots)+*);
                         }}
                     }
                     (true, false) => {
                         let at = idx(2 * pairs);
-                        quote!(out[#at] = restoring[#at] * qr[#at];)
+                        let own_at = own(quote!(#at));
+                        quote!(out[#at] = #own_at;)
                     }
                 };
+                let extra = own_slices(&span);
                 body.extend(quote! {
                     for r in 0..#rows {
                         let base = #first + r * #row_stride;
                         let t = #offset + r * #cols;
                         let qr = &q[base..][..#span];
                         let restoring = &self.restoring[base..][..#span];
+                        #extra
                         let out = &mut dqd[base..][..#span];
                         #slices
                         for j in 0..#pairs_lit {
                             let i = #c_at;
-                            out[i] = restoring[i] * qr[i] - (#(#dots)+*);
+                            out[i] = #own_i - (#(#dots)+*);
                             let i = #u_at;
-                            out[i] = restoring[i] * qr[i];
+                            out[i] = #own_i;
                         }
                         #tail_code
                     }
@@ -244,17 +279,20 @@ fn accelerations(tables: &Tables) -> TokenStream {
             let rows = idx(b.rows.count);
             let (first, row_stride, span) = (idx(first), idx(row_stride), idx(span));
             let col = column(b.cols.step);
+            let extra = own_slices(&span);
+            let own_i = own(quote!(i));
             body.extend(quote! {
                 for r in 0..#rows {
                     let base = #first + r * #row_stride;
                     let t = #offset + r * #cols;
                     let qr = &q[base..][..#span];
                     let restoring = &self.restoring[base..][..#span];
+                    #extra
                     let out = &mut dqd[base..][..#span];
                     #slices
                     for j in 0..#cols {
                         let i = #col;
-                        out[i] = restoring[i] * qr[i] - (#(#dots)+*);
+                        out[i] = #own_i - (#(#dots)+*);
                     }
                 }
             });
@@ -267,15 +305,18 @@ fn accelerations(tables: &Tables) -> TokenStream {
             let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
             let (first, row_stride, span) = (idx(first), idx(row_stride), idx(span));
             let col = column(b.cols.step);
+            let extra = own_slices(&span);
+            let own_i = own(quote!(i));
             body.extend(quote! {
                 for r in 0..#rows {
                     let base = #first + r * #row_stride;
                     let qr = &q[base..][..#span];
                     let restoring = &self.restoring[base..][..#span];
+                    #extra
                     let out = &mut dqd[base..][..#span];
                     for j in 0..#cols {
                         let i = #col;
-                        out[i] = restoring[i] * qr[i];
+                        out[i] = #own_i;
                     }
                 }
             });
@@ -322,12 +363,17 @@ fn helpers(tables: &Tables) -> TokenStream {
     let elastic_body = one(&elastic);
     let momentum_body = one(&momentum);
     let accelerations = accelerations(tables);
+    let qdot_slice = if tables.damped {
+        quote!(let qdot = &x[12 + MODES..];)
+    } else {
+        TokenStream::new()
+    };
     let v_names: Vec<proc_macro2::Ident> = (0..tables.projections.len())
         .map(|j| format_ident!("v{}", j))
         .collect();
     quote! {
-        /// `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k` of every plate and component (the other
-        /// entries 0).
+        /// `S_pc = sum_k beta_kc (kappa_k q_k + d_k qdot_k) / mu_k` of every plate and
+        /// component (the other entries 0; `d_k = 0` without damping).
         #[inline(always)]
         fn elastic_sums_inline(&self, x: &[f64; DIM]) -> [f64; SUMS] {
             #elastic_body
@@ -345,12 +391,13 @@ fn helpers(tables: &Tables) -> TokenStream {
             #momentum_body
         }
 
-        /// `qddot_k = -(kappa_k / mu_k) q_k - (beta_k / mu_k) . v_p` into `dx`, from the
-        /// projections `v_pc = (R_p^T wdot)_c`.
+        /// `qddot_k = -(kappa_k q_k + d_k qdot_k) / mu_k - (beta_k / mu_k) . v_p` into `dx`,
+        /// from the projections `v_pc = (R_p^T wdot)_c` (`d_k = 0` without damping).
         #[inline(always)]
         fn accelerations_inline(&self, x: &[f64; DIM], v: &[f64; PROJECTIONS], dx: &mut [f64; DIM]) {
             let [#(#v_names),*] = *v;
             let q = &x[12..12 + MODES];
+            #qdot_slice
             let dqd = &mut dx[12 + MODES..];
             #accelerations
         }
@@ -446,15 +493,20 @@ fn fill(
     prefix: &str,
     m: TokenStream,
     n: TokenStream,
+    data: &TokenStream,
 ) -> (TokenStream, Vec<TokenStream>) {
     let ops: BTreeSet<String> = crate::compile::operands(program)
         .filter_map(|op| match op {
             Operand::ModeNumber(a) => Some(format!("n{a}")),
             Operand::ModeSign(a) => Some(format!("s{a}")),
+            Operand::ModeData(_) => Some("data".to_string()),
             _ => None,
         })
         .collect();
     let mut head = TokenStream::new();
+    if ops.contains("data") {
+        head.extend(quote!(let mode_data = &#data;));
+    }
     for (a, number) in [m, n].iter().enumerate() {
         if ops.contains(&format!("n{a}")) {
             let id = format_ident!("{}", ["mode_m", "mode_n"][a]);
@@ -475,8 +527,31 @@ fn fill_tables(tables: &Tables) -> TokenStream {
     for t in &tables.plates {
         let (m1, m2) = (idx(t.grid[0]), idx(t.grid[1]));
         let first = idx(t.first_mode);
-        let (fill_modes, out) = fill(&t.fill_modes, "f", quote!(m), quote!(n));
+        // The plate's per-mode numbers (a Ritz basis, a damping profile), as a table of
+        // `Model::new`, one row per mode.
+        let data_name = format_ident!("PLATE{}_MODE_DATA", t.plate + 1);
+        let width = t.mode_data.first().map_or(0, Vec::len);
+        if width > 0 {
+            let rows: Vec<TokenStream> = t
+                .mode_data
+                .iter()
+                .map(|row| {
+                    let v = row.iter().map(|&x| super::literal(x));
+                    quote!([#(#v),*])
+                })
+                .collect();
+            let (width, count) = (idx(width), idx(t.mode_data.len()));
+            body.extend(quote! {
+                const #data_name: [[f64; #width]; #count] = [#(#rows),*];
+            });
+        }
+        let data = quote!(#data_name[(m - 1) * #m2 + (n - 1)]);
+        let (fill_modes, out) = fill(&t.fill_modes, "f", quote!(m), quote!(n), &data);
         let (w2, mu) = (&out[0], &out[1]);
+        let damper = out
+            .get(2)
+            .map(|d| quote!(damper[k] = -(#d);))
+            .unwrap_or_default();
         body.extend(quote! {
             for m in 1..=#m1 {
                 for n in 1..=#m2 {
@@ -484,6 +559,7 @@ fn fill_tables(tables: &Tables) -> TokenStream {
                     #fill_modes
                     restoring[k] = -(#w2);
                     modal_mass[k] = #mu;
+                    #damper
                 }
             }
         });
@@ -507,9 +583,10 @@ fn fill_tables(tables: &Tables) -> TokenStream {
             })
             .collect();
         let n_blocks = idx(t.coupled.len());
-        let (fill_coupled, out) = fill(&t.fill_coupled, "f", quote!(m), quote!(n));
-        let stores: Vec<TokenStream> = ["coupling", "elastic", "inertial"]
+        let (fill_coupled, out) = fill(&t.fill_coupled, "f", quote!(m), quote!(n), &data);
+        let stores: Vec<TokenStream> = ["coupling", "elastic", "inertial", "damped"]
             .iter()
+            .take(out.len() / 2)
             .enumerate()
             .flat_map(|(k, name)| {
                 let name = format_ident!("{}", name);
@@ -574,6 +651,24 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
         TokenStream::new()
     };
     let fill = fill_tables(tables);
+    let (damping_fields, damping_locals, damping_init) = if tables.damped {
+        (
+            quote! {
+                /// `-d_k / mu_k`, state order: the damping acceleration of `q_k` per unit
+                /// rate (stored negated, as `restoring`).
+                damper: [f64; MODES],
+                /// `(d_k / mu_k) beta_k`.
+                damped: [[f64; COUPLED]; 2],
+            },
+            quote! {
+                let mut damper = [0.0f64; MODES];
+                let mut damped = [[0.0f64; COUPLED]; 2];
+            },
+            quote!(damper, damped,),
+        )
+    } else {
+        Default::default()
+    };
     let rhs_body = state_derivative(tables, &c.rhs, false);
     let cl_body = state_derivative(tables, &c.closed_loop, true);
     let ctl_sums = sums(tables, &Compiled::modal_sums_read(&c.control));
@@ -628,6 +723,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
             elastic: [[f64; COUPLED]; 2],
             /// `beta_k / mu_k`.
             inertial: [[f64; COUPLED]; 2],
+            #damping_fields
         }
 
         impl Model {
@@ -641,6 +737,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
                 let mut coupling = [[0.0f64; COUPLED]; 2];
                 let mut elastic = [[0.0f64; COUPLED]; 2];
                 let mut inertial = [[0.0f64; COUPLED]; 2];
+                #damping_locals
                 #fill
                 #constants
                 Ok(Model {
@@ -651,6 +748,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
                     coupling,
                     elastic,
                     inertial,
+                    #damping_init
                 })
             }
 
@@ -819,26 +917,34 @@ fn jacobian_helpers(tables: &Tables) -> TokenStream {
         } else {
             quote!(12 + MODES)
         };
+        // With damping an elastic sum reads `qdot` too, through the `damped` table.
+        let mut reads = vec![(table, column_base)];
+        if elastic && tables.damped {
+            reads.push((quote!(self.damped[#ci]), quote!(12 + MODES)));
+        }
         let mut loops = TokenStream::new();
-        for b in t.coupled.iter().filter(|b| b.components[c]) {
-            let (first, row_stride, _) = row_geometry(t, b);
-            let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
-            let (first, row_stride, offset) = (idx(first), idx(row_stride), idx(b.table_offset));
-            let col = column(b.cols.step);
-            loops.extend(quote! {
-                for r in 0..#rows {
-                    for j in 0..#cols {
-                        let k = #column_base + #first + r * #row_stride + #col;
-                        let e = #table[#offset + r * #cols + j];
-                        for (row, dr) in jac.iter_mut().zip(&d[..12]) {
-                            row[k] += dr * e;
-                        }
-                        for (row, dr) in rv.iter_mut().zip(&d[12..]) {
-                            row[k] += dr * e;
+        for (table, column_base) in &reads {
+            for b in t.coupled.iter().filter(|b| b.components[c]) {
+                let (first, row_stride, _) = row_geometry(t, b);
+                let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
+                let (first, row_stride, offset) =
+                    (idx(first), idx(row_stride), idx(b.table_offset));
+                let col = column(b.cols.step);
+                loops.extend(quote! {
+                    for r in 0..#rows {
+                        for j in 0..#cols {
+                            let k = #column_base + #first + r * #row_stride + #col;
+                            let e = #table[#offset + r * #cols + j];
+                            for (row, dr) in jac.iter_mut().zip(&d[..12]) {
+                                row[k] += dr * e;
+                            }
+                            for (row, dr) in rv.iter_mut().zip(&d[12..]) {
+                                row[k] += dr * e;
+                            }
                         }
                     }
-                }
-            });
+                });
+            }
         }
         let i = idx(i);
         spread.extend(quote! {
@@ -898,6 +1004,15 @@ fn jacobian_helpers(tables: &Tables) -> TokenStream {
             });
         }
     }
+    let damper_diagonal = if tables.damped {
+        quote! {
+            for k in 0..MODES {
+                jac[12 + MODES + k][12 + MODES + k] += self.damper[k];
+            }
+        }
+    } else {
+        TokenStream::new()
+    };
     quote! {
         /// Adds the derivatives by the modal sums, `ds[sum][core row]`, times the tables, into
         /// the columns of `q` and `qdot` of the core rows (`jac[0..12]`, `rv`).
@@ -921,13 +1036,15 @@ fn jacobian_helpers(tables: &Tables) -> TokenStream {
             #rows
         }
 
-        /// `d qddot_k / d q_k` gains `-kappa_k / mu_k` (coupled rows hold the rest already,
-        /// uncoupled rows are zero otherwise).
+        /// `d qddot_k / d q_k` gains `-kappa_k / mu_k` and `d qddot_k / d qdot_k` gains
+        /// `-d_k / mu_k` (coupled rows hold the rest already, uncoupled rows are zero
+        /// otherwise).
         #[inline(never)]
         fn jacobian_plate_diagonal(&self, jac: &mut [[f64; DIM]; DIM]) {
             for k in 0..MODES {
                 jac[12 + MODES + k][12 + k] += self.restoring[k];
             }
+            #damper_diagonal
         }
     }
 }

@@ -29,11 +29,13 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
             let offset = p.offset.map(literal);
             let density = literal(p.density);
             let stiffness = literal(p.stiffness);
+            let damping = literal(p.damping.scale);
             quote!(PlateParams {
                 size: [#(#size),*],
                 offset: [#(#offset),*],
                 density: #density,
                 stiffness: #stiffness,
+                damping: #damping,
             })
         })
         .collect();
@@ -113,6 +115,14 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
                 /// Which parameter.
                 parameter: &'static str,
             },
+            /// A parameter is fixed at its spec value: the side of a plate whose modes were
+            /// computed for it when the model was generated.
+            SpecValue {
+                /// Which parameter.
+                parameter: &'static str,
+                /// The only value the model accepts.
+                value: f64,
+            },
             /// A parameter's value breaks its requirement (finite; finite and >= 0; finite and
             /// positive).
             NonPhysical {
@@ -144,6 +154,11 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
                         "the {} is zero in the spec and a structural zero of this model; regenerate from a spec with a nonzero value to vary it",
                         parameter
                     ),
+                    Error::SpecValue { parameter, value } => write!(
+                        f,
+                        "the {} is fixed at {:e} in this model, since the plate's modes were computed for it; regenerate from a spec with the new value to change it",
+                        parameter, value
+                    ),
                     Error::NonPhysical { parameter, requirement, value } => {
                         write!(f, "the {} must be {}, found {:e}", parameter, requirement, value)
                     }
@@ -165,6 +180,8 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
             pub density: f64,
             /// Stiffness `a`.
             pub stiffness: f64,
+            /// Damping scale: the modal damping ratio, or the factor on the per-mode ratios.
+            pub damping: f64,
         }
 
         /// The physical parameters and gains; `Default` gives the spec's values.

@@ -68,6 +68,9 @@ pub enum SymbolKind {
     ModeNumber(usize),
     /// `(-1)^m` (axis 0) or `(-1)^n` (axis 1) in such a closed form.
     ModeSign(usize),
+    /// Column `c` of a plate's per-mode data (numbers of a Ritz basis, or per-mode damping
+    /// ratios), read by the table-filling loops where a closed form in `m, n` does not exist.
+    ModeData(usize),
 }
 
 /// A symbol's name (as printed in reports) and meaning.

@@ -10,6 +10,7 @@ fn paper_spec(modes: [u32; 2]) -> model_spec::Spec {
     xtask::spec::load_spec(&path)
         .expect("model-spec/paper.toml loads")
         .with_modes(modes)
+        .expect("the paper spec has no per-mode damping")
 }
 
 macro_rules! bench_generated {

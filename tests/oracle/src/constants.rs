@@ -4,16 +4,24 @@
 //! the symbolic generator: `mu_k`, `kappa_k`, the couplings `b_k`, the frozen-plate inertia
 //! `J`, the matrix `C`, and from them `L = I + J - C` (the paper's matrix) and the Schur
 //! complement `S = I + J - sum_k b_k b_k^T / mu_k` (the consistent one).
+//!
+//! A plate with every edge simply supported has the sine modes, integrated on a tensor-product
+//! Gauss–Legendre grid. Any other plate takes its modes from the Ritz problem of
+//! [`crate::ritz`] (ascending frequency, `∫ phi_k^2 = l1 l2 / 4`); its `J` and `C` come from
+//! the same grid as for sines (they do not involve the modes). The damping coefficients are
+//! `d_k = 2 zeta_k sqrt(kappa_k mu_k)` for every plate.
 
 use crate::Error;
 use crate::quadrature::{GaussLegendre, plate_points};
+use crate::ritz::{RitzModes, is_held};
 use model_spec::{Formulation, MAX_MODES_PER_AXIS, Plate, Spec};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
 /// The model's constants for one spec and one formulation.
 ///
-/// Modal vectors are in state order (plate by plate, `m` outer, `n` inner).
+/// Modal vectors are in state order: plate by plate; inside a simply supported plate `m`
+/// outer, `n` inner; inside any other plate ascending frequency.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlateConstants {
     /// The formulation `a_matrix` belongs to.
@@ -22,13 +30,18 @@ pub struct PlateConstants {
     pub body_inertia: [f64; 3],
     /// Modal masses `mu_k = rho ∫ phi_k^2`.
     pub mu: Vec<f64>,
-    /// Modal stiffnesses `kappa_k = rho a^2 ∫ (Delta phi_k)^2`.
+    /// Modal stiffnesses `kappa_k = rho a^2 ∫ (Delta phi_k)^2` (sines), `a^2 lambda_k mu_k`
+    /// (Ritz modes, `lambda_k = omega_k^2 / a^2`).
     pub kappa: Vec<f64>,
+    /// Modal damping coefficients `d_k = 2 zeta_k sqrt(kappa_k mu_k)`, `zeta_k` the plate's
+    /// damping ratio of the mode.
+    pub damping: Vec<f64>,
     /// Couplings `b_k = rho ∫ (r0 x n_p) phi_k`, body coordinates.
     pub b: Vec<[f64; 3]>,
     /// Index (from 0, spec order) of the plate each mode belongs to.
     pub mode_plate: Vec<usize>,
-    /// `(m, n)` of each mode.
+    /// `(m, n)` of each mode; for a plate that is not simply supported the label of the
+    /// state slot (the `k`-th pair of [`Plate::mode_numbers`]), not a wave number.
     pub mode_numbers: Vec<(u32, u32)>,
     /// Frozen-plate inertia `J = sum_p rho ∫ (|r0|^2 Id - r0 r0^T)` (row-major).
     pub frozen_inertia: [[f64; 3]; 3],
@@ -40,7 +53,9 @@ pub struct PlateConstants {
     pub schur: [[f64; 3]; 3],
     /// The `A` of the formulation: `paper_l` for paper, `schur` for consistent.
     pub a_matrix: [[f64; 3]; 3],
-    /// Gauss–Legendre points per axis used on each plate.
+    /// Gauss–Legendre points per axis used on each plate (for a plate that is not simply
+    /// supported, the grid of `J` and `C`; its modal integrals use the composite rule of
+    /// [`crate::beam::beam_rule`] with the same number of extra points).
     pub quadrature_points: Vec<usize>,
 }
 
@@ -116,12 +131,56 @@ fn check_spec(spec: &Spec) -> Result<(), Error> {
                 p + 1
             ));
         }
+        let ratio_ok = |z: &f64| z.is_finite() && *z >= 0.0;
+        if !ratio_ok(&plate.damping.scale) {
+            return invalid(format!(
+                "plate {} (`{name}`) needs a finite damping scale >= 0",
+                p + 1
+            ));
+        }
+        if let Some(profile) = &plate.damping.profile {
+            if profile.len() != plate.mode_count() {
+                return invalid(format!(
+                    "plate {} (`{name}`) has {} damping ratios for {} modes",
+                    p + 1,
+                    profile.len(),
+                    plate.mode_count()
+                ));
+            }
+            if !profile.iter().all(ratio_ok) {
+                return invalid(format!(
+                    "plate {} (`{name}`) needs finite damping ratios >= 0",
+                    p + 1
+                ));
+            }
+        }
+        if !plate.is_simply_supported() {
+            if !is_held(&plate.edges) {
+                return invalid(format!(
+                    "plate {} (`{name}`) with edges `{}` is not held (needs a clamped edge or \
+                     two simply supported ones)",
+                    p + 1,
+                    plate.edge_letters()
+                ));
+            }
+            match plate.poisson_ratio {
+                Some(nu) if nu.is_finite() && nu > -1.0 && nu < 0.5 => {}
+                _ => {
+                    return invalid(format!(
+                        "plate {} (`{name}`) with edges `{}` needs a Poisson ratio -1 < nu < 0.5",
+                        p + 1,
+                        plate.edge_letters()
+                    ));
+                }
+            }
+        }
     }
     Ok(())
 }
 
-/// Tensor-product Gauss–Legendre integrals over one plate.
-fn integrate_plate(plate: &Plate, points: usize) -> PlateIntegrals {
+/// Tensor-product Gauss–Legendre integrals over one plate; the modal ones only when
+/// `sine_modes` (a plate whose modes are not the sines gets `J` and `C` alone).
+fn integrate_plate(plate: &Plate, points: usize, sine_modes: bool) -> PlateIntegrals {
     let [l1, l2] = plate.size;
     let rule = GaussLegendre::new(points);
     let (x1s, w1s) = rule.on_interval(0.0, l1);
@@ -130,8 +189,16 @@ fn integrate_plate(plate: &Plate, points: usize) -> PlateIntegrals {
     let offset = Vector3::from(plate.offset);
     // The deflection moves points along the plate's third axis.
     let normal = rotation * Vector3::z();
-    let modes: Vec<(u32, u32)> = plate.mode_numbers().collect();
-    let [m1, m2] = plate.modes.map(|m| m as usize);
+    let modes: Vec<(u32, u32)> = if sine_modes {
+        plate.mode_numbers().collect()
+    } else {
+        Vec::new()
+    };
+    let [m1, m2] = if sine_modes {
+        plate.modes.map(|m| m as usize)
+    } else {
+        [0, 0]
+    };
 
     // Sine tables: sin(m pi x / l) at every node, for each mode number on each axis.
     let sine_table = |count: usize, l: f64, xs: &[f64]| -> Vec<Vec<f64>> {
@@ -193,6 +260,28 @@ fn integrate_plate(plate: &Plate, points: usize) -> PlateIntegrals {
     }
 }
 
+/// The modal constants of a plate that is not simply supported, from its Ritz modes:
+/// `mu_k = rho ∫ phi_k^2`, `kappa_k = a^2 lambda_k mu_k` (so `kappa_k / mu_k = omega_k^2`),
+/// `b_k = rho ∫ (r0 x n) phi_k` with the lever `r0 x n` linear in `(x1, x2)`.
+fn ritz_integrals(plate: &Plate, extra: usize, out: &mut PlateIntegrals) -> Result<(), Error> {
+    let modes = RitzModes::new(plate, extra)?;
+    let rotation = to_matrix3(&plate.rotation());
+    let normal = rotation * Vector3::z();
+    let lever0 = (rotation * Vector3::from(plate.offset)).cross(&normal);
+    let lever1 = (rotation * Vector3::x()).cross(&normal);
+    let lever2 = (rotation * Vector3::y()).cross(&normal);
+    let rho = plate.density;
+    let a2 = plate.stiffness * plate.stiffness;
+    for k in 0..modes.len() {
+        let mu = rho * modes.mean_square()[k];
+        let [m0, m1, m2] = modes.moments()[k];
+        out.mu.push(mu);
+        out.kappa.push(a2 * modes.eigenvalues()[k] * mu);
+        out.b.push((lever0 * m0 + lever1 * m1 + lever2 * m2) * rho);
+    }
+    Ok(())
+}
+
 /// `Delta phi` of `phi = sin(m pi x1 / l1) sin(n pi x2 / l2)`, given the value `phi`:
 /// each second derivative of a sine brings down minus its squared wave number.
 fn laplacian_of_mode(m: u32, n: u32, l1: f64, l2: f64, phi: f64) -> f64 {
@@ -224,11 +313,19 @@ impl PlateConstants {
         let mut mode_plate = Vec::new();
         let mut mode_numbers = Vec::new();
         let mut quadrature_points = Vec::new();
+        let mut damping = Vec::new();
         for (p, plate) in spec.plates.iter().enumerate() {
             let points = plate_points(plate.modes) + extra;
-            let integrals = integrate_plate(plate, points);
+            let sines = plate.is_simply_supported();
+            let mut integrals = integrate_plate(plate, points, sines);
+            if !sines {
+                ritz_integrals(plate, extra, &mut integrals)?;
+            }
             frozen_inertia += integrals.frozen_inertia;
             c_matrix += integrals.c_matrix;
+            for (k, (&kappa_k, &mu_k)) in integrals.kappa.iter().zip(&integrals.mu).enumerate() {
+                damping.push(2.0 * plate.damping.ratio(k) * (kappa_k * mu_k).sqrt());
+            }
             mu.extend(integrals.mu);
             kappa.extend(integrals.kappa);
             b.extend(integrals.b);
@@ -251,6 +348,7 @@ impl PlateConstants {
             body_inertia: spec.body.inertia,
             mu,
             kappa,
+            damping,
             b: b.iter().map(|v| [v.x, v.y, v.z]).collect(),
             mode_plate,
             mode_numbers,
@@ -266,6 +364,47 @@ impl PlateConstants {
     /// Number of modal coordinates `N`.
     pub fn modal_count(&self) -> usize {
         self.mu.len()
+    }
+
+    /// The natural frequencies `omega_k` of one plate on a fixed body, ascending: for a
+    /// simply supported plate `a ((m pi / l1)^2 + (n pi / l2)^2)` sorted, otherwise
+    /// `a sqrt(lambda_k)` of the Ritz problem. Refuses a plate the constants would refuse.
+    pub fn frequencies(plate: &Plate) -> Result<Vec<f64>, Error> {
+        let spec = Spec {
+            name: "plate".into(),
+            formulation: Formulation::Consistent,
+            body: model_spec::Body { inertia: [1.0; 3] },
+            control: model_spec::Control {
+                k: 0.0,
+                alpha: [0.0; 3],
+            },
+            plates: vec![plate.clone()],
+        };
+        check_spec(&spec)?;
+        if plate.is_simply_supported() {
+            let [l1, l2] = plate.size;
+            let mut omega: Vec<f64> = plate
+                .mode_numbers()
+                .map(|(m, n)| {
+                    let k1 = m as f64 * PI / l1;
+                    let k2 = n as f64 * PI / l2;
+                    plate.stiffness * (k1 * k1 + k2 * k2)
+                })
+                .collect();
+            omega.sort_by(f64::total_cmp);
+            Ok(omega)
+        } else {
+            Ok(RitzModes::new(plate, 0)?.frequencies())
+        }
+    }
+
+    /// `omega_k = sqrt(kappa_k / mu_k)` of every mode, state order.
+    pub fn modal_frequencies(&self) -> Vec<f64> {
+        self.kappa
+            .iter()
+            .zip(&self.mu)
+            .map(|(kappa, mu)| (kappa / mu).sqrt())
+            .collect()
     }
 
     /// `I + J`, the inertia of the body with frozen plates.

@@ -1,10 +1,12 @@
 //! The evaluator: right-hand side, feedback, Lyapunov functional, for one spec.
 //!
 //! Consistent formulation: the exact Lagrange equations of the truncated model,
-//! `M [wdot; qddot] = [f - w x K; -kappa q]` with the full mass matrix
+//! `M [wdot; qddot] = [f - w x K; -kappa q - d qdot]` with the full mass matrix
 //! `M = [[I + J, B], [B^T, diag(mu)]]`, solved as one `(3 + N)` system (no Schur shortcut).
-//! Paper formulation: `L wdot = f - w x K + sum_k (kappa_k / mu_k) b_k q_k`, then the plate
-//! accelerations from `wdot`. Both share the Poisson equations and the feedback law.
+//! Paper formulation: `L wdot = f - w x K + sum_k b_k (kappa_k q_k + d_k qdot_k) / mu_k`,
+//! then the plate accelerations from `wdot`. Both share the Poisson equations and the
+//! feedback law. A mode whose damping coefficient `d_k` is exactly zero contributes no
+//! damping term at all, so undamped specs evaluate exactly as before damping existed.
 
 use crate::Error;
 use crate::constants::{PlateConstants, to_matrix3};
@@ -195,7 +197,7 @@ impl Evaluator {
         Ok(())
     }
 
-    /// Solves the full Lagrange system `M [wdot; qddot] = [f - w x K; -kappa q]`.
+    /// Solves the full Lagrange system `M [wdot; qddot] = [f - w x K; -kappa q - d qdot]`.
     fn lagrange_accelerations(
         &self,
         s: &StateParts,
@@ -205,8 +207,13 @@ impl Evaluator {
         let n = self.modal_count();
         let mut generalized_force = DVector::zeros(3 + n);
         generalized_force.rows_mut(0, 3).copy_from(&torque);
-        for (k, (&kappa, &q)) in self.constants.kappa.iter().zip(s.deflection).enumerate() {
+        let c = &self.constants;
+        for (k, (&kappa, &q)) in c.kappa.iter().zip(s.deflection).enumerate() {
             generalized_force[3 + k] = -kappa * q;
+            let d = c.damping[k];
+            if d != 0.0 {
+                generalized_force[3 + k] -= d * s.deflection_rate[k];
+            }
         }
         let accel = match (&self.mass_factor, uncached) {
             (Some(factor), false) => factor.solve(&generalized_force),
@@ -230,8 +237,8 @@ impl Evaluator {
         Ok((wdot, accel.as_slice()[3..].to_vec()))
     }
 
-    /// The paper's route: `L wdot = f - w x K + sum (kappa/mu) b q`, then
-    /// `qddot_k = -(kappa_k/mu_k) q_k - (b_k . wdot)/mu_k`.
+    /// The paper's route: `L wdot = f - w x K + sum b (kappa q + d qdot) / mu`, then
+    /// `qddot_k = -(kappa_k q_k + d_k qdot_k)/mu_k - (b_k . wdot)/mu_k`.
     fn paper_accelerations(
         &self,
         s: &StateParts,
@@ -239,13 +246,19 @@ impl Evaluator {
     ) -> Result<(Vector3<f64>, Vec<f64>), Error> {
         let c = &self.constants;
         let mut body_rhs = torque;
-        for ((b, &q), (&kappa, &mu)) in self
+        for (k, ((b, &q), (&kappa, &mu))) in self
             .coupling
             .iter()
             .zip(s.deflection)
             .zip(c.kappa.iter().zip(&c.mu))
+            .enumerate()
         {
-            body_rhs += b * (kappa / mu * q);
+            let d = c.damping[k];
+            if d == 0.0 {
+                body_rhs += b * (kappa / mu * q);
+            } else {
+                body_rhs += b * (kappa / mu * q + d / mu * s.deflection_rate[k]);
+            }
         }
         let wdot = self.paper_l.lu().solve(&body_rhs).ok_or(Error::Singular {
             formulation: self.formulation,
@@ -255,7 +268,15 @@ impl Evaluator {
             .iter()
             .zip(s.deflection)
             .zip(c.kappa.iter().zip(&c.mu))
-            .map(|((b, &q), (&kappa, &mu))| -(kappa / mu) * q - b.dot(&wdot) / mu)
+            .enumerate()
+            .map(|(k, ((b, &q), (&kappa, &mu)))| {
+                let d = c.damping[k];
+                if d == 0.0 {
+                    -(kappa / mu) * q - b.dot(&wdot) / mu
+                } else {
+                    -(kappa / mu) * q - (d / mu) * s.deflection_rate[k] - b.dot(&wdot) / mu
+                }
+            })
             .collect();
         Ok((wdot, qddot))
     }
@@ -295,7 +316,8 @@ impl Evaluator {
 
     /// The Lyapunov functional
     /// `V = 1/2 [w^T (I+J) w + 2 w^T sum b_k qdot_k + sum mu_k qdot_k^2 + sum kappa_k q_k^2]
-    ///    + 1/2 sum_ij alpha_i g~_ij^2`.
+    ///    + 1/2 sum_ij alpha_i g~_ij^2` (the same with damping; in the consistent closed loop
+    /// `dV/dt = -k |w|^2 - sum_k d_k qdot_k^2`).
     pub fn lyapunov(&self, x: &[f64]) -> Result<f64, Error> {
         let s = self.split(x)?;
         let c = &self.constants;

@@ -5,16 +5,21 @@
 //! against something that shares nothing with it but the spec types:
 //!
 //! - [`quadrature`]: Gauss–Legendre rules computed here by Newton's method;
-//! - [`PlateConstants`]: `mu`, `kappa`, `b_k`, `J`, `C`, `L`, `S` by tensor-product quadrature;
+//! - [`beam`], [`ritz`]: for plates whose edges are not all simply supported, the beam
+//!   eigenfunctions (roots found numerically) and the Rayleigh–Ritz modes on their products;
+//! - [`PlateConstants`]: `mu`, `kappa`, `d_k`, `b_k`, `J`, `C`, `L`, `S` by tensor-product
+//!   quadrature;
 //! - [`Evaluator`]: the right-hand side (open and closed loop), the feedback law, the
 //!   Lyapunov functional and its gradient. The consistent formulation solves the full
 //!   `(3 + N)`-square Lagrange mass matrix; the paper formulation solves `L` each call.
 //!
 //! State order: `X = (g~11..g~33, w1..w3, q_1..q_N, qdot_1..qdot_N)`.
 
+pub mod beam;
 mod constants;
 mod evaluator;
 pub mod quadrature;
+pub mod ritz;
 
 pub use constants::{PlateConstants, first_non_positive_minor, leading_minors};
 pub use evaluator::{Evaluator, poisson_rhs};

@@ -104,6 +104,22 @@ impl GaussLegendre {
         (nodes, weights)
     }
 
+    /// The composite rule: `[a, b]` cut into `panels` equal panels, this rule on each; nodes
+    /// ascending, `panels * len()` of them.
+    pub fn on_panels(&self, a: f64, b: f64, panels: usize) -> (Vec<f64>, Vec<f64>) {
+        let width = (b - a) / panels as f64;
+        let mut nodes = Vec::with_capacity(panels * self.len());
+        let mut weights = Vec::with_capacity(panels * self.len());
+        for p in 0..panels {
+            let lo = a + width * p as f64;
+            let hi = if p + 1 == panels { b } else { lo + width };
+            let (x, w) = self.on_interval(lo, hi);
+            nodes.extend(x);
+            weights.extend(w);
+        }
+        (nodes, weights)
+    }
+
     /// `∫_a^b f(x) dx` by this rule.
     pub fn integrate(&self, a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
         let (nodes, weights) = self.on_interval(a, b);

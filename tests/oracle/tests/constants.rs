@@ -8,7 +8,7 @@
 mod common;
 
 use common::{Draws, Rng, assert_close, axes_of, generic_spec, paper_spec};
-use model_spec::{Formulation, Plate, Spec};
+use model_spec::{Damping, Edge, Formulation, Plate, Spec};
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use oracle::PlateConstants;
 use std::f64::consts::PI;
@@ -18,7 +18,7 @@ fn mat(a: &[[f64; 3]; 3]) -> Matrix3<f64> {
 }
 
 fn paper_constants(modes: [u32; 2]) -> PlateConstants {
-    PlateConstants::new(&paper_spec().with_modes(modes), Formulation::Paper).unwrap()
+    PlateConstants::new(&paper_spec().with_modes(modes).unwrap(), Formulation::Paper).unwrap()
 }
 
 /// `∫_0^l (x + d)^2 dx`, `∫_0^l (x + d) dx`: the polynomial pieces of the paper's J_ij.
@@ -214,6 +214,9 @@ fn modal_constants_match_one_dimensional_closed_forms() {
         density: rho,
         stiffness: a,
         modes: [4, 3],
+        edges: [Edge::SimplySupported; 4],
+        poisson_ratio: None,
+        damping: Damping::none(),
     };
     let c = PlateConstants::new(&single_plate_spec(plate), Formulation::Paper).unwrap();
     let s = |m: u32, l: f64| l * (1.0 - (-1f64).powi(m as i32)) / (m as f64 * PI);
@@ -254,6 +257,9 @@ fn constants_rotate_covariantly() {
             density: 0.8,
             stiffness: 0.6,
             modes: [3, 2],
+            edges: [Edge::SimplySupported; 4],
+            poisson_ratio: None,
+            damping: Damping::none(),
         };
         let rotated = Plate {
             axes: axes_of(r),
@@ -295,6 +301,9 @@ fn default_quadrature_order_has_converged_at_the_mode_limit() {
         density: 1.1,
         stiffness: 0.7,
         modes: [32, 32],
+        edges: [Edge::SimplySupported; 4],
+        poisson_ratio: None,
+        damping: Damping::none(),
     };
     let spec = single_plate_spec(plate);
     let base = PlateConstants::new(&spec, Formulation::Consistent).unwrap();

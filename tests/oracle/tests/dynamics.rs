@@ -34,8 +34,8 @@ fn specs(formulation: Formulation) -> Vec<Spec> {
     paper.formulation = formulation;
     vec![
         paper.clone(),
-        paper.with_modes([3, 3]),
-        paper.with_modes([2, 5]),
+        paper.with_modes([3, 3]).unwrap(),
+        paper.with_modes([2, 5]).unwrap(),
         generic_spec(formulation),
     ]
 }

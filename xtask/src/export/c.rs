@@ -32,7 +32,8 @@ const STATUSES: [(&str, &str); 8] = [
     ),
     (
         "FIXED_PARAMETER",
-        "a parameter that is zero in the spec (a structural zero of this model) was set",
+        "a parameter fixed by this model was changed (a structural zero, or a side of a plate \
+         whose modes were computed for it)",
     ),
     (
         "NON_PHYSICAL",
@@ -66,7 +67,7 @@ pub fn wrapper(spec: &Spec, has_jacobians: bool) -> String {
     let plate_struct = if plates {
         "/// One plate's parameters, as `model::PlateParams`.\n#[repr(C)]\n#[derive(Clone, Copy)]\n\
          pub struct PlateParams {\n    size: [f64; 2],\n    offset: [f64; 3],\n    density: f64,\n    \
-         stiffness: f64,\n}\n\n"
+         stiffness: f64,\n    damping: f64,\n}\n\n"
     } else {
         ""
     };
@@ -76,12 +77,12 @@ pub fn wrapper(spec: &Spec, has_jacobians: bool) -> String {
         ""
     };
     let to_c_plates = if plates {
-        "        plates: p.plates.map(|q| PlateParams { size: q.size, offset: q.offset, density: q.density, stiffness: q.stiffness }),\n"
+        "        plates: p.plates.map(|q| PlateParams { size: q.size, offset: q.offset, density: q.density, stiffness: q.stiffness, damping: q.damping }),\n"
     } else {
         ""
     };
     let from_c_plates = if plates {
-        "        plates: p.plates.map(|q| model::PlateParams { size: q.size, offset: q.offset, density: q.density, stiffness: q.stiffness }),\n"
+        "        plates: p.plates.map(|q| model::PlateParams { size: q.size, offset: q.offset, density: q.density, stiffness: q.stiffness, damping: q.damping }),\n"
     } else {
         "        ..model::Params::default()\n"
     };
@@ -179,7 +180,7 @@ fn from_c(p: &Params) -> Result<model::Params, c_int> {{
 fn status_of(e: &model::Error) -> c_int {{
     match e {{
         model::Error::NotPositiveDefinite {{ .. }} => NOT_POSITIVE_DEFINITE,
-        model::Error::FixedParameter {{ .. }} => FIXED_PARAMETER,
+        model::Error::FixedParameter {{ .. }} | model::Error::SpecValue {{ .. }} => FIXED_PARAMETER,
         model::Error::NonPhysical {{ .. }} => NON_PHYSICAL,
     }}
 }}
@@ -378,9 +379,10 @@ pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
     if !spec.plates.is_empty() {
         let _ = writeln!(
             h,
-            "/* One plate: sides l1, l2; offset d in the plate frame; area density rho; stiffness a. */\n\
+            "/* One plate: sides l1, l2; offset d in the plate frame; area density rho; stiffness a;\n   \
+             damping: the modal damping ratio, or the factor on the per-mode ratios. */\n\
              typedef struct {n}_plate_params {{\n    double size[2];\n    double offset[3];\n    \
-             double density;\n    double stiffness;\n}} {n}_plate_params;\n"
+             double density;\n    double stiffness;\n    double damping;\n}} {n}_plate_params;\n"
         );
     }
     let plates = if spec.plates.is_empty() {

@@ -4,7 +4,7 @@
 //! `Model(**params)` takes the spec's parameters as keywords, each defaulting to the spec's
 //! value: `formulation` (`"paper"` or `"consistent"`), `inertia` (3 numbers), `k`, `alpha` (3
 //! numbers), and `plates`, a list with one dict per plate (keys `size`, `offset`, `density`,
-//! `stiffness`, each optional). A refused parameter raises `ValueError` with the message of the
+//! `stiffness`, `damping`, each optional). A refused parameter raises `ValueError` with the message of the
 //! Rust `Model::new`. `closed_loop(x)`, `rhs(x, f)`, `control(x)`, `lyapunov(x)` and
 //! `jacobian(x)` take a float64 NumPy array of shape `(dim,)` or a batch `(n, dim)` (with `f`
 //! of shape `(3,)` or `(n, 3)`); a batch is evaluated in Rust with the interpreter released
@@ -188,9 +188,10 @@ impl PyModel {{
                                 "offset" => q.offset = three(&v, "offset")?,
                                 "density" => q.density = v.extract()?,
                                 "stiffness" => q.stiffness = v.extract()?,
+                                "damping" => q.damping = v.extract()?,
                                 other => {{
                                     return Err(PyTypeError::new_err(format!(
-                                        "plates[{{i}}]: unexpected key `{{other}}` (expected size, offset, density, stiffness)"
+                                        "plates[{{i}}]: unexpected key `{{other}}` (expected size, offset, density, stiffness, damping)"
                                     )))
                                 }}
                             }}

@@ -68,7 +68,7 @@ pub fn with_point(spec: &Spec, point: &Point) -> Result<Spec, String> {
     let mut s = spec.clone();
     for &(param, value) in &point.settings {
         // The requirement table of `Model::new`, with its wording.
-        let requirement = param.requirement(false);
+        let requirement = param.requirement(spec, false);
         if !requirement.admits(value) {
             return Err(format!(
                 "the {} must be {}, found {value:e}",

@@ -261,11 +261,11 @@ fn check_value(
     v: f64,
 ) -> Result<(), Failure> {
     for &p in params {
-        if !p.requirement(false).admits(v) {
+        if !p.requirement(spec, false).admits(v) {
             return Err(Failure::input(format!(
                 "{option} {name}: the {} must be {}, and the range reaches {v}",
                 p.describe(spec),
-                p.requirement(false).phrase()
+                p.requirement(spec, false).phrase()
             )));
         }
     }

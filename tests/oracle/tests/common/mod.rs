@@ -5,7 +5,7 @@
 #![allow(clippy::needless_range_loop)]
 #![allow(dead_code)] // each test binary uses a different subset
 
-use model_spec::{Body, Control, Formulation, Plate, Spec};
+use model_spec::{Body, Control, Damping, Edge, Formulation, Plate, Spec};
 
 /// The paper's numerical case (README, "The model"): two plates `[1, 2]`, offset `(0, 1, 0)`,
 /// `R_1 = Id`, `R_2 = -Id`, rho 1, a 0.5, one mode, I = diag(1, 1, 1), k 5, alpha (1, 1, 1).
@@ -18,6 +18,9 @@ pub fn paper_spec() -> Spec {
         density: 1.0,
         stiffness: 0.5,
         modes: [1, 1],
+        edges: [Edge::SimplySupported; 4],
+        poisson_ratio: None,
+        damping: Damping::none(),
     };
     Spec {
         name: "paper".into(),
@@ -103,6 +106,9 @@ pub fn generic_spec(formulation: Formulation) -> Spec {
             density: 0.3 + 0.1 * p as f64,
             stiffness: 0.4 + 0.3 * p as f64,
             modes,
+            edges: [Edge::SimplySupported; 4],
+            poisson_ratio: None,
+            damping: Damping::none(),
         });
     }
     Spec {
