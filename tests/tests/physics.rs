@@ -71,11 +71,22 @@ macro_rules! dissipation_defects {
             let grad = oracle.lyapunov_gradient(&x).unwrap();
             let phi = model.closed_loop(&x);
             let (vdot, size) = directional(&grad, &phi);
+            // The dissipation: k |w|^2 through the feedback plus sum_k d_k qdot_k^2 through the
+            // plates' structural damping (zero for undamped plates).
+            let n = (m::DIM - 12) / 2;
+            let structural: f64 = oracle
+                .constants()
+                .damping
+                .iter()
+                .zip(&x[12 + n..])
+                .map(|(d, qd)| d * qd * qd)
+                .sum();
             let w2 = x[9] * x[9] + x[10] * x[10] + x[11] * x[11];
-            let defect = (vdot + k * w2).abs();
+            let dissipation = k * w2 + structural;
+            let defect = (vdot + dissipation).abs();
             rising += (vdot > 0.0) as usize;
-            defects.push(defect / (k * w2));
-            let scaled = defect / (size + k * w2);
+            defects.push(defect / dissipation);
+            let scaled = defect / (size + dissipation);
             worst_scaled = worst_scaled.max(scaled);
             // The whole defect is explained by the two matrices (the model's equations (README, "The model")):
             // grad V . Phi + k |w|^2 = w^T (S - L) wdot in the paper formulation, 0 in the
@@ -91,29 +102,29 @@ macro_rules! dissipation_defects {
                         predicted_size += t.abs();
                     }
                 }
-                let unexplained = (vdot + k * w2 - predicted).abs();
-                let rel = unexplained / (size + k * w2 + predicted_size);
+                let unexplained = (vdot + dissipation - predicted).abs();
+                let rel = unexplained / (size + dissipation + predicted_size);
                 worst_unexplained = worst_unexplained.max(rel);
                 assert!(
                     approx::abs_diff_eq!(
-                        vdot + k * w2,
+                        vdot + dissipation,
                         predicted,
-                        epsilon = 1e-10 * (size + k * w2 + predicted_size)
+                        epsilon = 1e-10 * (size + dissipation + predicted_size)
                     ),
-                    "{} (paper) case {case}: grad V . Phi + k|w|^2 = {:e} but w^T (S - L) wdot \
-                     = {predicted:e}\nX = {x:?}",
+                    "{} (paper) case {case}: grad V . Phi + k|w|^2 + sum d qdot^2 = {:e} but \
+                     w^T (S - L) wdot = {predicted:e}\nX = {x:?}",
                     stringify!($module),
-                    vdot + k * w2
+                    vdot + dissipation
                 );
             }
             if let Some(tol) = $tolerance {
                 assert!(
-                    approx::abs_diff_eq!(vdot, -k * w2, epsilon = tol * (size + k * w2)),
-                    "{} ({}) case {case}: grad V . Phi = {vdot:e}, -k|w|^2 = {:e}, \
+                    approx::abs_diff_eq!(vdot, -dissipation, epsilon = tol * (size + dissipation)),
+                    "{} ({}) case {case}: grad V . Phi = {vdot:e}, -k|w|^2 - sum d qdot^2 = {:e}, \
                      defect {defect:e} ({scaled:e} of the terms)\nX = {x:?}",
                     stringify!($module),
                     formulation.as_str(),
-                    -k * w2
+                    -dissipation
                 );
             }
         }
@@ -175,6 +186,55 @@ fn consistent_formulation_dissipates_exactly() {
         eprintln!(
             "consistent {name:<13} |grad V.Phi + k|w|^2|: max {scaled:.1e} of the terms, \
              max {max:.1e} of k|w|^2"
+        );
+        // grad V . Phi = -k |w|^2 < 0 at every state with w != 0.
+        assert_eq!(rising, 0, "{name}: V rises in the consistent formulation");
+    }
+}
+
+/// With structural damping the consistent formulation dissipates
+/// `dV/dt = -k |w|^2 - sum_k d_k qdot_k^2` exactly: the damped Ritz models, 1e-12 of the
+/// terms.
+#[test]
+fn damped_plates_dissipate_exactly() {
+    let tol = Some(1e-12);
+    let cases = [
+        (
+            "cantilever_pair",
+            dissipation_defects!(
+                cantilever_pair,
+                specs::cantilever_pair(),
+                Formulation::Consistent,
+                21,
+                tol
+            ),
+        ),
+        (
+            "mixed_spacecraft",
+            dissipation_defects!(
+                mixed_spacecraft,
+                specs::mixed_spacecraft(),
+                Formulation::Consistent,
+                22,
+                tol
+            ),
+        ),
+        (
+            "cantilever_8x8",
+            dissipation_defects!(
+                cantilever_pair_8x8,
+                specs::cantilever_pair_8x8(),
+                Formulation::Consistent,
+                23,
+                tol
+            ),
+        ),
+    ];
+    for (name, (defects, scaled, _, rising)) in cases {
+        let max = defects.iter().fold(0.0f64, |m, v| m.max(*v));
+        eprintln!(
+            "damped {name:<16} |grad V.Phi + k|w|^2 + sum d qdot^2|: max {scaled:.1e} of the \
+             terms, max {max:.1e} of the dissipation"
         );
         // grad V . Phi = -k |w|^2 < 0 at every state with w != 0.
         assert_eq!(rising, 0, "{name}: V rises in the consistent formulation");

@@ -96,9 +96,26 @@ pub struct Undamped {
     pub coefficients: Vec<f64>,
 }
 
+/// A plate on its own: its edges, its natural frequencies on a fixed body and its damping.
+#[derive(Clone, Debug)]
+pub struct PlateSummary {
+    /// The plate's name.
+    pub name: String,
+    /// The edge conditions, `x0 y0 x1 y1` as letters (`CFFF`).
+    pub edges: String,
+    /// `omega_k` (rad/s) on a fixed body, ascending (the oracle's modes).
+    pub frequencies: Vec<f64>,
+    /// The modal damping ratio of each mode, state order.
+    pub damping_ratios: Vec<f64>,
+}
+
 /// The result of the analysis.
 #[derive(Clone, Debug)]
 pub struct Analysis {
+    /// Per plate, its fixed-body frequencies and damping.
+    pub plates: Vec<PlateSummary>,
+    /// Number of modal coordinates with structural damping (`d_k > 0`).
+    pub structurally_damped: usize,
     /// The spec's name.
     pub spec: String,
     /// Formulation analysed.
@@ -149,13 +166,39 @@ impl Analysis {
     }
 }
 
-/// Names of the modal coordinates: `plate-1 (1,1)`.
+/// Names of the modal coordinates: `plate-1 (1,1)` for sine modes, `array #2` for the second
+/// Ritz mode (by frequency) of a plate with clamped or free edges.
 pub fn mode_names(spec: &Spec) -> Vec<String> {
     spec.plates
         .iter()
         .flat_map(|p| {
-            p.mode_numbers()
-                .map(move |(m, n)| format!("{} ({m},{n})", p.name))
+            let names: Vec<String> = if p.is_simply_supported() {
+                p.mode_numbers()
+                    .map(|(m, n)| format!("{} ({m},{n})", p.name))
+                    .collect()
+            } else {
+                (1..=p.mode_count())
+                    .map(|k| format!("{} #{k}", p.name))
+                    .collect()
+            };
+            names
+        })
+        .collect()
+}
+
+/// Each plate's fixed-body frequencies (from the oracle) and damping ratios.
+fn plate_summaries(spec: &Spec) -> Result<Vec<PlateSummary>, Failure> {
+    spec.plates
+        .iter()
+        .map(|p| {
+            let frequencies = oracle::PlateConstants::frequencies(p)
+                .map_err(|e| Failure::input(format!("spec `{}`: {e}", spec.name)))?;
+            Ok(PlateSummary {
+                name: p.name.clone(),
+                edges: p.edge_letters(),
+                frequencies,
+                damping_ratios: (0..p.mode_count()).map(|k| p.damping.ratio(k)).collect(),
+            })
         })
         .collect()
 }
@@ -211,6 +254,8 @@ pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis
     let (full_mismatch, removed_zeros) = compare_spectra(&reduced_values, &full_eigenvalues);
 
     Ok(Analysis {
+        plates: plate_summaries(spec)?,
+        structurally_damped: constants.damping.iter().filter(|&&d| d > 0.0).count(),
         spec: spec.name.clone(),
         formulation,
         k,
@@ -376,6 +421,16 @@ pub fn unreachable_modes(c: &PlateConstants, names: &[String]) -> Vec<Unreachabl
     let mut out = Vec::new();
     for group in &groups {
         let w2 = omega2[group[0]];
+        // A structurally damped mode dissipates on its own (dV/dt has -d_k qdot_k^2): on an
+        // undamped motion its qdot and hence q vanish, so only undamped modes can be left.
+        let group: Vec<usize> = group
+            .iter()
+            .copied()
+            .filter(|&k| c.damping[k] == 0.0)
+            .collect();
+        if group.is_empty() {
+            continue;
+        }
         for &k in group.iter().filter(|&&k| vanishing(k)) {
             out.push(Unreachable {
                 omega_squared: w2,

@@ -8,13 +8,14 @@
 //! for all `i`, i.e. `theta_dot = w`. The attitude torque becomes
 //! `tau = -P theta`, `P = diag(alpha2 + alpha3, alpha1 + alpha3, alpha1 + alpha2)`, a restoring
 //! spring. The gyroscopic terms cancel exactly in closed loop, so with `B = [b_1 .. b_N]`,
-//! `Omega = diag(kappa_k / mu_k)`, `M = diag(mu_k)`:
+//! `Omega = diag(kappa_k / mu_k)`, `Delta = diag(d_k / mu_k)` (structural damping),
+//! `M = diag(mu_k)`:
 //!
 //! ```text
 //! theta_dot = w
-//! wdot      = A^-1 (-P theta - k w + B Omega q)
+//! wdot      = A^-1 (-P theta - k w + B Omega q + B Delta qdot)
 //! q_dot     = qdot
-//! qddot     = -Omega q - M^-1 B^T wdot
+//! qddot     = -Omega q - Delta qdot - M^-1 B^T wdot
 //! ```
 //!
 //! with `A = L` (paper) or `A = S` (consistent), all from the oracle's quadrature constants.
@@ -52,10 +53,14 @@ pub fn reduced_jacobian(c: &PlateConstants, k: f64, alpha: [f64; 3]) -> DMatrix<
     // wdot rows: A^-1 (-P theta - k w + B Omega q)
     let wdot_theta = -a_inv * p;
     let wdot_w = -a_inv * k;
+    // d_k / mu_k, the damping rate of each mode.
+    let damping: Vec<f64> = c.damping.iter().zip(&c.mu).map(|(d, m)| d / m).collect();
     let mut wdot_q = DMatrix::zeros(3, n);
+    let mut wdot_qdot = DMatrix::zeros(3, n);
     for (kk, b) in c.b.iter().enumerate() {
-        let col = a_inv * nalgebra::Vector3::from(*b) * omega[kk];
-        wdot_q.set_column(kk, &col);
+        let ab = a_inv * nalgebra::Vector3::from(*b);
+        wdot_q.set_column(kk, &(ab * omega[kk]));
+        wdot_qdot.set_column(kk, &(ab * damping[kk]));
     }
     for r in 0..3 {
         for s in 0..3 {
@@ -64,20 +69,23 @@ pub fn reduced_jacobian(c: &PlateConstants, k: f64, alpha: [f64; 3]) -> DMatrix<
         }
         for kk in 0..n {
             j[(3 + r, 6 + kk)] = wdot_q[(r, kk)];
+            j[(3 + r, 6 + n + kk)] = wdot_qdot[(r, kk)];
         }
     }
     // q_dot = qdot
     for kk in 0..n {
         j[(6 + kk, 6 + n + kk)] = 1.0;
     }
-    // qddot_k = -Omega_k q_k - (b_k . wdot) / mu_k, wdot taken row by row from above.
+    // qddot_k = -Omega_k q_k - (d_k / mu_k) qdot_k - (b_k . wdot) / mu_k, wdot taken row by
+    // row from above.
     for (kk, b) in c.b.iter().enumerate() {
         let row = 6 + n + kk;
-        for col in 0..6 + n {
+        for col in 0..dim {
             let dot: f64 = (0..3).map(|r| b[r] * j[(3 + r, col)]).sum();
             j[(row, col)] = -dot / c.mu[kk];
         }
         j[(row, 6 + kk)] -= omega[kk];
+        j[(row, 6 + n + kk)] -= damping[kk];
     }
     j
 }

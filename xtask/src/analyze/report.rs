@@ -124,6 +124,49 @@ pub fn text_report(a: &Analysis) -> String {
         }
     }
     let _ = writeln!(out);
+    let _ = writeln!(out, "plates on a fixed body (omega in rad/s, ascending):");
+    for p in &a.plates {
+        let omega: Vec<String> = p.frequencies.iter().take(8).map(|&w| short(w)).collect();
+        let more = if p.frequencies.len() > 8 {
+            format!(" ... ({} modes)", p.frequencies.len())
+        } else {
+            String::new()
+        };
+        let damped = p.damping_ratios.iter().filter(|&&z| z > 0.0).count();
+        let damping = match damped {
+            0 => "undamped".to_string(),
+            d if d == p.damping_ratios.len() => {
+                let lo = p
+                    .damping_ratios
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min);
+                let hi = p.damping_ratios.iter().copied().fold(0.0, f64::max);
+                if lo == hi {
+                    format!("zeta = {} on every mode", short(lo))
+                } else {
+                    format!("zeta = {} .. {}", short(lo), short(hi))
+                }
+            }
+            d => format!("zeta > 0 on {d} of {} modes", p.damping_ratios.len()),
+        };
+        let _ = writeln!(
+            out,
+            "  {} ({}, {damping}): {}{more}",
+            p.name,
+            p.edges,
+            omega.join(" ")
+        );
+    }
+    if a.structurally_damped > 0 {
+        let _ = writeln!(
+            out,
+            "structural damping: {} of {n} modal coordinates dissipate on their own (d_k > 0), \
+             whether or not the feedback reaches them",
+            a.structurally_damped
+        );
+    }
+    let _ = writeln!(out);
     let _ = writeln!(
         out,
         "check: full {d}x{d} Jacobian (central differences of the oracle): the {z} eigenvalues \
@@ -180,9 +223,23 @@ pub fn json_report(a: &Analysis) -> serde_json::Value {
             })
         })
         .collect();
+    let plates: Vec<_> = a
+        .plates
+        .iter()
+        .map(|p| {
+            json!({
+                "name": p.name,
+                "edges": p.edges,
+                "frequencies": p.frequencies,
+                "damping_ratios": p.damping_ratios,
+            })
+        })
+        .collect();
     json!({
         "spec": a.spec,
         "formulation": a.formulation.as_str(),
+        "plates": plates,
+        "structurally_damped_modes": a.structurally_damped,
         "k": a.k,
         "alpha": a.alpha,
         "eigenvalues": eigenvalues,
