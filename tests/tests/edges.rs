@@ -116,8 +116,8 @@ fn ritz_values_fall_as_the_basis_grows() {
         .map(|&m| analyzed_frequencies(&square_plate("CFFF", m))[..5].to_vec())
         .collect();
     for pair in rows.windows(2) {
-        for i in 0..5 {
-            assert!(pair[1][i] <= pair[0][i] * (1.0 + 1e-10), "{rows:?}");
+        for (finer, coarser) in pair[1].iter().zip(&pair[0]) {
+            assert!(*finer <= coarser * (1.0 + 1e-10), "{rows:?}");
         }
     }
 }
