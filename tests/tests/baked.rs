@@ -53,3 +53,13 @@ fn paper_3x3_baked_is_bit_identical() {
 fn three_plates_baked_is_bit_identical() {
     same_bits!(three_plates, 13);
 }
+
+#[test]
+fn cantilever_pair_baked_is_bit_identical() {
+    same_bits!(cantilever_pair, 14);
+}
+
+#[test]
+fn mixed_spacecraft_baked_is_bit_identical() {
+    same_bits!(mixed_spacecraft, 15);
+}

@@ -191,6 +191,21 @@ check_model!(
     1e-12
 );
 
+// Ritz modes: the oracle's moments come from quadrature, so its exact zeros are rounding
+// level; damping adds the qdot columns.
+check_model!(
+    cantilever_pair_jacobians_match_the_oracle,
+    cantilever_pair,
+    specs::cantilever_pair(),
+    1e-12
+);
+check_model!(
+    mixed_spacecraft_jacobians_match_the_oracle,
+    mixed_spacecraft,
+    specs::mixed_spacecraft(),
+    1e-12
+);
+
 /// The largest difference between two matrices, relative to the largest entry of either.
 fn worst_relative(generated: &[Vec<f64>], numeric: &[Vec<f64>]) -> f64 {
     let scale = generated
@@ -313,4 +328,9 @@ check_table_model!(
     three_plates_6x6_jacobians_match_the_oracle,
     three_plates_6x6,
     specs::three_plates_6x6()
+);
+check_table_model!(
+    cantilever_pair_8x8_jacobians_match_the_oracle,
+    cantilever_pair_8x8,
+    specs::cantilever_pair_8x8()
 );

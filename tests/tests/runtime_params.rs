@@ -2,7 +2,8 @@
 //! closed forms (in the table form: fills the modal tables in loops) from `Params`, so a
 //! constant taken from the spec's values instead, or a parameter read from the wrong plate,
 //! would pass every test that uses `Params::default()`. Here every runtime field (inertia,
-//! gains, sizes, nonzero offsets, densities, stiffnesses) is scaled by a random factor in
+//! gains, sizes of plates simply supported all round, nonzero offsets, densities,
+//! stiffnesses, nonzero damping scales) is scaled by a random factor in
 //! [0.8, 1.25], the oracle is built from the spec with the same values, and `rhs`,
 //! `closed_loop`, `lyapunov` are compared at random states in both formulations, to the
 //! differential test's 1e-10 (relative, max norm). 200 parameter sets x 5 states per model
@@ -45,8 +46,11 @@ macro_rules! runtime_parameters {
                 spec.control.k *= factor();
                 params.k = spec.control.k;
                 for (sp, pp) in spec.plates.iter_mut().zip(params.plates.iter_mut()) {
-                    for a in 0..2 {
-                        sp.size[a] *= factor();
+                    // The modes of other plates are solved for their size at generation.
+                    if sp.is_simply_supported() {
+                        for a in 0..2 {
+                            sp.size[a] *= factor();
+                        }
                     }
                     for a in 0..3 {
                         // Offsets that are zero in the spec are structural zeros.
@@ -54,10 +58,13 @@ macro_rules! runtime_parameters {
                     }
                     sp.density *= factor();
                     sp.stiffness *= factor();
+                    // A damping scale that is zero in the spec is a structural zero.
+                    sp.damping.scale *= factor();
                     pp.size = sp.size;
                     pp.offset = sp.offset;
                     pp.density = sp.density;
                     pp.stiffness = sp.stiffness;
+                    pp.damping = sp.damping.scale;
                 }
                 for (fi, formulation) in Formulation::ALL.into_iter().enumerate() {
                     params.formulation = to_generated!(m, formulation);
@@ -155,3 +162,44 @@ runtime_parameters!(
     0x4CF5_AD43_2745_937F,
     2
 );
+runtime_parameters!(
+    cantilever_pair_follows_its_parameters,
+    cantilever_pair,
+    specs::cantilever_pair(),
+    0x5DEE_CE66_D1CE_4E5B
+);
+runtime_parameters!(
+    mixed_spacecraft_follows_its_parameters,
+    mixed_spacecraft,
+    specs::mixed_spacecraft(),
+    0x6A09_E667_F3BC_C908
+);
+runtime_parameters!(
+    cantilever_pair_8x8_follows_its_parameters,
+    cantilever_pair_8x8,
+    specs::cantilever_pair_8x8(),
+    0xBB67_AE85_84CA_A73B,
+    20
+);
+
+/// The side of a plate with clamped or free edges is fixed at its spec value (its modes were
+/// solved for it): `Model::new` refuses another, in both forms, naming the parameter; the spec's
+/// own value is accepted.
+#[test]
+fn ritz_plate_sizes_are_fixed() {
+    use generated::cantilever_pair as s;
+    use generated::cantilever_pair_8x8 as t;
+    let mut p = s::Params::default();
+    p.plates[1].size[0] *= 1.01;
+    let e = s::Model::new(&p).expect_err("a changed size must be refused");
+    assert!(matches!(e, s::Error::SpecValue { .. }), "{e:?}");
+    let message = e.to_string();
+    assert!(
+        message.starts_with("the size l1 of array-2 is fixed at 1e0 in this model"),
+        "{message}"
+    );
+    let mut p = t::Params::default();
+    p.plates[0].size[1] = 2.5;
+    assert!(matches!(t::Model::new(&p), Err(t::Error::SpecValue { .. })));
+    assert!(t::Model::new(&t::Params::default()).is_ok());
+}
