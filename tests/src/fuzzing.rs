@@ -34,6 +34,10 @@ struct FuzzPlate {
     density: u8,
     stiffness: u8,
     modes: [u8; 2],
+    /// The four edges, base 3 digits (S, C, F); refused by the validator if not held.
+    edges: u8,
+    /// 0: undamped; otherwise the damping ratio `damping / 500`.
+    damping: u8,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -43,7 +47,8 @@ enum FuzzOrientation {
     AxisAngle { axis: [i8; 3], degrees: i16 },
 }
 
-/// A small spec: 0..=3 plates, 1..=4 modes per direction.
+/// A small spec: 0..=3 plates, 1..=4 modes per direction, any edges, with or without
+/// damping.
 #[derive(Arbitrary, Debug)]
 struct FuzzSpec {
     inertia: [u8; 3],
@@ -87,10 +92,19 @@ impl FuzzSpec {
                     f64::from(*degrees) / 4.0
                 ),
             };
+            let mut code = u32::from(p.edges);
+            let edges: String = (0..4)
+                .map(|_| {
+                    let letter = ['S', 'C', 'F'][(code % 3) as usize];
+                    code /= 3;
+                    letter
+                })
+                .collect();
             let _ = write!(
                 s,
                 "[[plate]]\nname = \"p{i}\"\nsize = [{:?}, {:?}]\noffset = [{:?}, {:?}, {:?}]\n\
-                 {orientation}\ndensity = {:?}\nstiffness = {:?}\nmodes = [{}, {}]\n",
+                 {orientation}\ndensity = {:?}\nstiffness = {:?}\nmodes = [{}, {}]\n\
+                 edges = \"{edges}\"\npoisson_ratio = 0.3\ndamping = {:?}\n",
                 positive(p.size[0], 0.02),
                 positive(p.size[1], 0.02),
                 f64::from(p.offset[0]) * 0.02,
@@ -100,6 +114,7 @@ impl FuzzSpec {
                 positive(p.stiffness, 0.02),
                 1 + p.modes[0] % 4,
                 1 + p.modes[1] % 4,
+                f64::from(p.damping) / 500.0,
             );
         }
         s
@@ -117,6 +132,16 @@ pub fn derivation(data: &[u8]) {
     let Ok((spec, _)) = model_spec::parse_str("fuzz.toml", &fuzz.toml()) else {
         return;
     };
+    // Two equal frequencies of one plate (a square plate with symmetric edges) leave the
+    // modes inside the pair a free choice, which the two sides need not make alike.
+    for plate in spec.plates.iter().filter(|p| !p.is_simply_supported()) {
+        let Ok(omega) = oracle::PlateConstants::frequencies(plate) else {
+            return;
+        };
+        if omega.windows(2).any(|w| w[1] - w[0] <= 1e-6 * w[1]) {
+            return;
+        }
+    }
     let compiled = derive::compile::compile(&spec);
     let formulation = spec.formulation;
     let Some((_, constants)) = derive::compile::model_constants(

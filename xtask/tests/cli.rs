@@ -367,3 +367,49 @@ fn export_of_a_bad_spec_writes_nothing() {
     assert!(!out.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `spec` shows each plate's edges, Poisson ratio, damping and fixed-body frequencies, and
+/// `--modes` cannot stretch a per-mode damping list.
+#[test]
+fn spec_shows_edges_damping_and_frequencies() {
+    let o = xtask(&repository(), &["spec", "model-spec/mixed-spacecraft.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    for line in [
+        "edges      FCFF (x0 = free, y0 = clamped, x1 = free, y1 = free)",
+        "edges      SFSF (x0 = simply-supported, y0 = free, x1 = simply-supported, y1 = free)",
+        "poisson    nu = 0.3",
+        "damping    zeta = 0.01 (every mode)",
+        "damping    zeta_k = 0.02 0.02 0.03 0.03 0.04 0.05",
+        "q          X[12..24]  q_1_1 .. q_1_12",
+    ] {
+        assert!(text.contains(line), "missing `{line}` in\n{text}");
+    }
+    // The antenna's first mode is sin(pi x1 / l1) times the rigid 1 along x2: a pi^2 / l1^2.
+    let a = (70.0f64 * 0.001 / (12.0 * 0.5 * (1.0 - 0.33 * 0.33))).sqrt();
+    let first = a * std::f64::consts::PI.powi(2) / 0.64;
+    let omega = text
+        .lines()
+        .filter(|l| l.trim_start().starts_with("omega"))
+        .nth(1)
+        .expect("the antenna's frequencies");
+    let value: f64 = omega.split_whitespace().nth(1).unwrap().parse().unwrap();
+    assert!((value - first).abs() < 1e-9 * first, "{omega} vs {first}");
+
+    let o = xtask(
+        &repository(),
+        &[
+            "analyze",
+            "--spec",
+            "model-spec/mixed-spacecraft.toml",
+            "--modes",
+            "4x4",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("plate `antenna` has one damping ratio per mode (6 of them)"),
+        "{}",
+        stderr(&o)
+    );
+}
