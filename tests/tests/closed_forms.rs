@@ -91,6 +91,12 @@ fn compare(spec: &Spec) {
                 &format!("{what} b[{i}]"),
             );
         }
+        close(
+            eval.value(mode.damping),
+            q.damping[k],
+            q.damping[k],
+            &format!("{what} d"),
+        );
     }
     for (name, ours, theirs) in [
         ("J", &m.frozen_inertia, &q.frozen_inertia),
@@ -123,6 +129,14 @@ fn three_plates_closed_forms_match_quadrature() {
     compare(&load("three-plates.toml"));
 }
 
+/// Plates with clamped and free edges: the straight-line form's constants from the generator's
+/// Ritz basis against the oracle's quadrature and eigen-solver, damping included.
+#[test]
+fn ritz_plate_constants_match_quadrature() {
+    compare(&load("cantilever-pair.toml"));
+    compare(&load("mixed-spacecraft.toml"));
+}
+
 #[test]
 fn skew_orientation_closed_forms_match_quadrature() {
     compare(&skew_spec());
@@ -153,6 +167,15 @@ fn compare_tables(spec: &Spec) {
                     q.kappa[k],
                     &format!("{what} kappa"),
                 );
+                // A damped model's third output is d_k / mu_k.
+                if tables.damped {
+                    close(
+                        v[2] * v[1],
+                        q.damping[k],
+                        q.damping[k].max(1e-300),
+                        &format!("{what} d"),
+                    );
+                }
             }
         }
         for b in &t.coupled {
@@ -170,6 +193,16 @@ fn compare_tables(spec: &Spec) {
                             1.0,
                             &format!("{} ({m}, {n}) b[{i}]", spec.name),
                         );
+                        // (d / mu) beta, the damped table, in body coordinates.
+                        if tables.damped {
+                            let damped = row[0] * beta[6] + row[1] * beta[7];
+                            close(
+                                damped,
+                                q.damping[k] / q.mu[k] * q.b[k][i],
+                                1.0,
+                                &format!("{} ({m}, {n}) (d/mu) b[{i}]", spec.name),
+                            );
+                        }
                     }
                     // The table entry of this mode is where the loops will look for it.
                     let entry = b.table_offset + r * b.cols.count + j;
@@ -202,6 +235,21 @@ fn table_closed_forms_match_quadrature() {
     compare_tables(&load("paper.toml").with_modes([5, 4]).unwrap());
     compare_tables(&skew_spec().with_modes([4, 5]).unwrap());
     compare_tables(&load("three-plates.toml").with_modes([3, 6]).unwrap());
+}
+
+/// The same for plates with clamped and free edges (their per-mode data) and damping: a
+/// uniform ratio (`cantilever-pair`), one ratio per mode on a Ritz plate and, with the
+/// paper's plates given a damping profile, on sine plates.
+#[test]
+fn table_closed_forms_of_ritz_and_damped_plates_match_quadrature() {
+    compare_tables(&load("cantilever-pair.toml"));
+    compare_tables(&load("mixed-spacecraft.toml"));
+    let mut paper = load("paper.toml").with_modes([3, 2]).unwrap();
+    for (p, plate) in paper.plates.iter_mut().enumerate() {
+        plate.damping =
+            model_spec::Damping::per_mode((0..6).map(|k| 0.01 * (1 + k + p) as f64).collect());
+    }
+    compare_tables(&paper);
 }
 
 #[test]
