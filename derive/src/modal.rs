@@ -218,7 +218,7 @@ pub fn blocks(mask: &[bool], grid: [usize; 2]) -> Vec<Block> {
 pub struct PlateTables {
     /// Index of the plate in the spec.
     pub plate: usize,
-    /// `M1, M2`.
+    /// `M1, M2` (`1, M1 M2` for a Ritz basis: its modes in one row, by frequency).
     pub grid: [usize; 2],
     /// Index of the plate's first modal coordinate among all `N`.
     pub first_mode: usize,
@@ -474,7 +474,13 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
     let mut sums = 0;
     let mut projections = Vec::new();
     for (p, (plate, sym)) in spec.plates.iter().zip(plates).enumerate() {
-        let grid = [plate.modes[0] as usize, plate.modes[1] as usize];
+        // A Ritz plate's modes are ordered by frequency, not by a grid: one row of all of
+        // them, so that its loops run over the plate in one stretch.
+        let grid = if sym.basis.is_some() {
+            [1, plate.mode_count()]
+        } else {
+            [plate.modes[0] as usize, plate.modes[1] as usize]
+        };
         let arm = plate_frame_arm(arena, sym);
         let mut nonzero = [Vec::new(), Vec::new()];
         if sym.basis.is_some() {

@@ -700,10 +700,10 @@ impl Model {
             [293016.9115277432, 541.3103652506048, 0.0, 0.00017997562068522516, 0.0],
             [347282.5877045634, 589.3068705730177, 0.0, 5.247851251289593e-5, 0.0],
         ];
-        for m in 1..=8 {
-            for n in 1..=8 {
-                let k = 0 + (m - 1) * 8 + (n - 1);
-                let mode_data = &PLATE1_MODE_DATA[(m - 1) * 8 + (n - 1)];
+        for m in 1..=1 {
+            for n in 1..=64 {
+                let k = 0 + (m - 1) * 64 + (n - 1);
+                let mode_data = &PLATE1_MODE_DATA[(m - 1) * 64 + (n - 1)];
                 let f0 = a_1 * a_1;
                 let f1 = f0 * mode_data[0];
                 let f2 = l1_1 * l2_1;
@@ -717,14 +717,14 @@ impl Model {
                 damper[k] = -(f7);
             }
         }
-        let blocks: [[usize; 7]; 1] = [[1, 1, 8, 1, 1, 8, 0]];
+        let blocks: [[usize; 7]; 1] = [[1, 1, 1, 1, 1, 64, 0]];
         for [m0, ms, rows, n0, ns, cols, offset] in blocks {
             for r in 0..rows {
                 let m = m0 + r * ms;
                 for j in 0..cols {
                     let n = n0 + j * ns;
                     let t = offset + r * cols + j;
-                    let mode_data = &PLATE1_MODE_DATA[(m - 1) * 8 + (n - 1)];
+                    let mode_data = &PLATE1_MODE_DATA[(m - 1) * 64 + (n - 1)];
                     let f0 = d2_1 * mode_data[2];
                     let f1 = mode_data[4] + f0;
                     let f2 = rho_1 * f1;
@@ -1037,10 +1037,10 @@ impl Model {
             [293016.9115277432, 541.3103652506048, 0.0, 0.00017997562068522516, 0.0],
             [347282.5877045634, 589.3068705730177, 0.0, 5.247851251289593e-5, 0.0],
         ];
-        for m in 1..=8 {
-            for n in 1..=8 {
-                let k = 64 + (m - 1) * 8 + (n - 1);
-                let mode_data = &PLATE2_MODE_DATA[(m - 1) * 8 + (n - 1)];
+        for m in 1..=1 {
+            for n in 1..=64 {
+                let k = 64 + (m - 1) * 64 + (n - 1);
+                let mode_data = &PLATE2_MODE_DATA[(m - 1) * 64 + (n - 1)];
                 let f0 = a_2 * a_2;
                 let f1 = mode_data[0] * f0;
                 let f2 = l1_2 * l2_2;
@@ -1054,14 +1054,14 @@ impl Model {
                 damper[k] = -(f7);
             }
         }
-        let blocks: [[usize; 7]; 1] = [[1, 1, 8, 1, 1, 8, 64]];
+        let blocks: [[usize; 7]; 1] = [[1, 1, 1, 1, 1, 64, 64]];
         for [m0, ms, rows, n0, ns, cols, offset] in blocks {
             for r in 0..rows {
                 let m = m0 + r * ms;
                 for j in 0..cols {
                     let n = n0 + j * ns;
                     let t = offset + r * cols + j;
-                    let mode_data = &PLATE2_MODE_DATA[(m - 1) * 8 + (n - 1)];
+                    let mode_data = &PLATE2_MODE_DATA[(m - 1) * 64 + (n - 1)];
                     let f0 = d2_2 * mode_data[2];
                     let f1 = f0 + mode_data[4];
                     let f2 = -f1;
@@ -1866,10 +1866,10 @@ impl Model {
     ) {
         let d = &ds[0];
         if d.iter().any(|v| *v != 0.0) {
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + 0 + r * 8 + j;
-                    let e = self.elastic[0][0 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + 0 + r * 64 + j;
+                    let e = self.elastic[0][0 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1878,10 +1878,10 @@ impl Model {
                     }
                 }
             }
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + MODES + 0 + r * 8 + j;
-                    let e = self.damped[0][0 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + MODES + 0 + r * 64 + j;
+                    let e = self.damped[0][0 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1893,10 +1893,10 @@ impl Model {
         }
         let d = &ds[1];
         if d.iter().any(|v| *v != 0.0) {
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + MODES + 0 + r * 8 + j;
-                    let e = self.coupling[0][0 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + MODES + 0 + r * 64 + j;
+                    let e = self.coupling[0][0 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1908,10 +1908,10 @@ impl Model {
         }
         let d = &ds[2];
         if d.iter().any(|v| *v != 0.0) {
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + 0 + r * 8 + j;
-                    let e = self.elastic[1][0 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + 0 + r * 64 + j;
+                    let e = self.elastic[1][0 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1920,10 +1920,10 @@ impl Model {
                     }
                 }
             }
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + MODES + 0 + r * 8 + j;
-                    let e = self.damped[1][0 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + MODES + 0 + r * 64 + j;
+                    let e = self.damped[1][0 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1935,10 +1935,10 @@ impl Model {
         }
         let d = &ds[3];
         if d.iter().any(|v| *v != 0.0) {
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + MODES + 0 + r * 8 + j;
-                    let e = self.coupling[1][0 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + MODES + 0 + r * 64 + j;
+                    let e = self.coupling[1][0 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1950,10 +1950,10 @@ impl Model {
         }
         let d = &ds[4];
         if d.iter().any(|v| *v != 0.0) {
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + 64 + r * 8 + j;
-                    let e = self.elastic[0][64 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + 64 + r * 64 + j;
+                    let e = self.elastic[0][64 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1962,10 +1962,10 @@ impl Model {
                     }
                 }
             }
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + MODES + 64 + r * 8 + j;
-                    let e = self.damped[0][64 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + MODES + 64 + r * 64 + j;
+                    let e = self.damped[0][64 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1977,10 +1977,10 @@ impl Model {
         }
         let d = &ds[5];
         if d.iter().any(|v| *v != 0.0) {
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + MODES + 64 + r * 8 + j;
-                    let e = self.coupling[0][64 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + MODES + 64 + r * 64 + j;
+                    let e = self.coupling[0][64 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1992,10 +1992,10 @@ impl Model {
         }
         let d = &ds[6];
         if d.iter().any(|v| *v != 0.0) {
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + 64 + r * 8 + j;
-                    let e = self.elastic[1][64 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + 64 + r * 64 + j;
+                    let e = self.elastic[1][64 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -2004,10 +2004,10 @@ impl Model {
                     }
                 }
             }
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + MODES + 64 + r * 8 + j;
-                    let e = self.damped[1][64 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + MODES + 64 + r * 64 + j;
+                    let e = self.damped[1][64 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -2019,10 +2019,10 @@ impl Model {
         }
         let d = &ds[7];
         if d.iter().any(|v| *v != 0.0) {
-            for r in 0..8 {
-                for j in 0..8 {
-                    let k = 12 + MODES + 64 + r * 8 + j;
-                    let e = self.coupling[1][64 + r * 8 + j];
+            for r in 0..1 {
+                for j in 0..64 {
+                    let k = 12 + MODES + 64 + r * 64 + j;
+                    let e = self.coupling[1][64 + r * 64 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -2040,10 +2040,10 @@ impl Model {
         rv: &[[f64; W]; PROJECTIONS],
         jac: &mut [[f64; W]; DIM],
     ) {
-        for r in 0..8 {
-            for j in 0..8 {
-                let k = 0 + r * 8 + j;
-                let t = 0 + r * 8 + j;
+        for r in 0..1 {
+            for j in 0..64 {
+                let k = 0 + r * 64 + j;
+                let t = 0 + r * 64 + j;
                 let g0 = self.inertial[0][t];
                 let g1 = self.inertial[1][t];
                 let row = &mut jac[12 + MODES + k];
@@ -2052,10 +2052,10 @@ impl Model {
                 }
             }
         }
-        for r in 0..8 {
-            for j in 0..8 {
-                let k = 64 + r * 8 + j;
-                let t = 64 + r * 8 + j;
+        for r in 0..1 {
+            for j in 0..64 {
+                let k = 64 + r * 64 + j;
+                let t = 64 + r * 64 + j;
                 let g0 = self.inertial[0][t];
                 let g1 = self.inertial[1][t];
                 let row = &mut jac[12 + MODES + k];
@@ -2488,16 +2488,16 @@ impl Model {
         {
             let mut lane0 = [0.0f64; LANES];
             let mut lane2 = [0.0f64; LANES];
-            for r in 0..8 {
-                let base = 0 + r * 8;
-                let t = 0 + r * 8;
-                let qr = &q[base..][..8];
-                let qdr = &qdot[base..][..8];
-                let tab0 = &self.elastic[0][t..][..8];
-                let tabd0 = &self.damped[0][t..][..8];
-                let tab2 = &self.elastic[1][t..][..8];
-                let tabd2 = &self.damped[1][t..][..8];
-                for c in 0..2 {
+            for r in 0..1 {
+                let base = 0 + r * 64;
+                let t = 0 + r * 64;
+                let qr = &q[base..][..64];
+                let qdr = &qdot[base..][..64];
+                let tab0 = &self.elastic[0][t..][..64];
+                let tabd0 = &self.damped[0][t..][..64];
+                let tab2 = &self.elastic[1][t..][..64];
+                let tabd2 = &self.damped[1][t..][..64];
+                for c in 0..16 {
                     for l in 0..LANES {
                         let j = c * LANES + l;
                         lane0[l] += tab0[j] * qr[j] + tabd0[j] * qdr[j];
@@ -2513,16 +2513,16 @@ impl Model {
         {
             let mut lane4 = [0.0f64; LANES];
             let mut lane6 = [0.0f64; LANES];
-            for r in 0..8 {
-                let base = 64 + r * 8;
-                let t = 64 + r * 8;
-                let qr = &q[base..][..8];
-                let qdr = &qdot[base..][..8];
-                let tab4 = &self.elastic[0][t..][..8];
-                let tabd4 = &self.damped[0][t..][..8];
-                let tab6 = &self.elastic[1][t..][..8];
-                let tabd6 = &self.damped[1][t..][..8];
-                for c in 0..2 {
+            for r in 0..1 {
+                let base = 64 + r * 64;
+                let t = 64 + r * 64;
+                let qr = &q[base..][..64];
+                let qdr = &qdot[base..][..64];
+                let tab4 = &self.elastic[0][t..][..64];
+                let tabd4 = &self.damped[0][t..][..64];
+                let tab6 = &self.elastic[1][t..][..64];
+                let tabd6 = &self.damped[1][t..][..64];
+                for c in 0..16 {
                     for l in 0..LANES {
                         let j = c * LANES + l;
                         lane4[l] += tab4[j] * qr[j] + tabd4[j] * qdr[j];
@@ -2554,13 +2554,13 @@ impl Model {
         {
             let mut lane1 = [0.0f64; LANES];
             let mut lane3 = [0.0f64; LANES];
-            for r in 0..8 {
-                let base = 0 + r * 8;
-                let t = 0 + r * 8;
-                let qdr = &qdot[base..][..8];
-                let tab1 = &self.coupling[0][t..][..8];
-                let tab3 = &self.coupling[1][t..][..8];
-                for c in 0..2 {
+            for r in 0..1 {
+                let base = 0 + r * 64;
+                let t = 0 + r * 64;
+                let qdr = &qdot[base..][..64];
+                let tab1 = &self.coupling[0][t..][..64];
+                let tab3 = &self.coupling[1][t..][..64];
+                for c in 0..16 {
                     for l in 0..LANES {
                         let j = c * LANES + l;
                         lane1[l] += tab1[j] * qdr[j];
@@ -2576,13 +2576,13 @@ impl Model {
         {
             let mut lane5 = [0.0f64; LANES];
             let mut lane7 = [0.0f64; LANES];
-            for r in 0..8 {
-                let base = 64 + r * 8;
-                let t = 64 + r * 8;
-                let qdr = &qdot[base..][..8];
-                let tab5 = &self.coupling[0][t..][..8];
-                let tab7 = &self.coupling[1][t..][..8];
-                for c in 0..2 {
+            for r in 0..1 {
+                let base = 64 + r * 64;
+                let t = 64 + r * 64;
+                let qdr = &qdot[base..][..64];
+                let tab5 = &self.coupling[0][t..][..64];
+                let tab7 = &self.coupling[1][t..][..64];
+                for c in 0..16 {
                     for l in 0..LANES {
                         let j = c * LANES + l;
                         lane5[l] += tab5[j] * qdr[j];
@@ -2610,33 +2610,33 @@ impl Model {
         let q = &x[12..12 + MODES];
         let qdot = &x[12 + MODES..];
         let dqd = &mut dx[12 + MODES..];
-        for r in 0..8 {
-            let base = 0 + r * 8;
-            let t = 0 + r * 8;
-            let qr = &q[base..][..8];
-            let restoring = &self.restoring[base..][..8];
-            let qdr = &qdot[base..][..8];
-            let damper = &self.damper[base..][..8];
-            let out = &mut dqd[base..][..8];
-            let inertial0 = &self.inertial[0][t..][..8];
-            let inertial1 = &self.inertial[1][t..][..8];
-            for j in 0..8 {
+        for r in 0..1 {
+            let base = 0 + r * 64;
+            let t = 0 + r * 64;
+            let qr = &q[base..][..64];
+            let restoring = &self.restoring[base..][..64];
+            let qdr = &qdot[base..][..64];
+            let damper = &self.damper[base..][..64];
+            let out = &mut dqd[base..][..64];
+            let inertial0 = &self.inertial[0][t..][..64];
+            let inertial1 = &self.inertial[1][t..][..64];
+            for j in 0..64 {
                 let i = j;
                 out[i] = restoring[i] * qr[i] + damper[i] * qdr[i]
                     - (inertial0[j] * v0 + inertial1[j] * v1);
             }
         }
-        for r in 0..8 {
-            let base = 64 + r * 8;
-            let t = 64 + r * 8;
-            let qr = &q[base..][..8];
-            let restoring = &self.restoring[base..][..8];
-            let qdr = &qdot[base..][..8];
-            let damper = &self.damper[base..][..8];
-            let out = &mut dqd[base..][..8];
-            let inertial0 = &self.inertial[0][t..][..8];
-            let inertial1 = &self.inertial[1][t..][..8];
-            for j in 0..8 {
+        for r in 0..1 {
+            let base = 64 + r * 64;
+            let t = 64 + r * 64;
+            let qr = &q[base..][..64];
+            let restoring = &self.restoring[base..][..64];
+            let qdr = &qdot[base..][..64];
+            let damper = &self.damper[base..][..64];
+            let out = &mut dqd[base..][..64];
+            let inertial0 = &self.inertial[0][t..][..64];
+            let inertial1 = &self.inertial[1][t..][..64];
+            for j in 0..64 {
                 let i = j;
                 out[i] = restoring[i] * qr[i] + damper[i] * qdr[i]
                     - (inertial0[j] * v2 + inertial1[j] * v3);
