@@ -1,7 +1,8 @@
 //! Symbolic derivation of a rigid body with Kirchhoff plates, and emission of specialised Rust.
 //!
 //! The pipeline, one module per stage:
-//! spec ([`model_spec`]) -> expressions ([`expr`]) -> integrals ([`poly`], [`integrals`]) and
+//! spec ([`model_spec`]) -> expressions ([`expr`]) -> integrals ([`poly`], [`integrals`]; the
+//! modes of plates with clamped or free edges from [`ritz`]) and
 //! mechanics ([`mechanics`]) -> straight-line code with CSE ([`lower`]) -> Rust tokens
 //! ([`emit`]) -> one formatting pass -> files and report ([`report`]). [`compile`] spells out
 //! the chain.

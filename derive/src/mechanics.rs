@@ -451,7 +451,7 @@ pub fn derive_plates(
 }
 
 /// How the modal coordinates enter the equations of motion: as explicit per-mode terms (the
-/// straight-line form, [`derive`]) or as sums computed by loops (the table form,
+/// straight-line form, [`derive()`]) or as sums computed by loops (the table form,
 /// [`crate::modal`]). The equations around them are written once, in [`equations`].
 pub trait ModalTerms {
     /// The terms of `sum_k b_k qdot_k`, component `i`, added to `(I + J) w` in `K`.
