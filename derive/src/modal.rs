@@ -393,8 +393,11 @@ fn closed_forms(
     let quarter = arena.rational(1, 4);
     let modal_mass = arena.mul(&[quarter, sym.density, area]);
     let mut columns: Vec<Vec<f64>> = Vec::new();
+    // Symbols are found by name: the plate in the name keeps one plate's column from
+    // standing for another's.
     let mut data = |arena: &mut Arena, name: &str, values: Vec<f64>| {
-        let id = arena.symbol(name, SymbolKind::ModeData(columns.len()));
+        let name = format!("{name}_{}[k]", p + 1);
+        let id = arena.symbol(&name, SymbolKind::ModeData(columns.len()));
         columns.push(values);
         id
     };
@@ -402,12 +405,12 @@ fn closed_forms(
         let column = |f: &dyn Fn(&crate::ritz::RitzMode) -> f64| -> Vec<f64> {
             basis.modes.iter().map(f).collect()
         };
-        let lambda = data(arena, "lambda_k", column(&|m| m.stiffness_ratio));
-        let omega = data(arena, "omega_k", column(&|m| m.stiffness_ratio.sqrt()));
+        let lambda = data(arena, "lambda", column(&|m| m.stiffness_ratio));
+        let omega = data(arena, "omega", column(&|m| m.stiffness_ratio.sqrt()));
         let moments = [
-            data(arena, "int_k", column(&|m| m.integral)),
-            data(arena, "int_x1_k", column(&|m| m.first_moment[0])),
-            data(arena, "int_x2_k", column(&|m| m.first_moment[1])),
+            data(arena, "int", column(&|m| m.integral)),
+            data(arena, "int_x1", column(&|m| m.first_moment[0])),
+            data(arena, "int_x2", column(&|m| m.first_moment[1])),
         ];
         let coupling = [0, 1].map(|c| {
             let v = integrals::plate_polynomial_moments(arena, &arm[c], moments);
@@ -440,7 +443,7 @@ fn closed_forms(
     // d / mu = 2 zeta sqrt(kappa / mu) = 2 zeta a omega_hat
     let zeta = match &spec.plates[p].damping.profile {
         Some(profile) if !arena.is_zero(sym.damping) => {
-            let shape = data(arena, "zeta_k", profile.clone());
+            let shape = data(arena, "zeta", profile.clone());
             arena.mul2(sym.damping, shape)
         }
         _ => sym.damping,

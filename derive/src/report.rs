@@ -455,7 +455,11 @@ pub fn report(c: &Compiled, command: &str) -> Result<String, crate::Error> {
                 ("mu", cf.modal_mass),
                 ("beta_1", cf.coupling[0]),
                 ("beta_2", cf.coupling[1]),
+                ("d / mu", cf.damping_rate),
             ] {
+                if what == "d / mu" && !t.damped {
+                    continue;
+                }
                 forms.push(TableForm {
                     plate: plate.clone(),
                     what,

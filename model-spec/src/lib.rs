@@ -221,8 +221,12 @@ impl Damping {
         }
     }
 
-    /// One ratio per mode.
+    /// One ratio per mode; all zero is no damping (so that the scale, a structural zero then,
+    /// cannot be set to no effect).
     pub fn per_mode(ratios: Vec<f64>) -> Damping {
+        if ratios.iter().all(|z| *z == 0.0) {
+            return Damping::none();
+        }
         Damping {
             scale: 1.0,
             profile: Some(ratios),
@@ -422,13 +426,21 @@ impl Spec {
         spec.name = format!("{}_{}x{}", self.name, modes[0], modes[1]);
         for plate in &mut spec.plates {
             let count = modes[0] as usize * modes[1] as usize;
-            if let Some(profile) = plate.damping.profile.as_ref().filter(|p| p.len() != count) {
+            // Even a grid with as many modes would pair the list with other modes.
+            if let Some(profile) = plate
+                .damping
+                .profile
+                .as_ref()
+                .filter(|_| plate.modes != modes)
+            {
                 return Err(format!(
-                    "plate `{}` has one damping ratio per mode ({} of them), so its mode grid \
-                     cannot become {}x{} ({count} modes): give one `damping` ratio for every \
-                     mode, or edit its list and `modes` in the spec",
+                    "plate `{}` has one damping ratio per mode ({} of them, for its {}x{} \
+                     grid), so its mode grid cannot become {}x{} ({count} modes): give one \
+                     `damping` ratio for every mode, or edit its list and `modes` in the spec",
                     plate.name,
                     profile.len(),
+                    plate.modes[0],
+                    plate.modes[1],
                     modes[0],
                     modes[1]
                 ));

@@ -51,6 +51,8 @@ const PLATE_KEYS: [&str; 14] = [
 const AXIS_ANGLE_KEYS: [&str; 2] = ["axis", "degrees"];
 const ORIENTATION_FORMS: [&str; 3] = ["axes", "orientation", "axis_angle"];
 const MATERIAL_KEYS: [&str; 3] = ["youngs_modulus", "thickness", "poisson_ratio"];
+/// The largest ratio of the sides of a plate that is not simply supported all round.
+pub const MAX_SLENDERNESS: f64 = 20.0;
 /// The material keys that conflict with `stiffness` (`poisson_ratio` may accompany it).
 const MODULUS_KEYS: [&str; 2] = ["youngs_modulus", "thickness"];
 
@@ -347,7 +349,9 @@ fn plate(
     let modes = cx
         .required(t, "modes", "the mode grid `[m1, m2]`")
         .and_then(|v| modes(cx, t, v));
-    let edges = edges(cx, t, poisson_ratio.is_some());
+    // With the material form a missing Poisson ratio is reported there already.
+    let material_form = MODULUS_KEYS.iter().any(|k| t.get(k).is_some());
+    let edges = edges(cx, t, poisson_ratio.is_some() || material_form, size);
     let damping = match (t.get("damping"), modes) {
         (None, _) => Some(Damping::none()),
         (Some(v), modes) => damping(cx, &t.key("damping"), v, modes),
@@ -374,7 +378,12 @@ fn plate(
 /// plate that is not held (no clamped edge and fewer than two simply supported ones) has a
 /// rigid motion without stiffness and is refused; so is a plate with an edge that is not
 /// simply supported and no `poisson_ratio` (`has_nu`), since nu enters its strain energy.
-fn edges(cx: &mut Ctx<'_>, t: &Table<'_, '_>, has_nu: bool) -> Option<[Edge; 4]> {
+fn edges(
+    cx: &mut Ctx<'_>,
+    t: &Table<'_, '_>,
+    has_nu: bool,
+    size: Option<[f64; 2]>,
+) -> Option<[Edge; 4]> {
     let key = t.key("edges");
     let Some(v) = t.get("edges") else {
         return Some([Edge::SimplySupported; 4]);
@@ -413,9 +422,14 @@ fn edges(cx: &mut Ctx<'_>, t: &Table<'_, '_>, has_nu: bool) -> Option<[Edge; 4]>
                     .and_then(|(v, s)| {
                         Edge::from_name(s).or_else(|| {
                             let lit = cx.literal(v);
-                            let hint = match suggest::closest(s, &names) {
-                                Some(best) => format!("; did you mean `\"{best}\"`?"),
-                                None => String::new(),
+                            let letter = (s.chars().count() == 1)
+                                .then(|| s.chars().next().and_then(Edge::from_letter))
+                                .flatten();
+                            let hint = match (letter, suggest::closest(s, &names)) {
+                                // The letters belong to the four-letter form.
+                                (Some(e), _) => format!("; did you mean `\"{}\"`?", e.as_str()),
+                                (None, Some(best)) => format!("; did you mean `\"{best}\"`?"),
+                                (None, None) => String::new(),
                             };
                             cx.error(
                                 &v.span(),
@@ -457,6 +471,28 @@ fn edges(cx: &mut Ctx<'_>, t: &Table<'_, '_>, has_nu: bool) -> Option<[Edge; 4]>
             ),
         );
         return None;
+    }
+    // Beyond this the beam functions of the long side are far stiffer than those of the short
+    // one, and the plate's slowest modes drown in the rounding of the fastest.
+    if let Some([l1, l2]) = size.filter(|_| supported < 4) {
+        let slenderness = l1.max(l2) / l1.min(l2);
+        if slenderness > MAX_SLENDERNESS {
+            let span = t.get("size").map_or(t.span.clone(), |v| v.span());
+            cx.error(
+                &span,
+                &t.key("size"),
+                format!(
+                    "expected sides within {MAX_SLENDERNESS}:1 of each other for a plate with \
+                     edges `{letters}`, found {}:1 (l1 = {}, l2 = {}); its modes come from a \
+                     Ritz basis whose slowest modes lose their accuracy to rounding beyond \
+                     that: model a slenderer panel as several plates, or as simply supported",
+                    show(slenderness),
+                    show(l1),
+                    show(l2)
+                ),
+            );
+            return None;
+        }
     }
     if supported < 4 && !has_nu {
         cx.error(
@@ -718,14 +754,17 @@ fn stiffness(
             |x| x > 0.0,
             "a stiffness greater than 0",
         );
-        // `poisson_ratio` alone may accompany `stiffness` (edges other than simply supported).
-        if let Some(first) = material
-            .first()
-            .filter(|_| MODULUS_KEYS.iter().any(|k| material.contains(k)))
-        {
+        // `poisson_ratio` alone may accompany `stiffness` (edges other than simply supported):
+        // the conflict is with the keys that compute `a`.
+        let moduli: Vec<&str> = material
+            .iter()
+            .copied()
+            .filter(|k| MODULUS_KEYS.contains(k))
+            .collect();
+        if let Some(first) = moduli.first() {
             let line = cx.line_of(v.span().start);
             let span = t.key_span(first).unwrap_or(t.span.clone());
-            let given = material
+            let given = moduli
                 .iter()
                 .map(|m| format!("`{m}`"))
                 .collect::<Vec<_>>()

@@ -38,6 +38,8 @@ struct FuzzPlate {
     edges: u8,
     /// 0: undamped; otherwise the damping ratio `damping / 500`.
     damping: u8,
+    /// Poisson's ratio `-0.9 + 1.35 poisson / 255`, inside (-1, 0.5).
+    poisson: u8,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -104,7 +106,7 @@ impl FuzzSpec {
                 s,
                 "[[plate]]\nname = \"p{i}\"\nsize = [{:?}, {:?}]\noffset = [{:?}, {:?}, {:?}]\n\
                  {orientation}\ndensity = {:?}\nstiffness = {:?}\nmodes = [{}, {}]\n\
-                 edges = \"{edges}\"\npoisson_ratio = 0.3\ndamping = {:?}\n",
+                 edges = \"{edges}\"\npoisson_ratio = {:?}\ndamping = {:?}\n",
                 positive(p.size[0], 0.02),
                 positive(p.size[1], 0.02),
                 f64::from(p.offset[0]) * 0.02,
@@ -114,6 +116,7 @@ impl FuzzSpec {
                 positive(p.stiffness, 0.02),
                 1 + p.modes[0] % 4,
                 1 + p.modes[1] % 4,
+                -0.9 + 1.35 * f64::from(p.poisson) / 255.0,
                 f64::from(p.damping) / 500.0,
             );
         }

@@ -6,7 +6,7 @@
 
 use derive::expr::SymbolKind;
 use derive::expr::eval::Evaluation;
-use model_spec::{Formulation, Spec};
+use model_spec::{Edge, Formulation, Spec};
 use plate_tests::specs::load;
 
 /// A spec whose third plate is rotated by 30 degrees about a skew axis (irrational entries),
@@ -250,6 +250,16 @@ fn table_closed_forms_of_ritz_and_damped_plates_match_quadrature() {
             model_spec::Damping::per_mode((0..6).map(|k| 0.01 * (1 + k + p) as f64).collect());
     }
     compare_tables(&paper);
+    // A sine plate and a Ritz plate with damping profiles, in both orders: each reads its own
+    // column of per-mode data.
+    for ritz_first in [false, true] {
+        let mut mixed = paper.clone();
+        let p = usize::from(!ritz_first);
+        mixed.plates[p].edges = [Edge::Free, Edge::Clamped, Edge::Free, Edge::Free];
+        mixed.plates[p].poisson_ratio = Some(0.3);
+        compare_tables(&mixed);
+        compare(&mixed);
+    }
 }
 
 #[test]

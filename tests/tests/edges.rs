@@ -4,7 +4,8 @@
 //!   plate (nu = 0.3) from `analyze --json` (its `plates[].frequencies`, the oracle's Ritz
 //!   problem) with an 8 x 8 basis: C-F-F-F and C-C-C-C within 0.5 % of Leissa's table, and
 //!   not below the converged values (a Ritz basis bounds the frequencies from above; the
-//!   bounds used are a little below the published converged values). S-S-S-S exact.
+//!   bounds used are a little below the published converged values). The Ritz solver on
+//!   S-S-S-S is exact.
 //! - The generator's basis (`derive::ritz`, closed-form integrals and its own eigen-solver)
 //!   gives the oracle's frequencies (quadrature and nalgebra) to 1e-12, for every family.
 //! - With damping and k > 0 every mode of the paper's spacecraft decays; without damping the
@@ -95,14 +96,18 @@ fn clamped_square_plate_matches_leissa() {
     check_against_leissa("CCCC", &CCCC_LEISSA, &CCCC_FLOOR);
 }
 
+/// The generator's Ritz solver fed a simply supported plate (whose sine basis makes the Ritz
+/// problem exact) returns `pi^2 (m^2 + n^2)`: the sine path and the Ritz path agree.
 #[test]
 fn simply_supported_square_plate_is_exact() {
-    let got = analyzed_frequencies(&square_plate("SSSS", 8));
+    let e = model_spec::Edge::SimplySupported;
+    let basis = derive::ritz::plate_modes([e; 4], 0.3, [1.0, 1.0], [8, 8]);
     let mut exact: Vec<f64> = (1..=8)
         .flat_map(|m| (1..=8).map(move |n| std::f64::consts::PI.powi(2) * (m * m + n * n) as f64))
         .collect();
     exact.sort_by(f64::total_cmp);
-    for (g, e) in got.iter().zip(&exact) {
+    for (mode, e) in basis.modes.iter().zip(&exact) {
+        let g = mode.stiffness_ratio.sqrt();
         assert!((g - e).abs() <= 1e-12 * e, "{g} vs {e}");
     }
 }

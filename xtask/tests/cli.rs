@@ -408,7 +408,9 @@ fn spec_shows_edges_damping_and_frequencies() {
     );
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("plate `antenna` has one damping ratio per mode (6 of them)"),
+        stderr(&o).contains(
+            "plate `antenna` has one damping ratio per mode (6 of them, for its 3x2 grid)"
+        ),
         "{}",
         stderr(&o)
     );

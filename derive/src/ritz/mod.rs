@@ -306,12 +306,19 @@ fn solve_diagonal(k: &[f64], m: &[f64], n: usize) -> Vec<(f64, Vec<f64>)> {
             }
         }
         let eig = eigen::symmetric_eigen(&c, s);
-        for (e, lambda) in eig.values.iter().enumerate() {
+        for e in 0..eig.values.len() {
+            let y = eig.vector(e);
+            // The Rayleigh quotient of the computed vector: the solver's eigenvalue carries an
+            // absolute error of about eps * lambda_max, the quotient one relative to lambda
+            // itself (the error of the vector enters squared), which is what the small, slow
+            // modes need on a large or slender basis.
+            let cy: Vec<f64> = (0..s).map(|r| dot(&c[r * s..(r + 1) * s], y)).collect();
+            let lambda = dot(y, &cy) / dot(y, y);
             let mut v = vec![0.0; n];
-            for (y, &a) in eig.vector(e).iter().zip(&members) {
+            for (y, &a) in y.iter().zip(&members) {
                 v[a] = y / root[a];
             }
-            pairs.push((*lambda, v));
+            pairs.push((lambda, v));
         }
     }
     // A stable sort keeps ties in block order.

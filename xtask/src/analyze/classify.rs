@@ -105,7 +105,7 @@ pub struct PlateSummary {
     pub edges: String,
     /// `omega_k` (rad/s) on a fixed body, ascending (the oracle's modes).
     pub frequencies: Vec<f64>,
-    /// The modal damping ratio of each mode, state order.
+    /// The modal damping ratio of each mode, in the order of `frequencies`.
     pub damping_ratios: Vec<f64>,
 }
 
@@ -186,19 +186,26 @@ pub fn mode_names(spec: &Spec) -> Vec<String> {
         .collect()
 }
 
-/// Each plate's fixed-body frequencies (from the oracle) and damping ratios.
-fn plate_summaries(spec: &Spec) -> Result<Vec<PlateSummary>, Failure> {
+/// Each plate's fixed-body frequencies `sqrt(kappa_k / mu_k)` (from the oracle) and damping
+/// ratios, ascending in frequency (state order among equal ones).
+fn plate_summaries(spec: &Spec, c: &PlateConstants) -> Vec<PlateSummary> {
+    let omega = c.modal_frequencies();
     spec.plates
         .iter()
-        .map(|p| {
-            let frequencies = oracle::PlateConstants::frequencies(p)
-                .map_err(|e| Failure::input(format!("spec `{}`: {e}", spec.name)))?;
-            Ok(PlateSummary {
-                name: p.name.clone(),
-                edges: p.edge_letters(),
-                frequencies,
-                damping_ratios: (0..p.mode_count()).map(|k| p.damping.ratio(k)).collect(),
-            })
+        .enumerate()
+        .map(|(p, plate)| {
+            let mut modes: Vec<(f64, f64)> = (0..c.modal_count())
+                .filter(|&k| c.mode_plate[k] == p)
+                .zip(0..)
+                .map(|(k, rank)| (omega[k], plate.damping.ratio(rank)))
+                .collect();
+            modes.sort_by(|a, b| a.0.total_cmp(&b.0));
+            PlateSummary {
+                name: plate.name.clone(),
+                edges: plate.edge_letters(),
+                frequencies: modes.iter().map(|m| m.0).collect(),
+                damping_ratios: modes.iter().map(|m| m.1).collect(),
+            }
         })
         .collect()
 }
@@ -240,7 +247,15 @@ pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis
     eigenvalues.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
 
     let unreachable = unreachable_modes(constants, &names);
-    let mut undamped = explain_undamped(&eigenvalues, &unreachable, &names, k, alpha);
+    let structurally_damped = constants.damping.iter().any(|&d| d > 0.0);
+    let mut undamped = explain_undamped(
+        &eigenvalues,
+        &unreachable,
+        &names,
+        k,
+        alpha,
+        structurally_damped,
+    );
     // Lowest frequency first, +i before -i.
     undamped.sort_by(|a, b| {
         a.im.abs()
@@ -254,7 +269,7 @@ pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis
     let (full_mismatch, removed_zeros) = compare_spectra(&reduced_values, &full_eigenvalues);
 
     Ok(Analysis {
-        plates: plate_summaries(spec)?,
+        plates: plate_summaries(spec, constants),
         structurally_damped: constants.damping.iter().filter(|&&d| d > 0.0).count(),
         spec: spec.name.clone(),
         formulation,
@@ -554,6 +569,7 @@ fn explain_undamped(
     names: &[String],
     k: f64,
     alpha: [f64; 3],
+    structurally_damped: bool,
 ) -> Vec<Undamped> {
     // used[i] = (positive slot taken, negative slot taken)
     let mut used = vec![(false, false); unreachable.len()];
@@ -587,6 +603,12 @@ fn explain_undamped(
                     "no damping: the gain k is 0".to_string()
                 } else if omega == 0.0 || alpha.contains(&0.0) {
                     "rigid-body motion not restored: an attitude weight alpha_i is 0".to_string()
+                } else if structurally_damped {
+                    // Damped modes are left out of the unreachable ones; this one decays, but
+                    // more slowly than the tolerance on Re can tell.
+                    "within the tolerance of the imaginary axis, though the plates' structural \
+                     damping dissipates it: its decay is too slow for the tolerance on Re"
+                        .to_string()
                 } else {
                     "undamped, but not explained by a vanishing coupling or an equal-frequency \
                      group"

@@ -13,7 +13,9 @@
 //! `peak_torque`, `max |f|` (Euclidean norm of the feedback torque); `peak_deflection`, the
 //! largest over plates and output times of `sum_k |q_k|` over the plate's modal coordinates,
 //! which bounds the plate's largest deflection `max |w(x, y)|` because every sine mode shape
-//! has `|sin(m pi x / l1) sin(n pi y / l2)| <= 1`.
+//! has `|sin(m pi x / l1) sin(n pi y / l2)| <= 1`. The modes of a Ritz basis have the sines'
+//! norm, `∫ phi^2 = l1 l2 / 4`, but peaks up to about 4 (at free corners): for such plates the
+//! metric is a modal amplitude, not a bound.
 
 use crate::analyze::linear;
 use crate::engine::Interpreted;
