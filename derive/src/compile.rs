@@ -85,6 +85,7 @@ fn derive_tables(arena: &mut Arena, spec: &Spec) -> (Mechanics, Tables) {
     let body = mechanics::body_inertia(arena, spec, &mut zeros);
     let total_inertia = mechanics::mat_add(arena, &body, &plates.frozen_inertia, 1);
     let paper_mass = mechanics::mat_add(arena, &total_inertia, &plates.coupling_gram, -1);
+    let plate_frequencies = plates.frequencies(spec);
     let mut tables = modal::layout(arena, spec, &plates.plates);
     let gram = modal::modal_gram(arena, &tables, &plates.plates);
     let schur_complement = mechanics::mat_add(arena, &total_inertia, &gram, -1);
@@ -110,6 +111,7 @@ fn derive_tables(arena: &mut Arena, spec: &Spec) -> (Mechanics, Tables) {
         inverse_mass,
         modes: plates.modes,
         structural_zeros: zeros,
+        plate_frequencies,
         rhs: eq.rhs,
         control: eq.control,
         closed_loop: eq.closed_loop,

@@ -58,6 +58,8 @@ pub struct Mechanics {
     pub modes: Vec<Mode>,
     /// Offsets that are zero in the spec and therefore structural zeros.
     pub structural_zeros: Vec<Param>,
+    /// Per plate, its natural frequencies on a fixed body ([`frequencies`], state order).
+    pub plate_frequencies: Vec<Vec<f64>>,
     /// `Phi(X)` in open loop, under the torque symbols `f`.
     pub rhs: Vec<Id>,
     /// The feedback `G(X)`.
@@ -160,6 +162,17 @@ pub struct PlateDerivation {
     pub plates: Vec<PlateSymbols>,
 }
 
+impl PlateDerivation {
+    /// Per plate, its natural frequencies on a fixed body, from the basis solved for it.
+    pub fn frequencies(&self, spec: &Spec) -> Vec<Vec<f64>> {
+        spec.plates
+            .iter()
+            .zip(&self.plates)
+            .map(|(plate, sym)| frequencies(plate, sym.basis.as_deref()))
+            .collect()
+    }
+}
+
 /// The symbols of plate `p` and the polynomials of its geometry: `r0(x) = R (d + (x1, x2, 0))`,
 /// `n = R e3`, the arm `r0 x n` and `|r0|^2`.
 fn plate_geometry(
@@ -197,17 +210,7 @@ fn plate_geometry(
     let rho = param(arena, spec, Param::Density { plate: p }, structural_zeros);
     let a = param(arena, spec, Param::Stiffness { plate: p }, structural_zeros);
     let damping = param(arena, spec, Param::Damping { plate: p }, structural_zeros);
-    let basis = (!plate.is_simply_supported()).then(|| {
-        let nu = plate
-            .poisson_ratio
-            .expect("a validated spec has a Poisson ratio for edges other than SSSS");
-        std::sync::Arc::new(crate::ritz::plate_modes(
-            plate.edges,
-            nu,
-            plate.size,
-            plate.modes,
-        ))
-    });
+    let basis = plate_basis(plate).map(std::sync::Arc::new);
 
     // r0(x) = R (d + (x1, x2, 0)) and n = R e3, as polynomials in (x1, x2).
     let one = arena.int(1);
@@ -395,26 +398,43 @@ fn plate_modes(
     }
 }
 
-/// The natural frequencies `omega_k` (rad/s) of plate `p` on a fixed body, in state order:
-/// `a pi^2 (m^2 / l1^2 + n^2 / l2^2)` for sine modes, `a sqrt(lambda_k)` (ascending) for a
-/// Ritz basis.
+/// The modes of a plate that is not simply supported all round, solved from its Ritz basis
+/// for the spec's size and Poisson ratio; `None` for sine modes.
+pub fn plate_basis(plate: &model_spec::Plate) -> Option<crate::ritz::PlateBasis> {
+    (!plate.is_simply_supported()).then(|| {
+        let nu = plate
+            .poisson_ratio
+            .expect("a validated spec has a Poisson ratio for edges other than SSSS");
+        crate::ritz::plate_modes(plate.edges, nu, plate.size, plate.modes)
+    })
+}
+
+/// The natural frequencies `omega_k` (rad/s) of a plate on a fixed body, in state order:
+/// `a pi^2 (m^2 / l1^2 + n^2 / l2^2)` for sine modes, `a sqrt(lambda_k)` (ascending) for its
+/// Ritz basis `basis` (from [`plate_basis`]).
+pub fn frequencies(plate: &model_spec::Plate, basis: Option<&crate::ritz::PlateBasis>) -> Vec<f64> {
+    let a = plate.stiffness;
+    match basis {
+        Some(basis) => basis
+            .modes
+            .iter()
+            .map(|m| a * m.stiffness_ratio.sqrt())
+            .collect(),
+        None => {
+            let pi2 = std::f64::consts::PI * std::f64::consts::PI;
+            let [l1, l2] = plate.size;
+            plate
+                .mode_numbers()
+                .map(|(m, n)| a * pi2 * ((m * m) as f64 / (l1 * l1) + (n * n) as f64 / (l2 * l2)))
+                .collect()
+        }
+    }
+}
+
+/// [`frequencies`] of plate `p` of `spec`, its basis solved here.
 pub fn fixed_body_frequencies(spec: &Spec, p: usize) -> Vec<f64> {
     let plate = &spec.plates[p];
-    let a = plate.stiffness;
-    if plate.is_simply_supported() {
-        let pi2 = std::f64::consts::PI * std::f64::consts::PI;
-        let [l1, l2] = plate.size;
-        return plate
-            .mode_numbers()
-            .map(|(m, n)| a * pi2 * ((m * m) as f64 / (l1 * l1) + (n * n) as f64 / (l2 * l2)))
-            .collect();
-    }
-    let nu = plate.poisson_ratio.unwrap_or(0.0);
-    crate::ritz::plate_modes(plate.edges, nu, plate.size, plate.modes)
-        .modes
-        .iter()
-        .map(|m| a * m.stiffness_ratio.sqrt())
-        .collect()
+    frequencies(plate, plate_basis(plate).as_ref())
 }
 
 /// Derives `J`, `C` and the per-mode constants of the first `mode_limit` modes, plate by plate.
@@ -689,12 +709,14 @@ pub fn state_symbols(arena: &mut Arena, spec: &Spec) -> Vec<Id> {
 pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
     let mut structural_zeros = Vec::new();
     let zero = arena.int(0);
+    let plates = derive_plates(arena, spec, &mut structural_zeros, usize::MAX);
+    let plate_frequencies = plates.frequencies(spec);
     let PlateDerivation {
         frozen_inertia,
         coupling_gram,
         modes,
         ..
-    } = derive_plates(arena, spec, &mut structural_zeros, usize::MAX);
+    } = plates;
 
     let body_inertia = body_inertia(arena, spec, &mut structural_zeros);
     let total_inertia = mat_add(arena, &body_inertia, &frozen_inertia, 1);
@@ -741,6 +763,7 @@ pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
         inverse_mass,
         modes,
         structural_zeros,
+        plate_frequencies,
         rhs: eq.rhs,
         control: eq.control,
         closed_loop: eq.closed_loop,

@@ -210,7 +210,7 @@ struct PlateSummary {
 }
 
 /// One row per plate: its edges, basis, damping and first natural frequencies.
-fn plate_rows(spec: &model_spec::Spec) -> Vec<PlateSummary> {
+fn plate_rows(spec: &model_spec::Spec, frequencies: &[Vec<f64>]) -> Vec<PlateSummary> {
     const SHOWN: usize = 8;
     spec.plates
         .iter()
@@ -231,7 +231,7 @@ fn plate_rows(spec: &model_spec::Spec) -> Vec<PlateSummary> {
                 None => format!("zeta = {}", plate.damping.scale),
                 Some(profile) => format!("zeta_k = {} x {:?}", plate.damping.scale, profile),
             };
-            let omega = crate::mechanics::fixed_body_frequencies(spec, p);
+            let omega = &frequencies[p];
             let mut shown: Vec<String> = omega
                 .iter()
                 .take(SHOWN)
@@ -435,7 +435,10 @@ pub fn report(c: &Compiled, command: &str) -> Result<String, crate::Error> {
     ];
     let mut ctx = base_context(c, command);
     ctx.insert("params", &params);
-    ctx.insert("plate_rows", &plate_rows(spec));
+    ctx.insert(
+        "plate_rows",
+        &plate_rows(spec, &c.mechanics.plate_frequencies),
+    );
     ctx.insert("frozen_inertia", &frozen);
     ctx.insert("paper_mass", &paper);
     ctx.insert("schur", &schur);

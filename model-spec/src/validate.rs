@@ -391,7 +391,8 @@ fn edges(
     const WHAT: &str = "the edge conditions, four letters C, S or F for the edges x0, y0, x1, \
                         y1 (e.g. `\"CFFF\"`), or a table `{ x0 = \"clamped\", y0 = \"free\", \
                         x1 = \"free\", y1 = \"free\" }` of `clamped`, `simply-supported` or `free`";
-    let edges = match v.get_ref() {
+    // One entry per edge, `None` where an error was reported.
+    let parsed: Vec<Option<Edge>> = match v.get_ref() {
         DeValue::String(letters) => {
             let parsed: Vec<Option<Edge>> = letters.chars().map(Edge::from_letter).collect();
             if parsed.len() != 4 || parsed.iter().any(Option::is_none) {
@@ -399,11 +400,7 @@ fn edges(
                 cx.error(&v.span(), &key, format!("expected {WHAT}, found `{lit}`"));
                 return None;
             }
-            let mut edges = [Edge::SimplySupported; 4];
-            for (slot, e) in edges.iter_mut().zip(parsed) {
-                *slot = e?;
-            }
-            edges
+            parsed
         }
         DeValue::Table(_) => {
             let table = cx.table(v, &key, WHAT)?;
@@ -412,11 +409,11 @@ fn edges(
                 .iter()
                 .map(|e| e.as_str())
                 .collect();
-            let mut edges = [Some(Edge::SimplySupported); 4];
-            for (slot, edge) in edges.iter_mut().zip(EDGE_NAMES) {
-                let expected = "an edge condition, `\"clamped\"`, `\"simply-supported\"` or \
-                                `\"free\"`";
-                *slot = cx
+            let expected = "an edge condition, `\"clamped\"`, `\"simply-supported\"` or \
+                            `\"free\"`";
+            let mut parsed = Vec::with_capacity(4);
+            for edge in EDGE_NAMES {
+                let e = cx
                     .required(&table, edge, expected)
                     .and_then(|v| cx.string(v, &table.key(edge), expected).map(|s| (v, s)))
                     .and_then(|(v, s)| {
@@ -441,12 +438,9 @@ fn edges(
                             None
                         })
                     });
+                parsed.push(e);
             }
-            let mut out = [Edge::SimplySupported; 4];
-            for (slot, e) in out.iter_mut().zip(edges) {
-                *slot = e?;
-            }
-            out
+            parsed
         }
         _ => {
             let found = cx.found(v);
@@ -454,6 +448,11 @@ fn edges(
             return None;
         }
     };
+    let edges: [Edge; 4] = parsed
+        .into_iter()
+        .collect::<Option<Vec<Edge>>>()?
+        .try_into()
+        .ok()?;
     let letters: String = edges.iter().map(|e| e.letter()).collect();
     let clamped = edges.iter().filter(|e| **e == Edge::Clamped).count();
     let supported = edges

@@ -64,19 +64,21 @@ pub struct PlateBasis {
 impl PlateBasis {
     /// `phi_k(x1, x2)`.
     pub fn deflection(&self, mode: usize, point: [f64; 2]) -> f64 {
-        let [fx, fy] = &self.families;
-        let y: Vec<f64> = fy
-            .functions
-            .iter()
-            .map(|f| f.value(point[1] / self.size[1]))
-            .collect();
-        let coefficients = &self.modes[mode].coefficients;
-        fx.functions
-            .iter()
-            .zip(coefficients.chunks(y.len().max(1)))
-            .map(|(f, row)| f.value(point[0] / self.size[0]) * dot(row, &y))
-            .sum()
+        let xi = [point[0] / self.size[0], point[1] / self.size[1]];
+        value_at(&self.families, &self.modes[mode].coefficients, xi)
     }
+}
+
+/// `sum_j v_j X_i(xi1) Y_j2(xi2)`: a function with coefficients `v` in the basis of
+/// `families`, at the point `xi` of the unit square.
+fn value_at(families: &[Family; 2], v: &[f64], xi: [f64; 2]) -> f64 {
+    let [fx, fy] = families;
+    let y: Vec<f64> = fy.functions.iter().map(|f| f.value(xi[1])).collect();
+    fx.functions
+        .iter()
+        .zip(v.chunks(y.len().max(1)))
+        .map(|(f, row)| f.value(xi[0]) * dot(row, &y))
+        .sum()
 }
 
 /// The modes of the plate `[0, l1] x [0, l2]` (`size`) with `edges` in the order `x0, y0, x1,
@@ -209,18 +211,9 @@ pub fn sign_points() -> [[f64; 2]; 16] {
 /// where its magnitude is largest (the first one on an exact tie). A rule on the function, not
 /// on its coefficients, so that an evaluator with other beam functions fixes the same sign.
 fn sign_of(families: &[Family; 2], v: &[f64]) -> f64 {
-    let [fx, fy] = families;
-    let value = |p: [f64; 2]| -> f64 {
-        let y: Vec<f64> = fy.functions.iter().map(|f| f.value(p[1])).collect();
-        fx.functions
-            .iter()
-            .zip(v.chunks(y.len().max(1)))
-            .map(|(f, row)| f.value(p[0]) * dot(row, &y))
-            .sum()
-    };
     let mut best = 0.0f64;
     for p in sign_points() {
-        let w = value(p);
+        let w = value_at(families, v, p);
         if w.abs() > best.abs() {
             best = w;
         }

@@ -247,14 +247,14 @@ pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis
     eigenvalues.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
 
     let unreachable = unreachable_modes(constants, &names);
-    let structurally_damped = constants.damping.iter().any(|&d| d > 0.0);
+    let structurally_damped = constants.damping.iter().filter(|&&d| d > 0.0).count();
     let mut undamped = explain_undamped(
         &eigenvalues,
         &unreachable,
         &names,
         k,
         alpha,
-        structurally_damped,
+        structurally_damped > 0,
     );
     // Lowest frequency first, +i before -i.
     undamped.sort_by(|a, b| {
@@ -270,7 +270,7 @@ pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis
 
     Ok(Analysis {
         plates: plate_summaries(spec, constants),
-        structurally_damped: constants.damping.iter().filter(|&&d| d > 0.0).count(),
+        structurally_damped,
         spec: spec.name.clone(),
         formulation,
         k,
