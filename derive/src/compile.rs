@@ -247,7 +247,8 @@ impl Compiled {
                 // Sums: a multiply-add per mode and component (two with damping), one add
                 // per lane at the end.
                 let per_mode = if tables.damped { 4 } else { 2 };
-                flops += sums * (per_mode * b.len() + modal::SUM_LANES);
+                let lanes = modal::SUM_LANES * modal::sum_groups(b.cols.count);
+                flops += sums * (per_mode * b.len() + lanes);
                 // qddot: restoring * q (plus damper * qdot), the dot product with v, and the
                 // subtraction.
                 let own = if tables.damped { 3 } else { 1 };

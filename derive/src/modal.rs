@@ -14,10 +14,13 @@
 //! Gram matrices `G_p = sum_k beta_k beta_k^T / mu_k` the same way, so neither the state
 //! functions nor the constructor grow with `N`.
 //!
-//! Modes whose coupling is exactly zero (both mode numbers even, for simply supported edges)
-//! are not in the coupling tables at all: each plate's modes are split into rectangular blocks
-//! of the mode grid (rows and columns in arithmetic progression), coupled and uncoupled, and
-//! the loops run over the blocks; there is no branch on the value of a coupling.
+//! The layout follows the zeros of the couplings, and no loop branches on a value: a plate's
+//! grid is split into blocks of whole rows (rows in arithmetic progression) by the components
+//! that are nonzero in them. For simply supported edges, the odd rows (`m` odd) couple through
+//! both components and the even rows through the second only, so the first component's tables
+//! are never read there; rows without any coupling would form uncoupled blocks, which run only
+//! the restoring term. Inside a coupled row the zero entries (`n` even) stay in the tables, in
+//! the SIMD lane beside a nonzero one ([`row_blocks`]).
 
 // Index loops over the two plate-frame components and the three body axes read like the
 // formulas they transcribe.
@@ -76,9 +79,17 @@ impl Form {
     }
 }
 
-/// Independent accumulators of each modal sum in the emitted loops: enough chains to hide the
-/// latency of an addition and to fill a vector register, few enough to stay in registers.
-pub const SUM_LANES: usize = 4;
+/// Lanes of one accumulator register of a modal sum in the emitted loops (SSE2: two `f64`).
+/// Each accumulator is a separate array of two: one array of four lanes made the vectoriser
+/// split the chains into scalar ones and shuffles (README, "Performance").
+pub const SUM_LANES: usize = 2;
+
+/// Number of such registers per modal sum and block whose rows have `cols` entries: one per
+/// pair of columns, at most four. Each row adds `cols / (2 groups)` terms to each chain, so
+/// the chains stay short enough for their latency to hide behind the loads.
+pub fn sum_groups(cols: usize) -> usize {
+    cols.div_ceil(SUM_LANES).clamp(1, 4)
+}
 
 /// The outputs of a table-filling program ([`PlateTables::fill_modes`], `fill_coupled`) of
 /// plate table `t` at the spec's parameter values and mode numbers `(m, n)` (1-based grid
@@ -178,39 +189,51 @@ impl Block {
     }
 }
 
-/// Covers the cells of an `m1 x m2` grid where `mask` (row-major) is true by rectangles:
-/// each row's columns are split into progressions, rows with the same column progressions are
-/// grouped, and each group's rows are split into progressions. Blocks are ordered by their
-/// first cell; `table_offset` counts the cells of the blocks before.
-pub fn blocks(mask: &[bool], grid: [usize; 2]) -> Vec<Block> {
-    let [m1, m2] = grid;
-    let mut groups: std::collections::BTreeMap<Vec<Progression>, Vec<usize>> = Default::default();
-    for r in 0..m1 {
-        let cols: Vec<usize> = (0..m2).filter(|&c| mask[r * m2 + c]).collect();
-        if !cols.is_empty() {
-            groups.entry(progressions(&cols)).or_default().push(r);
-        }
+/// Covers a plate's `m1 x m2` grid by blocks of whole rows: rows are grouped by the set of
+/// plate-frame components that are nonzero somewhere in the row, and each group's rows are
+/// split into progressions. Rows with some nonzero component are the coupled blocks, the
+/// others the uncoupled ones; both are ordered by their first row. `table_offset` counts the
+/// table entries of the coupled blocks before, each block padded to an even length, so that
+/// every table row starts on a 16-byte boundary when `m2` is even.
+///
+/// Whole rows, not the nonzero cells alone: a coupled row of a simply supported plate has
+/// zeros at every other column, and leaving them out would make the loops read `q` with a
+/// stride of 2. In SIMD registers of two lanes a zero multiplies in the lane beside a nonzero
+/// entry at no extra instruction, while gathering strided lanes costs a shuffle per pair (README,
+/// "Performance").
+pub fn row_blocks(row_components: &[[bool; 2]], m2: usize) -> (Vec<Block>, Vec<Block>) {
+    let mut groups: std::collections::BTreeMap<[bool; 2], Vec<usize>> = Default::default();
+    for (r, comps) in row_components.iter().enumerate() {
+        groups.entry(*comps).or_default().push(r);
     }
-    let mut out = Vec::new();
-    for (cols, rows) in &groups {
-        for rp in progressions(rows) {
-            for &cp in cols {
-                out.push(Block {
-                    rows: rp,
-                    cols: cp,
-                    table_offset: 0,
-                    components: [true; 2],
-                });
+    let (mut coupled, mut uncoupled) = (Vec::new(), Vec::new());
+    for (components, rows) in &groups {
+        for rows in progressions(rows) {
+            let b = Block {
+                rows,
+                cols: Progression {
+                    start: 0,
+                    step: 1,
+                    count: m2,
+                },
+                table_offset: 0,
+                components: *components,
+            };
+            if components.iter().any(|&c| c) {
+                coupled.push(b);
+            } else {
+                uncoupled.push(b);
             }
         }
     }
-    out.sort_by_key(|b| (b.rows.start, b.cols.start));
+    coupled.sort_by_key(|b| b.rows.start);
+    uncoupled.sort_by_key(|b| b.rows.start);
     let mut offset = 0;
-    for b in &mut out {
+    for b in &mut coupled {
         b.table_offset = offset;
-        offset += b.len();
+        offset += b.len().next_multiple_of(2);
     }
-    out
+    (coupled, uncoupled)
 }
 
 /// The tables of one plate and the programs that fill them.
@@ -224,11 +247,14 @@ pub struct PlateTables {
     pub first_mode: usize,
     /// Index of the plate's first entry in the coupling tables.
     pub first_coupled: usize,
-    /// Number of coupled modes.
+    /// Number of the plate's entries in the coupling tables (its coupled blocks, each padded to
+    /// an even length).
     pub coupled_count: usize,
-    /// Blocks of modes with a nonzero coupling; `table_offset` is global.
+    /// Number of the plate's modes whose coupling is not exactly zero.
+    pub nonzero_count: usize,
+    /// Blocks of whole rows with a nonzero coupling; `table_offset` is global.
     pub coupled: Vec<Block>,
-    /// Blocks of modes whose coupling is exactly zero.
+    /// Blocks of whole rows whose coupling is exactly zero.
     pub uncoupled: Vec<Block>,
     /// Whether plate-frame component `c` of the coupling is nonzero for some mode.
     pub components: [bool; 2],
@@ -269,7 +295,7 @@ pub struct Tables {
     pub plates: Vec<PlateTables>,
     /// The closed forms per plate, functions of `m`, `n` (for the report).
     pub closed_forms: Vec<ClosedForms>,
-    /// Entries of each coupling table (coupled modes of all plates).
+    /// Entries of each coupling table (the coupled blocks of all plates, padded).
     pub coupled: usize,
     /// Number of modal sums.
     pub sums: usize,
@@ -499,24 +525,18 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
                 }
             }
         }
-        let mask: Vec<bool> = nonzero[0]
-            .iter()
-            .zip(&nonzero[1])
-            .map(|(a, b)| *a || *b)
+        let row_components: Vec<[bool; 2]> = (0..grid[0])
+            .map(|r| [0, 1].map(|c| nonzero[c][r * grid[1]..][..grid[1]].iter().any(|&v| v)))
             .collect();
         let components = [0, 1].map(|c| nonzero[c].iter().any(|&v| v));
-        let mut coupled = blocks(&mask, grid);
+        let (mut coupled, uncoupled) = row_blocks(&row_components, grid[1]);
         for b in &mut coupled {
             b.table_offset += first_coupled;
-            b.components = [0, 1].map(|c| {
-                b.rows
-                    .indices()
-                    .any(|r| b.cols.indices().any(|col| nonzero[c][r * grid[1] + col]))
-            });
         }
-        let inverse: Vec<bool> = mask.iter().map(|&c| !c).collect();
-        let uncoupled = blocks(&inverse, grid);
-        let coupled_count = mask.iter().filter(|&&c| c).count();
+        let coupled_count: usize = coupled.iter().map(|b| b.len().next_multiple_of(2)).sum();
+        let nonzero_count = (0..nonzero[0].len())
+            .filter(|&k| nonzero[0][k] || nonzero[1][k])
+            .count();
         let mut elastic_sum = [None; 2];
         let mut momentum_sum = [None; 2];
         for c in 0..2 {
@@ -556,6 +576,7 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
             first_mode,
             first_coupled,
             coupled_count,
+            nonzero_count,
             coupled,
             uncoupled,
             components,
@@ -763,51 +784,46 @@ mod tests {
     }
 
     #[test]
-    fn simply_supported_parity_gives_three_blocks() {
-        // Both mode numbers even (odd 0-based indices in both directions) are uncoupled.
-        let grid = [5, 4];
-        let mask: Vec<bool> = (0..20)
-            .map(|k| !(k / 4 % 2 == 1 && k % 4 % 2 == 1))
-            .collect();
-        let coupled = blocks(&mask, grid);
+    fn simply_supported_parity_gives_row_blocks() {
+        // 5 x 3 grid: odd rows (0-based 0, 2, 4) couple through both components, even rows
+        // through the second one only; a row without coupling is uncoupled.
+        let rows = [
+            [true, true],
+            [false, true],
+            [true, true],
+            [false, false],
+            [true, true],
+        ];
+        let (coupled, uncoupled) = row_blocks(&rows, 3);
         assert_eq!(coupled.len(), 2);
-        let cells: usize = coupled.iter().map(Block::len).sum();
-        assert_eq!(cells, mask.iter().filter(|&&c| c).count());
-        let inverse: Vec<bool> = mask.iter().map(|&c| !c).collect();
-        let uncoupled = blocks(&inverse, grid);
+        assert_eq!(
+            coupled[0].rows,
+            Progression {
+                start: 0,
+                step: 2,
+                count: 3
+            }
+        );
+        assert_eq!(coupled[0].components, [true, true]);
+        assert_eq!(coupled[1].rows.start, 1);
+        assert_eq!(coupled[1].components, [false, true]);
+        // Whole rows, and table offsets even (9 entries padded to 10).
+        assert!(
+            coupled
+                .iter()
+                .all(|b| b.cols.start == 0 && b.cols.step == 1 && b.cols.count == 3)
+        );
+        assert_eq!(coupled[1].table_offset, 10);
         assert_eq!(uncoupled.len(), 1);
-        assert_eq!(
-            uncoupled[0].rows,
-            Progression {
-                start: 1,
-                step: 2,
-                count: 2
-            }
-        );
-        assert_eq!(
-            uncoupled[0].cols,
-            Progression {
-                start: 1,
-                step: 2,
-                count: 2
-            }
-        );
-        // Every cell is covered once, by a block of the right kind.
-        let mut seen = [0; 20];
+        assert_eq!(uncoupled[0].rows.start, 3);
+        assert_eq!(uncoupled[0].components, [false, false]);
+        // Every row is covered once.
+        let mut seen = [0; 5];
         for b in coupled.iter().chain(&uncoupled) {
             for r in b.rows.indices() {
-                for c in b.cols.indices() {
-                    seen[r * 4 + c] += 1;
-                }
+                seen[r] += 1;
             }
         }
-        assert!(seen.iter().all(|&s| s == 1));
-        for b in &coupled {
-            assert!(
-                b.rows
-                    .indices()
-                    .all(|r| b.cols.indices().all(|c| mask[r * 4 + c]))
-            );
-        }
+        assert_eq!(seen, [1; 5]);
     }
 }

@@ -93,17 +93,20 @@ Above {{ straight_limit }} modal coordinates the modal part of the state functio
 constant tables (structure of arrays, fields of `Model`), filled by `Model::new` from the closed
 forms below, functions of the mode numbers `m, n` (`(-1)^m` written as a symbol). The
 couplings are in the plate frame, `b_k = R_p beta_k`; `G_p = sum_k beta_k beta_k^T / mu_k`
-enters `S` as `R_p G_p R_p^T`. Modes whose coupling is exactly zero are in no coupling table:
-each plate's mode grid is covered by rectangular blocks (rows and columns in arithmetic
-progression, 1-based mode numbers below), and the loops run over the blocks.
+enters `S` as `R_p G_p R_p^T`. Each plate's mode grid is covered by blocks of whole rows
+(rows in arithmetic progression, 1-based mode numbers below), grouped by the components that
+are nonzero in them, and the loops run over the blocks: a component that vanishes on a block
+is not read there, and rows without any coupling run only the restoring term. Inside a coupled
+row, the entries whose coupling is zero stay in the tables as zeros, beside nonzero ones in the
+same two-lane register.
 
 | plate | quantity | closed form in `m`, `n` |
 |---|---|---|
 {% for f in table_forms %}| {{ f.plate }} | {{ f.what }} | `{{ f.form }}` |
 {% endfor %}
-| plate | coupled modes | coupled blocks (m; n) | uncoupled modes | uncoupled blocks (m; n) |
-|---|---|---|---|---|
-{% for b in table_blocks %}| {{ b.plate }} | {{ b.coupled }} | {{ b.coupled_blocks }} | {{ b.uncoupled }} | {{ b.uncoupled_blocks }} |
+| plate | modes with `b_k != 0` | coupled blocks (m; n) | table entries | uncoupled modes | uncoupled blocks (m; n) |
+|---|---|---|---|---|---|
+{% for b in table_blocks %}| {{ b.plate }} | {{ b.nonzero }} | {{ b.coupled_blocks }} | {{ b.coupled }} | {{ b.uncoupled }} | {{ b.uncoupled_blocks }} |
 {% endfor %}
 One `closed_loop` call: {{ table_flops }} additions and multiplications (the straight-line core
 below and the loops).
@@ -131,6 +134,7 @@ struct TableBlocks {
     coupled_blocks: String,
     uncoupled: usize,
     uncoupled_blocks: String,
+    nonzero: usize,
 }
 
 /// `1, 3, .., 9 (5)`: a progression of 0-based indices as 1-based mode numbers.
@@ -471,9 +475,10 @@ pub fn report(c: &Compiled, command: &str) -> Result<String, crate::Error> {
             }
             blocks.push(TableBlocks {
                 plate,
+                nonzero: pt.nonzero_count,
                 coupled: pt.coupled_count,
                 coupled_blocks: block_list(&pt.coupled),
-                uncoupled: pt.grid[0] * pt.grid[1] - pt.coupled_count,
+                uncoupled: pt.uncoupled.iter().map(|b| b.len()).sum(),
                 uncoupled_blocks: block_list(&pt.uncoupled),
             });
         }

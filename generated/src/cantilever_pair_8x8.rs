@@ -229,7 +229,7 @@ fn inverse_positive_definite(
 /// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
 pub const COUPLED: usize = 128;
 /// Independent accumulators of each modal sum.
-const LANES: usize = 4;
+const LANES: usize = 2;
 /// Number of modal sums (elastic and momentum per plate and component, and the energy).
 const SUMS: usize = 9;
 /// Number of plate-frame projections `v_pc` of `wdot`.
@@ -238,27 +238,39 @@ const PROJECTIONS: usize = 4;
 const CORE_ROWS: usize = 12 + PROJECTIONS;
 /// A model with its closed forms evaluated for one set of parameters: the constants of
 /// the straight-line core and the modal tables (structure of arrays). The coupling
-/// tables hold the coupled modes only, plate by plate, block by block.
+/// tables hold the coupled rows only, plate by plate, block by block.
 #[derive(Clone, Debug)]
 pub struct Model {
     c: [f64; CONSTANTS],
     formulation: Formulation,
     /// `-kappa_k / mu_k`, state order: the restoring acceleration of `q_k` per unit
     /// deflection (stored negated, which saves a negation per mode and call).
-    restoring: [f64; MODES],
+    restoring: Table<MODES>,
     /// `mu_k`, state order.
     modal_mass: [f64; MODES],
     /// `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).
-    coupling: [[f64; COUPLED]; 2],
+    coupling: [Table<COUPLED>; 2],
     /// `(kappa_k / mu_k) beta_k`.
-    elastic: [[f64; COUPLED]; 2],
+    elastic: [Table<COUPLED>; 2],
     /// `beta_k / mu_k`.
-    inertial: [[f64; COUPLED]; 2],
+    inertial: [Table<COUPLED>; 2],
     /// `-d_k / mu_k`, state order: the damping acceleration of `q_k` per unit
     /// rate (stored negated, as `restoring`).
-    damper: [f64; MODES],
+    damper: Table<MODES>,
     /// `(d_k / mu_k) beta_k`.
-    damped: [[f64; COUPLED]; 2],
+    damped: [Table<COUPLED>; 2],
+}
+/// The entries of a modal table, aligned to 16 bytes: every block row of the layout
+/// starts at an even index, so a loop reads two entries as the memory operand of one
+/// SSE2 instruction instead of a separate unaligned load.
+#[derive(Clone, Debug)]
+#[repr(C, align(16))]
+struct Table<const N: usize>([f64; N]);
+impl<const N: usize> core::ops::Deref for Table<N> {
+    type Target = [f64; N];
+    fn deref(&self) -> &[f64; N] {
+        &self.0
+    }
 }
 impl Model {
     /// Evaluates the closed forms once (the modal tables in loops over the mode
@@ -1507,13 +1519,13 @@ impl Model {
                 c57,
             ],
             formulation: params.formulation,
-            restoring,
+            restoring: Table(restoring),
             modal_mass,
-            coupling,
-            elastic,
-            inertial,
-            damper,
-            damped,
+            coupling: coupling.map(Table),
+            elastic: elastic.map(Table),
+            inertial: inertial.map(Table),
+            damper: Table(damper),
+            damped: damped.map(Table),
         })
     }
     /// The formulation this model was built with.
@@ -2486,8 +2498,8 @@ impl Model {
         let mut s4 = 0.0f64;
         let mut s6 = 0.0f64;
         {
-            let mut lane0 = [0.0f64; LANES];
-            let mut lane2 = [0.0f64; LANES];
+            let mut lane0 = [[0.0f64; LANES]; 4];
+            let mut lane2 = [[0.0f64; LANES]; 4];
             for r in 0..1 {
                 let base = 0 + r * 64;
                 let t = 0 + r * 64;
@@ -2497,22 +2509,26 @@ impl Model {
                 let tabd0 = &self.damped[0][t..][..64];
                 let tab2 = &self.elastic[1][t..][..64];
                 let tabd2 = &self.damped[1][t..][..64];
-                for c in 0..16 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane0[l] += tab0[j] * qr[j] + tabd0[j] * qdr[j];
-                        lane2[l] += tab2[j] * qr[j] + tabd2[j] * qdr[j];
+                for c in 0..8 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane0[g][l] += tab0[j] * qr[j] + tabd0[j] * qdr[j];
+                            lane2[g][l] += tab2[j] * qr[j] + tabd2[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s0 += lane0[l];
-                s2 += lane2[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s0 += lane0[g][l];
+                    s2 += lane2[g][l];
+                }
             }
         }
         {
-            let mut lane4 = [0.0f64; LANES];
-            let mut lane6 = [0.0f64; LANES];
+            let mut lane4 = [[0.0f64; LANES]; 4];
+            let mut lane6 = [[0.0f64; LANES]; 4];
             for r in 0..1 {
                 let base = 64 + r * 64;
                 let t = 64 + r * 64;
@@ -2522,17 +2538,21 @@ impl Model {
                 let tabd4 = &self.damped[0][t..][..64];
                 let tab6 = &self.elastic[1][t..][..64];
                 let tabd6 = &self.damped[1][t..][..64];
-                for c in 0..16 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane4[l] += tab4[j] * qr[j] + tabd4[j] * qdr[j];
-                        lane6[l] += tab6[j] * qr[j] + tabd6[j] * qdr[j];
+                for c in 0..8 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane4[g][l] += tab4[j] * qr[j] + tabd4[j] * qdr[j];
+                            lane6[g][l] += tab6[j] * qr[j] + tabd6[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s4 += lane4[l];
-                s6 += lane6[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s4 += lane4[g][l];
+                    s6 += lane6[g][l];
+                }
             }
         }
         [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, 0.0]
@@ -2552,47 +2572,55 @@ impl Model {
         let mut s5 = 0.0f64;
         let mut s7 = 0.0f64;
         {
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
+            let mut lane1 = [[0.0f64; LANES]; 4];
+            let mut lane3 = [[0.0f64; LANES]; 4];
             for r in 0..1 {
                 let base = 0 + r * 64;
                 let t = 0 + r * 64;
                 let qdr = &qdot[base..][..64];
                 let tab1 = &self.coupling[0][t..][..64];
                 let tab3 = &self.coupling[1][t..][..64];
-                for c in 0..16 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane3[l] += tab3[j] * qdr[j];
+                for c in 0..8 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane1[g][l] += tab1[j] * qdr[j];
+                            lane3[g][l] += tab3[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s1 += lane1[l];
-                s3 += lane3[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s1 += lane1[g][l];
+                    s3 += lane3[g][l];
+                }
             }
         }
         {
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
+            let mut lane5 = [[0.0f64; LANES]; 4];
+            let mut lane7 = [[0.0f64; LANES]; 4];
             for r in 0..1 {
                 let base = 64 + r * 64;
                 let t = 64 + r * 64;
                 let qdr = &qdot[base..][..64];
                 let tab5 = &self.coupling[0][t..][..64];
                 let tab7 = &self.coupling[1][t..][..64];
-                for c in 0..16 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane7[l] += tab7[j] * qdr[j];
+                for c in 0..8 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane5[g][l] += tab5[j] * qdr[j];
+                            lane7[g][l] += tab7[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s5 += lane5[l];
-                s7 += lane7[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s5 += lane5[g][l];
+                    s7 += lane7[g][l];
+                }
             }
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0]

@@ -245,31 +245,43 @@ fn inverse_positive_definite(
     Ok([c11 / det, c12 / det, c13 / det, c22 / det, c23 / det, c33 / det])
 }
 /// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
-pub const COUPLED: usize = 3072;
+pub const COUPLED: usize = 4096;
 /// Independent accumulators of each modal sum.
-const LANES: usize = 4;
+const LANES: usize = 2;
 /// Number of modal sums (elastic and momentum per plate and component, and the energy).
 const SUMS: usize = 17;
 /// Number of plate-frame projections `v_pc` of `wdot`.
 const PROJECTIONS: usize = 8;
 /// A model with its closed forms evaluated for one set of parameters: the constants of
 /// the straight-line core and the modal tables (structure of arrays). The coupling
-/// tables hold the coupled modes only, plate by plate, block by block.
+/// tables hold the coupled rows only, plate by plate, block by block.
 #[derive(Clone, Debug)]
 pub struct Model {
     c: [f64; CONSTANTS],
     formulation: Formulation,
     /// `-kappa_k / mu_k`, state order: the restoring acceleration of `q_k` per unit
     /// deflection (stored negated, which saves a negation per mode and call).
-    restoring: [f64; MODES],
+    restoring: Table<MODES>,
     /// `mu_k`, state order.
     modal_mass: [f64; MODES],
     /// `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).
-    coupling: [[f64; COUPLED]; 2],
+    coupling: [Table<COUPLED>; 2],
     /// `(kappa_k / mu_k) beta_k`.
-    elastic: [[f64; COUPLED]; 2],
+    elastic: [Table<COUPLED>; 2],
     /// `beta_k / mu_k`.
-    inertial: [[f64; COUPLED]; 2],
+    inertial: [Table<COUPLED>; 2],
+}
+/// The entries of a modal table, aligned to 16 bytes: every block row of the layout
+/// starts at an even index, so a loop reads two entries as the memory operand of one
+/// SSE2 instruction instead of a separate unaligned load.
+#[derive(Clone, Debug)]
+#[repr(C, align(16))]
+struct Table<const N: usize>([f64; N]);
+impl<const N: usize> core::ops::Deref for Table<N> {
+    type Target = [f64; N];
+    fn deref(&self) -> &[f64; N] {
+        &self.0
+    }
 }
 impl Model {
     /// Evaluates the closed forms once (the modal tables in loops over the mode
@@ -598,7 +610,7 @@ impl Model {
         }
         let blocks: [[usize; 7]; 2] = [
             [1, 2, 16, 1, 1, 32, 0],
-            [2, 2, 16, 1, 2, 16, 512],
+            [2, 2, 16, 1, 1, 32, 512],
         ];
         for [m0, ms, rows, n0, ns, cols, offset] in blocks {
             for r in 0..rows {
@@ -676,15 +688,15 @@ impl Model {
             }
         }
         let mut gram1_0 = 0.0f64;
-        for t in 0..768 {
+        for t in 0..1024 {
             gram1_0 += coupling[0][t] * inertial[0][t];
         }
         let mut gram1_1 = 0.0f64;
-        for t in 0..768 {
+        for t in 0..1024 {
             gram1_1 += coupling[0][t] * inertial[1][t];
         }
         let mut gram1_2 = 0.0f64;
-        for t in 0..768 {
+        for t in 0..1024 {
             gram1_2 += coupling[1][t] * inertial[1][t];
         }
         for m in 1..=32 {
@@ -711,8 +723,8 @@ impl Model {
             }
         }
         let blocks: [[usize; 7]; 2] = [
-            [1, 2, 16, 1, 1, 32, 768],
-            [2, 2, 16, 1, 2, 16, 1280],
+            [1, 2, 16, 1, 1, 32, 1024],
+            [2, 2, 16, 1, 1, 32, 1536],
         ];
         for [m0, ms, rows, n0, ns, cols, offset] in blocks {
             for r in 0..rows {
@@ -793,15 +805,15 @@ impl Model {
             }
         }
         let mut gram2_0 = 0.0f64;
-        for t in 768..1536 {
+        for t in 1024..2048 {
             gram2_0 += coupling[0][t] * inertial[0][t];
         }
         let mut gram2_1 = 0.0f64;
-        for t in 768..1536 {
+        for t in 1024..2048 {
             gram2_1 += coupling[0][t] * inertial[1][t];
         }
         let mut gram2_2 = 0.0f64;
-        for t in 768..1536 {
+        for t in 1024..2048 {
             gram2_2 += coupling[1][t] * inertial[1][t];
         }
         for m in 1..=32 {
@@ -828,8 +840,8 @@ impl Model {
             }
         }
         let blocks: [[usize; 7]; 2] = [
-            [1, 2, 16, 1, 1, 32, 1536],
-            [2, 2, 16, 1, 2, 16, 2048],
+            [1, 2, 16, 1, 1, 32, 2048],
+            [2, 2, 16, 1, 1, 32, 2560],
         ];
         for [m0, ms, rows, n0, ns, cols, offset] in blocks {
             for r in 0..rows {
@@ -907,15 +919,15 @@ impl Model {
             }
         }
         let mut gram3_0 = 0.0f64;
-        for t in 1536..2304 {
+        for t in 2048..3072 {
             gram3_0 += coupling[0][t] * inertial[0][t];
         }
         let mut gram3_1 = 0.0f64;
-        for t in 1536..2304 {
+        for t in 2048..3072 {
             gram3_1 += coupling[0][t] * inertial[1][t];
         }
         let mut gram3_2 = 0.0f64;
-        for t in 1536..2304 {
+        for t in 2048..3072 {
             gram3_2 += coupling[1][t] * inertial[1][t];
         }
         for m in 1..=32 {
@@ -942,8 +954,8 @@ impl Model {
             }
         }
         let blocks: [[usize; 7]; 2] = [
-            [1, 2, 16, 1, 1, 32, 2304],
-            [2, 2, 16, 1, 2, 16, 2816],
+            [1, 2, 16, 1, 1, 32, 3072],
+            [2, 2, 16, 1, 1, 32, 3584],
         ];
         for [m0, ms, rows, n0, ns, cols, offset] in blocks {
             for r in 0..rows {
@@ -1021,15 +1033,15 @@ impl Model {
             }
         }
         let mut gram4_0 = 0.0f64;
-        for t in 2304..3072 {
+        for t in 3072..4096 {
             gram4_0 += coupling[0][t] * inertial[0][t];
         }
         let mut gram4_1 = 0.0f64;
-        for t in 2304..3072 {
+        for t in 3072..4096 {
             gram4_1 += coupling[0][t] * inertial[1][t];
         }
         let mut gram4_2 = 0.0f64;
-        for t in 2304..3072 {
+        for t in 3072..4096 {
             gram4_2 += coupling[1][t] * inertial[1][t];
         }
         let m0 = l1_3 * l2_3;
@@ -2698,11 +2710,11 @@ impl Model {
                 c43,
             ],
             formulation: params.formulation,
-            restoring,
+            restoring: Table(restoring),
             modal_mass,
-            coupling,
-            elastic,
-            inertial,
+            coupling: coupling.map(Table),
+            elastic: elastic.map(Table),
+            inertial: inertial.map(Table),
         })
     }
     /// The formulation this model was built with.
@@ -2714,7 +2726,7 @@ impl Model {
         &self.c
     }
     ///Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`.
-    ///Cost per call: the straight-line core (142 operations) and loops over the tables: 3072 coupled modes in 8 blocks, 1024 uncoupled in 4 blocks.
+    ///Cost per call: the straight-line core (142 operations) and loops over the tables: 4096 coupled modes in 8 blocks, 0 uncoupled in 0 blocks.
     pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
         let s1: f64;
         let s3: f64;
@@ -3065,7 +3077,7 @@ impl Model {
         [t36, t60, t69]
     }
     ///Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`.
-    ///Cost per call: the straight-line core (142 operations) and loops over the tables: 3072 coupled modes in 8 blocks, 1024 uncoupled in 4 blocks.
+    ///Cost per call: the straight-line core (142 operations) and loops over the tables: 4096 coupled modes in 8 blocks, 0 uncoupled in 0 blocks.
     pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
         let s0: f64;
         let s2: f64;
@@ -3389,163 +3401,195 @@ impl Model {
         let mut s12 = 0.0f64;
         let mut s14 = 0.0f64;
         {
-            let mut lane0 = [0.0f64; LANES];
-            let mut lane2 = [0.0f64; LANES];
+            let mut lane0 = [[0.0f64; LANES]; 4];
+            let mut lane2 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 0 + r * 64;
                 let t = 0 + r * 32;
                 let qr = &q[base..][..32];
                 let tab0 = &self.elastic[0][t..][..32];
                 let tab2 = &self.elastic[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane0[l] += tab0[j] * qr[j];
-                        lane2[l] += tab2[j] * qr[j];
+                for c in 0..4 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane0[g][l] += tab0[j] * qr[j];
+                            lane2[g][l] += tab2[j] * qr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s0 += lane0[l];
-                s2 += lane2[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s0 += lane0[g][l];
+                    s2 += lane2[g][l];
+                }
             }
         }
         {
-            let mut lane2 = [0.0f64; LANES];
+            let mut lane2 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 32 + r * 64;
-                let t = 512 + r * 16;
-                let qr = &q[base..][..31];
-                let tab2 = &self.elastic[1][t..][..16];
+                let t = 512 + r * 32;
+                let qr = &q[base..][..32];
+                let tab2 = &self.elastic[1][t..][..32];
                 for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane2[l] += tab2[j] * qr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane2[g][l] += tab2[j] * qr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s2 += lane2[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s2 += lane2[g][l];
+                }
             }
         }
         {
-            let mut lane4 = [0.0f64; LANES];
-            let mut lane6 = [0.0f64; LANES];
+            let mut lane4 = [[0.0f64; LANES]; 4];
+            let mut lane6 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 1024 + r * 64;
-                let t = 768 + r * 32;
+                let t = 1024 + r * 32;
                 let qr = &q[base..][..32];
                 let tab4 = &self.elastic[0][t..][..32];
                 let tab6 = &self.elastic[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane4[l] += tab4[j] * qr[j];
-                        lane6[l] += tab6[j] * qr[j];
+                for c in 0..4 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane4[g][l] += tab4[j] * qr[j];
+                            lane6[g][l] += tab6[j] * qr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s4 += lane4[l];
-                s6 += lane6[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s4 += lane4[g][l];
+                    s6 += lane6[g][l];
+                }
             }
         }
         {
-            let mut lane6 = [0.0f64; LANES];
+            let mut lane6 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 1056 + r * 64;
-                let t = 1280 + r * 16;
-                let qr = &q[base..][..31];
-                let tab6 = &self.elastic[1][t..][..16];
+                let t = 1536 + r * 32;
+                let qr = &q[base..][..32];
+                let tab6 = &self.elastic[1][t..][..32];
                 for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane6[l] += tab6[j] * qr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane6[g][l] += tab6[j] * qr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s6 += lane6[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s6 += lane6[g][l];
+                }
             }
         }
         {
-            let mut lane8 = [0.0f64; LANES];
-            let mut lane10 = [0.0f64; LANES];
+            let mut lane8 = [[0.0f64; LANES]; 4];
+            let mut lane10 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 2048 + r * 64;
-                let t = 1536 + r * 32;
+                let t = 2048 + r * 32;
                 let qr = &q[base..][..32];
                 let tab8 = &self.elastic[0][t..][..32];
                 let tab10 = &self.elastic[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane8[l] += tab8[j] * qr[j];
-                        lane10[l] += tab10[j] * qr[j];
+                for c in 0..4 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane8[g][l] += tab8[j] * qr[j];
+                            lane10[g][l] += tab10[j] * qr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s8 += lane8[l];
-                s10 += lane10[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s8 += lane8[g][l];
+                    s10 += lane10[g][l];
+                }
             }
         }
         {
-            let mut lane10 = [0.0f64; LANES];
+            let mut lane10 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 2080 + r * 64;
-                let t = 2048 + r * 16;
-                let qr = &q[base..][..31];
-                let tab10 = &self.elastic[1][t..][..16];
+                let t = 2560 + r * 32;
+                let qr = &q[base..][..32];
+                let tab10 = &self.elastic[1][t..][..32];
                 for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane10[l] += tab10[j] * qr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane10[g][l] += tab10[j] * qr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s10 += lane10[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s10 += lane10[g][l];
+                }
             }
         }
         {
-            let mut lane12 = [0.0f64; LANES];
-            let mut lane14 = [0.0f64; LANES];
+            let mut lane12 = [[0.0f64; LANES]; 4];
+            let mut lane14 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 3072 + r * 64;
-                let t = 2304 + r * 32;
+                let t = 3072 + r * 32;
                 let qr = &q[base..][..32];
                 let tab12 = &self.elastic[0][t..][..32];
                 let tab14 = &self.elastic[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane12[l] += tab12[j] * qr[j];
-                        lane14[l] += tab14[j] * qr[j];
+                for c in 0..4 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane12[g][l] += tab12[j] * qr[j];
+                            lane14[g][l] += tab14[j] * qr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s12 += lane12[l];
-                s14 += lane14[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s12 += lane12[g][l];
+                    s14 += lane14[g][l];
+                }
             }
         }
         {
-            let mut lane14 = [0.0f64; LANES];
+            let mut lane14 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 3104 + r * 64;
-                let t = 2816 + r * 16;
-                let qr = &q[base..][..31];
-                let tab14 = &self.elastic[1][t..][..16];
+                let t = 3584 + r * 32;
+                let qr = &q[base..][..32];
+                let tab14 = &self.elastic[1][t..][..32];
                 for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane14[l] += tab14[j] * qr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane14[g][l] += tab14[j] * qr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s14 += lane14[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s14 += lane14[g][l];
+                }
             }
         }
         [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, s8, 0.0, s10, 0.0, s12, 0.0, s14, 0.0, 0.0]
@@ -3569,163 +3613,195 @@ impl Model {
         let mut s13 = 0.0f64;
         let mut s15 = 0.0f64;
         {
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
+            let mut lane1 = [[0.0f64; LANES]; 4];
+            let mut lane3 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 0 + r * 64;
                 let t = 0 + r * 32;
                 let qdr = &qdot[base..][..32];
                 let tab1 = &self.coupling[0][t..][..32];
                 let tab3 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane3[l] += tab3[j] * qdr[j];
+                for c in 0..4 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane1[g][l] += tab1[j] * qdr[j];
+                            lane3[g][l] += tab3[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s1 += lane1[l];
-                s3 += lane3[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s1 += lane1[g][l];
+                    s3 += lane3[g][l];
+                }
             }
         }
         {
-            let mut lane3 = [0.0f64; LANES];
+            let mut lane3 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 32 + r * 64;
-                let t = 512 + r * 16;
-                let qdr = &qdot[base..][..31];
-                let tab3 = &self.coupling[1][t..][..16];
+                let t = 512 + r * 32;
+                let qdr = &qdot[base..][..32];
+                let tab3 = &self.coupling[1][t..][..32];
                 for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane3[l] += tab3[j] * qdr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane3[g][l] += tab3[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s3 += lane3[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s3 += lane3[g][l];
+                }
             }
         }
         {
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
+            let mut lane5 = [[0.0f64; LANES]; 4];
+            let mut lane7 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 1024 + r * 64;
-                let t = 768 + r * 32;
+                let t = 1024 + r * 32;
                 let qdr = &qdot[base..][..32];
                 let tab5 = &self.coupling[0][t..][..32];
                 let tab7 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane7[l] += tab7[j] * qdr[j];
+                for c in 0..4 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane5[g][l] += tab5[j] * qdr[j];
+                            lane7[g][l] += tab7[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s5 += lane5[l];
-                s7 += lane7[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s5 += lane5[g][l];
+                    s7 += lane7[g][l];
+                }
             }
         }
         {
-            let mut lane7 = [0.0f64; LANES];
+            let mut lane7 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 1056 + r * 64;
-                let t = 1280 + r * 16;
-                let qdr = &qdot[base..][..31];
-                let tab7 = &self.coupling[1][t..][..16];
+                let t = 1536 + r * 32;
+                let qdr = &qdot[base..][..32];
+                let tab7 = &self.coupling[1][t..][..32];
                 for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane7[l] += tab7[j] * qdr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane7[g][l] += tab7[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s7 += lane7[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s7 += lane7[g][l];
+                }
             }
         }
         {
-            let mut lane9 = [0.0f64; LANES];
-            let mut lane11 = [0.0f64; LANES];
+            let mut lane9 = [[0.0f64; LANES]; 4];
+            let mut lane11 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 2048 + r * 64;
-                let t = 1536 + r * 32;
+                let t = 2048 + r * 32;
                 let qdr = &qdot[base..][..32];
                 let tab9 = &self.coupling[0][t..][..32];
                 let tab11 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane9[l] += tab9[j] * qdr[j];
-                        lane11[l] += tab11[j] * qdr[j];
+                for c in 0..4 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane9[g][l] += tab9[j] * qdr[j];
+                            lane11[g][l] += tab11[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s9 += lane9[l];
-                s11 += lane11[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s9 += lane9[g][l];
+                    s11 += lane11[g][l];
+                }
             }
         }
         {
-            let mut lane11 = [0.0f64; LANES];
+            let mut lane11 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 2080 + r * 64;
-                let t = 2048 + r * 16;
-                let qdr = &qdot[base..][..31];
-                let tab11 = &self.coupling[1][t..][..16];
+                let t = 2560 + r * 32;
+                let qdr = &qdot[base..][..32];
+                let tab11 = &self.coupling[1][t..][..32];
                 for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane11[l] += tab11[j] * qdr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane11[g][l] += tab11[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s11 += lane11[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s11 += lane11[g][l];
+                }
             }
         }
         {
-            let mut lane13 = [0.0f64; LANES];
-            let mut lane15 = [0.0f64; LANES];
+            let mut lane13 = [[0.0f64; LANES]; 4];
+            let mut lane15 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 3072 + r * 64;
-                let t = 2304 + r * 32;
+                let t = 3072 + r * 32;
                 let qdr = &qdot[base..][..32];
                 let tab13 = &self.coupling[0][t..][..32];
                 let tab15 = &self.coupling[1][t..][..32];
-                for c in 0..8 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane13[l] += tab13[j] * qdr[j];
-                        lane15[l] += tab15[j] * qdr[j];
+                for c in 0..4 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane13[g][l] += tab13[j] * qdr[j];
+                            lane15[g][l] += tab15[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s13 += lane13[l];
-                s15 += lane15[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s13 += lane13[g][l];
+                    s15 += lane15[g][l];
+                }
             }
         }
         {
-            let mut lane15 = [0.0f64; LANES];
+            let mut lane15 = [[0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 3104 + r * 64;
-                let t = 2816 + r * 16;
-                let qdr = &qdot[base..][..31];
-                let tab15 = &self.coupling[1][t..][..16];
+                let t = 3584 + r * 32;
+                let qdr = &qdot[base..][..32];
+                let tab15 = &self.coupling[1][t..][..32];
                 for c in 0..4 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane15[l] += tab15[j] * qdr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane15[g][l] += tab15[j] * qdr[j];
+                        }
                     }
                 }
             }
-            for l in 0..LANES {
-                s15 += lane15[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s15 += lane15[g][l];
+                }
             }
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0, s9, 0.0, s11, 0.0, s13, 0.0, s15, 0.0]
@@ -3757,21 +3833,19 @@ impl Model {
         }
         for r in 0..16 {
             let base = 32 + r * 64;
-            let t = 512 + r * 16;
+            let t = 512 + r * 32;
             let qr = &q[base..][..32];
             let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
+            let inertial1 = &self.inertial[1][t..][..32];
+            for j in 0..32 {
+                let i = j;
                 out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..16 {
             let base = 1024 + r * 64;
-            let t = 768 + r * 32;
+            let t = 1024 + r * 32;
             let qr = &q[base..][..32];
             let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
@@ -3784,21 +3858,19 @@ impl Model {
         }
         for r in 0..16 {
             let base = 1056 + r * 64;
-            let t = 1280 + r * 16;
+            let t = 1536 + r * 32;
             let qr = &q[base..][..32];
             let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
+            let inertial1 = &self.inertial[1][t..][..32];
+            for j in 0..32 {
+                let i = j;
                 out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..16 {
             let base = 2048 + r * 64;
-            let t = 1536 + r * 32;
+            let t = 2048 + r * 32;
             let qr = &q[base..][..32];
             let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
@@ -3811,21 +3883,19 @@ impl Model {
         }
         for r in 0..16 {
             let base = 2080 + r * 64;
-            let t = 2048 + r * 16;
+            let t = 2560 + r * 32;
             let qr = &q[base..][..32];
             let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
+            let inertial1 = &self.inertial[1][t..][..32];
+            for j in 0..32 {
+                let i = j;
                 out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..16 {
             let base = 3072 + r * 64;
-            let t = 2304 + r * 32;
+            let t = 3072 + r * 32;
             let qr = &q[base..][..32];
             let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
@@ -3838,16 +3908,14 @@ impl Model {
         }
         for r in 0..16 {
             let base = 3104 + r * 64;
-            let t = 2816 + r * 16;
+            let t = 3584 + r * 32;
             let qr = &q[base..][..32];
             let restoring = &self.restoring[base..][..32];
             let out = &mut dqd[base..][..32];
-            let inertial1 = &self.inertial[1][t..][..16];
-            for j in 0..16 {
-                let i = 2 * j;
+            let inertial1 = &self.inertial[1][t..][..32];
+            for j in 0..32 {
+                let i = j;
                 out[i] = restoring[i] * qr[i] - (inertial1[j] * v7);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
             }
         }
     }

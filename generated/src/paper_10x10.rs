@@ -227,9 +227,9 @@ fn inverse_positive_definite(
     Ok([c11 / det, c12 / det, c13 / det, c22 / det, c23 / det, c33 / det])
 }
 /// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
-pub const COUPLED: usize = 150;
+pub const COUPLED: usize = 200;
 /// Independent accumulators of each modal sum.
-const LANES: usize = 4;
+const LANES: usize = 2;
 /// Number of modal sums (elastic and momentum per plate and component, and the energy).
 const SUMS: usize = 9;
 /// Number of plate-frame projections `v_pc` of `wdot`.
@@ -238,22 +238,34 @@ const PROJECTIONS: usize = 4;
 const CORE_ROWS: usize = 12 + PROJECTIONS;
 /// A model with its closed forms evaluated for one set of parameters: the constants of
 /// the straight-line core and the modal tables (structure of arrays). The coupling
-/// tables hold the coupled modes only, plate by plate, block by block.
+/// tables hold the coupled rows only, plate by plate, block by block.
 #[derive(Clone, Debug)]
 pub struct Model {
     c: [f64; CONSTANTS],
     formulation: Formulation,
     /// `-kappa_k / mu_k`, state order: the restoring acceleration of `q_k` per unit
     /// deflection (stored negated, which saves a negation per mode and call).
-    restoring: [f64; MODES],
+    restoring: Table<MODES>,
     /// `mu_k`, state order.
     modal_mass: [f64; MODES],
     /// `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).
-    coupling: [[f64; COUPLED]; 2],
+    coupling: [Table<COUPLED>; 2],
     /// `(kappa_k / mu_k) beta_k`.
-    elastic: [[f64; COUPLED]; 2],
+    elastic: [Table<COUPLED>; 2],
     /// `beta_k / mu_k`.
-    inertial: [[f64; COUPLED]; 2],
+    inertial: [Table<COUPLED>; 2],
+}
+/// The entries of a modal table, aligned to 16 bytes: every block row of the layout
+/// starts at an even index, so a loop reads two entries as the memory operand of one
+/// SSE2 instruction instead of a separate unaligned load.
+#[derive(Clone, Debug)]
+#[repr(C, align(16))]
+struct Table<const N: usize>([f64; N]);
+impl<const N: usize> core::ops::Deref for Table<N> {
+    type Target = [f64; N];
+    fn deref(&self) -> &[f64; N] {
+        &self.0
+    }
 }
 impl Model {
     /// Evaluates the closed forms once (the modal tables in loops over the mode
@@ -456,7 +468,7 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        let blocks: [[usize; 7]; 2] = [[1, 2, 5, 1, 1, 10, 0], [2, 2, 5, 1, 2, 5, 50]];
+        let blocks: [[usize; 7]; 2] = [[1, 2, 5, 1, 1, 10, 0], [2, 2, 5, 1, 1, 10, 50]];
         for [m0, ms, rows, n0, ns, cols, offset] in blocks {
             for r in 0..rows {
                 let m = m0 + r * ms;
@@ -533,15 +545,15 @@ impl Model {
             }
         }
         let mut gram1_0 = 0.0f64;
-        for t in 0..75 {
+        for t in 0..100 {
             gram1_0 += coupling[0][t] * inertial[0][t];
         }
         let mut gram1_1 = 0.0f64;
-        for t in 0..75 {
+        for t in 0..100 {
             gram1_1 += coupling[0][t] * inertial[1][t];
         }
         let mut gram1_2 = 0.0f64;
-        for t in 0..75 {
+        for t in 0..100 {
             gram1_2 += coupling[1][t] * inertial[1][t];
         }
         for m in 1..=10 {
@@ -567,7 +579,10 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        let blocks: [[usize; 7]; 2] = [[1, 2, 5, 1, 1, 10, 75], [2, 2, 5, 1, 2, 5, 125]];
+        let blocks: [[usize; 7]; 2] = [
+            [1, 2, 5, 1, 1, 10, 100],
+            [2, 2, 5, 1, 1, 10, 150],
+        ];
         for [m0, ms, rows, n0, ns, cols, offset] in blocks {
             for r in 0..rows {
                 let m = m0 + r * ms;
@@ -647,15 +662,15 @@ impl Model {
             }
         }
         let mut gram2_0 = 0.0f64;
-        for t in 75..150 {
+        for t in 100..200 {
             gram2_0 += coupling[0][t] * inertial[0][t];
         }
         let mut gram2_1 = 0.0f64;
-        for t in 75..150 {
+        for t in 100..200 {
             gram2_1 += coupling[0][t] * inertial[1][t];
         }
         let mut gram2_2 = 0.0f64;
-        for t in 75..150 {
+        for t in 100..200 {
             gram2_2 += coupling[1][t] * inertial[1][t];
         }
         let m0 = l1_1 * l2_1;
@@ -1052,11 +1067,11 @@ impl Model {
                 c57,
             ],
             formulation: params.formulation,
-            restoring,
+            restoring: Table(restoring),
             modal_mass,
-            coupling,
-            elastic,
-            inertial,
+            coupling: coupling.map(Table),
+            elastic: elastic.map(Table),
+            inertial: inertial.map(Table),
         })
     }
     /// The formulation this model was built with.
@@ -1068,7 +1083,7 @@ impl Model {
         &self.c
     }
     ///Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`.
-    ///Cost per call: the straight-line core (61 operations) and loops over the tables: 150 coupled modes in 4 blocks, 50 uncoupled in 2 blocks.
+    ///Cost per call: the straight-line core (61 operations) and loops over the tables: 200 coupled modes in 4 blocks, 0 uncoupled in 0 blocks.
     pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
         let s1: f64;
         let s3: f64;
@@ -1234,7 +1249,7 @@ impl Model {
         [t14, t29, t38]
     }
     ///Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`.
-    ///Cost per call: the straight-line core (61 operations) and loops over the tables: 150 coupled modes in 4 blocks, 50 uncoupled in 2 blocks.
+    ///Cost per call: the straight-line core (61 operations) and loops over the tables: 200 coupled modes in 4 blocks, 0 uncoupled in 0 blocks.
     pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
         let s0: f64;
         let s2: f64;
@@ -1452,9 +1467,9 @@ impl Model {
                 }
             }
             for r in 0..5 {
-                for j in 0..5 {
-                    let k = 12 + 10 + r * 20 + j * 2;
-                    let e = self.elastic[1][50 + r * 5 + j];
+                for j in 0..10 {
+                    let k = 12 + 10 + r * 20 + j;
+                    let e = self.elastic[1][50 + r * 10 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1479,9 +1494,9 @@ impl Model {
                 }
             }
             for r in 0..5 {
-                for j in 0..5 {
-                    let k = 12 + MODES + 10 + r * 20 + j * 2;
-                    let e = self.coupling[1][50 + r * 5 + j];
+                for j in 0..10 {
+                    let k = 12 + MODES + 10 + r * 20 + j;
+                    let e = self.coupling[1][50 + r * 10 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1496,7 +1511,7 @@ impl Model {
             for r in 0..5 {
                 for j in 0..10 {
                     let k = 12 + 100 + r * 20 + j;
-                    let e = self.elastic[0][75 + r * 10 + j];
+                    let e = self.elastic[0][100 + r * 10 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1511,7 +1526,7 @@ impl Model {
             for r in 0..5 {
                 for j in 0..10 {
                     let k = 12 + MODES + 100 + r * 20 + j;
-                    let e = self.coupling[0][75 + r * 10 + j];
+                    let e = self.coupling[0][100 + r * 10 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1526,7 +1541,7 @@ impl Model {
             for r in 0..5 {
                 for j in 0..10 {
                     let k = 12 + 100 + r * 20 + j;
-                    let e = self.elastic[1][75 + r * 10 + j];
+                    let e = self.elastic[1][100 + r * 10 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1536,9 +1551,9 @@ impl Model {
                 }
             }
             for r in 0..5 {
-                for j in 0..5 {
-                    let k = 12 + 110 + r * 20 + j * 2;
-                    let e = self.elastic[1][125 + r * 5 + j];
+                for j in 0..10 {
+                    let k = 12 + 110 + r * 20 + j;
+                    let e = self.elastic[1][150 + r * 10 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1553,7 +1568,7 @@ impl Model {
             for r in 0..5 {
                 for j in 0..10 {
                     let k = 12 + MODES + 100 + r * 20 + j;
-                    let e = self.coupling[1][75 + r * 10 + j];
+                    let e = self.coupling[1][100 + r * 10 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1563,9 +1578,9 @@ impl Model {
                 }
             }
             for r in 0..5 {
-                for j in 0..5 {
-                    let k = 12 + MODES + 110 + r * 20 + j * 2;
-                    let e = self.coupling[1][125 + r * 5 + j];
+                for j in 0..10 {
+                    let k = 12 + MODES + 110 + r * 20 + j;
+                    let e = self.coupling[1][150 + r * 10 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -1596,9 +1611,9 @@ impl Model {
             }
         }
         for r in 0..5 {
-            for j in 0..5 {
-                let k = 10 + r * 20 + j * 2;
-                let t = 50 + r * 5 + j;
+            for j in 0..10 {
+                let k = 10 + r * 20 + j;
+                let t = 50 + r * 10 + j;
                 let g0 = self.inertial[1][t];
                 let row = &mut jac[12 + MODES + k];
                 for i in 0..W {
@@ -1609,7 +1624,7 @@ impl Model {
         for r in 0..5 {
             for j in 0..10 {
                 let k = 100 + r * 20 + j;
-                let t = 75 + r * 10 + j;
+                let t = 100 + r * 10 + j;
                 let g0 = self.inertial[0][t];
                 let g1 = self.inertial[1][t];
                 let row = &mut jac[12 + MODES + k];
@@ -1619,9 +1634,9 @@ impl Model {
             }
         }
         for r in 0..5 {
-            for j in 0..5 {
-                let k = 110 + r * 20 + j * 2;
-                let t = 125 + r * 5 + j;
+            for j in 0..10 {
+                let k = 110 + r * 20 + j;
+                let t = 150 + r * 10 + j;
                 let g0 = self.inertial[1][t];
                 let row = &mut jac[12 + MODES + k];
                 for i in 0..W {
@@ -2048,101 +2063,121 @@ impl Model {
         let mut s4 = 0.0f64;
         let mut s6 = 0.0f64;
         {
-            let mut lane0 = [0.0f64; LANES];
-            let mut lane2 = [0.0f64; LANES];
+            let mut lane0 = [[0.0f64; LANES]; 4];
+            let mut lane2 = [[0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 0 + r * 20;
                 let t = 0 + r * 10;
                 let qr = &q[base..][..10];
                 let tab0 = &self.elastic[0][t..][..10];
                 let tab2 = &self.elastic[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane0[l] += tab0[j] * qr[j];
-                        lane2[l] += tab2[j] * qr[j];
+                for c in 0..1 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane0[g][l] += tab0[j] * qr[j];
+                            lane2[g][l] += tab2[j] * qr[j];
+                        }
                     }
                 }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane0[l] += tab0[j] * qr[j];
-                    lane2[l] += tab2[j] * qr[j];
+                for e in 0..2 {
+                    let (g, l) = (e / LANES, e % LANES);
+                    let j = 8 + e;
+                    lane0[g][l] += tab0[j] * qr[j];
+                    lane2[g][l] += tab2[j] * qr[j];
                 }
             }
-            for l in 0..LANES {
-                s0 += lane0[l];
-                s2 += lane2[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s0 += lane0[g][l];
+                    s2 += lane2[g][l];
+                }
             }
         }
         {
-            let mut lane2 = [0.0f64; LANES];
+            let mut lane2 = [[0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 10 + r * 20;
-                let t = 50 + r * 5;
-                let qr = &q[base..][..9];
-                let tab2 = &self.elastic[1][t..][..5];
+                let t = 50 + r * 10;
+                let qr = &q[base..][..10];
+                let tab2 = &self.elastic[1][t..][..10];
                 for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane2[l] += tab2[j] * qr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane2[g][l] += tab2[j] * qr[j];
+                        }
                     }
                 }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane2[l] += tab2[j] * qr[j * 2];
+                for e in 0..2 {
+                    let (g, l) = (e / LANES, e % LANES);
+                    let j = 8 + e;
+                    lane2[g][l] += tab2[j] * qr[j];
                 }
             }
-            for l in 0..LANES {
-                s2 += lane2[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s2 += lane2[g][l];
+                }
             }
         }
         {
-            let mut lane4 = [0.0f64; LANES];
-            let mut lane6 = [0.0f64; LANES];
+            let mut lane4 = [[0.0f64; LANES]; 4];
+            let mut lane6 = [[0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 100 + r * 20;
-                let t = 75 + r * 10;
+                let t = 100 + r * 10;
                 let qr = &q[base..][..10];
                 let tab4 = &self.elastic[0][t..][..10];
                 let tab6 = &self.elastic[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane4[l] += tab4[j] * qr[j];
-                        lane6[l] += tab6[j] * qr[j];
+                for c in 0..1 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane4[g][l] += tab4[j] * qr[j];
+                            lane6[g][l] += tab6[j] * qr[j];
+                        }
                     }
                 }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane4[l] += tab4[j] * qr[j];
-                    lane6[l] += tab6[j] * qr[j];
+                for e in 0..2 {
+                    let (g, l) = (e / LANES, e % LANES);
+                    let j = 8 + e;
+                    lane4[g][l] += tab4[j] * qr[j];
+                    lane6[g][l] += tab6[j] * qr[j];
                 }
             }
-            for l in 0..LANES {
-                s4 += lane4[l];
-                s6 += lane6[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s4 += lane4[g][l];
+                    s6 += lane6[g][l];
+                }
             }
         }
         {
-            let mut lane6 = [0.0f64; LANES];
+            let mut lane6 = [[0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 110 + r * 20;
-                let t = 125 + r * 5;
-                let qr = &q[base..][..9];
-                let tab6 = &self.elastic[1][t..][..5];
+                let t = 150 + r * 10;
+                let qr = &q[base..][..10];
+                let tab6 = &self.elastic[1][t..][..10];
                 for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane6[l] += tab6[j] * qr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane6[g][l] += tab6[j] * qr[j];
+                        }
                     }
                 }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane6[l] += tab6[j] * qr[j * 2];
+                for e in 0..2 {
+                    let (g, l) = (e / LANES, e % LANES);
+                    let j = 8 + e;
+                    lane6[g][l] += tab6[j] * qr[j];
                 }
             }
-            for l in 0..LANES {
-                s6 += lane6[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s6 += lane6[g][l];
+                }
             }
         }
         [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, 0.0]
@@ -2162,101 +2197,121 @@ impl Model {
         let mut s5 = 0.0f64;
         let mut s7 = 0.0f64;
         {
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
+            let mut lane1 = [[0.0f64; LANES]; 4];
+            let mut lane3 = [[0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 0 + r * 20;
                 let t = 0 + r * 10;
                 let qdr = &qdot[base..][..10];
                 let tab1 = &self.coupling[0][t..][..10];
                 let tab3 = &self.coupling[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane3[l] += tab3[j] * qdr[j];
+                for c in 0..1 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane1[g][l] += tab1[j] * qdr[j];
+                            lane3[g][l] += tab3[j] * qdr[j];
+                        }
                     }
                 }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane1[l] += tab1[j] * qdr[j];
-                    lane3[l] += tab3[j] * qdr[j];
+                for e in 0..2 {
+                    let (g, l) = (e / LANES, e % LANES);
+                    let j = 8 + e;
+                    lane1[g][l] += tab1[j] * qdr[j];
+                    lane3[g][l] += tab3[j] * qdr[j];
                 }
             }
-            for l in 0..LANES {
-                s1 += lane1[l];
-                s3 += lane3[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s1 += lane1[g][l];
+                    s3 += lane3[g][l];
+                }
             }
         }
         {
-            let mut lane3 = [0.0f64; LANES];
+            let mut lane3 = [[0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 10 + r * 20;
-                let t = 50 + r * 5;
-                let qdr = &qdot[base..][..9];
-                let tab3 = &self.coupling[1][t..][..5];
+                let t = 50 + r * 10;
+                let qdr = &qdot[base..][..10];
+                let tab3 = &self.coupling[1][t..][..10];
                 for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane3[l] += tab3[j] * qdr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane3[g][l] += tab3[j] * qdr[j];
+                        }
                     }
                 }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane3[l] += tab3[j] * qdr[j * 2];
+                for e in 0..2 {
+                    let (g, l) = (e / LANES, e % LANES);
+                    let j = 8 + e;
+                    lane3[g][l] += tab3[j] * qdr[j];
                 }
             }
-            for l in 0..LANES {
-                s3 += lane3[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s3 += lane3[g][l];
+                }
             }
         }
         {
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
+            let mut lane5 = [[0.0f64; LANES]; 4];
+            let mut lane7 = [[0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 100 + r * 20;
-                let t = 75 + r * 10;
+                let t = 100 + r * 10;
                 let qdr = &qdot[base..][..10];
                 let tab5 = &self.coupling[0][t..][..10];
                 let tab7 = &self.coupling[1][t..][..10];
-                for c in 0..2 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane7[l] += tab7[j] * qdr[j];
+                for c in 0..1 {
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane5[g][l] += tab5[j] * qdr[j];
+                            lane7[g][l] += tab7[j] * qdr[j];
+                        }
                     }
                 }
-                for l in 0..2 {
-                    let j = 8 + l;
-                    lane5[l] += tab5[j] * qdr[j];
-                    lane7[l] += tab7[j] * qdr[j];
+                for e in 0..2 {
+                    let (g, l) = (e / LANES, e % LANES);
+                    let j = 8 + e;
+                    lane5[g][l] += tab5[j] * qdr[j];
+                    lane7[g][l] += tab7[j] * qdr[j];
                 }
             }
-            for l in 0..LANES {
-                s5 += lane5[l];
-                s7 += lane7[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s5 += lane5[g][l];
+                    s7 += lane7[g][l];
+                }
             }
         }
         {
-            let mut lane7 = [0.0f64; LANES];
+            let mut lane7 = [[0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 110 + r * 20;
-                let t = 125 + r * 5;
-                let qdr = &qdot[base..][..9];
-                let tab7 = &self.coupling[1][t..][..5];
+                let t = 150 + r * 10;
+                let qdr = &qdot[base..][..10];
+                let tab7 = &self.coupling[1][t..][..10];
                 for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane7[l] += tab7[j] * qdr[j * 2];
+                    for g in 0..4 {
+                        for l in 0..LANES {
+                            let j = (c * 4 + g) * LANES + l;
+                            lane7[g][l] += tab7[j] * qdr[j];
+                        }
                     }
                 }
-                for l in 0..1 {
-                    let j = 4 + l;
-                    lane7[l] += tab7[j] * qdr[j * 2];
+                for e in 0..2 {
+                    let (g, l) = (e / LANES, e % LANES);
+                    let j = 8 + e;
+                    lane7[g][l] += tab7[j] * qdr[j];
                 }
             }
-            for l in 0..LANES {
-                s7 += lane7[l];
+            for g in 0..4 {
+                for l in 0..LANES {
+                    s7 += lane7[g][l];
+                }
             }
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0]
@@ -2288,21 +2343,19 @@ impl Model {
         }
         for r in 0..5 {
             let base = 10 + r * 20;
-            let t = 50 + r * 5;
+            let t = 50 + r * 10;
             let qr = &q[base..][..10];
             let restoring = &self.restoring[base..][..10];
             let out = &mut dqd[base..][..10];
-            let inertial1 = &self.inertial[1][t..][..5];
-            for j in 0..5 {
-                let i = 2 * j;
+            let inertial1 = &self.inertial[1][t..][..10];
+            for j in 0..10 {
+                let i = j;
                 out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..5 {
             let base = 100 + r * 20;
-            let t = 75 + r * 10;
+            let t = 100 + r * 10;
             let qr = &q[base..][..10];
             let restoring = &self.restoring[base..][..10];
             let out = &mut dqd[base..][..10];
@@ -2315,16 +2368,14 @@ impl Model {
         }
         for r in 0..5 {
             let base = 110 + r * 20;
-            let t = 125 + r * 5;
+            let t = 150 + r * 10;
             let qr = &q[base..][..10];
             let restoring = &self.restoring[base..][..10];
             let out = &mut dqd[base..][..10];
-            let inertial1 = &self.inertial[1][t..][..5];
-            for j in 0..5 {
-                let i = 2 * j;
+            let inertial1 = &self.inertial[1][t..][..10];
+            for j in 0..10 {
+                let i = j;
                 out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
             }
         }
     }

@@ -237,9 +237,9 @@ fn inverse_positive_definite(
     Ok([c11 / det, c12 / det, c13 / det, c22 / det, c23 / det, c33 / det])
 }
 /// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
-pub const COUPLED: usize = 81;
+pub const COUPLED: usize = 108;
 /// Independent accumulators of each modal sum.
-const LANES: usize = 4;
+const LANES: usize = 2;
 /// Number of modal sums (elastic and momentum per plate and component, and the energy).
 const SUMS: usize = 13;
 /// Number of plate-frame projections `v_pc` of `wdot`.
@@ -248,22 +248,34 @@ const PROJECTIONS: usize = 6;
 const CORE_ROWS: usize = 12 + PROJECTIONS;
 /// A model with its closed forms evaluated for one set of parameters: the constants of
 /// the straight-line core and the modal tables (structure of arrays). The coupling
-/// tables hold the coupled modes only, plate by plate, block by block.
+/// tables hold the coupled rows only, plate by plate, block by block.
 #[derive(Clone, Debug)]
 pub struct Model {
     c: [f64; CONSTANTS],
     formulation: Formulation,
     /// `-kappa_k / mu_k`, state order: the restoring acceleration of `q_k` per unit
     /// deflection (stored negated, which saves a negation per mode and call).
-    restoring: [f64; MODES],
+    restoring: Table<MODES>,
     /// `mu_k`, state order.
     modal_mass: [f64; MODES],
     /// `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).
-    coupling: [[f64; COUPLED]; 2],
+    coupling: [Table<COUPLED>; 2],
     /// `(kappa_k / mu_k) beta_k`.
-    elastic: [[f64; COUPLED]; 2],
+    elastic: [Table<COUPLED>; 2],
     /// `beta_k / mu_k`.
-    inertial: [[f64; COUPLED]; 2],
+    inertial: [Table<COUPLED>; 2],
+}
+/// The entries of a modal table, aligned to 16 bytes: every block row of the layout
+/// starts at an even index, so a loop reads two entries as the memory operand of one
+/// SSE2 instruction instead of a separate unaligned load.
+#[derive(Clone, Debug)]
+#[repr(C, align(16))]
+struct Table<const N: usize>([f64; N]);
+impl<const N: usize> core::ops::Deref for Table<N> {
+    type Target = [f64; N];
+    fn deref(&self) -> &[f64; N] {
+        &self.0
+    }
 }
 impl Model {
     /// Evaluates the closed forms once (the modal tables in loops over the mode
@@ -528,7 +540,7 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        let blocks: [[usize; 7]; 2] = [[1, 2, 3, 1, 1, 6, 0], [2, 2, 3, 1, 2, 3, 18]];
+        let blocks: [[usize; 7]; 2] = [[1, 2, 3, 1, 1, 6, 0], [2, 2, 3, 1, 1, 6, 18]];
         for [m0, ms, rows, n0, ns, cols, offset] in blocks {
             for r in 0..rows {
                 let m = m0 + r * ms;
@@ -605,15 +617,15 @@ impl Model {
             }
         }
         let mut gram1_0 = 0.0f64;
-        for t in 0..27 {
+        for t in 0..36 {
             gram1_0 += coupling[0][t] * inertial[0][t];
         }
         let mut gram1_1 = 0.0f64;
-        for t in 0..27 {
+        for t in 0..36 {
             gram1_1 += coupling[0][t] * inertial[1][t];
         }
         let mut gram1_2 = 0.0f64;
-        for t in 0..27 {
+        for t in 0..36 {
             gram1_2 += coupling[1][t] * inertial[1][t];
         }
         for m in 1..=6 {
@@ -639,7 +651,7 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        let blocks: [[usize; 7]; 2] = [[1, 2, 3, 1, 1, 6, 27], [2, 2, 3, 1, 2, 3, 45]];
+        let blocks: [[usize; 7]; 2] = [[1, 2, 3, 1, 1, 6, 36], [2, 2, 3, 1, 1, 6, 54]];
         for [m0, ms, rows, n0, ns, cols, offset] in blocks {
             for r in 0..rows {
                 let m = m0 + r * ms;
@@ -719,15 +731,15 @@ impl Model {
             }
         }
         let mut gram2_0 = 0.0f64;
-        for t in 27..54 {
+        for t in 36..72 {
             gram2_0 += coupling[0][t] * inertial[0][t];
         }
         let mut gram2_1 = 0.0f64;
-        for t in 27..54 {
+        for t in 36..72 {
             gram2_1 += coupling[0][t] * inertial[1][t];
         }
         let mut gram2_2 = 0.0f64;
-        for t in 27..54 {
+        for t in 36..72 {
             gram2_2 += coupling[1][t] * inertial[1][t];
         }
         for m in 1..=6 {
@@ -753,7 +765,7 @@ impl Model {
                 modal_mass[k] = f13;
             }
         }
-        let blocks: [[usize; 7]; 2] = [[1, 2, 3, 1, 1, 6, 54], [2, 2, 3, 1, 2, 3, 72]];
+        let blocks: [[usize; 7]; 2] = [[1, 2, 3, 1, 1, 6, 72], [2, 2, 3, 1, 1, 6, 90]];
         for [m0, ms, rows, n0, ns, cols, offset] in blocks {
             for r in 0..rows {
                 let m = m0 + r * ms;
@@ -830,15 +842,15 @@ impl Model {
             }
         }
         let mut gram3_0 = 0.0f64;
-        for t in 54..81 {
+        for t in 72..108 {
             gram3_0 += coupling[0][t] * inertial[0][t];
         }
         let mut gram3_1 = 0.0f64;
-        for t in 54..81 {
+        for t in 72..108 {
             gram3_1 += coupling[0][t] * inertial[1][t];
         }
         let mut gram3_2 = 0.0f64;
-        for t in 54..81 {
+        for t in 72..108 {
             gram3_2 += coupling[1][t] * inertial[1][t];
         }
         let m0 = l1_3 * l2_3;
@@ -2356,11 +2368,11 @@ impl Model {
                 c141,
             ],
             formulation: params.formulation,
-            restoring,
+            restoring: Table(restoring),
             modal_mass,
-            coupling,
-            elastic,
-            inertial,
+            coupling: coupling.map(Table),
+            elastic: elastic.map(Table),
+            inertial: inertial.map(Table),
         })
     }
     /// The formulation this model was built with.
@@ -2372,7 +2384,7 @@ impl Model {
         &self.c
     }
     ///Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`.
-    ///Cost per call: the straight-line core (120 operations) and loops over the tables: 81 coupled modes in 6 blocks, 27 uncoupled in 3 blocks.
+    ///Cost per call: the straight-line core (120 operations) and loops over the tables: 108 coupled modes in 6 blocks, 0 uncoupled in 0 blocks.
     pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
         let s1: f64;
         let s3: f64;
@@ -2663,7 +2675,7 @@ impl Model {
         [t28, t48, t57]
     }
     ///Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`.
-    ///Cost per call: the straight-line core (120 operations) and loops over the tables: 81 coupled modes in 6 blocks, 27 uncoupled in 3 blocks.
+    ///Cost per call: the straight-line core (120 operations) and loops over the tables: 108 coupled modes in 6 blocks, 0 uncoupled in 0 blocks.
     pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
         let s0: f64;
         let s2: f64;
@@ -2982,9 +2994,9 @@ impl Model {
                 }
             }
             for r in 0..3 {
-                for j in 0..3 {
-                    let k = 12 + 6 + r * 12 + j * 2;
-                    let e = self.elastic[1][18 + r * 3 + j];
+                for j in 0..6 {
+                    let k = 12 + 6 + r * 12 + j;
+                    let e = self.elastic[1][18 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3009,9 +3021,9 @@ impl Model {
                 }
             }
             for r in 0..3 {
-                for j in 0..3 {
-                    let k = 12 + MODES + 6 + r * 12 + j * 2;
-                    let e = self.coupling[1][18 + r * 3 + j];
+                for j in 0..6 {
+                    let k = 12 + MODES + 6 + r * 12 + j;
+                    let e = self.coupling[1][18 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3026,7 +3038,7 @@ impl Model {
             for r in 0..3 {
                 for j in 0..6 {
                     let k = 12 + 36 + r * 12 + j;
-                    let e = self.elastic[0][27 + r * 6 + j];
+                    let e = self.elastic[0][36 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3041,7 +3053,7 @@ impl Model {
             for r in 0..3 {
                 for j in 0..6 {
                     let k = 12 + MODES + 36 + r * 12 + j;
-                    let e = self.coupling[0][27 + r * 6 + j];
+                    let e = self.coupling[0][36 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3056,7 +3068,7 @@ impl Model {
             for r in 0..3 {
                 for j in 0..6 {
                     let k = 12 + 36 + r * 12 + j;
-                    let e = self.elastic[1][27 + r * 6 + j];
+                    let e = self.elastic[1][36 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3066,9 +3078,9 @@ impl Model {
                 }
             }
             for r in 0..3 {
-                for j in 0..3 {
-                    let k = 12 + 42 + r * 12 + j * 2;
-                    let e = self.elastic[1][45 + r * 3 + j];
+                for j in 0..6 {
+                    let k = 12 + 42 + r * 12 + j;
+                    let e = self.elastic[1][54 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3083,7 +3095,7 @@ impl Model {
             for r in 0..3 {
                 for j in 0..6 {
                     let k = 12 + MODES + 36 + r * 12 + j;
-                    let e = self.coupling[1][27 + r * 6 + j];
+                    let e = self.coupling[1][36 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3093,9 +3105,9 @@ impl Model {
                 }
             }
             for r in 0..3 {
-                for j in 0..3 {
-                    let k = 12 + MODES + 42 + r * 12 + j * 2;
-                    let e = self.coupling[1][45 + r * 3 + j];
+                for j in 0..6 {
+                    let k = 12 + MODES + 42 + r * 12 + j;
+                    let e = self.coupling[1][54 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3110,7 +3122,7 @@ impl Model {
             for r in 0..3 {
                 for j in 0..6 {
                     let k = 12 + 72 + r * 12 + j;
-                    let e = self.elastic[0][54 + r * 6 + j];
+                    let e = self.elastic[0][72 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3125,7 +3137,7 @@ impl Model {
             for r in 0..3 {
                 for j in 0..6 {
                     let k = 12 + MODES + 72 + r * 12 + j;
-                    let e = self.coupling[0][54 + r * 6 + j];
+                    let e = self.coupling[0][72 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3140,7 +3152,7 @@ impl Model {
             for r in 0..3 {
                 for j in 0..6 {
                     let k = 12 + 72 + r * 12 + j;
-                    let e = self.elastic[1][54 + r * 6 + j];
+                    let e = self.elastic[1][72 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3150,9 +3162,9 @@ impl Model {
                 }
             }
             for r in 0..3 {
-                for j in 0..3 {
-                    let k = 12 + 78 + r * 12 + j * 2;
-                    let e = self.elastic[1][72 + r * 3 + j];
+                for j in 0..6 {
+                    let k = 12 + 78 + r * 12 + j;
+                    let e = self.elastic[1][90 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3167,7 +3179,7 @@ impl Model {
             for r in 0..3 {
                 for j in 0..6 {
                     let k = 12 + MODES + 72 + r * 12 + j;
-                    let e = self.coupling[1][54 + r * 6 + j];
+                    let e = self.coupling[1][72 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3177,9 +3189,9 @@ impl Model {
                 }
             }
             for r in 0..3 {
-                for j in 0..3 {
-                    let k = 12 + MODES + 78 + r * 12 + j * 2;
-                    let e = self.coupling[1][72 + r * 3 + j];
+                for j in 0..6 {
+                    let k = 12 + MODES + 78 + r * 12 + j;
+                    let e = self.coupling[1][90 + r * 6 + j];
                     for (row, dr) in jac.iter_mut().zip(&d[..12]) {
                         row[k] += dr * e;
                     }
@@ -3210,9 +3222,9 @@ impl Model {
             }
         }
         for r in 0..3 {
-            for j in 0..3 {
-                let k = 6 + r * 12 + j * 2;
-                let t = 18 + r * 3 + j;
+            for j in 0..6 {
+                let k = 6 + r * 12 + j;
+                let t = 18 + r * 6 + j;
                 let g0 = self.inertial[1][t];
                 let row = &mut jac[12 + MODES + k];
                 for i in 0..W {
@@ -3223,7 +3235,7 @@ impl Model {
         for r in 0..3 {
             for j in 0..6 {
                 let k = 36 + r * 12 + j;
-                let t = 27 + r * 6 + j;
+                let t = 36 + r * 6 + j;
                 let g0 = self.inertial[0][t];
                 let g1 = self.inertial[1][t];
                 let row = &mut jac[12 + MODES + k];
@@ -3233,9 +3245,9 @@ impl Model {
             }
         }
         for r in 0..3 {
-            for j in 0..3 {
-                let k = 42 + r * 12 + j * 2;
-                let t = 45 + r * 3 + j;
+            for j in 0..6 {
+                let k = 42 + r * 12 + j;
+                let t = 54 + r * 6 + j;
                 let g0 = self.inertial[1][t];
                 let row = &mut jac[12 + MODES + k];
                 for i in 0..W {
@@ -3246,7 +3258,7 @@ impl Model {
         for r in 0..3 {
             for j in 0..6 {
                 let k = 72 + r * 12 + j;
-                let t = 54 + r * 6 + j;
+                let t = 72 + r * 6 + j;
                 let g0 = self.inertial[0][t];
                 let g1 = self.inertial[1][t];
                 let row = &mut jac[12 + MODES + k];
@@ -3256,9 +3268,9 @@ impl Model {
             }
         }
         for r in 0..3 {
-            for j in 0..3 {
-                let k = 78 + r * 12 + j * 2;
-                let t = 72 + r * 3 + j;
+            for j in 0..6 {
+                let k = 78 + r * 12 + j;
+                let t = 90 + r * 6 + j;
                 let g0 = self.inertial[1][t];
                 let row = &mut jac[12 + MODES + k];
                 for i in 0..W {
@@ -4285,8 +4297,8 @@ impl Model {
         let mut s8 = 0.0f64;
         let mut s10 = 0.0f64;
         {
-            let mut lane0 = [0.0f64; LANES];
-            let mut lane2 = [0.0f64; LANES];
+            let mut lane0 = [[0.0f64; LANES]; 3];
+            let mut lane2 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 0 + r * 12;
                 let t = 0 + r * 6;
@@ -4294,141 +4306,138 @@ impl Model {
                 let tab0 = &self.elastic[0][t..][..6];
                 let tab2 = &self.elastic[1][t..][..6];
                 for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane0[l] += tab0[j] * qr[j];
-                        lane2[l] += tab2[j] * qr[j];
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane0[g][l] += tab0[j] * qr[j];
+                            lane2[g][l] += tab2[j] * qr[j];
+                        }
                     }
                 }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane0[l] += tab0[j] * qr[j];
-                    lane2[l] += tab2[j] * qr[j];
-                }
             }
-            for l in 0..LANES {
-                s0 += lane0[l];
-                s2 += lane2[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s0 += lane0[g][l];
+                    s2 += lane2[g][l];
+                }
             }
         }
         {
-            let mut lane2 = [0.0f64; LANES];
+            let mut lane2 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 6 + r * 12;
-                let t = 18 + r * 3;
-                let qr = &q[base..][..5];
-                let tab2 = &self.elastic[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane2[l] += tab2[j] * qr[j * 2];
+                let t = 18 + r * 6;
+                let qr = &q[base..][..6];
+                let tab2 = &self.elastic[1][t..][..6];
+                for c in 0..1 {
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane2[g][l] += tab2[j] * qr[j];
+                        }
                     }
                 }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane2[l] += tab2[j] * qr[j * 2];
-                }
             }
-            for l in 0..LANES {
-                s2 += lane2[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s2 += lane2[g][l];
+                }
             }
         }
         {
-            let mut lane4 = [0.0f64; LANES];
-            let mut lane6 = [0.0f64; LANES];
+            let mut lane4 = [[0.0f64; LANES]; 3];
+            let mut lane6 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 36 + r * 12;
-                let t = 27 + r * 6;
+                let t = 36 + r * 6;
                 let qr = &q[base..][..6];
                 let tab4 = &self.elastic[0][t..][..6];
                 let tab6 = &self.elastic[1][t..][..6];
                 for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane4[l] += tab4[j] * qr[j];
-                        lane6[l] += tab6[j] * qr[j];
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane4[g][l] += tab4[j] * qr[j];
+                            lane6[g][l] += tab6[j] * qr[j];
+                        }
                     }
                 }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane4[l] += tab4[j] * qr[j];
-                    lane6[l] += tab6[j] * qr[j];
-                }
             }
-            for l in 0..LANES {
-                s4 += lane4[l];
-                s6 += lane6[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s4 += lane4[g][l];
+                    s6 += lane6[g][l];
+                }
             }
         }
         {
-            let mut lane6 = [0.0f64; LANES];
+            let mut lane6 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 42 + r * 12;
-                let t = 45 + r * 3;
-                let qr = &q[base..][..5];
-                let tab6 = &self.elastic[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane6[l] += tab6[j] * qr[j * 2];
+                let t = 54 + r * 6;
+                let qr = &q[base..][..6];
+                let tab6 = &self.elastic[1][t..][..6];
+                for c in 0..1 {
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane6[g][l] += tab6[j] * qr[j];
+                        }
                     }
                 }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane6[l] += tab6[j] * qr[j * 2];
-                }
             }
-            for l in 0..LANES {
-                s6 += lane6[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s6 += lane6[g][l];
+                }
             }
         }
         {
-            let mut lane8 = [0.0f64; LANES];
-            let mut lane10 = [0.0f64; LANES];
+            let mut lane8 = [[0.0f64; LANES]; 3];
+            let mut lane10 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 72 + r * 12;
-                let t = 54 + r * 6;
+                let t = 72 + r * 6;
                 let qr = &q[base..][..6];
                 let tab8 = &self.elastic[0][t..][..6];
                 let tab10 = &self.elastic[1][t..][..6];
                 for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane8[l] += tab8[j] * qr[j];
-                        lane10[l] += tab10[j] * qr[j];
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane8[g][l] += tab8[j] * qr[j];
+                            lane10[g][l] += tab10[j] * qr[j];
+                        }
                     }
                 }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane8[l] += tab8[j] * qr[j];
-                    lane10[l] += tab10[j] * qr[j];
-                }
             }
-            for l in 0..LANES {
-                s8 += lane8[l];
-                s10 += lane10[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s8 += lane8[g][l];
+                    s10 += lane10[g][l];
+                }
             }
         }
         {
-            let mut lane10 = [0.0f64; LANES];
+            let mut lane10 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 78 + r * 12;
-                let t = 72 + r * 3;
-                let qr = &q[base..][..5];
-                let tab10 = &self.elastic[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane10[l] += tab10[j] * qr[j * 2];
+                let t = 90 + r * 6;
+                let qr = &q[base..][..6];
+                let tab10 = &self.elastic[1][t..][..6];
+                for c in 0..1 {
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane10[g][l] += tab10[j] * qr[j];
+                        }
                     }
                 }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane10[l] += tab10[j] * qr[j * 2];
-                }
             }
-            for l in 0..LANES {
-                s10 += lane10[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s10 += lane10[g][l];
+                }
             }
         }
         [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, s8, 0.0, s10, 0.0, 0.0]
@@ -4450,8 +4459,8 @@ impl Model {
         let mut s9 = 0.0f64;
         let mut s11 = 0.0f64;
         {
-            let mut lane1 = [0.0f64; LANES];
-            let mut lane3 = [0.0f64; LANES];
+            let mut lane1 = [[0.0f64; LANES]; 3];
+            let mut lane3 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 0 + r * 12;
                 let t = 0 + r * 6;
@@ -4459,141 +4468,138 @@ impl Model {
                 let tab1 = &self.coupling[0][t..][..6];
                 let tab3 = &self.coupling[1][t..][..6];
                 for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane1[l] += tab1[j] * qdr[j];
-                        lane3[l] += tab3[j] * qdr[j];
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane1[g][l] += tab1[j] * qdr[j];
+                            lane3[g][l] += tab3[j] * qdr[j];
+                        }
                     }
                 }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane1[l] += tab1[j] * qdr[j];
-                    lane3[l] += tab3[j] * qdr[j];
-                }
             }
-            for l in 0..LANES {
-                s1 += lane1[l];
-                s3 += lane3[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s1 += lane1[g][l];
+                    s3 += lane3[g][l];
+                }
             }
         }
         {
-            let mut lane3 = [0.0f64; LANES];
+            let mut lane3 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 6 + r * 12;
-                let t = 18 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab3 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane3[l] += tab3[j] * qdr[j * 2];
+                let t = 18 + r * 6;
+                let qdr = &qdot[base..][..6];
+                let tab3 = &self.coupling[1][t..][..6];
+                for c in 0..1 {
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane3[g][l] += tab3[j] * qdr[j];
+                        }
                     }
                 }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane3[l] += tab3[j] * qdr[j * 2];
-                }
             }
-            for l in 0..LANES {
-                s3 += lane3[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s3 += lane3[g][l];
+                }
             }
         }
         {
-            let mut lane5 = [0.0f64; LANES];
-            let mut lane7 = [0.0f64; LANES];
+            let mut lane5 = [[0.0f64; LANES]; 3];
+            let mut lane7 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 36 + r * 12;
-                let t = 27 + r * 6;
+                let t = 36 + r * 6;
                 let qdr = &qdot[base..][..6];
                 let tab5 = &self.coupling[0][t..][..6];
                 let tab7 = &self.coupling[1][t..][..6];
                 for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane5[l] += tab5[j] * qdr[j];
-                        lane7[l] += tab7[j] * qdr[j];
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane5[g][l] += tab5[j] * qdr[j];
+                            lane7[g][l] += tab7[j] * qdr[j];
+                        }
                     }
                 }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane5[l] += tab5[j] * qdr[j];
-                    lane7[l] += tab7[j] * qdr[j];
-                }
             }
-            for l in 0..LANES {
-                s5 += lane5[l];
-                s7 += lane7[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s5 += lane5[g][l];
+                    s7 += lane7[g][l];
+                }
             }
         }
         {
-            let mut lane7 = [0.0f64; LANES];
+            let mut lane7 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 42 + r * 12;
-                let t = 45 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab7 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane7[l] += tab7[j] * qdr[j * 2];
+                let t = 54 + r * 6;
+                let qdr = &qdot[base..][..6];
+                let tab7 = &self.coupling[1][t..][..6];
+                for c in 0..1 {
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane7[g][l] += tab7[j] * qdr[j];
+                        }
                     }
                 }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane7[l] += tab7[j] * qdr[j * 2];
-                }
             }
-            for l in 0..LANES {
-                s7 += lane7[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s7 += lane7[g][l];
+                }
             }
         }
         {
-            let mut lane9 = [0.0f64; LANES];
-            let mut lane11 = [0.0f64; LANES];
+            let mut lane9 = [[0.0f64; LANES]; 3];
+            let mut lane11 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 72 + r * 12;
-                let t = 54 + r * 6;
+                let t = 72 + r * 6;
                 let qdr = &qdot[base..][..6];
                 let tab9 = &self.coupling[0][t..][..6];
                 let tab11 = &self.coupling[1][t..][..6];
                 for c in 0..1 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane9[l] += tab9[j] * qdr[j];
-                        lane11[l] += tab11[j] * qdr[j];
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane9[g][l] += tab9[j] * qdr[j];
+                            lane11[g][l] += tab11[j] * qdr[j];
+                        }
                     }
                 }
-                for l in 0..2 {
-                    let j = 4 + l;
-                    lane9[l] += tab9[j] * qdr[j];
-                    lane11[l] += tab11[j] * qdr[j];
-                }
             }
-            for l in 0..LANES {
-                s9 += lane9[l];
-                s11 += lane11[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s9 += lane9[g][l];
+                    s11 += lane11[g][l];
+                }
             }
         }
         {
-            let mut lane11 = [0.0f64; LANES];
+            let mut lane11 = [[0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 78 + r * 12;
-                let t = 72 + r * 3;
-                let qdr = &qdot[base..][..5];
-                let tab11 = &self.coupling[1][t..][..3];
-                for c in 0..0 {
-                    for l in 0..LANES {
-                        let j = c * LANES + l;
-                        lane11[l] += tab11[j] * qdr[j * 2];
+                let t = 90 + r * 6;
+                let qdr = &qdot[base..][..6];
+                let tab11 = &self.coupling[1][t..][..6];
+                for c in 0..1 {
+                    for g in 0..3 {
+                        for l in 0..LANES {
+                            let j = (c * 3 + g) * LANES + l;
+                            lane11[g][l] += tab11[j] * qdr[j];
+                        }
                     }
                 }
-                for l in 0..3 {
-                    let j = 0 + l;
-                    lane11[l] += tab11[j] * qdr[j * 2];
-                }
             }
-            for l in 0..LANES {
-                s11 += lane11[l];
+            for g in 0..3 {
+                for l in 0..LANES {
+                    s11 += lane11[g][l];
+                }
             }
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0, s9, 0.0, s11, 0.0]
@@ -4625,21 +4631,19 @@ impl Model {
         }
         for r in 0..3 {
             let base = 6 + r * 12;
-            let t = 18 + r * 3;
+            let t = 18 + r * 6;
             let qr = &q[base..][..6];
             let restoring = &self.restoring[base..][..6];
             let out = &mut dqd[base..][..6];
-            let inertial1 = &self.inertial[1][t..][..3];
-            for j in 0..3 {
-                let i = 2 * j;
+            let inertial1 = &self.inertial[1][t..][..6];
+            for j in 0..6 {
+                let i = j;
                 out[i] = restoring[i] * qr[i] - (inertial1[j] * v1);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..3 {
             let base = 36 + r * 12;
-            let t = 27 + r * 6;
+            let t = 36 + r * 6;
             let qr = &q[base..][..6];
             let restoring = &self.restoring[base..][..6];
             let out = &mut dqd[base..][..6];
@@ -4652,21 +4656,19 @@ impl Model {
         }
         for r in 0..3 {
             let base = 42 + r * 12;
-            let t = 45 + r * 3;
+            let t = 54 + r * 6;
             let qr = &q[base..][..6];
             let restoring = &self.restoring[base..][..6];
             let out = &mut dqd[base..][..6];
-            let inertial1 = &self.inertial[1][t..][..3];
-            for j in 0..3 {
-                let i = 2 * j;
+            let inertial1 = &self.inertial[1][t..][..6];
+            for j in 0..6 {
+                let i = j;
                 out[i] = restoring[i] * qr[i] - (inertial1[j] * v3);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
             }
         }
         for r in 0..3 {
             let base = 72 + r * 12;
-            let t = 54 + r * 6;
+            let t = 72 + r * 6;
             let qr = &q[base..][..6];
             let restoring = &self.restoring[base..][..6];
             let out = &mut dqd[base..][..6];
@@ -4679,16 +4681,14 @@ impl Model {
         }
         for r in 0..3 {
             let base = 78 + r * 12;
-            let t = 72 + r * 3;
+            let t = 90 + r * 6;
             let qr = &q[base..][..6];
             let restoring = &self.restoring[base..][..6];
             let out = &mut dqd[base..][..6];
-            let inertial1 = &self.inertial[1][t..][..3];
-            for j in 0..3 {
-                let i = 2 * j;
+            let inertial1 = &self.inertial[1][t..][..6];
+            for j in 0..6 {
+                let i = j;
                 out[i] = restoring[i] * qr[i] - (inertial1[j] * v5);
-                let i = 2 * j + 1;
-                out[i] = restoring[i] * qr[i];
             }
         }
     }

@@ -75,6 +75,8 @@ fn sum_loops(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
             let (first, row_stride, span, offset) =
                 (idx(first), idx(row_stride), idx(span), idx(b.table_offset));
             let col = column(b.cols.step);
+            let group_count = crate::modal::sum_groups(b.cols.count);
+            let groups = idx(group_count);
             let mut lanes = TokenStream::new();
             let mut slices = TokenStream::new();
             let mut step = TokenStream::new();
@@ -90,7 +92,7 @@ fn sum_loops(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
             for (i, terms) in &parts {
                 let lane = format_ident!("lane{}", i);
                 let s = format_ident!("s{}", i);
-                lanes.extend(quote!(let mut #lane = [0.0f64; LANES];));
+                lanes.extend(quote!(let mut #lane = [[0.0f64; LANES]; #groups];));
                 let mut products = Vec::new();
                 for (n, (table, reads_q)) in terms.iter().enumerate() {
                     let tab = format_ident!("{}{}", ["tab", "tabd"][n], i);
@@ -98,18 +100,20 @@ fn sum_loops(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
                     let x = if *reads_q { quote!(qr) } else { quote!(qdr) };
                     products.push(quote!(#tab[j] * #x[#col]));
                 }
-                step.extend(quote!(#lane[l] += #(#products)+*;));
-                fold.extend(quote!(#s += #lane[l];));
+                step.extend(quote!(#lane[g][l] += #(#products)+*;));
+                fold.extend(quote!(#s += #lane[g][l];));
             }
-            let full = idx(b.cols.count / LANES);
-            let rest = idx(b.cols.count % LANES);
-            let done = idx(b.cols.count / LANES * LANES);
-            let remainder = if b.cols.count % LANES == 0 {
+            let chunk = LANES * group_count;
+            let full = idx(b.cols.count / chunk);
+            let rest = idx(b.cols.count % chunk);
+            let done = idx(b.cols.count / chunk * chunk);
+            let remainder = if b.cols.count % chunk == 0 {
                 TokenStream::new()
             } else {
                 quote! {
-                    for l in 0..#rest {
-                        let j = #done + l;
+                    for e in 0..#rest {
+                        let (g, l) = (e / LANES, e % LANES);
+                        let j = #done + e;
                         #step
                     }
                 }
@@ -122,15 +126,19 @@ fn sum_loops(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
                         let t = #offset + r * #cols;
                         #slices
                         for c in 0..#full {
-                            for l in 0..LANES {
-                                let j = c * LANES + l;
-                                #step
+                            for g in 0..#groups {
+                                for l in 0..LANES {
+                                    let j = (c * #groups + g) * LANES + l;
+                                    #step
+                                }
                             }
                         }
                         #remainder
                     }
-                    for l in 0..LANES {
-                        #fold
+                    for g in 0..#groups {
+                        for l in 0..LANES {
+                            #fold
+                        }
                     }
                 }
             });
@@ -147,25 +155,10 @@ fn sum_loops(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
     body
 }
 
-/// Whether a coupled block `b` and an uncoupled block `u` share their rows and alternate
-/// column by column (steps of 2, starts one apart, counts equal or the first one longer).
-fn interleaved(b: &Block, u: &Block) -> bool {
-    if b.rows != u.rows || b.cols.step != 2 || u.cols.step != 2 {
-        return false;
-    }
-    let (first, second) = if b.cols.start < u.cols.start {
-        (b, u)
-    } else {
-        (u, b)
-    };
-    second.cols.start == first.cols.start + 1
-        && (first.cols.count == second.cols.count || first.cols.count == second.cols.count + 1)
-}
-
 /// Loops writing `qddot_k = -(kappa_k q_k + d_k qdot_k) / mu_k - (beta_k / mu_k) . v_p` into
 /// `dqd` (`d_k` only in a damped model), with the
 /// projections `v_pc` as locals `v<j>` (index into `tables.projections`). Long because it is
-/// mostly the `quote!` of the emitted loops, one per block kind of the layout.
+/// mostly the `quote!` of the emitted loops, one per kind of block of the layout.
 fn accelerations(tables: &Tables) -> TokenStream {
     let mut body = TokenStream::new();
     // A mode's own acceleration `-(kappa q + d qdot) / mu`, at row-slice index `i`, and the
@@ -195,18 +188,7 @@ fn accelerations(tables: &Tables) -> TokenStream {
             .filter(|(_, (p, _))| *p == t.plate)
             .map(|(j, &(_, c))| (j, c))
             .collect();
-        // A coupled and an uncoupled block that interleave column by column on the same rows
-        // (simply supported: even rows, odd and even columns) are written as one loop over
-        // column pairs, so that every access is contiguous (no strided stores).
-        let mut fused: Vec<(usize, usize)> = Vec::new();
-        for (ci, b) in t.coupled.iter().enumerate() {
-            if let Some(ui) = t.uncoupled.iter().position(|u| interleaved(b, u))
-                && !fused.iter().any(|&(_, u)| u == ui)
-            {
-                fused.push((ci, ui));
-            }
-        }
-        for (ci, b) in t.coupled.iter().enumerate() {
+        for b in &t.coupled {
             let mut slices = TokenStream::new();
             let mut dots = Vec::new();
             for &(j, c) in terms.iter().filter(|(_, c)| b.components[*c]) {
@@ -219,62 +201,6 @@ fn accelerations(tables: &Tables) -> TokenStream {
             }
             let offset = idx(b.table_offset);
             let cols = idx(b.cols.count);
-            if let Some(&(_, ui)) = fused.iter().find(|&&(c, _)| c == ci) {
-                let u = &t.uncoupled[ui];
-                // Columns lo + 2j (first member) and lo + 2j + 1 (second member).
-                let coupled_first = b.cols.start < u.cols.start;
-                let lo = b.cols.start.min(u.cols.start);
-                let pairs = b.cols.count.min(u.cols.count);
-                let tail = b.cols.count.max(u.cols.count) > pairs;
-                let span = idx(2 * pairs + usize::from(tail));
-                let first = idx(t.first_mode + b.rows.start * t.grid[1] + lo);
-                let row_stride = idx(b.rows.step * t.grid[1]);
-                let rows = idx(b.rows.count);
-                let (c_at, u_at) = if coupled_first {
-                    (quote!(2 * j), quote!(2 * j + 1))
-                } else {
-                    (quote!(2 * j + 1), quote!(2 * j))
-                };
-                let pairs_lit = idx(pairs);
-                let own_i = own(quote!(i));
-                let tail_code = match (tail, coupled_first) {
-                    (false, _) => TokenStream::new(),
-                    // The longer progression is the one that starts first.
-                    (true, true) => {
-                        let at = idx(2 * pairs);
-                        let own_at = own(quote!(#at));
-                        quote! {{
-                            let j = #pairs_lit;
-                            out[#at] = #own_at - (#(#dots)+*);
-                        }}
-                    }
-                    (true, false) => {
-                        let at = idx(2 * pairs);
-                        let own_at = own(quote!(#at));
-                        quote!(out[#at] = #own_at;)
-                    }
-                };
-                let extra = own_slices(&span);
-                body.extend(quote! {
-                    for r in 0..#rows {
-                        let base = #first + r * #row_stride;
-                        let t = #offset + r * #cols;
-                        let qr = &q[base..][..#span];
-                        let restoring = &self.restoring[base..][..#span];
-                        #extra
-                        let out = &mut dqd[base..][..#span];
-                        #slices
-                        for j in 0..#pairs_lit {
-                            let i = #c_at;
-                            out[i] = #own_i - (#(#dots)+*);
-                            let i = #u_at;
-                            out[i] = #own_i;
-                        }
-                        #tail_code
-                    }
-                });
-                continue;
-            }
             let (first, row_stride, span) = row_geometry(t, b);
             let rows = idx(b.rows.count);
             let (first, row_stride, span) = (idx(first), idx(row_stride), idx(span));
@@ -297,10 +223,7 @@ fn accelerations(tables: &Tables) -> TokenStream {
                 }
             });
         }
-        for (ui, b) in t.uncoupled.iter().enumerate() {
-            if fused.iter().any(|&(_, u)| u == ui) {
-                continue;
-            }
+        for b in &t.uncoupled {
             let (first, row_stride, span) = row_geometry(t, b);
             let (rows, cols) = (idx(b.rows.count), idx(b.cols.count));
             let (first, row_stride, span) = (idx(first), idx(row_stride), idx(span));
@@ -656,15 +579,15 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
             quote! {
                 /// `-d_k / mu_k`, state order: the damping acceleration of `q_k` per unit
                 /// rate (stored negated, as `restoring`).
-                damper: [f64; MODES],
+                damper: Table<MODES>,
                 /// `(d_k / mu_k) beta_k`.
-                damped: [[f64; COUPLED]; 2],
+                damped: [Table<COUPLED>; 2],
             },
             quote! {
                 let mut damper = [0.0f64; MODES];
                 let mut damped = [[0.0f64; COUPLED]; 2];
             },
-            quote!(damper, damped,),
+            quote!(damper: Table(damper), damped: damped.map(Table),),
         )
     } else {
         Default::default()
@@ -707,23 +630,37 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
 
         /// A model with its closed forms evaluated for one set of parameters: the constants of
         /// the straight-line core and the modal tables (structure of arrays). The coupling
-        /// tables hold the coupled modes only, plate by plate, block by block.
+        /// tables hold the coupled rows only, plate by plate, block by block.
         #[derive(Clone, Debug)]
         pub struct Model {
             c: [f64; CONSTANTS],
             formulation: Formulation,
             /// `-kappa_k / mu_k`, state order: the restoring acceleration of `q_k` per unit
             /// deflection (stored negated, which saves a negation per mode and call).
-            restoring: [f64; MODES],
+            restoring: Table<MODES>,
             /// `mu_k`, state order.
             modal_mass: [f64; MODES],
             /// `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).
-            coupling: [[f64; COUPLED]; 2],
+            coupling: [Table<COUPLED>; 2],
             /// `(kappa_k / mu_k) beta_k`.
-            elastic: [[f64; COUPLED]; 2],
+            elastic: [Table<COUPLED>; 2],
             /// `beta_k / mu_k`.
-            inertial: [[f64; COUPLED]; 2],
+            inertial: [Table<COUPLED>; 2],
             #damping_fields
+        }
+
+        /// The entries of a modal table, aligned to 16 bytes: every block row of the layout
+        /// starts at an even index, so a loop reads two entries as the memory operand of one
+        /// SSE2 instruction instead of a separate unaligned load.
+        #[derive(Clone, Debug)]
+        #[repr(C, align(16))]
+        struct Table<const N: usize>([f64; N]);
+
+        impl<const N: usize> core::ops::Deref for Table<N> {
+            type Target = [f64; N];
+            fn deref(&self) -> &[f64; N] {
+                &self.0
+            }
         }
 
         impl Model {
@@ -743,11 +680,11 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
                 Ok(Model {
                     c: [#(#const_names),*],
                     formulation: params.formulation,
-                    restoring,
+                    restoring: Table(restoring),
                     modal_mass,
-                    coupling,
-                    elastic,
-                    inertial,
+                    coupling: coupling.map(Table),
+                    elastic: elastic.map(Table),
+                    inertial: inertial.map(Table),
                     #damping_init
                 })
             }
