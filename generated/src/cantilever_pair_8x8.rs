@@ -1810,7 +1810,7 @@ impl Model {
             let sums = self.momentum_sums(x);
             (s1, s3, s5, s7) = (sums[1], sums[3], sums[5], sums[7]);
         }
-        let mut s8 = 0.0f64;
+        let mut s8 = -0.0f64;
         for k in 0..MODES {
             s8
                 += self.modal_mass[k]
@@ -2493,13 +2493,13 @@ impl Model {
     fn elastic_sums_inline(&self, x: &[f64; DIM]) -> [f64; SUMS] {
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
-        let mut s0 = 0.0f64;
-        let mut s2 = 0.0f64;
-        let mut s4 = 0.0f64;
-        let mut s6 = 0.0f64;
+        let mut s0 = -0.0f64;
+        let mut s2 = -0.0f64;
+        let mut s4 = -0.0f64;
+        let mut s6 = -0.0f64;
         {
-            let mut lane0 = [[0.0f64; LANES]; 4];
-            let mut lane2 = [[0.0f64; LANES]; 4];
+            let mut lane0 = [[-0.0f64; LANES]; 4];
+            let mut lane2 = [[-0.0f64; LANES]; 4];
             for r in 0..1 {
                 let base = 0 + r * 64;
                 let t = 0 + r * 64;
@@ -2519,16 +2519,20 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s0 += lane0[g][l];
-                    s2 += lane2[g][l];
+                    lane0[0][l] += lane0[g][l];
+                    lane2[0][l] += lane2[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s0 += lane0[0][l];
+                s2 += lane2[0][l];
             }
         }
         {
-            let mut lane4 = [[0.0f64; LANES]; 4];
-            let mut lane6 = [[0.0f64; LANES]; 4];
+            let mut lane4 = [[-0.0f64; LANES]; 4];
+            let mut lane6 = [[-0.0f64; LANES]; 4];
             for r in 0..1 {
                 let base = 64 + r * 64;
                 let t = 64 + r * 64;
@@ -2548,11 +2552,15 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s4 += lane4[g][l];
-                    s6 += lane6[g][l];
+                    lane4[0][l] += lane4[g][l];
+                    lane6[0][l] += lane6[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s4 += lane4[0][l];
+                s6 += lane6[0][l];
             }
         }
         [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, 0.0]
@@ -2567,13 +2575,13 @@ impl Model {
     fn momentum_sums(&self, x: &[f64; DIM]) -> [f64; SUMS] {
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
-        let mut s1 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s7 = 0.0f64;
+        let mut s1 = -0.0f64;
+        let mut s3 = -0.0f64;
+        let mut s5 = -0.0f64;
+        let mut s7 = -0.0f64;
         {
-            let mut lane1 = [[0.0f64; LANES]; 4];
-            let mut lane3 = [[0.0f64; LANES]; 4];
+            let mut lane1 = [[-0.0f64; LANES]; 4];
+            let mut lane3 = [[-0.0f64; LANES]; 4];
             for r in 0..1 {
                 let base = 0 + r * 64;
                 let t = 0 + r * 64;
@@ -2590,16 +2598,20 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s1 += lane1[g][l];
-                    s3 += lane3[g][l];
+                    lane1[0][l] += lane1[g][l];
+                    lane3[0][l] += lane3[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s1 += lane1[0][l];
+                s3 += lane3[0][l];
             }
         }
         {
-            let mut lane5 = [[0.0f64; LANES]; 4];
-            let mut lane7 = [[0.0f64; LANES]; 4];
+            let mut lane5 = [[-0.0f64; LANES]; 4];
+            let mut lane7 = [[-0.0f64; LANES]; 4];
             for r in 0..1 {
                 let base = 64 + r * 64;
                 let t = 64 + r * 64;
@@ -2616,11 +2628,15 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s5 += lane5[g][l];
-                    s7 += lane7[g][l];
+                    lane5[0][l] += lane5[g][l];
+                    lane7[0][l] += lane7[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s5 += lane5[0][l];
+                s7 += lane7[0][l];
             }
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0]

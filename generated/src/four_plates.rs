@@ -3295,7 +3295,7 @@ impl Model {
                 sums[15],
             );
         }
-        let mut s16 = 0.0f64;
+        let mut s16 = -0.0f64;
         for k in 0..MODES {
             s16
                 += self.modal_mass[k]
@@ -3392,17 +3392,17 @@ impl Model {
     fn elastic_sums_inline(&self, x: &[f64; DIM]) -> [f64; SUMS] {
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
-        let mut s0 = 0.0f64;
-        let mut s2 = 0.0f64;
-        let mut s4 = 0.0f64;
-        let mut s6 = 0.0f64;
-        let mut s8 = 0.0f64;
-        let mut s10 = 0.0f64;
-        let mut s12 = 0.0f64;
-        let mut s14 = 0.0f64;
+        let mut s0 = -0.0f64;
+        let mut s2 = -0.0f64;
+        let mut s4 = -0.0f64;
+        let mut s6 = -0.0f64;
+        let mut s8 = -0.0f64;
+        let mut s10 = -0.0f64;
+        let mut s12 = -0.0f64;
+        let mut s14 = -0.0f64;
         {
-            let mut lane0 = [[0.0f64; LANES]; 4];
-            let mut lane2 = [[0.0f64; LANES]; 4];
+            let mut lane0 = [[-0.0f64; LANES]; 4];
+            let mut lane2 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 0 + r * 64;
                 let t = 0 + r * 32;
@@ -3419,15 +3419,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s0 += lane0[g][l];
-                    s2 += lane2[g][l];
+                    lane0[0][l] += lane0[g][l];
+                    lane2[0][l] += lane2[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s0 += lane0[0][l];
+                s2 += lane2[0][l];
             }
         }
         {
-            let mut lane2 = [[0.0f64; LANES]; 4];
+            let mut lane2 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 32 + r * 64;
                 let t = 512 + r * 32;
@@ -3442,15 +3446,18 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s2 += lane2[g][l];
+                    lane2[0][l] += lane2[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s2 += lane2[0][l];
             }
         }
         {
-            let mut lane4 = [[0.0f64; LANES]; 4];
-            let mut lane6 = [[0.0f64; LANES]; 4];
+            let mut lane4 = [[-0.0f64; LANES]; 4];
+            let mut lane6 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 1024 + r * 64;
                 let t = 1024 + r * 32;
@@ -3467,15 +3474,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s4 += lane4[g][l];
-                    s6 += lane6[g][l];
+                    lane4[0][l] += lane4[g][l];
+                    lane6[0][l] += lane6[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s4 += lane4[0][l];
+                s6 += lane6[0][l];
             }
         }
         {
-            let mut lane6 = [[0.0f64; LANES]; 4];
+            let mut lane6 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 1056 + r * 64;
                 let t = 1536 + r * 32;
@@ -3490,15 +3501,18 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s6 += lane6[g][l];
+                    lane6[0][l] += lane6[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s6 += lane6[0][l];
             }
         }
         {
-            let mut lane8 = [[0.0f64; LANES]; 4];
-            let mut lane10 = [[0.0f64; LANES]; 4];
+            let mut lane8 = [[-0.0f64; LANES]; 4];
+            let mut lane10 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 2048 + r * 64;
                 let t = 2048 + r * 32;
@@ -3515,15 +3529,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s8 += lane8[g][l];
-                    s10 += lane10[g][l];
+                    lane8[0][l] += lane8[g][l];
+                    lane10[0][l] += lane10[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s8 += lane8[0][l];
+                s10 += lane10[0][l];
             }
         }
         {
-            let mut lane10 = [[0.0f64; LANES]; 4];
+            let mut lane10 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 2080 + r * 64;
                 let t = 2560 + r * 32;
@@ -3538,15 +3556,18 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s10 += lane10[g][l];
+                    lane10[0][l] += lane10[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s10 += lane10[0][l];
             }
         }
         {
-            let mut lane12 = [[0.0f64; LANES]; 4];
-            let mut lane14 = [[0.0f64; LANES]; 4];
+            let mut lane12 = [[-0.0f64; LANES]; 4];
+            let mut lane14 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 3072 + r * 64;
                 let t = 3072 + r * 32;
@@ -3563,15 +3584,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s12 += lane12[g][l];
-                    s14 += lane14[g][l];
+                    lane12[0][l] += lane12[g][l];
+                    lane14[0][l] += lane14[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s12 += lane12[0][l];
+                s14 += lane14[0][l];
             }
         }
         {
-            let mut lane14 = [[0.0f64; LANES]; 4];
+            let mut lane14 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 3104 + r * 64;
                 let t = 3584 + r * 32;
@@ -3586,10 +3611,13 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s14 += lane14[g][l];
+                    lane14[0][l] += lane14[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s14 += lane14[0][l];
             }
         }
         [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, s8, 0.0, s10, 0.0, s12, 0.0, s14, 0.0, 0.0]
@@ -3604,17 +3632,17 @@ impl Model {
     fn momentum_sums(&self, x: &[f64; DIM]) -> [f64; SUMS] {
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
-        let mut s1 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s7 = 0.0f64;
-        let mut s9 = 0.0f64;
-        let mut s11 = 0.0f64;
-        let mut s13 = 0.0f64;
-        let mut s15 = 0.0f64;
+        let mut s1 = -0.0f64;
+        let mut s3 = -0.0f64;
+        let mut s5 = -0.0f64;
+        let mut s7 = -0.0f64;
+        let mut s9 = -0.0f64;
+        let mut s11 = -0.0f64;
+        let mut s13 = -0.0f64;
+        let mut s15 = -0.0f64;
         {
-            let mut lane1 = [[0.0f64; LANES]; 4];
-            let mut lane3 = [[0.0f64; LANES]; 4];
+            let mut lane1 = [[-0.0f64; LANES]; 4];
+            let mut lane3 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 0 + r * 64;
                 let t = 0 + r * 32;
@@ -3631,15 +3659,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s1 += lane1[g][l];
-                    s3 += lane3[g][l];
+                    lane1[0][l] += lane1[g][l];
+                    lane3[0][l] += lane3[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s1 += lane1[0][l];
+                s3 += lane3[0][l];
             }
         }
         {
-            let mut lane3 = [[0.0f64; LANES]; 4];
+            let mut lane3 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 32 + r * 64;
                 let t = 512 + r * 32;
@@ -3654,15 +3686,18 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s3 += lane3[g][l];
+                    lane3[0][l] += lane3[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s3 += lane3[0][l];
             }
         }
         {
-            let mut lane5 = [[0.0f64; LANES]; 4];
-            let mut lane7 = [[0.0f64; LANES]; 4];
+            let mut lane5 = [[-0.0f64; LANES]; 4];
+            let mut lane7 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 1024 + r * 64;
                 let t = 1024 + r * 32;
@@ -3679,15 +3714,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s5 += lane5[g][l];
-                    s7 += lane7[g][l];
+                    lane5[0][l] += lane5[g][l];
+                    lane7[0][l] += lane7[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s5 += lane5[0][l];
+                s7 += lane7[0][l];
             }
         }
         {
-            let mut lane7 = [[0.0f64; LANES]; 4];
+            let mut lane7 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 1056 + r * 64;
                 let t = 1536 + r * 32;
@@ -3702,15 +3741,18 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s7 += lane7[g][l];
+                    lane7[0][l] += lane7[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s7 += lane7[0][l];
             }
         }
         {
-            let mut lane9 = [[0.0f64; LANES]; 4];
-            let mut lane11 = [[0.0f64; LANES]; 4];
+            let mut lane9 = [[-0.0f64; LANES]; 4];
+            let mut lane11 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 2048 + r * 64;
                 let t = 2048 + r * 32;
@@ -3727,15 +3769,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s9 += lane9[g][l];
-                    s11 += lane11[g][l];
+                    lane9[0][l] += lane9[g][l];
+                    lane11[0][l] += lane11[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s9 += lane9[0][l];
+                s11 += lane11[0][l];
             }
         }
         {
-            let mut lane11 = [[0.0f64; LANES]; 4];
+            let mut lane11 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 2080 + r * 64;
                 let t = 2560 + r * 32;
@@ -3750,15 +3796,18 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s11 += lane11[g][l];
+                    lane11[0][l] += lane11[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s11 += lane11[0][l];
             }
         }
         {
-            let mut lane13 = [[0.0f64; LANES]; 4];
-            let mut lane15 = [[0.0f64; LANES]; 4];
+            let mut lane13 = [[-0.0f64; LANES]; 4];
+            let mut lane15 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 3072 + r * 64;
                 let t = 3072 + r * 32;
@@ -3775,15 +3824,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s13 += lane13[g][l];
-                    s15 += lane15[g][l];
+                    lane13[0][l] += lane13[g][l];
+                    lane15[0][l] += lane15[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s13 += lane13[0][l];
+                s15 += lane15[0][l];
             }
         }
         {
-            let mut lane15 = [[0.0f64; LANES]; 4];
+            let mut lane15 = [[-0.0f64; LANES]; 4];
             for r in 0..16 {
                 let base = 3104 + r * 64;
                 let t = 3584 + r * 32;
@@ -3798,10 +3851,13 @@ impl Model {
                     }
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s15 += lane15[g][l];
+                    lane15[0][l] += lane15[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s15 += lane15[0][l];
             }
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0, s9, 0.0, s11, 0.0, s13, 0.0, s15, 0.0]

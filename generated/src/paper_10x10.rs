@@ -1356,7 +1356,7 @@ impl Model {
             let sums = self.momentum_sums(x);
             (s1, s3, s5, s7) = (sums[1], sums[3], sums[5], sums[7]);
         }
-        let mut s8 = 0.0f64;
+        let mut s8 = -0.0f64;
         for k in 0..MODES {
             s8
                 += self.modal_mass[k]
@@ -2058,13 +2058,13 @@ impl Model {
     fn elastic_sums_inline(&self, x: &[f64; DIM]) -> [f64; SUMS] {
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
-        let mut s0 = 0.0f64;
-        let mut s2 = 0.0f64;
-        let mut s4 = 0.0f64;
-        let mut s6 = 0.0f64;
+        let mut s0 = -0.0f64;
+        let mut s2 = -0.0f64;
+        let mut s4 = -0.0f64;
+        let mut s6 = -0.0f64;
         {
-            let mut lane0 = [[0.0f64; LANES]; 4];
-            let mut lane2 = [[0.0f64; LANES]; 4];
+            let mut lane0 = [[-0.0f64; LANES]; 4];
+            let mut lane2 = [[-0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 0 + r * 20;
                 let t = 0 + r * 10;
@@ -2087,15 +2087,19 @@ impl Model {
                     lane2[g][l] += tab2[j] * qr[j];
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s0 += lane0[g][l];
-                    s2 += lane2[g][l];
+                    lane0[0][l] += lane0[g][l];
+                    lane2[0][l] += lane2[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s0 += lane0[0][l];
+                s2 += lane2[0][l];
             }
         }
         {
-            let mut lane2 = [[0.0f64; LANES]; 4];
+            let mut lane2 = [[-0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 10 + r * 20;
                 let t = 50 + r * 10;
@@ -2115,15 +2119,18 @@ impl Model {
                     lane2[g][l] += tab2[j] * qr[j];
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s2 += lane2[g][l];
+                    lane2[0][l] += lane2[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s2 += lane2[0][l];
             }
         }
         {
-            let mut lane4 = [[0.0f64; LANES]; 4];
-            let mut lane6 = [[0.0f64; LANES]; 4];
+            let mut lane4 = [[-0.0f64; LANES]; 4];
+            let mut lane6 = [[-0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 100 + r * 20;
                 let t = 100 + r * 10;
@@ -2146,15 +2153,19 @@ impl Model {
                     lane6[g][l] += tab6[j] * qr[j];
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s4 += lane4[g][l];
-                    s6 += lane6[g][l];
+                    lane4[0][l] += lane4[g][l];
+                    lane6[0][l] += lane6[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s4 += lane4[0][l];
+                s6 += lane6[0][l];
             }
         }
         {
-            let mut lane6 = [[0.0f64; LANES]; 4];
+            let mut lane6 = [[-0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 110 + r * 20;
                 let t = 150 + r * 10;
@@ -2174,10 +2185,13 @@ impl Model {
                     lane6[g][l] += tab6[j] * qr[j];
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s6 += lane6[g][l];
+                    lane6[0][l] += lane6[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s6 += lane6[0][l];
             }
         }
         [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, 0.0]
@@ -2192,13 +2206,13 @@ impl Model {
     fn momentum_sums(&self, x: &[f64; DIM]) -> [f64; SUMS] {
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
-        let mut s1 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s7 = 0.0f64;
+        let mut s1 = -0.0f64;
+        let mut s3 = -0.0f64;
+        let mut s5 = -0.0f64;
+        let mut s7 = -0.0f64;
         {
-            let mut lane1 = [[0.0f64; LANES]; 4];
-            let mut lane3 = [[0.0f64; LANES]; 4];
+            let mut lane1 = [[-0.0f64; LANES]; 4];
+            let mut lane3 = [[-0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 0 + r * 20;
                 let t = 0 + r * 10;
@@ -2221,15 +2235,19 @@ impl Model {
                     lane3[g][l] += tab3[j] * qdr[j];
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s1 += lane1[g][l];
-                    s3 += lane3[g][l];
+                    lane1[0][l] += lane1[g][l];
+                    lane3[0][l] += lane3[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s1 += lane1[0][l];
+                s3 += lane3[0][l];
             }
         }
         {
-            let mut lane3 = [[0.0f64; LANES]; 4];
+            let mut lane3 = [[-0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 10 + r * 20;
                 let t = 50 + r * 10;
@@ -2249,15 +2267,18 @@ impl Model {
                     lane3[g][l] += tab3[j] * qdr[j];
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s3 += lane3[g][l];
+                    lane3[0][l] += lane3[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s3 += lane3[0][l];
             }
         }
         {
-            let mut lane5 = [[0.0f64; LANES]; 4];
-            let mut lane7 = [[0.0f64; LANES]; 4];
+            let mut lane5 = [[-0.0f64; LANES]; 4];
+            let mut lane7 = [[-0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 100 + r * 20;
                 let t = 100 + r * 10;
@@ -2280,15 +2301,19 @@ impl Model {
                     lane7[g][l] += tab7[j] * qdr[j];
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s5 += lane5[g][l];
-                    s7 += lane7[g][l];
+                    lane5[0][l] += lane5[g][l];
+                    lane7[0][l] += lane7[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s5 += lane5[0][l];
+                s7 += lane7[0][l];
             }
         }
         {
-            let mut lane7 = [[0.0f64; LANES]; 4];
+            let mut lane7 = [[-0.0f64; LANES]; 4];
             for r in 0..5 {
                 let base = 110 + r * 20;
                 let t = 150 + r * 10;
@@ -2308,10 +2333,13 @@ impl Model {
                     lane7[g][l] += tab7[j] * qdr[j];
                 }
             }
-            for g in 0..4 {
+            for g in 1..4 {
                 for l in 0..LANES {
-                    s7 += lane7[g][l];
+                    lane7[0][l] += lane7[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s7 += lane7[0][l];
             }
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0]

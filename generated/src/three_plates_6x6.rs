@@ -2861,7 +2861,7 @@ impl Model {
                 sums[11],
             );
         }
-        let mut s12 = 0.0f64;
+        let mut s12 = -0.0f64;
         for k in 0..MODES {
             s12
                 += self.modal_mass[k]
@@ -4290,15 +4290,15 @@ impl Model {
     fn elastic_sums_inline(&self, x: &[f64; DIM]) -> [f64; SUMS] {
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
-        let mut s0 = 0.0f64;
-        let mut s2 = 0.0f64;
-        let mut s4 = 0.0f64;
-        let mut s6 = 0.0f64;
-        let mut s8 = 0.0f64;
-        let mut s10 = 0.0f64;
+        let mut s0 = -0.0f64;
+        let mut s2 = -0.0f64;
+        let mut s4 = -0.0f64;
+        let mut s6 = -0.0f64;
+        let mut s8 = -0.0f64;
+        let mut s10 = -0.0f64;
         {
-            let mut lane0 = [[0.0f64; LANES]; 3];
-            let mut lane2 = [[0.0f64; LANES]; 3];
+            let mut lane0 = [[-0.0f64; LANES]; 3];
+            let mut lane2 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 0 + r * 12;
                 let t = 0 + r * 6;
@@ -4315,15 +4315,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s0 += lane0[g][l];
-                    s2 += lane2[g][l];
+                    lane0[0][l] += lane0[g][l];
+                    lane2[0][l] += lane2[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s0 += lane0[0][l];
+                s2 += lane2[0][l];
             }
         }
         {
-            let mut lane2 = [[0.0f64; LANES]; 3];
+            let mut lane2 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 6 + r * 12;
                 let t = 18 + r * 6;
@@ -4338,15 +4342,18 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s2 += lane2[g][l];
+                    lane2[0][l] += lane2[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s2 += lane2[0][l];
             }
         }
         {
-            let mut lane4 = [[0.0f64; LANES]; 3];
-            let mut lane6 = [[0.0f64; LANES]; 3];
+            let mut lane4 = [[-0.0f64; LANES]; 3];
+            let mut lane6 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 36 + r * 12;
                 let t = 36 + r * 6;
@@ -4363,15 +4370,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s4 += lane4[g][l];
-                    s6 += lane6[g][l];
+                    lane4[0][l] += lane4[g][l];
+                    lane6[0][l] += lane6[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s4 += lane4[0][l];
+                s6 += lane6[0][l];
             }
         }
         {
-            let mut lane6 = [[0.0f64; LANES]; 3];
+            let mut lane6 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 42 + r * 12;
                 let t = 54 + r * 6;
@@ -4386,15 +4397,18 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s6 += lane6[g][l];
+                    lane6[0][l] += lane6[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s6 += lane6[0][l];
             }
         }
         {
-            let mut lane8 = [[0.0f64; LANES]; 3];
-            let mut lane10 = [[0.0f64; LANES]; 3];
+            let mut lane8 = [[-0.0f64; LANES]; 3];
+            let mut lane10 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 72 + r * 12;
                 let t = 72 + r * 6;
@@ -4411,15 +4425,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s8 += lane8[g][l];
-                    s10 += lane10[g][l];
+                    lane8[0][l] += lane8[g][l];
+                    lane10[0][l] += lane10[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s8 += lane8[0][l];
+                s10 += lane10[0][l];
             }
         }
         {
-            let mut lane10 = [[0.0f64; LANES]; 3];
+            let mut lane10 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 78 + r * 12;
                 let t = 90 + r * 6;
@@ -4434,10 +4452,13 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s10 += lane10[g][l];
+                    lane10[0][l] += lane10[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s10 += lane10[0][l];
             }
         }
         [s0, 0.0, s2, 0.0, s4, 0.0, s6, 0.0, s8, 0.0, s10, 0.0, 0.0]
@@ -4452,15 +4473,15 @@ impl Model {
     fn momentum_sums(&self, x: &[f64; DIM]) -> [f64; SUMS] {
         let (q, qdot) = x[12..].split_at(MODES);
         let _ = (q, qdot);
-        let mut s1 = 0.0f64;
-        let mut s3 = 0.0f64;
-        let mut s5 = 0.0f64;
-        let mut s7 = 0.0f64;
-        let mut s9 = 0.0f64;
-        let mut s11 = 0.0f64;
+        let mut s1 = -0.0f64;
+        let mut s3 = -0.0f64;
+        let mut s5 = -0.0f64;
+        let mut s7 = -0.0f64;
+        let mut s9 = -0.0f64;
+        let mut s11 = -0.0f64;
         {
-            let mut lane1 = [[0.0f64; LANES]; 3];
-            let mut lane3 = [[0.0f64; LANES]; 3];
+            let mut lane1 = [[-0.0f64; LANES]; 3];
+            let mut lane3 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 0 + r * 12;
                 let t = 0 + r * 6;
@@ -4477,15 +4498,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s1 += lane1[g][l];
-                    s3 += lane3[g][l];
+                    lane1[0][l] += lane1[g][l];
+                    lane3[0][l] += lane3[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s1 += lane1[0][l];
+                s3 += lane3[0][l];
             }
         }
         {
-            let mut lane3 = [[0.0f64; LANES]; 3];
+            let mut lane3 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 6 + r * 12;
                 let t = 18 + r * 6;
@@ -4500,15 +4525,18 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s3 += lane3[g][l];
+                    lane3[0][l] += lane3[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s3 += lane3[0][l];
             }
         }
         {
-            let mut lane5 = [[0.0f64; LANES]; 3];
-            let mut lane7 = [[0.0f64; LANES]; 3];
+            let mut lane5 = [[-0.0f64; LANES]; 3];
+            let mut lane7 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 36 + r * 12;
                 let t = 36 + r * 6;
@@ -4525,15 +4553,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s5 += lane5[g][l];
-                    s7 += lane7[g][l];
+                    lane5[0][l] += lane5[g][l];
+                    lane7[0][l] += lane7[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s5 += lane5[0][l];
+                s7 += lane7[0][l];
             }
         }
         {
-            let mut lane7 = [[0.0f64; LANES]; 3];
+            let mut lane7 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 42 + r * 12;
                 let t = 54 + r * 6;
@@ -4548,15 +4580,18 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s7 += lane7[g][l];
+                    lane7[0][l] += lane7[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s7 += lane7[0][l];
             }
         }
         {
-            let mut lane9 = [[0.0f64; LANES]; 3];
-            let mut lane11 = [[0.0f64; LANES]; 3];
+            let mut lane9 = [[-0.0f64; LANES]; 3];
+            let mut lane11 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 72 + r * 12;
                 let t = 72 + r * 6;
@@ -4573,15 +4608,19 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s9 += lane9[g][l];
-                    s11 += lane11[g][l];
+                    lane9[0][l] += lane9[g][l];
+                    lane11[0][l] += lane11[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s9 += lane9[0][l];
+                s11 += lane11[0][l];
             }
         }
         {
-            let mut lane11 = [[0.0f64; LANES]; 3];
+            let mut lane11 = [[-0.0f64; LANES]; 3];
             for r in 0..3 {
                 let base = 78 + r * 12;
                 let t = 90 + r * 6;
@@ -4596,10 +4635,13 @@ impl Model {
                     }
                 }
             }
-            for g in 0..3 {
+            for g in 1..3 {
                 for l in 0..LANES {
-                    s11 += lane11[g][l];
+                    lane11[0][l] += lane11[g][l];
                 }
+            }
+            for l in 0..LANES {
+                s11 += lane11[0][l];
             }
         }
         [0.0, s1, 0.0, s3, 0.0, s5, 0.0, s7, 0.0, s9, 0.0, s11, 0.0]
