@@ -2052,7 +2052,7 @@ impl Model {
         rv: &[[f64; W]; PROJECTIONS],
         jac: &mut [[f64; W]; DIM],
     ) {
-        for r in 0..1 {
+        for r in 0..core::hint::black_box(1) {
             for j in 0..64 {
                 let k = 0 + r * 64 + j;
                 let t = 0 + r * 64 + j;
@@ -2064,7 +2064,7 @@ impl Model {
                 }
             }
         }
-        for r in 0..1 {
+        for r in 0..core::hint::black_box(1) {
             for j in 0..64 {
                 let k = 64 + r * 64 + j;
                 let t = 64 + r * 64 + j;

@@ -1598,7 +1598,7 @@ impl Model {
         rv: &[[f64; W]; PROJECTIONS],
         jac: &mut [[f64; W]; DIM],
     ) {
-        for r in 0..5 {
+        for r in 0..core::hint::black_box(5) {
             for j in 0..10 {
                 let k = 0 + r * 20 + j;
                 let t = 0 + r * 10 + j;
@@ -1610,7 +1610,7 @@ impl Model {
                 }
             }
         }
-        for r in 0..5 {
+        for r in 0..core::hint::black_box(5) {
             for j in 0..10 {
                 let k = 10 + r * 20 + j;
                 let t = 50 + r * 10 + j;
@@ -1621,7 +1621,7 @@ impl Model {
                 }
             }
         }
-        for r in 0..5 {
+        for r in 0..core::hint::black_box(5) {
             for j in 0..10 {
                 let k = 100 + r * 20 + j;
                 let t = 100 + r * 10 + j;
@@ -1633,7 +1633,7 @@ impl Model {
                 }
             }
         }
-        for r in 0..5 {
+        for r in 0..core::hint::black_box(5) {
             for j in 0..10 {
                 let k = 110 + r * 20 + j;
                 let t = 150 + r * 10 + j;

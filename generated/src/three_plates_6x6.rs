@@ -3209,7 +3209,7 @@ impl Model {
         rv: &[[f64; W]; PROJECTIONS],
         jac: &mut [[f64; W]; DIM],
     ) {
-        for r in 0..3 {
+        for r in 0..core::hint::black_box(3) {
             for j in 0..6 {
                 let k = 0 + r * 12 + j;
                 let t = 0 + r * 6 + j;
@@ -3221,7 +3221,7 @@ impl Model {
                 }
             }
         }
-        for r in 0..3 {
+        for r in 0..core::hint::black_box(3) {
             for j in 0..6 {
                 let k = 6 + r * 12 + j;
                 let t = 18 + r * 6 + j;
@@ -3232,7 +3232,7 @@ impl Model {
                 }
             }
         }
-        for r in 0..3 {
+        for r in 0..core::hint::black_box(3) {
             for j in 0..6 {
                 let k = 36 + r * 12 + j;
                 let t = 36 + r * 6 + j;
@@ -3244,7 +3244,7 @@ impl Model {
                 }
             }
         }
-        for r in 0..3 {
+        for r in 0..core::hint::black_box(3) {
             for j in 0..6 {
                 let k = 42 + r * 12 + j;
                 let t = 54 + r * 6 + j;
@@ -3255,7 +3255,7 @@ impl Model {
                 }
             }
         }
-        for r in 0..3 {
+        for r in 0..core::hint::black_box(3) {
             for j in 0..6 {
                 let k = 72 + r * 12 + j;
                 let t = 72 + r * 6 + j;
@@ -3267,7 +3267,7 @@ impl Model {
                 }
             }
         }
-        for r in 0..3 {
+        for r in 0..core::hint::black_box(3) {
             for j in 0..6 {
                 let k = 78 + r * 12 + j;
                 let t = 90 + r * 6 + j;

@@ -1,9 +1,16 @@
 #!/usr/bin/env python3
 """Runs `cargo xtask bench --json` and closed_loop.py alternately (ROUNDS times each, so both
-see the same machine load), and prints the Markdown table of RESULTS.md: per grid the
-median over the rounds of each engine's ns per call, the ratios, and ns per modal coordinate.
+see the same machine load), and prints the Markdown table of RESULTS.md: per grid each
+engine's ns per call over the rounds (by default the least disturbed round, see
+`--statistic`), the ratios, and flops per ns.
 
-    python3 tests/casadi/compare.py [--rounds 2] [--modes 1x1,3x3,10x10,20x20]
+    python3 tests/casadi/compare.py [--rounds 2] [--modes 1x1,3x3,10x10,20x20] [--statistic min]
+
+On a shared host another tenant's load only ever adds time, and it adds more to the table
+form (bound by loads from the L1 cache, a resource an SMT sibling shares) than to CasADi's
+scalar code: medians over rounds then compare the noise as much as the code. The minimum over
+the rounds of each round's median batch is the estimate of the undisturbed cost, taken the same
+way for every engine; `--statistic median` gives the median over the rounds instead.
 
 Needs the Python with casadi (see README.md); the raw JSON of every round is written to
 target/casadi/compare.json.
@@ -50,6 +57,8 @@ def main():
     parser.add_argument("--modes", default="1x1,3x3,10x10,20x20")
     parser.add_argument("--variants", default="default,cse+codegen_scalars")
     parser.add_argument("--formulation", default="paper")
+    parser.add_argument("--statistic", choices=["min", "median"], default="min",
+                        help="how the rounds' values of one engine are combined")
     parser.add_argument("--target-cpus", default="baseline",
                         help="comma-separated Rust builds: baseline (no flags) or a -C target-cpu")
     args = parser.parse_args()
@@ -79,7 +88,8 @@ def main():
     with open(os.path.join(ROOT, "target", "casadi", "compare.json"), "w") as f:
         json.dump(raw, f, indent=1)
 
-    med = {key: statistics.median(v) for key, v in times.items()}
+    combine = min if args.statistic == "min" else statistics.median
+    med = {key: combine(v) for key, v in times.items()}
     grids = args.modes.split(",")
     casadi_engines = [f"casadi-c/{v}" for v in args.variants.split(",")]
     tags = ["" if c == "baseline" else f"@{c}" for c in cpus]
@@ -107,7 +117,8 @@ def main():
         row += [cell(x / best if best and x else None, "{:.2f}") for x in gen]
         row += [cell(fl, "{}")] + [cell(fl / x if fl and x else None, "{:.2f}") for x in gen]
         print("| " + " | ".join(row) + " |")
-    print(f"\nrounds: {args.rounds}; each cell is the median over the rounds of the median of 31 "
+    which = "minimum" if args.statistic == "min" else "median"
+    print(f"\nrounds: {args.rounds}; each cell is the {which} over the rounds of the median of 31 "
           "batches of >= 20 ms", file=sys.stderr)
     for key, v in sorted(times.items()):
         print(f"  {key[0]:>6} {key[1]:28s} " + " ".join(f"{x:.1f}" for x in v), file=sys.stderr)

@@ -936,8 +936,11 @@ fn jacobian_helpers(tables: &Tables) -> TokenStream {
                     quote!(rv[#j][i])
                 })
                 .collect();
+            // The row count goes through `black_box` so that the compiler keeps this loop
+            // (it writes whole rows of the output, so unrolling gains nothing): unrolled, at
+            // 20x20 modes it was two fifths of the module's compile time.
             rows.extend(quote! {
-                for r in 0..#nrows {
+                for r in 0..core::hint::black_box(#nrows) {
                     for j in 0..#cols {
                         let k = #first + r * #row_stride + #col;
                         let t = #offset + r * #cols + j;
