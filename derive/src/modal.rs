@@ -35,9 +35,10 @@ use model_spec::Spec;
 
 /// Models with more modal coordinates than this are emitted in the table form. Measured with
 /// `cargo xtask bench --form both` (README, "Performance"): up to here the straight-line form is
-/// faster (by 1.5x at 6x6 modes on two plates) and compiles in under 2 s, and its Jacobians exist
-/// ([`crate::jacobian::MAX_MODES`]); above, its compile time grows quickly (3 s at N = 128, 7 s
-/// at N = 200) while its speed advantage fades (equal at N = 200).
+/// as fast or faster (1.2x at 1x1 and 3x3 modes on two plates), and its Jacobians exist
+/// ([`crate::jacobian::MAX_MODES`]); above, its speed advantage is gone (equal at N = 72, 1.3x
+/// slower at N = 128, 2x at N = 200) and its compile time grows (5 s at N = 128, 9 s at
+/// N = 200).
 pub const STRAIGHT_LINE_LIMIT: usize = crate::jacobian::MAX_MODES;
 
 /// Which shape the emitted state functions have.

@@ -246,7 +246,7 @@ fn inverse_positive_definite(
 }
 /// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
 pub const COUPLED: usize = 4096;
-/// Independent accumulators of each modal sum.
+/// Lanes of one accumulator of a modal sum (an SSE2 register of two `f64`).
 const LANES: usize = 2;
 /// Number of modal sums (elastic and momentum per plate and component, and the energy).
 const SUMS: usize = 17;

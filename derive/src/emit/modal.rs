@@ -4,8 +4,11 @@
 //!
 //! Loop shapes are chosen for the vectoriser: structure of arrays; per block row one slice of
 //! exact length is taken for every array (one bounds check per row, none in the inner loop);
-//! reductions accumulate into one lane per column of the block, so the inner loop has no
-//! loop-carried dependency and needs no reassociation; the lanes are added in order at the end.
+//! reductions accumulate into up to four two-lane groups per block (consecutive column pairs
+//! go to consecutive groups), so the inner loop has no loop-carried dependency and needs no
+//! reassociation; the groups are added lane by lane, then the lanes in order, at the end. The
+//! tables are 16-byte aligned and block rows start at even entries, so the pairs are memory
+//! operands of SSE2 arithmetic.
 
 use super::{Constructor, Context, idx, operand, statements, statements_storing};
 use crate::compile::Compiled;
@@ -630,7 +633,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
     quote! {
         /// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
         pub const COUPLED: usize = #coupled;
-        /// Independent accumulators of each modal sum.
+        /// Lanes of one accumulator of a modal sum (an SSE2 register of two `f64`).
         const LANES: usize = #lanes;
         /// Number of modal sums (elastic and momentum per plate and component, and the energy).
         const SUMS: usize = #n_sums;
