@@ -244,8 +244,9 @@ impl Compiled {
                     .filter(|&c| b.components[c])
                     .filter(|&c| t.elastic_sum[c].is_some_and(|i| used.contains(&i)))
                     .count();
-                // Sums: a multiply-add per mode and component (two with damping), one add
-                // per lane at the end.
+                // Sums: a multiply-add per mode and component (two with damping), and per
+                // sum the merge of the accumulator groups and the fold of their two lanes
+                // (`2 * groups` additions).
                 let per_mode = if tables.damped { 4 } else { 2 };
                 let lanes = modal::SUM_LANES * modal::sum_groups(b.cols.count);
                 flops += sums * (per_mode * b.len() + lanes);

@@ -184,7 +184,7 @@ impl Block {
         self.rows.count * self.cols.count
     }
 
-    /// Whether the block is empty (never, for blocks made by [`blocks`]).
+    /// Whether the block is empty (never, for blocks made by [`row_blocks`]).
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -266,7 +266,7 @@ pub struct PlateTables {
     /// Per mode (state order), outputs `kappa_k / mu_k`, `mu_k` (and `d_k / mu_k` in a damped
     /// model), in `m`, `n`, the mode data and the parameters.
     pub fill_modes: Program,
-    /// Per coupled mode, outputs `beta_k1, beta_k2, (kappa/mu) beta_k1, (kappa/mu) beta_k2,
+    /// Per entry of a coupled row, outputs `beta_k1, beta_k2, (kappa/mu) beta_k1, (kappa/mu) beta_k2,
     /// beta_k1 / mu_k, beta_k2 / mu_k` (and `(d/mu) beta_k1, (d/mu) beta_k2` in a damped
     /// model; 0 for an absent component).
     pub fill_coupled: Program,
@@ -493,8 +493,11 @@ fn closed_forms(
 }
 
 /// Lays out the tables of every plate, allocates the modal sums and lowers the programs that
-/// fill the tables. The mask of coupled modes comes from the exact closed forms at each
-/// concrete `(m, n)`, so "uncoupled" means "exactly zero".
+/// fill the tables. Which components couple in which rows comes from the exact closed forms
+/// at each concrete `(m, n)`, so an absent component or an uncoupled row means "exactly zero".
+/// Every row of a simply supported plate couples (`beta_2` is nonzero at `n = 1`), and a Ritz
+/// plate is one row, so no spec so far gives uncoupled blocks; their loops are kept for a
+/// basis that would.
 pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables {
     let damped = plates.iter().any(|p| !arena.is_zero(p.damping));
     let mut out = Vec::new();
@@ -535,9 +538,6 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
             b.table_offset += first_coupled;
         }
         let coupled_count: usize = coupled.iter().map(|b| b.len().next_multiple_of(2)).sum();
-        let nonzero_count = (0..nonzero[0].len())
-            .filter(|&k| nonzero[0][k] || nonzero[1][k])
-            .count();
         let mut elastic_sum = [None; 2];
         let mut momentum_sum = [None; 2];
         for c in 0..2 {
@@ -549,6 +549,12 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
             }
         }
         let (cf, mode_data) = closed_forms(arena, spec, p, sym, &arm);
+        // A Ritz mode couples unless its three moments (`mode_data` columns 2..5) are all
+        // zero; the basis rounds negligible moments to exact zeros.
+        let nonzero_count = (0..nonzero[0].len())
+            .filter(|&k| nonzero[0][k] || nonzero[1][k])
+            .filter(|&k| sym.basis.is_none() || mode_data[k][2..5].iter().any(|&v| v != 0.0))
+            .count();
         let mut per_mode = vec![cf.frequency_squared, cf.modal_mass];
         if damped {
             per_mode.push(cf.damping_rate);

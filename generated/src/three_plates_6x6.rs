@@ -236,7 +236,8 @@ fn inverse_positive_definite(
     let c33 = a11 * a22 - a12 * a12;
     Ok([c11 / det, c12 / det, c13 / det, c22 / det, c23 / det, c33 / det])
 }
-/// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
+/// Entries of each coupling table: the coupled rows of every plate (their modes with
+/// a zero coupling included), each block padded to an even length.
 pub const COUPLED: usize = 108;
 /// Lanes of one accumulator of a modal sum (an SSE2 register of two `f64`).
 const LANES: usize = 2;
@@ -265,9 +266,10 @@ pub struct Model {
     /// `beta_k / mu_k`.
     inertial: [Table<COUPLED>; 2],
 }
-/// The entries of a modal table, aligned to 16 bytes: every block row of the layout
-/// starts at an even index, so a loop reads two entries as the memory operand of one
-/// SSE2 instruction instead of a separate unaligned load.
+/// The entries of a modal table, aligned to 16 bytes: where a block row starts at an
+/// even index (every row of the coupling tables when the rows have an even length),
+/// a loop reads two entries as the memory operand of one SSE2 instruction instead of
+/// a separate unaligned load.
 #[derive(Clone, Debug)]
 #[repr(C, align(16))]
 struct Table<const N: usize>([f64; N]);
@@ -2384,7 +2386,7 @@ impl Model {
         &self.c
     }
     ///Open-loop right-hand side `Phi(X)` under the torque `f`, written into `dx`.
-    ///Cost per call: the straight-line core (120 operations) and loops over the tables: 108 coupled modes in 6 blocks, 0 uncoupled in 0 blocks.
+    ///Cost per call: the straight-line core (120 operations) and loops over the tables: 81 modes with a nonzero coupling, in coupled rows of 108 table entries in 6 blocks; 0 uncoupled modes in 0 blocks.
     pub fn rhs_into(&self, x: &[f64; DIM], f: &[f64; 3], dx: &mut [f64; DIM]) {
         let s1: f64;
         let s3: f64;
@@ -2675,7 +2677,7 @@ impl Model {
         [t28, t48, t57]
     }
     ///Closed-loop right-hand side `Phi(X)` with `f = G(X)`, written into `dx`.
-    ///Cost per call: the straight-line core (120 operations) and loops over the tables: 108 coupled modes in 6 blocks, 0 uncoupled in 0 blocks.
+    ///Cost per call: the straight-line core (120 operations) and loops over the tables: 81 modes with a nonzero coupling, in coupled rows of 108 table entries in 6 blocks; 0 uncoupled modes in 0 blocks.
     pub fn closed_loop_into(&self, x: &[f64; DIM], dx: &mut [f64; DIM]) {
         let s0: f64;
         let s2: f64;

@@ -152,6 +152,8 @@ fn compare_tables(spec: &Spec) {
     let oracle = oracle::Evaluator::new(spec, Formulation::Consistent, 1.0, [1.0; 3]).unwrap();
     let q = oracle.constants();
     let mut covered = vec![0usize; spec.modal_count()];
+    // Every table entry a block reads, over all plates: distinct, so no two modes share one.
+    let mut entries = std::collections::BTreeSet::new();
     for (t, plate) in tables.plates.iter().zip(&spec.plates) {
         let rotation = plate.rotation();
         let run = |program, m, n| derive::modal::fill_values(program, spec, t, m, n);
@@ -207,6 +209,7 @@ fn compare_tables(spec: &Spec) {
                     // The table entry of this mode is where the loops will look for it.
                     let entry = b.table_offset + r * b.cols.count + j;
                     assert!((t.first_coupled..t.first_coupled + t.coupled_count).contains(&entry));
+                    assert!(entries.insert(entry), "table entry {entry} read twice");
                 }
             }
         }
@@ -228,6 +231,12 @@ fn compare_tables(spec: &Spec) {
     }
     // Every mode is in exactly one block.
     assert!(covered.iter().all(|&c| c == 1), "{covered:?}");
+    // Blocks start at even entries (aligned pairs), and the plates' ranges tile the tables.
+    for t in &tables.plates {
+        assert!(t.coupled.iter().all(|b| b.table_offset % 2 == 0));
+    }
+    let counts: usize = tables.plates.iter().map(|t| t.coupled_count).sum();
+    assert_eq!(counts, tables.coupled);
 }
 
 #[test]

@@ -188,13 +188,15 @@ fn main() {
 }
 "#;
 
-/// The `[dependencies]` of the runners: the integrators and protocols, and the spec types.
-fn runner_dependencies() -> Vec<String> {
+/// The `[dependencies]` of the runners: the integrators and protocols, and the spec types;
+/// with `study`, the metrics of design studies (they pull in nalgebra).
+fn runner_dependencies(study: bool) -> Vec<String> {
     let root = workspace::root();
     // No plots in the runners: they only integrate, and plotters is the slowest dependency.
+    let features = if study { r#", features = ["study"]"# } else { "" };
     vec![
         format!(
-            "dynamics = {{ path = {:?}, default-features = false }}",
+            "dynamics = {{ path = {:?}, default-features = false{features} }}",
             root.join("xtask/dynamics").display().to_string()
         ),
         format!(
@@ -276,7 +278,7 @@ pub fn sweep_runner(spec: &Spec) -> Result<PathBuf, Failure> {
         &scratch::Runner {
             purpose: "sweep",
             main: &main,
-            dependencies: &runner_dependencies(),
+            dependencies: &runner_dependencies(true),
             rustflags: None,
             form: None,
         },
@@ -352,7 +354,7 @@ pub fn generated_runner(spec: &Spec) -> Result<PathBuf, Failure> {
     if let Some(path) = built.as_ref().and_then(|m| m.get(&key)) {
         return Ok(path.clone());
     }
-    let dependencies = runner_dependencies();
+    let dependencies = runner_dependencies(false);
     let binary = scratch::build(
         spec,
         &scratch::Runner {

@@ -7,8 +7,9 @@
 //! reductions accumulate into up to four two-lane groups per block (consecutive column pairs
 //! go to consecutive groups), so the inner loop has no loop-carried dependency and needs no
 //! reassociation; the groups are added lane by lane, then the lanes in order, at the end. The
-//! tables are 16-byte aligned and block rows start at even entries, so the pairs are memory
-//! operands of SSE2 arithmetic.
+//! tables are 16-byte aligned and, when a plate's rows have an even length, its block rows
+//! start at even entries of the coupling tables, so the pairs are memory operands of SSE2
+//! arithmetic.
 
 use super::{Constructor, Context, idx, operand, statements, statements_storing};
 use crate::compile::Compiled;
@@ -46,7 +47,8 @@ fn sum_loops(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
         let s = format_ident!("s{}", i);
         // Sums start at -0.0, the identity of IEEE addition (-0.0 + x == x for every x, while
         // 0.0 + -0.0 is 0.0): the compiler then drops the first addition of every chain, and
-        // the vectoriser no longer reorders lanes around it (measured: 69 lane swaps less).
+        // the vectoriser no longer reorders lanes around it (measured at 10x10: 60 fewer lane
+        // swaps).
         body.extend(quote!(let mut #s = -0.0f64;));
     }
     for t in &tables.plates {
@@ -546,7 +548,8 @@ fn fill_tables(tables: &Tables) -> TokenStream {
                 }
             });
         }
-        // G_p = sum_k beta_k beta_k^T / mu_k over the plate's coupled modes.
+        // G_p = sum_k beta_k beta_k^T / mu_k over the plate's table entries (the zeros of
+        // coupled rows and the padding add exact zeros).
         let (lo, hi) = (idx(t.first_coupled), idx(t.first_coupled + t.coupled_count));
         for (entry, (ca, cb)) in [(0usize, 0usize), (0, 1), (1, 1)].into_iter().enumerate() {
             if !(t.components[ca] && t.components[cb]) {
@@ -617,21 +620,25 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
         .as_ref()
         .map(|j| jacobians(tables, j))
         .unwrap_or_default();
+    let plates = &tables.plates;
     let loops_doc = format!(
         "Cost per call: the straight-line core ({} operations) and loops over the tables: \
-         {} coupled modes in {} blocks, {} uncoupled in {} blocks.",
+         {} modes with a nonzero coupling, in coupled rows of {} table entries in {} blocks; \
+         {} uncoupled modes in {} blocks.",
         c.closed_loop.instrs.len(),
+        plates.iter().map(|t| t.nonzero_count).sum::<usize>(),
         tables.coupled,
-        tables.plates.iter().map(|t| t.coupled.len()).sum::<usize>(),
-        c.spec.modal_count() - tables.coupled,
-        tables
-            .plates
+        plates.iter().map(|t| t.coupled.len()).sum::<usize>(),
+        plates
             .iter()
-            .map(|t| t.uncoupled.len())
+            .flat_map(|t| &t.uncoupled)
+            .map(Block::len)
             .sum::<usize>(),
+        plates.iter().map(|t| t.uncoupled.len()).sum::<usize>(),
     );
     quote! {
-        /// Number of modes with a nonzero coupling `b_k` (entries of each coupling table).
+        /// Entries of each coupling table: the coupled rows of every plate (their modes with
+        /// a zero coupling included), each block padded to an even length.
         pub const COUPLED: usize = #coupled;
         /// Lanes of one accumulator of a modal sum (an SSE2 register of two `f64`).
         const LANES: usize = #lanes;
@@ -662,9 +669,10 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
             #damping_fields
         }
 
-        /// The entries of a modal table, aligned to 16 bytes: every block row of the layout
-        /// starts at an even index, so a loop reads two entries as the memory operand of one
-        /// SSE2 instruction instead of a separate unaligned load.
+        /// The entries of a modal table, aligned to 16 bytes: where a block row starts at an
+        /// even index (every row of the coupling tables when the rows have an even length),
+        /// a loop reads two entries as the memory operand of one SSE2 instruction instead of
+        /// a separate unaligned load.
         #[derive(Clone, Debug)]
         #[repr(C, align(16))]
         struct Table<const N: usize>([f64; N]);

@@ -2,13 +2,15 @@
 //! integration with dense output ([`integrate`]), the engine-agnostic model
 //! interface ([`engine`]), the closed-loop simulation task ([`trajectory`]),
 //! the JSON request/response protocol of compiled model runners ([`runner`]), the metrics
-//! of design studies and the sweep runner ([`study`]) and line/scatter plots ([`plot`], feature `plot`, on by default).
+//! of design studies and the sweep runner ([`study`], feature `study`) and line/scatter plots
+//! ([`plot`], feature `plot`); both features are on by default.
 
 pub mod engine;
 pub mod integrate;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod runner;
+#[cfg(feature = "study")]
 pub mod study;
 pub mod trajectory;
 
