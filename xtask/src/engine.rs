@@ -193,7 +193,11 @@ fn main() {
 fn runner_dependencies(study: bool) -> Vec<String> {
     let root = workspace::root();
     // No plots in the runners: they only integrate, and plotters is the slowest dependency.
-    let features = if study { r#", features = ["study"]"# } else { "" };
+    let features = if study {
+        r#", features = ["study"]"#
+    } else {
+        ""
+    };
     vec![
         format!(
             "dynamics = {{ path = {:?}, default-features = false{features} }}",
