@@ -184,6 +184,12 @@ impl Block {
         self.rows.count * self.cols.count
     }
 
+    /// Its entries in the coupling tables: its modes, padded to an even number so that the
+    /// next block starts at an even entry.
+    pub fn table_len(&self) -> usize {
+        self.len().next_multiple_of(2)
+    }
+
     /// Whether the block is empty (never, for blocks made by [`row_blocks`]).
     pub fn is_empty(&self) -> bool {
         self.len() == 0
@@ -232,7 +238,7 @@ pub fn row_blocks(row_components: &[[bool; 2]], m2: usize) -> (Vec<Block>, Vec<B
     let mut offset = 0;
     for b in &mut coupled {
         b.table_offset = offset;
-        offset += b.len().next_multiple_of(2);
+        offset += b.table_len();
     }
     (coupled, uncoupled)
 }
@@ -274,6 +280,13 @@ pub struct PlateTables {
     /// Ritz basis `lambda, omega, ∫ phi, ∫ x1 phi, ∫ x2 phi` (`omega = sqrt(lambda)`), then
     /// the damping profile if the plate has one; empty rows for sine modes without one.
     pub mode_data: Vec<Vec<f64>>,
+}
+
+impl PlateTables {
+    /// Number of the plate's modes in uncoupled blocks.
+    pub fn uncoupled_count(&self) -> usize {
+        self.uncoupled.iter().map(Block::len).sum()
+    }
 }
 
 /// The closed forms of one plate as functions of the mode numbers, before lowering.
@@ -537,7 +550,7 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
         for b in &mut coupled {
             b.table_offset += first_coupled;
         }
-        let coupled_count: usize = coupled.iter().map(|b| b.len().next_multiple_of(2)).sum();
+        let coupled_count: usize = coupled.iter().map(Block::table_len).sum();
         let mut elastic_sum = [None; 2];
         let mut momentum_sum = [None; 2];
         for c in 0..2 {
@@ -549,11 +562,16 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
             }
         }
         let (cf, mode_data) = closed_forms(arena, spec, p, sym, &arm);
-        // A Ritz mode couples unless its three moments (`mode_data` columns 2..5) are all
-        // zero; the basis rounds negligible moments to exact zeros.
+        // A Ritz mode couples unless its moments are all zero (the basis rounds negligible
+        // moments to exact zeros).
+        let moments_vanish = |k: usize| {
+            sym.basis.as_ref().is_some_and(|basis| {
+                let mode = &basis.modes[k];
+                mode.integral == 0.0 && mode.first_moment.iter().all(|&v| v == 0.0)
+            })
+        };
         let nonzero_count = (0..nonzero[0].len())
-            .filter(|&k| nonzero[0][k] || nonzero[1][k])
-            .filter(|&k| sym.basis.is_none() || mode_data[k][2..5].iter().any(|&v| v != 0.0))
+            .filter(|&k| (nonzero[0][k] || nonzero[1][k]) && !moments_vanish(k))
             .count();
         let mut per_mode = vec![cf.frequency_squared, cf.modal_mass];
         if damped {

@@ -478,7 +478,7 @@ pub fn report(c: &Compiled, command: &str) -> Result<String, crate::Error> {
                 nonzero: pt.nonzero_count,
                 coupled: pt.coupled_count,
                 coupled_blocks: block_list(&pt.coupled),
-                uncoupled: pt.uncoupled.iter().map(|b| b.len()).sum(),
+                uncoupled: pt.uncoupled_count(),
                 uncoupled_blocks: block_list(&pt.uncoupled),
             });
         }

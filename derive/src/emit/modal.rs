@@ -631,8 +631,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
         plates.iter().map(|t| t.coupled.len()).sum::<usize>(),
         plates
             .iter()
-            .flat_map(|t| &t.uncoupled)
-            .map(Block::len)
+            .map(PlateTables::uncoupled_count)
             .sum::<usize>(),
         plates.iter().map(|t| t.uncoupled.len()).sum::<usize>(),
     );
@@ -948,8 +947,8 @@ fn jacobian_helpers(tables: &Tables) -> TokenStream {
                 })
                 .collect();
             // The row count goes through `black_box` so that the compiler keeps this loop
-            // (it writes whole rows of the output, so unrolling gains nothing): unrolled, at
-            // 20x20 modes it was two fifths of the module's compile time.
+            // (it writes whole rows of the output, so unrolling gains nothing): unrolled, it
+            // made the 20x20 module compile about a third longer.
             rows.extend(quote! {
                 for r in 0..core::hint::black_box(#nrows) {
                     for j in 0..#cols {
