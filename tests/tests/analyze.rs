@@ -108,56 +108,179 @@ fn density_alone_does_not_break_the_symmetry() {
     );
 }
 
-/// The full `12 + 2N` Jacobian has the reduced spectrum plus six zeros: the symmetric part of
-/// `g~` leaves SO(3), and `d/dt g~` is skew at first order, so those directions have no
-/// dynamics. After removing the six smallest eigenvalues the lists agree (greedy nearest
-/// matching, which is insensitive to the ordering of conjugates with equal real parts).
-#[test]
-fn reduced_spectrum_is_the_full_one_without_six_zeros() {
-    let paper = specs::load("paper.toml");
-    for s in [
-        paper.clone(),
-        paper.with_modes([2, 2]).unwrap(),
-        specs::load("three-plates.toml"),
-    ] {
+/// The reduced spectrum of the emitted Jacobian: the generated model's `closed_loop_jacobian`
+/// at `X = 0`, reduced to the attitude chart (`dynamics::study::reduce`), has the eigenvalues
+/// that `analyze` finds by the structured route from the oracle's constants (to 1e-10
+/// relative); the full `12 + 2N` Jacobian has them plus six zeros (the symmetric part of `g~`
+/// leaves SO(3), and `d/dt g~` is skew at first order).
+macro_rules! emitted_jacobian_check {
+    ($module:ident, $spec:expr) => {{
+        use generated::$module as m;
+        let spec: Spec = $spec;
         for formulation in Formulation::ALL {
-            let a = run(&s, formulation);
-            let ev = oracle::Evaluator::new(&s, formulation, s.control.k, s.control.alpha)
-                .expect("evaluator");
-            let full = linear::full_jacobian(&ev, 1e-6).expect("jacobian");
+            let mut params = m::Params::default();
+            params.formulation = match formulation {
+                Formulation::Paper => m::Formulation::Paper,
+                Formulation::Consistent => m::Formulation::Consistent,
+            };
+            let model = m::Model::new(&params).expect("model");
+            let mut rows = vec![[0.0f64; m::DIM]; m::DIM];
+            let jac: &mut [[f64; m::DIM]; m::DIM] = rows.as_mut_slice().try_into().expect("size");
+            model.closed_loop_jacobian(&[0.0; m::DIM], jac);
+            let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+            let reduced = dynamics::study::reduce(&flat, m::DIM);
+            let emitted = linear::eigenvalues(&reduced);
+            let a = run(&spec, formulation);
+            let found: Vec<linear::Complex64> = a
+                .eigenvalues
+                .iter()
+                .map(|e| linear::Complex64::new(e.re, e.im))
+                .collect();
+            assert_eq!(found.len(), 6 + 2 * spec.modal_count());
+            let mismatch = analyze::relative_mismatch(&found, &emitted);
+            assert!(
+                mismatch <= 1e-10,
+                "{} {formulation}: emitted Jacobian vs analyze: {mismatch:e}",
+                spec.name
+            );
+            let full = dynamics::study::DMatrix::from_row_slice(m::DIM, m::DIM, &flat);
             let mut full = linear::eigenvalues(&full);
-            assert_eq!(full.len(), 12 + 2 * s.modal_count());
             full.sort_by(|x, y| x.norm().total_cmp(&y.norm()));
             let radius = full.last().map(|z| z.norm()).unwrap_or(1.0);
             for z in &full[..6] {
-                assert!(
-                    approx::abs_diff_eq!(z.norm(), 0.0, epsilon = 1e-9 * radius),
-                    "{}: zero {z}",
-                    s.name
-                );
+                assert!(z.norm() <= 1e-9 * radius, "{}: zero {z}", spec.name);
             }
-            let mut rest: Vec<_> = full[6..].to_vec();
-            for e in &a.eigenvalues {
-                let (i, d) = rest
-                    .iter()
-                    .enumerate()
-                    .map(|(i, z)| (i, ((z.re - e.re).powi(2) + (z.im - e.im).powi(2)).sqrt()))
-                    .min_by(|x, y| x.1.total_cmp(&y.1))
-                    .expect("one left");
-                assert!(
-                    approx::abs_diff_eq!(d, 0.0, epsilon = 1e-8 * radius.max(1.0)),
-                    "{} {formulation}: {e:?} off by {d}",
-                    s.name
-                );
-                rest.remove(i);
-            }
-            assert!(approx::abs_diff_eq!(
-                a.full_mismatch,
-                0.0,
-                epsilon = 1e-8 * radius.max(1.0)
+        }
+    }};
+}
+
+#[test]
+fn reduced_spectrum_of_the_emitted_jacobian() {
+    let paper = specs::load("paper.toml");
+    emitted_jacobian_check!(paper, paper.clone());
+    emitted_jacobian_check!(paper_3x3, paper.with_modes([3, 3]).unwrap());
+    emitted_jacobian_check!(three_plates, specs::load("three-plates.toml"));
+    emitted_jacobian_check!(paper_10x10, paper.with_modes([10, 10]).unwrap());
+}
+
+/// The structured solver against the dense one of the same reduced Jacobian (today's route):
+/// the same `6 + 2N` eigenvalues to 1e-10 relative (one-to-one, so none lost or duplicated),
+/// and for every simple eigenvalue the same participation shares.
+#[test]
+fn structured_spectrum_equals_the_dense_one() {
+    let paper = specs::load("paper.toml");
+    let mut damped = paper.with_modes([3, 3]).unwrap();
+    for (p, zeta) in damped.plates.iter_mut().zip([0.01, 0.03]) {
+        p.damping = model_spec::Damping::uniform(zeta);
+    }
+    let cases = [
+        paper.with_modes([3, 3]).unwrap(),
+        paper.with_modes([10, 10]).unwrap(),
+        damped,
+        specs::load("cantilever-pair.toml"),
+        specs::load("mixed-spacecraft.toml"),
+    ];
+    let dense = analyze::Options {
+        dense: true,
+        check: false,
+    };
+    for spec in &cases {
+        for formulation in Formulation::ALL {
+            let k = spec.control.k;
+            let structured = analyze::analyze(spec, formulation, k).expect("structured");
+            assert!(matches!(
+                structured.solver,
+                analyze::Solver::Structured { .. }
             ));
+            let reference = analyze::analyze_with(spec, formulation, k, &dense).expect("dense");
+            let z = |a: &Analysis| -> Vec<linear::Complex64> {
+                a.eigenvalues
+                    .iter()
+                    .map(|e| linear::Complex64::new(e.re, e.im))
+                    .collect()
+            };
+            let (zs, zd) = (z(&structured), z(&reference));
+            assert_eq!(zs.len(), 6 + 2 * spec.modal_count());
+            let mismatch = analyze::relative_mismatch(&zs, &zd);
+            assert!(
+                mismatch <= 1e-10,
+                "{} {formulation}: structured vs dense {mismatch:e}",
+                spec.name
+            );
+            let mut compared = 0;
+            for (i, e) in structured.eigenvalues.iter().enumerate() {
+                let here = zs[i];
+                let close =
+                    |w: &linear::Complex64| (w - here).norm() <= 1e-6 * here.norm().max(1.0);
+                if zs.iter().filter(|w| close(w)).count() > 1 {
+                    continue; // a multiple eigenvalue: its eigenvectors are not unique
+                }
+                let j = zd.iter().position(close).expect("a dense partner");
+                let d = &reference.eigenvalues[j];
+                same_shares(&e.participation, &d.participation, &spec.name, here);
+                same_shares(
+                    &e.elastic_participation,
+                    &d.elastic_participation,
+                    &spec.name,
+                    here,
+                );
+                compared += 1;
+            }
+            assert!(compared > 0);
         }
     }
+}
+
+/// Two lists of participation shares name the same coordinates with the same shares (to
+/// 1e-5: the dense route's eigenvectors come from inverse iteration, whose error grows as
+/// neighbouring eigenvalues approach); a coordinate listed on one side only must sit at the
+/// 5 % threshold on the other.
+fn same_shares(
+    a: &[analyze::Participation],
+    b: &[analyze::Participation],
+    spec: &str,
+    at: linear::Complex64,
+) {
+    let share = |list: &[analyze::Participation], name: &str| {
+        list.iter().find(|p| p.coordinate == name).map(|p| p.share)
+    };
+    for (one, other) in [(a, b), (b, a)] {
+        for p in one {
+            match share(other, &p.coordinate) {
+                Some(s) => assert!(
+                    (s - p.share).abs() <= 1e-5,
+                    "{spec} at {at}: {} {} vs {s}",
+                    p.coordinate,
+                    p.share
+                ),
+                None => assert!(
+                    p.share < analyze::PARTICIPATION_THRESHOLD + 1e-5,
+                    "{spec} at {at}: {} only on one side",
+                    p.coordinate
+                ),
+            }
+        }
+    }
+}
+
+/// `--check` reports the dense and the full-Jacobian comparisons, at rounding level.
+#[test]
+fn check_option_compares_with_the_dense_routes() {
+    let s = specs::load("three-plates.toml");
+    let options = analyze::Options {
+        dense: false,
+        check: true,
+    };
+    let a = analyze::analyze_with(&s, Formulation::Consistent, 5.0, &options).unwrap();
+    let c = a.check.as_ref().expect("checked");
+    assert!(c.dense_mismatch <= 1e-10, "{c:?}");
+    assert!(c.removed_zeros <= 1e-8 && c.full_mismatch <= 1e-7, "{c:?}");
+    assert_eq!(c.full_dim, 12 + 2 * s.modal_count());
+    let text = analyze::text_report(&a);
+    assert!(text.contains("check: the dense solver"), "{text}");
+    let json = analyze::json_report(&a);
+    assert_eq!(json["solver"]["method"], "structured");
+    assert!(json["full_jacobian"]["dim"].as_u64().is_some());
 }
 
 /// At 2x2 modes the (2,2) mode has m and n even: `∫ sin(2 pi x1/l1) = ∫ sin(2 pi x2/l2) = 0`,
@@ -219,6 +342,8 @@ fn cli_plot_and_json() {
         k: Some(1.0),
         json: true,
         plot,
+        check: false,
+        dense: false,
     };
     let err = analyze::run(&args(Some("spectrum.txt".into()))).expect_err("refused");
     assert_eq!(err.status, 2);
@@ -359,4 +484,80 @@ fn participation_of_a_mixed_three_plate_spacecraft() {
     let json = analyze::json_report(&a);
     let first = &json["eigenvalues"][0]["participation"][0];
     assert!(first["coordinate"].is_string() && first["share"].is_f64());
+}
+
+/// The generated model's closed loop as a [`dynamics::Engine`] (only `closed_loop` is read).
+struct Emitted(generated::paper_10x10::Model);
+
+impl dynamics::Engine for Emitted {
+    fn dim(&self) -> usize {
+        generated::paper_10x10::DIM
+    }
+    fn rhs(&self, _: &[f64], _: &[f64; 3], out: &mut [f64]) {
+        out.fill(f64::NAN);
+    }
+    fn control(&self, _: &[f64]) -> [f64; 3] {
+        [f64::NAN; 3]
+    }
+    fn closed_loop(&self, x: &[f64], out: &mut [f64]) {
+        let x: &[f64; generated::paper_10x10::DIM] = x.try_into().expect("dim");
+        let out: &mut [f64; generated::paper_10x10::DIM] = out.try_into().expect("dim");
+        self.0.closed_loop_into(x, out);
+    }
+    fn lyapunov(&self, _: &[f64]) -> f64 {
+        f64::NAN
+    }
+}
+
+/// The sweep's route: the linearisation read from the emitted closed loop (`k = 1`, table
+/// form) equals the oracle's constants, and its spectrum the one `analyze` reports.
+#[test]
+fn linearisation_read_from_the_emitted_closed_loop() {
+    use generated::paper_10x10 as m;
+    let spec = specs::load("paper.toml").with_modes([10, 10]).unwrap();
+    for formulation in Formulation::ALL {
+        let params = m::Params {
+            formulation: match formulation {
+                Formulation::Paper => m::Formulation::Paper,
+                Formulation::Consistent => m::Formulation::Consistent,
+            },
+            k: 1.0,
+            ..m::Params::default()
+        };
+        let probe = Emitted(m::Model::new(&params).expect("model"));
+        let (k, alpha) = (spec.control.k, spec.control.alpha);
+        let read =
+            dynamics::study::linear_model_of(&probe, k, linear::attitude_spring(alpha)).unwrap();
+        let constants = oracle::PlateConstants::new(&spec, formulation).unwrap();
+        let oracle = linear::linear_model(&constants, k, alpha);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((read.mass[i][j] - oracle.mass[i][j]).abs() <= 1e-12);
+            }
+        }
+        let b_max = oracle
+            .modes
+            .iter()
+            .flat_map(|m| m.coupling)
+            .fold(0.0f64, |a, b| a.max(b.abs()));
+        for (r, o) in read.modes.iter().zip(&oracle.modes) {
+            assert!((r.omega_squared - o.omega_squared).abs() <= 1e-12 * o.omega_squared);
+            assert_eq!(r.damping_rate, 0.0);
+            for c in 0..3 {
+                assert!((r.coupling[c] - o.coupling[c]).abs() <= 1e-11 * b_max);
+            }
+            if o.coupling.iter().any(|c| c.abs() > 1e-9 * b_max) {
+                assert!((r.mass - o.mass).abs() <= 1e-10 * o.mass);
+            }
+        }
+        let values = dynamics::study::linear_eigenvalues(&read).unwrap();
+        let a = run(&spec, formulation);
+        let found: Vec<linear::Complex64> = a
+            .eigenvalues
+            .iter()
+            .map(|e| linear::Complex64::new(e.re, e.im))
+            .collect();
+        let mismatch = analyze::relative_mismatch(&values, &found);
+        assert!(mismatch <= 1e-10, "{formulation}: {mismatch:e}");
+    }
 }

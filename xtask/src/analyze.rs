@@ -3,8 +3,11 @@
 //! stability is not) answered per configuration.
 //!
 //! The linearisation is built on the attitude manifold (`6 + 2N` states, see [`linear`]) from
-//! the oracle's constants; the full `12 + 2N` Jacobian of the oracle's closed loop is computed
-//! as a check: its spectrum is the reduced one plus six zeros from the directions of `g~` that
+//! the oracle's constants, and its spectrum computed by the structured solver of
+//! [`dynamics::spectrum`] in `O(N^2)` (the 3x3 rational eigenproblem `det F(s) = 0` after
+//! deflation, eigenvectors in closed form). `--check` adds the dense checks: the dense
+//! eigen-solver of the reduced Jacobian, and the full `12 + 2N` Jacobian of the oracle's closed
+//! loop, whose spectrum is the reduced one plus six zeros from the directions of `g~` that
 //! leave SO(3).
 //!
 //! Modes the feedback cannot reach stay on the imaginary axis. At an eigenvalue `i omega` the
@@ -45,6 +48,13 @@ pub struct Args {
     /// Write the spectrum in the complex plane to this file (`.svg` or `.png`).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Also compare with the dense eigen-solver and the full Jacobian (O(N^3) and more: for
+    /// models of up to a few hundred modes).
+    #[arg(long)]
+    pub check: bool,
+    /// Use the dense eigen-solver of the reduced Jacobian instead of the structured one.
+    #[arg(long)]
+    pub dense: bool,
 }
 
 /// Runs the task.
@@ -55,7 +65,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     if let Some(file) = &args.plot {
         report::plot_extension(file)?;
     }
-    let analysis = analyze(&spec, formulation, k)?;
+    let options = Options {
+        dense: args.dense,
+        check: args.check,
+    };
+    let analysis = analyze_with(&spec, formulation, k, &options)?;
     // The plot first, so that a reader who stops early (`| head`) still gets the file.
     if let Some(file) = &args.plot {
         plot(&analysis, file)?;

@@ -212,7 +212,7 @@ fn runner_dependencies(study: bool) -> Vec<String> {
 
 /// `src/main.rs` of the sweep runner of `spec`: batches of points, each a set of parameters
 /// (by their index in `derive::params::Param::all`) set on `Params` at run time, answered with
-/// the metrics of `dynamics::study` from the model and its closed-loop Jacobian at `X = 0`.
+/// the metrics of `dynamics::study` from the model and its linearisation at `X = 0`.
 fn sweep_runner_main(spec: &Spec) -> String {
     let arms: String = derive::params::Param::all(spec)
         .iter()
@@ -250,28 +250,18 @@ fn main() {{
             set(&mut params, index, v)?;
         }}
         let m = model::Model::new(&params).map_err(|e| e.to_string())?;
-        let mut jacobian = vec![[0.0f64; model::DIM]; model::DIM];
-        let rows: &mut [[f64; model::DIM]; model::DIM] = jacobian
-            .as_mut_slice()
-            .try_into()
-            .map_err(|_| "Jacobian size".to_string())?;
-        m.closed_loop_jacobian(&[0.0; model::DIM], rows);
-        let flat: Vec<f64> = jacobian.iter().flatten().copied().collect();
-        Ok((Box::new(Generated(m)) as Box<dyn Engine>, flat))
+        // The linearisation from the closed loop of the same model with k = 1 (which makes
+        // A^-1 visible); the point's k and P enter the spectrum directly.
+        let probe = model::Model::new(&model::Params {{ k: 1.0, ..params }})
+            .map_err(|e| e.to_string())?;
+        let a = params.alpha;
+        let spring = [a[1] + a[2], a[0] + a[2], a[0] + a[1]];
+        let linear = dynamics::study::linear_model_of(&Generated(probe), params.k, spring)?;
+        Ok((Box::new(Generated(m)) as Box<dyn Engine>, linear))
     }})
 }}
 "#
     )
-}
-
-/// Whether the generated model of `spec` has the closed-loop Jacobian that the sweep runner
-/// needs (straight-line form always; table form up to its Jacobian limit).
-pub fn generated_has_jacobian(spec: &Spec) -> bool {
-    let n = spec.modal_count();
-    match derive::modal::Form::for_modes(n) {
-        derive::modal::Form::StraightLine => n <= derive::jacobian::MAX_MODES,
-        derive::modal::Form::Tables => n <= derive::modal::JACOBIAN_LIMIT,
-    }
 }
 
 /// Builds (or finds in cargo's cache) the sweep runner of `spec` and returns its binary.

@@ -85,9 +85,14 @@ fn command(args: &Args) -> String {
     s
 }
 
-/// Whether the emitted module of `spec` has the Jacobian functions.
+/// Whether the emitted module of `spec` has the Jacobian functions (straight-line form always;
+/// table form up to its Jacobian limit).
 fn has_jacobians(spec: &Spec) -> bool {
-    crate::engine::generated_has_jacobian(spec)
+    let n = spec.modal_count();
+    match derive::modal::Form::for_modes(n) {
+        derive::modal::Form::StraightLine => n <= derive::jacobian::MAX_MODES,
+        derive::modal::Form::Tables => n <= derive::modal::JACOBIAN_LIMIT,
+    }
 }
 
 /// Writes the wrapper crate `target/export-build/<dir>/` (files rewritten only when they

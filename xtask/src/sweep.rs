@@ -280,16 +280,6 @@ pub fn plan(args: &StudyArgs) -> Result<Plan, Failure> {
         samples,
         points: space.len(),
     };
-    if args.engine == EngineKind::Generated && !crate::engine::generated_has_jacobian(&spec) {
-        return Err(Failure::input(format!(
-            "spec `{}` has {} modal coordinates: its generated model has no Jacobian \
-             (straight-line form up to {}, tables up to {}); use --engine interp",
-            spec.name,
-            spec.modal_count(),
-            derive::jacobian::MAX_MODES,
-            derive::modal::JACOBIAN_LIMIT
-        )));
-    }
     Ok(Plan {
         spec,
         space,

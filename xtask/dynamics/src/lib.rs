@@ -2,7 +2,8 @@
 //! integration with dense output ([`integrate`]), the engine-agnostic model
 //! interface ([`engine`]), the closed-loop simulation task ([`trajectory`]),
 //! the JSON request/response protocol of compiled model runners ([`runner`]), the metrics
-//! of design studies and the sweep runner ([`study`], feature `study`) and line/scatter plots
+//! of design studies and the sweep runner ([`study`], feature `study`), the structured
+//! spectrum of the linearised closed loop ([`spectrum`], feature `study`) and line/scatter plots
 //! ([`plot`], feature `plot`); both features are on by default.
 
 pub mod engine;
@@ -10,6 +11,8 @@ pub mod integrate;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod runner;
+#[cfg(feature = "study")]
+pub mod spectrum;
 #[cfg(feature = "study")]
 pub mod study;
 pub mod trajectory;

@@ -2,19 +2,26 @@
 //! runner (a generated model compiled once, evaluating batches of points with their
 //! parameters set at run time).
 //!
-//! Linearisation at `X = 0` on the attitude manifold: the `(12 + 2N)`-square Jacobian of the
-//! closed loop is reduced to the `6 + 2N` chart `(theta, w, q, qdot)` by `J_r = P J E`, with
+//! Linearisation at `X = 0` on the attitude manifold: the data of the `6 + 2N` chart
+//! `(theta, w, q, qdot)` (`A`, and per mode `omega^2`, `delta`, `mu`, `b`) read from the
+//! closed loop of any engine ([`linear_model_of`], `O(N^2)`), its spectrum from the structured
+//! solver of [`crate::spectrum`]. Then, with the classification tolerance of `analyze`,
+//! `decay_rate`, `undamped` and `slowest_frequency`; and from a simulation the five
+//! trajectory metrics (see `cargo xtask sweep`).
+//!
+//! [`reduce`] maps a full `(12 + 2N)`-square Jacobian to that chart by `J_r = P J E`, with
 //! `E` embedding `theta` as the skew attitude `g~_i = e_i x theta` and `P` reading `theta`
 //! back from the skew part (`theta_1 = (g~32 - g~23) / 2`, ...). The skew directions with
 //! `(w, q, qdot)` are invariant under `J`, so this is exact; the six symmetric directions,
-//! which leave SO(3), drop out. Then, with the classification tolerance of `analyze`,
-//! `decay_rate`, `undamped` and `slowest_frequency`; and from a simulation the five
-//! trajectory metrics (see `cargo xtask sweep`).
+//! which leave SO(3), drop out (the tests compare the emitted Jacobians this way).
 
 use crate::Engine;
 use crate::integrate::{Method, Options};
+use crate::spectrum::{self, LinearMode, LinearModel};
 use model_spec::Formulation;
-use nalgebra::DMatrix;
+/// The matrix type of [`reduce`] and [`eigenvalues`].
+pub use nalgebra::DMatrix;
+use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::io::{Read, Write};
 
@@ -81,13 +88,12 @@ pub fn reduce(full: &[f64], dim: usize) -> DMatrix<f64> {
     project * j * embed
 }
 
-/// `decay_rate`, `undamped` (as a number) and `slowest_frequency` of a reduced Jacobian.
-pub fn spectrum_metrics(reduced: &DMatrix<f64>) -> [Option<f64>; 3] {
-    let values = eigenvalues(reduced);
-    let tol = tolerance(&values);
+/// `decay_rate`, `undamped` (as a number) and `slowest_frequency` of a spectrum.
+pub fn spectrum_metrics(values: &[Complex64]) -> [Option<f64>; 3] {
+    let tol = tolerance(values);
     let mut undamped = 0usize;
     let mut slowest: Option<(f64, f64)> = None;
-    for z in &values {
+    for z in values {
         match status(z.re, tol) {
             Status::Undamped if z.im >= 0.0 => undamped += 1,
             Status::Damped if slowest.is_none_or(|(rate, _)| -z.re < rate) => {
@@ -101,6 +107,89 @@ pub fn spectrum_metrics(reduced: &DMatrix<f64>) -> [Option<f64>; 3] {
         Some(undamped as f64),
         slowest.map(|s| s.1),
     ]
+}
+
+/// The eigenvalues of a linearisation: the structured solver, or the dense one where the
+/// structured one cannot certify its result and the model is small enough
+/// ([`spectrum::DENSE_LIMIT`]).
+pub fn linear_eigenvalues(model: &LinearModel) -> Result<Vec<Complex64>, String> {
+    match spectrum::solve(model) {
+        Ok(s) => Ok(s.values()),
+        Err(_) if model.dim() <= spectrum::DENSE_LIMIT => Ok(model.dense_eigenvalues()),
+        Err(e) => Err(format!("the structured eigen-solver failed: {e}")),
+    }
+}
+
+/// The linearisation of an engine's closed loop at `X = 0`, read from the closed loop itself
+/// in `2N + 3` calls (`O(N^2)`), for an engine whose gain is `k = 1` (`probe`); `gain` and
+/// `spring` (`P`) are the point's. The rows of `w'` and `q''` are linear in `(g~, w, q, qdot)`
+/// (the gyroscopic terms cancel in closed loop), so unit states give their columns exactly:
+/// `w_m = 1` gives `w' = -A^-1 e_m` and `q_i'' = c_i . A^-1 e_m` (`c_i = b_i / mu_i`), so `A`
+/// and every `c_i`; `q_j = 1` gives `w' = omega_j^2 A^-1 b_j` and
+/// `q_j'' = -omega_j^2 - c_j . w'`, so `omega_j^2` and `b_j`; `qdot_j = 1` gives `delta_j`.
+pub fn linear_model_of(
+    probe: &dyn Engine,
+    gain: f64,
+    spring: [f64; 3],
+) -> Result<LinearModel, String> {
+    let dim = probe.dim();
+    let n = (dim - 12) / 2;
+    let (w0, q0, p0) = (9, 12, 12 + n);
+    let mut x = vec![0.0; dim];
+    let mut out = vec![0.0; dim];
+    let respond = |x: &mut Vec<f64>, i: usize, out: &mut Vec<f64>| {
+        x[i] = 1.0;
+        probe.closed_loop(x, out);
+        x[i] = 0.0;
+    };
+    // Columns of A^-1 and the responses r_i = A^-1 c_i.
+    let mut a_inv = Matrix3::zeros();
+    let mut r = vec![Vector3::zeros(); n];
+    for m in 0..3 {
+        respond(&mut x, w0 + m, &mut out);
+        for i in 0..3 {
+            a_inv[(i, m)] = -out[w0 + i];
+        }
+        for (i, ri) in r.iter_mut().enumerate() {
+            ri[m] = out[p0 + i];
+        }
+    }
+    let a = a_inv.try_inverse().ok_or("the probed A^-1 is singular")?;
+    let mut modes = Vec::with_capacity(n);
+    for j in 0..n {
+        let c = a * r[j];
+        respond(&mut x, q0 + j, &mut out);
+        let g = Vector3::new(out[w0], out[w0 + 1], out[w0 + 2]);
+        let omega_squared = -out[p0 + j] - c.dot(&g);
+        let b = a * g / omega_squared;
+        respond(&mut x, p0 + j, &mut out);
+        let e = Vector3::new(out[w0], out[w0 + 1], out[w0 + 2]);
+        let damping_rate = -out[p0 + j] - c.dot(&e);
+        let mass = if c.norm() > 0.0 {
+            b.norm() / c.norm()
+        } else {
+            1.0
+        };
+        if !(omega_squared.is_finite() && omega_squared > 0.0 && mass.is_finite()) {
+            return Err(format!(
+                "modal coordinate {j} has omega^2 = {omega_squared}"
+            ));
+        }
+        modes.push(LinearMode {
+            omega_squared,
+            damping_rate: damping_rate.max(0.0),
+            mass,
+            coupling: [b[0], b[1], b[2]],
+        });
+    }
+    // A is symmetric; the probe gives it to rounding.
+    let mass = std::array::from_fn(|i| std::array::from_fn(|j| 0.5 * (a[(i, j)] + a[(j, i)])));
+    Ok(LinearModel {
+        mass,
+        gain,
+        spring,
+        modes,
+    })
 }
 
 /// The simulation of a study's point.
@@ -188,9 +277,10 @@ pub struct SweepRequest {
 /// One point's answer: its metrics (linearisation, then simulation), or why it failed.
 pub type PointAnswer = Result<Vec<Option<f64>>, String>;
 
-/// The metrics of one point on an engine that has the closed-loop Jacobian.
-pub fn metrics(engine: &dyn Engine, jacobian: &[f64], request: &SweepRequest) -> PointAnswer {
-    let mut out: Vec<Option<f64>> = spectrum_metrics(&reduce(jacobian, engine.dim())).to_vec();
+/// The metrics of one point: the spectrum of its linearisation, then the simulation's.
+pub fn metrics(engine: &dyn Engine, linear: &LinearModel, request: &SweepRequest) -> PointAnswer {
+    let values = linear_eigenvalues(linear)?;
+    let mut out: Vec<Option<f64>> = spectrum_metrics(&values).to_vec();
     if let Some(sim) = request.simulation {
         out.extend(simulated_metrics(engine, &request.plate_modes, sim)?);
     }
@@ -198,10 +288,10 @@ pub fn metrics(engine: &dyn Engine, jacobian: &[f64], request: &SweepRequest) ->
 }
 
 /// The `main` of a sweep runner: reads one [`SweepRequest`] from stdin, answers one JSON list
-/// of [`PointAnswer`]s on stdout. `point` builds the engine of one point and its closed-loop
-/// Jacobian at `X = 0` (row-major), or says why the parameters are refused.
+/// of [`PointAnswer`]s on stdout. `point` builds the engine of one point and its linearisation
+/// at `X = 0` (see [`linear_model_of`]), or says why the parameters are refused.
 pub fn sweep_runner_main(
-    point: impl Fn(Formulation, &[(usize, f64)]) -> Result<(Box<dyn Engine>, Vec<f64>), String>,
+    point: impl Fn(Formulation, &[(usize, f64)]) -> Result<(Box<dyn Engine>, LinearModel), String>,
 ) {
     let mut text = String::new();
     if let Err(e) = std::io::stdin().read_to_string(&mut text) {
@@ -219,8 +309,8 @@ pub fn sweep_runner_main(
         .points
         .iter()
         .map(|settings| {
-            let (engine, jacobian) = point(request.formulation, settings)?;
-            metrics(engine.as_ref(), &jacobian, &request)
+            let (engine, linear) = point(request.formulation, settings)?;
+            metrics(engine.as_ref(), &linear, &request)
         })
         .collect();
     let json = serde_json::to_string(&answers).unwrap_or_default();
@@ -273,6 +363,6 @@ mod tests {
                 "{z}"
             );
         }
-        assert_eq!(spectrum_metrics(&r), [None, Some(3.0), None]);
+        assert_eq!(spectrum_metrics(&eigenvalues(&r)), [None, Some(3.0), None]);
     }
 }

@@ -3,9 +3,10 @@
 //! body axes and modal coordinates), the modal motions the feedback cannot reach (from the
 //! couplings alone), and the explanation of each undamped eigenvalue.
 
-use super::linear::{self, Complex64};
+use super::linear::{self, Complex64, LinearModel};
 use super::report::short;
 use crate::Failure;
+use dynamics::spectrum::{self, Spectrum};
 use model_spec::{Formulation, Spec};
 use nalgebra::DMatrix;
 use oracle::{Evaluator, PlateConstants};
@@ -19,6 +20,7 @@ pub const FREQUENCY_TOLERANCE: f64 = 1e-12;
 pub const COUPLING_TOLERANCE: f64 = 1e-9;
 /// Step of the central differences of the full Jacobian (exact for the quadratic closed loop).
 const STEP: f64 = 1e-6;
+pub use dynamics::spectrum::DENSE_LIMIT;
 
 /// One eigenvalue of the reduced linearisation.
 #[derive(Clone, Debug)]
@@ -47,13 +49,23 @@ pub struct Participation {
     pub share: f64,
 }
 
+/// The elastic shares of a mode are listed only when the modal coordinates carry more than
+/// this fraction of its energy. Below, they are rounding noise of the eigenvector: a rigid
+/// mode that no coupling reaches has exactly none (the structured solver gives 0), while the
+/// dense route's eigenvectors leave up to ~1e-12 of noise there at 10x10 modes.
+pub const ELASTIC_FLOOR: f64 = 1e-9;
 /// Coordinates below this share of a mode's energy are left out of its label.
 pub const PARTICIPATION_THRESHOLD: f64 = 0.05;
 
 impl Eigenvalue {
-    /// Decay rate `-Re` (1/s).
+    /// Decay rate `-Re` (1/s); exactly 0 for an undamped eigenvalue, whose `Re` is zero to
+    /// rounding (it may be `-1.8e-14` from the arithmetic).
     pub fn decay_rate(&self) -> f64 {
-        -self.re
+        if self.status == Status::Undamped {
+            0.0
+        } else {
+            -self.re
+        }
     }
 
     /// Angular frequency `|Im|` (rad/s).
@@ -132,15 +144,44 @@ pub struct Analysis {
     pub undamped: Vec<Undamped>,
     /// The unreachable modal motions found from the couplings alone.
     pub unreachable: Vec<Unreachable>,
-    /// The `12 + 2N` eigenvalues of the full Jacobian.
-    pub full_eigenvalues: Vec<Complex64>,
-    /// Largest distance between the reduced eigenvalues and the full ones after removing the
-    /// six smallest in magnitude (greedy nearest matching).
+    /// How the spectrum was computed.
+    pub solver: Solver,
+    /// The dense checks of `--check`, when asked for.
+    pub check: Option<Check>,
+    /// Absolute tolerance on `Re` used for the classification.
+    pub tolerance: f64,
+}
+
+/// How the spectrum was computed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Solver {
+    /// The structured route of [`dynamics::spectrum`] (`O(N^2)`), with the largest backward
+    /// error of its eigenpairs.
+    Structured {
+        /// Largest backward error of a coupled eigenpair.
+        backward_error: f64,
+    },
+    /// The dense eigen-solver of the reduced Jacobian, because the structured route could not
+    /// certify its result (the reason) or was not asked for.
+    Dense {
+        /// Why.
+        reason: String,
+    },
+}
+
+/// The dense checks of `analyze --check` (`O(N^3)` and more; for small models).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Check {
+    /// Largest distance (relative to `max(1, |lambda|)`) between the eigenvalues reported and
+    /// those of the dense solver of the reduced Jacobian (greedy nearest matching).
+    pub dense_mismatch: f64,
+    /// `12 + 2N`.
+    pub full_dim: usize,
+    /// Largest distance between the reduced eigenvalues and those of the full Jacobian (central
+    /// differences of the oracle) after removing the six smallest in magnitude.
     pub full_mismatch: f64,
     /// Largest magnitude of the six removed eigenvalues (should be rounding level).
     pub removed_zeros: f64,
-    /// Absolute tolerance on `Re` used for the classification.
-    pub tolerance: f64,
 }
 
 impl Analysis {
@@ -211,28 +252,109 @@ fn plate_summaries(spec: &Spec, c: &PlateConstants) -> Vec<PlateSummary> {
 }
 
 /// Linearises the closed loop of `spec` in `formulation` with gain `k` (the spec's alpha) and
-/// classifies every eigenvalue.
+/// classifies every eigenvalue, by the structured solver.
 pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis, Failure> {
+    analyze_with(spec, formulation, k, &Options::default())
+}
+
+/// What `analyze` computes beyond the default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Options {
+    /// Use the dense solver instead of the structured one.
+    pub dense: bool,
+    /// Compare with the dense solver and the full Jacobian ([`Check`]).
+    pub check: bool,
+}
+
+/// The eigenvalues and eigenvectors of the linearisation, from either solver.
+enum Solution {
+    Structured(Spectrum),
+    Dense {
+        jacobian: DMatrix<f64>,
+        values: Vec<Complex64>,
+    },
+}
+
+impl Solution {
+    fn values(&self) -> Vec<Complex64> {
+        match self {
+            Solution::Structured(s) => s.values(),
+            Solution::Dense { values, .. } => values.clone(),
+        }
+    }
+
+    /// The eigenvector of eigenvalue `i`, `(theta, w, q, qdot)`.
+    fn vector(&self, model: &LinearModel, i: usize) -> Vec<Complex64> {
+        match self {
+            Solution::Structured(s) => s.vector(model, i),
+            Solution::Dense { jacobian, values } => linear::eigenvector(jacobian, values[i])
+                .iter()
+                .copied()
+                .collect(),
+        }
+    }
+}
+
+/// [`analyze`] with [`Options`].
+pub fn analyze_with(
+    spec: &Spec,
+    formulation: Formulation,
+    k: f64,
+    options: &Options,
+) -> Result<Analysis, Failure> {
     if !k.is_finite() || k < 0.0 {
         return Err(Failure::input(format!(
             "the gain k must be finite and >= 0, found {k}"
         )));
     }
     let alpha = spec.control.alpha;
-    let evaluator = Evaluator::new(spec, formulation, k, alpha)
-        .map_err(|e| Failure::input(format!("spec `{}`: {e}", spec.name)))?;
-    let constants = evaluator.constants();
+    let invalid = |e: oracle::Error| Failure::input(format!("spec `{}`: {e}", spec.name));
+    // The constants alone: the evaluator's (3 + N)-square mass matrix is not needed here.
+    let constants = PlateConstants::new(spec, formulation).map_err(invalid)?;
+    constants.check_positive_definite().map_err(invalid)?;
     let names = mode_names(spec);
+    let model = linear::linear_model(&constants, k, alpha);
 
-    let reduced = linear::reduced_jacobian(constants, k, alpha);
-    let reduced_values = linear::eigenvalues(&reduced);
-    let tolerance = tolerance(&reduced_values);
+    let dense = |reason: String| {
+        let jacobian = model.jacobian();
+        let values = model.dense_eigenvalues();
+        (
+            Solution::Dense { jacobian, values },
+            Solver::Dense { reason },
+        )
+    };
+    let (solution, solver) = if options.dense {
+        dense("asked for (--dense)".into())
+    } else {
+        match spectrum::solve(&model) {
+            Ok(s) => {
+                let backward_error = s.backward_error;
+                (
+                    Solution::Structured(s),
+                    Solver::Structured { backward_error },
+                )
+            }
+            Err(e) if model.dim() <= DENSE_LIMIT => dense(format!("structured solver: {e}")),
+            Err(e) => {
+                return Err(Failure::other(format!(
+                    "spec `{}`: the structured eigen-solver could not certify the spectrum \
+                     ({e}), and {} states are too many for the dense one",
+                    spec.name,
+                    model.dim()
+                )));
+            }
+        }
+    };
+    let values = solution.values();
+    let tolerance = tolerance(&values);
 
-    let mut eigenvalues: Vec<Eigenvalue> = reduced_values
+    let mut eigenvalues: Vec<Eigenvalue> = values
         .iter()
-        .map(|&z| {
+        .enumerate()
+        .map(|(i, &z)| {
+            let vector = solution.vector(&model, i);
             let (participation, elastic_participation) =
-                participation(&reduced, z, constants, alpha, &names);
+                participation(&vector, &constants, alpha, &names);
             Eigenvalue {
                 re: z.re,
                 im: z.im,
@@ -246,7 +368,7 @@ pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis
     // Slowest decay first: descending real part, then descending imaginary part.
     eigenvalues.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
 
-    let unreachable = unreachable_modes(constants, &names);
+    let unreachable = unreachable_modes(&constants, &names);
     let structurally_damped = constants.damping.iter().filter(|&&d| d > 0.0).count();
     let mut undamped = explain_undamped(
         &eigenvalues,
@@ -263,13 +385,25 @@ pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis
             .then(b.im.total_cmp(&a.im))
     });
 
-    let full = linear::full_jacobian(&evaluator, STEP)
-        .map_err(|e| Failure::other(format!("full Jacobian: {e}")))?;
-    let full_eigenvalues = linear::eigenvalues(&full);
-    let (full_mismatch, removed_zeros) = compare_spectra(&reduced_values, &full_eigenvalues);
+    let check = if options.check {
+        let dense_values = model.dense_eigenvalues();
+        let evaluator = Evaluator::new(spec, formulation, k, alpha).map_err(invalid)?;
+        let full = linear::full_jacobian(&evaluator, STEP)
+            .map_err(|e| Failure::other(format!("full Jacobian: {e}")))?;
+        let full_eigenvalues = linear::eigenvalues(&full);
+        let (full_mismatch, removed_zeros) = compare_spectra(&values, &full_eigenvalues);
+        Some(Check {
+            dense_mismatch: relative_mismatch(&values, &dense_values),
+            full_dim: full_eigenvalues.len(),
+            full_mismatch,
+            removed_zeros,
+        })
+    } else {
+        None
+    };
 
     Ok(Analysis {
-        plates: plate_summaries(spec, constants),
+        plates: plate_summaries(spec, &constants),
         structurally_damped,
         spec: spec.name.clone(),
         formulation,
@@ -279,11 +413,32 @@ pub fn analyze(spec: &Spec, formulation: Formulation, k: f64) -> Result<Analysis
         eigenvalues,
         undamped,
         unreachable,
-        full_eigenvalues,
-        full_mismatch,
-        removed_zeros,
+        solver,
+        check,
         tolerance,
     })
+}
+
+/// The largest distance of a greedy nearest matching of two spectra of equal length, each
+/// relative to `max(1, |lambda|)`; infinite when the lengths differ.
+pub fn relative_mismatch(a: &[Complex64], b: &[Complex64]) -> f64 {
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
+    let mut rest: Vec<Option<Complex64>> = b.iter().copied().map(Some).collect();
+    let mut worst: f64 = 0.0;
+    for &z in a {
+        let best = rest
+            .iter()
+            .enumerate()
+            .filter_map(|(i, w)| w.map(|w| (i, (w - z).norm())))
+            .min_by(|x, y| x.1.total_cmp(&y.1));
+        if let Some((i, d)) = best {
+            rest[i] = None;
+            worst = worst.max(d / z.norm().max(1.0));
+        }
+    }
+    worst
 }
 
 /// Removes the `full.len() - reduced.len()` eigenvalues of `full` smallest in magnitude and
@@ -313,24 +468,14 @@ pub fn compare_spectra(reduced: &[Complex64], full: &[Complex64]) -> (f64, f64) 
     (worst, removed)
 }
 
-/// The energies of the coordinates in the eigenvector of `lambda`, from the diagonal of the
-/// linearised energy: body axis `i` weighs `P_ii |theta_i|^2 + A_ii |w_i|^2` (attitude spring
-/// and kinetic energy, `P = diag(alpha2 + alpha3, ...)`), modal coordinate `k` weighs
+/// The energies of the coordinates in an eigenvector `(theta, w, q, qdot)`, from the diagonal
+/// of the linearised energy: body axis `i` weighs `P_ii |theta_i|^2 + A_ii |w_i|^2` (attitude
+/// spring and kinetic energy, `P = diag(alpha2 + alpha3, ...)`), modal coordinate `k` weighs
 /// `kappa_k |q_k|^2 + mu_k |qdot_k|^2`. The coupling terms of the energy are left out, so
 /// the `3 + N` energies add up to the total that the shares are taken of.
-fn coordinate_energies(
-    reduced: &DMatrix<f64>,
-    lambda: Complex64,
-    c: &PlateConstants,
-    alpha: [f64; 3],
-) -> Vec<f64> {
+fn coordinate_energies(v: &[Complex64], c: &PlateConstants, alpha: [f64; 3]) -> Vec<f64> {
     let n = c.modal_count();
-    let v = linear::eigenvector(reduced, lambda);
-    let spring = [
-        alpha[1] + alpha[2],
-        alpha[0] + alpha[2],
-        alpha[0] + alpha[1],
-    ];
+    let spring = linear::attitude_spring(alpha);
     let body = (0..3).map(|i| spring[i] * v[i].norm_sqr() + c.a_matrix[i][i] * v[3 + i].norm_sqr());
     let modal =
         (0..n).map(|k| c.kappa[k] * v[6 + k].norm_sqr() + c.mu[k] * v[6 + n + k].norm_sqr());
@@ -375,18 +520,22 @@ fn coordinate_names(modes: &[String]) -> Vec<String> {
 /// A mode's participants: `participation` in its whole energy, `elastic` in the energy of the
 /// modal coordinates alone (which shows the plates of a mode that is mostly rigid rotation).
 pub fn participation(
-    reduced: &DMatrix<f64>,
-    lambda: Complex64,
+    vector: &[Complex64],
     c: &PlateConstants,
     alpha: [f64; 3],
     modes: &[String],
 ) -> (Vec<Participation>, Vec<Participation>) {
-    let energies = coordinate_energies(reduced, lambda, c, alpha);
+    let energies = coordinate_energies(vector, c, alpha);
     let names = coordinate_names(modes);
-    (
-        shares_of(&energies, 0..energies.len(), &names),
-        shares_of(&energies, 3..energies.len(), &names),
-    )
+    let total: f64 = energies.iter().sum();
+    let elastic: f64 = energies[3..].iter().sum();
+    let whole = shares_of(&energies, 0..energies.len(), &names);
+    // A rigid mode that does not move the plates (an axis no coupling reaches) has an elastic
+    // part at rounding level: its shares would be noise.
+    if elastic <= ELASTIC_FLOOR * total {
+        return (whole, Vec::new());
+    }
+    (whole, shares_of(&energies, 3..energies.len(), &names))
 }
 
 /// `plate-1 (1,1) 35%, plate-2 (1,1) 35%, plate-3 (1,1) 21%`; when a plate mode takes a share

@@ -28,66 +28,42 @@
 //! `g~`, which leave SO(3)) it is zero, because `d/dt g~` is always skew at first order. So the
 //! full spectrum is the reduced one plus six meaningless zeros.
 
+pub use dynamics::spectrum::{LinearMode, LinearModel};
 pub use dynamics::study::{Complex64, eigenvalues};
-use nalgebra::{DMatrix, DVector, Matrix3};
+use nalgebra::{DMatrix, DVector};
 use oracle::{Evaluator, PlateConstants};
 
-/// The reduced Jacobian (`6 + 2N` square), state order `(theta, w, q, qdot)`.
-pub fn reduced_jacobian(c: &PlateConstants, k: f64, alpha: [f64; 3]) -> DMatrix<f64> {
-    let n = c.modal_count();
-    let dim = 6 + 2 * n;
-    let a = Matrix3::from_fn(|i, j| c.a_matrix[i][j]);
-    // A is positive definite (the oracle checked it), so the inverse exists.
-    let a_inv = a.try_inverse().unwrap_or_else(Matrix3::zeros);
-    let p = Matrix3::from_diagonal(&nalgebra::Vector3::new(
+/// The attitude stiffness `P = diag(alpha2 + alpha3, alpha1 + alpha3, alpha1 + alpha2)`.
+pub fn attitude_spring(alpha: [f64; 3]) -> [f64; 3] {
+    [
         alpha[1] + alpha[2],
         alpha[0] + alpha[2],
         alpha[0] + alpha[1],
-    ));
-    let omega: Vec<f64> = c.kappa.iter().zip(&c.mu).map(|(k, m)| k / m).collect();
-    let mut j = DMatrix::zeros(dim, dim);
-    // theta_dot = w
-    for i in 0..3 {
-        j[(i, 3 + i)] = 1.0;
+    ]
+}
+
+/// The linearisation of the oracle's constants: `A`, `k`, `P` and per mode `kappa/mu`,
+/// `d/mu`, `mu`, `b`.
+pub fn linear_model(c: &PlateConstants, k: f64, alpha: [f64; 3]) -> LinearModel {
+    let modes = (0..c.modal_count())
+        .map(|i| LinearMode {
+            omega_squared: c.kappa[i] / c.mu[i],
+            damping_rate: c.damping[i] / c.mu[i],
+            mass: c.mu[i],
+            coupling: c.b[i],
+        })
+        .collect();
+    LinearModel {
+        mass: c.a_matrix,
+        gain: k,
+        spring: attitude_spring(alpha),
+        modes,
     }
-    // wdot rows: A^-1 (-P theta - k w + B Omega q)
-    let wdot_theta = -a_inv * p;
-    let wdot_w = -a_inv * k;
-    // d_k / mu_k, the damping rate of each mode.
-    let damping: Vec<f64> = c.damping.iter().zip(&c.mu).map(|(d, m)| d / m).collect();
-    let mut wdot_q = DMatrix::zeros(3, n);
-    let mut wdot_qdot = DMatrix::zeros(3, n);
-    for (kk, b) in c.b.iter().enumerate() {
-        let ab = a_inv * nalgebra::Vector3::from(*b);
-        wdot_q.set_column(kk, &(ab * omega[kk]));
-        wdot_qdot.set_column(kk, &(ab * damping[kk]));
-    }
-    for r in 0..3 {
-        for s in 0..3 {
-            j[(3 + r, s)] = wdot_theta[(r, s)];
-            j[(3 + r, 3 + s)] = wdot_w[(r, s)];
-        }
-        for kk in 0..n {
-            j[(3 + r, 6 + kk)] = wdot_q[(r, kk)];
-            j[(3 + r, 6 + n + kk)] = wdot_qdot[(r, kk)];
-        }
-    }
-    // q_dot = qdot
-    for kk in 0..n {
-        j[(6 + kk, 6 + n + kk)] = 1.0;
-    }
-    // qddot_k = -Omega_k q_k - (d_k / mu_k) qdot_k - (b_k . wdot) / mu_k, wdot taken row by
-    // row from above.
-    for (kk, b) in c.b.iter().enumerate() {
-        let row = 6 + n + kk;
-        for col in 0..dim {
-            let dot: f64 = (0..3).map(|r| b[r] * j[(3 + r, col)]).sum();
-            j[(row, col)] = -dot / c.mu[kk];
-        }
-        j[(row, 6 + kk)] -= omega[kk];
-        j[(row, 6 + n + kk)] -= damping[kk];
-    }
-    j
+}
+
+/// The reduced Jacobian (`6 + 2N` square), state order `(theta, w, q, qdot)`.
+pub fn reduced_jacobian(c: &PlateConstants, k: f64, alpha: [f64; 3]) -> DMatrix<f64> {
+    linear_model(c, k, alpha).jacobian()
 }
 
 /// The full Jacobian (`12 + 2N` square) of the oracle's closed loop at `X = 0`, by central

@@ -1,7 +1,7 @@
 //! The outputs of `cargo xtask analyze`: the text report, the `--json` object and the plot of
 //! the spectrum.
 
-use super::classify::{Analysis, Eigenvalue, Participation, Status};
+use super::classify::{Analysis, Eigenvalue, Participation, Solver, Status};
 use crate::Failure;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -96,7 +96,11 @@ pub fn text_report(a: &Analysis) -> String {
         let _ = writeln!(
             out,
             "  {:>14} {:>14} {:>12} {:>12} {:>12}  {:<9} {}",
-            format!("{:.6e}", e.re),
+            if e.status == Status::Undamped {
+                "0".to_string()
+            } else {
+                format!("{:.6e}", e.re)
+            },
             format!("{:.6e}", e.im),
             short(e.decay_rate()),
             short(e.angular_frequency()),
@@ -113,8 +117,7 @@ pub fn text_report(a: &Analysis) -> String {
         for u in &a.undamped {
             let _ = writeln!(
                 out,
-                "  lambda = {:.3e} {} {}i (omega = {} rad/s, f = {} Hz): {}",
-                u.re,
+                "  lambda = 0 {} {}i (omega = {} rad/s, f = {} Hz): {}",
                 if u.im < 0.0 { "-" } else { "+" },
                 short(u.im.abs()),
                 short(u.im.abs()),
@@ -167,17 +170,28 @@ pub fn text_report(a: &Analysis) -> String {
         );
     }
     let _ = writeln!(out);
-    let _ = writeln!(
-        out,
-        "check: full {d}x{d} Jacobian (central differences of the oracle): the {z} eigenvalues \
-         of the directions leaving SO(3) are at most {:.1e}, the other {r} match the reduced \
-         ones to {:.1e}",
-        a.removed_zeros,
-        a.full_mismatch,
-        d = 12 + 2 * n,
-        z = a.full_eigenvalues.len() - a.eigenvalues.len(),
-        r = a.eigenvalues.len(),
-    );
+    let _ = match &a.solver {
+        Solver::Structured { backward_error } => writeln!(
+            out,
+            "solver: structured (deflation, Aberth-Ehrlich roots of det F(s), closed-form \
+             eigenvectors), largest backward error {backward_error:.1e}"
+        ),
+        Solver::Dense { reason } => writeln!(out, "solver: dense reduced Jacobian ({reason})"),
+    };
+    if let Some(c) = &a.check {
+        let _ = writeln!(
+            out,
+            "check: the dense solver of the reduced Jacobian agrees to {:.1e} (relative); the \
+             full {d}x{d} Jacobian (central differences of the oracle): the {z} eigenvalues of \
+             the directions leaving SO(3) are at most {:.1e}, the other {r} match to {:.1e}",
+            c.dense_mismatch,
+            c.removed_zeros,
+            c.full_mismatch,
+            d = c.full_dim,
+            z = c.full_dim - a.eigenvalues.len(),
+            r = a.eigenvalues.len(),
+        );
+    }
     out
 }
 
@@ -248,11 +262,19 @@ pub fn json_report(a: &Analysis) -> serde_json::Value {
         "growing": a.growing_count(),
         "slowest_decay_rate": a.slowest_damped().map(Eigenvalue::decay_rate),
         "tolerance": a.tolerance,
-        "full_jacobian": {
-            "dim": a.full_eigenvalues.len(),
-            "removed_zeros_max": a.removed_zeros,
-            "mismatch": a.full_mismatch,
+        "solver": match &a.solver {
+            Solver::Structured { backward_error } => json!({
+                "method": "structured",
+                "backward_error": backward_error,
+            }),
+            Solver::Dense { reason } => json!({"method": "dense", "reason": reason}),
         },
+        "dense_mismatch": a.check.as_ref().map(|c| c.dense_mismatch),
+        "full_jacobian": a.check.as_ref().map(|c| json!({
+            "dim": c.full_dim,
+            "removed_zeros_max": c.removed_zeros,
+            "mismatch": c.full_mismatch,
+        })),
     })
 }
 

@@ -90,8 +90,8 @@ pub fn plate_modes(spec: &Spec) -> Vec<usize> {
 
 /// The metrics of `point` on the evaluator (`None` where a metric is undefined, e.g. no
 /// damped mode), or why the point could not be evaluated (a non-physical parameter, an `A`
-/// that is not positive definite, a failed integration). The linearisation is the reduced
-/// Jacobian of the evaluator's constants (as `analyze`).
+/// that is not positive definite, a failed integration). The linearisation is that of the
+/// evaluator's constants, solved by the structured solver (as `analyze`).
 pub fn evaluate(
     spec: &Spec,
     point: &Point,
@@ -99,16 +99,26 @@ pub fn evaluate(
 ) -> Result<Vec<Option<f64>>, String> {
     let s = with_point(spec, point)?;
     let (k, alpha) = (s.control.k, s.control.alpha);
-    let evaluator =
-        oracle::Evaluator::new(&s, settings.formulation, k, alpha).map_err(|e| e.to_string())?;
-    let reduced = linear::reduced_jacobian(evaluator.constants(), k, alpha);
-    let mut out = study::spectrum_metrics(&reduced).to_vec();
+    let linear = |c: &oracle::PlateConstants| linear::linear_model(c, k, alpha);
+    let mut out: Vec<Option<f64>>;
     if let Some(sim) = settings.simulation {
+        let evaluator = oracle::Evaluator::new(&s, settings.formulation, k, alpha)
+            .map_err(|e| e.to_string())?;
+        let values = study::linear_eigenvalues(&linear(evaluator.constants()))?;
+        out = study::spectrum_metrics(&values).to_vec();
         out.extend(study::simulated_metrics(
             &Interpreted(evaluator),
             &plate_modes(&s),
             sim,
         )?);
+    } else {
+        // The constants alone: the evaluator's (3 + N)-square mass matrix is not needed.
+        let constants =
+            oracle::PlateConstants::new(&s, settings.formulation).map_err(|e| e.to_string())?;
+        constants
+            .check_positive_definite()
+            .map_err(|e| e.to_string())?;
+        out = study::spectrum_metrics(&study::linear_eigenvalues(&linear(&constants))?).to_vec();
     }
     Ok(out)
 }
