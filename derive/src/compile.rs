@@ -39,8 +39,10 @@ pub struct Compiled {
     /// The constant slots at the spec's default parameters and formulation, computed as
     /// `Model::new` computes them (`None` if that `A` is not positive definite).
     pub baked: Option<Vec<f64>>,
+    /// Whether the Jacobians were asked for ([`Emission::jacobians`]).
+    pub jacobians_requested: bool,
     /// The Jacobians of the closed and open loop, `None` above [`crate::jacobian::MAX_MODES`]
-    /// modal coordinates.
+    /// modal coordinates or when not asked for.
     pub jacobians: Option<crate::jacobian::LoweredJacobians>,
     /// In the table form, the tables and their programs; the state programs above are then the
     /// core around the modal loops (inputs include the modal sums, and `rhs`, `closed_loop`
@@ -54,23 +56,56 @@ pub struct Compiled {
 /// The upper triangle of a symmetric 3x3 matrix, in the order used everywhere.
 pub const UPPER: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
 
+/// What to emit besides the state functions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Emission {
+    /// The shape of the state functions.
+    pub form: Form,
+    /// Whether to derive and emit the Jacobians (where the form and size allow). The runners
+    /// of `simulate`, `eval` and `sweep` do not call them, and they are most of the emitted
+    /// code of a straight-line model (their dense q-block's constants), so those builds leave
+    /// them out; committed models and exports keep them.
+    pub jacobians: bool,
+}
+
+impl Emission {
+    /// The form `spec`'s size calls for ([`Form::for_modes`]), with Jacobians.
+    pub fn for_spec(spec: &Spec) -> Emission {
+        Emission {
+            form: Form::for_modes(spec.modal_count()),
+            jacobians: true,
+        }
+    }
+}
+
 /// Derives and lowers a spec in the form its size calls for ([`Form::for_modes`]).
 pub fn compile(spec: &Spec) -> Compiled {
     compile_as(spec, Form::for_modes(spec.modal_count()))
 }
 
-/// Derives and lowers a spec in the given form.
+/// Derives and lowers a spec in the given form, with Jacobians.
 pub fn compile_as(spec: &Spec, form: Form) -> Compiled {
-    match form {
+    compile_with(
+        spec,
+        &Emission {
+            form,
+            jacobians: true,
+        },
+    )
+}
+
+/// Derives and lowers a spec as `emission` asks.
+pub fn compile_with(spec: &Spec, emission: &Emission) -> Compiled {
+    match emission.form {
         Form::StraightLine => {
             let mut arena = Arena::new();
             let mechanics = mechanics::derive(&mut arena, spec);
-            lower_all(spec, arena, mechanics, None)
+            lower_all(spec, arena, mechanics, None, emission.jacobians)
         }
         Form::Tables => {
             let mut arena = Arena::new();
             let (mechanics, tables) = derive_tables(&mut arena, spec);
-            lower_all(spec, arena, mechanics, Some(tables))
+            lower_all(spec, arena, mechanics, Some(tables), emission.jacobians)
         }
     }
 }
@@ -129,6 +164,7 @@ fn lower_all(
     mut arena: Arena,
     mechanics: Mechanics,
     tables: Option<Tables>,
+    with_jacobians: bool,
 ) -> Compiled {
     let mut constants = ConstantTable::default();
     let runtime = crate::lower::runtime_program;
@@ -138,6 +174,7 @@ fn lower_all(
     let lyapunov = runtime(&mut arena, &mut constants, &[mechanics.lyapunov]);
     // Before the constants program: the Jacobians hoist their own constants into the table.
     let (jacobians, core_jacobians) = match &tables {
+        _ if !with_jacobians => (None, None),
         None => (
             crate::jacobian::lower(&mut arena, &mut constants, &mechanics),
             None,
@@ -188,6 +225,7 @@ fn lower_all(
         Some(_) => None,
     };
     Compiled {
+        jacobians_requested: with_jacobians,
         baked,
         spec: spec.clone(),
         structural_zeros: mechanics.structural_zeros.clone(),

@@ -307,6 +307,11 @@ fn straight_line_model(c: &Compiled, k: &Constructor, jacobian_fns: TokenStream)
 /// [`crate::jacobian::MAX_MODES`] modal coordinates).
 fn jacobians(c: &Compiled) -> (String, TokenStream) {
     let max = crate::jacobian::MAX_MODES;
+    if !c.jacobians_requested {
+        let doc =
+            " Jacobians: not emitted (this build of the model does not use them).\n".to_string();
+        return (doc, TokenStream::new());
+    }
     if c.tables.is_some() {
         let limit = crate::modal::JACOBIAN_LIMIT;
         let doc = if c.core_jacobians.is_some() {

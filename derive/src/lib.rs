@@ -46,7 +46,20 @@ pub fn generate_as(
     form: modal::Form,
     command: &str,
 ) -> Result<ModelFiles, Error> {
-    let compiled = compile::compile_as(spec, form);
+    let emission = compile::Emission {
+        form,
+        jacobians: true,
+    };
+    generate_with(spec, &emission, command)
+}
+
+/// As [`generate`], with what to emit spelled out.
+pub fn generate_with(
+    spec: &model_spec::Spec,
+    emission: &compile::Emission,
+    command: &str,
+) -> Result<ModelFiles, Error> {
+    let compiled = compile::compile_with(spec, emission);
     let doc = report::module_doc(&compiled, command)?;
     let module = emit::module(&compiled, &doc)?;
     let report = report::report(&compiled, command)?;

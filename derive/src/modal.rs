@@ -33,13 +33,19 @@ use crate::mechanics::{ModalTerms, PlateSymbols, Vec3};
 use crate::poly::PlatePoly;
 use model_spec::Spec;
 
-/// Models with more modal coordinates than this are emitted in the table form. Measured with
-/// `cargo xtask bench --form both` (README, "Performance"): up to here the straight-line form is
-/// as fast or faster (1.2x at 1x1 and 3x3 modes on two plates), and its Jacobians exist
-/// ([`crate::jacobian::MAX_MODES`]); above, its speed advantage is gone (equal at N = 72, 1.3x
-/// slower at N = 128, 2x at N = 200) and its compile time grows (5 s at N = 128, 9 s at
-/// N = 200).
-pub const STRAIGHT_LINE_LIMIT: usize = crate::jacobian::MAX_MODES;
+/// Models with Jacobians (committed models, exports) and more modal coordinates than this are
+/// emitted in the table form. Measured with `cargo xtask bench --form both` (README,
+/// "Performance"), `rustc -O` on the module alone: the straight-line module with its Jacobians
+/// takes 7 s at N = 18, 10 s at 24, 21 s at 32 and 405 s at 64 (the Jacobians' dense q-block,
+/// `N^2` entries with their constants); the table form 1.3-1.5 s at any of these. Per call the
+/// straight-line form is 1.5x faster at N = 18, equal at 24, 1.16x at 32, equal at 64.
+pub const STRAIGHT_LINE_LIMIT: usize = 18;
+
+/// Models emitted without Jacobians (the runners of `simulate`, `eval`, `sweep`, `bench`) stay
+/// straight-line up to this many modal coordinates: without the Jacobians the straight-line
+/// module compiles in 2-3 s at any `N <= 64`; above, its speed advantage is gone (1.3x slower
+/// at N = 128, 2x at N = 200) and its compile time grows (5 s at N = 128, 9 s at N = 200).
+pub const RUNNER_STRAIGHT_LINE_LIMIT: usize = crate::jacobian::MAX_MODES;
 
 /// Which shape the emitted state functions have.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -51,9 +57,20 @@ pub enum Form {
 }
 
 impl Form {
-    /// The form chosen for `n` modal coordinates when none is asked for.
+    /// The form chosen for `n` modal coordinates when none is asked for, with Jacobians.
     pub fn for_modes(n: usize) -> Form {
-        if n > STRAIGHT_LINE_LIMIT {
+        Form::for_emission(n, true)
+    }
+
+    /// The form chosen for `n` modal coordinates, with or without Jacobians
+    /// ([`STRAIGHT_LINE_LIMIT`], [`RUNNER_STRAIGHT_LINE_LIMIT`]).
+    pub fn for_emission(n: usize, jacobians: bool) -> Form {
+        let limit = if jacobians {
+            STRAIGHT_LINE_LIMIT
+        } else {
+            RUNNER_STRAIGHT_LINE_LIMIT
+        };
+        if n > limit {
             Form::Tables
         } else {
             Form::StraightLine

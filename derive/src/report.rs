@@ -89,7 +89,8 @@ The first {{ listed }} of {{ modes }} modes are listed.
 {% endfor %}
 {% if table_form %}## Table form
 
-Above {{ straight_limit }} modal coordinates the modal part of the state functions is loops over
+Above {{ straight_limit }} modal coordinates ({{ runner_limit }} in the builds without Jacobians that the
+commands run) the modal part of the state functions is loops over
 constant tables (structure of arrays, fields of `Model`), filled by `Model::new` from the closed
 forms below, functions of the mode numbers `m, n` (`(-1)^m` written as a symbol). The
 couplings are in the plate frame, `b_k = R_p beta_k`; `G_p = sum_k beta_k beta_k^T / mu_k`
@@ -488,6 +489,7 @@ pub fn report(c: &Compiled, command: &str) -> Result<String, crate::Error> {
     ctx.insert("table_blocks", &blocks);
     ctx.insert("table_flops", &c.closed_loop_flops());
     ctx.insert("straight_limit", &crate::modal::STRAIGHT_LINE_LIMIT);
+    ctx.insert("runner_limit", &crate::modal::RUNNER_STRAIGHT_LINE_LIMIT);
     ctx.insert("ops", &ops);
     render("report", REPORT, &ctx)
 }

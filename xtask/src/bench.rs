@@ -331,6 +331,7 @@ fn time_generated(
             dependencies: &[],
             rustflags,
             form: Some(form),
+            jacobians: false,
         },
     )?;
     eprintln!(

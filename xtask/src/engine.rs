@@ -275,6 +275,7 @@ pub fn sweep_runner(spec: &Spec) -> Result<PathBuf, Failure> {
             dependencies: &runner_dependencies(true),
             rustflags: None,
             form: None,
+            jacobians: false,
         },
     )
 }
@@ -357,6 +358,7 @@ pub fn generated_runner(spec: &Spec) -> Result<PathBuf, Failure> {
             dependencies: &dependencies,
             rustflags: None,
             form: None,
+            jacobians: false,
         },
     )?;
     built

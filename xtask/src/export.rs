@@ -122,20 +122,13 @@ fn build_crate(
     let target = workspace::root()
         .join("target/export-target")
         .join(dir_name);
-    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-        .args(["build", "--release", "--quiet", "--manifest-path"])
-        .arg(dir.join("Cargo.toml"))
-        .env("CARGO_TARGET_DIR", &target)
-        .env_remove("RUSTFLAGS")
-        .status()
-        .map_err(|e| Failure::other(format!("cannot run cargo: {e}")))?;
-    if !status.success() {
-        return Err(Failure::other(format!(
-            "building the export crate {} of `{}` failed",
-            dir.display(),
-            spec.name
-        )));
-    }
+    crate::build::run(&crate::build::Build {
+        manifest: &dir.join("Cargo.toml"),
+        target: &target,
+        rustflags: None,
+        what: format!("the export crate {} of `{}`", dir.display(), spec.name),
+        why: "the library to package".into(),
+    })?;
     Ok(target.join("release"))
 }
 

@@ -7,7 +7,6 @@ use crate::Failure;
 use crate::workspace;
 use model_spec::Spec;
 use std::path::PathBuf;
-use std::process::Command;
 
 /// What to put around the model module.
 pub struct Runner<'a> {
@@ -22,6 +21,9 @@ pub struct Runner<'a> {
     pub rustflags: Option<&'a str>,
     /// The form of the emitted state functions; `None` for the one the spec's size calls for.
     pub form: Option<derive::modal::Form>,
+    /// Whether the runner calls the Jacobians. None of the runners does today, and leaving
+    /// them out is most of a straight-line model's compile time.
+    pub jacobians: bool,
 }
 
 /// Generates the model of `spec`, writes the crate and builds it; returns the binary.
@@ -29,8 +31,12 @@ pub fn build(spec: &Spec, runner: &Runner<'_>) -> Result<PathBuf, Failure> {
     let root = workspace::root();
     let form = runner
         .form
-        .unwrap_or_else(|| derive::modal::Form::for_modes(spec.modal_count()));
-    let files = derive::generate_as(spec, form, "cargo xtask (scratch build)")
+        .unwrap_or_else(|| derive::modal::Form::for_emission(spec.modal_count(), runner.jacobians));
+    let emission = derive::compile::Emission {
+        form,
+        jacobians: runner.jacobians,
+    };
+    let files = derive::generate_with(spec, &emission, "cargo xtask (scratch build)")
         .map_err(|e| Failure::other(format!("emission of `{}` failed: {e}", spec.name)))?;
     // The fingerprint of the model and the main in the name: two specs of one name (or one
     // spec edited) never share a binary, so a running task is not switched to another model
@@ -44,6 +50,7 @@ pub fn build(spec: &Spec, runner: &Runner<'_>) -> Result<PathBuf, Failure> {
         &tag[..12]
     );
     let dir = root.join("target/scratch").join(&package);
+    let first = !dir.join("Cargo.toml").exists();
     let manifest = format!(
         "[package]\nname = \"{package}\"\nversion = \"0.0.0\"\nedition = \"2024\"\npublish = false\n\n[dependencies]\n{}\n\n[profile.release]\ncodegen-units = 1\n\n[workspace]\n",
         runner.dependencies.join("\n")
@@ -68,23 +75,35 @@ pub fn build(spec: &Spec, runner: &Runner<'_>) -> Result<PathBuf, Failure> {
         }
         None => root.join("target/scratch-target"),
     };
-    let mut cargo = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
-    cargo
-        .args(["build", "--release", "--quiet", "--manifest-path"])
-        .arg(dir.join("Cargo.toml"))
-        .env("CARGO_TARGET_DIR", &target);
-    match runner.rustflags {
-        Some(flags) => cargo.env("RUSTFLAGS", flags),
-        None => cargo.env_remove("RUSTFLAGS"),
-    };
-    let status = cargo
-        .status()
-        .map_err(|e| Failure::other(format!("cannot run cargo: {e}")))?;
-    if !status.success() {
-        return Err(Failure::other(format!(
-            "building the scratch crate {} failed",
-            dir.display()
-        )));
-    }
+    let n = spec.modal_count();
+    crate::build::run(&crate::build::Build {
+        manifest: &dir.join("Cargo.toml"),
+        target: &target,
+        rustflags: runner.rustflags,
+        what: format!(
+            "`{}` for {} ({} form, N = {n}{})",
+            spec.name,
+            match runner.purpose {
+                "runner" => "eval and simulate",
+                "sweep" => "the sweep runner",
+                "bench" => "the benchmark",
+                other => other,
+            },
+            match form {
+                derive::modal::Form::StraightLine => "straight-line",
+                derive::modal::Form::Tables => "table",
+            },
+            if runner.jacobians {
+                ""
+            } else {
+                ", without Jacobians"
+            }
+        ),
+        why: if first {
+            "first build of this model; later runs reuse it".into()
+        } else {
+            "its dependencies changed".into()
+        },
+    })?;
     Ok(target.join("release").join(&package))
 }

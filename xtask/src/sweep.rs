@@ -441,13 +441,8 @@ fn study(args: &StudyArgs) -> Result<(), Failure> {
         None => 0..plan.space.len(),
     };
     let runner = match plan.engine {
-        EngineKind::Generated => {
-            eprintln!(
-                "building the sweep runner of `{}` (the generated model, once; cached afterwards)",
-                plan.spec.name
-            );
-            Some(crate::engine::sweep_runner(&plan.spec)?)
-        }
+        // The build says what it builds when it compiles anything (crate::build).
+        EngineKind::Generated => Some(crate::engine::sweep_runner(&plan.spec)?),
         EngineKind::Interp => None,
     };
     let start = Instant::now();
