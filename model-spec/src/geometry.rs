@@ -94,6 +94,42 @@ pub fn determinant(axes: &[[f64; 3]; 3]) -> f64 {
     dot(&axes[0], &cross(&axes[1], &axes[2]))
 }
 
+/// The orthonormal axes nearest to `axes` (in the Frobenius norm): the orthogonal factor of
+/// the polar decomposition, by Newton's iteration `X <- (X + X^-T) / 2`, which keeps the sign
+/// of the determinant (a reflection stays one). `None` when the axes are not finite or nearly
+/// linearly dependent (`|det|` below `1e-8` of the product of their lengths), where no frame
+/// is near them.
+pub fn nearest_orthonormal(axes: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
+    let lengths: f64 = axes.iter().map(|a| dot(a, a).sqrt()).product();
+    let det = determinant(axes);
+    if !det.is_finite() || !lengths.is_finite() || det.abs() <= 1e-8 * lengths {
+        return None;
+    }
+    // The rows of `x` are the axes; the nearest orthogonal matrix to the transpose is the
+    // transpose of the nearest one, so rows or columns give the same frame.
+    let mut x = *axes;
+    for _ in 0..100 {
+        let [a, b, c] = x;
+        let det = determinant(&x);
+        // X^-T has the rows (b x c, c x a, a x b) / det.
+        let inverse_transpose = [cross(&b, &c), cross(&c, &a), cross(&a, &b)];
+        let mut next = x;
+        let mut change = 0.0f64;
+        for (row, inv) in next.iter_mut().zip(&inverse_transpose) {
+            for (entry, i) in row.iter_mut().zip(inv) {
+                let updated = 0.5 * (*entry + i / det);
+                change = change.max((updated - *entry).abs());
+                *entry = updated;
+            }
+        }
+        x = next;
+        if change <= 4.0 * f64::EPSILON {
+            break;
+        }
+    }
+    Some(x)
+}
+
 /// The axes (columns of `R`) of the rotation by `degrees` about `axis` (Rodrigues' formula
 /// `R = cos t Id + sin t [k]x + (1 - cos t) k k^T` with `k = axis / |axis|`). `None` if the
 /// axis is zero or not finite, or the angle is not finite.
@@ -220,6 +256,33 @@ mod tests {
                 .iter()
                 .any(|d| matches!(d, AxesDefect::Norm { axis: 2, norm } if norm.is_nan()))
         );
+    }
+
+    #[test]
+    fn the_nearest_orthonormal_frame_of_rounded_axes() {
+        // 0.7071 for 1/sqrt(2): the nearest frame is the exact rotation by 45 degrees.
+        let rounded = [
+            [0.7071, 0.7071, 0.0],
+            [-0.7071, 0.7071, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let frame = nearest_orthonormal(&rounded).unwrap();
+        assert!(
+            orthonormality_defects(&frame, 1e-15).is_empty(),
+            "{frame:?}"
+        );
+        assert!(close(&frame, &axis_angle([0.0, 0.0, 1.0], 45.0).unwrap()));
+        // A reflection stays a reflection.
+        let mut reflected = rounded;
+        reflected[2] = [0.0, 0.0, -1.0];
+        let frame = nearest_orthonormal(&reflected).unwrap();
+        assert!((determinant(&frame) + 1.0).abs() < 1e-14);
+        // Orthonormal axes are their own nearest frame.
+        let three = [[0.36, 0.8, -0.48], [-0.48, 0.6, 0.64], [0.8, 0.0, 0.6]];
+        assert!(close(&nearest_orthonormal(&three).unwrap(), &three));
+        // Two equal axes have none.
+        let degenerate = [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+        assert_eq!(nearest_orthonormal(&degenerate), None);
     }
 
     #[test]

@@ -6,9 +6,10 @@
 //! there: only the first one (by position) is reported, since later ones are often echoes of it.
 //!
 //! Every diagnostic carries the file, a 1-based `line:column` computed from byte spans, and
-//! the dotted key (`plate[2].axes[1]`, indices 1-based). File-level problems (unreadable,
-//! too large, not UTF-8) use the key `(file)`; a syntax error uses the key it occurs in or
-//! after, or `(document)` before the first key.
+//! the dotted key (`plate[2].axes[1]`, indices 1-based). File-level problems (too large, not
+//! UTF-8) use the key `(file)`; a syntax error uses the key it occurs in or after, or
+//! `(document)` before the first key. A file that cannot be opened or read, or is a directory,
+//! has no position: its diagnostic shows the file and the operating system's reason only.
 
 use crate::Spec;
 use crate::location::LineIndex;
@@ -43,9 +44,10 @@ pub struct Diagnostic {
     pub severity: Severity,
     /// The file as the user named it.
     pub file: String,
-    /// 1-based line.
+    /// 1-based line; 0 for a diagnostic that has no position in the file (the file could
+    /// not be opened or read), which is then shown without `line:column`.
     pub line: usize,
-    /// 1-based column.
+    /// 1-based column (0 with `line == 0`).
     pub column: usize,
     /// The dotted key, e.g. `plate[1].size`.
     pub key: String,
@@ -59,6 +61,10 @@ impl std::fmt::Display for Diagnostic {
             Severity::Error => "error",
             Severity::Warning => "warning",
         };
+        if self.line == 0 {
+            // Nothing was read, so there is no place to point at (and no key).
+            return write!(f, "{}: {level}: {}", self.file, self.message);
+        }
         write!(
             f,
             "{}:{}:{}: {level}: `{}`: {}",
@@ -140,15 +146,17 @@ pub fn parse_str(file: &str, text: &str) -> Result<(Spec, Vec<Diagnostic>), Diag
 /// bad byte.
 pub fn load(path: &Path) -> Result<(Spec, Vec<Diagnostic>), Diagnostics> {
     let file = path.display().to_string();
+    // A file that cannot be opened or read has no position to report: line 0 (see
+    // `Diagnostic::line`), and the reason the operating system gives.
     let cannot_read =
-        |e: std::io::Error| file_error(&file, 1, 1, format!("cannot read the file: {e}"));
+        |e: std::io::Error| file_error(&file, 0, 0, format!("cannot read the file: {e}"));
     let handle = std::fs::File::open(path).map_err(cannot_read)?;
     let meta = handle.metadata().map_err(cannot_read)?;
     if meta.is_dir() {
         return Err(file_error(
             &file,
-            1,
-            1,
+            0,
+            0,
             "expected a spec file, found a directory".to_string(),
         ));
     }
@@ -344,5 +352,23 @@ mod tests {
             message: "m".into(),
         };
         assert_eq!(d.to_string(), "a.toml:3:5: warning: `control.k`: m");
+    }
+
+    #[test]
+    fn a_missing_file_has_no_position_and_the_reason_of_the_system() {
+        let path = std::env::temp_dir().join(format!("nothere-{}.toml", std::process::id()));
+        let e = load(&path).unwrap_err();
+        let shown = e.to_string();
+        let file = path.display().to_string();
+        assert!(
+            shown.starts_with(&format!("{file}: error: cannot read the file: ")),
+            "{shown}"
+        );
+        assert!(!shown.contains(&format!("{file}:1:1")), "{shown}");
+        let reason = std::io::Error::from(std::io::ErrorKind::NotFound).to_string();
+        assert!(
+            shown.contains("No such file or directory") || shown.contains(&reason),
+            "{shown}"
+        );
     }
 }

@@ -349,9 +349,11 @@ fn plate(
     let modes = cx
         .required(t, "modes", "the mode grid `[m1, m2]`")
         .and_then(|v| modes(cx, t, v));
-    // With the material form a missing Poisson ratio is reported there already.
+    // With the material form a missing Poisson ratio is reported there already, and a
+    // misspelt one as an unknown key.
     let material_form = MODULUS_KEYS.iter().any(|k| t.get(k).is_some());
-    let edges = edges(cx, t, poisson_ratio.is_some() || material_form, size);
+    let has_nu = poisson_ratio.is_some() || material_form || cx.was_suggested(t, "poisson_ratio");
+    let edges = edges(cx, t, has_nu, size);
     let damping = match (t.get("damping"), modes) {
         (None, _) => Some(Damping::none()),
         (Some(v), modes) => damping(cx, &t.key("damping"), v, modes),
@@ -623,33 +625,120 @@ fn orientation(cx: &mut Ctx<'_>, t: &Table<'_, '_>) -> Option<[[f64; 3]; 3]> {
     }
 }
 
-/// What to do about axes that miss the tolerance, typically because they were rounded
-/// (`0.7071` for `1/sqrt(2)`).
+/// What to do about axes that miss the tolerance because they were rounded (`0.7071` for
+/// `1/sqrt(2)`): given only when rounding the nearest orthonormal frame to the digits written
+/// gives back the axes as written (see [`rounded_from`]).
 const AXES_HINT: &str = "; write the axes to full precision (about 16 digits), or give the \
                          rotation as `axis_angle = { axis = [x, y, z], degrees = ... }` instead";
+
+/// The decimals written after the point of a number literal, shifted by its exponent
+/// (`0.7071` has 4, `7.071e-1` too, `1.0` has 1, `2` and `1e3` have none); `None` for a
+/// literal that is not decimal (`0x1`).
+fn written_decimals(literal: &str) -> Option<i32> {
+    let text: String = literal.chars().filter(|&c| c != '_').collect();
+    let text = text.trim_start_matches(['+', '-']);
+    if text.starts_with("0x") || text.starts_with("0o") || text.starts_with("0b") {
+        return None;
+    }
+    let (mantissa, exponent) = match text.split_once(['e', 'E']) {
+        Some((m, e)) => (m, e.parse::<i32>().ok()?),
+        None => (text, 0),
+    };
+    let decimals = mantissa.split_once('.').map_or(0, |(_, f)| f.len() as i32);
+    Some((decimals - exponent).max(0))
+}
+
+/// Whether the axes as written are `frame` rounded to the decimals each entry shows
+/// (`decimals`), i.e. the defect is the rounding of an orthonormal frame. Axes written as
+/// integers only are meant exactly, so their defect is never rounding.
+fn rounded_from(
+    axes: &[[f64; 3]; 3],
+    decimals: &[[Option<i32>; 3]; 3],
+    frame: &[[f64; 3]; 3],
+) -> bool {
+    let written = decimals.iter().flatten();
+    if !written.clone().any(|d| d.is_some_and(|d| d >= 1)) {
+        return false;
+    }
+    axes.iter()
+        .flatten()
+        .zip(frame.iter().flatten())
+        .zip(written)
+        .all(|((a, q), d)| match d {
+            // Half a unit in the last digit written, and a few roundings of the arithmetic.
+            Some(d) => (a - q).abs() <= 0.5 * 10f64.powi(-d) * (1.0 + 1e-9) + 1e-15,
+            None => false,
+        })
+}
+
+/// Axes for a message, each entry in its shortest exact form, so that they can be copied
+/// into the spec.
+fn show_axes(axes: &[[f64; 3]; 3]) -> String {
+    let rows: Vec<String> = axes
+        .iter()
+        .map(|row| {
+            let entries: Vec<String> = row
+                .iter()
+                .map(|&x| {
+                    if x == 0.0 {
+                        "0.0".to_string()
+                    } else {
+                        format!("{x:?}")
+                    }
+                })
+                .collect();
+            format!("[{}]", entries.join(", "))
+        })
+        .collect();
+    format!("[{}]", rows.join(", "))
+}
 
 fn axes(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>) -> Option<[[f64; 3]; 3]> {
     let rows = cx.array(v, key, 3, "axes `[e'1, e'2, e'3]` (each `[x, y, z]`)")?;
     let mut axes = [[0.0; 3]; 3];
+    let mut decimals = [[None; 3]; 3];
     let mut good = true;
-    for (i, (row, slot)) in rows.iter().zip(axes.iter_mut()).enumerate() {
+    for (i, ((row, slot), places)) in rows
+        .iter()
+        .zip(axes.iter_mut())
+        .zip(decimals.iter_mut())
+        .enumerate()
+    {
         match cx.numbers::<3>(row, &index(key, i), |_| true, "a finite number") {
             Some(a) => *slot = a,
             None => good = false,
+        }
+        if let DeValue::Array(items) = row.get_ref() {
+            for (item, place) in items.iter().zip(places.iter_mut()) {
+                *place = written_decimals(&cx.literal(item));
+            }
         }
     }
     if !good {
         return None;
     }
     let defects = geometry::orthonormality_defects(&axes, ORTHONORMAL_TOLERANCE);
-    for defect in &defects {
+    // Rounded axes get the hint to write them in full; axes that are off by more than their
+    // digits explain get the frame nearest to them instead (on the first defect's line), or
+    // nothing beyond the offending norms and dot products when no frame is near.
+    let nearest = geometry::nearest_orthonormal(&axes);
+    let rounded = nearest.is_some_and(|q| rounded_from(&axes, &decimals, &q));
+    for (n, defect) in defects.iter().enumerate() {
+        let frame = match nearest {
+            Some(q) if n == 0 => format!(
+                "; the orthonormal axes nearest to those written are {}",
+                show_axes(&q)
+            ),
+            _ => String::new(),
+        };
+        let hint = if rounded { AXES_HINT } else { "" };
         match *defect {
             AxesDefect::Norm { axis, norm } => cx.error(
                 &rows[axis].span(),
                 &index(key, axis),
                 format!(
                     "expected a unit vector (the axes must be orthonormal within \
-                     {ORTHONORMAL_TOLERANCE:e}), found |e'{}| = {}, off by {:.3e}{AXES_HINT}",
+                     {ORTHONORMAL_TOLERANCE:e}), found |e'{}| = {}, off by {:.3e}{hint}{frame}",
                     axis + 1,
                     show(norm),
                     (norm - 1.0).abs()
@@ -660,7 +749,7 @@ fn axes(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>) -> Option<[[f64; 3]; 3]> {
                 &index(key, second),
                 format!(
                     "expected e'{} and e'{} to be orthogonal (within {ORTHONORMAL_TOLERANCE:e}), \
-                     found e'{} . e'{} = {dot:.3e}{AXES_HINT}",
+                     found e'{} . e'{} = {dot:.3e}{hint}{frame}",
                     first + 1,
                     second + 1,
                     first + 1,
@@ -780,10 +869,13 @@ fn stiffness(
         }
         return a;
     }
+    // A misspelt `stiffness` was reported as an unknown key already; the material keys that
+    // are given (a `poisson_ratio` for edges other than simply supported) do not mean that the
+    // material form was meant, so nothing is derived from the absence of the others.
+    if cx.was_suggested(t, "stiffness") && !material.iter().any(|k| MODULUS_KEYS.contains(k)) {
+        return None;
+    }
     if material.is_empty() {
-        if cx.was_suggested(t, "stiffness") {
-            return None;
-        }
         cx.error(
             &t.span,
             &t.key("stiffness"),
@@ -930,6 +1022,80 @@ mod tests {
         }
         let text = PAPER.replacen("axes = [[1.0", "axess = [[1.0", 1);
         assert_eq!(errors(&text).len(), 1, "{:?}", errors(&text));
+    }
+
+    /// A near miss of a key beside the keys that accompany it (`poisson_ratio` with clamped
+    /// or free edges) is the only error: none is derived from the absence of the known key.
+    #[test]
+    fn a_typo_beside_its_companions_is_the_only_error() {
+        const CANTILEVER: &str = include_str!("../cantilever-pair.toml");
+        for (good, bad, key) in [
+            ("stiffness = 0.5", "stifness = 0.7", "plate[1].stifness"),
+            (
+                "poisson_ratio = 0.3",
+                "poison_ratio = 0.3",
+                "plate[1].poison_ratio",
+            ),
+        ] {
+            let text = CANTILEVER.replacen(good, bad, 1);
+            let e = errors(&text);
+            assert_eq!(e.len(), 1, "{bad}: {e:?}");
+            assert_eq!(e[0].0, key);
+            assert!(e[0].1.contains("did you mean"), "{e:?}");
+        }
+    }
+
+    /// The hint to write the axes in full only for axes that are an orthonormal frame rounded
+    /// to the digits written; axes that are off by more show the nearest frame instead.
+    #[test]
+    fn the_precision_hint_only_for_rounded_axes() {
+        let identity = "axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]";
+        let with = |axes: &str| errors(&PAPER.replacen(identity, axes, 1));
+        let rounded =
+            with("axes = [[0.7071, 0.7071, 0.0], [-0.7071, 0.7071, 0.0], [0.0, 0.0, 1.0]]");
+        assert!(!rounded.is_empty());
+        assert!(
+            rounded.iter().all(|(_, m)| m.contains("full precision")),
+            "{rounded:?}"
+        );
+        assert!(rounded[0].1.contains("[[0.707106781186547"), "{rounded:?}");
+        // Off by 5e-3 with three decimals written: no rounding of those digits explains it.
+        let skewed = with("axes = [[1.0, 0.0, 0.0], [0.005, 1.0, 0.0], [0.0, 0.0, 1.0]]");
+        assert_eq!(skewed.len(), 1, "{skewed:?}");
+        assert!(!skewed[0].1.contains("full precision"), "{skewed:?}");
+        assert!(skewed[0].1.contains("e'1 . e'2 = 5.000e-3"), "{skewed:?}");
+        assert!(
+            skewed[0]
+                .1
+                .contains("the orthonormal axes nearest to those written are [["),
+            "{skewed:?}"
+        );
+        // An axis of length 1.001: the nearest frame is the identity, whose rounding to three
+        // decimals is 1.000, not 1.001.
+        let long = with("axes = [[1.0, 0.0, 0.0], [0.0, 1.001, 0.0], [0.0, 0.0, 1.0]]");
+        assert!(!long[0].1.contains("full precision"), "{long:?}");
+        // Integers are meant exactly.
+        let integers = with("axes = [[1, 1, 0], [-1, 1, 0], [0, 0, 1]]");
+        assert!(
+            integers.iter().all(|(_, m)| !m.contains("full precision")),
+            "{integers:?}"
+        );
+        // Linearly dependent axes have no nearest frame; their dot products are shown.
+        let dependent = with("axes = [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]");
+        assert!(
+            dependent.iter().all(|(_, m)| !m.contains("nearest")),
+            "{dependent:?}"
+        );
+    }
+
+    #[test]
+    fn written_decimals_of_literals() {
+        assert_eq!(super::written_decimals("0.7071"), Some(4));
+        assert_eq!(super::written_decimals("-7.071e-1"), Some(4));
+        assert_eq!(super::written_decimals("1.0"), Some(1));
+        assert_eq!(super::written_decimals("2"), Some(0));
+        assert_eq!(super::written_decimals("1_000.25"), Some(2));
+        assert_eq!(super::written_decimals("0x1"), None);
     }
 
     #[test]

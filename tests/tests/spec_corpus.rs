@@ -368,8 +368,34 @@ fn line_and_column_of_a_value_on_line_seven() {
 
 #[test]
 fn missing_file_and_directory_are_input_errors() {
-    let message = refused(&root().join("corpus").join("no-such-file.toml"));
-    assert!(message.contains("cannot read the file"), "{message}");
+    let missing = root().join("corpus").join("no-such-file.toml");
+    let message = refused(&missing);
+    // No position for a file that is not there, and the operating system's reason.
+    let shown = missing.display().to_string();
+    assert!(
+        message.starts_with(&format!("{shown}: error: cannot read the file: ")),
+        "{message}"
+    );
+    assert!(message.contains("No such file or directory"), "{message}");
+    assert!(!message.contains(":1:1"), "{message}");
     let message = refused(&corpus_dir());
     assert!(message.contains("directory"), "{message}");
+    assert!(!message.contains(":1:1"), "{message}");
+}
+
+/// A near miss of a known key (`stifness` beside `poisson_ratio`) is the only error: none is
+/// derived from the absence of the key it misspells, and no precision hint is given to axes
+/// that rounding does not explain.
+#[test]
+fn a_near_miss_is_the_only_error_and_skewed_axes_get_no_precision_hint() {
+    let message = refused(&corpus_dir().join("unknown-key-near-miss-with-companion.toml"));
+    let errors: Vec<&str> = message.lines().filter(|l| l.contains(" error: ")).collect();
+    assert_eq!(errors.len(), 1, "{message}");
+    assert!(errors[0].contains("did you mean `stiffness`?"), "{message}");
+    assert!(!message.contains("missing key"), "{message}");
+
+    let message = refused(&corpus_dir().join("axes-skewed.toml"));
+    assert!(!message.contains("full precision"), "{message}");
+    let message = refused(&corpus_dir().join("axes-rounded.toml"));
+    assert!(message.contains("full precision"), "{message}");
 }

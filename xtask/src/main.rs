@@ -3,7 +3,9 @@
 use clap::{Parser, Subcommand};
 use xtask::{analyze, bench, eval, export, generate, simulate, spec, sweep};
 
-/// Derive, generate, check and simulate rigid bodies with elastic Kirchhoff plates.
+/// Equations of motion of a rigid body with elastic Kirchhoff plates: validate a spec, derive
+/// and emit its model as Rust, evaluate, simulate, analyse, study and export it, and time it.
+/// Every command has its own `--help`.
 #[derive(Parser)]
 #[command(name = "cargo xtask", version, about)]
 struct Cli {
@@ -11,24 +13,26 @@ struct Cli {
     task: Task,
 }
 
+/// The commands, in the order of the README's table; each doc line is the command's one line
+/// in `cargo xtask --help`.
 #[derive(Subcommand)]
 enum Task {
-    /// Validate a spec and print its plates, modes and state layout.
+    /// Validate a spec and print its plates, modes, frequencies and state layout.
     Spec(spec::Args),
-    /// Derive the models symbolically and emit Rust into generated/.
+    /// Derive the models symbolically and emit Rust into generated/ (or check it is fresh).
     Gen(generate::Args),
-    /// Evaluate rhs, control, closed loop and Lyapunov functional at one state.
+    /// Evaluate rhs, control, closed loop and Lyapunov functional at one state, as JSON.
     Eval(eval::Args),
-    /// Simulate the closed loop, write CSV trajectories and plots.
+    /// Simulate the closed loop: CSV trajectories, plots of ||X|| and V, a summary table.
     Simulate(simulate::Args),
-    /// Linearise at the equilibrium and report which modes the feedback damps.
+    /// Linearise at the equilibrium: eigenvalues, which modes are damped and why.
     Analyze(analyze::Args),
-    /// Time closed_loop per call for the generated code and the evaluator.
-    Bench(bench::Args),
-    /// Design studies: parameter grids and Monte Carlo, metrics per point, on every core.
+    /// Design studies over the runtime parameters: grids and Monte Carlo, metrics, plots.
     Sweep(sweep::Args),
-    /// The model for use elsewhere: a C library with its header.
+    /// The model for use elsewhere: a C library and header, an FMI 2.0 FMU, a Python wheel.
     Export(export::Args),
+    /// Compile time, ns per closed_loop call and flops of the generated code and the evaluator.
+    Bench(bench::Args),
 }
 
 fn main() {

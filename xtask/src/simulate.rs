@@ -5,8 +5,12 @@
 //! By default the spec's formulation is simulated; `--formulation paper,consistent` runs both
 //! so that the figures compare the paper's (`A = L`, whose truncation is not exactly
 //! dissipative) with the consistent one (`A = S`, the truncated Lagrange equations, for which
-//! `dV/dt = -k |w|^2`), as the README's quick start does. Every (formulation, k) is one run of [`dynamics::simulate`], in process
-//! with the interpreting engine or inside the generated model's scratch runner.
+//! `dV/dt = -k |w|^2`), as the README's quick start does. Every (formulation, k) is one run of
+//! [`dynamics::simulate`], in process with the interpreting engine or inside the generated
+//! model's scratch runner. `--k` and `--alpha` set the feedback's gains as for `eval`.
+//!
+//! The files go into `target/simulate/<model name>/` unless `--out` says otherwise, so that
+//! the runs of two specs do not mix; the summary ends with the paths written.
 
 use crate::Failure;
 use crate::engine::{self, EngineKind};
@@ -28,9 +32,11 @@ pub const DEFAULT_T_END: f64 = 40.0;
 pub const DEFAULT_RTOL: f64 = 1e-9;
 /// Default output grid spacing.
 pub const DEFAULT_DT: f64 = 0.05;
-/// Default output directory, relative to the current directory.
+/// The directory under which the default output directory of each model,
+/// `target/simulate/<model name>/`, lies (relative to the current directory).
 pub const DEFAULT_OUT: &str = "target/simulate";
-/// Times at which the summary reports `||X||` (those within `t_end`).
+/// Times at which the summary reports `||X||` (those within `t_end`; `t_end` itself is
+/// always reported as well).
 pub const REPORT_TIMES: [f64; 4] = [5.0, 10.0, 20.0, 40.0];
 
 /// Options of `cargo xtask simulate`.
@@ -46,6 +52,9 @@ pub struct Args {
     /// default: the spec's k. The paper's Fig. 2 compares `--k 1,5`.
     #[arg(long, allow_hyphen_values = true)]
     pub k: Option<String>,
+    /// Attitude weights `A1,A2,A3` (>= 0) of every run; default: the spec's.
+    #[arg(long, value_name = "A1,A2,A3", allow_hyphen_values = true)]
+    pub alpha: Option<String>,
     /// Final time.
     #[arg(long, default_value_t = DEFAULT_T_END)]
     pub t_end: f64,
@@ -61,9 +70,9 @@ pub struct Args {
     /// Which implementation evaluates the model.
     #[arg(long, value_enum, default_value_t = EngineKind::Generated)]
     pub engine: EngineKind,
-    /// Output directory (CSV, SVG, PNG).
-    #[arg(long, default_value = DEFAULT_OUT)]
-    pub out: PathBuf,
+    /// Output directory (CSV, SVG, PNG); default `target/simulate/<model name>/`.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 impl Default for Args {
@@ -73,12 +82,13 @@ impl Default for Args {
             model: ModelOptions::default(),
             formulation: Vec::new(),
             k: None,
+            alpha: None,
             t_end: DEFAULT_T_END,
             rtol: DEFAULT_RTOL,
             dt: DEFAULT_DT,
             x0: None,
             engine: EngineKind::Generated,
-            out: PathBuf::from(DEFAULT_OUT),
+            out: None,
         }
     }
 }
@@ -124,6 +134,8 @@ pub struct Plan {
     pub formulations: Vec<Formulation>,
     /// Gains, in the user's order.
     pub gains: Vec<Gain>,
+    /// The attitude weights of every run.
+    pub alpha: [f64; 3],
     /// `X(0)`.
     pub x0: Vec<f64>,
     /// The parts of the runner request shared by all runs.
@@ -141,8 +153,9 @@ pub struct Plan {
 /// Runs the task.
 pub fn run(args: &Args) -> Result<(), Failure> {
     let plan = plan(args)?;
+    let out = output_dir(args, &plan.spec);
     let runs = simulate_plan(&plan, std::io::stderr().is_terminal())?;
-    let written = write_outputs(&plan, &runs, &args.out)?;
+    let written = write_outputs(&plan, &runs, &out)?;
     let root = workspace::root();
     let mut text = summary(&plan, &runs);
     text.push('\n');
@@ -150,6 +163,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let _ = writeln!(text, "wrote {}", workspace::relative(&root, &path));
     }
     crate::terminal::print(&text)
+}
+
+/// `--out`, or `target/simulate/<model name>/`.
+pub fn output_dir(args: &Args, spec: &Spec) -> PathBuf {
+    args.out
+        .clone()
+        .unwrap_or_else(|| Path::new(DEFAULT_OUT).join(&spec.name))
 }
 
 /// Parses `--k 1,2.5,5`: finite gains >= 0, each once.
@@ -232,6 +252,10 @@ pub fn plan(args: &Args) -> Result<Plan, Failure> {
         Some(text) => parse_gains(text)?,
         None => parse_gains(&format!("{}", spec.control.k))?,
     };
+    let alpha = match &args.alpha {
+        Some(text) => crate::eval::parse_alpha(text)?,
+        None => spec.control.alpha,
+    };
     if !(args.t_end.is_finite() && args.t_end > 0.0) {
         return Err(Failure::input(format!(
             "--t-end must be positive, found {}",
@@ -258,6 +282,7 @@ pub fn plan(args: &Args) -> Result<Plan, Failure> {
         spec,
         formulations,
         gains,
+        alpha,
         x0,
         t_end: args.t_end,
         dt: args.dt,
@@ -313,7 +338,7 @@ pub fn simulate_plan(plan: &Plan, show_progress: bool) -> Result<Vec<Run>, Failu
             let request = SimulateRequest {
                 formulation,
                 k: gain.value,
-                alpha: plan.spec.control.alpha,
+                alpha: plan.alpha,
                 x0: plan.x0.clone(),
                 t_end: plan.t_end,
                 dt: plan.dt,
@@ -464,24 +489,35 @@ fn short(x: f64) -> String {
     }
 }
 
+/// The times of the summary's `|X|` columns: those of [`REPORT_TIMES`] before `t_end`, then
+/// `t_end` itself (a run shorter than the first of them still shows where it ended).
+pub fn report_times(t_end: f64) -> Vec<f64> {
+    let mut times: Vec<f64> = REPORT_TIMES
+        .iter()
+        .copied()
+        .filter(|&t| t < t_end * (1.0 - 1e-12))
+        .collect();
+    times.push(t_end);
+    times
+}
+
 /// The table printed after the runs.
 pub fn summary(plan: &Plan, runs: &[Run]) -> String {
     let mut out = String::new();
-    let times: Vec<f64> = REPORT_TIMES
-        .iter()
-        .copied()
-        .filter(|&t| t <= plan.t_end * (1.0 + 1e-12))
-        .collect();
+    let times = report_times(plan.t_end);
+    let alpha: Vec<String> = plan.alpha.iter().map(|a| a.to_string()).collect();
     let _ = writeln!(
         out,
-        "spec `{}` (dim X = {}), engine {}, DOP853 rtol = {}, atol = {}, t_end = {}, output every {}",
+        "spec `{}` (dim X = {}), engine {}, DOP853 rtol = {}, atol = {}, t_end = {}, output \
+         every {}, alpha = ({})",
         plan.spec.name,
         plan.spec.dim(),
         plan.engine.as_str(),
         short(plan.rtol),
         short(plan.atol),
         plan.t_end,
-        plan.dt
+        plan.dt,
+        alpha.join(", ")
     );
     let mut header = format!("{:<12} {:>6}", "formulation", "k");
     for t in &times {

@@ -1,4 +1,5 @@
-//! `cargo xtask spec <FILE>`: validate a spec and print its plates, modes and state layout.
+//! `cargo xtask spec [FILE | --spec FILE]`: validate a spec and print its plates, modes and
+//! state layout (the paper's spec when no file is given, as for every other command).
 //!
 //! [`load_spec`] is the one way every task reads a spec: it prints warnings to stderr and
 //! turns errors into a [`Failure`] with exit status 2 whose message lists every diagnostic.
@@ -11,15 +12,37 @@ use std::path::{Path, PathBuf};
 /// Options of `cargo xtask spec`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The spec file (TOML), e.g. `model-spec/paper.toml`.
-    pub file: PathBuf,
+    /// The spec file (TOML), e.g. `model-spec/paper.toml`; default `model-spec/paper.toml` in
+    /// the workspace. The same as `--spec FILE`.
+    #[arg(value_name = "FILE", conflicts_with = "spec")]
+    pub file: Option<PathBuf>,
+    /// The spec file (TOML), as `--spec` of the other commands.
+    #[arg(long, value_name = "FILE")]
+    pub spec: Option<PathBuf>,
+}
+
+impl Args {
+    /// The spec file given (positionally or by `--spec`), or the paper's.
+    pub fn path(&self) -> PathBuf {
+        crate::options::spec_path(self.file.as_deref().or(self.spec.as_deref()))
+    }
 }
 
 /// Runs the task: validates the spec and prints the summary to stdout.
 pub fn run(args: &Args) -> Result<(), Failure> {
-    let spec = load_spec(&args.file)?;
-    crate::terminal::print(&summary(&spec, &args.file.display().to_string()))?;
+    let path = args.path();
+    let spec = load_spec(&path)?;
+    crate::terminal::print(&summary(&spec, &shown_path(&path)))?;
     Ok(())
+}
+
+/// A path for messages: relative to the workspace root when it lies inside it (the default
+/// spec is found there as an absolute path), else as given.
+fn shown_path(path: &Path) -> String {
+    path.strip_prefix(crate::workspace::root())
+        .unwrap_or(path)
+        .display()
+        .to_string()
 }
 
 /// Loads and validates a spec, printing its warnings to stderr. Errors (with any warnings)

@@ -137,15 +137,17 @@ pub struct Plan {
 /// Checks every option and builds the plan; bad input is exit 2 before anything runs.
 pub fn plan(args: &StudyArgs) -> Result<Plan, Failure> {
     let spec = args.model.load()?;
+    // On the generated model a structural zero cannot vary: such names are not offered.
+    let structural_zeros_fixed = args.engine == EngineKind::Generated;
     let axes = args
         .vary
         .iter()
-        .map(|t| space::parse_axis(&spec, t))
+        .map(|t| space::parse_axis(&spec, t, structural_zeros_fixed))
         .collect::<Result<Vec<_>, _>>()?;
     let perturbations = args
         .perturb
         .iter()
-        .map(|t| space::parse_perturbation(&spec, t))
+        .map(|t| space::parse_perturbation(&spec, t, structural_zeros_fixed))
         .collect::<Result<Vec<_>, _>>()?;
     let samples = match (args.samples, perturbations.is_empty()) {
         (Some(0), _) => return Err(Failure::input("--samples must be at least 1")),
@@ -532,4 +534,81 @@ fn merge(args: &MergeArgs) -> Result<(), Failure> {
         text.push_str(&format!("wrote {}\n", workspace::relative(&root, &path)));
     }
     crate::terminal::print(&text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    /// The study options on a command line of their own.
+    #[derive(Parser)]
+    struct Line {
+        #[command(flatten)]
+        study: StudyArgs,
+    }
+
+    fn planned(words: &[&str]) -> Result<Plan, Failure> {
+        let line = Line::try_parse_from(std::iter::once("sweep").chain(words.iter().copied()))
+            .expect("the options parse");
+        plan(&line.study)
+    }
+
+    /// Every name the refusal of an unknown name offers is accepted by the plan of a study
+    /// on either engine, and the parameters it leaves out are refused: the fixed sides of
+    /// plates with clamped or free edges, and on the generated model the structural zeros.
+    #[test]
+    fn every_offered_name_is_accepted() {
+        let root = crate::workspace::root();
+        for spec in ["model-spec/mixed-spacecraft.toml", "model-spec/paper.toml"] {
+            let spec = root.join(spec);
+            let spec_arg = spec.to_str().unwrap();
+            let loaded = crate::spec::load_spec(&spec).unwrap();
+            for engine in ["generated", "interp"] {
+                let refusal = planned(&[
+                    "--spec", spec_arg, "--engine", engine, "--vary", "nosuch=1:2:2",
+                ])
+                .err()
+                .expect("an unknown name is refused");
+                let (offered, fixed) = space::offered_names(&loaded, engine == "generated");
+                assert!(!offered.is_empty());
+                for name in &offered {
+                    assert!(
+                        refusal.message.contains(&format!(" {name},"))
+                            || refusal.message.contains(&format!(" {name} (")),
+                        "{name} not in {}",
+                        refusal.message
+                    );
+                    let vary = format!("{name}=0.5:1.5:2");
+                    if let Err(f) = planned(&["--spec", spec_arg, "--engine", engine, "--vary", &vary]) {
+                        panic!("{engine}: offered {name} is refused: {}", f.message);
+                    }
+                }
+                for name in &fixed {
+                    let value = derive::params::Param::all(&loaded)
+                        .into_iter()
+                        .find(|p| p.path(&loaded) == *name)
+                        .unwrap()
+                        .value(&loaded);
+                    let vary = format!("{name}={value}:{}:2", value + 0.5);
+                    assert!(
+                        planned(&["--spec", spec_arg, "--engine", engine, "--vary", &vary]).is_err(),
+                        "{engine}: {name} is not offered but accepted"
+                    );
+                }
+            }
+        }
+        // The clamped array's sides are fixed, the hinged antenna's too, whatever the engine.
+        let mixed = crate::spec::load_spec(&root.join("model-spec/mixed-spacecraft.toml")).unwrap();
+        let (offered, fixed) = space::offered_names(&mixed, false);
+        for name in ["array.size.1", "array.size", "antenna.size.2"] {
+            assert!(!offered.iter().any(|n| n == name), "{name} offered");
+        }
+        assert!(fixed.iter().any(|n| n == "array.size.1"), "{fixed:?}");
+        assert!(offered.iter().any(|n| n == "array.offset.3"), "{offered:?}");
+        let (offered, _) = space::offered_names(&mixed, true);
+        assert!(!offered.iter().any(|n| n == "array.offset.3"), "{offered:?}");
+        assert!(!offered.iter().any(|n| n == "array.offset"), "{offered:?}");
+        assert!(offered.iter().any(|n| n == "array.offset.1"), "{offered:?}");
+    }
 }

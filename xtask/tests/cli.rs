@@ -415,3 +415,161 @@ fn spec_shows_edges_damping_and_frequencies() {
         stderr(&o)
     );
 }
+
+/// `cargo xtask --help` lists every command with one line each, and describes `export` by all
+/// three of its targets.
+#[test]
+fn help_lists_every_command() {
+    let out = xtask(&repository(), &["--help"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    let commands: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    for command in [
+        "spec", "gen", "eval", "simulate", "analyze", "sweep", "export", "bench", "help",
+    ] {
+        assert!(commands.contains(&command), "{command:?} not listed in\n{text}");
+    }
+    // One line each: every line of the list starts with a command name.
+    let listed = text
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+        .count();
+    assert_eq!(listed, commands.len(), "{text}");
+    let export = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("export "))
+        .unwrap();
+    for target in ["C library", "FMU", "Python"] {
+        assert!(export.contains(target), "{export}");
+    }
+    assert!(!text.contains("spec, gen, eval, simulate, analyze, bench"), "{text}");
+}
+
+/// `spec` takes the file positionally or as `--spec`, as the other commands do, and defaults
+/// to the paper's spec.
+#[test]
+fn spec_takes_the_file_either_way_and_defaults_to_the_paper() {
+    let positional = xtask(&repository(), &["spec", "model-spec/three-plates.toml"]);
+    assert!(positional.status.success(), "{}", stderr(&positional));
+    let flag = xtask(&repository(), &["spec", "--spec", "model-spec/three-plates.toml"]);
+    assert!(flag.status.success(), "{}", stderr(&flag));
+    assert_eq!(stdout(&positional), stdout(&flag));
+    assert!(stdout(&flag).starts_with("spec `three_plates`"), "{}", stdout(&flag));
+
+    let default = xtask(&repository(), &["spec"]);
+    assert!(default.status.success(), "{}", stderr(&default));
+    let paper = xtask(&repository(), &["spec", "model-spec/paper.toml"]);
+    assert_eq!(stdout(&default), stdout(&paper));
+
+    let both = xtask(
+        &repository(),
+        &["spec", "model-spec/paper.toml", "--spec", "model-spec/paper.toml"],
+    );
+    assert_eq!(both.status.code(), Some(2), "{}", stderr(&both));
+}
+
+/// A spec file that is not there: no `line:column`, the system's reason, exit status 2.
+#[test]
+fn a_missing_spec_is_reported_without_a_position() {
+    for args in [
+        &["spec", "nothere.toml"][..],
+        &["simulate", "--spec", "nothere.toml"],
+    ] {
+        let out = xtask(&repository(), args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("nothere.toml: error: cannot read the file: No such file or directory"),
+            "{args:?}: {err}"
+        );
+        assert!(!err.contains("nothere.toml:1:1"), "{args:?}: {err}");
+    }
+}
+
+/// `simulate` writes into `target/simulate/<model name>/` and says so, so that a second spec
+/// does not leave its files beside the first one's; the summary of a short run shows `|X|` at
+/// its end; `--alpha` sets the attitude weights as `eval --alpha` does.
+#[test]
+fn simulate_writes_per_model_shows_the_end_and_takes_alpha() {
+    let dir = scratch("sim-dirs");
+    checkout(&dir);
+    let run = |spec: &str, extra: &[&str]| {
+        let mut args = vec!["simulate", "--spec", spec, "--engine", "interp", "--t-end", "0.5"];
+        args.extend_from_slice(extra);
+        let out = xtask(&dir, &args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        stdout(&out)
+    };
+    let paper = run("model-spec/paper.toml", &[]);
+    let three = run("model-spec/three-plates.toml", &[]);
+    let files = |model: &str| -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir.join("target/simulate").join(model))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    assert_eq!(
+        files("paper"),
+        ["lyapunov.png", "lyapunov.svg", "norm.png", "norm.svg", "paper-k5.csv"]
+    );
+    assert_eq!(
+        files("three_plates"),
+        [
+            "consistent-k5.csv",
+            "lyapunov.png",
+            "lyapunov.svg",
+            "norm.png",
+            "norm.svg"
+        ]
+    );
+    assert!(paper.contains("wrote target/simulate/paper/paper-k5.csv"), "{paper}");
+    assert!(
+        three.contains("wrote target/simulate/three_plates/consistent-k5.csv"),
+        "{three}"
+    );
+
+    // |X| at t_end = 0.5 in the summary, equal to the CSV's last norm.
+    let header = paper.lines().find(|l| l.starts_with("formulation")).unwrap();
+    assert!(header.contains("|X|(t=0.5)"), "{paper}");
+    let row = paper.lines().find(|l| l.starts_with("paper ")).unwrap();
+    let shown: f64 = row.split_whitespace().nth(2).unwrap().parse().unwrap();
+    let csv = std::fs::read_to_string(dir.join("target/simulate/paper/paper-k5.csv")).unwrap();
+    let columns: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let norm = columns.iter().position(|c| *c == "norm").unwrap();
+    let lyapunov = columns.iter().position(|c| *c == "lyapunov").unwrap();
+    let last: f64 = csv.lines().last().unwrap().split(',').nth(norm).unwrap().parse().unwrap();
+    assert!((shown - last).abs() <= 5e-5 * last, "{shown} vs {last}");
+
+    // --alpha reaches the closed loop: V(X(0)) of the run is eval's V at X(0) with the same
+    // weights, and differs from the spec's weights.
+    let out = dir.join("alpha");
+    run("model-spec/paper.toml", &["--alpha", "1,2,3", "--out", out.to_str().unwrap()]);
+    let csv = std::fs::read_to_string(out.join("paper-k5.csv")).unwrap();
+    let first = csv.lines().nth(1).unwrap();
+    let v0: f64 = first.split(',').nth(lyapunov).unwrap().parse().unwrap();
+    let x0: Vec<&str> = first.split(',').skip(1).take(16).collect();
+    let eval = |alpha: &str| -> f64 {
+        let o = with_stdin(
+            &["eval", "--alpha", alpha, "--state", "-"],
+            &format!("[{}]", x0.join(",")),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        v["lyapunov"].as_f64().unwrap()
+    };
+    assert_eq!(v0, eval("1,2,3"));
+    assert_ne!(v0, eval("1,1,1"));
+    let bad = xtask(&dir, &["simulate", "--engine", "interp", "--alpha", "1,-2,3"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    let _ = std::fs::remove_dir_all(&dir);
+}

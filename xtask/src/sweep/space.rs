@@ -10,7 +10,7 @@
 //! the seed and the point's number, so a point's values do not depend on threads or shards.
 
 use crate::Failure;
-use derive::params::Param;
+use derive::params::{Param, Requirement};
 use model_spec::Spec;
 
 /// One grid axis: `NAME=FROM:TO:COUNT[:log]`.
@@ -187,8 +187,15 @@ impl Space {
     }
 }
 
-/// The runtime parameters a NAME stands for, or an error with the valid names.
-pub fn resolve(spec: &Spec, name: &str, option: &str) -> Result<Vec<Param>, Failure> {
+/// The runtime parameters a NAME stands for, or an error with the names that can vary
+/// (`structural_zeros_fixed`: the study runs on the generated model, where a parameter that is
+/// a structural zero cannot vary; see [`offered_names`]).
+pub fn resolve(
+    spec: &Spec,
+    name: &str,
+    option: &str,
+    structural_zeros_fixed: bool,
+) -> Result<Vec<Param>, Failure> {
     let all = Param::all(spec);
     let paths: Vec<(Param, String)> = all.iter().map(|&p| (p, p.path(spec))).collect();
     // A single parameter, or a group: every parameter whose path is NAME followed by `.i`.
@@ -227,29 +234,67 @@ pub fn resolve(spec: &Spec, name: &str, option: &str) -> Result<Vec<Param>, Fail
     if !found.is_empty() {
         return Ok(found);
     }
-    let mut names: Vec<String> = paths.iter().map(|(_, p)| p.clone()).collect();
-    for (_, p) in &paths {
-        if let Some((head, _)) = p.rsplit_once('.')
-            && p.rsplit('.')
-                .next()
-                .is_some_and(|i| i.parse::<usize>().is_ok())
-            && !names.iter().any(|n| n == head)
-        {
-            names.push(head.to_string());
-        }
-    }
+    let (names, fixed) = offered_names(spec, structural_zeros_fixed);
     let candidates: Vec<&str> = names.iter().map(String::as_str).collect();
     let hint = match model_spec::suggest::closest(name, &candidates) {
         Some(best) => format!("did you mean `{best}`? "),
         None => String::new(),
     };
+    let fixed = if fixed.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "; fixed in this model, so not offered: {} (the sides of a plate with clamped or \
+             free edges are fixed at their spec values{})",
+            fixed.join(", "),
+            if structural_zeros_fixed {
+                ", and a zero offset or damping of the spec is a structural zero of the \
+                 generated model"
+            } else {
+                ""
+            }
+        )
+    };
     Err(Failure::input(format!(
         "{option} {name}: no runtime parameter of spec `{}` is called `{name}`; {hint}\
          the parameters are: {} (a `*` in a plate's name stands for every plate, e.g. \
-         `plate-*.stiffness`)",
+         `plate-*.stiffness`){fixed}",
         spec.name,
         names.join(", ")
     )))
+}
+
+/// The names a study can vary, and those of the parameters it cannot: the sides of plates with
+/// clamped or free edges (fixed at their spec values) and, when `structural_zeros_fixed` (the
+/// generated engine), the parameters that are structural zeros of the model. A group name
+/// (`plate-1.size` for `plate-1.size.1` and `.2`) is offered when every member is.
+pub fn offered_names(spec: &Spec, structural_zeros_fixed: bool) -> (Vec<String>, Vec<String>) {
+    let variable = |p: Param| {
+        !matches!(p.requirement(spec, false), Requirement::SpecValue(_))
+            && !(structural_zeros_fixed && p.zero_is_structural() && p.value(spec) == 0.0)
+    };
+    let mut names: Vec<String> = Vec::new();
+    let mut fixed: Vec<String> = Vec::new();
+    let mut groups: Vec<(String, bool)> = Vec::new();
+    for p in Param::all(spec) {
+        let path = p.path(spec);
+        let free = variable(p);
+        if free {
+            names.push(path.clone());
+        } else {
+            fixed.push(path.clone());
+        }
+        if let Some((head, tail)) = path.rsplit_once('.')
+            && tail.parse::<usize>().is_ok()
+        {
+            match groups.iter_mut().find(|(g, _)| g == head) {
+                Some((_, all_free)) => *all_free &= free,
+                None => groups.push((head.to_string(), free)),
+            }
+        }
+    }
+    names.extend(groups.into_iter().filter(|(_, free)| *free).map(|(g, _)| g));
+    (names, fixed)
 }
 
 /// What a parameter's values must be, for the range checks of `--vary`.
@@ -272,8 +317,8 @@ fn check_value(
     Ok(())
 }
 
-/// Parses `NAME=FROM:TO:COUNT[:log]`.
-pub fn parse_axis(spec: &Spec, text: &str) -> Result<Axis, Failure> {
+/// Parses `NAME=FROM:TO:COUNT[:log]` (`structural_zeros_fixed` as for [`resolve`]).
+pub fn parse_axis(spec: &Spec, text: &str, structural_zeros_fixed: bool) -> Result<Axis, Failure> {
     let option = "--vary";
     let bad = |why: &str| {
         Failure::input(format!(
@@ -310,7 +355,7 @@ pub fn parse_axis(spec: &Spec, text: &str) -> Result<Axis, Failure> {
     if log && !(from > 0.0 && to > 0.0) {
         return Err(bad("a log axis needs FROM and TO > 0"));
     }
-    let params = resolve(spec, name, option)?;
+    let params = resolve(spec, name, option, structural_zeros_fixed)?;
     for v in [from, to] {
         check_value(spec, option, name, &params, v)?;
     }
@@ -324,8 +369,13 @@ pub fn parse_axis(spec: &Spec, text: &str) -> Result<Axis, Failure> {
     })
 }
 
-/// Parses `NAME=normal(MEAN, SD)` or `NAME=uniform(LO, HI)`.
-pub fn parse_perturbation(spec: &Spec, text: &str) -> Result<Perturbation, Failure> {
+/// Parses `NAME=normal(MEAN, SD)` or `NAME=uniform(LO, HI)` (`structural_zeros_fixed` as
+/// for [`resolve`]).
+pub fn parse_perturbation(
+    spec: &Spec,
+    text: &str,
+    structural_zeros_fixed: bool,
+) -> Result<Perturbation, Failure> {
     let option = "--perturb";
     let bad = |why: &str| {
         Failure::input(format!(
@@ -353,7 +403,7 @@ pub fn parse_perturbation(spec: &Spec, text: &str) -> Result<Perturbation, Failu
         ("normal" | "uniform", _) => return Err(bad("expected two arguments")),
         (other, _) => return Err(bad(&format!("unknown distribution `{other}`"))),
     };
-    let params = resolve(spec, name, option)?;
+    let params = resolve(spec, name, option, structural_zeros_fixed)?;
     Ok(Perturbation {
         name: name.to_string(),
         params,
@@ -395,18 +445,18 @@ mod tests {
     #[test]
     fn names_resolve_to_parameters() {
         let s = paper();
-        assert_eq!(resolve(&s, "k", "--vary").unwrap(), [Param::Gain]);
-        assert_eq!(resolve(&s, "alpha", "--vary").unwrap().len(), 3);
-        assert_eq!(resolve(&s, "alpha.2", "--vary").unwrap(), [Param::Alpha(1)]);
+        assert_eq!(resolve(&s, "k", "--vary", true).unwrap(), [Param::Gain]);
+        assert_eq!(resolve(&s, "alpha", "--vary", true).unwrap().len(), 3);
+        assert_eq!(resolve(&s, "alpha.2", "--vary", true).unwrap(), [Param::Alpha(1)]);
         assert_eq!(
-            resolve(&s, "plate-*.stiffness", "--vary").unwrap(),
+            resolve(&s, "plate-*.stiffness", "--vary", true).unwrap(),
             [Param::Stiffness { plate: 0 }, Param::Stiffness { plate: 1 }]
         );
         assert_eq!(
-            resolve(&s, "plate-2.size.1", "--vary").unwrap(),
+            resolve(&s, "plate-2.size.1", "--vary", true).unwrap(),
             [Param::Size { plate: 1, axis: 0 }]
         );
-        let err = resolve(&s, "plate-1.densty", "--vary").unwrap_err();
+        let err = resolve(&s, "plate-1.densty", "--vary", true).unwrap_err();
         assert_eq!(err.status, 2);
         assert!(
             err.message.contains("did you mean `plate-1.density`?"),
