@@ -1061,9 +1061,12 @@ mod tests {
         assert!(rounded[0].1.contains("[[0.707106781186547"), "{rounded:?}");
         // Off by 5e-3 with three decimals written: no rounding of those digits explains it.
         let skewed = with("axes = [[1.0, 0.0, 0.0], [0.005, 1.0, 0.0], [0.0, 0.0, 1.0]]");
-        assert_eq!(skewed.len(), 1, "{skewed:?}");
-        assert!(!skewed[0].1.contains("full precision"), "{skewed:?}");
-        assert!(skewed[0].1.contains("e'1 . e'2 = 5.000e-3"), "{skewed:?}");
+        assert_eq!(skewed.len(), 2, "{skewed:?}");
+        assert!(
+            skewed.iter().all(|(_, m)| !m.contains("full precision")),
+            "{skewed:?}"
+        );
+        assert!(skewed[1].1.contains("e'1 . e'2 = 5.000e-3"), "{skewed:?}");
         assert!(
             skewed[0]
                 .1

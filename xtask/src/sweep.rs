@@ -566,7 +566,12 @@ mod tests {
             let loaded = crate::spec::load_spec(&spec).unwrap();
             for engine in ["generated", "interp"] {
                 let refusal = planned(&[
-                    "--spec", spec_arg, "--engine", engine, "--vary", "nosuch=1:2:2",
+                    "--spec",
+                    spec_arg,
+                    "--engine",
+                    engine,
+                    "--vary",
+                    "nosuch=1:2:2",
                 ])
                 .err()
                 .expect("an unknown name is refused");
@@ -580,7 +585,9 @@ mod tests {
                         refusal.message
                     );
                     let vary = format!("{name}=0.5:1.5:2");
-                    if let Err(f) = planned(&["--spec", spec_arg, "--engine", engine, "--vary", &vary]) {
+                    if let Err(f) =
+                        planned(&["--spec", spec_arg, "--engine", engine, "--vary", &vary])
+                    {
                         panic!("{engine}: offered {name} is refused: {}", f.message);
                     }
                 }
@@ -592,7 +599,8 @@ mod tests {
                         .value(&loaded);
                     let vary = format!("{name}={value}:{}:2", value + 0.5);
                     assert!(
-                        planned(&["--spec", spec_arg, "--engine", engine, "--vary", &vary]).is_err(),
+                        planned(&["--spec", spec_arg, "--engine", engine, "--vary", &vary])
+                            .is_err(),
                         "{engine}: {name} is not offered but accepted"
                     );
                 }
@@ -607,7 +615,10 @@ mod tests {
         assert!(fixed.iter().any(|n| n == "array.size.1"), "{fixed:?}");
         assert!(offered.iter().any(|n| n == "array.offset.3"), "{offered:?}");
         let (offered, _) = space::offered_names(&mixed, true);
-        assert!(!offered.iter().any(|n| n == "array.offset.3"), "{offered:?}");
+        assert!(
+            !offered.iter().any(|n| n == "array.offset.3"),
+            "{offered:?}"
+        );
         assert!(!offered.iter().any(|n| n == "array.offset"), "{offered:?}");
         assert!(offered.iter().any(|n| n == "array.offset.1"), "{offered:?}");
     }

@@ -433,7 +433,10 @@ fn help_lists_every_command() {
     for command in [
         "spec", "gen", "eval", "simulate", "analyze", "sweep", "export", "bench", "help",
     ] {
-        assert!(commands.contains(&command), "{command:?} not listed in\n{text}");
+        assert!(
+            commands.contains(&command),
+            "{command:?} not listed in\n{text}"
+        );
     }
     // One line each: every line of the list starts with a command name.
     let listed = text
@@ -450,7 +453,10 @@ fn help_lists_every_command() {
     for target in ["C library", "FMU", "Python"] {
         assert!(export.contains(target), "{export}");
     }
-    assert!(!text.contains("spec, gen, eval, simulate, analyze, bench"), "{text}");
+    assert!(
+        !text.contains("spec, gen, eval, simulate, analyze, bench"),
+        "{text}"
+    );
 }
 
 /// `spec` takes the file positionally or as `--spec`, as the other commands do, and defaults
@@ -459,10 +465,17 @@ fn help_lists_every_command() {
 fn spec_takes_the_file_either_way_and_defaults_to_the_paper() {
     let positional = xtask(&repository(), &["spec", "model-spec/three-plates.toml"]);
     assert!(positional.status.success(), "{}", stderr(&positional));
-    let flag = xtask(&repository(), &["spec", "--spec", "model-spec/three-plates.toml"]);
+    let flag = xtask(
+        &repository(),
+        &["spec", "--spec", "model-spec/three-plates.toml"],
+    );
     assert!(flag.status.success(), "{}", stderr(&flag));
     assert_eq!(stdout(&positional), stdout(&flag));
-    assert!(stdout(&flag).starts_with("spec `three_plates`"), "{}", stdout(&flag));
+    assert!(
+        stdout(&flag).starts_with("spec `three_plates`"),
+        "{}",
+        stdout(&flag)
+    );
 
     let default = xtask(&repository(), &["spec"]);
     assert!(default.status.success(), "{}", stderr(&default));
@@ -471,7 +484,12 @@ fn spec_takes_the_file_either_way_and_defaults_to_the_paper() {
 
     let both = xtask(
         &repository(),
-        &["spec", "model-spec/paper.toml", "--spec", "model-spec/paper.toml"],
+        &[
+            "spec",
+            "model-spec/paper.toml",
+            "--spec",
+            "model-spec/paper.toml",
+        ],
     );
     assert_eq!(both.status.code(), Some(2), "{}", stderr(&both));
 }
@@ -502,7 +520,9 @@ fn simulate_writes_per_model_shows_the_end_and_takes_alpha() {
     let dir = scratch("sim-dirs");
     checkout(&dir);
     let run = |spec: &str, extra: &[&str]| {
-        let mut args = vec!["simulate", "--spec", spec, "--engine", "interp", "--t-end", "0.5"];
+        let mut args = vec![
+            "simulate", "--spec", spec, "--engine", "interp", "--t-end", "0.5",
+        ];
         args.extend_from_slice(extra);
         let out = xtask(&dir, &args);
         assert!(out.status.success(), "{}", stderr(&out));
@@ -520,7 +540,13 @@ fn simulate_writes_per_model_shows_the_end_and_takes_alpha() {
     };
     assert_eq!(
         files("paper"),
-        ["lyapunov.png", "lyapunov.svg", "norm.png", "norm.svg", "paper-k5.csv"]
+        [
+            "lyapunov.png",
+            "lyapunov.svg",
+            "norm.png",
+            "norm.svg",
+            "paper-k5.csv"
+        ]
     );
     assert_eq!(
         files("three_plates"),
@@ -532,14 +558,20 @@ fn simulate_writes_per_model_shows_the_end_and_takes_alpha() {
             "norm.svg"
         ]
     );
-    assert!(paper.contains("wrote target/simulate/paper/paper-k5.csv"), "{paper}");
+    assert!(
+        paper.contains("wrote target/simulate/paper/paper-k5.csv"),
+        "{paper}"
+    );
     assert!(
         three.contains("wrote target/simulate/three_plates/consistent-k5.csv"),
         "{three}"
     );
 
     // |X| at t_end = 0.5 in the summary, equal to the CSV's last norm.
-    let header = paper.lines().find(|l| l.starts_with("formulation")).unwrap();
+    let header = paper
+        .lines()
+        .find(|l| l.starts_with("formulation"))
+        .unwrap();
     assert!(header.contains("|X|(t=0.5)"), "{paper}");
     let row = paper.lines().find(|l| l.starts_with("paper ")).unwrap();
     let shown: f64 = row.split_whitespace().nth(2).unwrap().parse().unwrap();
@@ -547,13 +579,24 @@ fn simulate_writes_per_model_shows_the_end_and_takes_alpha() {
     let columns: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let norm = columns.iter().position(|c| *c == "norm").unwrap();
     let lyapunov = columns.iter().position(|c| *c == "lyapunov").unwrap();
-    let last: f64 = csv.lines().last().unwrap().split(',').nth(norm).unwrap().parse().unwrap();
+    let last: f64 = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(norm)
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!((shown - last).abs() <= 5e-5 * last, "{shown} vs {last}");
 
     // --alpha reaches the closed loop: V(X(0)) of the run is eval's V at X(0) with the same
     // weights, and differs from the spec's weights.
     let out = dir.join("alpha");
-    run("model-spec/paper.toml", &["--alpha", "1,2,3", "--out", out.to_str().unwrap()]);
+    run(
+        "model-spec/paper.toml",
+        &["--alpha", "1,2,3", "--out", out.to_str().unwrap()],
+    );
     let csv = std::fs::read_to_string(out.join("paper-k5.csv")).unwrap();
     let first = csv.lines().nth(1).unwrap();
     let v0: f64 = first.split(',').nth(lyapunov).unwrap().parse().unwrap();
@@ -569,7 +612,10 @@ fn simulate_writes_per_model_shows_the_end_and_takes_alpha() {
     };
     assert_eq!(v0, eval("1,2,3"));
     assert_ne!(v0, eval("1,1,1"));
-    let bad = xtask(&dir, &["simulate", "--engine", "interp", "--alpha", "1,-2,3"]);
+    let bad = xtask(
+        &dir,
+        &["simulate", "--engine", "interp", "--alpha", "1,-2,3"],
+    );
     assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
     let _ = std::fs::remove_dir_all(&dir);
 }

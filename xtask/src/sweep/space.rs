@@ -447,7 +447,10 @@ mod tests {
         let s = paper();
         assert_eq!(resolve(&s, "k", "--vary", true).unwrap(), [Param::Gain]);
         assert_eq!(resolve(&s, "alpha", "--vary", true).unwrap().len(), 3);
-        assert_eq!(resolve(&s, "alpha.2", "--vary", true).unwrap(), [Param::Alpha(1)]);
+        assert_eq!(
+            resolve(&s, "alpha.2", "--vary", true).unwrap(),
+            [Param::Alpha(1)]
+        );
         assert_eq!(
             resolve(&s, "plate-*.stiffness", "--vary", true).unwrap(),
             [Param::Stiffness { plate: 0 }, Param::Stiffness { plate: 1 }]
