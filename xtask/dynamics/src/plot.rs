@@ -5,6 +5,11 @@
 //! output does not depend on the fonts installed on the machine. Files are
 //! written atomically: a temporary file in the target directory is renamed
 //! over the destination only once it is complete.
+//!
+//! Figure text is plain: the Markdown backticks of terminal messages (``spec `paper` ``) are
+//! left out of titles and axis labels ([`plain`]). A log axis is labelled at its decades and,
+//! where fewer than three of them fall inside it, also at 2 and 5 (or 1 to 9) times a power of
+//! ten ([`log_ticks`]).
 
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
@@ -258,12 +263,12 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure) -> Resu
     let (xr, yr) = ranges(fig);
     let mut builder = ChartBuilder::on(root);
     builder
-        .caption(&fig.title, ("sans-serif", 28))
+        .caption(plain(&fig.title), ("sans-serif", 28))
         .margin(20)
         .x_label_area_size(55)
         .y_label_area_size(90);
     if fig.log_y {
-        let ticks = decades(&yr);
+        let ticks = log_ticks(&yr, decades(&yr));
         let chart = builder
             .build_cartesian_2d(xr, yr.log_scale().with_key_points(ticks))
             .map_err(|e| e.to_string())?;
@@ -287,14 +292,14 @@ where
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     chart
         .configure_mesh()
-        .x_desc(&fig.x_label)
-        .y_desc(&fig.y_label)
+        .x_desc(plain(&fig.x_label))
+        .y_desc(plain(&fig.y_label))
         .axis_desc_style(("sans-serif", 20))
         .label_style(("sans-serif", 16))
         .x_label_formatter(&|v| tick_label(*v))
         .y_label_formatter(&|v| {
             if fig.log_y {
-                decade_label(*v)
+                log_label(*v)
             } else {
                 tick_label(*v)
             }
@@ -406,12 +411,65 @@ fn decades(range: &Range<f64>) -> Vec<f64> {
         .collect()
 }
 
-/// A log axis' tick label, all in one format: `1e-3`, `1e0`, `1e2`.
-fn decade_label(v: f64) -> String {
+/// Text for a figure: the backticks that quote names in terminal messages (``spec `paper` ``)
+/// are Markdown, which a figure would show literally; they are left out.
+pub fn plain(text: &str) -> String {
+    text.chars().filter(|&c| c != '`').collect()
+}
+
+/// `m * 10^k` for the mantissa `m` and exponent `k`, as the double nearest to it (parsed from
+/// text: `powi` is off by an ulp far from 1).
+fn scaled(m: u32, k: i32) -> f64 {
+    format!("{m}e{k}").parse().unwrap_or(f64::NAN)
+}
+
+/// The ticks of a log axis over `range`: `decades` (the powers of ten chosen inside it) when
+/// there are at least three; otherwise 1, 2 and 5 times the powers of ten inside the range, or,
+/// if those are still fewer than three, every 1 to 9 times a power of ten, so that an axis
+/// spanning a decade or less is still readable. When nothing of that falls inside, the
+/// decades (or the range's ends) stay.
+pub(crate) fn log_ticks(range: &Range<f64>, decades: Vec<f64>) -> Vec<f64> {
+    if decades.len() >= 3 || !(range.start > 0.0 && range.end > range.start) {
+        return decades;
+    }
+    // A relative slack, so that ends that are themselves powers of ten count as inside.
+    let inside = |v: f64| v >= range.start * (1.0 - 1e-12) && v <= range.end * (1.0 + 1e-12);
+    let (lo, hi) = (
+        range.start.log10().floor() as i32,
+        range.end.log10().ceil() as i32,
+    );
+    let mantissas: [&[u32]; 2] = [&[1, 2, 5], &[1, 2, 3, 4, 5, 6, 7, 8, 9]];
+    let mut best = decades;
+    for set in mantissas {
+        let ticks: Vec<f64> = (lo..=hi)
+            .flat_map(|k| set.iter().map(move |&m| scaled(m, k)))
+            .filter(|&v| inside(v))
+            .collect();
+        if ticks.len() > best.len() {
+            best = ticks;
+        }
+        if best.len() >= 3 {
+            break;
+        }
+    }
+    best
+}
+
+/// A log axis' tick label, all in one format: `1e-3`, `1e0`, `2e0`, `5e1` (the mantissa of a
+/// tick `m * 10^k` with `m` in 1 to 9); other values as [`tick_label`].
+pub(crate) fn log_label(v: f64) -> String {
     if !(v.is_finite() && v > 0.0) {
         return tick_label(v);
     }
-    format!("1e{}", v.log10().round() as i32)
+    let k = v.log10().floor() as i32;
+    // The mantissa, with the exponent corrected where the logarithm rounds across a decade.
+    for k in [k, k + 1, k - 1] {
+        let m = (v / scaled(1, k)).round();
+        if (1.0..=9.0).contains(&m) && (v - scaled(m as u32, k)).abs() <= 1e-9 * v {
+            return format!("{m}e{k}");
+        }
+    }
+    tick_label(v)
 }
 
 /// The corner of the plot that the data crowds least, for the legend box.
@@ -448,7 +506,7 @@ fn legend_corner(fig: &Figure) -> SeriesLabelPosition {
 
 #[cfg(test)]
 mod label_tests {
-    use super::{decade_label, decades, padded, tick_label};
+    use super::{decades, log_label, log_ticks, padded, plain, tick_label};
 
     /// Data from 3e-7 to 1.5 (a decaying norm): the axis runs from 1e-7 to 1e1, the decade
     /// above the data included, and every decade is labelled in the same format.
@@ -457,7 +515,10 @@ mod label_tests {
         let range = padded(3e-7, 1.5, true);
         assert_eq!(range.start, 1e-7);
         assert_eq!(range.end, 10.0);
-        let labels: Vec<String> = decades(&range).into_iter().map(decade_label).collect();
+        let labels: Vec<String> = log_ticks(&range, decades(&range))
+            .into_iter()
+            .map(log_label)
+            .collect();
         assert_eq!(
             labels,
             [
@@ -468,6 +529,37 @@ mod label_tests {
         let wide = decades(&(1e-30..1.0));
         assert_eq!(wide.len(), 11);
         assert_eq!((wide[0], wide[10]), (1e-30, 1.0));
+    }
+
+    /// Data within one decade (a norm between 1.2 and 4): the axis runs from 1e0 to 1e1, whose
+    /// two decades alone say little, so 2 and 5 are labelled as well; data between 2 and 4 on
+    /// a range without a decade inside gets every integer mantissa.
+    #[test]
+    fn log_axes_within_a_decade_get_intermediate_ticks() {
+        let range = padded(1.2, 4.0, true);
+        assert_eq!((range.start, range.end), (1.0, 10.0));
+        let decade_ticks = decades(&range);
+        assert_eq!(decade_ticks.len(), 2);
+        let labels: Vec<String> = log_ticks(&range, decade_ticks)
+            .into_iter()
+            .map(log_label)
+            .collect();
+        assert_eq!(labels, ["1e0", "2e0", "5e0", "1e1"]);
+        let narrow = log_ticks(&(1.8..4.5), Vec::new());
+        assert_eq!(narrow, [2.0, 3.0, 4.0]);
+        // Three decades or more: only the decades.
+        let wide = padded(0.05, 4.0, true);
+        assert_eq!(log_ticks(&wide, decades(&wide)), decades(&wide));
+        assert_eq!(log_label(3e-5), "3e-5");
+        assert_eq!(log_label(1e-3), "1e-3");
+    }
+
+    #[test]
+    fn figure_text_is_plain() {
+        assert_eq!(
+            plain("Closed loop ||X(t)||, spec `paper`"),
+            "Closed loop ||X(t)||, spec paper"
+        );
     }
 
     #[test]

@@ -44,6 +44,26 @@ pub fn best_is_largest(metric: &str) -> Option<bool> {
     }
 }
 
+/// The unit of a metric, where it has one: rates in 1/s, frequencies in rad/s, times in s
+/// (the spec's numbers are in a consistent system of units with the second as time).
+pub fn unit(metric: &str) -> Option<&'static str> {
+    match metric {
+        "decay_rate" => Some("1/s"),
+        "slowest_frequency" => Some("rad/s"),
+        "settling_time" => Some("s"),
+        _ => None,
+    }
+}
+
+/// A metric's name for an axis: with its unit in brackets where it has one
+/// (`decay_rate [1/s]`), else the name alone.
+pub fn axis_label(metric: &str) -> String {
+    match unit(metric) {
+        Some(u) => format!("{metric} [{u}]"),
+        None => metric.to_string(),
+    }
+}
+
 /// How every point is evaluated.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {

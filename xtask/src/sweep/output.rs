@@ -5,7 +5,7 @@
 //! Everything written is a function of the record and the rows alone, so the merge of the
 //! shards writes the same bytes as the unsharded run.
 
-use super::metrics::best_is_largest;
+use super::metrics::{axis_label, best_is_largest};
 use crate::Failure;
 use crate::workspace;
 use dynamics::plot::study::{
@@ -206,8 +206,22 @@ pub fn write(
     Ok(written)
 }
 
+/// The one value of a metric that is the same at every point where it is defined (`None` when
+/// it varies or is defined nowhere): such a metric is reported as `constant: VALUE` in the
+/// summary instead of being plotted, since its figure would show nothing but a flat line or a
+/// single colour.
+pub fn constant_value(rows: &[Row], m: usize) -> Option<f64> {
+    let mut values = rows
+        .iter()
+        .filter_map(|r| r.metrics[m])
+        .filter(|v| v.is_finite());
+    let first = values.next()?;
+    values.all(|v| v == first).then_some(first)
+}
+
 /// The figures: a metric against the one varied parameter (optimum marked), a heat map over
-/// two, histograms for Monte Carlo samples.
+/// two, histograms for Monte Carlo samples; none for a metric that is constant over the study
+/// (see [`constant_value`]). Titles name the spec; value axes carry the metric's unit.
 fn figures(dir: &Path, study: &Study, rows: &[Row]) -> Result<Vec<PathBuf>, Failure> {
     let plot_err = |e: dynamics::plot::PlotError| Failure::other(e.to_string());
     let mut written = Vec::new();
@@ -216,10 +230,13 @@ fn figures(dir: &Path, study: &Study, rows: &[Row]) -> Result<Vec<PathBuf>, Fail
     for (m, metric) in study.metrics.iter().enumerate() {
         let value = |r: &Row| r.metrics[m].unwrap_or(f64::NAN);
         let mut files: Vec<PathBuf> = Vec::new();
+        if constant_value(rows, m).is_some() {
+            continue;
+        }
         if study.samples > 1 {
             let h = Histogram {
-                title: format!("{metric}, spec `{}`", study.spec),
-                x_label: metric.clone(),
+                title: format!("{metric}, spec {}", study.spec),
+                x_label: axis_label(metric),
                 values: rows.iter().map(value).collect(),
                 bins: 30,
             };
@@ -231,9 +248,9 @@ fn figures(dir: &Path, study: &Study, rows: &[Row]) -> Result<Vec<PathBuf>, Fail
         } else if study.axes.len() == 1 {
             let axis = &study.axes[0];
             let p = Profile {
-                title: format!("{metric} against {}, spec `{}`", axis.name, study.spec),
+                title: format!("{metric} against {}, spec {}", axis.name, study.spec),
                 x_label: axis.name.clone(),
-                y_label: metric.clone(),
+                y_label: axis_label(metric),
                 log_x: axis.log,
                 points: rows.iter().map(|r| (r.columns[0], value(r))).collect(),
                 best: best_row(metric).map(|i| (rows[i].columns[0], value(&rows[i]))),
@@ -249,9 +266,13 @@ fn figures(dir: &Path, study: &Study, rows: &[Row]) -> Result<Vec<PathBuf>, Fail
                 (0..count).map(|i| rows[i * stride].columns[col]).collect()
             };
             let h = HeatMap {
-                title: format!("{metric} over {} and {}", a.name, b.name),
+                title: format!(
+                    "{metric} over {} and {}, spec {}",
+                    a.name, b.name, study.spec
+                ),
                 x_label: a.name.clone(),
                 y_label: b.name.clone(),
+                value_label: axis_label(metric),
                 log_x: a.log,
                 log_y: b.log,
                 xs: axis_values(0, a.count, b.count),
@@ -309,26 +330,31 @@ pub fn summary(study: &Study, rows: &[Row]) -> String {
             .collect();
         v.sort_by(f64::total_cmp);
         let cell = |x: Option<&f64>| x.map_or("-".to_string(), |&x| short(x));
-        let best_text = match best.iter().find(|(b, _)| b == metric) {
-            Some((_, Some(i))) => {
-                let at: Vec<String> = study
-                    .columns
-                    .iter()
-                    .zip(&rows[*i].columns)
-                    .map(|(c, &x)| format!("{c} = {}", short(x)))
-                    .collect();
-                let value = rows[*i].metrics[m].map_or("-".into(), short);
-                format!(
-                    "{value} at {}",
-                    if at.is_empty() {
-                        "the spec's values".into()
-                    } else {
-                        at.join(", ")
-                    }
-                )
+        // A metric that does not vary has no best point, and no figure.
+        let best_text = if let Some(c) = constant_value(rows, m) {
+            format!("constant: {} (not plotted)", short(c))
+        } else {
+            match best.iter().find(|(b, _)| b == metric) {
+                Some((_, Some(i))) => {
+                    let at: Vec<String> = study
+                        .columns
+                        .iter()
+                        .zip(&rows[*i].columns)
+                        .map(|(c, &x)| format!("{c} = {}", short(x)))
+                        .collect();
+                    let value = rows[*i].metrics[m].map_or("-".into(), short);
+                    format!(
+                        "{value} at {}",
+                        if at.is_empty() {
+                            "the spec's values".into()
+                        } else {
+                            at.join(", ")
+                        }
+                    )
+                }
+                Some((_, None)) => "none".to_string(),
+                None => String::new(),
             }
-            Some((_, None)) => "none".to_string(),
-            None => String::new(),
         };
         let _ = writeln!(
             out,

@@ -2,8 +2,11 @@
 //! ([`Profile`]), a metric over two parameters as a heat map ([`HeatMap`]), and the
 //! distribution of a metric over Monte Carlo samples ([`Histogram`]). SVG or PNG by the file's
 //! extension, written atomically like the other plots.
+//!
+//! A heat map has a colour bar beside it (the metric's scale), and its optimum is marked above
+//! the cells, so that a ring at a corner of the grid is not clipped by the plotting area.
 
-use super::{Draw, PlotError, colour, decade_label, tick_label, write_as};
+use super::{Draw, PlotError, SIZE, colour, log_label, log_ticks, plain, tick_label, write_as};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
@@ -32,6 +35,8 @@ pub struct HeatMap {
     pub y_label: String,
     pub log_x: bool,
     pub log_y: bool,
+    /// The quantity the colours show (the colour bar's label), e.g. `decay_rate [1/s]`.
+    pub value_label: String,
     /// The grid values of the first parameter.
     pub xs: Vec<f64>,
     /// The grid values of the second parameter.
@@ -101,28 +106,27 @@ fn span(values: impl Iterator<Item = f64>, log: bool) -> std::ops::Range<f64> {
 }
 
 fn label(v: f64, log: bool) -> String {
-    if log && (v.log10() - v.log10().round()).abs() < 1e-9 {
-        decade_label(v)
-    } else {
-        tick_label(v)
-    }
+    if log { log_label(v) } else { tick_label(v) }
 }
 
 /// The decades inside a log axis' range, at most 13 (every second, third, ... beyond), as its
 /// tick positions: plotters' own log key points take forever on ranges of hundreds of decades.
+/// Fewer than three decades get the intermediate ticks of [`log_ticks`].
 fn decade_ticks(range: &std::ops::Range<f64>) -> Vec<f64> {
     let (lo, hi) = (
         range.start.log10().ceil() as i32,
         range.end.log10().floor() as i32,
     );
-    if lo > hi {
-        return vec![range.start, range.end];
-    }
-    let stride = ((hi - lo) / 12 + 1).max(1) as usize;
-    (lo..=hi)
-        .step_by(stride)
-        .map(|k| format!("1e{k}").parse().unwrap_or(f64::NAN))
-        .collect()
+    let decades = if lo > hi {
+        vec![range.start, range.end]
+    } else {
+        let stride = ((hi - lo) / 12 + 1).max(1) as usize;
+        (lo..=hi)
+            .step_by(stride)
+            .map(|k| format!("1e{k}").parse().unwrap_or(f64::NAN))
+            .collect()
+    };
+    log_ticks(range, decades)
 }
 
 /// Builds the chart on `x` (linear or log) and hands it to `body`.
@@ -150,7 +154,7 @@ impl Draw for Profile {
         let yr = span(self.points.iter().map(|p| p.1), false);
         let mut builder = ChartBuilder::on(root);
         builder
-            .caption(&self.title, ("sans-serif", 26))
+            .caption(plain(&self.title), ("sans-serif", 26))
             .margin(20)
             .x_label_area_size(55)
             .y_label_area_size(90);
@@ -171,8 +175,8 @@ impl Profile {
         let log_x = self.log_x;
         chart
             .configure_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
+            .x_desc(plain(&self.x_label))
+            .y_desc(plain(&self.y_label))
             .axis_desc_style(("sans-serif", 20))
             .label_style(("sans-serif", 16))
             .x_label_formatter(&|v| label(*v, log_x))
@@ -196,7 +200,7 @@ impl Profile {
                     .map(|r| PathElement::new(r, c.stroke_width(2))),
             )
             .map_err(e)?
-            .label(self.y_label.clone())
+            .label(plain(&self.y_label))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
         if let Some(best) = self.best {
             let red = colour(3);
@@ -280,6 +284,9 @@ fn ramp(u: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
+/// The width of a heat map's colour bar strip, in pixels of [`SIZE`].
+const COLOUR_BAR_WIDTH: u32 = 150;
+
 impl Draw for HeatMap {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(|e| e.to_string())?;
@@ -292,19 +299,10 @@ impl Draw for HeatMap {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
                 (l.min(v), h.max(v))
             });
-        let title = if lo <= hi {
-            format!(
-                "{} (dark {} to light {})",
-                self.title,
-                tick_label(lo),
-                tick_label(hi)
-            )
-        } else {
-            self.title.clone()
-        };
-        let mut builder = ChartBuilder::on(root);
+        let (area, bar) = root.split_horizontally(SIZE.0 - COLOUR_BAR_WIDTH);
+        let mut builder = ChartBuilder::on(&area);
         builder
-            .caption(&title, ("sans-serif", 24))
+            .caption(plain(&self.title), ("sans-serif", 24))
             .margin(20)
             .x_label_area_size(55)
             .y_label_area_size(90);
@@ -316,21 +314,21 @@ impl Draw for HeatMap {
                 let c = builder
                     .build_cartesian_2d(xr, yr)
                     .map_err(|e| e.to_string())?;
-                self.cells(c, &xe, &ye, lo, hi)
+                self.cells(c, &area, &xe, &ye, lo, hi)?;
             }
             (true, false) => {
                 let xk = decade_ticks(&xr);
                 let c = builder
                     .build_cartesian_2d(xr.log_scale().with_key_points(xk), yr)
                     .map_err(|e| e.to_string())?;
-                self.cells(c, &xe, &ye, lo, hi)
+                self.cells(c, &area, &xe, &ye, lo, hi)?;
             }
             (false, true) => {
                 let yk = decade_ticks(&yr);
                 let c = builder
                     .build_cartesian_2d(xr, yr.log_scale().with_key_points(yk))
                     .map_err(|e| e.to_string())?;
-                self.cells(c, &xe, &ye, lo, hi)
+                self.cells(c, &area, &xe, &ye, lo, hi)?;
             }
             (true, true) => {
                 let (xk, yk) = (decade_ticks(&xr), decade_ticks(&yr));
@@ -340,16 +338,71 @@ impl Draw for HeatMap {
                         yr.log_scale().with_key_points(yk),
                     )
                     .map_err(|e| e.to_string())?;
-                self.cells(c, &xe, &ye, lo, hi)
+                self.cells(c, &area, &xe, &ye, lo, hi)?;
             }
         }
+        if lo <= hi {
+            colour_bar(&bar, lo, hi, &plain(&self.value_label))?;
+        }
+        Ok(())
     }
 }
+
+/// The colour bar of a heat map: the ramp from `lo` (bottom) to `hi` (top), labelled on its
+/// right with the metric's values and `label`. Its top and bottom margins match the heat map's
+/// caption and x-axis area, so that it stands beside the cells.
+fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    lo: f64,
+    hi: f64,
+    label: &str,
+) -> Result<(), String> {
+    // A constant metric still gets a bar around its one value.
+    let (lo, hi) = if hi > lo {
+        (lo, hi)
+    } else {
+        let d = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
+        (lo - d, hi + d)
+    };
+    let mut chart = ChartBuilder::on(area)
+        .margin_top(60)
+        .margin_bottom(20)
+        .margin_left(10)
+        .margin_right(10)
+        .x_label_area_size(55)
+        .right_y_label_area_size(95)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(label)
+        .axis_desc_style(("sans-serif", 18))
+        .label_style(("sans-serif", 16))
+        .y_label_formatter(&|v| tick_label(*v))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    const STEPS: usize = 128;
+    let step = (hi - lo) / STEPS as f64;
+    chart
+        .draw_series((0..STEPS).map(|i| {
+            let v = lo + i as f64 * step;
+            let fill = ramp((i as f64 + 0.5) / STEPS as f64);
+            Rectangle::new([(0.0, v), (1.0, v + step)], fill.filled())
+        }))
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// The radius of the optimum's ring, in pixels.
+const OPTIMUM_RADIUS: i32 = 9;
 
 impl HeatMap {
     fn cells<'a, DB, X, Y>(
         &self,
         mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>,
+        area: &DrawingArea<DB, Shift>,
         xe: &[f64],
         ye: &[f64],
         lo: f64,
@@ -365,8 +418,8 @@ impl HeatMap {
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
+            .x_desc(plain(&self.x_label))
+            .y_desc(plain(&self.y_label))
             .axis_desc_style(("sans-serif", 20))
             .label_style(("sans-serif", 16))
             .x_label_formatter(&|v| label(*v, log_x))
@@ -385,21 +438,42 @@ impl HeatMap {
                 Rectangle::new([(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])], fill.filled())
             }))
             .map_err(e)?;
-        if let Some(best) = self.best {
-            chart
-                .draw_series(std::iter::once(Circle::new(best, 8, RED.stroke_width(3))))
-                .map_err(e)?
-                .label("optimum")
-                .legend(|(x, y)| Circle::new((x + 12, y), 6, RED.stroke_width(3)));
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.5))
-                .label_font(("sans-serif", 18))
-                .draw()
-                .map_err(e)?;
-        }
+        let Some(best) = self.best else {
+            return Ok(());
+        };
+        // The ring is drawn on the figure's area, not in the plotting area, which would clip
+        // the part of it beyond the grid when the optimum is a corner cell.
+        let (px, py) = chart.backend_coord(&best);
+        let (bx, by) = area.get_base_pixel();
+        let at = (px - bx, py - by);
+        area.draw(&Circle::new(at, OPTIMUM_RADIUS, WHITE.stroke_width(5)))
+            .map_err(e)?;
+        area.draw(&Circle::new(at, OPTIMUM_RADIUS, RED.stroke_width(3)))
+            .map_err(e)?;
+        // The legend names the ring, in the upper corner away from the optimum.
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(e)?
+            .label(format!(
+                "optimum at ({}, {})",
+                tick_label(best.0),
+                tick_label(best.1)
+            ))
+            .legend(|(x, y)| Circle::new((x + 12, y), 6, RED.stroke_width(3)));
+        let (plot_x, _) = chart.plotting_area().get_pixel_range();
+        let right_half = 2 * px > plot_x.start + plot_x.end;
+        chart
+            .configure_series_labels()
+            .position(if right_half {
+                SeriesLabelPosition::UpperLeft
+            } else {
+                SeriesLabelPosition::UpperRight
+            })
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.5))
+            .label_font(("sans-serif", 18))
+            .draw()
+            .map_err(e)?;
         Ok(())
     }
 }
@@ -436,7 +510,7 @@ impl Draw for Histogram {
         let top = counts.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.08;
         let mut chart = ChartBuilder::on(root)
             .caption(
-                format!("{} ({} samples)", self.title, values.len()),
+                format!("{} ({} samples)", plain(&self.title), values.len()),
                 ("sans-serif", 26),
             )
             .margin(20)
@@ -446,7 +520,7 @@ impl Draw for Histogram {
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
-            .x_desc(&self.x_label)
+            .x_desc(plain(&self.x_label))
             .y_desc("samples")
             .axis_desc_style(("sans-serif", 20))
             .label_style(("sans-serif", 16))
@@ -475,7 +549,11 @@ mod tests {
     fn wide_log_axes_get_few_ticks() {
         let ticks = decade_ticks(&(1e-307..1.0));
         assert!(ticks.len() <= 13 && ticks.len() >= 10, "{ticks:?}");
-        assert_eq!(decade_ticks(&(0.5..20.0)), [1.0, 10.0]);
+        // Two decades inside: 1, 2 and 5 times the powers of ten as well.
+        assert_eq!(decade_ticks(&(0.5..20.0)), [0.5, 1.0, 2.0, 5.0, 10.0, 20.0]);
+        // No decade inside: every integer mantissa.
+        assert_eq!(decade_ticks(&(2.5..8.5)), [3.0, 4.0, 5.0, 6.0, 7.0, 8.0]);
+        assert_eq!(label(2.0, true), "2e0");
     }
 
     #[test]
