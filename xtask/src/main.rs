@@ -7,7 +7,7 @@ use xtask::{analyze, bench, eval, export, generate, simulate, spec, sweep};
 /// and emit its model as Rust, evaluate, simulate, analyse, study and export it, and time it.
 /// Every command has its own `--help`.
 #[derive(Parser)]
-#[command(name = "cargo xtask", version, about)]
+#[command(name = "cargo xtask", bin_name = "cargo xtask", version)]
 struct Cli {
     #[command(subcommand)]
     task: Task,

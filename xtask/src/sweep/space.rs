@@ -471,7 +471,7 @@ mod tests {
     #[test]
     fn axes_include_their_ends() {
         let s = paper();
-        let a = parse_axis(&s, "k=0.1:20:200:log").unwrap();
+        let a = parse_axis(&s, "k=0.1:20:200:log", true).unwrap();
         let v = a.values();
         assert_eq!((v.len(), v[0], v[199]), (200, 0.1, 20.0));
         assert!(v.windows(2).all(|w| w[1] > w[0]));
@@ -483,7 +483,7 @@ mod tests {
             "kk=1:2:3",
             "k=1:2",
         ] {
-            assert_eq!(parse_axis(&s, bad).unwrap_err().status, 2, "{bad}");
+            assert_eq!(parse_axis(&s, bad, true).unwrap_err().status, 2, "{bad}");
         }
     }
 
@@ -491,8 +491,8 @@ mod tests {
     fn points_do_not_depend_on_the_order_of_evaluation() {
         let s = paper();
         let space = Space {
-            axes: vec![parse_axis(&s, "k=1:5:3").unwrap()],
-            perturbations: vec![parse_perturbation(&s, "inertia=normal(1, 0.1)").unwrap()],
+            axes: vec![parse_axis(&s, "k=1:5:3", true).unwrap()],
+            perturbations: vec![parse_perturbation(&s, "inertia=normal(1, 0.1)", true).unwrap()],
             samples: 4,
             seed: 7,
         };
@@ -507,7 +507,11 @@ mod tests {
             "inertia=uniform(2, 1)",
             "inertia=gauss(1, 1)",
         ] {
-            assert_eq!(parse_perturbation(&s, bad).unwrap_err().status, 2, "{bad}");
+            assert_eq!(
+                parse_perturbation(&s, bad, true).unwrap_err().status,
+                2,
+                "{bad}"
+            );
         }
         assert_eq!(shard_range(10, (1, 3)), 0..3);
         assert_eq!(shard_range(10, (3, 3)), 6..10);
