@@ -415,7 +415,7 @@ fn figure(
 ) -> Figure {
     Figure {
         title: format!("{title}, spec `{}`", plan.spec.name),
-        x_label: "time t".to_string(),
+        x_label: "time t [s]".to_string(),
         y_label: y_label.to_string(),
         log_y: true,
         kind: PlotKind::Line,

@@ -77,6 +77,31 @@ fn the_gain_that_damps_fastest() {
     assert!(stdout.contains("at k = "), "{stdout}");
     let svg = std::fs::read_to_string(dir.join("decay_rate.svg")).unwrap();
     assert!(svg.contains("optimum"), "the optimum is marked");
+    // Plain text with the spec's name, and the metric's unit on its axis.
+    assert!(
+        svg.contains("decay_rate against k, spec paper"),
+        "the title"
+    );
+    assert!(svg.contains("decay_rate [1/s]"), "the unit");
+    assert!(!svg.contains('`'), "no Markdown in figures");
+    // A metric that is the same at every point is reported, not plotted.
+    let undamped: Vec<&str> = rows.iter().map(|r| r[2].as_str()).collect();
+    if undamped.iter().all(|u| *u == undamped[0]) {
+        let value = num(undamped[0]);
+        assert!(
+            stdout.contains(&format!("constant: {value} (not plotted)")),
+            "{stdout}"
+        );
+        assert!(!dir.join("undamped.svg").exists() && !dir.join("undamped.png").exists());
+    } else {
+        panic!("the paper's spec has its antisymmetric pair undamped at every gain");
+    }
+    assert!(
+        dir.join("slowest_frequency.svg").exists(),
+        "a metric that varies is plotted"
+    );
+    let svg = std::fs::read_to_string(dir.join("slowest_frequency.svg")).unwrap();
+    assert!(svg.contains("slowest_frequency [rad/s]"), "the unit");
 
     let spec = xtask::spec::load_spec(&repository().join("model-spec/paper.toml")).unwrap();
     let a = xtask::analyze::analyze(&spec, spec.formulation, k).unwrap();
@@ -319,4 +344,36 @@ fn generated_and_interpreted_agree() {
     for d in [g, i] {
         let _ = std::fs::remove_dir_all(d);
     }
+}
+
+/// A heat map over two parameters: the title names the spec, a colour bar labelled with the
+/// metric and its unit stands beside it, and the optimum's ring is drawn.
+#[test]
+fn the_heat_map_has_a_colour_bar_and_names_the_spec() {
+    let dir = scratch("heat");
+    run(
+        &[
+            "--vary",
+            "k=0.5:12:6",
+            "--vary",
+            "alpha=0.5:3:5",
+            "--engine",
+            "interp",
+        ],
+        &dir,
+    );
+    let svg = std::fs::read_to_string(dir.join("decay_rate-heatmap.svg")).unwrap();
+    assert!(
+        svg.contains("decay_rate over k and alpha, spec paper"),
+        "the title"
+    );
+    assert!(
+        !svg.contains("dark "),
+        "the range is on the colour bar, not in the title"
+    );
+    assert!(svg.contains("decay_rate [1/s]"), "the colour bar's label");
+    assert!(svg.contains("optimum at ("), "the optimum's legend");
+    assert!(svg.contains("r=\"9\""), "the optimum's ring");
+    assert!(!svg.contains('`'));
+    let _ = std::fs::remove_dir_all(&dir);
 }
