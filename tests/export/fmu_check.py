@@ -3,7 +3,9 @@
 Exports `paper.fmu` with the xtask binary, validates it with FMPy (no problems allowed), and
 simulates it with FMPy's `simulate_fmu` (CVode, relative tolerance 1e-10) from the paper's
 X(0) for k = 1 and k = 5; `norm` at t = 5, 10, 20, 40 must equal the `norm` column of
-`cargo xtask simulate --k 1,5` (DOP853, rtol 1e-9) to 1e-6 relative.
+`cargo xtask simulate --k 1,5` (DOP853, rtol 1e-9) to 1e-6 relative. Every refused value
+logs its reason through the importer's logger: `formulation = 7`, a Real value reference that
+cannot be set (a derivative), an Integer one that does not exist, a Boolean.
 
     python tests/export/fmu_check.py target/release/xtask
 """
@@ -15,11 +17,56 @@ import sys
 import tempfile
 
 import numpy as np
-from fmpy import read_model_description, simulate_fmu
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Model, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
+                       fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, calloc, free)
 from fmpy.validation import validate_fmu
 
 TIMES = [5.0, 10.0, 20.0, 40.0]
 TOLERANCE = 1e-6
+
+
+def check_refusals(fmu: str, md) -> int:
+    """Each refused call fails with fmi2Error and logs a reason that names what was refused."""
+    messages = []
+
+    def logger(_environment, _name, _status, _category, message):
+        messages.append(message.decode("utf-8"))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    directory = extract(fmu)
+    model = FMU2Model(guid=md.guid, unzipDirectory=directory,
+                      modelIdentifier=md.modelExchange.modelIdentifier, instanceName="refusals")
+    model.instantiate(callbacks=callbacks)
+    model.setupExperiment(startTime=0.0)
+    model.enterInitializationMode()
+    reference = {v.name: v.valueReference for v in md.modelVariables}
+    cases = [
+        (lambda: model.setInteger([reference["formulation"]], [7]), "formulation = 7"),
+        (lambda: model.setInteger([5], [1]), "no Integer variable has the value reference 5"),
+        (lambda: model.setReal([reference["der(g11)"]], [1.0]), "it is a derivative"),
+        (lambda: model.setBoolean([0], [True]), "has no Boolean variables"),
+    ]
+    for call, reason in cases:
+        before = len(messages)
+        try:
+            call()
+        except FMICallException:
+            pass
+        else:
+            print(f"FAIL: the call that should log {reason!r} was accepted", file=sys.stderr)
+            return 1
+        logged = messages[before:]
+        if not any(reason in m for m in logged):
+            print(f"FAIL: refused without logging {reason!r}; logged: {logged}", file=sys.stderr)
+            return 1
+        print(f"refused with the reason: {logged[-1]}")
+    model.freeInstance()
+    return 0
 
 
 def main() -> int:
@@ -35,6 +82,8 @@ def main() -> int:
             print("FAIL: FMPy finds problems:", *problems, sep="\n  ", file=sys.stderr)
             return 1
         md = read_model_description(fmu)
+        if check_refusals(fmu, md):
+            return 1
         states = [v.name for v in md.modelVariables if v.derivative is None
                   and v.causality == "local" and not v.name.startswith("der(")]
         subprocess.run([xtask, "simulate", "--k", "1,5", "--out", str(tmp / "sim")],

@@ -14,7 +14,11 @@
 //!
 //! The derivatives are `Phi(X, G(X) + disturbance)`. Parameters take effect when they are
 //! set (the model is rebuilt before the next evaluation); values that `Model::new` refuses
-//! make the next call fail with `fmi2Error` and the model's message in the log.
+//! make the next call fail with `fmi2Error` and the model's message in the log. Every other
+//! refusal logs its reason too, through the importer's logger: a value outside its range
+//! (`formulation = 7`), a value reference that is no variable of the kind asked for or that
+//! cannot be set, a NULL array, a Boolean or String access (there are none), an unsupported
+//! function, an instantiation for another kind or GUID, and a panic inside the model.
 
 use model_spec::Spec;
 use std::fmt::Write as _;
@@ -261,23 +265,42 @@ pub struct EventInfo {{
     next_event_time: f64,
 }}
 
+/// Sends `message` to the importer's `logger` (if any) as an error of the instance `name`
+/// (NUL-terminated). The message is the format string itself, its `%` doubled, with no
+/// further arguments: an importer that prints the format as it is (FMPy) shows the text, and
+/// one that formats it (as the standard says) shows the same.
+fn emit(logger: Option<Logger>, environment: *mut c_void, name: &[u8], message: &str) {{
+    if let Some(logger) = logger {{
+        // A NUL inside the message would cut it short; none of ours has one.
+        let mut text: Vec<u8> = message
+            .replace('%', "%%")
+            .bytes()
+            .filter(|&b| b != 0)
+            .collect();
+        text.push(0);
+        // SAFETY: the logger is the importer's; the strings are NUL-terminated, and the format
+        // has no conversions (every `%` is doubled).
+        unsafe {{
+            logger(
+                environment,
+                name.as_ptr() as *const c_char,
+                ERROR,
+                b"error\0".as_ptr() as *const c_char,
+                text.as_ptr() as *const c_char,
+            );
+        }}
+    }}
+}}
+
 impl Instance {{
     fn log(&self, message: &str) {{
-        if let Some(logger) = self.logger {{
-            let mut text = message.as_bytes().to_vec();
-            text.push(0);
-            // SAFETY: the logger is the importer's; the strings are NUL-terminated.
-            unsafe {{
-                logger(
-                    self.environment,
-                    self.name.as_ptr() as *const c_char,
-                    ERROR,
-                    b"error\0".as_ptr() as *const c_char,
-                    b"%s\0".as_ptr() as *const c_char,
-                    text.as_ptr() as *const c_char,
-                );
-            }}
-        }}
+        emit(self.logger, self.environment, &self.name, message);
+    }}
+
+    /// Logs why a call is refused and gives the status that refuses it.
+    fn refuse(&self, message: &str) -> Status {{
+        self.log(message);
+        ERROR
     }}
 
     /// The model of the current parameters, built if they changed.
@@ -317,7 +340,11 @@ impl Instance {{
             }});
         }}
         Ok(match vr {{
-{get_arms}            _ => return Err(ERROR),
+{get_arms}            _ => {{
+                return Err(self.refuse(&format!(
+                    "fmi2GetReal: no Real variable has the value reference {{vr}}"
+                )));
+            }}
         }})
     }}
 
@@ -331,7 +358,18 @@ impl Instance {{
             return Ok(());
         }}
         match vr {{
-{set_arms}            _ => return Err(ERROR),
+{set_arms}            _ => {{
+                let what = if vr < 2 * DIM {{
+                    "it is a derivative, which the model computes"
+                }} else if (FIRST_OUTPUT..FIRST_OUTPUT + 5).contains(&vr) {{
+                    "it is an output, which the model computes"
+                }} else {{
+                    "no Real variable has it"
+                }};
+                return Err(self.refuse(&format!(
+                    "fmi2SetReal: the value reference {{vr}} cannot be set ({{what}}; value {{v}})"
+                )));
+            }}
         }}
         self.model = None;
         Ok(())
@@ -344,10 +382,43 @@ fn with(c: *mut c_void, f: impl FnOnce(&mut Instance) -> Result<(), Status>) -> 
     let Some(instance) = (unsafe {{ (c as *mut Instance).as_mut() }}) else {{
         return ERROR;
     }};
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(instance))) {{
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(&mut *instance))) {{
         Ok(Ok(())) => OK,
         Ok(Err(s)) => s,
-        Err(_) => ERROR,
+        Err(payload) => {{
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "no message".to_string());
+            instance.refuse(&format!("a panic inside the model: {{what}}"))
+        }}
+    }}
+}}
+
+/// Refuses a call of a function this FMU does not support, with the reason in the log.
+fn unsupported(c: *mut c_void, function: &str) -> Status {{
+    with(c, |i| {{
+        Err(i.refuse(&format!(
+            "{{function}} is not supported by this FMU (canGetAndSetFMUstate, \
+             canSerializeFMUstate and providesDirectionalDerivative are false)"
+        )))
+    }})
+}}
+
+/// The slices of a get or set call, or the refusal of a NULL array (with the reason logged).
+unsafe fn arrays<'a, T, U>(
+    i: &Instance,
+    function: &str,
+    vr: *const T,
+    values: *mut U,
+    n: usize,
+) -> Result<(&'a [T], &'a mut [U]), Status> {{
+    match unsafe {{ (slice(vr, n), slice_mut(values, n)) }} {{
+        (Ok(vr), Ok(values)) => Ok((vr, values)),
+        _ => Err(i.refuse(&format!(
+            "{{function}}: a NULL array of value references or values for {{n}} values"
+        ))),
     }}
 }}
 
@@ -399,9 +470,6 @@ pub unsafe extern "C" fn fmi2Instantiate(
     // Model Exchange only (fmi2ModelExchange = 0), and only this model.
     let guid_ok = !guid.is_null()
         && unsafe {{ core::ffi::CStr::from_ptr(guid) }}.to_bytes() == b"{guid}";
-    if kind != 0 || !guid_ok {{
-        return core::ptr::null_mut();
-    }}
     let mut label = if name.is_null() {{
         b"{name}".to_vec()
     }} else {{
@@ -412,6 +480,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
         Some(cb) => (cb.logger, cb.environment),
         None => (None, core::ptr::null_mut()),
     }};
+    if kind != 0 {{
+        emit(logger, environment, &label, &format!(
+            "fmi2Instantiate: this FMU is for Model Exchange (fmi2Type 0) only, asked for {{kind}}"
+        ));
+        return core::ptr::null_mut();
+    }}
+    if !guid_ok {{
+        emit(logger, environment, &label, "fmi2Instantiate: the GUID is not this model's ({guid})");
+        return core::ptr::null_mut();
+    }}
     let instance = Instance {{
         params: model::Params::default(),
         model: None,
@@ -471,7 +549,7 @@ pub extern "C" fn fmi2Reset(c: *mut c_void) -> Status {{
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetReal(c: *mut c_void, vr: *const c_uint, n: usize, values: *mut f64) -> Status {{
     with(c, |i| {{
-        let (vr, values) = unsafe {{ (slice(vr, n)?, slice_mut(values, n)?) }};
+        let (vr, values) = unsafe {{ arrays(i, "fmi2GetReal", vr, values, n)? }};
         for (r, v) in vr.iter().zip(values) {{
             *v = i.get_real(*r as usize)?;
         }}
@@ -482,7 +560,7 @@ pub unsafe extern "C" fn fmi2GetReal(c: *mut c_void, vr: *const c_uint, n: usize
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetReal(c: *mut c_void, vr: *const c_uint, n: usize, values: *const f64) -> Status {{
     with(c, |i| {{
-        let (vr, values) = unsafe {{ (slice(vr, n)?, slice(values, n)?) }};
+        let (vr, values) = unsafe {{ arrays(i, "fmi2SetReal", vr, values as *mut f64, n)? }};
         for (r, v) in vr.iter().zip(values) {{
             i.set_real(*r as usize, *v)?;
         }}
@@ -493,10 +571,13 @@ pub unsafe extern "C" fn fmi2SetReal(c: *mut c_void, vr: *const c_uint, n: usize
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetInteger(c: *mut c_void, vr: *const c_uint, n: usize, values: *mut c_int) -> Status {{
     with(c, |i| {{
-        let (vr, values) = unsafe {{ (slice(vr, n)?, slice_mut(values, n)?) }};
+        let (vr, values) = unsafe {{ arrays(i, "fmi2GetInteger", vr, values, n)? }};
         for (r, v) in vr.iter().zip(values) {{
             if *r != 0 {{
-                return Err(ERROR);
+                return Err(i.refuse(&format!(
+                    "fmi2GetInteger: no Integer variable has the value reference {{r}} (the \
+                     only one is 0, formulation)"
+                )));
             }}
             *v = match i.params.formulation {{
                 model::Formulation::Paper => 0,
@@ -510,12 +591,23 @@ pub unsafe extern "C" fn fmi2GetInteger(c: *mut c_void, vr: *const c_uint, n: us
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetInteger(c: *mut c_void, vr: *const c_uint, n: usize, values: *const c_int) -> Status {{
     with(c, |i| {{
-        let (vr, values) = unsafe {{ (slice(vr, n)?, slice(values, n)?) }};
+        let (vr, values) = unsafe {{ arrays(i, "fmi2SetInteger", vr, values as *mut c_int, n)? }};
         for (r, v) in vr.iter().zip(values) {{
             i.params.formulation = match (*r, *v) {{
                 (0, 0) => model::Formulation::Paper,
                 (0, 1) => model::Formulation::Consistent,
-                _ => return Err(ERROR),
+                (0, v) => {{
+                    return Err(i.refuse(&format!(
+                        "fmi2SetInteger: formulation = {{v}} is refused: expected 0 (paper, \
+                         A = L) or 1 (consistent, A = S)"
+                    )));
+                }}
+                (r, v) => {{
+                    return Err(i.refuse(&format!(
+                        "fmi2SetInteger: no Integer variable has the value reference {{r}} \
+                         (value {{v}}; the only one is 0, formulation)"
+                    )));
+                }}
             }};
             i.model = None;
         }}
@@ -524,58 +616,78 @@ pub unsafe extern "C" fn fmi2SetInteger(c: *mut c_void, vr: *const c_uint, n: us
 }}
 
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetBoolean(_c: *mut c_void, _vr: *const c_uint, n: usize, _v: *mut c_int) -> Status {{
-    if n == 0 {{ OK }} else {{ ERROR }}
+pub extern "C" fn fmi2GetBoolean(c: *mut c_void, _vr: *const c_uint, n: usize, _v: *mut c_int) -> Status {{
+    with(c, |i| {{
+        if n == 0 {{
+            return Ok(());
+        }}
+        Err(i.refuse("fmi2GetBoolean: this model has no Boolean variables"))
+    }})
 }}
 
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetBoolean(_c: *mut c_void, _vr: *const c_uint, n: usize, _v: *const c_int) -> Status {{
-    if n == 0 {{ OK }} else {{ ERROR }}
+pub extern "C" fn fmi2SetBoolean(c: *mut c_void, _vr: *const c_uint, n: usize, _v: *const c_int) -> Status {{
+    with(c, |i| {{
+        if n == 0 {{
+            return Ok(());
+        }}
+        Err(i.refuse("fmi2SetBoolean: this model has no Boolean variables"))
+    }})
 }}
 
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetString(_c: *mut c_void, _vr: *const c_uint, n: usize, _v: *mut *const c_char) -> Status {{
-    if n == 0 {{ OK }} else {{ ERROR }}
+pub extern "C" fn fmi2GetString(c: *mut c_void, _vr: *const c_uint, n: usize, _v: *mut *const c_char) -> Status {{
+    with(c, |i| {{
+        if n == 0 {{
+            return Ok(());
+        }}
+        Err(i.refuse("fmi2GetString: this model has no String variables"))
+    }})
 }}
 
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetString(_c: *mut c_void, _vr: *const c_uint, n: usize, _v: *const *const c_char) -> Status {{
-    if n == 0 {{ OK }} else {{ ERROR }}
+pub extern "C" fn fmi2SetString(c: *mut c_void, _vr: *const c_uint, n: usize, _v: *const *const c_char) -> Status {{
+    with(c, |i| {{
+        if n == 0 {{
+            return Ok(());
+        }}
+        Err(i.refuse("fmi2SetString: this model has no String variables"))
+    }})
 }}
 
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetFMUstate(_c: *mut c_void, _s: *mut *mut c_void) -> Status {{
-    ERROR
+pub extern "C" fn fmi2GetFMUstate(c: *mut c_void, _s: *mut *mut c_void) -> Status {{
+    unsupported(c, "fmi2GetFMUstate")
 }}
 
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetFMUstate(_c: *mut c_void, _s: *mut c_void) -> Status {{
-    ERROR
+pub extern "C" fn fmi2SetFMUstate(c: *mut c_void, _s: *mut c_void) -> Status {{
+    unsupported(c, "fmi2SetFMUstate")
 }}
 
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2FreeFMUstate(_c: *mut c_void, _s: *mut *mut c_void) -> Status {{
-    ERROR
+pub extern "C" fn fmi2FreeFMUstate(c: *mut c_void, _s: *mut *mut c_void) -> Status {{
+    unsupported(c, "fmi2FreeFMUstate")
 }}
 
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SerializedFMUstateSize(_c: *mut c_void, _s: *mut c_void, _n: *mut usize) -> Status {{
-    ERROR
+pub extern "C" fn fmi2SerializedFMUstateSize(c: *mut c_void, _s: *mut c_void, _n: *mut usize) -> Status {{
+    unsupported(c, "fmi2SerializedFMUstateSize")
 }}
 
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SerializeFMUstate(_c: *mut c_void, _s: *mut c_void, _b: *mut c_char, _n: usize) -> Status {{
-    ERROR
+pub extern "C" fn fmi2SerializeFMUstate(c: *mut c_void, _s: *mut c_void, _b: *mut c_char, _n: usize) -> Status {{
+    unsupported(c, "fmi2SerializeFMUstate")
 }}
 
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2DeSerializeFMUstate(_c: *mut c_void, _b: *const c_char, _n: usize, _s: *mut *mut c_void) -> Status {{
-    ERROR
+pub extern "C" fn fmi2DeSerializeFMUstate(c: *mut c_void, _b: *const c_char, _n: usize, _s: *mut *mut c_void) -> Status {{
+    unsupported(c, "fmi2DeSerializeFMUstate")
 }}
 
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetDirectionalDerivative(
-    _c: *mut c_void,
+    c: *mut c_void,
     _u: *const c_uint,
     _nu: usize,
     _k: *const c_uint,
@@ -583,7 +695,7 @@ pub extern "C" fn fmi2GetDirectionalDerivative(
     _dv: *const f64,
     _df: *mut f64,
 ) -> Status {{
-    ERROR
+    unsupported(c, "fmi2GetDirectionalDerivative")
 }}
 
 #[unsafe(no_mangle)]
@@ -635,9 +747,13 @@ pub extern "C" fn fmi2SetTime(c: *mut c_void, t: f64) -> Status {{
 pub unsafe extern "C" fn fmi2SetContinuousStates(c: *mut c_void, x: *const f64, n: usize) -> Status {{
     with(c, |i| {{
         if n != DIM {{
-            return Err(ERROR);
+            return Err(i.refuse(&format!(
+                "fmi2SetContinuousStates: {{n}} values, the model has {{DIM}} states"
+            )));
         }}
-        i.x.copy_from_slice(unsafe {{ slice(x, n)? }});
+        let x = unsafe {{ slice(x, n) }}
+            .map_err(|_| i.refuse("fmi2SetContinuousStates: a NULL array of states"))?;
+        i.x.copy_from_slice(x);
         Ok(())
     }})
 }}
@@ -646,9 +762,13 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(c: *mut c_void, x: *const f64, 
 pub unsafe extern "C" fn fmi2GetContinuousStates(c: *mut c_void, x: *mut f64, n: usize) -> Status {{
     with(c, |i| {{
         if n != DIM {{
-            return Err(ERROR);
+            return Err(i.refuse(&format!(
+                "fmi2GetContinuousStates: {{n}} values, the model has {{DIM}} states"
+            )));
         }}
-        unsafe {{ slice_mut(x, n)? }}.copy_from_slice(&i.x);
+        unsafe {{ slice_mut(x, n) }}
+            .map_err(|_| i.refuse("fmi2GetContinuousStates: a NULL array of states"))?
+            .copy_from_slice(&i.x);
         Ok(())
     }})
 }}
@@ -657,13 +777,18 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(c: *mut c_void, x: *mut f64, n:
 pub unsafe extern "C" fn fmi2GetDerivatives(c: *mut c_void, dx: *mut f64, n: usize) -> Status {{
     with(c, |i| {{
         if n != DIM {{
-            return Err(ERROR);
+            return Err(i.refuse(&format!(
+                "fmi2GetDerivatives: {{n}} values, the model has {{DIM}} states"
+            )));
         }}
+        let out: &mut [f64; DIM] = unsafe {{ slice_mut(dx, n) }}
+            .map_err(|_| i.refuse("fmi2GetDerivatives: a NULL array of derivatives"))?
+            .try_into()
+            .map_err(|_| ERROR)?;
         let (x, d) = (i.x, i.disturbance);
         let m = i.model()?;
         let g = m.control(&x);
         let f = [g[0] + d[0], g[1] + d[1], g[2] + d[2]];
-        let out: &mut [f64; DIM] = unsafe {{ slice_mut(dx, n)? }}.try_into().map_err(|_| ERROR)?;
         m.rhs_into(&x, &f, out);
         Ok(())
     }})
@@ -671,7 +796,14 @@ pub unsafe extern "C" fn fmi2GetDerivatives(c: *mut c_void, dx: *mut f64, n: usi
 
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetEventIndicators(c: *mut c_void, _z: *mut f64, n: usize) -> Status {{
-    with(c, |_| if n == 0 {{ Ok(()) }} else {{ Err(ERROR) }})
+    with(c, |i| {{
+        if n == 0 {{
+            return Ok(());
+        }}
+        Err(i.refuse(&format!(
+            "fmi2GetEventIndicators: {{n}} asked for, the model has none"
+        )))
+    }})
 }}
 
 #[unsafe(no_mangle)]
