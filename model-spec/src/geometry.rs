@@ -258,6 +258,8 @@ mod tests {
         );
     }
 
+    // 0.7071 is 1/sqrt(2) rounded on purpose: the case of a spec written by hand.
+    #[allow(clippy::approx_constant)]
     #[test]
     fn the_nearest_orthonormal_frame_of_rounded_axes() {
         // 0.7071 for 1/sqrt(2): the nearest frame is the exact rotation by 45 degrees.

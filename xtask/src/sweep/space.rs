@@ -270,8 +270,9 @@ pub fn resolve(
 /// (`plate-1.size` for `plate-1.size.1` and `.2`) is offered when every member is.
 pub fn offered_names(spec: &Spec, structural_zeros_fixed: bool) -> (Vec<String>, Vec<String>) {
     let variable = |p: Param| {
-        !matches!(p.requirement(spec, false), Requirement::SpecValue(_))
-            && !(structural_zeros_fixed && p.zero_is_structural() && p.value(spec) == 0.0)
+        let fixed_size = matches!(p.requirement(spec, false), Requirement::SpecValue(_));
+        let structural = structural_zeros_fixed && p.zero_is_structural() && p.value(spec) == 0.0;
+        !fixed_size && !structural
     };
     let mut names: Vec<String> = Vec::new();
     let mut fixed: Vec<String> = Vec::new();
