@@ -5,13 +5,15 @@
 //!
 //! `--to c` ([`c`]): `lib<name>.so`, `lib<name>.a` and the C99 header `<name>.h`.
 //! `--to fmu` ([`fmu`]): `<name>.fmu`, an FMI 2.0 Model Exchange unit for linux64.
-//! `--to python` ([`python`]): a wheel `<name>-0.1.0-*.whl` built by maturin (PyO3).
+//! `--to python` ([`python`]): a wheel `<name>-0.1.0-*.whl` built by maturin (PyO3) for the
+//! interpreter of `--python`, the active virtual environment or the `PATH` ([`maturin`]).
 //!
 //! The spec is loaded and the model derived before anything is written, so a malformed spec
 //! leaves `--out` untouched; each product is replaced atomically.
 
 pub mod c;
 pub mod fmu;
+pub mod maturin;
 pub mod python;
 
 use crate::Failure;
@@ -44,24 +46,51 @@ pub struct Args {
     /// Output directory (default `target/export/<name>/`).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// With `--to python`: the interpreter to build the wheel for (default: the active
+    /// virtual environment's `python`, else `python3` on the PATH).
+    #[arg(long, value_name = "PATH")]
+    pub python: Option<PathBuf>,
 }
 
 /// Runs the task.
 pub fn run(args: &Args) -> Result<(), Failure> {
+    if args.python.is_some() && args.to != Target::Python {
+        return Err(Failure::input(
+            "--python applies only to --to python (the interpreter the wheel is built for)",
+        ));
+    }
     let spec = args.model.load()?;
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| workspace::root().join("target/export").join(&spec.name));
-    let written = match args.to {
-        Target::C => export_c(&spec, &out, &command(args))?,
-        Target::Fmu => export_fmu(&spec, &out, &command(args))?,
-        Target::Python => export_python(&spec, &out, &command(args))?,
+    let (written, python) = match args.to {
+        Target::C => (export_c(&spec, &out, &command(args))?, None),
+        Target::Fmu => (export_fmu(&spec, &out, &command(args))?, None),
+        Target::Python => {
+            let (written, python) =
+                export_python(&spec, &out, &command(args), args.python.as_deref())?;
+            (written, Some(python))
+        }
     };
     let root = workspace::root();
     let mut text = String::new();
-    for path in written {
-        text.push_str(&format!("wrote {}\n", workspace::relative(&root, &path)));
+    for path in &written {
+        text.push_str(&format!("wrote {}\n", workspace::relative(&root, path)));
+    }
+    if let Some(python) = python {
+        text.push_str(&format!(
+            "the wheel is for {} (Python {}, {}); install it with\n    {} -m pip install {}\n",
+            python.path.display(),
+            python.version,
+            python.origin,
+            python.path.display(),
+            written
+                .iter()
+                .map(|p| workspace::relative(&root, p))
+                .collect::<Vec<_>>()
+                .join(" ")
+        ));
     }
     crate::terminal::print(&text)
 }
@@ -222,22 +251,18 @@ pub fn export_fmu(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathBuf>
     Ok(vec![path])
 }
 
-/// maturin and the Python it builds for: `$MATURIN` and `$PYTHON` if set, else the ones of
-/// the virtual environment `target/venv` if it has them, else `maturin` and `python3` from
-/// the `PATH`.
-fn maturin_and_python() -> (PathBuf, PathBuf) {
-    let venv = workspace::root().join("target/venv/bin");
-    let pick = |var: &str, name: &str| {
-        std::env::var_os(var)
-            .map(PathBuf::from)
-            .or_else(|| Some(venv.join(name)).filter(|p| p.is_file()))
-            .unwrap_or_else(|| PathBuf::from(name))
-    };
-    (pick("MATURIN", "maturin"), pick("PYTHON", "python3"))
-}
-
-/// The Python export of `spec`: the wheel in `out`; returns its path.
-pub fn export_python(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathBuf>, Failure> {
+/// The Python export of `spec`: the wheel in `out`, built for the interpreter `python`
+/// (`--python`; see [`maturin::interpreter`] for the default); returns the paths written and
+/// the interpreter.
+pub fn export_python(
+    spec: &Spec,
+    out: &Path,
+    command: &str,
+    python: Option<&Path>,
+) -> Result<(Vec<PathBuf>, maturin::Interpreter), Failure> {
+    // The interpreter first: a wrong `--python` is refused before anything is built.
+    let python = maturin::interpreter(python)?;
+    let maturin = maturin::maturin()?;
     let files = emit(spec, command)?;
     let name = &spec.name;
     let dir = write_crate(
@@ -249,12 +274,18 @@ pub fn export_python(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathB
             ("src/lib.rs", python::wrapper(spec, has_jacobians(spec))),
         ],
     )?;
-    let (maturin, python) = maturin_and_python();
+    eprintln!(
+        "building the wheel of `{name}` for {} (Python {}, {}) with {}",
+        python.path.display(),
+        python.version,
+        python.origin,
+        maturin.display()
+    );
     let wheels = dir.join("wheels");
     let _ = std::fs::remove_dir_all(&wheels);
     let status = Command::new(&maturin)
         .args(["build", "--release", "--quiet", "--interpreter"])
-        .arg(&python)
+        .arg(&python.path)
         .arg("--out")
         .arg(&wheels)
         .current_dir(&dir)
@@ -268,8 +299,8 @@ pub fn export_python(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathB
         .status()
         .map_err(|e| {
             Failure::other(format!(
-                "cannot run {} ({e}): the Python export needs maturin (`pip install maturin`, \
-                 or set MATURIN to its path)",
+                "cannot run {} ({e}): the Python export needs maturin (`pip install maturin` \
+                 in your virtual environment, or set MATURIN to its path)",
                 maturin.display()
             ))
         })?;
@@ -296,5 +327,5 @@ pub fn export_python(spec: &Spec, out: &Path, command: &str) -> Result<Vec<PathB
             wheels.display()
         )));
     }
-    Ok(written)
+    Ok((written, python))
 }

@@ -619,3 +619,62 @@ fn simulate_writes_per_model_shows_the_end_and_takes_alpha() {
     assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `export --python` names the interpreter of a Python wheel: refused with the other targets,
+/// and a path that is no Python is refused before anything is built (exit 2, nothing in
+/// `--out`).
+#[test]
+fn export_python_option_is_checked_first() {
+    let dir = scratch("export-python-option");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
+    let o = xtask(
+        &repository(),
+        &["export", "--to", "c", "--python", "python3", "--out", out],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--python applies only to --to python"),
+        "{err}"
+    );
+    let o = xtask(
+        &repository(),
+        &[
+            "export",
+            "--to",
+            "python",
+            "--python",
+            "/nonexistent/bin/python",
+            "--out",
+            out,
+        ],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("cannot build the wheel for /nonexistent/bin/python (--python)")
+            && err.contains("cannot be run"),
+        "{err}"
+    );
+    let o = xtask(
+        &repository(),
+        &[
+            "export",
+            "--to",
+            "python",
+            "--python",
+            "no-such-python-here",
+            "--out",
+            out,
+        ],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--python no-such-python-here: no such command on the PATH"),
+        "{err}"
+    );
+    assert!(!dir.join("out").exists());
+}

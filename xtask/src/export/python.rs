@@ -5,10 +5,15 @@
 //! value: `formulation` (`"paper"` or `"consistent"`), `inertia` (3 numbers), `k`, `alpha` (3
 //! numbers), and `plates`, a list with one dict per plate (keys `size`, `offset`, `density`,
 //! `stiffness`, `damping`, each optional). A refused parameter raises `ValueError` with the message of the
-//! Rust `Model::new`. `closed_loop(x)`, `rhs(x, f)`, `control(x)`, `lyapunov(x)` and
-//! `jacobian(x)` take a float64 NumPy array of shape `(dim,)` or a batch `(n, dim)` (with `f`
-//! of shape `(3,)` or `(n, 3)`); a batch is evaluated in Rust with the interpreter released
-//! and comes back as one array. `dim` and `state_names` describe the state.
+//! Rust `Model::new`; a keyword given as `None` keeps the spec's value. `closed_loop(x)`,
+//! `rhs(x, f)`, `control(x)`, `lyapunov(x)` and `jacobian(x)` take a state of shape `(dim,)`
+//! or a batch `(n, dim)` (with `f` of shape `(3,)` or `(n, 3)`): a float64 NumPy array is read
+//! as it is (any strides), anything else goes through `numpy.asarray` (lists, float32,
+//! integers, ...); complex numbers, strings, other shapes and NaN or infinite entries raise
+//! `ValueError` saying why. A batch is evaluated in Rust with the interpreter released and
+//! comes back as one array. `dim` and `state_names` describe the state. The module and the
+//! class have docstrings written from the spec (its plates, parameters and their values), and
+//! `Model`'s signature shows the keywords with the spec's values.
 
 use model_spec::Spec;
 
@@ -33,6 +38,161 @@ pub fn pyproject(spec: &Spec) -> String {
          requires-python = \">=3.9\"\ndependencies = [\"numpy\"]\n",
         name = spec.name
     )
+}
+
+/// A Python literal of a float (`1.0`, `0.05`, `1e-5`).
+fn float(v: f64) -> String {
+    format!("{v:?}")
+}
+
+/// A Python tuple of floats.
+fn floats(v: &[f64]) -> String {
+    format!(
+        "({})",
+        v.iter().map(|v| float(*v)).collect::<Vec<_>>().join(", ")
+    )
+}
+
+/// The spec's parameters of the plate `i` as the dict `Model(plates=...)` takes.
+fn plate_dict(spec: &Spec, i: usize) -> String {
+    let p = &spec.plates[i];
+    format!(
+        "{{\"size\": {}, \"offset\": {}, \"density\": {}, \"stiffness\": {}, \"damping\": {}}}",
+        floats(&p.size),
+        floats(&p.offset),
+        float(p.density),
+        float(p.stiffness),
+        float(p.damping.scale)
+    )
+}
+
+/// `text` as Rust doc comment lines (`///`), each indented by `indent`.
+fn doc_comment(text: &str, indent: &str) -> String {
+    text.lines()
+        .map(|l| {
+            if l.is_empty() {
+                format!("{indent}///\n")
+            } else {
+                format!("{indent}/// {l}\n")
+            }
+        })
+        .collect()
+}
+
+/// The docstring of the Python module: what the model is and what the module holds.
+fn module_doc(spec: &Spec) -> String {
+    let layout = spec.layout();
+    let plates: Vec<String> = spec
+        .plates
+        .iter()
+        .map(|p| format!("\x20   {}: {}x{} modes", p.name, p.modes[0], p.modes[1]))
+        .collect();
+    let name = &spec.name;
+    format!(
+        "The model {name}: a rigid spacecraft body with {n} elastic Kirchhoff plate{s} under the\n\
+         feedback law f = -k w + w x K + tau, exported by the plates toolchain\n\
+         (cargo xtask export --to python). Plates, in state order:\n\
+         {plates}\n\
+         \n\
+         The state X has DIM = {dim} coordinates, named in STATE_NAMES: the nine entries\n\
+         g11 .. g33 of the attitude, the angular velocity w1 .. w3, then the MODES = {modal}\n\
+         modal coordinates q and their rates qdot, plate by plate.\n\
+         \n\
+         Contents:\n\
+         \x20   Model        the model for one set of parameters; see help({name}.Model)\n\
+         \x20   DIM          the state dimension 12 + 2 N\n\
+         \x20   MODES        N, the number of modal coordinates\n\
+         \x20   STATE_NAMES  the names of the state coordinates, in order\n\
+         \n\
+         Example (the closed loop from the paper's X(0) for 40 s):\n\
+         \x20   import numpy as np\n\
+         \x20   from scipy.integrate import solve_ivp\n\
+         \x20   import {name}\n\
+         \x20   m = {name}.Model(k=1.0)\n\
+         \x20   x0 = np.zeros(m.dim); x0[[4, 5, 7, 8]] = [-1, 1, -1, -1]\n\
+         \x20   sol = solve_ivp(lambda t, x: m.closed_loop(x), (0, 40), x0, method=\"DOP853\", rtol=1e-10)\n\
+         \x20   print(np.linalg.norm(sol.y[:, -1]))\n",
+        n = spec.plates.len(),
+        s = if spec.plates.len() == 1 { "" } else { "s" },
+        plates = plates.join("\n"),
+        dim = layout.dim,
+        modal = layout.modal,
+    )
+}
+
+/// The docstring of the class `Model`: its keywords with the spec's values, its methods and
+/// what they accept.
+fn class_doc(spec: &Spec, has_jacobians: bool) -> String {
+    let name = &spec.name;
+    let plate_names: Vec<&str> = spec.plates.iter().map(|p| p.name.as_str()).collect();
+    let plates: Vec<String> = (0..spec.plates.len())
+        .map(|i| {
+            format!(
+                "\x20       {}{}",
+                plate_dict(spec, i),
+                if i + 1 < spec.plates.len() { "," } else { "" }
+            )
+        })
+        .collect();
+    let jacobian = if has_jacobians {
+        "    jacobian(x)     d closed_loop / dX: shape (dim, dim), or (n, dim, dim)\n"
+    } else {
+        ""
+    };
+    format!(
+        "The model {name} for one set of parameters.\n\
+         \n\
+         Model(**params) takes the spec's runtime parameters as keywords; a keyword left out\n\
+         (or None) keeps the spec's value:\n\
+         \x20   formulation  \"paper\" (A = L, the paper's route) or \"consistent\" (A = S);\n\
+         \x20                spec: {formulation:?}\n\
+         \x20   inertia      3 numbers I1, I2, I3; spec: {inertia}\n\
+         \x20   k            the damping gain, finite and >= 0; spec: {k}\n\
+         \x20   alpha        3 attitude weights alpha_1 .. alpha_3; spec: {alpha}\n\
+         \x20   plates       a list with one dict per plate, in state order ({plate_names}),\n\
+         \x20                with the keys size (2 numbers), offset (3 numbers), density,\n\
+         \x20                stiffness and damping, each optional; spec:\n\
+         \x20       [\n{plates}\n\x20       ]\n\
+         \n\
+         A value the model refuses raises ValueError with the reason; an unknown keyword\n\
+         raises TypeError.\n\
+         \n\
+         The methods take a state x of shape (dim,), or a batch of n states of shape (n, dim):\n\
+         a NumPy array or anything NumPy converts to float64 (lists, float32 or integer\n\
+         arrays, strided views). The numbers must be finite; complex numbers, strings and\n\
+         other shapes raise ValueError saying why. A batch is evaluated without the GIL and\n\
+         returns one array.\n\
+         \x20   closed_loop(x)  Phi(X) with the feedback torque f = G(X): shape (dim,) or (n, dim)\n\
+         \x20   rhs(x, f)       Phi(X) under the torque f, of shape (3,), or (n, 3) with a batch\n\
+         \x20   control(x)      the feedback torque G(X): shape (3,) or (n, 3)\n\
+         \x20   lyapunov(x)     the Lyapunov functional V(X): a float, or shape (n,)\n\
+         {jacobian}\
+         \x20   dim, state_names  the state dimension and the names of its coordinates\n\
+         \n\
+         Example:\n\
+         \x20   m = {name}.Model(k=5.0, plates=[{{\"density\": 1.2}}{others}])\n\
+         \x20   m.closed_loop(np.zeros(m.dim))\n",
+        formulation = spec.formulation.as_str(),
+        inertia = floats(&spec.body.inertia),
+        k = float(spec.control.k),
+        alpha = floats(&spec.control.alpha),
+        plate_names = plate_names.join(", "),
+        plates = plates.join("\n"),
+        others = ", {}".repeat(spec.plates.len().saturating_sub(1)),
+    )
+}
+
+/// The `text_signature` of `Model`: the keywords with the spec's values (`plates=None`: the
+/// spec's plates).
+fn signature(spec: &Spec) -> String {
+    format!(
+        "(*, formulation={:?}, inertia={}, k={}, alpha={}, plates=None)",
+        spec.formulation.as_str(),
+        floats(&spec.body.inertia),
+        float(spec.control.k),
+        floats(&spec.control.alpha)
+    )
+    .replace('"', "'")
 }
 
 /// `src/lib.rs` of the wrapper crate.
@@ -71,32 +231,91 @@ mod model;
 use numpy::{{IntoPyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods}};
 use pyo3::exceptions::{{PyTypeError, PyValueError}};
 use pyo3::prelude::*;
-use pyo3::types::{{PyDict, PyList}};
+use pyo3::types::PyDict;
 
 const STATE_NAMES: [&str; model::DIM] = [{names}];
 
-/// The numbers of a float64 array of shape (L,) or (n, L), copied (the evaluation runs
-/// without the interpreter, which could change the array meanwhile), and the batch size.
-fn rows(a: &Bound<'_, PyAny>, l: usize, what: &str) -> PyResult<(Vec<f64>, Option<usize>)> {{
-    let array: PyReadonlyArrayDyn<'_, f64> = a.extract().map_err(|_| {{
-        PyValueError::new_err(format!("{{what}} must be a NumPy array of float64"))
+/// `a` as a float64 array: a float64 array as it is (any strides), anything else through
+/// `numpy.asarray` when NumPy converts it without loss of meaning (lists, tuples, integer,
+/// bool and other float dtypes, object arrays of numbers). Complex numbers, strings, dates
+/// and what NumPy cannot convert raise ValueError saying why.
+fn as_float64<'py>(a: &Bound<'py, PyAny>, what: &str) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {{
+    if let Ok(array) = a.extract::<PyReadonlyArrayDyn<'py, f64>>() {{
+        return Ok(array);
+    }}
+    let numpy = a.py().import("numpy")?;
+    let array = numpy.call_method1("asarray", (a,)).map_err(|e| {{
+        PyValueError::new_err(format!("{{what}} must be an array of numbers; NumPy cannot convert it: {{e}}"))
     }})?;
+    let dtype = array.getattr("dtype")?;
+    let kind: String = dtype.getattr("kind")?.extract()?;
+    let refused = match kind.as_str() {{
+        "c" => Some("real numbers, not complex ones (pass .real if the imaginary parts are zero)"),
+        "U" | "S" => Some("numbers, not strings"),
+        "M" | "m" => Some("numbers, not dates or durations"),
+        "V" => Some("numbers, not structured records"),
+        _ => None,
+    }};
+    if let Some(why) = refused {{
+        return Err(PyValueError::new_err(format!("{{what}} must be {{why}}; found dtype {{dtype}}")));
+    }}
+    let converted = numpy.call_method1("asarray", (&array, "float64")).map_err(|e| {{
+        PyValueError::new_err(format!("{{what}} must be numbers convertible to float64 (dtype {{dtype}}): {{e}}"))
+    }})?;
+    converted.extract().map_err(|_| {{
+        PyValueError::new_err(format!("{{what}} could not be converted to a float64 array"))
+    }})
+}}
+
+/// The numbers of an array of shape (L,) or (n, L), converted to float64 (see
+/// [`as_float64`]) and copied (the evaluation runs without the interpreter, which could
+/// change the array meanwhile), and the batch size. `names` name the L columns in the
+/// message that refuses a NaN or an infinity.
+fn rows(a: &Bound<'_, PyAny>, names: &[&str], what: &str) -> PyResult<(Vec<f64>, Option<usize>)> {{
+    let l = names.len();
+    let array = as_float64(a, what)?;
     let shape = array.shape().to_vec();
     let batch = match shape.as_slice() {{
         [n] if *n == l => None,
         [n, m] if *m == l => Some(*n),
         _ => {{
             return Err(PyValueError::new_err(format!(
-                "{{what}} must have shape ({{l}},) or (n, {{l}}), found {{shape:?}}"
+                "{{what}} must have shape ({{l}},) or (n, {{l}}), found {{}}",
+                describe_shape(&shape)
             )))
         }}
     }};
-    // Contiguous input is copied in one go; anything else element by element.
+    // Contiguous input is copied in one go; anything else (a view with strides) element by
+    // element.
     let flat: Vec<f64> = match array.as_slice() {{
         Ok(s) => s.to_vec(),
         Err(_) => array.as_array().iter().copied().collect(),
     }};
+    // The model of a state with a NaN or an infinity is NaN everywhere: refused, naming the
+    // first such entry.
+    if let Some(i) = flat.iter().position(|v| !v.is_finite()) {{
+        let (row, column) = (i / l, i % l);
+        let at = match batch {{
+            Some(_) => format!("{{what}}[{{row}}, {{column}}]"),
+            None => format!("{{what}}[{{column}}]"),
+        }};
+        return Err(PyValueError::new_err(format!(
+            "{{what}} must be finite; {{at}} ({{}}) is {{}}",
+            names[column], flat[i]
+        )));
+    }}
     Ok((flat, batch))
+}}
+
+/// A shape as Python writes it: `(15,)`, `(2, 2, 16)`, `()`.
+fn describe_shape(shape: &[usize]) -> String {{
+    match shape {{
+        [n] => format!("({{n}},)"),
+        _ => format!(
+            "({{}})",
+            shape.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", ")
+        ),
+    }}
 }}
 
 /// `f(x, out)` for every state of `x`, `out` the state's `item`-shaped result, without the
@@ -107,7 +326,7 @@ fn evaluate<'py>(
     item: &[usize],
     f: impl Fn(&[f64; model::DIM], &mut [f64]) + Send + Sync,
 ) -> PyResult<Bound<'py, PyAny>> {{
-    let (flat, batch) = rows(x, model::DIM, "x")?;
+    let (flat, batch) = rows(x, &STATE_NAMES, "x")?;
     let width: usize = item.iter().product();
     let out = py.detach(|| {{
         let mut out = vec![0.0; flat.len() / model::DIM * width];
@@ -136,8 +355,7 @@ fn three(value: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 3]> {{
         .map_err(|v: Vec<f64>| PyValueError::new_err(format!("{{what}} must be 3 numbers, found {{}}", v.len())))
 }}
 
-/// The model `{name}` for one set of parameters (keywords as the spec's; defaults the spec's).
-#[pyclass(name = "Model", frozen, module = "{name}")]
+{class_doc}#[pyclass(name = "Model", frozen, module = "{name}")]
 struct PyModel {{
     inner: model::Model,
 }}
@@ -145,11 +363,15 @@ struct PyModel {{
 #[pymethods]
 impl PyModel {{
     #[new]
-    #[pyo3(signature = (**params))]
+    #[pyo3(signature = (**params), text_signature = {signature:?})]
     fn new(params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {{
         let mut p = model::Params::default();
         for (key, value) in params.into_iter().flat_map(|d| d.iter()) {{
             let key: String = key.extract()?;
+            // None keeps the spec's value, as a keyword left out does.
+            if value.is_none() {{
+                continue;
+            }}
             match key.as_str() {{
                 "formulation" => {{
                     let s: String = value.extract()?;
@@ -161,7 +383,8 @@ impl PyModel {{
                 "k" => p.k = value.extract()?,
                 "alpha" => p.alpha = three(&value, "alpha")?,
                 "plates" => {{
-                    let list = value.cast::<PyList>().map_err(|_| {{
+                    // Any sequence (a list, a tuple), but not a string.
+                    let list: Vec<Bound<'_, PyAny>> = value.extract().map_err(|_| {{
                         PyValueError::new_err("plates must be a list of dicts, one per plate")
                     }})?;
                     if list.len() != model::PLATES {{
@@ -172,6 +395,9 @@ impl PyModel {{
                         )));
                     }}
                     for (i, plate) in list.iter().enumerate() {{
+                        if plate.is_none() {{
+                            continue;
+                        }}
                         let d = plate.cast::<PyDict>().map_err(|_| {{
                             PyValueError::new_err(format!("plates[{{i}}] must be a dict"))
                         }})?;
@@ -232,8 +458,8 @@ impl PyModel {{
 
     /// Phi(X) under the torque f (shape (3,), or (n, 3) with a batch of states).
     fn rhs<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, f: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {{
-        let (xs, batch) = rows(x, model::DIM, "x")?;
-        let (fs, fbatch) = rows(f, 3, "f")?;
+        let (xs, batch) = rows(x, &STATE_NAMES, "x")?;
+        let (fs, fbatch) = rows(f, &["f1", "f2", "f3"], "f")?;
         if fbatch != batch {{
             return Err(PyValueError::new_err("f must have shape (3,) for one state, (n, 3) for n states"));
         }}
@@ -274,7 +500,7 @@ impl PyModel {{
     }}
 {jacobian}}}
 
-#[pymodule]
+{module_doc}#[pymodule]
 fn {name}(m: &Bound<'_, PyModule>) -> PyResult<()> {{
     m.add_class::<PyModel>()?;
     m.add("DIM", model::DIM)?;
@@ -284,5 +510,8 @@ fn {name}(m: &Bound<'_, PyModule>) -> PyResult<()> {{
 }}
 "#,
         name = spec.name,
+        module_doc = doc_comment(&module_doc(spec), ""),
+        class_doc = doc_comment(&class_doc(spec, has_jacobians), ""),
+        signature = signature(spec),
     )
 }
