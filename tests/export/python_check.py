@@ -1,12 +1,22 @@
 """The Python export of the paper's spec (and of its 3x3 grid, for the timing).
 
-Builds the wheel with `cargo xtask export --to python`, installs it with pip into the running
-interpreter's environment, and checks:
+Builds the wheel with `cargo xtask export --to python --python <this interpreter>`, installs it
+with pip into the running interpreter's environment, and checks:
 - `scipy.integrate.solve_ivp(lambda t, x: m.closed_loop(x), ...)` with DOP853 at rtol 1e-10
   reproduces the norms of `cargo xtask simulate --k 1,5` at t = 5, 10, 20, 40 to 1e-6;
 - a batch call equals the row-by-row calls bit for bit, for every function;
-- a wrong shape or dtype raises ValueError, a refused parameter raises ValueError with the
-  message of the Rust `Model::new`, an unknown keyword TypeError;
+- what NumPy converts is accepted with the float64 results of the converted array (lists,
+  tuples, float32, integers, big-endian floats, strided views, object arrays), and only what
+  cannot be converted raises ValueError saying why (other shapes, complex numbers, strings,
+  ragged lists, NaN and infinite entries);
+- a refused parameter raises ValueError with the message of the Rust `Model::new`, an unknown
+  keyword TypeError, a keyword given as None keeps the spec's value;
+- the module and `Model` have docstrings, and `Model`'s signature shows its keywords;
+- an export from inside a fresh virtual environment (`VIRTUAL_ENV` set, its `bin` not on the
+  `PATH`, so that `python3` on the `PATH` is another interpreter) is built for the venv's
+  `python`, says so, and imports and evaluates there; and where another Python version is on
+  the `PATH` (`python3.9` ... `python3.14`), a venv of that version gets a wheel of its tag
+  (`cp312` for 3.12) that imports there;
 and prints the cost per state of a batch of 10^4 states against 10^4 single calls at 3x3.
 
     python tests/export/python_check.py target/release/xtask
@@ -14,7 +24,12 @@ and prints the cost per state of a batch of 10^4 states against 10^4 single call
 
 import csv
 import importlib
+import inspect
+import json
+import os
 import pathlib
+import platform
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -26,15 +41,202 @@ from scipy.integrate import solve_ivp
 TIMES = [5.0, 10.0, 20.0, 40.0]
 
 
-def install(xtask, repo, tmp, modes=None):
-    out = tmp / ("wheel" + (modes or ""))
+def export(xtask, repo, out, modes=None, python=None, env=None):
+    """Runs `xtask export --to python`; returns the wheel and the output (stdout and stderr)."""
     args = [xtask, "export", "--to", "python", "--out", str(out)]
     if modes:
         args += ["--modes", modes]
-    subprocess.run(args, cwd=repo, check=True, capture_output=True)
-    wheel = next(out.glob("*.whl"))
+    if python:
+        args += ["--python", str(python)]
+    run = subprocess.run(args, cwd=repo, capture_output=True, text=True, env=env)
+    if run.returncode != 0:
+        raise RuntimeError(f"{args} failed:\n{run.stdout}{run.stderr}")
+    return next(pathlib.Path(out).glob("*.whl")), run.stdout + run.stderr
+
+
+def install(xtask, repo, tmp, modes=None):
+    """Exports the wheel for this interpreter and installs it here."""
+    env = {k: v for k, v in os.environ.items() if k != "VIRTUAL_ENV"}
+    wheel, output = export(xtask, repo, tmp / ("wheel" + (modes or "")), modes, sys.executable,
+                           env)
+    assert f"the wheel is for {sys.executable} (Python {platform.python_version()}, --python)" \
+        in output, output
     subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--force-reinstall",
                     "--no-deps", str(wheel)], check=True)
+
+
+def refuses(call, *words):
+    """Whether `call()` raises ValueError with every one of `words` in its message."""
+    try:
+        call()
+    except ValueError as e:
+        missing = [w for w in words if w not in str(e)]
+        if missing:
+            print(f"FAIL: the message {str(e)!r} lacks {missing}", file=sys.stderr)
+            return False
+        return True
+    print(f"FAIL: accepted, expected ValueError with {words}", file=sys.stderr)
+    return False
+
+
+def conversions(paper, m):
+    """What NumPy converts is accepted, the rest refused saying why; True if all hold."""
+    rng = np.random.default_rng(11)
+    x = rng.uniform(-1, 1, 16)
+    xs = rng.uniform(-1, 1, (4, 16))
+    f = rng.uniform(-1, 1, 3)
+    x32 = x.astype(np.float32)
+    wide = np.zeros((16, 3))
+    wide[:, 1] = x
+    for what, given, want in [
+        ("a list", list(x), x),
+        ("a tuple", tuple(x), x),
+        ("float32", x32, x32.astype(np.float64)),
+        ("integers", np.arange(16) - 8, np.arange(16.0) - 8),
+        ("a list of ints", [1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 2, 3, 0, 0, 0, 0],
+         np.array([1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 2, 3, 0, 0, 0, 0], dtype=np.float64)),
+        ("big-endian float64", x.astype(">f8"), x),
+        ("a strided view", wide[:, 1], x),
+        ("an object array", np.array(list(x), dtype=object), x),
+        ("a batch as a list of lists", xs.tolist(), xs),
+        ("a batch of float32", xs.astype(np.float32), xs.astype(np.float32).astype(np.float64)),
+        ("a transposed batch", np.ascontiguousarray(xs.T).T, xs),
+    ]:
+        for name in ["closed_loop", "control", "lyapunov", "jacobian"]:
+            method = getattr(m, name)
+            if not np.array_equal(method(given), method(want)):
+                print(f"FAIL: {name} of {what} differs from float64", file=sys.stderr)
+                return False
+    if not np.array_equal(m.rhs(list(x), list(f.astype(np.float32))),
+                          m.rhs(x, f.astype(np.float32).astype(np.float64))):
+        print("FAIL: rhs of lists differs from float64", file=sys.stderr)
+        return False
+    nan = x.copy()
+    nan[9] = np.nan
+    inf = xs.copy()
+    inf[2, 13] = -np.inf
+    return all([
+        refuses(lambda: m.closed_loop(np.zeros(15)), "shape (16,) or (n, 16)", "(15,)"),
+        refuses(lambda: m.closed_loop(np.zeros((2, 2, 16))), "(2, 2, 16)"),
+        refuses(lambda: m.closed_loop(1.0), "found ()"),
+        refuses(lambda: m.closed_loop(x + 0j), "real numbers", "complex128"),
+        refuses(lambda: m.closed_loop(["1"] * 16), "not strings"),
+        refuses(lambda: m.closed_loop([[0.0] * 16, [0.0] * 15]), "NumPy cannot convert"),
+        refuses(lambda: m.closed_loop(nan), "finite", "x[9] (w1) is NaN"),
+        refuses(lambda: m.jacobian(inf), "finite", "x[2, 13] (q_2_1_1) is -inf"),
+        refuses(lambda: m.rhs(x, [0, 1j, 0]), "f must be real"),
+        refuses(lambda: m.rhs(x, [0, np.nan, 0]), "f[1] (f2) is NaN"),
+        refuses(lambda: m.rhs(xs, f), "f must have shape (3,) for one state"),
+    ])
+
+
+def documented(paper):
+    """The module and `Model` have docstrings and a signature; True if so."""
+    module, model = paper.__doc__ or "", paper.Model.__doc__ or ""
+    keywords = list(inspect.signature(paper.Model).parameters)
+    checks = [
+        ("the module's docstring", "STATE_NAMES" in module and "solve_ivp" in module
+         and "plate-1: 1x1 modes" in module),
+        ("Model's docstring", "formulation" in model and "spec: 5.0" in model
+         and "closed_loop(x)" in model and "NumPy converts" in model),
+        ("Model's signature", keywords == ["formulation", "inertia", "k", "alpha", "plates"]),
+        ("every method's docstring", all(getattr(paper.Model, n).__doc__ for n in
+                                         ["closed_loop", "rhs", "control", "lyapunov",
+                                          "jacobian"])),
+    ]
+    for what, ok in checks:
+        if not ok:
+            print(f"FAIL: {what}: {module!r} {model!r} {keywords}", file=sys.stderr)
+            return False
+    return True
+
+
+def venv_python(venv):
+    return pathlib.Path(venv) / "bin" / "python"
+
+
+def in_venv(xtask, repo, tmp, base, name, share_numpy):
+    """Creates the venv `tmp/name` with the interpreter `base`, exports from inside it (its
+    `bin` not on the PATH) without --python, and installs the wheel there; returns the venv's
+    python and the wheel."""
+    venv = tmp / name
+    subprocess.run([str(base), "-m", "venv", str(venv)], check=True)
+    python = venv_python(venv)
+    if share_numpy:
+        # NumPy of this interpreter (the same version), without a download: links to its
+        # package, its libraries and its metadata (not the whole site-packages, where this
+        # interpreter's `paper` is installed too).
+        site = subprocess.run([str(python), "-c",
+                               "import sysconfig; print(sysconfig.get_path('purelib'))"],
+                              check=True, capture_output=True, text=True).stdout.strip()
+        for entry in pathlib.Path(np.__file__).resolve().parents[1].glob("numpy*"):
+            (pathlib.Path(site) / entry.name).symlink_to(entry)
+    env = dict(os.environ)
+    env["VIRTUAL_ENV"] = str(venv)
+    env.pop("MATURIN", None)
+    env["PATH"] = os.pathsep.join(p for p in env.get("PATH", "").split(os.pathsep)
+                                  if pathlib.Path(p).resolve() != (venv / "bin").resolve())
+    path_python = shutil.which("python3", path=env["PATH"])
+    assert path_python and pathlib.Path(path_python) != python, path_python
+    wheel, output = export(xtask, repo, tmp / (name + "-wheel"), env=env)
+    version = subprocess.run([str(python), "-c", "import platform; print(platform.python_version())"],
+                             check=True, capture_output=True, text=True).stdout.strip()
+    said = f"the wheel is for {python} (Python {version}, the active virtual environment $VIRTUAL_ENV)"
+    assert said in output, output
+    subprocess.run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+                    "--no-deps", str(wheel)], check=True)
+    return python, wheel
+
+
+def other_python():
+    """A working `python3.X` on the PATH whose version differs from this one, or None."""
+    for minor in range(9, 15):
+        if minor == sys.version_info.minor:
+            continue
+        path = shutil.which(f"python3.{minor}")
+        if path is None:
+            continue
+        run = subprocess.run([path, "-c", "import sys, venv; print(sys.version_info[1])"],
+                             capture_output=True, text=True)
+        if run.returncode == 0 and run.stdout.strip() == str(minor):
+            return path, minor
+    return None
+
+
+def venvs(xtask, repo, tmp, x, want):
+    """The exports from inside virtual environments; True if they hold."""
+    python, wheel = in_venv(xtask, repo, tmp, sys.executable, "venv", share_numpy=True)
+    script = ("import json, paper, sys; m = paper.Model(); "
+              "print(json.dumps([paper.__file__, m.closed_loop(json.loads(sys.argv[1])).tolist()]))")
+    run = subprocess.run([str(python), "-c", script, json.dumps(list(x))], check=True,
+                         capture_output=True, text=True)
+    where, got = json.loads(run.stdout)
+    if not pathlib.Path(where).resolve().is_relative_to((tmp / "venv").resolve()):
+        print(f"FAIL: the venv imported paper from {where}", file=sys.stderr)
+        return False
+    if got != list(want):
+        print("FAIL: the venv's module differs from this one's", file=sys.stderr)
+        return False
+    print(f"venv: exported from inside {tmp / 'venv'} (python3 on the PATH: "
+          f"{shutil.which('python3')}) for its python; imported and evaluated there")
+    other = other_python()
+    if other is None:
+        print("venv of another Python version: skipped, no other python3.X on the PATH")
+        return True
+    base, minor = other
+    python, wheel = in_venv(xtask, repo, tmp, base, "venv-other", share_numpy=False)
+    if f"-cp3{minor}-" not in wheel.name:
+        print(f"FAIL: the wheel {wheel.name} is not for Python 3.{minor}", file=sys.stderr)
+        return False
+    # No NumPy there: the module imports and describes itself without it.
+    run = subprocess.run([str(python), "-c", "import paper; print(paper.DIM, paper.Model().dim)"],
+                         capture_output=True, text=True)
+    if run.returncode != 0 or run.stdout.split() != ["16", "16"]:
+        print(f"FAIL: the wheel of Python 3.{minor} in its venv: {run.stdout}{run.stderr}",
+              file=sys.stderr)
+        return False
+    print(f"venv of Python 3.{minor} ({base}): the wheel {wheel.name} imports there")
+    return True
 
 
 def main() -> int:
@@ -81,14 +283,8 @@ def main() -> int:
             if not np.array_equal(batch, np.array(single)):
                 print(f"FAIL: the batch of {name} differs from its single calls", file=sys.stderr)
                 return 1
-        for bad in [np.zeros(15), np.zeros((3, 15)), np.zeros(16, dtype=np.float32),
-                    np.zeros((2, 2, 16))]:
-            try:
-                m.closed_loop(bad)
-                print(f"FAIL: {bad.dtype} {bad.shape} accepted", file=sys.stderr)
-                return 1
-            except ValueError:
-                pass
+        if not conversions(paper, m) or not documented(paper):
+            return 1
         try:
             paper.Model(k=-1.0)
             print("FAIL: k = -1 accepted", file=sys.stderr)
@@ -102,6 +298,10 @@ def main() -> int:
             assert "kk" in str(e), str(e)
         m2 = paper.Model(formulation="consistent", plates=[{"density": 1.5}, {}])
         assert not np.array_equal(m2.closed_loop(xs[0]), m.closed_loop(xs[0]))
+        m3 = paper.Model(k=None, plates=({"density": None}, None))
+        assert np.array_equal(m3.closed_loop(xs[0]), m.closed_loop(xs[0]))
+        if not venvs(xtask, repo, tmp, xs[0], m.closed_loop(xs[0])):
+            return 1
 
         install(xtask, repo, tmp, "3x3")
         p33 = importlib.import_module("paper_3x3")
@@ -118,7 +318,8 @@ def main() -> int:
         print(f"3x3 closed_loop: batch of 10^4 states {batch * 1e9:.0f} ns per state, "
               f"10^4 single calls {single * 1e9:.0f} ns per call")
         print(f"ok: solve_ivp on the Python module reproduces simulate's norms within "
-              f"{worst:.1e}; batches equal single calls bit for bit; bad input raises")
+              f"{worst:.1e}; batches equal single calls bit for bit; what NumPy converts is "
+              f"accepted, the rest raises saying why; docstrings; exports from inside venvs")
     return 0
 
 

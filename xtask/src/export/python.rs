@@ -151,7 +151,8 @@ fn class_doc(spec: &Spec, has_jacobians: bool) -> String {
          \x20   alpha        3 attitude weights alpha_1 .. alpha_3; spec: {alpha}\n\
          \x20   plates       a list with one dict per plate, in state order ({plate_names}),\n\
          \x20                with the keys size (2 numbers), offset (3 numbers), density,\n\
-         \x20                stiffness and damping, each optional; spec:\n\
+         \x20                stiffness and damping, each optional (None for the spec's\n\
+         \x20                plate or value); spec:\n\
          \x20       [\n{plates}\n\x20       ]\n\
          \n\
          A value the model refuses raises ValueError with the reason; an unknown keyword\n\
@@ -285,11 +286,14 @@ fn rows(a: &Bound<'_, PyAny>, names: &[&str], what: &str) -> PyResult<(Vec<f64>,
             )))
         }}
     }};
-    // Contiguous input is copied in one go; anything else (a view with strides) element by
-    // element.
-    let flat: Vec<f64> = match array.as_slice() {{
-        Ok(s) => s.to_vec(),
-        Err(_) => array.as_array().iter().copied().collect(),
+    // C-contiguous input is copied in one go; anything else (a view with strides, a Fortran
+    // order array, whose memory order is not the logical one) element by element in logical
+    // order. ndarray's `as_slice` is `Some` only for the standard (C) layout, unlike NumPy's
+    // `as_slice`, which also takes a Fortran-contiguous array.
+    let view = array.as_array();
+    let flat: Vec<f64> = match view.as_slice() {{
+        Some(s) => s.to_vec(),
+        None => view.iter().copied().collect(),
     }};
     // The model of a state with a NaN or an infinity is NaN everywhere: refused, naming the
     // first such entry.
@@ -404,6 +408,9 @@ impl PyModel {{
                         let q = &mut p.plates[i];
                         for (k, v) in d.iter() {{
                             let k: String = k.extract()?;
+                            if v.is_none() {{
+                                continue;
+                            }}
                             match k.as_str() {{
                                 "size" => {{
                                     let s: Vec<f64> = v.extract()?;
