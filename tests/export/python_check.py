@@ -14,9 +14,9 @@ with pip into the running interpreter's environment, and checks:
 - the module and `Model` have docstrings, and `Model`'s signature shows its keywords;
 - an export from inside a fresh virtual environment (`VIRTUAL_ENV` set, its `bin` not on the
   `PATH`, so that `python3` on the `PATH` is another interpreter) is built for the venv's
-  `python`, says so, and imports and evaluates there; and where another Python version is on
-  the `PATH` (`python3.9` ... `python3.14`), a venv of that version gets a wheel of its tag
-  (`cp312` for 3.12) that imports there;
+  `python`, says so, and imports and evaluates there; and where another Python version is
+  installed (`python3.9` ... `python3.14` on the `PATH`, or a pyenv version), a venv of that
+  version gets a wheel of its tag (`cp312` for 3.12) that imports there;
 and prints the cost per state of a batch of 10^4 states against 10^4 single calls at 3x3.
 
     python tests/export/python_check.py target/release/xtask
@@ -179,9 +179,11 @@ def in_venv(xtask, repo, tmp, base, name, share_numpy):
     path_python = shutil.which("python3", path=env["PATH"])
     assert path_python and pathlib.Path(path_python) != python, path_python
     wheel, output = export(xtask, repo, tmp / (name + "-wheel"), env=env)
-    version = subprocess.run([str(python), "-c", "import platform; print(platform.python_version())"],
+    version = subprocess.run([str(python), "-c",
+                              "import platform; print(platform.python_version())"],
                              check=True, capture_output=True, text=True).stdout.strip()
-    said = f"the wheel is for {python} (Python {version}, the active virtual environment $VIRTUAL_ENV)"
+    said = (f"the wheel is for {python} (Python {version}, "
+            f"the active virtual environment $VIRTUAL_ENV)")
     assert said in output, output
     subprocess.run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
                     "--no-deps", str(wheel)], check=True)
@@ -189,16 +191,20 @@ def in_venv(xtask, repo, tmp, base, name, share_numpy):
 
 
 def other_python():
-    """A working `python3.X` on the PATH whose version differs from this one, or None."""
-    for minor in range(9, 15):
-        if minor == sys.version_info.minor:
-            continue
-        path = shutil.which(f"python3.{minor}")
+    """A working Python 3.9+ whose minor version differs from this one, or None: `python3.X`
+    on the PATH, else an installed pyenv version (`$PYENV_ROOT/versions/*/bin/python3`)."""
+    candidates = [shutil.which(f"python3.{minor}") for minor in range(9, 15)]
+    pyenv = pathlib.Path(os.environ.get("PYENV_ROOT", pathlib.Path.home() / ".pyenv"))
+    candidates += sorted(str(p) for p in pyenv.glob("versions/*/bin/python3"))
+    for path in candidates:
         if path is None:
             continue
-        run = subprocess.run([path, "-c", "import sys, venv; print(sys.version_info[1])"],
+        run = subprocess.run([path, "-c", "import sys, venv; print(*sys.version_info[:2])"],
                              capture_output=True, text=True)
-        if run.returncode == 0 and run.stdout.strip() == str(minor):
+        if run.returncode != 0:
+            continue
+        major, minor = map(int, run.stdout.split())
+        if major == 3 and 9 <= minor and minor != sys.version_info.minor:
             return path, minor
     return None
 
@@ -206,8 +212,8 @@ def other_python():
 def venvs(xtask, repo, tmp, x, want):
     """The exports from inside virtual environments; True if they hold."""
     python, wheel = in_venv(xtask, repo, tmp, sys.executable, "venv", share_numpy=True)
-    script = ("import json, paper, sys; m = paper.Model(); "
-              "print(json.dumps([paper.__file__, m.closed_loop(json.loads(sys.argv[1])).tolist()]))")
+    script = ("import json, paper, sys; m = paper.Model(); x = json.loads(sys.argv[1]); "
+              "print(json.dumps([paper.__file__, m.closed_loop(x).tolist()]))")
     run = subprocess.run([str(python), "-c", script, json.dumps(list(x))], check=True,
                          capture_output=True, text=True)
     where, got = json.loads(run.stdout)
@@ -221,7 +227,8 @@ def venvs(xtask, repo, tmp, x, want):
           f"{shutil.which('python3')}) for its python; imported and evaluated there")
     other = other_python()
     if other is None:
-        print("venv of another Python version: skipped, no other python3.X on the PATH")
+        print("venv of another Python version: skipped, no other python3.X on the PATH or "
+              "in pyenv")
         return True
     base, minor = other
     python, wheel = in_venv(xtask, repo, tmp, base, "venv-other", share_numpy=False)

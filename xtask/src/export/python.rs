@@ -4,13 +4,13 @@
 //! `Model(**params)` takes the spec's parameters as keywords, each defaulting to the spec's
 //! value: `formulation` (`"paper"` or `"consistent"`), `inertia` (3 numbers), `k`, `alpha` (3
 //! numbers), and `plates`, a list with one dict per plate (keys `size`, `offset`, `density`,
-//! `stiffness`, `damping`, each optional). A refused parameter raises `ValueError` with the message of the
-//! Rust `Model::new`; a keyword given as `None` keeps the spec's value. `closed_loop(x)`,
-//! `rhs(x, f)`, `control(x)`, `lyapunov(x)` and `jacobian(x)` take a state of shape `(dim,)`
-//! or a batch `(n, dim)` (with `f` of shape `(3,)` or `(n, 3)`): a float64 NumPy array is read
-//! as it is (any strides), anything else goes through `numpy.asarray` (lists, float32,
-//! integers, ...); complex numbers, strings, other shapes and NaN or infinite entries raise
-//! `ValueError` saying why. A batch is evaluated in Rust with the interpreter released and
+//! `stiffness`, `damping`, each optional). A refused parameter raises `ValueError` with the
+//! message of the Rust `Model::new`; a keyword given as `None` keeps the spec's value.
+//! `closed_loop(x)`, `rhs(x, f)`, `control(x)`, `lyapunov(x)` and `jacobian(x)` take a state
+//! of shape `(dim,)` or a batch `(n, dim)` (with `f` of shape `(3,)` or `(n, 3)`): a float64
+//! NumPy array is read as it is (any strides), anything else goes through `numpy.asarray`
+//! (lists, float32, integers, ...); complex numbers, strings, other shapes and NaN or infinite
+//! entries raise `ValueError` saying why. A batch is evaluated in Rust with the interpreter released and
 //! comes back as one array. `dim` and `state_names` describe the state. The module and the
 //! class have docstrings written from the spec (its plates, parameters and their values), and
 //! `Model`'s signature shows the keywords with the spec's values.
@@ -66,14 +66,14 @@ fn plate_dict(spec: &Spec, i: usize) -> String {
     )
 }
 
-/// `text` as Rust doc comment lines (`///`), each indented by `indent`.
-fn doc_comment(text: &str, indent: &str) -> String {
+/// `text` as Rust doc comment lines (`///`), which PyO3 makes the docstring.
+fn doc_comment(text: &str) -> String {
     text.lines()
         .map(|l| {
             if l.is_empty() {
-                format!("{indent}///\n")
+                "///\n".to_string()
             } else {
-                format!("{indent}/// {l}\n")
+                format!("/// {l}\n")
             }
         })
         .collect()
@@ -95,8 +95,8 @@ fn module_doc(spec: &Spec) -> String {
          {plates}\n\
          \n\
          The state X has DIM = {dim} coordinates, named in STATE_NAMES: the nine entries\n\
-         g11 .. g33 of the attitude, the angular velocity w1 .. w3, then the MODES = {modal}\n\
-         modal coordinates q and their rates qdot, plate by plate.\n\
+         g11 .. g33 of the attitude, the angular velocity w1 .. w3, the MODES = {modal} modal\n\
+         coordinates q (plate by plate), then their rates qdot in the same order.\n\
          \n\
          Contents:\n\
          \x20   Model        the model for one set of parameters; see help({name}.Model)\n\
@@ -517,8 +517,8 @@ fn {name}(m: &Bound<'_, PyModule>) -> PyResult<()> {{
 }}
 "#,
         name = spec.name,
-        module_doc = doc_comment(&module_doc(spec), ""),
-        class_doc = doc_comment(&class_doc(spec, has_jacobians), ""),
+        module_doc = doc_comment(&module_doc(spec)),
+        class_doc = doc_comment(&class_doc(spec, has_jacobians)),
         signature = signature(spec),
     )
 }
