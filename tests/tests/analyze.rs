@@ -344,6 +344,7 @@ fn cli_plot_and_json() {
         plot,
         check: false,
         dense: false,
+        alpha: None,
     };
     let err = analyze::run(&args(Some("spectrum.txt".into()))).expect_err("refused");
     assert_eq!(err.status, 2);

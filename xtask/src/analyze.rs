@@ -42,6 +42,10 @@ pub struct Args {
     /// Damping gain k (>= 0); default: the spec's.
     #[arg(long, allow_negative_numbers = true)]
     pub k: Option<f64>,
+    /// Attitude weights `A1,A2,A3` (>= 0 each), as for `eval` and `simulate`; default: the
+    /// spec's.
+    #[arg(long, value_name = "A1,A2,A3", allow_hyphen_values = true)]
+    pub alpha: Option<String>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -59,7 +63,10 @@ pub struct Args {
 
 /// Runs the task.
 pub fn run(args: &Args) -> Result<(), Failure> {
-    let spec = args.model.load()?;
+    let mut spec = args.model.load()?;
+    if let Some(text) = &args.alpha {
+        spec.control.alpha = crate::eval::parse_alpha(text)?;
+    }
     let formulation = args.formulation.unwrap_or(spec.formulation);
     let k = args.k.unwrap_or(spec.control.k);
     if let Some(file) = &args.plot {

@@ -678,3 +678,86 @@ fn export_python_option_is_checked_first() {
     );
     assert!(!dir.join("out").exists());
 }
+
+/// A build that compiles anything says what it builds and why, and how long it took; a second
+/// run of the same model finds it built and says nothing.
+#[test]
+fn scratch_builds_say_what_they_build() {
+    let repo = common::repository();
+    let dir = scratch("progress");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let name = format!("progress_{}", std::process::id());
+    let text = std::fs::read_to_string(repo.join("model-spec/paper.toml"))
+        .unwrap()
+        .replace("name = \"paper\"", &format!("name = \"{name}\""));
+    let spec = dir.join("spec.toml");
+    std::fs::write(&spec, text).unwrap();
+    let spec = spec.to_string_lossy().into_owned();
+    let eval = || {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_xtask"))
+            .args([
+                "eval",
+                "--spec",
+                &spec,
+                "--engine",
+                "generated",
+                "--state",
+                "-",
+            ])
+            .current_dir(&repo)
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(b"[0,0,0, 0,-1,1, 0,-1,-1, 0,0,0, 0,0, 0,0]")
+            .unwrap();
+        let out = child.wait_with_output().unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+        stderr(&out)
+    };
+    let first = eval();
+    let what = format!(
+        "building `{name}` for eval and simulate (straight-line form, N = 2, without Jacobians) \
+         (first build of this model"
+    );
+    assert!(first.contains(&what), "{first}");
+    assert!(first.contains(&format!("built `{name}`")), "{first}");
+    let second = eval();
+    assert!(!second.contains("building"), "{second}");
+    // The model's scratch crate is this test's own.
+    for entry in std::fs::read_dir(repo.join("target/scratch")).unwrap() {
+        let path = entry.unwrap().path();
+        let file = path.file_name().unwrap().to_string_lossy().into_owned();
+        if file.contains(&name.replace('_', "-")) {
+            let _ = std::fs::remove_dir_all(path);
+        }
+    }
+}
+
+/// `analyze --alpha` sets the attitude weights as `eval` and `simulate` do: without attitude
+/// stiffness every axis keeps the eigenvalue 0 (once, with k > 0).
+#[test]
+fn analyze_takes_alpha() {
+    let out = xtask(
+        &common::repository(),
+        &["analyze", "--alpha", "0,0,0", "--json"],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(json["alpha"], serde_json::json!([0.0, 0.0, 0.0]));
+    let zeros = json["eigenvalues"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["re"] == 0.0 && e["im"] == 0.0)
+        .count();
+    assert_eq!(zeros, 3);
+    let bad = xtask(&common::repository(), &["analyze", "--alpha", "1,2"]);
+    assert_eq!(bad.status.code(), Some(2));
+}
