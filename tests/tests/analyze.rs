@@ -131,11 +131,7 @@ macro_rules! emitted_jacobian_check {
             let reduced = dynamics::study::reduce(&flat, m::DIM);
             let emitted = linear::eigenvalues(&reduced);
             let a = run(&spec, formulation);
-            let found: Vec<linear::Complex64> = a
-                .eigenvalues
-                .iter()
-                .map(|e| linear::Complex64::new(e.re, e.im))
-                .collect();
+            let found = a.values();
             assert_eq!(found.len(), 6 + 2 * spec.modal_count());
             let mismatch = analyze::relative_mismatch(&found, &emitted);
             assert!(
@@ -193,13 +189,7 @@ fn structured_spectrum_equals_the_dense_one() {
                 analyze::Solver::Structured { .. }
             ));
             let reference = analyze::analyze_with(spec, formulation, k, &dense).expect("dense");
-            let z = |a: &Analysis| -> Vec<linear::Complex64> {
-                a.eigenvalues
-                    .iter()
-                    .map(|e| linear::Complex64::new(e.re, e.im))
-                    .collect()
-            };
-            let (zs, zd) = (z(&structured), z(&reference));
+            let (zs, zd) = (structured.values(), reference.values());
             assert_eq!(zs.len(), 6 + 2 * spec.modal_count());
             let mismatch = analyze::relative_mismatch(&zs, &zd);
             assert!(
@@ -553,11 +543,7 @@ fn linearisation_read_from_the_emitted_closed_loop() {
         }
         let values = dynamics::study::linear_eigenvalues(&read).unwrap();
         let a = run(&spec, formulation);
-        let found: Vec<linear::Complex64> = a
-            .eigenvalues
-            .iter()
-            .map(|e| linear::Complex64::new(e.re, e.im))
-            .collect();
+        let found = a.values();
         let mismatch = analyze::relative_mismatch(&values, &found);
         assert!(mismatch <= 1e-10, "{formulation}: {mismatch:e}");
     }

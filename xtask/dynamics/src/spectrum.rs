@@ -1024,6 +1024,37 @@ fn eta_closed_form(m: &Active, s: Complex64, theta: &[Complex64; 3]) -> Complex6
     -(s * s) * dot / (s * s + s * m.damping_rate + m.omega_squared)
 }
 
+/// The largest distance of a greedy nearest matching of `a` to `b` (each `b` used once), each
+/// distance divided by `scale(z)` of its `z` in `a`; infinite when `b` runs out.
+pub fn greedy_mismatch(a: &[Complex64], b: &[Complex64], scale: impl Fn(Complex64) -> f64) -> f64 {
+    let mut rest: Vec<Option<Complex64>> = b.iter().copied().map(Some).collect();
+    let mut worst: f64 = 0.0;
+    for &z in a {
+        let best = rest
+            .iter()
+            .enumerate()
+            .filter_map(|(i, w)| w.map(|w| (i, (w - z).norm())))
+            .min_by(|x, y| x.1.total_cmp(&y.1));
+        match best {
+            Some((i, d)) => {
+                rest[i] = None;
+                worst = worst.max(d / scale(z));
+            }
+            None => return f64::INFINITY,
+        }
+    }
+    worst
+}
+
+/// [`greedy_mismatch`] of two spectra of equal length relative to `max(1, |lambda|)`;
+/// infinite when the lengths differ (an eigenvalue lost or duplicated).
+pub fn relative_mismatch(a: &[Complex64], b: &[Complex64]) -> f64 {
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
+    greedy_mismatch(a, b, |z| z.norm().max(1.0))
+}
+
 impl Spectrum {
     /// The eigenvalues.
     pub fn values(&self) -> Vec<Complex64> {

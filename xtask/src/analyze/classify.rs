@@ -185,6 +185,14 @@ pub struct Check {
 }
 
 impl Analysis {
+    /// The eigenvalues as complex numbers, in the order of [`Analysis::eigenvalues`].
+    pub fn values(&self) -> Vec<Complex64> {
+        self.eigenvalues
+            .iter()
+            .map(|e| Complex64::new(e.re, e.im))
+            .collect()
+    }
+
     /// The slowest damped eigenvalue (smallest decay rate), if any eigenvalue is damped.
     pub fn slowest_damped(&self) -> Option<&Eigenvalue> {
         self.eigenvalues
@@ -419,27 +427,7 @@ pub fn analyze_with(
     })
 }
 
-/// The largest distance of a greedy nearest matching of two spectra of equal length, each
-/// relative to `max(1, |lambda|)`; infinite when the lengths differ.
-pub fn relative_mismatch(a: &[Complex64], b: &[Complex64]) -> f64 {
-    if a.len() != b.len() {
-        return f64::INFINITY;
-    }
-    let mut rest: Vec<Option<Complex64>> = b.iter().copied().map(Some).collect();
-    let mut worst: f64 = 0.0;
-    for &z in a {
-        let best = rest
-            .iter()
-            .enumerate()
-            .filter_map(|(i, w)| w.map(|w| (i, (w - z).norm())))
-            .min_by(|x, y| x.1.total_cmp(&y.1));
-        if let Some((i, d)) = best {
-            rest[i] = None;
-            worst = worst.max(d / z.norm().max(1.0));
-        }
-    }
-    worst
-}
+pub use dynamics::spectrum::relative_mismatch;
 
 /// Removes the `full.len() - reduced.len()` eigenvalues of `full` smallest in magnitude and
 /// matches the rest to `reduced` greedily by distance; returns the largest matched distance and
@@ -449,22 +437,7 @@ pub fn compare_spectra(reduced: &[Complex64], full: &[Complex64]) -> (f64, f64) 
     full.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
     let extra = full.len().saturating_sub(reduced.len());
     let removed = full[..extra].iter().map(|z| z.norm()).fold(0.0, f64::max);
-    let mut rest: Vec<Option<Complex64>> = full[extra..].iter().copied().map(Some).collect();
-    let mut worst: f64 = 0.0;
-    for &z in reduced {
-        let best = rest
-            .iter()
-            .enumerate()
-            .filter_map(|(i, w)| w.map(|w| (i, (w - z).norm())))
-            .min_by(|a, b| a.1.total_cmp(&b.1));
-        match best {
-            Some((i, d)) => {
-                rest[i] = None;
-                worst = worst.max(d);
-            }
-            None => worst = f64::INFINITY,
-        }
-    }
+    let worst = dynamics::spectrum::greedy_mismatch(reduced, &full[extra..], |_| 1.0);
     (worst, removed)
 }
 

@@ -39,23 +39,9 @@ fn random_model(rng: &mut Rng, n: usize, damped: bool) -> LinearModel {
     }
 }
 
-/// The largest distance of a greedy nearest matching of two spectra, relative to each
-/// eigenvalue's magnitude (absolute below 1).
 fn mismatch(a: &[Complex64], b: &[Complex64]) -> f64 {
     assert_eq!(a.len(), b.len(), "eigenvalue counts differ");
-    let mut rest: Vec<Option<Complex64>> = b.iter().copied().map(Some).collect();
-    let mut worst: f64 = 0.0;
-    for &z in a {
-        let (i, d) = rest
-            .iter()
-            .enumerate()
-            .filter_map(|(i, w)| w.map(|w| (i, (w - z).norm())))
-            .min_by(|x, y| x.1.total_cmp(&y.1))
-            .expect("a partner");
-        rest[i] = None;
-        worst = worst.max(d / z.norm().max(1.0));
-    }
-    worst
+    relative_mismatch(a, b)
 }
 
 /// `|J v - s v| / (|J| |v|)` of every eigenpair against the dense Jacobian.
