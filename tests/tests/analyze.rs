@@ -477,27 +477,59 @@ fn participation_of_a_mixed_three_plate_spacecraft() {
     assert!(first["coordinate"].is_string() && first["share"].is_f64());
 }
 
-/// The generated model's closed loop as a [`dynamics::Engine`] (only `closed_loop` is read).
-struct Emitted(generated::paper_10x10::Model);
+/// A generated model's closed loop as a [`dynamics::Engine`] (only `closed_loop` is read).
+macro_rules! emitted_engine {
+    ($engine:ident, $module:ident) => {
+        struct $engine(generated::$module::Model);
 
-impl dynamics::Engine for Emitted {
-    fn dim(&self) -> usize {
-        generated::paper_10x10::DIM
-    }
-    fn rhs(&self, _: &[f64], _: &[f64; 3], out: &mut [f64]) {
-        out.fill(f64::NAN);
-    }
-    fn control(&self, _: &[f64]) -> [f64; 3] {
-        [f64::NAN; 3]
-    }
-    fn closed_loop(&self, x: &[f64], out: &mut [f64]) {
-        let x: &[f64; generated::paper_10x10::DIM] = x.try_into().expect("dim");
-        let out: &mut [f64; generated::paper_10x10::DIM] = out.try_into().expect("dim");
-        self.0.closed_loop_into(x, out);
-    }
-    fn lyapunov(&self, _: &[f64]) -> f64 {
-        f64::NAN
-    }
+        impl dynamics::Engine for $engine {
+            fn dim(&self) -> usize {
+                generated::$module::DIM
+            }
+            fn rhs(&self, _: &[f64], _: &[f64; 3], out: &mut [f64]) {
+                out.fill(f64::NAN);
+            }
+            fn control(&self, _: &[f64]) -> [f64; 3] {
+                [f64::NAN; 3]
+            }
+            fn closed_loop(&self, x: &[f64], out: &mut [f64]) {
+                const DIM: usize = generated::$module::DIM;
+                let x: &[f64; DIM] = x.try_into().expect("dim");
+                let out: &mut [f64; DIM] = out.try_into().expect("dim");
+                self.0.closed_loop_into(x, out);
+            }
+            fn lyapunov(&self, _: &[f64]) -> f64 {
+                f64::NAN
+            }
+        }
+    };
+}
+
+emitted_engine!(Paper10x10, paper_10x10);
+emitted_engine!(FourPlates, four_plates);
+
+/// The sweep's route at `N = 4096`: the linearisation read from the emitted closed loop of
+/// `four_plates` gives the slowest decay rate `analyze` reports from the oracle's constants.
+#[test]
+fn four_plates_decay_rate_from_the_emitted_closed_loop() {
+    use generated::four_plates as m;
+    let spec = specs::load("four-plates.toml");
+    let params = m::Params {
+        k: 1.0,
+        ..m::Params::default()
+    };
+    let probe = FourPlates(m::Model::new(&params).expect("model"));
+    let (k, alpha) = (spec.control.k, spec.control.alpha);
+    let read = dynamics::study::linear_model_of(&probe, k, linear::attitude_spring(alpha)).unwrap();
+    let values = dynamics::study::linear_eigenvalues(&read).unwrap();
+    let [decay, _, _] = dynamics::study::spectrum_metrics(&values);
+    let a = run(&spec, spec.formulation);
+    assert_eq!(values.len(), 6 + 2 * spec.modal_count());
+    let (swept, analyzed) = (decay.unwrap(), a.slowest_damped().unwrap().decay_rate());
+    assert!(
+        (swept - analyzed).abs() <= 1e-10 * analyzed,
+        "{swept:e} vs {analyzed:e}"
+    );
 }
 
 /// The sweep's route: the linearisation read from the emitted closed loop (`k = 1`, table
@@ -515,7 +547,7 @@ fn linearisation_read_from_the_emitted_closed_loop() {
             k: 1.0,
             ..m::Params::default()
         };
-        let probe = Emitted(m::Model::new(&params).expect("model"));
+        let probe = Paper10x10(m::Model::new(&params).expect("model"));
         let (k, alpha) = (spec.control.k, spec.control.alpha);
         let read =
             dynamics::study::linear_model_of(&probe, k, linear::attitude_spring(alpha)).unwrap();
