@@ -145,7 +145,9 @@ pub fn derivation(data: &[u8]) {
             return;
         }
     }
-    let compiled = derive::compile::compile(&spec);
+    // The straight-line programs are what the interpreter runs (the fuzzed specs have at most
+    // 48 modal coordinates, within the straight-line form's reach).
+    let compiled = derive::compile::compile_as(&spec, derive::modal::Form::StraightLine);
     let formulation = spec.formulation;
     let Some((_, constants)) = derive::compile::model_constants(
         &spec,
