@@ -15,6 +15,7 @@ pub mod simulate;
 pub mod spec;
 pub mod sweep;
 pub mod terminal;
+pub mod view;
 pub mod workspace;
 
 pub use failure::Failure;

@@ -1,7 +1,7 @@
 //! Entry point of `cargo xtask`: parses the command line and dispatches to one task module.
 
 use clap::{Parser, Subcommand};
-use xtask::{analyze, bench, eval, export, generate, simulate, spec, sweep};
+use xtask::{analyze, bench, eval, export, generate, simulate, spec, sweep, view};
 
 /// Equations of motion of a rigid body with elastic Kirchhoff plates: validate a spec, derive
 /// and emit its model as Rust, evaluate, simulate, analyse, study and export it, and time it.
@@ -31,6 +31,8 @@ enum Task {
     Sweep(sweep::Args),
     /// The model for use elsewhere: a C library and header, an FMI 2.0 FMU, a Python wheel.
     Export(export::Args),
+    /// One HTML page of the spacecraft in 3-D: its parts, its modes animated, its motion.
+    View(view::Args),
     /// Compile time, ns per closed_loop call and flops of the generated code and the evaluator.
     Bench(bench::Args),
 }
@@ -51,6 +53,7 @@ fn main() {
         Task::Bench(a) => bench::run(a),
         Task::Sweep(a) => sweep::run(a),
         Task::Export(a) => export::run(a),
+        Task::View(a) => view::run(a),
     };
     if let Err(failure) = result {
         eprintln!("{failure}");

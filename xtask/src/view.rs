@@ -1,0 +1,113 @@
+//! `cargo xtask view`: one self-contained HTML page that shows a spec's spacecraft in 3-D,
+//! animates the modes of `analyze` and, with `--simulate`, plays back the closed loop.
+//!
+//! The page is the spec's data plus a small hand-written Canvas-2D renderer (the assets under
+//! `view/`: `page.html`, `viewer.css`, `viewer.js`), so it opens from disk with no network
+//! access. Its data come from the code paths of the other commands, computed once here:
+//!
+//! - the geometry from the spec's plates ([`scene`]): `r0(x) = R_p (d_p + (x1, x2, 0))`, the
+//!   normal `R_p e3`, the edge conditions, the mesh on which deflections are sampled;
+//! - the modes from [`crate::analyze::analyze`] (labels, participation shares) and the
+//!   eigenvectors of the same structured solver ([`modes`]), turned into the body's rotation
+//!   `theta` and each plate's deflection `w_p = sum_k q_k phi_k` on the mesh;
+//! - the motion from [`crate::simulate::simulate_plan`] with the engine `simulate` uses by
+//!   default ([`motion`]): the attitude `G = g~ + Id`, the deflections, `||X||` and `V`.
+//!
+//! The page is written atomically by [`crate::workspace::write_atomically`], after everything
+//! has been computed, so a bad spec or a failed simulation writes nothing. The same spec and
+//! options give a byte-identical page: the numbers are rounded to fixed digits, the mode list
+//! follows `analyze`'s order, and nothing depends on time or paths.
+
+pub mod modes;
+pub mod motion;
+pub mod page;
+pub mod scene;
+
+use crate::Failure;
+use crate::engine::EngineKind;
+use crate::options::ModelOptions;
+use crate::workspace;
+use model_spec::Formulation;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The directory of the page unless `--out` says otherwise (relative to the current
+/// directory).
+pub const DEFAULT_OUT: &str = "target/view";
+
+/// Options of `cargo xtask view`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct Args {
+    /// `--spec` and `--modes`.
+    #[command(flatten)]
+    pub model: ModelOptions,
+    /// `paper` (A = L) or `consistent` (A = S), of the modes and the motion; default: the
+    /// spec's.
+    #[arg(long, value_enum)]
+    pub formulation: Option<Formulation>,
+    /// Feedback gain k (>= 0) of the modes and the motion; default: the spec's.
+    #[arg(long, allow_negative_numbers = true)]
+    pub k: Option<f64>,
+    /// Also simulate the closed loop from the paper's X(0) and play it back in the page.
+    #[arg(long)]
+    pub simulate: bool,
+    /// Final time of the simulation.
+    #[arg(long, default_value_t = crate::simulate::DEFAULT_T_END, requires = "simulate")]
+    pub t_end: f64,
+    /// Which implementation evaluates the model in the simulation (as for `simulate`).
+    #[arg(long, value_enum, default_value_t = EngineKind::Generated, requires = "simulate")]
+    pub engine: EngineKind,
+    /// Output directory of `<name>.html`; default `target/view/`.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs the task.
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let start = Instant::now();
+    let spec = args.model.load()?;
+    let formulation = args.formulation.unwrap_or(spec.formulation);
+    let k = args.k.unwrap_or(spec.control.k);
+    let scene = scene::Scene::new(&spec)?;
+    let modes = modes::modes(&spec, &scene, formulation, k)?;
+    let motion = if args.simulate {
+        Some(motion::motion(args, &spec, &scene, formulation, k)?)
+    } else {
+        None
+    };
+    let html = page::render(&spec, &scene, &modes, motion.as_ref(), formulation, k);
+    let path = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(DEFAULT_OUT))
+        .join(format!("{}.html", spec.name));
+    workspace::write_atomically(&path, &html)?;
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "spec `{}`: {} plate(s), {} of {} eigenvalues animated{}",
+        spec.name,
+        spec.plates.len(),
+        modes.shown.len(),
+        modes.total,
+        motion.as_ref().map_or(String::new(), |m| format!(
+            ", motion of {} frames to t = {}",
+            m.times.len(),
+            args.t_end
+        ))
+    );
+    let _ = writeln!(
+        text,
+        "wrote {} ({} bytes) in {:.2} s",
+        shown(&path),
+        html.len(),
+        start.elapsed().as_secs_f64()
+    );
+    crate::terminal::print(&text)
+}
+
+/// The path as the user should read it: relative to the workspace when inside it.
+fn shown(path: &Path) -> String {
+    workspace::relative(&workspace::root(), path)
+}
