@@ -1,6 +1,7 @@
 //! What a new user meets on the command line, through the xtask binary: registering a copied
 //! spec, unregistering a model, the `eval` input, a closed stdout, `simulate`'s defaults and
-//! names, and the one spelling of the formulation. Commands that write run in scratch
+//! names, the one spelling of the formulation, and `view`'s page (refused for a bad spec,
+//! deterministic for a good one). Commands that write run in scratch
 //! checkouts (see `common`); the others in this repository, which they only read.
 
 mod common;
@@ -431,7 +432,7 @@ fn help_lists_every_command() {
         .filter_map(|l| l.split_whitespace().next())
         .collect();
     for command in [
-        "spec", "gen", "eval", "simulate", "analyze", "sweep", "export", "bench", "help",
+        "spec", "gen", "eval", "simulate", "analyze", "sweep", "export", "view", "bench", "help",
     ] {
         assert!(
             commands.contains(&command),
@@ -677,4 +678,78 @@ fn export_python_option_is_checked_first() {
         "{err}"
     );
     assert!(!dir.join("out").exists());
+}
+
+/// `view` of a bad spec gives the located error, exits with 2 and writes nothing; a good
+/// spec's page (with its motion, by the interpreting engine) is one self-contained file under
+/// 2 MB that names no network address, and a second run writes the same bytes.
+#[test]
+fn view_writes_one_deterministic_page_and_nothing_for_a_bad_spec() {
+    let dir = scratch("view");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("bad.toml");
+    std::fs::write(
+        &spec,
+        "name = \"bad\"\nformulation = \"paper\"\n[body]\ninertia = [1, 1]\n",
+    )
+    .unwrap();
+    let out = dir.join("bad-out");
+    let o = xtask(
+        &repository(),
+        &[
+            "view",
+            "--spec",
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("bad.toml:4:") && err.contains("inertia"),
+        "{err}"
+    );
+    assert!(!out.exists(), "a bad spec wrote {}", out.display());
+
+    let pages: Vec<Vec<u8>> = ["a", "b"]
+        .iter()
+        .map(|run| {
+            let out = dir.join(run);
+            let o = xtask(
+                &repository(),
+                &[
+                    "view",
+                    "--spec",
+                    "model-spec/paper.toml",
+                    "--simulate",
+                    "--engine",
+                    "interp",
+                    "--t-end",
+                    "5",
+                    "--out",
+                    out.to_str().unwrap(),
+                ],
+            );
+            assert!(o.status.success(), "{}", stderr(&o));
+            assert!(stdout(&o).contains("paper.html"), "{}", stdout(&o));
+            std::fs::read(out.join("paper.html")).unwrap()
+        })
+        .collect();
+    assert!(pages[0] == pages[1], "two runs wrote different pages");
+    let page = String::from_utf8(pages[0].clone()).unwrap();
+    assert!(page.len() < 2 << 20, "{} bytes", page.len());
+    for needle in [
+        "<script type=\"application/json\" id=\"data\">",
+        "\"motion\":{",
+        "\"engine\":\"interp\"",
+        "plate-2",
+    ] {
+        assert!(page.contains(needle), "{needle:?} not in the page");
+    }
+    for network in ["http://", "https://", "<script src", "<link"] {
+        assert!(!page.contains(network), "the page refers to {network:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

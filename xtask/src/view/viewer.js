@@ -583,9 +583,12 @@
 
   // The status a headless browser reads: errors, what is shown, and the camera that maps a
   // body point p to the page pixel (left + centre_x + scale p.right, top + centre_y - scale p.up).
+  function pageBox(e) {
+    const box = e.getBoundingClientRect();
+    return { left: box.left + window.scrollX, top: box.top + window.scrollY, width: e.width, height: e.height };
+  }
   window.viewStatus = function () {
     const frame = cameraFrame();
-    const box = canvas.getBoundingClientRect();
     document.getElementById("status").textContent = JSON.stringify({
       ready: true,
       errors: window.viewErrors,
@@ -595,14 +598,19 @@
       time: state.time,
       camera: { right: frame.right, up: frame.up, toward: frame.toward, scale: frame.scale, centre: frame.centre,
         azimuth: state.camera.azimuth, elevation: state.camera.elevation },
-      canvas: { left: box.left + window.scrollX, top: box.top + window.scrollY, width: canvas.width, height: canvas.height },
+      canvas: pageBox(canvas),
+      plots: motion ? [pageBox(document.getElementById("plot-norm")), pageBox(document.getElementById("plot-lyapunov"))] : [],
     });
   };
 
   // The fragment fixes what is shown, for links and for tests: `#mode=3&phase=0.25` (the mode
   // numbered 3 in analyze's list, still at phase 0.25), `#time=12.5` (the motion at t = 12.5,
-  // still), `#amplitude=0.3`.
+  // still), `#amplitude=0.3`, `#exaggeration=0.3`.
   const fragment = new URLSearchParams(window.location.hash.replace(/^#/, ""));
+  if (fragment.has("exaggeration")) {
+    state.exaggeration = Number(fragment.get("exaggeration"));
+    document.getElementById("exaggeration").value = String(state.exaggeration);
+  }
   if (fragment.has("amplitude")) {
     state.amplitude = Number(fragment.get("amplitude"));
     document.getElementById("amplitude").value = String(state.amplitude);

@@ -1,0 +1,363 @@
+"""The page of `cargo xtask view` in a real browser: headless Chromium from file://.
+
+For the paper's spec and `mixed-spacecraft`, the xtask binary writes the page (with
+`--simulate`); Chromium opens it three times (the undeformed vehicle, one mode animated at a
+fixed phase, the motion at t = 0), reads the status the page writes into `#status` (every
+uncaught exception, unhandled rejection and `console.error` is kept there) and takes a
+screenshot. Any error fails the check, as does an `Uncaught` in Chromium's console log.
+
+The pixels are checked against what must be there, with the fixed camera the page reports
+(a body point p is at pixel `canvas + centre + scale (p . right, -p . up)`) and the geometry
+computed here from the spec itself (`r0(x) = R_p (d_p + (x1, x2, 0))`, `tomllib`):
+- undeformed: the cell centres of each plate show that plate's colour; the body axes e1 and
+  e3 are drawn in their colours; for the paper's reflected plate 2 (`axes = -Id`) its
+  pixels lie on the side of `-e2` (left of O in the default view), and the place where it
+  would be without the reflection shows plate 1;
+- a mode at amplitude 0 (the shape as colour only, the plates in place): every cell whose
+  deflection is clearly positive is red, clearly negative blue, by the sign the page's data
+  give; the same mode at the default amplitude differs (the plates deform);
+- the motion at t = 0: the plates where the attitude `G(0)` of the data puts them (the
+  paper's X(0) turns the body a quarter turn about e1), coloured as undeflected, and both
+  plots drawn.
+
+Chromium is installed from the distribution's packages when absent; where that fails, the
+check is skipped with a message. Pillow reads the screenshots.
+
+    python tests/view/browser_check.py target/release/xtask [--figure generated/figures/view.png]
+"""
+
+import argparse
+import json
+import math
+import pathlib
+import shutil
+import subprocess
+import sys
+import tempfile
+import tomllib
+
+from PIL import Image
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+WINDOW = (1280, 1000)
+BACKGROUND = (255, 255, 255)
+QUANTUM = 999.0
+AXIS_COLOURS = {"e1": (0xD6, 0x27, 0x28), "e3": (0x22, 0x22, 0x22)}
+PLOT_LINE = (0x1F, 0x4E, 0x9C)
+
+
+def fail(message: str) -> None:
+    print(f"FAIL: {message}")
+    sys.exit(1)
+
+
+def find_chromium() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def chromium_or_skip() -> str:
+    """Chromium, installed with apt-get when absent; exits 0 with a message if impossible."""
+    browser = find_chromium()
+    if browser:
+        return browser
+    print("Chromium not found: installing it (apt-get install chromium)")
+    try:
+        subprocess.run(["apt-get", "update"], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(["apt-get", "install", "-y", "chromium"], check=True,
+                       stdout=subprocess.DEVNULL, env={"DEBIAN_FRONTEND": "noninteractive",
+                                                       "PATH": "/usr/sbin:/usr/bin:/sbin:/bin"})
+    except (OSError, subprocess.CalledProcessError) as e:
+        print(f"SKIP: the browser check needs Chromium, which could not be installed ({e})")
+        sys.exit(0)
+    browser = find_chromium()
+    if not browser:
+        print("SKIP: the browser check needs Chromium, not on PATH after apt-get install")
+        sys.exit(0)
+    return browser
+
+
+def chromium(browser: str, profile: pathlib.Path, args: list[str]) -> subprocess.CompletedProcess:
+    command = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+               "--force-device-scale-factor=1", f"--window-size={WINDOW[0]},{WINDOW[1]}",
+               f"--user-data-dir={profile}", "--enable-logging=stderr", "--v=0",
+               "--virtual-time-budget=3000", *args]
+    return subprocess.run(command, capture_output=True, text=True, timeout=120)
+
+
+def console_errors(stderr: str) -> list[str]:
+    return [line for line in stderr.splitlines() if "CONSOLE" in line and "Uncaught" in line]
+
+
+def open_page(browser: str, work: pathlib.Path, page: pathlib.Path, fragment: str, shot: pathlib.Path):
+    """The page's status (from the DOM) and its screenshot."""
+    url = page.resolve().as_uri() + fragment
+    dom = chromium(browser, work / "profile-dom", ["--dump-dom", url])
+    if dom.returncode != 0:
+        fail(f"chromium --dump-dom {url}: exit {dom.returncode}\n{dom.stderr}")
+    start = dom.stdout.find('<pre id="status"')
+    if start < 0:
+        fail(f"{url}: no #status in the DOM")
+    start = dom.stdout.index(">", start) + 1
+    end = dom.stdout.index("</pre>", start)
+    text = dom.stdout[start:end].replace("&quot;", '"').replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&")
+    if not text.strip():
+        fail(f"{url}: the page wrote no status (its script did not run to the end)")
+    status = json.loads(text)
+    errors = status["errors"] + console_errors(dom.stderr)
+    shot_run = chromium(browser, work / "profile-shot", [f"--screenshot={shot}", url])
+    errors += console_errors(shot_run.stderr)
+    if errors:
+        fail(f"{url}: errors in the page:\n  " + "\n  ".join(errors))
+    if not status.get("ready"):
+        fail(f"{url}: the page is not ready: {status}")
+    if shot_run.returncode != 0 or not shot.exists():
+        fail(f"chromium --screenshot {url}: exit {shot_run.returncode}\n{shot_run.stderr}")
+    return status, Image.open(shot).convert("RGB")
+
+
+def page_data(page: pathlib.Path) -> dict:
+    html = page.read_text()
+    marker = '<script type="application/json" id="data">'
+    start = html.index(marker) + len(marker)
+    return json.loads(html[start:html.index("</script>", start)])
+
+
+# Geometry from the spec file, independently of the page.
+def spec_plates(spec_file: pathlib.Path) -> list[dict]:
+    spec = tomllib.loads(spec_file.read_text())
+    plates = []
+    for p in spec.get("plate", []):
+        if "axes" in p:
+            axes = p["axes"]
+        elif p.get("orientation", "identity") == "inverted":
+            axes = [[-1, 0, 0], [0, -1, 0], [0, 0, -1]]
+        elif "axis_angle" in p:
+            a = p["axis_angle"]
+            k = a["axis"]
+            n = math.sqrt(sum(x * x for x in k))
+            k = [x / n for x in k]
+            t = math.radians(a["degrees"])
+            c, s, v = math.cos(t), math.sin(t), 1 - math.cos(t)
+            m = [[c + k[0] * k[0] * v, k[0] * k[1] * v - k[2] * s, k[0] * k[2] * v + k[1] * s],
+                 [k[1] * k[0] * v + k[2] * s, c + k[1] * k[1] * v, k[1] * k[2] * v - k[0] * s],
+                 [k[2] * k[0] * v - k[1] * s, k[2] * k[1] * v + k[0] * s, c + k[2] * k[2] * v]]
+            axes = [[m[0][j], m[1][j], m[2][j]] for j in range(3)]
+        else:
+            axes = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+        plates.append({"name": p["name"], "size": p["size"], "offset": p["offset"], "axes": axes})
+    return plates
+
+
+def point(plate: dict, x1: float, x2: float) -> list[float]:
+    """r0 = R (d + (x1, x2, 0)), R's columns the axes."""
+    local = [plate["offset"][0] + x1, plate["offset"][1] + x2, plate["offset"][2]]
+    return [sum(plate["axes"][j][i] * local[j] for j in range(3)) for i in range(3)]
+
+
+def pixel_of(status: dict, p: list[float]) -> tuple[int, int]:
+    cam, box = status["camera"], status["canvas"]
+    dot = lambda a, b: sum(x * y for x, y in zip(a, b))
+    x = box["left"] + cam["centre"][0] + cam["scale"] * dot(p, cam["right"])
+    y = box["top"] + cam["centre"][1] - cam["scale"] * dot(p, cam["up"])
+    return round(x), round(y)
+
+
+def hex_colour(text: str) -> tuple[int, int, int]:
+    return tuple(int(text[i:i + 2], 16) for i in (1, 3, 5))
+
+
+def shaded(pixel, colour, low=0.6) -> bool:
+    """The pixel is `colour` times a shading factor in [low, 1]."""
+    f = sum(p * c for p, c in zip(pixel, colour)) / sum(c * c for c in colour)
+    return low <= f <= 1.05 and all(abs(p - f * c) <= 24 for p, c in zip(pixel, colour))
+
+
+def near(image: Image.Image, xy, test, radius=3) -> bool:
+    x0, y0 = xy
+    for dx in range(-radius, radius + 1):
+        for dy in range(-radius, radius + 1):
+            x, y = x0 + dx, y0 + dy
+            if 0 <= x < image.width and 0 <= y < image.height and test(image.getpixel((x, y))):
+                return True
+    return False
+
+
+def cell_centres(plate_data: dict):
+    """(i, j, x1, x2) of every cell of the page's mesh."""
+    c1, c2 = plate_data["cells"]
+    l1, l2 = plate_data["size"]
+    for i in range(c1):
+        for j in range(c2):
+            yield i, j, (i + 0.5) * l1 / c1, (j + 0.5) * l2 / c2
+
+
+def fraction(hits: int, total: int) -> str:
+    return f"{hits}/{total}"
+
+
+def rotate(g: list[float], p: list[float]) -> list[float]:
+    return [sum(g[3 * i + j] * p[j] for j in range(3)) for i in range(3)]
+
+
+def check_undeformed(name, status, image, data, plates):
+    if status["view"] != "geometry":
+        fail(f"{name}: the initial view is {status['view']}, not the undeformed vehicle")
+    if abs(status["camera"]["azimuth"] - math.radians(30)) > 1e-9 or \
+            abs(status["camera"]["elevation"] - math.radians(25)) > 1e-9:
+        fail(f"{name}: the default camera moved: {status['camera']}")
+    for plate, pd in zip(plates, data["spec"]["plates"]):
+        colour = hex_colour(pd["colour"])
+        cells = list(cell_centres(pd))
+        hits = sum(shaded(image.getpixel(pixel_of(status, point(plate, x1, x2))), colour)
+                   for _, _, x1, x2 in cells)
+        # Labels, arrows and plates in front may cover a few cells.
+        if hits < 0.8 * len(cells):
+            fail(f"{name}: only {fraction(hits, len(cells))} cells of {plate['name']} show its colour {pd['colour']}")
+        print(f"  {name}: {plate['name']}: {fraction(hits, len(cells))} cells in its colour")
+    reach = data["spec"]["reach"]
+    for axis, colour in AXIS_COLOURS.items():
+        e = [0.0, 0.0, 0.0]
+        e["e1 e2 e3".split().index(axis)] = 0.3 * reach
+        if not near(image, pixel_of(status, e), lambda px: shaded(px, colour, 0.0) or max(abs(a - b) for a, b in zip(px, colour)) < 40):
+            fail(f"{name}: body axis {axis} is not drawn at {pixel_of(status, e)}")
+    print(f"  {name}: body axes e1, e3 in place")
+
+
+def check_reflection(name, status, image, data, plates):
+    """The paper's plate 2 (axes -Id) on the -e2 side; where it would be unreflected, plate 1."""
+    o = pixel_of(status, [0, 0, 0])
+    p1, p2 = plates[0], plates[1]
+    c1, c2 = (hex_colour(pd["colour"]) for pd in data["spec"]["plates"][:2])
+    centre2 = point(p2, p2["size"][0] / 2, p2["size"][1] / 2)
+    if not centre2[1] < 0:
+        fail(f"{name}: plate-2's centre from the spec is {centre2}, expected on the -e2 side")
+    x2, _ = pixel_of(status, centre2)
+    if not x2 < o[0]:
+        fail(f"{name}: plate-2 is expected left of O in the default view")
+    if not shaded(image.getpixel(pixel_of(status, centre2)), c2):
+        fail(f"{name}: the reflected plate-2 is not drawn at {pixel_of(status, centre2)} (left of O)")
+    unreflected = [-x for x in centre2]
+    if not shaded(image.getpixel(pixel_of(status, unreflected)), c1):
+        fail(f"{name}: at {pixel_of(status, unreflected)} (plate-2 without its reflection) plate-1 is expected")
+    print(f"  {name}: the reflected plate-2 lies on the -e2 side (left of O), plate-1 on the +e2 side")
+
+
+def is_red(px):
+    return px[0] > px[2] + 25
+
+
+def is_blue(px):
+    return px[2] > px[0] + 25
+
+
+def check_mode(name, status, image, data, plates, number):
+    if status["view"] != "mode" or status["mode"] != number:
+        fail(f"{name}: expected mode {number} shown, the page shows {status['view']} {status['mode']}")
+    mode = next(m for m in data["modes"]["shown"] if m["number"] == number)
+    largest = max(math.hypot(re, im) for d in mode["deflections"]
+                  for re, im in zip(d["re"], d["im"] or [0] * len(d["re"])))
+    checked = 0
+    for plate, pd, d in zip(plates, data["spec"]["plates"], mode["deflections"]):
+        c2 = pd["cells"][1]
+        hits = total = 0
+        for i, j, x1, x2 in cell_centres(pd):
+            nodes = [i * (c2 + 1) + j, (i + 1) * (c2 + 1) + j, (i + 1) * (c2 + 1) + j + 1, i * (c2 + 1) + j + 1]
+            u = sum(d["re"][k] for k in nodes) / 4 / largest
+            if abs(u) < 0.4:
+                continue
+            total += 1
+            px = image.getpixel(pixel_of(status, point(plate, x1, x2)))
+            hits += is_red(px) if u > 0 else is_blue(px)
+        if total:
+            if hits < 0.8 * total:
+                fail(f"{name}: mode {number}: only {fraction(hits, total)} strongly deflected cells of "
+                     f"{plate['name']} have the colour of their sign")
+            print(f"  {name}: mode {number}: {plate['name']}: {fraction(hits, total)} deflected cells red/blue by sign")
+            checked += 1
+    if not checked:
+        fail(f"{name}: mode {number} deflects no plate")
+
+
+def check_motion_start(name, status, image, data, plates):
+    if status["view"] != "motion" or status["time"] != 0:
+        fail(f"{name}: expected the motion at t = 0, the page shows {status['view']} at {status['time']}")
+    g = data["motion"]["attitudes"][0]
+    grey = (221, 221, 221)
+    for plate, pd in zip(plates, data["spec"]["plates"]):
+        cells = list(cell_centres(pd))
+        hits = sum(shaded(image.getpixel(pixel_of(status, rotate(g, point(plate, x1, x2)))), grey, 0.8)
+                   for _, _, x1, x2 in cells)
+        if hits < 0.7 * len(cells):
+            fail(f"{name}: motion at t = 0: only {fraction(hits, len(cells))} cells of {plate['name']} where G(0) r0 puts them")
+        print(f"  {name}: motion at t = 0: {plate['name']}: {fraction(hits, len(cells))} cells at G(0) r0")
+    for box in status["plots"]:
+        line = sum(1 for x in range(int(box["left"]), int(box["left"] + box["width"]))
+                   for y in range(int(box["top"]), int(box["top"] + box["height"]))
+                   if max(abs(a - b) for a, b in zip(image.getpixel((x, y)), PLOT_LINE)) < 40)
+        if line < 100:
+            fail(f"{name}: a plot shows no curve ({line} pixels of its line colour)")
+    print(f"  {name}: ||X(t)|| and V(t) plotted")
+
+
+def differing_pixels(a: Image.Image, b: Image.Image, box) -> int:
+    count = 0
+    for x in range(int(box["left"]), int(box["left"] + box["width"]), 2):
+        for y in range(int(box["top"]), int(box["top"] + box["height"]), 2):
+            if a.getpixel((x, y)) != b.getpixel((x, y)):
+                count += 1
+    return count
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("xtask", help="the xtask binary (target/release/xtask)")
+    parser.add_argument("--figure", help="also save the animated mode of mixed-spacecraft here")
+    args = parser.parse_args()
+    xtask = str(pathlib.Path(args.xtask).resolve())
+    browser = chromium_or_skip()
+    print(f"browser: {subprocess.run([browser, '--version'], capture_output=True, text=True).stdout.strip()}")
+    with tempfile.TemporaryDirectory(prefix="plates-view-") as tmp:
+        work = pathlib.Path(tmp)
+        for spec_name, model in (("paper", "paper"), ("mixed-spacecraft", "mixed_spacecraft")):
+            spec_file = ROOT / "model-spec" / f"{spec_name}.toml"
+            run = subprocess.run([xtask, "view", "--spec", str(spec_file), "--simulate", "--out", str(work)],
+                                 cwd=ROOT, capture_output=True, text=True)
+            if run.returncode != 0:
+                fail(f"xtask view --spec {spec_file}: exit {run.returncode}\n{run.stderr}")
+            print(run.stdout.strip())
+            page = work / f"{model}.html"
+            data = page_data(page)
+            plates = spec_plates(spec_file)
+            status, image = open_page(browser, work, page, "", work / f"{model}-initial.png")
+            check_undeformed(spec_name, status, image, data, plates)
+            if spec_name == "paper":
+                check_reflection(spec_name, status, image, data, plates)
+            # The first shown mode with a plate coordinate of at least half its energy.
+            number = next(m["number"] for m in data["modes"]["shown"]
+                          if any(not c.startswith("body") and s >= 0.5 for c, s in m["participation"]))
+            status, flat = open_page(browser, work, page, f"#mode={number}&phase=0&amplitude=0",
+                                     work / f"{model}-mode-flat.png")
+            check_mode(spec_name, status, flat, data, plates, number)
+            shot = work / f"{model}-mode.png"
+            status, deformed = open_page(browser, work, page, f"#mode={number}&phase=0", shot)
+            changed = differing_pixels(flat, deformed, status["canvas"])
+            if changed < 500:
+                fail(f"{spec_name}: mode {number} at the default amplitude looks like amplitude 0 ({changed} pixels differ)")
+            print(f"  {spec_name}: mode {number} deforms the plates ({changed} sampled pixels differ from amplitude 0)")
+            status, image = open_page(browser, work, page, "#time=0", work / f"{model}-motion.png")
+            check_motion_start(spec_name, status, image, data, plates)
+            if args.figure and spec_name == "mixed-spacecraft":
+                # The page down to the plots, without the empty window below.
+                boxes = [status["canvas"], *status["plots"]]
+                bottom = max(b["top"] + b["height"] for b in boxes) + 8
+                deformed.crop((0, 0, WINDOW[0], min(WINDOW[1], round(bottom)))).save(args.figure, optimize=True)
+                print(f"saved {args.figure}")
+    print("browser check passed")
+
+
+if __name__ == "__main__":
+    main()
