@@ -44,6 +44,9 @@ BACKGROUND = (255, 255, 255)
 QUANTUM = 999.0
 AXIS_COLOURS = {"e1": (0xD6, 0x27, 0x28), "e3": (0x22, 0x22, 0x22)}
 PLOT_LINE = (0x1F, 0x4E, 0x9C)
+# A mode's frame at N = 4096 must draw in less than this (mean of 20 frames; headless,
+# software rendering, on a shared machine; an animation at 60 frames per second has 16 ms).
+SMOOTH_FRAME_MS = 50.0
 
 
 def fail(message: str) -> None:
@@ -303,6 +306,30 @@ def check_motion_start(name, status, image, data, plates):
     print(f"  {name}: ||X(t)|| and V(t) plotted")
 
 
+def check_large_model(browser: str, xtask: str, work: pathlib.Path) -> None:
+    """four-plates (N = 4096): the page stays small and a frame of a mode draws quickly."""
+    spec_file = ROOT / "model-spec" / "four-plates.toml"
+    run = subprocess.run([xtask, "view", "--spec", str(spec_file), "--out", str(work)],
+                         cwd=ROOT, capture_output=True, text=True)
+    if run.returncode != 0:
+        fail(f"xtask view --spec {spec_file}: exit {run.returncode}\n{run.stderr}")
+    print(run.stdout.strip())
+    page = work / "four_plates.html"
+    size = page.stat().st_size
+    if size >= 2 << 20:
+        fail(f"four-plates: the page has {size} bytes, more than 2 MB")
+    data = page_data(page)
+    number = data["modes"]["shown"][0]["number"]
+    status, _ = open_page(browser, work, page, f"#mode={number}&phase=0.1&frames=20",
+                          work / "four_plates-mode.png")
+    if status["view"] != "mode" or status["mode"] != number:
+        fail(f"four-plates: expected mode {number}, the page shows {status['view']} {status['mode']}")
+    if status["draw_ms"] > SMOOTH_FRAME_MS:
+        fail(f"four-plates: a frame of mode {number} took {status['draw_ms']:.1f} ms to draw")
+    print(f"  four-plates: {size} bytes, a frame of mode {number} drawn in {status['draw_ms']:.1f} ms "
+          "(mean of 20)")
+
+
 def differing_pixels(a: Image.Image, b: Image.Image, box) -> int:
     count = 0
     for x in range(int(box["left"]), int(box["left"] + box["width"]), 2):
@@ -356,6 +383,7 @@ def main() -> None:
                 bottom = max(b["top"] + b["height"] for b in boxes) + 8
                 deformed.crop((0, 0, WINDOW[0], min(WINDOW[1], round(bottom)))).save(args.figure, optimize=True)
                 print(f"saved {args.figure}")
+        check_large_model(browser, xtask, work)
     print("browser check passed")
 
 

@@ -116,14 +116,27 @@
     return [(v >> 16) & 255, (v >> 8) & 255, v & 255];
   }
   function rgb(c) { return "rgb(" + c.map((x) => Math.round(Math.max(0, Math.min(255, x)))).join(",") + ")"; }
-  // Deflection colours: blue (negative) through light grey to red (positive).
+  // Deflection colours: blue (negative) through light grey to red (positive), in 2 x 64 steps
+  // of u and 16 of the shade, each colour string made once.
+  const colourCache = new Map();
   function deflectionColour(u, shade) {
-    const low = [59, 76, 192], mid = [221, 221, 221], high = [180, 4, 38];
-    const t = Math.max(-1, Math.min(1, u));
-    const end = t < 0 ? low : high;
-    const a = Math.abs(t);
-    return rgb([0, 1, 2].map((i) => (mid[i] + (end[i] - mid[i]) * a) * shade));
+    const t = Math.round(64 * Math.max(-1, Math.min(1, u)));
+    const f = Math.round(16 * shade);
+    const key = t * 64 + f;
+    let colour = colourCache.get(key);
+    if (colour === undefined) {
+      const low = [59, 76, 192], mid = [221, 221, 221], high = [180, 4, 38];
+      const end = t < 0 ? low : high;
+      const a = Math.abs(t) / 64;
+      colour = rgb([0, 1, 2].map((i) => (mid[i] + (end[i] - mid[i]) * a) * f / 16));
+      colourCache.set(key, colour);
+    }
+    return colour;
   }
+  // Cells are outlined in their own colour to hide the seams of anti-aliasing, unless there
+  // are so many that the outlines would cost a smooth animation (N = 4096: 1024 cells).
+  const OUTLINE_LIMIT = 600;
+  const outlineCells = spec.plates.reduce((a, p) => a + p.cells[0] * p.cells[1], 0) <= OUTLINE_LIMIT;
 
   // The shown configuration: the attitude, every plate's deflection at its nodes (length) and
   // the colour value of each node (null: the plate's own colour).
@@ -168,7 +181,9 @@
     return { attitude: IDENTITY, deflections: plates.map(() => null), colours: plates.map(() => null) };
   }
 
+  let drawMilliseconds = 0;  // the duration of the last frame, for the smoothness check
   function draw() {
+    const started = performance.now();
     const frame = cameraFrame();
     const project = projector(frame);
     const config = configuration();
@@ -197,6 +212,7 @@
       const screen = position.map(project);
       const shownNormal = shown(n);
       const base = hex(plate.colour);
+      const baseColours = Array.from({ length: 17 }, (_, f) => rgb(base.map((x) => x * f / 16)));
       const [c1, c2] = plate.spec.cells;
       for (let i = 0; i < c1; i++) {
         for (let j = 0; j < c2; j++) {
@@ -206,9 +222,9 @@
           const facing = Math.abs(dot(cellNormal, frame.toward)) / (length(cellNormal) || 1);
           const shade = 0.72 + 0.28 * facing;
           const fill = u ? deflectionColour((u[ks[0]] + u[ks[1]] + u[ks[2]] + u[ks[3]]) / 4, 0.85 + 0.15 * facing)
-            : rgb(base.map((x) => x * shade));
-          primitives.push({ kind: "polygon", points, depth: points.reduce((a, p) => a + p[2], 0) / 4,
-            fill, stroke: fill, part: plate.description });
+            : baseColours[Math.round(16 * shade)];
+          primitives.push({ kind: "polygon", points, depth: (points[0][2] + points[1][2] + points[2][2] + points[3][2]) / 4,
+            fill, stroke: outlineCells ? fill : null, part: plate.description });
         }
       }
       plate.spec.edges.split("").forEach(function (letter, e) {
@@ -254,10 +270,12 @@
         context.closePath();
         context.fillStyle = p.fill;
         context.fill();
-        context.setLineDash([]);
-        context.lineWidth = 0.8;
-        context.strokeStyle = p.stroke;
-        context.stroke();
+        if (p.stroke) {
+          context.setLineDash([]);
+          context.lineWidth = 0.8;
+          context.strokeStyle = p.stroke;
+          context.stroke();
+        }
       } else {
         context.setLineDash(p.dash || []);
         context.lineWidth = p.width;
@@ -280,6 +298,7 @@
     }
     drawn = primitives;
     document.getElementById("view-state").textContent = viewText();
+    drawMilliseconds = performance.now() - started;
   }
 
   function arrowHead(from, to, colour) {
@@ -596,6 +615,7 @@
       mode: state.mode >= 0 ? shownModes[state.mode].number : null,
       phase: state.phase,
       time: state.time,
+      draw_ms: drawMilliseconds,
       camera: { right: frame.right, up: frame.up, toward: frame.toward, scale: frame.scale, centre: frame.centre,
         azimuth: state.camera.azimuth, elevation: state.camera.elevation },
       canvas: pageBox(canvas),
@@ -627,6 +647,14 @@
     showMotion(false);
   } else {
     selectMode(-1, false);
+  }
+  // `#frames=20` draws the shown state 20 more times and reports the mean duration of a frame
+  // (the smoothness check of large models).
+  if (fragment.has("frames")) {
+    const count = Math.max(1, Number(fragment.get("frames")));
+    const started = performance.now();
+    for (let k = 0; k < count; k++) { draw(); }
+    drawMilliseconds = (performance.now() - started) / count;
   }
   drawPlots();
   window.viewStatus();
