@@ -44,8 +44,9 @@
 //! beside `theta` (so that a root next to a pole is computed from a function that is smooth
 //! there); clusters of nearly equal roots are polished together by the method of successive
 //! linear problems (the small eigenvalues of `T'(s)^-1 T(s)`), which converges quadratically
-//! also to a multiple root. The eigenvector is the null vector of `T_K` at the root, extended
-//! by the closed form.
+//! also to a multiple root. The eigenvector is the null vector of `T_K` at the root (refined
+//! with its components balanced, so that the body's small part of a weakly coupled mode is
+//! computed to its own relative accuracy), extended by the closed form.
 //!
 //! **Checks.** Every eigenpair's backward error (the residual of the body equation relative to
 //! its terms) and the separation of the roots are verified; [`solve`] fails rather than return
@@ -434,27 +435,52 @@ fn linear_problem(t: &DMatrix<Complex64>, dt: &DMatrix<Complex64>) -> Option<Vec
     Some(mu)
 }
 
-/// The right singular vectors of `t` for its `count` smallest singular values, and the
-/// smallest singular value relative to the largest.
-fn null_vectors(t: &DMatrix<Complex64>, count: usize) -> (Vec<DVector<Complex64>>, f64) {
+/// The right singular vectors of `t` for its `count` smallest singular values.
+fn smallest_singular_vectors(t: &DMatrix<Complex64>, count: usize) -> Vec<DVector<Complex64>> {
     let svd = t.clone().svd(false, true);
     let sv = &svd.singular_values;
     let mut order: Vec<usize> = (0..sv.len()).collect();
     order.sort_by(|&a, &b| sv[a].total_cmp(&sv[b]));
-    let largest = sv
-        .iter()
-        .copied()
-        .fold(0.0, f64::max)
-        .max(f64::MIN_POSITIVE);
     let Some(v_t) = svd.v_t else {
-        return (Vec::new(), f64::INFINITY);
+        return Vec::new();
     };
-    let vectors = order
+    order
         .iter()
         .take(count)
         .map(|&i| v_t.row(i).adjoint().into_owned())
-        .collect();
-    (vectors, sv[order[0]] / largest)
+        .collect()
+}
+
+/// The null vectors of `t` at a root with `count` copies. A simple root's vector is refined
+/// once on `t D`, `D = diag(|v_j|)` (floored at `1e-12 max |v|`): the body's part of a
+/// weakly coupled mode is many orders below its own amplitude, and the SVD's error, of the
+/// size of the largest component, would swamp it; in the scaled problem every component is
+/// of order one, so each is computed to its own relative accuracy.
+fn null_vectors(t: &DMatrix<Complex64>, count: usize) -> Vec<DVector<Complex64>> {
+    let vectors = smallest_singular_vectors(t, count);
+    if count != 1 {
+        return vectors;
+    }
+    vectors
+        .into_iter()
+        .map(|v| {
+            let top = v.iter().map(|x| x.norm()).fold(0.0, f64::max);
+            let d: Vec<f64> = v.iter().map(|x| x.norm().max(1e-12 * top)).collect();
+            let mut scaled = t.clone();
+            for (j, &dj) in d.iter().enumerate() {
+                scaled.column_mut(j).scale_mut(dj);
+            }
+            match smallest_singular_vectors(&scaled, 1).pop() {
+                Some(w) => {
+                    let x =
+                        DVector::from_iterator(w.len(), w.iter().zip(&d).map(|(wj, &dj)| wj * dj));
+                    let n = x.norm();
+                    if n > 0.0 { x.unscale(n) } else { v }
+                }
+                None => v,
+            }
+        })
+        .collect()
 }
 
 /// Deflation: the modes that do not reach the body and the coupled combinations of each
@@ -883,7 +909,7 @@ fn polish(
                 .take_while(|z| (**z - s).norm() <= 1e-10 * s.norm().max(1e-300))
                 .count();
             let (t, _) = reduced.bordered(s, &border);
-            let (vectors, _) = null_vectors(&t, copies);
+            let vectors = null_vectors(&t, copies);
             if vectors.len() < copies {
                 return Err(format!("no null vector of T at the root {s}"));
             }

@@ -158,3 +158,26 @@ fn group_rotation_is_orthogonal_and_separates_the_null_space() {
         .collect();
     assert!(combined.iter().all(|x| x.abs() < 1e-14));
 }
+
+/// Couplings that fall off as the plates' do (here as `1/k^4`): the high modes' roots sit
+/// within `1e-10` of their poles and their eigenvectors have a body part many orders below the
+/// mode's own amplitude; the balanced null vector keeps the backward error at rounding level.
+#[test]
+fn weakly_coupled_modes_keep_the_backward_error_at_rounding() {
+    let mut rng = Rng::new(24);
+    let mut model = random_model(&mut rng, 80, true);
+    for (k, m) in model.modes.iter_mut().enumerate() {
+        let fall = 1.0 / ((k + 1) as f64).powi(4);
+        m.omega_squared = (10.0 * (k + 1) as f64).powi(2);
+        for c in &mut m.coupling {
+            *c *= fall;
+        }
+    }
+    let spectrum = solve(&model).expect("structured solve");
+    assert!(
+        spectrum.backward_error <= 1e-13,
+        "{:e}",
+        spectrum.backward_error
+    );
+    check(&model, 1e-11);
+}
