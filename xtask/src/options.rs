@@ -1,7 +1,8 @@
 //! The options that say which model a command works on, shared by `eval`, `simulate` and
 //! `analyze`: the spec file (default `model-spec/paper.toml` in the workspace), the mode grid
-//! that replaces every plate's. (The formulation is `model_spec::Formulation`, a clap
-//! `ValueEnum` of its own.)
+//! that replaces every plate's; and the integrator of `simulate` and `sweep --simulate`
+//! ([`parse_method`]). (The formulation is `model_spec::Formulation`, a clap `ValueEnum` of its
+//! own.)
 
 use crate::Failure;
 use crate::spec::load_spec;
@@ -41,4 +42,19 @@ pub fn load_with_modes(spec: Option<&Path>, modes: Option<[u32; 2]>) -> Result<S
         None => spec,
         Some(m) => spec.with_modes(m).map_err(Failure::input)?,
     })
+}
+
+/// `--method auto|imex|dop853|dopri5` (and `imex4`, the 4th-order pair kept for comparison).
+pub fn parse_method(text: &str) -> Result<dynamics::integrate::Method, String> {
+    use dynamics::integrate::Method;
+    [
+        Method::Auto,
+        Method::Imex,
+        Method::Imex4,
+        Method::Dop853,
+        Method::Dopri5,
+    ]
+    .into_iter()
+    .find(|m| m.as_str() == text)
+    .ok_or_else(|| format!("`{text}` is not one of auto, imex, imex4, dop853, dopri5"))
 }

@@ -16,8 +16,9 @@ use crate::Failure;
 use crate::engine::{self, EngineKind};
 use crate::options::ModelOptions;
 use crate::workspace;
+use dynamics::integrate::Method;
 use dynamics::plot::{Figure, PlotKind, Series, write_png, write_svg};
-use dynamics::runner::{MethodName, SimulateRequest};
+use dynamics::runner::SimulateRequest;
 use dynamics::trajectory::Trajectory;
 use model_spec::{Formulation, Spec};
 use serde::Deserialize;
@@ -58,9 +59,13 @@ pub struct Args {
     /// Final time.
     #[arg(long, default_value_t = DEFAULT_T_END)]
     pub t_end: f64,
-    /// Relative tolerance of DOP853 (absolute tolerance: rtol * 1e-3).
+    /// Relative tolerance (absolute tolerance: rtol * 1e-3).
     #[arg(long, default_value_t = DEFAULT_RTOL)]
     pub rtol: f64,
+    /// The integrator: `imex` (implicit in the stiff modal part, its step paced by the body),
+    /// `dop853`, `dopri5`, or `auto` (imex when omega_max * t_end > 2e4, else dop853).
+    #[arg(long, default_value = "auto", value_parser = crate::options::parse_method)]
+    pub method: Method,
     /// Output grid spacing.
     #[arg(long, default_value_t = DEFAULT_DT)]
     pub dt: f64,
@@ -85,6 +90,7 @@ impl Default for Args {
             alpha: None,
             t_end: DEFAULT_T_END,
             rtol: DEFAULT_RTOL,
+            method: Method::Auto,
             dt: DEFAULT_DT,
             x0: None,
             engine: EngineKind::Generated,
@@ -146,6 +152,8 @@ pub struct Plan {
     pub rtol: f64,
     /// Absolute tolerance.
     pub atol: f64,
+    /// The integrator as asked for (`auto` is resolved per run).
+    pub method: Method,
     /// Engine.
     pub engine: EngineKind,
 }
@@ -288,6 +296,7 @@ pub fn plan(args: &Args) -> Result<Plan, Failure> {
         dt: args.dt,
         rtol: args.rtol,
         atol: args.rtol * 1e-3,
+        method: args.method,
         engine: args.engine,
     })
 }
@@ -344,7 +353,7 @@ pub fn simulate_plan(plan: &Plan, show_progress: bool) -> Result<Vec<Run>, Failu
                 dt: plan.dt,
                 rtol: plan.rtol,
                 atol: plan.atol,
-                method: MethodName::Dop853,
+                method: plan.method,
                 progress: show_progress,
             };
             let mut progress = Progress {
@@ -508,11 +517,12 @@ pub fn summary(plan: &Plan, runs: &[Run]) -> String {
     let alpha: Vec<String> = plan.alpha.iter().map(|a| a.to_string()).collect();
     let _ = writeln!(
         out,
-        "spec `{}` (dim X = {}), engine {}, DOP853 rtol = {}, atol = {}, t_end = {}, output \
+        "spec `{}` (dim X = {}), engine {}, method {}, rtol = {}, atol = {}, t_end = {}, output \
          every {}, alpha = ({})",
         plan.spec.name,
         plan.spec.dim(),
         plan.engine.as_str(),
+        plan.method.as_str(),
         short(plan.rtol),
         short(plan.atol),
         plan.t_end,
@@ -524,8 +534,15 @@ pub fn summary(plan: &Plan, runs: &[Run]) -> String {
         header += &format!(" {:>10}", format!("|X|(t={t})"));
     }
     header += &format!(
-        " {:>7} {:>8} {:>9} {:>9} {:>12} {:>12}",
-        "steps", "rejected", "rhs calls", "wall [ms]", "max V rise", "max|GG'-I|"
+        " {:>7} {:>7} {:>8} {:>9} {:>9} {:>6} {:>12} {:>12}",
+        "method",
+        "steps",
+        "rejected",
+        "rhs calls",
+        "wall [ms]",
+        "in rhs",
+        "max V rise",
+        "max|GG'-I|"
     );
     let _ = writeln!(out, "{header}");
     for run in runs {
@@ -537,12 +554,22 @@ pub fn summary(plan: &Plan, runs: &[Run]) -> String {
                 .map_or_else(|| "-".to_string(), |v| format!("{v:.4e}"));
             line += &format!(" {cell:>10}");
         }
+        let in_rhs = if tr.stats.wall_seconds > 0.0 {
+            format!(
+                "{:.0}%",
+                100.0 * (tr.stats.rhs_seconds / tr.stats.wall_seconds).min(1.0)
+            )
+        } else {
+            "-".to_string()
+        };
         line += &format!(
-            " {:>7} {:>8} {:>9} {:>9.1} {:>12.3e} {:>12.3e}",
+            " {:>7} {:>7} {:>8} {:>9} {:>9.1} {:>6} {:>12.3e} {:>12.3e}",
+            tr.stats.method.as_str(),
             tr.stats.steps,
             tr.stats.rejected,
             tr.stats.rhs_calls,
             tr.stats.wall_seconds * 1e3,
+            in_rhs,
             tr.max_lyapunov_increase(),
             tr.max_orthogonality()
         );

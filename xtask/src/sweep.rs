@@ -97,6 +97,10 @@ pub struct StudyArgs {
     /// Final time of --simulate.
     #[arg(long, default_value_t = crate::simulate::DEFAULT_T_END, requires = "simulate")]
     pub t_end: f64,
+    /// The integrator of --simulate: `auto` (imex when omega_max * t_end > 2e4), `imex`,
+    /// `dop853`, `dopri5`.
+    #[arg(long, default_value = "auto", value_parser = crate::options::parse_method, requires = "simulate")]
+    pub method: dynamics::integrate::Method,
     /// Evaluate only the slice I of N of the points (1 <= I <= N); join with `sweep merge`.
     #[arg(long, value_name = "I/N", value_parser = space::parse_shard)]
     pub shard: Option<(usize, usize)>,
@@ -258,6 +262,7 @@ pub fn plan(args: &StudyArgs) -> Result<Plan, Failure> {
             t_end: args.t_end,
             dt: crate::simulate::DEFAULT_DT,
             rtol: crate::simulate::DEFAULT_RTOL,
+            method: args.method,
         }),
     };
     let spec_path = crate::options::spec_path(args.model.spec.as_deref());
@@ -314,6 +319,9 @@ fn command_line(args: &StudyArgs, spec_path: &std::path::Path) -> String {
     }
     if args.simulate {
         parts.push(format!("--simulate --t-end {}", args.t_end));
+        if args.method != dynamics::integrate::Method::Auto {
+            parts.push(format!("--method {}", args.method.as_str()));
+        }
     }
     parts.join(" ")
 }

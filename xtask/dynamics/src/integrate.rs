@@ -1,7 +1,11 @@
-//! Adaptive explicit Runge–Kutta integration of y' = f(t, y) with error control
-//! and dense output: Dormand–Prince 5(4) ([`Method::Dopri5`]) and DOP853
-//! ([`Method::Dop853`]), following Hairer's `dopri5.f` / `dop853.f`
-//! (Hairer–Nørsett–Wanner, *Solving Ordinary Differential Equations I*).
+//! Adaptive Runge–Kutta integration of y' = f(t, y) with error control and dense output:
+//! Dormand–Prince 5(4) ([`Method::Dopri5`]) and DOP853 ([`Method::Dop853`]), following
+//! Hairer's `dopri5.f` / `dop853.f` (Hairer–Nørsett–Wanner, *Solving Ordinary Differential
+//! Equations I*), and, for a model whose stiff linear part `L` is known
+//! ([`crate::linear_part::LinearPart`]), the implicit–explicit pair ARK5(4)8L[2]SAb of
+//! Kennedy & Carpenter ([`Method::Imex`], [`integrate_split`]): `L` implicit with `O(N)` solves,
+//! the rest explicit, so that the step follows the accuracy the solution needs instead of the
+//! explicit methods' stability limit `h omega_max <= ~6`.
 //!
 //! The caller gets the solution on a regular output grid, interpolated with
 //! the methods' continuous extensions, so the output spacing is independent of
@@ -21,22 +25,64 @@
 //! assert!(stats.steps > 0);
 //! ```
 
+mod ark;
 mod dop853;
 mod dopri5;
 #[cfg(test)]
 mod tests;
 
+use crate::linear_part::LinearPart;
 use std::fmt;
 
-/// Which embedded Runge–Kutta pair to use.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// Which embedded Runge–Kutta pair to use (spelled in lower case in requests and on the
+/// command line).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Method {
+    /// [`Method::Imex`] where the explicit methods' stability limit would set the step
+    /// (`omega_max * (t_end - t0) > `[`AUTO_IMEX_ABOVE`]), otherwise [`Method::Dop853`]; without a
+    /// known linear part ([`integrate`]) always DOP853.
+    Auto,
+    /// ARK5(4)8L[2]SAb, implicit in the model's stiff linear part and explicit in the rest:
+    /// 8 evaluations and 7 `O(N)` solves per step; needs [`integrate_split`].
+    Imex,
+    /// ARK4(3)6L[2]SA, the 4th-order pair of the same family (6 evaluations per step), kept for
+    /// comparison.
+    Imex4,
     /// Dormand–Prince 5(4), 6 evaluations per step; good for loose tolerances.
     Dopri5,
     /// Dormand–Prince 8(5,3), 12 evaluations per step (+3 on steps that need
     /// dense output); the better choice for tolerances below ~1e-7.
     #[default]
     Dop853,
+}
+
+/// Above this `omega_max * (t_end - t0)` (the number of radians the fastest mode turns through,
+/// which sets DOP853's step count) [`Method::Auto`] chooses [`Method::Imex`]: measured break-even
+/// on the committed models (README, "Performance").
+pub const AUTO_IMEX_ABOVE: f64 = 2.0e4;
+
+impl Method {
+    /// The method [`Method::Auto`] stands for, given the fastest frequency of the linear part
+    /// (`None`: not known) and the time span; any other method is itself.
+    pub fn resolve(self, omega_max: Option<f64>, span: f64) -> Method {
+        match (self, omega_max) {
+            (Method::Auto, Some(w)) if w * span > AUTO_IMEX_ABOVE => Method::Imex,
+            (Method::Auto, _) => Method::Dop853,
+            (m, _) => m,
+        }
+    }
+
+    /// The name on the command line and in summaries.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Auto => "auto",
+            Method::Imex => "imex",
+            Method::Imex4 => "imex4",
+            Method::Dopri5 => "dopri5",
+            Method::Dop853 => "dop853",
+        }
+    }
 }
 
 /// Integration settings. `Options::default()` is DOP853 with rtol = 1e-8,
@@ -173,9 +219,73 @@ where
         dt_output,
         options,
     };
-    match options.method {
-        Method::Dopri5 => run::<dopri5::Dopri5, _, _, _>(problem, f, output, progress),
-        Method::Dop853 => run::<dop853::Dop853, _, _, _>(problem, f, output, progress),
+    let n = y0.len();
+    match options.method.resolve(None, t_end - t0) {
+        Method::Dopri5 => run(problem, dopri5::Dopri5::new(n), f, output, progress),
+        Method::Dop853 | Method::Auto => run(problem, dop853::Dop853::new(n), f, output, progress),
+        Method::Imex | Method::Imex4 => Err(Error::InvalidInput {
+            reason: "the implicit-explicit method needs the linear part (integrate_split)"
+                .to_string(),
+        }),
+    }
+}
+
+/// [`integrate_with_progress`] for `y' = f(y)` whose stiff linear part is `part`
+/// (`f - part` must be non-stiff): [`Method::Imex`] and [`Method::Imex4`] treat `part`
+/// implicitly, [`Method::Auto`] chooses by `omega_max * (t_end - t0)`, and the explicit methods
+/// ignore `part`.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_split<F, O, P>(
+    f: F,
+    part: &LinearPart,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    dt_output: f64,
+    options: &Options,
+    output: O,
+    progress: P,
+) -> Result<Stats, Error>
+where
+    F: FnMut(f64, &[f64], &mut [f64]),
+    O: FnMut(f64, &[f64]),
+    P: FnMut(f64),
+{
+    validate(t0, y0, t_end, dt_output, options)?;
+    if part.dim() != y0.len() {
+        return Err(Error::InvalidInput {
+            reason: format!(
+                "the linear part has dimension {}, the state {}",
+                part.dim(),
+                y0.len()
+            ),
+        });
+    }
+    let problem = Problem {
+        t0,
+        y0,
+        t_end,
+        dt_output,
+        options,
+    };
+    let n = y0.len();
+    match options.method.resolve(Some(part.omega_max()), t_end - t0) {
+        Method::Dopri5 => run(problem, dopri5::Dopri5::new(n), f, output, progress),
+        Method::Dop853 | Method::Auto => run(problem, dop853::Dop853::new(n), f, output, progress),
+        Method::Imex => run(
+            problem,
+            ark::Ark::new(&ark::ARK548, part),
+            f,
+            output,
+            progress,
+        ),
+        Method::Imex4 => run(
+            problem,
+            ark::Ark::new(&ark::ARK436, part),
+            f,
+            output,
+            progress,
+        ),
     }
 }
 
@@ -260,12 +370,19 @@ impl<F: FnMut(f64, &[f64], &mut [f64])> Rhs<F> {
 }
 
 /// One embedded pair with its dense output. All work vectors live in the
-/// implementing struct, created once by `new`.
+/// implementing struct, created once per integration.
 pub(crate) trait Scheme {
     /// Order of the propagated solution (for the initial step heuristic).
     const ORDER: i32;
     const CONTROL: Control;
-    fn new(n: usize) -> Self;
+    /// The controller of this instance (the type's, unless its tableau is chosen at run time).
+    fn control(&self) -> Control {
+        Self::CONTROL
+    }
+    /// The order of this instance (the type's, unless its tableau is chosen at run time).
+    fn order(&self) -> i32 {
+        Self::ORDER
+    }
     /// f(t, y) at the start of the step (FSAL: set by `advance`).
     fn k1_mut(&mut self) -> &mut [f64];
     /// Computes y_new for the step t → t + h and returns the scaled error norm
@@ -368,7 +485,13 @@ impl Grid {
 /// The adaptive loop: one attempted step per iteration (error estimate, step-size control,
 /// acceptance), then the dense output of the accepted step. Kept in one function because the
 /// step-size controller's state (last error, rejection flag) is shared by all of its parts.
-fn run<S, F, O, P>(p: Problem<'_>, f: F, mut output: O, mut progress: P) -> Result<Stats, Error>
+fn run<S, F, O, P>(
+    p: Problem<'_>,
+    mut scheme: S,
+    f: F,
+    mut output: O,
+    mut progress: P,
+) -> Result<Stats, Error>
 where
     S: Scheme,
     F: FnMut(f64, &[f64], &mut [f64]),
@@ -381,10 +504,9 @@ where
         rtol: o.rtol,
         atol: o.atol,
     };
-    let ctl = S::CONTROL;
+    let ctl = scheme.control();
     let mut rhs = Rhs { f, calls: 0 };
     let mut stats = Stats::default();
-    let mut scheme = S::new(n);
     let mut y = p.y0.to_vec();
     let mut out = vec![0.0; n];
     let mut grid = Grid {
@@ -412,12 +534,13 @@ where
         None => {
             // `out` is free until the first output: use it for hinit's f1.
             let mut y1 = vec![0.0; n];
+            let order = scheme.order();
             initial_step(
                 &mut rhs,
                 t,
                 &y,
                 &mut scheme,
-                S::ORDER,
+                order,
                 h_max,
                 tol,
                 &mut y1,

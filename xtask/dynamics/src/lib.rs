@@ -1,5 +1,6 @@
 //! Numerical building blocks of the `simulate` command: adaptive Runge–Kutta
-//! integration with dense output ([`integrate`]), the engine-agnostic model
+//! integration with dense output ([`integrate`]), the stiff linear part of a model read from its
+//! engine and its `O(N)` implicit solves ([`linear_part`]), the engine-agnostic model
 //! interface ([`engine`]), the closed-loop simulation task ([`trajectory`]),
 //! the JSON request/response protocol of compiled model runners ([`runner`]), the metrics
 //! of design studies and the sweep runner ([`study`], feature `study`), the structured
@@ -8,6 +9,7 @@
 
 pub mod engine;
 pub mod integrate;
+pub mod linear_part;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod runner;

@@ -10,7 +10,7 @@
 //! lines `progress <t>` (see [`PROGRESS_PREFIX`]), at most every 50 ms.
 
 use crate::engine::Engine;
-use crate::integrate::{Method, Options};
+use crate::integrate::Options;
 use crate::trajectory::{Trajectory, simulate};
 use model_spec::Formulation;
 use serde::{Deserialize, Serialize};
@@ -58,25 +58,8 @@ pub struct EvalRequest {
     pub f: [f64; 3],
 }
 
-/// The embedded pair, as spelled in requests.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum MethodName {
-    /// Dormand–Prince 5(4).
-    Dopri5,
-    /// DOP853.
-    #[default]
-    Dop853,
-}
-
-impl From<MethodName> for Method {
-    fn from(m: MethodName) -> Method {
-        match m {
-            MethodName::Dopri5 => Method::Dopri5,
-            MethodName::Dop853 => Method::Dop853,
-        }
-    }
-}
+/// The integrator, as spelled in requests (`"auto"`, `"imex"`, `"dop853"`, ...).
+pub use crate::integrate::Method as MethodName;
 
 /// `{"task":"simulate", ..engine params.., "x0":[..], "t_end":.., "dt":.., "rtol":.., "atol":.., "method":"dop853"}`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -110,7 +93,7 @@ impl SimulateRequest {
     /// The integrator options of this request.
     pub fn options(&self) -> Options {
         Options {
-            method: self.method.into(),
+            method: self.method,
             rtol: self.rtol,
             atol: self.atol,
             ..Options::default()

@@ -199,8 +199,11 @@ pub struct Simulation {
     pub t_end: f64,
     /// Output spacing.
     pub dt: f64,
-    /// Relative tolerance of DOP853 (absolute: `rtol * 1e-3`).
+    /// Relative tolerance (absolute: `rtol * 1e-3`).
     pub rtol: f64,
+    /// The integrator ([`Method::Auto`] chooses by `omega_max * t_end`).
+    #[serde(default)]
+    pub method: Method,
 }
 
 /// The paper's `X(0)`: `g1 = e1, g2 = e3, g3 = -e2` (a rotation by pi/2 about x1), at rest,
@@ -223,7 +226,7 @@ pub fn simulated_metrics(
 ) -> Result<[Option<f64>; 5], String> {
     let x0 = paper_initial_state(engine.dim());
     let options = Options {
-        method: Method::Dop853,
+        method: sim.method,
         rtol: sim.rtol,
         atol: sim.rtol * 1e-3,
         ..Options::default()

@@ -3,9 +3,13 @@
 //! argument need: `||X||`, `V(X)`, the feedback `f = G(X)` and the drift of the attitude off
 //! SO(3). Both the in-process (interpreted) path and the compiled runner call [`simulate`],
 //! so the two engines differ in nothing but their right-hand sides.
+//!
+//! [`Method::Imex`] (and [`Method::Auto`], which needs `omega_max`) read the closed loop's
+//! linear part from the engine first ([`LinearPart::closed_loop_of`], `2N + 29` evaluations).
 
 use crate::engine::{Engine, norm, orthogonality_error};
-use crate::integrate::{Error, Options, integrate_with_progress};
+use crate::integrate::{Error, Method, Options, integrate_split, integrate_with_progress};
+use crate::linear_part::LinearPart;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -35,9 +39,20 @@ pub struct RunStats {
     pub rejected: usize,
     /// Evaluations of the closed-loop right-hand side.
     pub rhs_calls: usize,
-    /// Wall time of the integration (with the per-sample diagnostics), seconds.
+    /// Wall time of the integration (with the per-sample diagnostics and, for the
+    /// implicit-explicit method, reading the linear part), seconds.
     pub wall_seconds: f64,
+    /// The part of `wall_seconds` spent in the right-hand side (sampled: every 16th call is
+    /// timed and counted 16 times, so that timing costs nothing on small models).
+    #[serde(default)]
+    pub rhs_seconds: f64,
+    /// The method that integrated ([`Method::Auto`] resolved).
+    #[serde(default)]
+    pub method: Method,
 }
+
+/// Every how many right-hand side calls one is timed.
+const TIMING_STRIDE: usize = 16;
 
 /// A simulated closed-loop trajectory.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -99,26 +114,50 @@ pub fn simulate(
         });
     }
     let start = Instant::now();
+    let part = match options.method {
+        Method::Imex | Method::Imex4 => Some(
+            LinearPart::closed_loop_of(engine).map_err(|reason| Error::InvalidInput { reason })?,
+        ),
+        // Auto without a readable linear part falls back to DOP853.
+        Method::Auto => LinearPart::closed_loop_of(engine).ok(),
+        Method::Dop853 | Method::Dopri5 => None,
+    };
+    let method = options
+        .method
+        .resolve(part.as_ref().map(LinearPart::omega_max), t_end);
+    let options = Options {
+        method,
+        ..options.clone()
+    };
     let mut samples = Vec::new();
-    let stats = integrate_with_progress(
-        |_t, x, dx| engine.closed_loop(x, dx),
-        0.0,
-        x0,
-        t_end,
-        dt_output,
-        options,
-        |t, x| {
-            samples.push(Sample {
-                t,
-                x: x.to_vec(),
-                norm: norm(x),
-                lyapunov: engine.lyapunov(x),
-                control: engine.control(x),
-                orthogonality: orthogonality_error(x),
-            })
-        },
-        progress,
-    )?;
+    let mut calls = 0usize;
+    let mut rhs_time = std::time::Duration::ZERO;
+    let rhs = |_t: f64, x: &[f64], dx: &mut [f64]| {
+        calls += 1;
+        if calls.is_multiple_of(TIMING_STRIDE) {
+            let timer = Instant::now();
+            engine.closed_loop(x, dx);
+            rhs_time += timer.elapsed();
+        } else {
+            engine.closed_loop(x, dx);
+        }
+    };
+    let output = |t: f64, x: &[f64]| {
+        samples.push(Sample {
+            t,
+            x: x.to_vec(),
+            norm: norm(x),
+            lyapunov: engine.lyapunov(x),
+            control: engine.control(x),
+            orthogonality: orthogonality_error(x),
+        })
+    };
+    let stats = match &part {
+        Some(part) if matches!(method, Method::Imex | Method::Imex4) => integrate_split(
+            rhs, part, 0.0, x0, t_end, dt_output, &options, output, progress,
+        ),
+        _ => integrate_with_progress(rhs, 0.0, x0, t_end, dt_output, &options, output, progress),
+    }?;
     Ok(Trajectory {
         dim,
         samples,
@@ -127,6 +166,8 @@ pub fn simulate(
             rejected: stats.rejected,
             rhs_calls: stats.rhs_calls,
             wall_seconds: start.elapsed().as_secs_f64(),
+            rhs_seconds: rhs_time.as_secs_f64() * TIMING_STRIDE as f64,
+            method,
         },
     })
 }

@@ -241,6 +241,17 @@ pub(super) struct Dop853 {
 }
 
 impl Dop853 {
+    /// Work vectors for a state of dimension `n`.
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            n,
+            k: vec![0.0; 16 * n],
+            ys: vec![0.0; n],
+            y_new: vec![0.0; n],
+            cont: vec![0.0; 8 * n],
+        }
+    }
+
     /// Fills the dense-output coefficients from stages 0–15, y and y_new;
     /// no evaluations, so the tests can drive it with synthetic stages.
     pub(super) fn dense_coefficients(&mut self, y: &[f64], h: f64) {
@@ -277,16 +288,6 @@ impl Scheme for Dop853 {
         beta: 0.0,
         expo: 1.0 / 8.0,
     };
-
-    fn new(n: usize) -> Self {
-        Self {
-            n,
-            k: vec![0.0; 16 * n],
-            ys: vec![0.0; n],
-            y_new: vec![0.0; n],
-            cont: vec![0.0; 8 * n],
-        }
-    }
 
     fn k1_mut(&mut self) -> &mut [f64] {
         &mut self.k[..self.n]

@@ -70,6 +70,17 @@ pub(super) struct Dopri5 {
 }
 
 impl Dopri5 {
+    /// Work vectors for a state of dimension `n`.
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            n,
+            k: vec![0.0; 7 * n],
+            ys: vec![0.0; n],
+            y_new: vec![0.0; n],
+            r: vec![0.0; 5 * n],
+        }
+    }
+
     /// Fills the dense-output coefficients from the stored stages; needs
     /// only y, y_new and k (no evaluations), so the tests can drive it.
     pub(super) fn dense_coefficients(&mut self, y: &[f64], h: f64) {
@@ -103,16 +114,6 @@ impl Scheme for Dopri5 {
         // Hairer: expo1 = 1/5 − 0.75·beta (PI control with beta = 0.04).
         expo: 0.2 - 0.04 * 0.75,
     };
-
-    fn new(n: usize) -> Self {
-        Self {
-            n,
-            k: vec![0.0; 7 * n],
-            ys: vec![0.0; n],
-            y_new: vec![0.0; n],
-            r: vec![0.0; 5 * n],
-        }
-    }
 
     fn k1_mut(&mut self) -> &mut [f64] {
         &mut self.k[..self.n]

@@ -6,6 +6,23 @@ use super::dop853::{self, Dop853};
 use super::dopri5::{self, Dopri5};
 use super::{Rhs, Scheme, Tolerance};
 
+/// The explicit pairs, whose work space depends on the dimension alone.
+trait Fresh: Scheme {
+    fn fresh(n: usize) -> Self;
+}
+
+impl Fresh for Dop853 {
+    fn fresh(n: usize) -> Self {
+        Dop853::new(n)
+    }
+}
+
+impl Fresh for Dopri5 {
+    fn fresh(n: usize) -> Self {
+        Dopri5::new(n)
+    }
+}
+
 /// Rooted trees up to a given order, each as the list of its subtrees'
 /// indices (non-increasing, so every tree appears exactly once).
 struct Trees {
@@ -193,14 +210,14 @@ fn dop853_order_conditions() {
 /// Weights b_i(θ) of the continuous extension y(t + θh) = y + h Σ b_i(θ) k_i,
 /// read off the production dense-output code by feeding it unit stages (each
 /// state component i sees k_j = δ_ij, y = 0, h = 1).
-fn dense_weights<S: Scheme>(
+fn dense_weights<S: Fresh>(
     s: usize,
     b: &[f64],
     setup: impl Fn(&mut S) -> (&mut Vec<f64>, &mut Vec<f64>),
     build: impl Fn(&mut S, &[f64]),
     theta: f64,
 ) -> Vec<f64> {
-    let mut scheme = S::new(s);
+    let mut scheme = S::fresh(s);
     let (k, y_new) = setup(&mut scheme);
     for j in 0..s {
         k[j * s + j] = 1.0;
@@ -259,7 +276,7 @@ fn dense_output_order_conditions() {
 
 /// Runs `steps` fixed steps of size h from (t0, y0); returns the final state
 /// and the largest dense-output error at θ = 0.3, 0.7 against `exact`.
-fn fixed_steps<S: Scheme>(
+fn fixed_steps<S: Fresh>(
     f: fn(f64, &[f64], &mut [f64]),
     exact: fn(f64) -> Vec<f64>,
     t0: f64,
@@ -269,7 +286,7 @@ fn fixed_steps<S: Scheme>(
 ) -> (Vec<f64>, f64) {
     let n = y0.len();
     let mut rhs = Rhs { f, calls: 0 };
-    let mut s = S::new(n);
+    let mut s = S::fresh(n);
     let mut y = y0.to_vec();
     let mut out = vec![0.0; n];
     let tol = Tolerance {
@@ -315,7 +332,7 @@ struct OrderResult {
 }
 
 /// Observed orders log2(e(h) / e(h/2)) for the step counts in `ns`.
-fn observed_orders<S: Scheme>(
+fn observed_orders<S: Fresh>(
     f: fn(f64, &[f64], &mut [f64]),
     exact: fn(f64) -> Vec<f64>,
     t_end: f64,
@@ -368,4 +385,299 @@ fn dop853_fixed_step_order_8() {
     check_orders("dop853 y'=y", &r, 8.0);
     let r = observed_orders::<Dop853>(riccati_rhs, riccati_exact, 3.0, &[10, 20, 40]);
     check_orders("dop853 riccati", &r, 8.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The implicit-explicit pairs.
+
+use super::ark::{ARK436, ARK548, Ark, Tableau};
+use crate::linear_part::{BODY, LinearPart, ModeRow};
+
+fn explicit_matrix(t: &Tableau) -> Vec<Vec<f64>> {
+    (0..t.stages)
+        .map(|i| {
+            let mut row = vec![0.0; t.stages];
+            row[..i].copy_from_slice(t.explicit[i]);
+            row
+        })
+        .collect()
+}
+
+fn implicit_matrix(t: &Tableau) -> Vec<Vec<f64>> {
+    (0..t.stages)
+        .map(|i| {
+            let mut row = vec![0.0; t.stages];
+            row[..i].copy_from_slice(t.implicit[i]);
+            if i > 0 {
+                row[i] = t.gamma;
+            }
+            row
+        })
+        .collect()
+}
+
+/// Each tableau of both pairs: rows sum to the nodes, the weights have the stated order (and
+/// not more), the embedded weights theirs, and the implicit method is stiffly accurate.
+#[test]
+fn ark_tableaux_order_conditions() {
+    let trees = Trees::up_to(6);
+    for (name, t) in [("ark548", &ARK548), ("ark436", &ARK436)] {
+        for (kind, a) in [
+            ("explicit", explicit_matrix(t)),
+            ("implicit", implicit_matrix(t)),
+        ] {
+            for (i, row) in a.iter().enumerate() {
+                let sum: f64 = row.iter().sum();
+                assert!(
+                    (sum - t.c[i]).abs() < 1e-12,
+                    "{name} {kind} stage {i}: sum {sum}, c {}",
+                    t.c[i]
+                );
+            }
+            let phi = trees.weights(&a);
+            let order = t.order as usize;
+            assert_eq!(
+                first_failing_order(&trees, &phi, t.b, 1e-11),
+                Some(order + 1),
+                "{name} {kind} b"
+            );
+            let embedded = first_failing_order(&trees, &phi, t.b_hat, 1e-11);
+            assert!(
+                embedded.is_some_and(|q| q > t.embedded_order as usize),
+                "{name} {kind} b_hat fails at {embedded:?}"
+            );
+        }
+        let last = &implicit_matrix(t)[t.stages - 1];
+        for (a, b) in last.iter().zip(t.b) {
+            assert!((a - b).abs() < 1e-15, "{name} is not stiffly accurate");
+        }
+    }
+}
+
+/// `exp(m t)` by scaling and squaring of the Taylor series (a small dense matrix).
+fn expm(m: &nalgebra::DMatrix<f64>, t: f64) -> nalgebra::DMatrix<f64> {
+    let n = m.nrows();
+    let norm = (m * t).abs().row_sum().max();
+    let squarings = norm.log2().ceil().max(0.0) as i32 + 1;
+    let a = m * (t / 2f64.powi(squarings));
+    let mut term = nalgebra::DMatrix::<f64>::identity(n, n);
+    let mut sum = term.clone();
+    for k in 1..30 {
+        term = &term * &a / k as f64;
+        sum += &term;
+    }
+    for _ in 0..squarings {
+        sum = &sum * &sum;
+    }
+    sum
+}
+
+/// A body with the closed loop's linear body block and modes `(omega, zeta, b)` with `A = Id`,
+/// `mu = 1`.
+fn linear_model(modes: &[(f64, f64, [f64; 3])]) -> LinearPart {
+    let mut part = crate::linear_part::tests::sample();
+    part.modes = modes
+        .iter()
+        .map(|&(omega, zeta, b)| {
+            let omega_squared = omega * omega;
+            let damping_rate = 2.0 * zeta * omega;
+            ModeRow {
+                omega_squared,
+                damping_rate,
+                stiffness_load: b.map(|v| v * omega_squared),
+                damping_load: b.map(|v| v * damping_rate),
+                coupling: b,
+            }
+        })
+        .collect();
+    part
+}
+
+/// The dense matrix of `L`, column by column.
+fn dense_linear(part: &LinearPart) -> nalgebra::DMatrix<f64> {
+    let n = part.dim();
+    let mut m = nalgebra::DMatrix::zeros(n, n);
+    let mut e = vec![0.0; n];
+    let mut col = vec![0.0; n];
+    for c in 0..n {
+        e[c] = 1.0;
+        part.apply(&e, &mut col);
+        e[c] = 0.0;
+        for r in 0..n {
+            m[(r, c)] = col[r];
+        }
+    }
+    m
+}
+
+/// A non-stiff linear coupling of the body coordinates, the explicit part of the linear test.
+fn explicit_coupling(n: usize) -> nalgebra::DMatrix<f64> {
+    nalgebra::DMatrix::from_fn(n, n, |r, c| {
+        if r < BODY && c < BODY && r != c {
+            0.3 * ((r * 7 + c * 3) as f64).sin()
+        } else {
+            0.0
+        }
+    })
+}
+
+/// Fixed steps of the pair on `y' = L y + M y` (`M` explicit) to `t_end`; the error in the
+/// body coordinates `(g~, w)` against the matrix exponential.
+fn ark_linear_error(t: &'static Tableau, part: &LinearPart, steps: usize, t_end: f64) -> f64 {
+    let n = part.dim();
+    let m = explicit_coupling(n);
+    let full = dense_linear(part) + &m;
+    let mut y0: Vec<f64> = (0..n)
+        .map(|i| {
+            if i < BODY {
+                0.2 * ((i + 1) as f64).cos()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    // On the slow manifold: every mode at its quasi-static deflection q_j = -c_j . w' / omega_j^2
+    // (two fixed-point sweeps), so that no initial layer of the stiff modes is excited.
+    for _ in 0..2 {
+        let rate = &full * nalgebra::DVector::from_column_slice(&y0);
+        let a = [rate[9], rate[10], rate[11]];
+        for (j, m) in part.modes.iter().enumerate() {
+            let c = m.coupling;
+            y0[BODY + j] = -(c[0] * a[0] + c[1] * a[1] + c[2] * a[2]) / m.omega_squared;
+        }
+    }
+    // exp(F t) = D^-1 exp(D F D^-1 t) D with q_j scaled by omega_j, so that the exponential is
+    // taken of a well-scaled matrix (entries omega instead of omega^2).
+    let scale: Vec<f64> = (0..n)
+        .map(|i| match i.checked_sub(BODY) {
+            Some(j) if j < part.modes.len() => part.modes[j].omega_squared.sqrt(),
+            _ => 1.0,
+        })
+        .collect();
+    let scaled = nalgebra::DMatrix::from_fn(n, n, |r, c| full[(r, c)] * scale[r] / scale[c]);
+    let scaled_y0: Vec<f64> = y0.iter().zip(&scale).map(|(v, s)| v * s).collect();
+    let scaled_exact = expm(&scaled, t_end) * nalgebra::DVector::from_column_slice(&scaled_y0);
+    let exact: Vec<f64> = scaled_exact
+        .iter()
+        .zip(&scale)
+        .map(|(v, s)| v / s)
+        .collect();
+    let f = |_t: f64, y: &[f64], dy: &mut [f64]| {
+        let v = &full * nalgebra::DVector::from_column_slice(y);
+        dy.copy_from_slice(v.as_slice());
+    };
+    let mut rhs = Rhs { f, calls: 0 };
+    let mut s = Ark::new(t, part);
+    let mut y = y0.clone();
+    let tol = Tolerance {
+        rtol: 1.0,
+        atol: 1.0,
+    };
+    let h = t_end / steps as f64;
+    rhs.eval(0.0, &y, s.k1_mut());
+    for i in 0..steps {
+        let time = i as f64 * h;
+        s.attempt(&mut rhs, time, h, &y, tol);
+        assert!(s.finish(&mut rhs, time, h));
+        s.advance(&mut y);
+    }
+    (0..BODY)
+        .map(|i| (y[i] - exact[i]).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The order on the body's variables, measured against the matrix exponential: with slow modes
+/// that the step resolves, the pairs' classical orders 5 and 4; with a stiff damped mode
+/// (`h omega` from 12 to 100, never resolved) the body still converges at order 4 and 3.
+#[test]
+fn ark_order_on_the_body_against_the_matrix_exponential() {
+    let slow = linear_model(&[(3.0, 0.02, [0.3, 0.0, 0.2]), (5.0, 0.0, [0.0, 0.2, 0.1])]);
+    let stiff = linear_model(&[
+        (3.0, 0.02, [0.3, 0.0, 0.2]),
+        (2000.0, 0.05, [0.0, 0.1, 0.05]),
+    ]);
+    for (name, t, slow_order, stiff_order) in
+        [("ark548", &ARK548, 5.0, 4.0), ("ark436", &ARK436, 4.0, 3.0)]
+    {
+        for (case, part, steps, order) in [
+            ("slow", &slow, [20, 40, 80], slow_order),
+            ("stiff", &stiff, [20, 40, 80], stiff_order),
+        ] {
+            let errors: Vec<f64> = steps
+                .iter()
+                .map(|&k| ark_linear_error(t, part, k, 1.0))
+                .collect();
+            let observed: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+            eprintln!("{name} {case}: errors {errors:?}, orders {observed:.2?}");
+            for p in observed {
+                assert!(p > order - 0.4, "{name} {case}: observed order {p:.2}");
+            }
+        }
+    }
+}
+
+/// One step of the pair on a single undamped mode that does not reach the body: the factor
+/// `R(i omega h)` by which the step multiplies `q + i qdot / omega`.
+fn mode_factor(t: &'static Tableau, omega_h: f64) -> (f64, f64) {
+    let part = linear_model(&[(omega_h, 0.0, [0.0; 3])]);
+    let n = part.dim();
+    let mut y = vec![0.0; n];
+    y[BODY] = 1.0;
+    let mut rhs = Rhs {
+        f: |_t: f64, y: &[f64], dy: &mut [f64]| part.apply(y, dy),
+        calls: 0,
+    };
+    let mut s = Ark::new(t, &part);
+    let tol = Tolerance {
+        rtol: 1.0,
+        atol: 1.0,
+    };
+    rhs.eval(0.0, &y, s.k1_mut());
+    s.attempt(&mut rhs, 0.0, 1.0, &y, tol);
+    let (re, im) = (s.y_new()[BODY], s.y_new()[BODY + 1] / omega_h);
+    // The exact step turns (q, qdot / omega) = (1, 0) into (cos omega h, -sin omega h): the
+    // amplitude stays 1 and the phase advances by omega h.
+    let amplitude = re.hypot(im);
+    let phase = (-im).atan2(re);
+    (amplitude, phase)
+}
+
+/// What the pairs do to a mode they do not resolve: the amplitude factor per step never
+/// exceeds 1 (no step size resonates, there is nothing to amplify), is exact to 1e-7 where the
+/// step resolves the mode, and goes to 0 for `h omega -> infinity` (L-stability: unresolved
+/// vibrations are damped out, never aliased onto the body's time scale).
+#[test]
+fn ark_high_modes_are_damped_never_amplified() {
+    for (name, t) in [("ark548", &ARK548), ("ark436", &ARK436)] {
+        let mut table = Vec::new();
+        for k in 0..=80 {
+            let omega_h = 10f64.powf(-2.0 + 0.075 * k as f64);
+            let (amplitude, phase) = mode_factor(t, omega_h);
+            assert!(
+                amplitude <= 1.0 + 1e-14,
+                "{name}: |R| = {amplitude} at {omega_h}"
+            );
+            if omega_h <= 0.05 {
+                assert!(
+                    (1.0 - amplitude).abs() < 1e-7,
+                    "{name}: {amplitude} at {omega_h}"
+                );
+                let lag = (phase - omega_h).abs();
+                assert!(lag < 1e-7, "{name}: phase error {lag} at {omega_h}");
+            }
+            if omega_h >= 1e3 {
+                // |R(iy)| falls like 1 / y.
+                assert!(
+                    amplitude * omega_h < 20.0,
+                    "{name}: |R| = {amplitude} at {omega_h}"
+                );
+            }
+            table.push((omega_h, amplitude, phase / omega_h));
+        }
+        for (omega_h, amplitude, phase_ratio) in table.iter().step_by(10) {
+            eprintln!(
+                "{name}: h omega = {omega_h:.3e}: |R| = {amplitude:.6}, phase / (h omega) = {phase_ratio:.6}"
+            );
+        }
+    }
 }
