@@ -62,9 +62,10 @@ pub struct Args {
     /// Relative tolerance (absolute tolerance: rtol * 1e-3).
     #[arg(long, default_value_t = DEFAULT_RTOL)]
     pub rtol: f64,
-    /// The integrator: `imex` (implicit in the stiff modal part, its step paced by the body),
-    /// `dop853`, `dopri5`, or `auto` (imex when omega_max * t_end > 2e4, else dop853).
-    #[arg(long, default_value = "auto", value_parser = crate::options::parse_method)]
+    /// The integrator: `dop853`, `dopri5`, `imex` (implicit in the stiff modal part, its step
+    /// paced by the body; experimental, see the README), or `auto` (imex when
+    /// omega_max * t_end > 2e4, else dop853).
+    #[arg(long, default_value = "dop853", value_parser = crate::options::parse_method)]
     pub method: Method,
     /// Output grid spacing.
     #[arg(long, default_value_t = DEFAULT_DT)]
@@ -90,7 +91,7 @@ impl Default for Args {
             alpha: None,
             t_end: DEFAULT_T_END,
             rtol: DEFAULT_RTOL,
-            method: Method::Auto,
+            method: Method::Dop853,
             dt: DEFAULT_DT,
             x0: None,
             engine: EngineKind::Generated,

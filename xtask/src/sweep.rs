@@ -97,9 +97,9 @@ pub struct StudyArgs {
     /// Final time of --simulate.
     #[arg(long, default_value_t = crate::simulate::DEFAULT_T_END, requires = "simulate")]
     pub t_end: f64,
-    /// The integrator of --simulate: `auto` (imex when omega_max * t_end > 2e4), `imex`,
-    /// `dop853`, `dopri5`.
-    #[arg(long, default_value = "auto", value_parser = crate::options::parse_method, requires = "simulate")]
+    /// The integrator of --simulate: `dop853`, `dopri5`, `imex` (experimental), `auto` (imex
+    /// when omega_max * t_end > 2e4).
+    #[arg(long, default_value = "dop853", value_parser = crate::options::parse_method, requires = "simulate")]
     pub method: dynamics::integrate::Method,
     /// Evaluate only the slice I of N of the points (1 <= I <= N); join with `sweep merge`.
     #[arg(long, value_name = "I/N", value_parser = space::parse_shard)]
@@ -319,7 +319,7 @@ fn command_line(args: &StudyArgs, spec_path: &std::path::Path) -> String {
     }
     if args.simulate {
         parts.push(format!("--simulate --t-end {}", args.t_end));
-        if args.method != dynamics::integrate::Method::Auto {
+        if args.method != dynamics::integrate::Method::Dop853 {
             parts.push(format!("--method {}", args.method.as_str()));
         }
     }

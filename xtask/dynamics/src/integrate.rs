@@ -58,8 +58,9 @@ pub enum Method {
 }
 
 /// Above this `omega_max * (t_end - t0)` (the number of radians the fastest mode turns through,
-/// which sets DOP853's step count) [`Method::Auto`] chooses [`Method::Imex`]: measured break-even
-/// on the committed models (README, "Performance").
+/// which sets DOP853's step count) [`Method::Auto`] chooses [`Method::Imex`]. Provisional: set
+/// from one comparison on the paper's spec at 20 x 20 modes (README, "Simulation paced by the
+/// body"), not yet from a break-even measurement.
 pub const AUTO_IMEX_ABOVE: f64 = 2.0e4;
 
 impl Method {
