@@ -477,7 +477,8 @@ fn participation_of_a_mixed_three_plate_spacecraft() {
     assert!(first["coordinate"].is_string() && first["share"].is_f64());
 }
 
-/// A generated model's closed loop as a [`dynamics::Engine`] (only `closed_loop` is read).
+/// A generated model as a [`dynamics::Engine`] (`rhs` and `closed_loop`, what the linear part is
+/// read from).
 macro_rules! emitted_engine {
     ($engine:ident, $module:ident) => {
         struct $engine(generated::$module::Model);
@@ -486,8 +487,11 @@ macro_rules! emitted_engine {
             fn dim(&self) -> usize {
                 generated::$module::DIM
             }
-            fn rhs(&self, _: &[f64], _: &[f64; 3], out: &mut [f64]) {
-                out.fill(f64::NAN);
+            fn rhs(&self, x: &[f64], f: &[f64; 3], out: &mut [f64]) {
+                const DIM: usize = generated::$module::DIM;
+                let x: &[f64; DIM] = x.try_into().expect("dim");
+                let out: &mut [f64; DIM] = out.try_into().expect("dim");
+                self.0.rhs_into(x, f, out);
             }
             fn control(&self, _: &[f64]) -> [f64; 3] {
                 [f64::NAN; 3]
@@ -514,13 +518,10 @@ emitted_engine!(FourPlates, four_plates);
 fn four_plates_decay_rate_from_the_emitted_closed_loop() {
     use generated::four_plates as m;
     let spec = specs::load("four-plates.toml");
-    let params = m::Params {
-        k: 1.0,
-        ..m::Params::default()
-    };
-    let probe = FourPlates(m::Model::new(&params).expect("model"));
+    let engine = FourPlates(m::Model::new(&m::Params::default()).expect("model"));
     let (k, alpha) = (spec.control.k, spec.control.alpha);
-    let read = dynamics::study::linear_model_of(&probe, k, linear::attitude_spring(alpha)).unwrap();
+    let part = dynamics::linear_part::LinearPart::closed_loop_of(&engine).unwrap();
+    let read = dynamics::study::linear_model(&part, k, linear::attitude_spring(alpha)).unwrap();
     let values = dynamics::study::linear_eigenvalues(&read).unwrap();
     let [decay, _, _] = dynamics::study::spectrum_metrics(&values);
     let a = run(&spec, spec.formulation);
@@ -532,8 +533,8 @@ fn four_plates_decay_rate_from_the_emitted_closed_loop() {
     );
 }
 
-/// The sweep's route: the linearisation read from the emitted closed loop (`k = 1`, table
-/// form) equals the oracle's constants, and its spectrum the one `analyze` reports.
+/// The sweep's route: the linearisation read from the emitted code (table form) equals the
+/// oracle's constants, and its spectrum the one `analyze` reports.
 #[test]
 fn linearisation_read_from_the_emitted_closed_loop() {
     use generated::paper_10x10 as m;
@@ -544,13 +545,12 @@ fn linearisation_read_from_the_emitted_closed_loop() {
                 Formulation::Paper => m::Formulation::Paper,
                 Formulation::Consistent => m::Formulation::Consistent,
             },
-            k: 1.0,
             ..m::Params::default()
         };
-        let probe = Paper10x10(m::Model::new(&params).expect("model"));
+        let engine = Paper10x10(m::Model::new(&params).expect("model"));
         let (k, alpha) = (spec.control.k, spec.control.alpha);
-        let read =
-            dynamics::study::linear_model_of(&probe, k, linear::attitude_spring(alpha)).unwrap();
+        let part = dynamics::linear_part::LinearPart::closed_loop_of(&engine).unwrap();
+        let read = dynamics::study::linear_model(&part, k, linear::attitude_spring(alpha)).unwrap();
         let constants = oracle::PlateConstants::new(&spec, formulation).unwrap();
         let oracle = linear::linear_model(&constants, k, alpha);
         for i in 0..3 {

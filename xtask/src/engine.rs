@@ -250,14 +250,13 @@ fn main() {{
             set(&mut params, index, v)?;
         }}
         let m = model::Model::new(&params).map_err(|e| e.to_string())?;
-        // The linearisation from the closed loop of the same model with k = 1 (which makes
-        // A^-1 visible); the point's k and P enter the spectrum directly.
-        let probe = model::Model::new(&model::Params {{ k: 1.0, ..params }})
-            .map_err(|e| e.to_string())?;
+        let engine = Box::new(Generated(m)) as Box<dyn Engine>;
+        // The linearisation read from the model's own closed loop and open loop.
+        let part = dynamics::linear_part::LinearPart::closed_loop_of(engine.as_ref())?;
         let a = params.alpha;
         let spring = [a[1] + a[2], a[0] + a[2], a[0] + a[1]];
-        let linear = dynamics::study::linear_model_of(&Generated(probe), params.k, spring)?;
-        Ok((Box::new(Generated(m)) as Box<dyn Engine>, linear))
+        let linear = dynamics::study::linear_model(&part, params.k, spring)?;
+        Ok((engine, linear))
     }})
 }}
 "#

@@ -72,6 +72,8 @@ pub struct ModeRow {
 /// documentation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinearPart {
+    /// `A^-1` of the formulation (row-major), from the unit torques.
+    pub inverse_mass: [[f64; 3]; 3],
     /// The body block `B`, row-major: rows and columns `(g~11 .. g~33, w1 .. w3)`.
     pub body: [[f64; BODY]; BODY],
     /// The modal rows, in state order.
@@ -192,7 +194,11 @@ impl LinearPart {
                 coupling,
             });
         }
-        let part = LinearPart { body, modes };
+        let part = LinearPart {
+            inverse_mass: a_inv,
+            body,
+            modes,
+        };
         part.check(&f, dim)?;
         Ok(part)
     }
@@ -463,6 +469,8 @@ pub(crate) mod tests {
             coupling: b.map(|v| v / mu),
         };
         LinearPart {
+            // A = Id in this sample (the stiffness loads are A^-1 b omega^2 with A^-1 = Id).
+            inverse_mass: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             body,
             modes: vec![
                 mode(4.0, 0.1, [0.3, 0.0, 0.2], 1.0),

@@ -3,8 +3,9 @@
 //! parameters set at run time).
 //!
 //! Linearisation at `X = 0` on the attitude manifold: the data of the `6 + 2N` chart
-//! `(theta, w, q, qdot)` (`A`, and per mode `omega^2`, `delta`, `mu`, `b`) read from the
-//! closed loop of any engine ([`linear_model_of`], `O(N^2)`), its spectrum from the structured
+//! `(theta, w, q, qdot)` (`A`, and per mode `omega^2`, `delta`, `mu`, `b`) from the linear part
+//! read from any engine ([`crate::linear_part`], [`linear_model`], `O(N^2)`), its spectrum from
+//! the structured
 //! solver of [`crate::spectrum`]. Then, with the classification tolerance of `analyze`,
 //! `decay_rate`, `undamped` and `slowest_frequency`; and from a simulation the five
 //! trajectory metrics (see `cargo xtask sweep`).
@@ -120,68 +121,36 @@ pub fn linear_eigenvalues(model: &LinearModel) -> Result<Vec<Complex64>, String>
     }
 }
 
-/// The linearisation of an engine's closed loop at `X = 0`, read from the closed loop itself
-/// in `2N + 3` calls (`O(N^2)`), for an engine whose gain is `k = 1` (`probe`); `gain` and
-/// `spring` (`P`) are the point's. The rows of `w'` and `q''` are linear in `(g~, w, q, qdot)`
-/// (the gyroscopic terms cancel in closed loop), so unit states give their columns exactly:
-/// `w_m = 1` gives `w' = -A^-1 e_m` and `q_i'' = c_i . A^-1 e_m` (`c_i = b_i / mu_i`), so `A`
-/// and every `c_i`; `q_j = 1` gives `w' = omega_j^2 A^-1 b_j` and
-/// `q_j'' = -omega_j^2 - c_j . w'`, so `omega_j^2` and `b_j`; `qdot_j = 1` gives `delta_j`.
-pub fn linear_model_of(
-    probe: &dyn Engine,
+/// The data of the spectrum's linearisation from the linear part read from an engine
+/// ([`crate::linear_part::LinearPart::closed_loop_of`], `2N + 29` calls of the emitted code):
+/// `A` from `A^-1`, and per mode `b_j = A s_j / omega_j^2` (`s_j` the body's acceleration per
+/// unit `q_j`), `mu_j = |b_j| / |c_j|`, `delta_j`; `gain` and `spring` (`P`) are the point's.
+pub fn linear_model(
+    part: &crate::linear_part::LinearPart,
     gain: f64,
     spring: [f64; 3],
 ) -> Result<LinearModel, String> {
-    let dim = probe.dim();
-    let n = (dim - 12) / 2;
-    let (w0, q0, p0) = (9, 12, 12 + n);
-    let mut x = vec![0.0; dim];
-    let mut out = vec![0.0; dim];
-    let respond = |x: &mut Vec<f64>, i: usize, out: &mut Vec<f64>| {
-        x[i] = 1.0;
-        probe.closed_loop(x, out);
-        x[i] = 0.0;
-    };
-    // Columns of A^-1 and the responses r_i = A^-1 c_i.
-    let mut a_inv = Matrix3::zeros();
-    let mut r = vec![Vector3::zeros(); n];
-    for m in 0..3 {
-        respond(&mut x, w0 + m, &mut out);
-        for i in 0..3 {
-            a_inv[(i, m)] = -out[w0 + i];
-        }
-        for (i, ri) in r.iter_mut().enumerate() {
-            ri[m] = out[p0 + i];
-        }
-    }
-    let a = a_inv.try_inverse().ok_or("the probed A^-1 is singular")?;
-    let mut modes = Vec::with_capacity(n);
-    for j in 0..n {
-        let c = a * r[j];
-        respond(&mut x, q0 + j, &mut out);
-        let g = Vector3::new(out[w0], out[w0 + 1], out[w0 + 2]);
-        let omega_squared = -out[p0 + j] - c.dot(&g);
-        let b = a * g / omega_squared;
-        respond(&mut x, p0 + j, &mut out);
-        let e = Vector3::new(out[w0], out[w0 + 1], out[w0 + 2]);
-        let damping_rate = -out[p0 + j] - c.dot(&e);
-        let mass = if c.norm() > 0.0 {
-            b.norm() / c.norm()
-        } else {
-            1.0
-        };
-        if !(omega_squared.is_finite() && omega_squared > 0.0 && mass.is_finite()) {
-            return Err(format!(
-                "modal coordinate {j} has omega^2 = {omega_squared}"
-            ));
-        }
-        modes.push(LinearMode {
-            omega_squared,
-            damping_rate: damping_rate.max(0.0),
-            mass,
-            coupling: [b[0], b[1], b[2]],
-        });
-    }
+    let a = Matrix3::from_fn(|i, j| part.inverse_mass[i][j])
+        .try_inverse()
+        .ok_or("the probed A^-1 is singular")?;
+    let modes = part
+        .modes
+        .iter()
+        .map(|m| {
+            let b = a * Vector3::from(m.stiffness_load) / m.omega_squared;
+            let c = Vector3::from(m.coupling);
+            LinearMode {
+                omega_squared: m.omega_squared,
+                damping_rate: m.damping_rate.max(0.0),
+                mass: if c.norm() > 0.0 {
+                    b.norm() / c.norm()
+                } else {
+                    1.0
+                },
+                coupling: [b[0], b[1], b[2]],
+            }
+        })
+        .collect();
     // A is symmetric; the probe gives it to rounding.
     let mass = std::array::from_fn(|i| std::array::from_fn(|j| 0.5 * (a[(i, j)] + a[(j, i)])));
     Ok(LinearModel {
@@ -292,7 +261,7 @@ pub fn metrics(engine: &dyn Engine, linear: &LinearModel, request: &SweepRequest
 
 /// The `main` of a sweep runner: reads one [`SweepRequest`] from stdin, answers one JSON list
 /// of [`PointAnswer`]s on stdout. `point` builds the engine of one point and its linearisation
-/// at `X = 0` (see [`linear_model_of`]), or says why the parameters are refused.
+/// at `X = 0` (see [`linear_model`]), or says why the parameters are refused.
 pub fn sweep_runner_main(
     point: impl Fn(Formulation, &[(usize, f64)]) -> Result<(Box<dyn Engine>, LinearModel), String>,
 ) {
