@@ -122,11 +122,12 @@ impl Engine for Generated {
     }
 
     fn rhs(&self, x: &[f64], f: &[f64; 3], out: &mut [f64]) {
-        let mut dx = [f64::NAN; model::DIM];
-        if let Ok(x) = <&[f64; model::DIM]>::try_from(x) {
-            self.0.rhs_into(x, f, &mut dx);
+        // Straight into `out`: at N = 4096 a copy through a local array would move 64 KB twice
+        // per call.
+        match (<&[f64; model::DIM]>::try_from(x), <&mut [f64; model::DIM]>::try_from(&mut *out)) {
+            (Ok(x), Ok(dx)) => self.0.rhs_into(x, f, dx),
+            _ => out.fill(f64::NAN),
         }
-        copy_out(&dx, out);
     }
 
     fn control(&self, x: &[f64]) -> [f64; 3] {
@@ -137,11 +138,10 @@ impl Engine for Generated {
     }
 
     fn closed_loop(&self, x: &[f64], out: &mut [f64]) {
-        let mut dx = [f64::NAN; model::DIM];
-        if let Ok(x) = <&[f64; model::DIM]>::try_from(x) {
-            self.0.closed_loop_into(x, &mut dx);
+        match (<&[f64; model::DIM]>::try_from(x), <&mut [f64; model::DIM]>::try_from(&mut *out)) {
+            (Ok(x), Ok(dx)) => self.0.closed_loop_into(x, dx),
+            _ => out.fill(f64::NAN),
         }
-        copy_out(&dx, out);
     }
 
     fn lyapunov(&self, x: &[f64]) -> f64 {
@@ -152,13 +152,6 @@ impl Engine for Generated {
     }
 }
 
-fn copy_out(dx: &[f64; model::DIM], out: &mut [f64]) {
-    if out.len() == model::DIM {
-        out.copy_from_slice(dx);
-    } else {
-        out.fill(f64::NAN);
-    }
-}
 "#;
 
 /// `src/main.rs` of the runner: the generated `model::Model` behind the runner protocol.

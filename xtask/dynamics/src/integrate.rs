@@ -419,7 +419,14 @@ pub(crate) trait Scheme {
     fn advance(&mut self, y: &mut [f64]);
 }
 
-/// ys = y + h · Σ a_j k_j over the sparse row.
+/// Entries of a state handled together by the stage combinations: the block of the result
+/// stays in the L1 cache while every stage's block is added to it, so each stage derivative
+/// is read once per step instead of the result being read and written once per stage (at
+/// `N = 4096` the sixteen stages of DOP853 are 1 MB, more than the L2 cache).
+pub(crate) const BLOCK: usize = 256;
+
+/// ys = y + h Σ a_j k_j over the sparse row (j, a_j); k holds the stages
+/// contiguously, stage j at k[j·n..(j+1)·n].
 pub(crate) fn stage_input(
     ys: &mut [f64],
     y: &[f64],
@@ -428,20 +435,42 @@ pub(crate) fn stage_input(
     k: &[f64],
     n: usize,
 ) {
-    ys.copy_from_slice(y);
-    for &(j, a) in row {
-        let ha = h * a;
-        for (v, kj) in ys.iter_mut().zip(&k[j * n..(j + 1) * n]) {
-            *v += ha * kj;
+    let mut start = 0;
+    for (out, y) in ys.chunks_mut(BLOCK).zip(y.chunks(BLOCK)) {
+        out.copy_from_slice(y);
+        let end = start + out.len();
+        for &(j, a) in row {
+            let ha = h * a;
+            for (v, kj) in out.iter_mut().zip(&k[j * n + start..j * n + end]) {
+                *v += ha * kj;
+            }
         }
+        start = end;
     }
 }
 
 /// out = Σ w_j k_j over the sparse weights.
 pub(crate) fn combine(out: &mut [f64], w: &[(usize, f64)], k: &[f64], n: usize) {
+    let mut start = 0;
+    for out in out.chunks_mut(BLOCK) {
+        let end = start + out.len();
+        combine_block(out, w, k, n, start);
+        start = end;
+    }
+}
+
+/// One block of [`combine`]: `out = Σ w_j k_j[start..start + out.len()]`.
+pub(crate) fn combine_block(
+    out: &mut [f64],
+    w: &[(usize, f64)],
+    k: &[f64],
+    n: usize,
+    start: usize,
+) {
     out.fill(0.0);
+    let end = start + out.len();
     for &(j, c) in w {
-        for (v, kj) in out.iter_mut().zip(&k[j * n..(j + 1) * n]) {
+        for (v, kj) in out.iter_mut().zip(&k[j * n + start..j * n + end]) {
             *v += c * kj;
         }
     }

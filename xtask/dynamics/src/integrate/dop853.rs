@@ -10,7 +10,7 @@
 
 #![allow(clippy::excessive_precision)]
 
-use super::{Control, Rhs, Scheme, Tolerance, combine, stage_input};
+use super::{BLOCK, Control, Rhs, Scheme, Tolerance, combine, combine_block, stage_input};
 
 /// Nodes c_i of all 16 stages (12 main, FSAL, 3 dense-output stages).
 pub(super) const C: [f64; 16] = [
@@ -312,16 +312,31 @@ impl Scheme for Dop853 {
         // like an 8th-order estimate yet stays robust when err3 is tiny.
         let k = &self.k;
         let (mut err5, mut err3) = (0.0, 0.0);
-        for i in 0..n {
-            if !self.y_new[i].is_finite() {
-                return f64::NAN;
+        // By blocks (see `BLOCK`): the two error combinations of a block, then their norms.
+        let mut e3 = [0.0; BLOCK];
+        let mut e5 = [0.0; BLOCK];
+        let mut low = [0.0; BLOCK];
+        let mut start = 0;
+        while start < n {
+            let end = (start + BLOCK).min(n);
+            let len = end - start;
+            // e3 = (sum B k) - (sum BHH k), each sum in the order of its weights.
+            combine_block(&mut e3[..len], &B, k, n, start);
+            combine_block(&mut low[..len], &BHH, k, n, start);
+            for (v, l) in e3[..len].iter_mut().zip(&low[..len]) {
+                *v -= l;
             }
-            let sk = tol.atol + tol.rtol * y[i].abs().max(self.y_new[i].abs());
-            let dot = |w: &[(usize, f64)]| w.iter().map(|&(j, c)| c * k[j * n + i]).sum::<f64>();
-            let e3 = dot(&B) - dot(&BHH);
-            let e5 = dot(&ER);
-            err3 += (e3 / sk) * (e3 / sk);
-            err5 += (e5 / sk) * (e5 / sk);
+            combine_block(&mut e5[..len], &ER, k, n, start);
+            for i in start..end {
+                if !self.y_new[i].is_finite() {
+                    return f64::NAN;
+                }
+                let sk = tol.atol + tol.rtol * y[i].abs().max(self.y_new[i].abs());
+                let (a, b) = (e3[i - start] / sk, e5[i - start] / sk);
+                err3 += a * a;
+                err5 += b * b;
+            }
+            start = end;
         }
         let mut deno = err5 + 0.01 * err3;
         if deno <= 0.0 {
