@@ -49,6 +49,10 @@ pub struct Args {
     /// Feedback gain k (>= 0) of the modes and the motion; default: the spec's.
     #[arg(long, allow_negative_numbers = true)]
     pub k: Option<f64>,
+    /// Attitude weights `A1,A2,A3` (>= 0 each) of the modes and the motion, as for `analyze`
+    /// and `simulate`; default: the spec's.
+    #[arg(long, value_name = "A1,A2,A3", allow_hyphen_values = true)]
+    pub alpha: Option<String>,
     /// Also simulate the closed loop from the paper's X(0) and play it back in the page.
     #[arg(long)]
     pub simulate: bool,
@@ -66,7 +70,10 @@ pub struct Args {
 /// Runs the task.
 pub fn run(args: &Args) -> Result<(), Failure> {
     let start = Instant::now();
-    let spec = args.model.load()?;
+    let mut spec = args.model.load()?;
+    if let Some(text) = &args.alpha {
+        spec.control.alpha = crate::eval::parse_alpha(text)?;
+    }
     let formulation = args.formulation.unwrap_or(spec.formulation);
     let k = args.k.unwrap_or(spec.control.k);
     let scene = scene::Scene::new(&spec)?;

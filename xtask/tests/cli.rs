@@ -836,3 +836,19 @@ fn view_writes_one_deterministic_page_and_nothing_for_a_bad_spec() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `view --alpha` sets the attitude weights of the page's modes as `analyze --alpha` does.
+#[test]
+fn view_takes_alpha() {
+    let dir = scratch("view-alpha");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out_dir = dir.to_string_lossy().into_owned();
+    let out = xtask(
+        &common::repository(),
+        &["view", "--alpha", "0.5,1,2", "--out", &out_dir],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let page = std::fs::read_to_string(dir.join("paper.html")).unwrap();
+    assert!(page.contains("\"alpha\":[0.5,1.0,2.0]"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -48,12 +48,14 @@ pub fn motion(
         model: args.model.clone(),
         formulation: vec![formulation],
         k: Some(format!("{k}")),
+        alpha: args.alpha.clone(),
         t_end: args.t_end,
         engine: args.engine,
         ..simulate::Args::default()
     };
     let plan = simulate::plan(&options)?;
-    debug_assert!(plan.spec == *spec);
+    // The same spec as the page's (up to the attitude weights, which the plan keeps apart).
+    debug_assert!(plan.spec.plates == spec.plates && plan.alpha == spec.control.alpha);
     let show_progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let runs: Vec<Run> = simulate::simulate_plan(&plan, show_progress)?;
     let samples = &runs[0].trajectory.samples;
