@@ -310,6 +310,18 @@ pub fn analyze_with(
     k: f64,
     options: &Options,
 ) -> Result<Analysis, Failure> {
+    analyze_with_spectrum(spec, formulation, k, options).map(|(analysis, _, _)| analysis)
+}
+
+/// [`analyze_with`], also returning the linearisation and, when the structured solver computed
+/// it, its spectrum (whose pairs, sorted as [`Analysis::eigenvalues`], carry the eigenvectors),
+/// so that a caller needing the eigenvectors does not solve again.
+pub fn analyze_with_spectrum(
+    spec: &Spec,
+    formulation: Formulation,
+    k: f64,
+    options: &Options,
+) -> Result<(Analysis, LinearModel, Option<Spectrum>), Failure> {
     if !k.is_finite() || k < 0.0 {
         return Err(Failure::input(format!(
             "the gain k must be finite and >= 0, found {k}"
@@ -410,7 +422,7 @@ pub fn analyze_with(
         None
     };
 
-    Ok(Analysis {
+    let analysis = Analysis {
         plates: plate_summaries(spec, &constants),
         structurally_damped,
         spec: spec.name.clone(),
@@ -424,7 +436,12 @@ pub fn analyze_with(
         solver,
         check,
         tolerance,
-    })
+    };
+    let spectrum = match solution {
+        Solution::Structured(s) => Some(s),
+        Solution::Dense { .. } => None,
+    };
+    Ok((analysis, model, spectrum))
 }
 
 pub use dynamics::spectrum::relative_mismatch;

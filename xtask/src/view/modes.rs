@@ -3,10 +3,9 @@
 //! deflection `w_p = sum_k q_k phi_k` at the mesh nodes.
 //!
 //! The list and its order are [`crate::analyze::analyze`]'s (slowest decay first). The
-//! eigenvectors come from the same structured solver on the same linear model
-//! ([`crate::analyze::linear::linear_model`] of the oracle's constants), whose pairs are put
-//! in `analyze`'s order by the same sort; each value is checked to be the one `analyze`
-//! reports. A model with more than [`MAX_SHOWN`] eigenvalues shows the [`MAX_SHOWN`] of
+//! eigenvectors come from the very solve that `analyze` classified
+//! ([`crate::analyze::analyze_with_spectrum`]), whose pairs are put in `analyze`'s order by
+//! the same sort; each value is checked to be the one `analyze` reports. A model with more than [`MAX_SHOWN`] eigenvalues shows the [`MAX_SHOWN`] of
 //! smallest `|lambda|` (the slowest motions; `analyze` lists them all), so that the page stays
 //! small at `N = 4096`.
 //!
@@ -17,10 +16,9 @@
 
 use super::scene::Scene;
 use crate::Failure;
-use crate::analyze::linear::{Complex64, linear_model};
-use crate::analyze::{Eigenvalue, analyze};
+use crate::analyze::linear::Complex64;
+use crate::analyze::{Eigenvalue, Options, analyze_with_spectrum};
 use model_spec::{Formulation, Spec};
-use oracle::PlateConstants;
 
 /// Most eigenvalues a page animates.
 pub const MAX_SHOWN: usize = 48;
@@ -52,15 +50,18 @@ pub fn modes(
     formulation: Formulation,
     k: f64,
 ) -> Result<Modes, Failure> {
-    let analysis = analyze(spec, formulation, k)?;
-    let invalid = |e: oracle::Error| Failure::input(format!("spec `{}`: {e}", spec.name));
-    let constants = PlateConstants::new(spec, formulation).map_err(invalid)?;
-    let model = linear_model(&constants, k, spec.control.alpha);
-    let spectrum = dynamics::spectrum::solve(&model).map_err(|e| {
+    // One solve: the spectrum `analyze` classified, with its eigenvectors.
+    let (analysis, model, spectrum) =
+        analyze_with_spectrum(spec, formulation, k, &Options::default())?;
+    let spectrum = spectrum.ok_or_else(|| {
         Failure::other(format!(
-            "spec `{}`: the structured eigen-solver could not certify the spectrum ({e}); \
-             the view needs its eigenvectors",
-            spec.name
+            "spec `{}`: the structured eigen-solver could not certify the spectrum ({}); the \
+             view needs its eigenvectors",
+            spec.name,
+            match &analysis.solver {
+                crate::analyze::Solver::Dense { reason } => reason.as_str(),
+                crate::analyze::Solver::Structured { .. } => "",
+            }
         ))
     })?;
     // `analyze`'s order: descending real part, then descending imaginary part (a stable sort
