@@ -48,8 +48,10 @@
 //! with its components balanced, so that the body's small part of a weakly coupled mode is
 //! computed to its own relative accuracy), extended by the closed form.
 //!
-//! **Checks.** Every eigenpair's backward error (the residual of the body equation relative to
-//! its terms) and the separation of the roots are verified; [`solve`] fails rather than return
+//! **Checks.** Every eigenpair's backward error (the residuals of the body equation and of the
+//! bordered modes' equations, each relative to its terms) and the separation of the roots (each
+//! polished root within `1e-6` of its own approximation, one to one) are verified; the root
+//! iteration fails if it does not converge; [`solve`] fails rather than return
 //! a spectrum that does not pass, and the callers fall back to the dense eigen-solver of the
 //! `(6 + 2N)`-square Jacobian ([`LinearModel::jacobian`]) where it is affordable.
 
@@ -61,7 +63,8 @@ use nalgebra::{DMatrix, DVector, Matrix3};
 /// A complex number.
 pub type Complex64 = nalgebra::Complex<f64>;
 
-/// A coupling `|b_k| <= COUPLING_TOLERANCE * max |b|` counts as zero (quadrature leaves ~1e-16).
+/// A scaled coupling `|u_k| <= COUPLING_TOLERANCE * max |u|` (`u = b / sqrt(mu)`) counts as
+/// zero (quadrature leaves ~1e-16).
 pub const COUPLING_TOLERANCE: f64 = 1e-9;
 /// Modes whose `omega^2` and `delta` agree within this relative difference form one group.
 pub const FREQUENCY_TOLERANCE: f64 = 1e-12;
@@ -418,6 +421,9 @@ impl Reduced<'_> {
 
 /// Newton's step on `det T`: `-1 / tr(T^-1 T')`, or `None` where `T` is singular.
 fn newton_step(t: &DMatrix<Complex64>, dt: &DMatrix<Complex64>) -> Option<Complex64> {
+    if !(all_finite(t) && all_finite(dt)) {
+        return None;
+    }
     let lu = t.clone().lu();
     let x = lu.solve(dt)?;
     let trace: Complex64 = (0..x.nrows()).map(|i| x[(i, i)]).sum();
@@ -428,15 +434,29 @@ fn newton_step(t: &DMatrix<Complex64>, dt: &DMatrix<Complex64>) -> Option<Comple
 /// The eigenvalues `mu` of `T(s) v = -mu T'(s) v` (successive linear problems), smallest in
 /// magnitude first.
 fn linear_problem(t: &DMatrix<Complex64>, dt: &DMatrix<Complex64>) -> Option<Vec<Complex64>> {
+    if !(all_finite(t) && all_finite(dt)) {
+        return None;
+    }
     let m = dt.clone().lu().solve(t)?;
+    if !all_finite(&m) {
+        return None;
+    }
     let values = m.eigenvalues()?;
     let mut mu: Vec<Complex64> = values.iter().map(|z| -z).collect();
     mu.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
     Some(mu)
 }
 
+/// Whether every entry is finite (nalgebra's iterative decompositions are not given others).
+fn all_finite(m: &DMatrix<Complex64>) -> bool {
+    m.iter().all(|z| z.is_finite())
+}
+
 /// The right singular vectors of `t` for its `count` smallest singular values.
 fn smallest_singular_vectors(t: &DMatrix<Complex64>, count: usize) -> Vec<DVector<Complex64>> {
+    if !all_finite(t) {
+        return Vec::new();
+    }
     let svd = t.clone().svd(false, true);
     let sv = &svd.singular_values;
     let mut order: Vec<usize> = (0..sv.len()).collect();
@@ -487,11 +507,9 @@ fn null_vectors(t: &DMatrix<Complex64>, count: usize) -> Vec<DVector<Complex64>>
 /// group of equal `Q`.
 fn deflate(model: &LinearModel) -> (Vec<Active>, Vec<Eigenpair>) {
     let norm = |b: &[f64; 3]| b.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let b_max = model
-        .modes
-        .iter()
-        .map(|m| norm(&m.coupling))
-        .fold(0.0, f64::max);
+    // The scaled coupling |u| = |b| / sqrt(mu) is what moves an eigenvalue (|u|^2 against A).
+    let scaled = |m: &LinearMode| norm(&m.coupling) / m.mass.sqrt();
+    let u_max = model.modes.iter().map(scaled).fold(0.0, f64::max);
     let mut decoupled = Vec::new();
     let mut push_decoupled = |m: &LinearMode, eta: Vec<(usize, f64)>| {
         for value in oscillator_roots(m.omega_squared, m.damping_rate) {
@@ -503,7 +521,7 @@ fn deflate(model: &LinearModel) -> (Vec<Active>, Vec<Eigenpair>) {
     };
     let mut coupled: Vec<usize> = Vec::new();
     for (k, m) in model.modes.iter().enumerate() {
-        if norm(&m.coupling) <= COUPLING_TOLERANCE * b_max {
+        if scaled(m) <= COUPLING_TOLERANCE * u_max {
             push_decoupled(m, vec![(k, 1.0)]);
         } else {
             coupled.push(k);
@@ -655,6 +673,13 @@ pub fn solve(model: &LinearModel) -> Result<Spectrum, String> {
             m.omega_squared, m.mass, m.damping_rate
         ));
     }
+    let finite = |x: &f64| x.is_finite();
+    if !(model.mass.iter().flatten().all(finite)
+        && model.spring.iter().all(finite)
+        && model.modes.iter().all(|m| m.coupling.iter().all(finite)))
+    {
+        return Err("the linearisation has a non-finite entry".into());
+    }
     let (active, mut pairs) = deflate(model);
     let mut exponents = [0u32; 3];
     for axis in 0..3 {
@@ -693,11 +718,16 @@ pub fn solve(model: &LinearModel) -> Result<Spectrum, String> {
             roots.len()
         ));
     }
-    aberth(&reduced, &mut roots);
+    aberth(&reduced, &mut roots)?;
     let polished = polish(&reduced, &roots, &poles)?;
+    separated(&polished, &roots)?;
     let mut backward_error: f64 = 0.0;
     for (value, theta, bordered) in polished {
-        backward_error = backward_error.max(body_residual(&reduced, value, &theta, &bordered));
+        let error = body_residual(&reduced, value, &theta, &bordered);
+        // A NaN residual must not be dropped by the maximum.
+        if error.is_nan() || error > backward_error {
+            backward_error = error;
+        }
         pairs.push(Eigenpair {
             value,
             origin: Origin::Coupled { theta, bordered },
@@ -810,7 +840,7 @@ fn starting_points(reduced: &Reduced, poles: &[(Complex64, usize)]) -> Vec<Compl
 /// The Aberth–Ehrlich iteration in Gauss–Seidel order: each approximation moves by
 /// `N / (1 - N sum_j 1 / (z - z_j))`, `N = f / f'`; an approximation stops once its step is
 /// at rounding level.
-fn aberth(reduced: &Reduced, roots: &mut [Complex64]) {
+fn aberth(reduced: &Reduced, roots: &mut [Complex64]) -> Result<(), String> {
     let n = roots.len();
     let mut done = vec![false; n];
     let mut last = vec![f64::INFINITY; n];
@@ -830,6 +860,8 @@ fn aberth(reduced: &Reduced, roots: &mut [Complex64]) {
             }
             let step = newton / (c(1.0) - newton * repulsion);
             if !step.is_finite() {
+                // f'/f is infinite or undefined: z is a root to rounding. The residual and
+                // separation checks after the polish catch an approximation that is not.
                 done[i] = true;
                 continue;
             }
@@ -846,9 +878,13 @@ fn aberth(reduced: &Reduced, roots: &mut [Complex64]) {
             last[i] = size;
         }
         if !moving {
-            break;
+            return Ok(());
         }
     }
+    Err(format!(
+        "the root iteration did not converge in {MAX_SWEEPS} sweeps ({} of {n} roots moving)",
+        done.iter().filter(|d| !**d).count()
+    ))
 }
 
 /// A polished root: the eigenvalue, the attitude part of its eigenvector and the bordered
@@ -896,8 +932,24 @@ fn polish(
         let values: Vec<Complex64> = if members.len() == 1 {
             vec![newton_polish(reduced, roots[members[0]], &border)]
         } else {
-            cluster_polish(reduced, centre, members.len(), &border)
-                .unwrap_or_else(|| members.iter().map(|&i| roots[i]).collect())
+            let values = cluster_polish(reduced, centre, members.len(), &border)
+                .unwrap_or_else(|| members.iter().map(|&i| roots[i]).collect());
+            // Members that are simple roots after all (apart by more than rounding) get
+            // Newton's quadratic convergence too.
+            let simple = |i: usize| {
+                values.iter().enumerate().all(|(j, w)| {
+                    j == i || (*w - values[i]).norm() > 1e-10 * values[i].norm().max(1e-300)
+                })
+            };
+            (0..values.len())
+                .map(|i| {
+                    if simple(i) {
+                        newton_polish(reduced, values[i], &border)
+                    } else {
+                        values[i]
+                    }
+                })
+                .collect()
         };
         // The eigenvectors: the null space of T at the root (a multiple root gets as many
         // vectors as it has copies, from the same decomposition).
@@ -1036,7 +1088,32 @@ fn body_residual(
         }
     }
     let r = residual.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    if size > 0.0 { r / size } else { 0.0 }
+    let mut worst = if size > 0.0 { r / size } else { 0.0 };
+    if !r.is_finite() || !size.is_finite() {
+        return f64::NAN;
+    }
+    // The bordered modes' own equations `Q eta + s^2 u . theta = 0`, each relative to its own
+    // terms (unit-free: the body rows are in the units of A, these in those of eta).
+    // Each row relative to its terms before they cancel (near its pole `Q(s)` is a difference
+    // of terms of size `|s|^2`), taken at the largest bordered amplitude: a bordered mode that
+    // barely takes part has rounding-level terms of its own.
+    let amplitude = bordered.iter().map(|b| b.1.norm()).fold(0.0, f64::max);
+    for &(a, eta) in bordered {
+        let m = &reduced.active[a];
+        let q = (s * s + s * m.damping_rate + m.omega_squared) * eta;
+        let dot = theta[0] * m.u[0] + theta[1] * m.u[1] + theta[2] * m.u[2];
+        let load = s * s * dot;
+        let scale = ((s * s).norm() + (s * m.damping_rate).norm() + m.omega_squared)
+            .mul_add(amplitude, 0.0)
+            .max(load.norm());
+        if scale > 0.0 {
+            let e = (q + load).norm() / scale;
+            if e.is_nan() || e > worst {
+                worst = e;
+            }
+        }
+    }
+    worst
 }
 
 /// `theta` from the column-scaled unknowns `theta^_i = s^e_i theta_i` (`F theta = F^ theta^`).
@@ -1048,6 +1125,34 @@ fn unscale_theta(exponents: &[u32; 3], s: Complex64, scaled: &[Complex64; 3]) ->
 fn eta_closed_form(m: &Active, s: Complex64, theta: &[Complex64; 3]) -> Complex64 {
     let dot = theta[0] * m.u[0] + theta[1] * m.u[1] + theta[2] * m.u[2];
     -(s * s) * dot / (s * s + s * m.damping_rate + m.omega_squared)
+}
+
+/// Every polished root stays with its own approximation: within half the distance from that
+/// approximation to its nearest other one (a root that Newton's method carried to a
+/// neighbour's would be counted twice and the neighbour's lost), unless the two are one
+/// cluster, polished together.
+fn separated(polished: &[Polished], roots: &[Complex64]) -> Result<(), String> {
+    let mut values: Vec<Complex64> = polished.iter().map(|p| p.0).collect();
+    let mut starts: Vec<Complex64> = roots.to_vec();
+    let key = |z: &Complex64| (z.im, z.re);
+    values.sort_by(|a, b| {
+        key(a)
+            .partial_cmp(&key(b))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    starts.sort_by(|a, b| {
+        key(a)
+            .partial_cmp(&key(b))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    // Each polished value has a distinct nearest start: match greedily and compare.
+    let mismatch = greedy_mismatch(&values, &starts, |z| z.norm().max(f64::MIN_POSITIVE));
+    if mismatch.is_nan() || mismatch > 1e-6 {
+        return Err(format!(
+            "a polished root left its approximation (relative distance {mismatch:e})"
+        ));
+    }
+    Ok(())
 }
 
 /// The largest distance of a greedy nearest matching of `a` to `b` (each `b` used once), each

@@ -21,6 +21,10 @@ pub const COUPLING_TOLERANCE: f64 = 1e-9;
 /// Step of the central differences of the full Jacobian (exact for the quadratic closed loop).
 const STEP: f64 = 1e-6;
 pub use dynamics::spectrum::DENSE_LIMIT;
+/// Largest `6 + 2N` for which `analyze` falls back to the dense route, whose eigenvectors are
+/// one inverse iteration (a complex LU of the whole matrix) each, `O(N^4)` in all: about 15 s
+/// at 10x10 modes (412 states).
+pub const DENSE_VECTOR_LIMIT: usize = 420;
 
 /// One eigenvalue of the reduced linearisation.
 #[derive(Clone, Debug)]
@@ -354,7 +358,7 @@ pub fn analyze_with_spectrum(
                     Solver::Structured { backward_error },
                 )
             }
-            Err(e) if model.dim() <= DENSE_LIMIT => dense(format!("structured solver: {e}")),
+            Err(e) if model.dim() <= DENSE_VECTOR_LIMIT => dense(format!("structured solver: {e}")),
             Err(e) => {
                 return Err(Failure::other(format!(
                     "spec `{}`: the structured eigen-solver could not certify the spectrum \
