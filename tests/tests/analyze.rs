@@ -328,13 +328,15 @@ fn negative_gain_is_bad_input() {
 fn cli_plot_and_json() {
     let args = |plot: Option<std::path::PathBuf>| analyze::Args {
         model: xtask::options::ModelOptions::default(),
-        formulation: Some(Formulation::Consistent),
-        k: Some(1.0),
+        closed_loop: xtask::options::LoopOptions {
+            formulation: Some(Formulation::Consistent),
+            k: Some(1.0),
+            alpha: None,
+        },
         json: true,
         plot,
         check: false,
         dense: false,
-        alpha: None,
     };
     let err = analyze::run(&args(Some("spectrum.txt".into()))).expect_err("refused");
     assert_eq!(err.status, 2);

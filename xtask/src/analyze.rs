@@ -26,7 +26,6 @@ pub use classify::*;
 pub use report::{json_report, plot, text_report};
 
 use crate::Failure;
-use model_spec::Formulation;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -36,16 +35,9 @@ pub struct Args {
     /// `--spec` and `--modes`.
     #[command(flatten)]
     pub model: crate::options::ModelOptions,
-    /// `paper` (A = L) or `consistent` (A = S); default: the spec's.
-    #[arg(long, value_enum)]
-    pub formulation: Option<Formulation>,
-    /// Damping gain k (>= 0); default: the spec's.
-    #[arg(long, allow_negative_numbers = true)]
-    pub k: Option<f64>,
-    /// Attitude weights `A1,A2,A3` (>= 0 each), as for `eval` and `simulate`; default: the
-    /// spec's.
-    #[arg(long, value_name = "A1,A2,A3", allow_hyphen_values = true)]
-    pub alpha: Option<String>,
+    /// `--formulation`, `--k` and `--alpha`.
+    #[command(flatten)]
+    pub closed_loop: crate::options::LoopOptions,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -64,11 +56,7 @@ pub struct Args {
 /// Runs the task.
 pub fn run(args: &Args) -> Result<(), Failure> {
     let mut spec = args.model.load()?;
-    if let Some(text) = &args.alpha {
-        spec.control.alpha = crate::eval::parse_alpha(text)?;
-    }
-    let formulation = args.formulation.unwrap_or(spec.formulation);
-    let k = args.k.unwrap_or(spec.control.k);
+    let (formulation, k) = args.closed_loop.apply(&mut spec)?;
     if let Some(file) = &args.plot {
         report::plot_extension(file)?;
     }

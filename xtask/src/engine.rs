@@ -246,8 +246,7 @@ fn main() {{
         let engine = Box::new(Generated(m)) as Box<dyn Engine>;
         // The linearisation read from the model's own closed loop and open loop.
         let part = dynamics::linear_part::LinearPart::closed_loop_of(engine.as_ref())?;
-        let a = params.alpha;
-        let spring = [a[1] + a[2], a[0] + a[2], a[0] + a[1]];
+        let spring = dynamics::spectrum::attitude_spring(params.alpha);
         let linear = dynamics::study::linear_model(&part, params.k, spring)?;
         Ok((engine, linear))
     }})

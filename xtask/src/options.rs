@@ -1,13 +1,14 @@
 //! The options that say which model a command works on, shared by `eval`, `simulate` and
 //! `analyze`: the spec file (default `model-spec/paper.toml` in the workspace), the mode grid
-//! that replaces every plate's; and the integrator of `simulate` and `sweep --simulate`
+//! that replaces every plate's; the formulation and gains of the commands that linearise one
+//! closed loop ([`LoopOptions`]); and the integrator of `simulate` and `sweep --simulate`
 //! ([`parse_method`]). (The formulation is `model_spec::Formulation`, a clap `ValueEnum` of its
 //! own.)
 
 use crate::Failure;
 use crate::spec::load_spec;
 use crate::workspace;
-use model_spec::Spec;
+use model_spec::{Formulation, Spec};
 use std::path::{Path, PathBuf};
 
 /// `--spec` and `--modes` of `cargo xtask eval` and `cargo xtask simulate` (flattened into
@@ -26,6 +27,35 @@ impl ModelOptions {
     /// The spec of `--spec` (default: the paper's) with `--modes` applied.
     pub fn load(&self) -> Result<Spec, Failure> {
         load_with_modes(self.spec.as_deref(), self.modes)
+    }
+}
+
+/// `--formulation`, `--k` and `--alpha` of the commands that linearise one closed loop
+/// (`analyze`, `view`; flattened into their options).
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct LoopOptions {
+    /// `paper` (A = L) or `consistent` (A = S); default: the spec's.
+    #[arg(long, value_enum)]
+    pub formulation: Option<Formulation>,
+    /// Damping gain k (>= 0); default: the spec's.
+    #[arg(long, allow_negative_numbers = true)]
+    pub k: Option<f64>,
+    /// Attitude weights `A1,A2,A3` (>= 0 each), as for `eval` and `simulate`; default: the
+    /// spec's.
+    #[arg(long, value_name = "A1,A2,A3", allow_hyphen_values = true)]
+    pub alpha: Option<String>,
+}
+
+impl LoopOptions {
+    /// The formulation and the gain, with `--alpha` written into `spec`'s control.
+    pub fn apply(&self, spec: &mut Spec) -> Result<(Formulation, f64), Failure> {
+        if let Some(text) = &self.alpha {
+            spec.control.alpha = crate::eval::parse_alpha(text)?;
+        }
+        Ok((
+            self.formulation.unwrap_or(spec.formulation),
+            self.k.unwrap_or(spec.control.k),
+        ))
     }
 }
 

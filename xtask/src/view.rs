@@ -27,7 +27,6 @@ use crate::Failure;
 use crate::engine::EngineKind;
 use crate::options::ModelOptions;
 use crate::workspace;
-use model_spec::Formulation;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -42,17 +41,9 @@ pub struct Args {
     /// `--spec` and `--modes`.
     #[command(flatten)]
     pub model: ModelOptions,
-    /// `paper` (A = L) or `consistent` (A = S), of the modes and the motion; default: the
-    /// spec's.
-    #[arg(long, value_enum)]
-    pub formulation: Option<Formulation>,
-    /// Feedback gain k (>= 0) of the modes and the motion; default: the spec's.
-    #[arg(long, allow_negative_numbers = true)]
-    pub k: Option<f64>,
-    /// Attitude weights `A1,A2,A3` (>= 0 each) of the modes and the motion, as for `analyze`
-    /// and `simulate`; default: the spec's.
-    #[arg(long, value_name = "A1,A2,A3", allow_hyphen_values = true)]
-    pub alpha: Option<String>,
+    /// `--formulation`, `--k` and `--alpha` of the modes and the motion.
+    #[command(flatten)]
+    pub closed_loop: crate::options::LoopOptions,
     /// Also simulate the closed loop from the paper's X(0) and play it back in the page.
     #[arg(long)]
     pub simulate: bool,
@@ -71,11 +62,7 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<(), Failure> {
     let start = Instant::now();
     let mut spec = args.model.load()?;
-    if let Some(text) = &args.alpha {
-        spec.control.alpha = crate::eval::parse_alpha(text)?;
-    }
-    let formulation = args.formulation.unwrap_or(spec.formulation);
-    let k = args.k.unwrap_or(spec.control.k);
+    let (formulation, k) = args.closed_loop.apply(&mut spec)?;
     let scene = scene::Scene::new(&spec)?;
     let modes = modes::modes(&spec, &scene, formulation, k)?;
     let motion = if args.simulate {

@@ -15,6 +15,19 @@ fn scratch(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("plates-cli-{name}-{}", std::process::id()))
 }
 
+/// A fresh `dir` holding `bad.toml`, a spec whose body inertia has two entries (line 4).
+fn bad_spec(dir: &Path) -> PathBuf {
+    let _ = std::fs::remove_dir_all(dir);
+    std::fs::create_dir_all(dir).unwrap();
+    let spec = dir.join("bad.toml");
+    std::fs::write(
+        &spec,
+        "name = \"bad\"\nformulation = \"paper\"\n[body]\ninertia = [1, 1]\n",
+    )
+    .unwrap();
+    spec
+}
+
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
@@ -338,14 +351,7 @@ fn every_command_reads_modes_alike() {
 #[test]
 fn export_of_a_bad_spec_writes_nothing() {
     let dir = scratch("export-bad");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let spec = dir.join("bad.toml");
-    std::fs::write(
-        &spec,
-        "name = \"bad\"\nformulation = \"paper\"\n[body]\ninertia = [1, 1]\n",
-    )
-    .unwrap();
+    let spec = bad_spec(&dir);
     let out = dir.join("out");
     let o = xtask(
         &repository(),
@@ -769,14 +775,7 @@ fn analyze_takes_alpha() {
 #[test]
 fn view_writes_one_deterministic_page_and_nothing_for_a_bad_spec() {
     let dir = scratch("view");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let spec = dir.join("bad.toml");
-    std::fs::write(
-        &spec,
-        "name = \"bad\"\nformulation = \"paper\"\n[body]\ninertia = [1, 1]\n",
-    )
-    .unwrap();
+    let spec = bad_spec(&dir);
     let out = dir.join("bad-out");
     let o = xtask(
         &repository(),

@@ -212,23 +212,7 @@ where
     O: FnMut(f64, &[f64]),
     P: FnMut(f64),
 {
-    validate(t0, y0, t_end, dt_output, options)?;
-    let problem = Problem {
-        t0,
-        y0,
-        t_end,
-        dt_output,
-        options,
-    };
-    let n = y0.len();
-    match options.method.resolve(None, t_end - t0) {
-        Method::Dopri5 => run(problem, dopri5::Dopri5::new(n), f, output, progress),
-        Method::Dop853 | Method::Auto => run(problem, dop853::Dop853::new(n), f, output, progress),
-        Method::Imex | Method::Imex4 => Err(Error::InvalidInput {
-            reason: "the implicit-explicit method needs the linear part (integrate_split)"
-                .to_string(),
-        }),
-    }
+    dispatch(f, None, t0, y0, t_end, dt_output, options, output, progress)
 }
 
 /// [`integrate_with_progress`] for `y' = f(y)` whose stiff linear part is `part`
@@ -252,8 +236,41 @@ where
     O: FnMut(f64, &[f64]),
     P: FnMut(f64),
 {
+    dispatch(
+        f,
+        Some(part),
+        t0,
+        y0,
+        t_end,
+        dt_output,
+        options,
+        output,
+        progress,
+    )
+}
+
+/// The one dispatch of both entry points: the method `options` asks for (resolved with the
+/// linear part's `omega_max` where there is one), the implicit-explicit ones only with a
+/// linear part.
+#[allow(clippy::too_many_arguments)]
+fn dispatch<F, O, P>(
+    f: F,
+    part: Option<&LinearPart>,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    dt_output: f64,
+    options: &Options,
+    output: O,
+    progress: P,
+) -> Result<Stats, Error>
+where
+    F: FnMut(f64, &[f64], &mut [f64]),
+    O: FnMut(f64, &[f64]),
+    P: FnMut(f64),
+{
     validate(t0, y0, t_end, dt_output, options)?;
-    if part.dim() != y0.len() {
+    if let Some(part) = part.filter(|p| p.dim() != y0.len()) {
         return Err(Error::InvalidInput {
             reason: format!(
                 "the linear part has dimension {}, the state {}",
@@ -270,23 +287,21 @@ where
         options,
     };
     let n = y0.len();
-    match options.method.resolve(Some(part.omega_max()), t_end - t0) {
+    let implicit = |tableau| match part {
+        Some(part) => Ok(ark::Ark::new(tableau, part)),
+        None => Err(Error::InvalidInput {
+            reason: "the implicit-explicit method needs the linear part (integrate_split)"
+                .to_string(),
+        }),
+    };
+    match options
+        .method
+        .resolve(part.map(LinearPart::omega_max), t_end - t0)
+    {
         Method::Dopri5 => run(problem, dopri5::Dopri5::new(n), f, output, progress),
         Method::Dop853 | Method::Auto => run(problem, dop853::Dop853::new(n), f, output, progress),
-        Method::Imex => run(
-            problem,
-            ark::Ark::new(&ark::ARK548, part),
-            f,
-            output,
-            progress,
-        ),
-        Method::Imex4 => run(
-            problem,
-            ark::Ark::new(&ark::ARK436, part),
-            f,
-            output,
-            progress,
-        ),
+        Method::Imex => run(problem, implicit(&ark::ARK548)?, f, output, progress),
+        Method::Imex4 => run(problem, implicit(&ark::ARK436)?, f, output, progress),
     }
 }
 

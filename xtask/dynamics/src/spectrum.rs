@@ -78,6 +78,16 @@ const BORDER: usize = 4;
 /// Aberth sweeps before the iteration gives up.
 const MAX_SWEEPS: usize = 300;
 
+/// The attitude stiffness `P = diag(alpha2 + alpha3, alpha1 + alpha3, alpha1 + alpha2)` of the
+/// weights `alpha` (the linearised torque `tau = -P theta`).
+pub fn attitude_spring(alpha: [f64; 3]) -> [f64; 3] {
+    [
+        alpha[1] + alpha[2],
+        alpha[0] + alpha[2],
+        alpha[0] + alpha[1],
+    ]
+}
+
 /// The data of the linearisation: what the model supplies, nothing derived.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinearModel {

@@ -33,14 +33,7 @@ pub use dynamics::study::{Complex64, eigenvalues};
 use nalgebra::{DMatrix, DVector};
 use oracle::{Evaluator, PlateConstants};
 
-/// The attitude stiffness `P = diag(alpha2 + alpha3, alpha1 + alpha3, alpha1 + alpha2)`.
-pub fn attitude_spring(alpha: [f64; 3]) -> [f64; 3] {
-    [
-        alpha[1] + alpha[2],
-        alpha[0] + alpha[2],
-        alpha[0] + alpha[1],
-    ]
-}
+pub use dynamics::spectrum::attitude_spring;
 
 /// The linearisation of the oracle's constants: `A`, `k`, `P` and per mode `kappa/mu`,
 /// `d/mu`, `mu`, `b`.
@@ -59,11 +52,6 @@ pub fn linear_model(c: &PlateConstants, k: f64, alpha: [f64; 3]) -> LinearModel 
         spring: attitude_spring(alpha),
         modes,
     }
-}
-
-/// The reduced Jacobian (`6 + 2N` square), state order `(theta, w, q, qdot)`.
-pub fn reduced_jacobian(c: &PlateConstants, k: f64, alpha: [f64; 3]) -> DMatrix<f64> {
-    linear_model(c, k, alpha).jacobian()
 }
 
 /// The full Jacobian (`12 + 2N` square) of the oracle's closed loop at `X = 0`, by central

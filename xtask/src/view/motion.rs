@@ -48,7 +48,7 @@ pub fn motion(
         model: args.model.clone(),
         formulation: vec![formulation],
         k: Some(format!("{k}")),
-        alpha: args.alpha.clone(),
+        alpha: args.closed_loop.alpha.clone(),
         t_end: args.t_end,
         engine: args.engine,
         ..simulate::Args::default()
