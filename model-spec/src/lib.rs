@@ -335,6 +335,165 @@ impl Plate {
     }
 }
 
+/// The largest number of modes accepted in one bending plane of a beam.
+pub const MAX_BEAM_MODES: u32 = 64;
+
+/// A cantilevered Euler–Bernoulli beam (a boom, mast or antenna), clamped to the body at its
+/// root and free at its tip, where it may carry a rigid tip body.
+///
+/// The beam runs along its first axis `e'_1` from `root` for `length`; it bends in the two
+/// planes spanned by `e'_1` and `e'_2` (deflection along `e'_2`) and by `e'_1` and `e'_3`.
+/// Torsion and axial stretching are not modelled (they are stiff and barely couple).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Beam {
+    /// A unique name among all appendages, used in reports and error messages.
+    pub name: String,
+    /// The root point `r_b`, body coordinates.
+    pub root: [f64; 3],
+    /// The beam axes `e'_1` (along the beam), `e'_2`, `e'_3`, each in body coordinates:
+    /// `axes[j]` is column `j` of the orthogonal matrix `R_b` (det = -1 allowed).
+    pub axes: [[f64; 3]; 3],
+    /// Length `l`.
+    pub length: f64,
+    /// Mass per unit length `m'`.
+    pub mass_per_length: f64,
+    /// Bending stiffness `EI_2` (deflection along `e'_2`) and `EI_3`.
+    pub bending_stiffness: [f64; 2],
+    /// Modes retained per bending plane (`e'_2`, `e'_3`); one of them may be 0.
+    pub modes: [u32; 2],
+    /// Mass `m_t` of the tip body at `s = l` (0: none).
+    pub tip_mass: f64,
+    /// Rotary inertia `j_t` of the tip body about the axes normal to the beam.
+    pub tip_inertia: f64,
+    /// Rotary inertia `j_1` of the tip body about the beam axis (frozen inertia only).
+    pub tip_axial_inertia: f64,
+    /// Modal damping ratios, in the beam's state order.
+    pub damping: Damping,
+}
+
+impl Beam {
+    /// The orientation matrix `R_b` in row-major order: `rotation()[i][j]` is the body
+    /// component `i` of the beam axis `e'_{j+1}`.
+    pub fn rotation(&self) -> [[f64; 3]; 3] {
+        let a = &self.axes;
+        [
+            [a[0][0], a[1][0], a[2][0]],
+            [a[0][1], a[1][1], a[2][1]],
+            [a[0][2], a[1][2], a[2][2]],
+        ]
+    }
+
+    /// `det R_b`.
+    pub fn determinant(&self) -> f64 {
+        geometry::determinant(&self.axes)
+    }
+
+    /// Whether the beam carries a tip body that changes its modes (`m_t > 0` or `j_t > 0`):
+    /// then its eigenvalues are roots of a transcendental equation in `m_t / (m' l)` and
+    /// `j_t / (m' l^3)`, solved when the model is generated.
+    pub fn has_tip_body(&self) -> bool {
+        self.tip_mass > 0.0 || self.tip_inertia > 0.0
+    }
+
+    /// Number of modal coordinates, both planes.
+    pub fn mode_count(&self) -> usize {
+        self.modes[0] as usize + self.modes[1] as usize
+    }
+
+    /// The bending plane (0: deflection along `e'_2`, 1: along `e'_3`) and the 1-based mode
+    /// number in it of each of the beam's modes, in state order: plane `e'_2` first.
+    pub fn mode_planes(&self) -> impl Iterator<Item = (usize, u32)> + '_ {
+        (0..2).flat_map(move |c| (1..=self.modes[c]).map(move |k| (c, k)))
+    }
+
+    /// The labels of the beam's modes in state order, as in the state names: `e2_1`, `e2_2`,
+    /// ..., `e3_1`, ...
+    pub fn mode_labels(&self) -> Vec<String> {
+        self.mode_planes()
+            .map(|(c, k)| format!("e{}_{k}", c + 2))
+            .collect()
+    }
+}
+
+/// What kind of elastic appendage a part of the model is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AppendageKind {
+    /// A Kirchhoff plate (`[[plate]]`).
+    Plate,
+    /// An Euler–Bernoulli beam (`[[beam]]`).
+    Beam,
+}
+
+impl AppendageKind {
+    /// The word used in reports and JSON: `plate`, `beam`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            AppendageKind::Plate => "plate",
+            AppendageKind::Beam => "beam",
+        }
+    }
+}
+
+/// One appendage of a spec, whatever its kind.
+#[derive(Clone, Copy, Debug)]
+pub enum Appendage<'a> {
+    /// A plate.
+    Plate(&'a Plate),
+    /// A beam.
+    Beam(&'a Beam),
+}
+
+impl<'a> Appendage<'a> {
+    /// Its kind.
+    pub fn kind(self) -> AppendageKind {
+        match self {
+            Appendage::Plate(_) => AppendageKind::Plate,
+            Appendage::Beam(_) => AppendageKind::Beam,
+        }
+    }
+
+    /// Its name.
+    pub fn name(self) -> &'a str {
+        match self {
+            Appendage::Plate(p) => &p.name,
+            Appendage::Beam(b) => &b.name,
+        }
+    }
+
+    /// Its number of modal coordinates.
+    pub fn mode_count(self) -> usize {
+        match self {
+            Appendage::Plate(p) => p.mode_count(),
+            Appendage::Beam(b) => b.mode_count(),
+        }
+    }
+
+    /// The labels of its modes in state order.
+    pub fn mode_labels(self) -> Vec<String> {
+        match self {
+            Appendage::Plate(p) => p.mode_labels(),
+            Appendage::Beam(b) => b.mode_labels(),
+        }
+    }
+
+    /// Its damping ratios.
+    pub fn damping(self) -> &'a Damping {
+        match self {
+            Appendage::Plate(p) => &p.damping,
+            Appendage::Beam(b) => &b.damping,
+        }
+    }
+
+    /// Its frame: columns are its axes in body coordinates, row-major as
+    /// [`Plate::rotation`].
+    pub fn rotation(self) -> [[f64; 3]; 3] {
+        match self {
+            Appendage::Plate(p) => p.rotation(),
+            Appendage::Beam(b) => b.rotation(),
+        }
+    }
+}
+
 /// A validated model spec.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spec {
@@ -348,6 +507,8 @@ pub struct Spec {
     pub control: Control,
     /// The plates, in state order.
     pub plates: Vec<Plate>,
+    /// The beams, in state order after every plate.
+    pub beams: Vec<Beam>,
 }
 
 /// Where each group of coordinates sits in the state vector `X` (the state order of the README).
@@ -403,9 +564,29 @@ impl StateLayout {
 }
 
 impl Spec {
-    /// Number of modal coordinates `N` over all plates.
+    /// Every appendage in state order: the plates in file order, then the beams in file
+    /// order. Its position in this list (from 1) is the appendage's number in the state
+    /// names, the parameters and the generated code.
+    pub fn appendages(&self) -> impl Iterator<Item = Appendage<'_>> + '_ {
+        self.plates
+            .iter()
+            .map(Appendage::Plate)
+            .chain(self.beams.iter().map(Appendage::Beam))
+    }
+
+    /// The number of appendages of every kind.
+    pub fn appendage_count(&self) -> usize {
+        self.plates.len() + self.beams.len()
+    }
+
+    /// The appendage number (0-based, state order) of beam `b`.
+    pub fn beam_number(&self, b: usize) -> usize {
+        self.plates.len() + b
+    }
+
+    /// Number of modal coordinates `N` over all appendages.
     pub fn modal_count(&self) -> usize {
-        self.plates.iter().map(Plate::mode_count).sum()
+        self.appendages().map(Appendage::mode_count).sum()
     }
 
     /// The state dimension `12 + 2 N`.
@@ -450,9 +631,10 @@ impl Spec {
         Ok(spec)
     }
 
-    /// Names of the state coordinates in order: `g11 .. g33`, `w1 .. w3`, then `q_<plate>_<m>_<n>`
-    /// and `qdot_<plate>_<m>_<n>` with the plate's index from 1 (`q_<plate>_<k>` for the
-    /// modes of a plate that is not simply supported all round, `k` from 1 by frequency).
+    /// Names of the state coordinates in order: `g11 .. g33`, `w1 .. w3`, then `q_<a>_<m>_<n>`
+    /// and `qdot_<a>_<m>_<n>` with the appendage's number `a` from 1 ([`Spec::appendages`]):
+    /// `q_<a>_<k>` for the modes of a plate that is not simply supported all round (`k` from 1
+    /// by frequency), `q_<a>_e2_<k>` and `q_<a>_e3_<k>` for a beam's two bending planes.
     pub fn state_names(&self) -> Vec<String> {
         let mut names = Vec::with_capacity(self.dim());
         for i in 1..=3 {
@@ -464,9 +646,9 @@ impl Spec {
             names.push(format!("w{i}"));
         }
         for prefix in ["q", "qdot"] {
-            for (p, plate) in self.plates.iter().enumerate() {
-                for label in plate.mode_labels() {
-                    names.push(format!("{prefix}_{}_{label}", p + 1));
+            for (a, appendage) in self.appendages().enumerate() {
+                for label in appendage.mode_labels() {
+                    names.push(format!("{prefix}_{}_{label}", a + 1));
                 }
             }
         }

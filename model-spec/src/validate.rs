@@ -137,6 +137,7 @@ fn spec(cx: &mut Ctx<'_>, root: &Table<'_, '_>) -> Option<Spec> {
         body: body?,
         control: control?,
         plates: plates?,
+        beams: Vec::new(),
     })
 }
 

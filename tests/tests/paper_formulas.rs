@@ -371,6 +371,7 @@ fn configuration() -> (Paper, Spec) {
                 [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]],
             ),
         ],
+        beams: Vec::new(),
     };
     (Paper::new(inertia, k, alpha, [p1, p2]), spec)
 }

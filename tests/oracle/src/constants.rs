@@ -379,6 +379,7 @@ impl PlateConstants {
                 alpha: [0.0; 3],
             },
             plates: vec![plate.clone()],
+            beams: Vec::new(),
         };
         check_spec(&spec)?;
         if plate.is_simply_supported() {

@@ -512,6 +512,7 @@ fn damped_spec(formulation: Formulation) -> Spec {
             alpha: [0.7, 1.3, 2.0],
         },
         plates: vec![p1, p2],
+        beams: Vec::new(),
     }
 }
 

@@ -33,6 +33,7 @@ pub fn paper_spec() -> Spec {
             alpha: [1.0, 1.0, 1.0],
         },
         plates: vec![plate("plate-1", 1.0), plate("plate-2", -1.0)],
+        beams: Vec::new(),
     }
 }
 
@@ -122,6 +123,7 @@ pub fn generic_spec(formulation: Formulation) -> Spec {
             alpha: [0.7, 1.3, 2.0],
         },
         plates,
+        beams: Vec::new(),
     }
 }
 
