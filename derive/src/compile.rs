@@ -116,17 +116,18 @@ pub const REPORTED_MODES: usize = 60;
 /// The mechanics of the table form: the same equations around modal sums.
 fn derive_tables(arena: &mut Arena, spec: &Spec) -> (Mechanics, Tables) {
     let mut zeros = Vec::new();
-    let plates = mechanics::derive_plates(arena, spec, &mut zeros, REPORTED_MODES);
+    let appendages = crate::appendage::derive(arena, spec, &mut zeros, REPORTED_MODES);
     let body = mechanics::body_inertia(arena, spec, &mut zeros);
-    let total_inertia = mechanics::mat_add(arena, &body, &plates.frozen_inertia, 1);
-    let paper_mass = mechanics::mat_add(arena, &total_inertia, &plates.coupling_gram, -1);
-    let plate_frequencies = plates.frequencies(spec);
-    let mut tables = modal::layout(arena, spec, &plates.plates);
-    let gram = modal::modal_gram(arena, &tables, &plates.plates);
+    let total_inertia = mechanics::mat_add(arena, &body, &appendages.frozen_inertia, 1);
+    let paper_mass = mechanics::mat_add(arena, &total_inertia, &appendages.coupling_gram, -1);
+    let appendage_frequencies = appendages.frequencies(spec);
+    let groups = appendages.table_groups(arena, spec);
+    let mut tables = modal::layout(arena, &groups);
+    let gram = modal::modal_gram(arena, &tables, &groups);
     let schur_complement = mechanics::mat_add(arena, &total_inertia, &gram, -1);
     let inverse_mass = mechanics::inverse_mass_symbols(arena, &paper_mass, &schur_complement);
     let state = mechanics::state_symbols(arena, spec);
-    let mut summed = modal::SummedModes::new(arena, &tables, &plates.plates);
+    let mut summed = modal::SummedModes::new(arena, &tables, &groups);
     let sum_symbols = summed.symbols();
     let eq = mechanics::equations(
         arena,
@@ -138,15 +139,15 @@ fn derive_tables(arena: &mut Arena, spec: &Spec) -> (Mechanics, Tables) {
         &mut zeros,
     );
     let mechanics = Mechanics {
-        frozen_inertia: plates.frozen_inertia,
+        frozen_inertia: appendages.frozen_inertia,
         total_inertia,
-        coupling_gram: plates.coupling_gram,
+        coupling_gram: appendages.coupling_gram,
         paper_mass,
         schur_complement,
         inverse_mass,
-        modes: plates.modes,
+        modes: appendages.modes,
         structural_zeros: zeros,
-        plate_frequencies,
+        appendage_frequencies,
         rhs: eq.rhs,
         control: eq.control,
         closed_loop: eq.closed_loop,
@@ -202,7 +203,7 @@ fn lower_all(
     let mut params = BTreeSet::new();
     let mut inverse = BTreeSet::new();
     let fills = tables.iter().flat_map(|t| {
-        t.plates
+        t.groups
             .iter()
             .flat_map(|p| [&p.fill_modes, &p.fill_coupled])
     });
@@ -275,7 +276,7 @@ impl Compiled {
             return flops;
         };
         let used = Compiled::modal_sums_read(&self.closed_loop);
-        for t in &tables.plates {
+        for t in &tables.groups {
             for b in &t.coupled {
                 let comps = (0..2).filter(|&c| b.components[c]).count();
                 let sums = (0..2)
@@ -300,15 +301,15 @@ impl Compiled {
     }
 }
 
-/// The plate Gram matrices `G_p` (entries 11, 12, 22) at the spec's parameter values, as
+/// The group Gram matrices `G_g` (entries 11, 12, 22) at the spec's parameter values, as
 /// `Model::new` sums them (by interpreting the table-filling programs in the same order);
-/// zeros for the straight-line form, which has no such symbols.
-pub fn plate_grams(c: &Compiled) -> Vec<[f64; 3]> {
-    let mut out = vec![[0.0; 3]; c.spec.plates.len()];
+/// empty for the straight-line form, which has no such symbols.
+pub fn group_grams(c: &Compiled) -> Vec<[f64; 3]> {
     let Some(tables) = &c.tables else {
-        return out;
+        return Vec::new();
     };
-    for t in &tables.plates {
+    let mut out = vec![[0.0; 3]; tables.groups.len()];
+    for t in &tables.groups {
         let mut gram = [0.0; 3];
         for b in &t.coupled {
             for row in b.rows.indices() {
@@ -321,7 +322,7 @@ pub fn plate_grams(c: &Compiled) -> Vec<[f64; 3]> {
                 }
             }
         }
-        out[t.plate] = gram;
+        out[t.group] = gram;
     }
     out
 }
@@ -334,7 +335,7 @@ pub fn operands(program: &Program) -> impl Iterator<Item = Operand> + '_ {
         .iter()
         .flat_map(|i| match *i {
             Instr::Add(a, b) | Instr::Sub(a, b) | Instr::Mul(a, b) | Instr::Div(a, b) => vec![a, b],
-            Instr::Neg(a) => vec![a],
+            Instr::Neg(a) | Instr::Sqrt(a) => vec![a],
         })
         .chain(program.outputs.iter().copied())
 }

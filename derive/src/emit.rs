@@ -84,8 +84,8 @@ fn operand(op: Operand, prefix: &str, ctx: Context<'_>) -> TokenStream {
             let id = format_ident!("s{}", i);
             quote!(#id)
         }
-        Operand::Gram(plate, entry) => {
-            let id = format_ident!("gram{}_{}", plate + 1, entry);
+        Operand::Gram(group, entry) => {
+            let id = format_ident!("gram{}_{}", group + 1, entry);
             quote!(#id)
         }
         Operand::ModeNumber(axis) => {
@@ -125,6 +125,10 @@ fn instruction(instr: &Instr, o: &impl Fn(Operand) -> TokenStream) -> TokenStrea
         Instr::Neg(a) => {
             let a = o(a);
             quote!(-#a)
+        }
+        Instr::Sqrt(a) => {
+            let a = o(a);
+            quote!(sqrt(#a))
         }
     }
 }

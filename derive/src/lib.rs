@@ -1,25 +1,24 @@
-//! Symbolic derivation of a rigid body with Kirchhoff plates, and emission of specialised Rust.
+//! Symbolic derivation of a rigid body with elastic appendages (Kirchhoff plates,
+//! Euler–Bernoulli beams), and emission of specialised Rust.
 //!
 //! The pipeline, one module per stage:
-//! spec ([`model_spec`]) -> expressions ([`expr`]) -> integrals ([`poly`], [`integrals`]; the
-//! modes of plates with clamped or free edges from [`ritz`]) and
-//! mechanics ([`mechanics`]) -> straight-line code with CSE ([`lower`]) -> Rust tokens
+//! spec ([`model_spec`]) -> expressions ([`expr`]) -> the appendages' constants, one module per
+//! kind ([`appendage`]: plates with their closed-form integrals and Ritz bases, beams with
+//! their exact modes) -> mechanics over appendages ([`mechanics`]) -> straight-line code with CSE ([`lower`]) -> Rust tokens
 //! ([`emit`]) -> one formatting pass -> files and report ([`report`]). [`compile`] spells out
 //! the chain.
 
+pub mod appendage;
 pub mod compile;
 pub mod emit;
 pub mod error;
 pub mod expr;
-pub mod integrals;
 pub mod jacobian;
 pub mod lower;
 pub mod mechanics;
 pub mod modal;
 pub mod params;
-pub mod poly;
 pub mod report;
-pub mod ritz;
 pub mod specialize;
 
 pub use error::{Error, Stage};

@@ -55,6 +55,8 @@ pub enum Instr {
     Div(Operand, Operand),
     /// `-a`
     Neg(Operand),
+    /// `sqrt(a)`, correctly rounded (only in constant programs: `Model::new`).
+    Sqrt(Operand),
 }
 
 /// Straight-line code computing `outputs`.
@@ -89,6 +91,7 @@ impl Program {
                 Instr::Mul(..) => c.mul += 1,
                 Instr::Div(..) => c.div += 1,
                 Instr::Neg(..) => c.neg += 1,
+                Instr::Sqrt(..) => c.div += 1,
             }
         }
         c
@@ -193,6 +196,7 @@ impl<'a> Lowerer<'a> {
                 .iter()
                 .try_fold(1.0, |acc, &f| Some(acc * self.numeric_value(f)?)),
             Node::Pow(b, e) => self.numeric_value(b).map(|v| v.powi(e)),
+            Node::Sqrt(b) => self.numeric_value(b).map(f64::sqrt),
         };
         self.numeric.insert(id, v);
         v
@@ -212,7 +216,7 @@ impl<'a> Lowerer<'a> {
         while let Some(id) = stack.pop() {
             let children: Vec<Id> = match self.arena.node(id) {
                 Node::Add(xs) | Node::Mul(xs) => xs.clone(),
-                Node::Pow(b, _) => vec![*b],
+                Node::Pow(b, _) | Node::Sqrt(b) => vec![*b],
                 _ => Vec::new(),
             };
             for c in children {
@@ -270,7 +274,7 @@ impl<'a> Lowerer<'a> {
                     SymbolKind::InverseMass(i, j) => Operand::InverseMass(i, j),
                     SymbolKind::Literal(v) => Operand::Literal(v),
                     SymbolKind::ModalSum(i) => Operand::Modal(i),
-                    SymbolKind::PlateGram { plate, entry } => Operand::Gram(plate, entry),
+                    SymbolKind::GroupGram { group, entry } => Operand::Gram(group, entry),
                     SymbolKind::ModeNumber(axis) => Operand::ModeNumber(axis),
                     SymbolKind::ModeSign(axis) => Operand::ModeSign(axis),
                     SymbolKind::ModeData(c) => Operand::ModeData(c),
@@ -286,6 +290,10 @@ impl<'a> Lowerer<'a> {
                     } else {
                         op
                     }
+                }
+                Node::Sqrt(b) => {
+                    let b = self.lower(b);
+                    self.emit(Instr::Sqrt(b))
                 }
                 Node::Pow(b, e) => {
                     let p = self.power(b, e.unsigned_abs());
@@ -494,6 +502,7 @@ pub fn interpret(program: &Program, input: impl Fn(Operand) -> f64) -> Vec<f64> 
             Instr::Mul(a, b) => value(&temps, a) * value(&temps, b),
             Instr::Div(a, b) => value(&temps, a) / value(&temps, b),
             Instr::Neg(a) => -value(&temps, a),
+            Instr::Sqrt(a) => value(&temps, a).sqrt(),
         };
         temps.push(v);
     }

@@ -1,7 +1,7 @@
-//! The mechanics of the model (README, "The model"), derived symbolically: plate geometry, the frozen inertia `J`,
-//! the couplings `b_k`, `C`, the mass-matrix blocks `I + J`, `L` and the Schur complement `S`,
-//! then the right-hand side `Phi(X)` (body, plates, Poisson), the feedback `G(X)` and the
-//! Lyapunov functional `V`.
+//! The mechanics of the model (README, "The model"), written once over appendages of every
+//! kind: from the appendages' frozen inertia `J`, couplings `b_k` and `C` ([`crate::appendage`])
+//! the mass-matrix blocks `I + J`, `L` and the Schur complement `S`, then the right-hand side
+//! `Phi(X)` (body, modes, Poisson), the feedback `G(X)` and the Lyapunov functional `V`.
 //!
 //! The state-dependent expressions are written in terms of the parameter-level closed forms;
 //! lowering later splits out every state-independent subexpression into a constant that
@@ -10,10 +10,10 @@
 // Index loops over 3x3 matrices read like the formulas they transcribe.
 #![allow(clippy::needless_range_loop)]
 
+pub use crate::appendage::Mode;
+use crate::appendage::cross;
 use crate::expr::{Arena, Id, SymbolKind};
-use crate::integrals;
-use crate::params::Param;
-use crate::poly::{self, PlatePoly, PolyVec};
+use crate::params::{Param, symbol as param};
 use model_spec::Spec;
 
 /// A 3x3 matrix of expressions, row-major.
@@ -21,32 +21,13 @@ pub type Mat3 = [[Id; 3]; 3];
 /// A 3-vector of expressions.
 pub type Vec3 = [Id; 3];
 
-/// The constants of one modal coordinate `q_k`.
-#[derive(Clone, Debug)]
-pub struct Mode {
-    /// Index of the plate in the spec.
-    pub plate: usize,
-    /// Mode numbers `(m, n)` of a sine mode; `None` for a mode of a Ritz basis.
-    pub numbers: Option<(u32, u32)>,
-    /// The mode's place among its plate's modes (state order, from 0).
-    pub rank: usize,
-    /// `mu_k = rho ∫ phi_k^2`.
-    pub modal_mass: Id,
-    /// `kappa_k = rho a^2 ∫ (Delta phi_k)^2`.
-    pub modal_stiffness: Id,
-    /// `b_k = rho ∫ (r0 x n) phi_k`, body coordinates.
-    pub coupling: Vec3,
-    /// `d_k = 2 zeta_k sqrt(kappa_k mu_k)` (0 for an undamped plate).
-    pub damping: Id,
-}
-
 /// Everything derived from a spec.
 pub struct Mechanics {
-    /// `J`, the inertia of the frozen plates.
+    /// `J`, the inertia of the frozen appendages.
     pub frozen_inertia: Mat3,
     /// `I + J`.
     pub total_inertia: Mat3,
-    /// `C = sum_p rho ∫ (r0 x n)(r0 x n)^T`.
+    /// `C = sum_a C_a`, the complete coupling.
     pub coupling_gram: Mat3,
     /// `L = I + J - C` (formulation "paper").
     pub paper_mass: Mat3,
@@ -58,8 +39,8 @@ pub struct Mechanics {
     pub modes: Vec<Mode>,
     /// Offsets that are zero in the spec and therefore structural zeros.
     pub structural_zeros: Vec<Param>,
-    /// Per plate, its natural frequencies on a fixed body ([`frequencies`], state order).
-    pub plate_frequencies: Vec<Vec<f64>>,
+    /// Per appendage (state order), its natural frequencies on a fixed body.
+    pub appendage_frequencies: Vec<Vec<f64>>,
     /// `Phi(X)` in open loop, under the torque symbols `f`.
     pub rhs: Vec<Id>,
     /// The feedback `G(X)`.
@@ -74,27 +55,6 @@ pub struct Mechanics {
     pub torque: Vec3,
 }
 
-/// Reads an orientation entry as an exact rational when it is one with a small denominator
-/// (0, ±1, 3/5, ...), so that zeros vanish and products stay exact; otherwise as a named
-/// floating-point literal.
-fn orientation_entry(arena: &mut Arena, value: f64, name: &str) -> Id {
-    for den in 1..=10_000i64 {
-        let num = (value * den as f64).round();
-        if num.abs() < 1e15 && num / den as f64 == value {
-            return arena.rational(num as i64, den);
-        }
-    }
-    arena.symbol(name, SymbolKind::Literal(value))
-}
-
-fn param(arena: &mut Arena, spec: &Spec, p: Param, zeros: &mut Vec<Param>) -> Id {
-    if p.zero_is_structural() && p.value(spec) == 0.0 {
-        zeros.push(p);
-        return arena.int(0);
-    }
-    arena.symbol(&p.name(), SymbolKind::Param(p))
-}
-
 pub fn mat_add(arena: &mut Arena, a: &Mat3, b: &Mat3, sign: i64) -> Mat3 {
     let mut out = *a;
     for i in 0..3 {
@@ -106,17 +66,6 @@ pub fn mat_add(arena: &mut Arena, a: &Mat3, b: &Mat3, sign: i64) -> Mat3 {
     out
 }
 
-fn cross(arena: &mut Arena, u: &Vec3, v: &Vec3) -> Vec3 {
-    let mut out = [u[0]; 3];
-    for i in 0..3 {
-        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
-        let a = arena.mul2(u[j], v[k]);
-        let b = arena.mul2(u[k], v[j]);
-        out[i] = arena.sub(a, b);
-    }
-    out
-}
-
 pub fn mat_vec(arena: &mut Arena, m: &Mat3, v: &Vec3) -> Vec3 {
     let mut out = [v[0]; 3];
     for i in 0..3 {
@@ -124,350 +73,6 @@ pub fn mat_vec(arena: &mut Arena, m: &Mat3, v: &Vec3) -> Vec3 {
         out[i] = arena.add(&terms);
     }
     out
-}
-
-/// The symbols of one plate and the polynomials of its geometry.
-#[derive(Clone, Debug)]
-pub struct PlateSymbols {
-    /// `R_p`, columns the plate axes in body coordinates (exact where rational).
-    pub rotation: Mat3,
-    /// `det R_p`, +1 or -1.
-    pub orientation_sign: i64,
-    /// `l1, l2`.
-    pub size: [Id; 2],
-    /// `d` in the plate frame (0 where it is a structural zero).
-    pub offset: [Id; 3],
-    /// `rho`.
-    pub density: Id,
-    /// `a`.
-    pub stiffness: Id,
-    /// The damping scale (0 where it is a structural zero).
-    pub damping: Id,
-    /// `r0 x n` in body coordinates, as polynomials in `(x1, x2)`.
-    pub arm: PolyVec,
-    /// The modes of a plate that is not simply supported all round, computed from its Ritz
-    /// basis for the spec's size and Poisson ratio; `None` for sine modes.
-    pub basis: Option<std::sync::Arc<crate::ritz::PlateBasis>>,
-}
-
-/// What the plates contribute before the equations of motion are written.
-pub struct PlateDerivation {
-    /// `J`.
-    pub frozen_inertia: Mat3,
-    /// `C`.
-    pub coupling_gram: Mat3,
-    /// The first modes (all of them unless a limit was given), in state order.
-    pub modes: Vec<Mode>,
-    /// Per plate, its symbols.
-    pub plates: Vec<PlateSymbols>,
-}
-
-impl PlateDerivation {
-    /// Per plate, its natural frequencies on a fixed body, from the basis solved for it.
-    pub fn frequencies(&self, spec: &Spec) -> Vec<Vec<f64>> {
-        spec.plates
-            .iter()
-            .zip(&self.plates)
-            .map(|(plate, sym)| frequencies(plate, sym.basis.as_deref()))
-            .collect()
-    }
-}
-
-/// The symbols of plate `p` and the polynomials of its geometry: `r0(x) = R (d + (x1, x2, 0))`,
-/// `n = R e3`, the arm `r0 x n` and `|r0|^2`.
-fn plate_geometry(
-    arena: &mut Arena,
-    spec: &Spec,
-    p: usize,
-    structural_zeros: &mut Vec<Param>,
-) -> (PlateSymbols, PolyVec, PlatePoly) {
-    let plate = &spec.plates[p];
-    let zero = arena.int(0);
-    let rot = plate.rotation();
-    let mut r = [[zero; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            r[i][j] =
-                orientation_entry(arena, rot[i][j], &format!("R{}_{}{}", p + 1, i + 1, j + 1));
-        }
-    }
-    let size = [0, 1].map(|axis| {
-        param(
-            arena,
-            spec,
-            Param::Size { plate: p, axis },
-            structural_zeros,
-        )
-    });
-    let offset = [0, 1, 2].map(|axis| {
-        param(
-            arena,
-            spec,
-            Param::Offset { plate: p, axis },
-            structural_zeros,
-        )
-    });
-    let rho = param(arena, spec, Param::Density { plate: p }, structural_zeros);
-    let a = param(arena, spec, Param::Stiffness { plate: p }, structural_zeros);
-    let damping = param(arena, spec, Param::Damping { plate: p }, structural_zeros);
-    let basis = plate_basis(plate).map(std::sync::Arc::new);
-
-    // r0(x) = R (d + (x1, x2, 0)) and n = R e3, as polynomials in (x1, x2).
-    let one = arena.int(1);
-    let local: PolyVec = [
-        PlatePoly::constant(arena, offset[0]).add(arena, &PlatePoly::monomial(arena, one, 1, 0)),
-        PlatePoly::constant(arena, offset[1]).add(arena, &PlatePoly::monomial(arena, one, 0, 1)),
-        PlatePoly::constant(arena, offset[2]),
-    ];
-    let mut r0: PolyVec = Default::default();
-    let mut normal: PolyVec = Default::default();
-    for i in 0..3 {
-        for j in 0..3 {
-            let t = local[j].scale(arena, r[i][j]);
-            r0[i] = r0[i].add(arena, &t);
-        }
-        normal[i] = PlatePoly::constant(arena, r[i][2]);
-    }
-    let arm = poly::cross(arena, &r0, &normal); // r0 x n
-    let r0_sq = poly::dot(arena, &r0, &r0);
-    let det = rot[0][0] * (rot[1][1] * rot[2][2] - rot[1][2] * rot[2][1])
-        - rot[0][1] * (rot[1][0] * rot[2][2] - rot[1][2] * rot[2][0])
-        + rot[0][2] * (rot[1][0] * rot[2][1] - rot[1][1] * rot[2][0]);
-    let symbols = PlateSymbols {
-        rotation: r,
-        orientation_sign: if det < 0.0 { -1 } else { 1 },
-        size,
-        offset,
-        density: rho,
-        stiffness: a,
-        damping,
-        arm,
-        basis,
-    };
-    (symbols, r0, r0_sq)
-}
-
-/// Adds a plate's `rho ∫ (|r0|^2 Id - r0 r0^T)` to `J` and `rho ∫ (r0 x n)(r0 x n)^T` to `C`.
-fn add_frozen_inertia_and_coupling(
-    arena: &mut Arena,
-    sym: &PlateSymbols,
-    r0: &PolyVec,
-    r0_sq: &PlatePoly,
-    frozen_inertia: &mut Mat3,
-    coupling_gram: &mut Mat3,
-) {
-    let (l, rho, arm) = (sym.size, sym.density, &sym.arm);
-    for i in 0..3 {
-        for j in 0..3 {
-            // J += rho ∫ (|r0|^2 delta_ij - r0_i r0_j)
-            let minus = arena.int(-1);
-            let mut integrand = r0[i].mul(arena, &r0[j]).scale(arena, minus);
-            if i == j {
-                integrand = integrand.add(arena, r0_sq);
-            }
-            let v = integrals::plate_polynomial(arena, &integrand, l);
-            let v = arena.mul2(rho, v);
-            frozen_inertia[i][j] = arena.add2(frozen_inertia[i][j], v);
-            // C += rho ∫ (r0 x n)_i (r0 x n)_j
-            let cc = arm[i].mul(arena, &arm[j]);
-            let v = integrals::plate_polynomial(arena, &cc, l);
-            let v = arena.mul2(rho, v);
-            coupling_gram[i][j] = arena.add2(coupling_gram[i][j], v);
-        }
-    }
-}
-
-/// `d_k = 2 zeta_k sqrt(kappa_k mu_k) = 2 zeta_k mu_k a omega_hat_k` of mode `rank` of plate
-/// `p`, with `omega_hat_k = sqrt(kappa_k / mu_k) / a` given; 0 for an undamped plate.
-fn damping_coefficient(
-    arena: &mut Arena,
-    spec: &Spec,
-    p: usize,
-    rank: usize,
-    sym: &PlateSymbols,
-    modal_mass: Id,
-    omega_hat: Id,
-) -> Id {
-    let zeta = match &spec.plates[p].damping.profile {
-        None => sym.damping,
-        Some(profile) if profile[rank] == 0.0 => arena.int(0),
-        Some(profile) => {
-            let shape = arena.symbol(
-                &format!("zeta_{}_{}", p + 1, rank + 1),
-                SymbolKind::Literal(profile[rank]),
-            );
-            arena.mul2(sym.damping, shape)
-        }
-    };
-    let two = arena.int(2);
-    arena.mul(&[two, zeta, modal_mass, sym.stiffness, omega_hat])
-}
-
-/// `mu_k`, `kappa_k`, `b_k` and `d_k` of plate `p`'s modes, appended to `modes` until it holds
-/// `mode_limit` entries.
-fn plate_modes(
-    arena: &mut Arena,
-    spec: &Spec,
-    p: usize,
-    sym: &PlateSymbols,
-    mode_limit: usize,
-    modes: &mut Vec<Mode>,
-) {
-    let (l, rho, a) = (sym.size, sym.density, sym.stiffness);
-    // mu_k = rho l1 l2 / 4, the same for every mode of the plate (the Ritz modes are
-    // normalised to the sines' norm).
-    let area = arena.mul2(l[0], l[1]);
-    let quarter = arena.rational(1, 4);
-    let modal_mass = arena.mul(&[quarter, rho, area]);
-    if let Some(basis) = &sym.basis {
-        // kappa_k = rho a^2 lambda_k l1 l2 / 4 and b_k from the moments of phi_k, numbers of
-        // the basis solved at generation time.
-        for (rank, mode) in basis.modes.iter().enumerate() {
-            if modes.len() >= mode_limit {
-                break;
-            }
-            let name = |what: &str| format!("{what}_{}_{}", p + 1, rank + 1);
-            let lambda = arena.symbol(&name("lambda"), SymbolKind::Literal(mode.stiffness_ratio));
-            let a2 = arena.pow(a, 2);
-            let modal_stiffness = arena.mul(&[modal_mass, a2, lambda]);
-            // Moments that vanish by symmetry are exact zeros of the basis: keep them so.
-            let mut number = |what: &str, v: f64| {
-                if v == 0.0 {
-                    arena.int(0)
-                } else {
-                    arena.symbol(&name(what), SymbolKind::Literal(v))
-                }
-            };
-            let moments = [
-                number("int", mode.integral),
-                number("int_x1", mode.first_moment[0]),
-                number("int_x2", mode.first_moment[1]),
-            ];
-            let coupling = [0, 1, 2].map(|i| {
-                let v = integrals::plate_polynomial_moments(arena, &sym.arm[i], moments);
-                arena.mul2(rho, v)
-            });
-            let omega_hat = arena.symbol(
-                &name("omega"),
-                SymbolKind::Literal(mode.stiffness_ratio.sqrt()),
-            );
-            let damping = damping_coefficient(arena, spec, p, rank, sym, modal_mass, omega_hat);
-            modes.push(Mode {
-                plate: p,
-                numbers: None,
-                rank,
-                modal_mass,
-                modal_stiffness,
-                coupling,
-                damping,
-            });
-        }
-        return;
-    }
-    let pi = arena.pi();
-    for (rank, (m, n)) in spec.plates[p].mode_numbers().enumerate() {
-        if modes.len() >= mode_limit {
-            break;
-        }
-        // beta_k = pi^2 (m^2 / l1^2 + n^2 / l2^2), kappa_k = rho a^2 beta_k^2 l1 l2 / 4.
-        let pi2 = arena.pow(pi, 2);
-        let t1 = arena.pow(l[0], -2);
-        let t1 = arena.scale(crate::expr::q((m * m) as i64, 1), t1);
-        let t2 = arena.pow(l[1], -2);
-        let t2 = arena.scale(crate::expr::q((n * n) as i64, 1), t2);
-        let sum = arena.add2(t1, t2);
-        let beta = arena.mul2(pi2, sum);
-        let beta2 = arena.pow(beta, 2);
-        let a2 = arena.pow(a, 2);
-        let modal_stiffness = arena.mul(&[modal_mass, a2, beta2]);
-        let coupling = [0, 1, 2].map(|i| {
-            let v = integrals::plate_polynomial_mode(arena, &sym.arm[i], l, (m, n));
-            arena.mul2(rho, v)
-        });
-        // sqrt(kappa_k / mu_k) / a = beta_k
-        let damping = damping_coefficient(arena, spec, p, rank, sym, modal_mass, beta);
-        modes.push(Mode {
-            plate: p,
-            numbers: Some((m, n)),
-            rank,
-            modal_mass,
-            modal_stiffness,
-            coupling,
-            damping,
-        });
-    }
-}
-
-/// The modes of a plate that is not simply supported all round, solved from its Ritz basis
-/// for the spec's size and Poisson ratio; `None` for sine modes.
-pub fn plate_basis(plate: &model_spec::Plate) -> Option<crate::ritz::PlateBasis> {
-    (!plate.is_simply_supported()).then(|| {
-        let nu = plate
-            .poisson_ratio
-            .expect("a validated spec has a Poisson ratio for edges other than SSSS");
-        crate::ritz::plate_modes(plate.edges, nu, plate.size, plate.modes)
-    })
-}
-
-/// The natural frequencies `omega_k` (rad/s) of a plate on a fixed body, in state order:
-/// `a pi^2 (m^2 / l1^2 + n^2 / l2^2)` for sine modes, `a sqrt(lambda_k)` (ascending) for its
-/// Ritz basis `basis` (from [`plate_basis`]).
-pub fn frequencies(plate: &model_spec::Plate, basis: Option<&crate::ritz::PlateBasis>) -> Vec<f64> {
-    let a = plate.stiffness;
-    match basis {
-        Some(basis) => basis
-            .modes
-            .iter()
-            .map(|m| a * m.stiffness_ratio.sqrt())
-            .collect(),
-        None => {
-            let pi2 = std::f64::consts::PI * std::f64::consts::PI;
-            let [l1, l2] = plate.size;
-            plate
-                .mode_numbers()
-                .map(|(m, n)| a * pi2 * ((m * m) as f64 / (l1 * l1) + (n * n) as f64 / (l2 * l2)))
-                .collect()
-        }
-    }
-}
-
-/// [`frequencies`] of plate `p` of `spec`, its basis solved here.
-pub fn fixed_body_frequencies(spec: &Spec, p: usize) -> Vec<f64> {
-    let plate = &spec.plates[p];
-    frequencies(plate, plate_basis(plate).as_ref())
-}
-
-/// Derives `J`, `C` and the per-mode constants of the first `mode_limit` modes, plate by plate.
-pub fn derive_plates(
-    arena: &mut Arena,
-    spec: &Spec,
-    structural_zeros: &mut Vec<Param>,
-    mode_limit: usize,
-) -> PlateDerivation {
-    let zero = arena.int(0);
-    let mut frozen_inertia = [[zero; 3]; 3];
-    let mut coupling_gram = [[zero; 3]; 3];
-    let mut modes = Vec::new();
-    let mut plates = Vec::new();
-    for p in 0..spec.plates.len() {
-        let (sym, r0, r0_sq) = plate_geometry(arena, spec, p, structural_zeros);
-        add_frozen_inertia_and_coupling(
-            arena,
-            &sym,
-            &r0,
-            &r0_sq,
-            &mut frozen_inertia,
-            &mut coupling_gram,
-        );
-        plate_modes(arena, spec, p, &sym, mode_limit, &mut modes);
-        plates.push(sym);
-    }
-    PlateDerivation {
-        frozen_inertia,
-        coupling_gram,
-        modes,
-        plates,
-    }
 }
 
 /// How the modal coordinates enter the equations of motion: as explicit per-mode terms (the
@@ -651,7 +256,7 @@ impl ModalTerms for ExplicitModes<'_> {
 
     fn accelerations(&mut self, arena: &mut Arena, wdot: &Vec3) -> Vec<Id> {
         let mut out = self.qdot.clone();
-        // Plates: qddot_k = -(kappa_k q_k + d_k qdot_k) / mu_k - (b_k . wdot) / mu_k
+        // Modes: qddot_k = -(kappa_k q_k + d_k qdot_k) / mu_k - (b_k . wdot) / mu_k
         for (md, (&qk, &qd)) in self.modes.iter().zip(self.q.iter().zip(&self.qdot)) {
             let inv = arena.pow(md.modal_mass, -1);
             let mut restoring = arena.mul(&[md.modal_stiffness, inv, qk]);
@@ -709,14 +314,14 @@ pub fn state_symbols(arena: &mut Arena, spec: &Spec) -> Vec<Id> {
 pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
     let mut structural_zeros = Vec::new();
     let zero = arena.int(0);
-    let plates = derive_plates(arena, spec, &mut structural_zeros, usize::MAX);
-    let plate_frequencies = plates.frequencies(spec);
-    let PlateDerivation {
+    let appendages = crate::appendage::derive(arena, spec, &mut structural_zeros, usize::MAX);
+    let appendage_frequencies = appendages.frequencies(spec);
+    let crate::appendage::Derivation {
         frozen_inertia,
         coupling_gram,
         modes,
         ..
-    } = plates;
+    } = appendages;
 
     let body_inertia = body_inertia(arena, spec, &mut structural_zeros);
     let total_inertia = mat_add(arena, &body_inertia, &frozen_inertia, 1);
@@ -763,7 +368,7 @@ pub fn derive(arena: &mut Arena, spec: &Spec) -> Mechanics {
         inverse_mass,
         modes,
         structural_zeros,
-        plate_frequencies,
+        appendage_frequencies,
         rhs: eq.rhs,
         control: eq.control,
         closed_loop: eq.closed_loop,

@@ -26,11 +26,10 @@
 // formulas they transcribe.
 #![allow(clippy::needless_range_loop)]
 
+pub use crate::appendage::{ClosedForms, TableGroup};
 use crate::expr::{Arena, Id, SymbolKind};
-use crate::integrals::{self, SymbolicMode};
 use crate::lower::{Program, constant_program, runtime_program};
-use crate::mechanics::{ModalTerms, PlateSymbols, Vec3};
-use crate::poly::PlatePoly;
+use crate::mechanics::{ModalTerms, Vec3};
 use model_spec::Spec;
 
 /// Models with Jacobians (committed models, exports) and more modal coordinates than this are
@@ -115,7 +114,7 @@ pub fn sum_groups(cols: usize) -> usize {
 pub fn fill_values(
     program: &Program,
     spec: &Spec,
-    t: &PlateTables,
+    t: &GroupTables,
     m: usize,
     n: usize,
 ) -> Vec<f64> {
@@ -260,12 +259,19 @@ pub fn row_blocks(row_components: &[[bool; 2]], m2: usize) -> (Vec<Block>, Vec<B
     (coupled, uncoupled)
 }
 
-/// The tables of one plate and the programs that fill them.
+/// The tables of one group of modes ([`TableGroup`]: a plate, a beam's bending plane) and
+/// the programs that fill them.
 #[derive(Clone, Debug)]
-pub struct PlateTables {
-    /// Index of the plate in the spec.
-    pub plate: usize,
-    /// `M1, M2` (`1, M1 M2` for a Ritz basis: its modes in one row, by frequency).
+pub struct GroupTables {
+    /// Index of the group (state order).
+    pub group: usize,
+    /// The appendage the group belongs to (state order).
+    pub appendage: usize,
+    /// The group's part of the emitted names ([`TableGroup::tag`]).
+    pub tag: String,
+    /// The name of its mode-data table in `Model::new`.
+    pub data_name: String,
+    /// Rows and columns: `M1, M2` of a sine plate, `1, n` otherwise (modes by frequency).
     pub grid: [usize; 2],
     /// Index of the plate's first modal coordinate among all `N`.
     pub first_mode: usize,
@@ -293,38 +299,26 @@ pub struct PlateTables {
     /// beta_k1 / mu_k, beta_k2 / mu_k` (and `(d/mu) beta_k1, (d/mu) beta_k2` in a damped
     /// model; 0 for an absent component).
     pub fill_coupled: Program,
-    /// Per mode of the plate (state order), the columns of [`SymbolKind::ModeData`]: for a
-    /// Ritz basis `lambda, omega, ∫ phi, ∫ x1 phi, ∫ x2 phi` (`omega = sqrt(lambda)`), then
-    /// the damping profile if the plate has one; empty rows for sine modes without one.
+    /// Per mode of the group (state order), the columns of [`SymbolKind::ModeData`]: for a
+    /// Ritz basis `lambda, omega, ∫ phi, ∫ x1 phi, ∫ x2 phi` (`omega = sqrt(lambda)`), for a
+    /// beam plane `lambda, sigma, phi(l), l phi'(l)`, then the damping profile if there is one;
+    /// empty rows for sine modes without one.
     pub mode_data: Vec<Vec<f64>>,
 }
 
-impl PlateTables {
+impl GroupTables {
     /// Number of the plate's modes in uncoupled blocks.
     pub fn uncoupled_count(&self) -> usize {
         self.uncoupled.iter().map(Block::len).sum()
     }
 }
 
-/// The closed forms of one plate as functions of the mode numbers, before lowering.
-#[derive(Clone, Debug)]
-pub struct ClosedForms {
-    /// `kappa / mu = a^2 pi^4 (m^2 / l1^2 + n^2 / l2^2)^2` (`a^2 lambda_k` for a Ritz basis).
-    pub frequency_squared: Id,
-    /// `mu = rho l1 l2 / 4`.
-    pub modal_mass: Id,
-    /// `beta_1, beta_2` (plate frame).
-    pub coupling: [Id; 2],
-    /// `d / mu = 2 zeta a omega_hat` (0 for an undamped plate).
-    pub damping_rate: Id,
-}
-
 /// The layout of the table form and where its pieces are.
 #[derive(Clone, Debug)]
 pub struct Tables {
-    /// Per plate.
-    pub plates: Vec<PlateTables>,
-    /// The closed forms per plate, functions of `m`, `n` (for the report).
+    /// Per group of modes, in state order.
+    pub groups: Vec<GroupTables>,
+    /// The closed forms per group, functions of `m`, `n` or the mode data (for the report).
     pub closed_forms: Vec<ClosedForms>,
     /// Entries of each coupling table (the coupled blocks of all plates, padded).
     pub coupled: usize,
@@ -332,8 +326,9 @@ pub struct Tables {
     pub sums: usize,
     /// Modal sum index of `E = sum_k mu_k (qdot_k^2 + (kappa_k / mu_k) q_k^2)`.
     pub energy_sum: usize,
-    /// The plate-frame projections `v_pc = (R_p^T wdot)_c` that follow `wdot` in the outputs of
-    /// the core `rhs` and `closed_loop` programs, as `(plate, component)`.
+    /// The projections `v_gc = e_gc . wdot` on the groups' directions (for a plate the
+    /// plate-frame components of `wdot`) that follow `wdot` in the outputs of the core `rhs`
+    /// and `closed_loop` programs, as `(group, component)`.
     pub projections: Vec<(usize, usize)>,
     /// The symbol of each modal sum, by index (filled by [`SummedModes::new`]).
     pub sum_symbols: Vec<Id>,
@@ -422,143 +417,23 @@ pub fn core_jacobians(
     }
 }
 
-/// The coupling integrand in the plate frame, `det(R) ((d + x) x e3)`, components 1 and 2.
-fn plate_frame_arm(arena: &mut Arena, p: &PlateSymbols) -> [PlatePoly; 2] {
-    let one = arena.int(1);
-    let det = arena.int(p.orientation_sign);
-    let minus_det = arena.int(-p.orientation_sign);
-    let x2_d2 =
-        PlatePoly::constant(arena, p.offset[1]).add(arena, &PlatePoly::monomial(arena, one, 0, 1));
-    let x1_d1 =
-        PlatePoly::constant(arena, p.offset[0]).add(arena, &PlatePoly::monomial(arena, one, 1, 0));
-    [x2_d2.scale(arena, det), x1_d1.scale(arena, minus_det)]
-}
-
-/// The closed forms of a plate with symbolic mode numbers, and the per-mode data they read
-/// (one row per mode of the plate): for a Ritz basis its numbers, for a damping profile its
-/// ratios.
-fn closed_forms(
-    arena: &mut Arena,
-    spec: &Spec,
-    p: usize,
-    sym: &PlateSymbols,
-    arm: &[PlatePoly; 2],
-) -> (ClosedForms, Vec<Vec<f64>>) {
-    let l = sym.size;
-    let a2 = arena.pow(sym.stiffness, 2);
-    let area = arena.mul2(l[0], l[1]);
-    let quarter = arena.rational(1, 4);
-    let modal_mass = arena.mul(&[quarter, sym.density, area]);
-    let mut columns: Vec<Vec<f64>> = Vec::new();
-    // Symbols are found by name: the plate in the name keeps one plate's column from
-    // standing for another's.
-    let mut data = |arena: &mut Arena, name: &str, values: Vec<f64>| {
-        let name = format!("{name}_{}[k]", p + 1);
-        let id = arena.symbol(&name, SymbolKind::ModeData(columns.len()));
-        columns.push(values);
-        id
-    };
-    let (frequency_squared, coupling, omega_hat) = if let Some(basis) = &sym.basis {
-        let column = |f: &dyn Fn(&crate::ritz::RitzMode) -> f64| -> Vec<f64> {
-            basis.modes.iter().map(f).collect()
-        };
-        let lambda = data(arena, "lambda", column(&|m| m.stiffness_ratio));
-        let omega = data(arena, "omega", column(&|m| m.stiffness_ratio.sqrt()));
-        let moments = [
-            data(arena, "int", column(&|m| m.integral)),
-            data(arena, "int_x1", column(&|m| m.first_moment[0])),
-            data(arena, "int_x2", column(&|m| m.first_moment[1])),
-        ];
-        let coupling = [0, 1].map(|c| {
-            let v = integrals::plate_polynomial_moments(arena, &arm[c], moments);
-            arena.mul2(sym.density, v)
-        });
-        (arena.mul2(a2, lambda), coupling, omega)
-    } else {
-        let mode = [0, 1].map(|axis| SymbolicMode {
-            number: arena.symbol(["m", "n"][axis], SymbolKind::ModeNumber(axis)),
-            sign: arena.symbol(["(-1)^m", "(-1)^n"][axis], SymbolKind::ModeSign(axis)),
-        });
-        let pi = arena.pi();
-        let pi2 = arena.pow(pi, 2);
-        let t: Vec<Id> = (0..2)
-            .map(|axis| {
-                let m2 = arena.pow(mode[axis].number, 2);
-                let inv = arena.pow(l[axis], -2);
-                arena.mul2(m2, inv)
-            })
-            .collect();
-        let sum = arena.add(&t);
-        let beta = arena.mul2(pi2, sum);
-        let beta2 = arena.pow(beta, 2);
-        let coupling = [0, 1].map(|c| {
-            let v = integrals::plate_polynomial_mode_symbolic(arena, &arm[c], l, mode);
-            arena.mul2(sym.density, v)
-        });
-        (arena.mul2(a2, beta2), coupling, beta)
-    };
-    // d / mu = 2 zeta sqrt(kappa / mu) = 2 zeta a omega_hat
-    let zeta = match &spec.plates[p].damping.profile {
-        Some(profile) if !arena.is_zero(sym.damping) => {
-            let shape = data(arena, "zeta", profile.clone());
-            arena.mul2(sym.damping, shape)
-        }
-        _ => sym.damping,
-    };
-    let two = arena.int(2);
-    let damping_rate = arena.mul(&[two, zeta, sym.stiffness, omega_hat]);
-    let count = spec.plates[p].mode_count();
-    let rows = (0..count)
-        .map(|k| columns.iter().map(|c| c[k]).collect())
-        .collect();
-    (
-        ClosedForms {
-            frequency_squared,
-            modal_mass,
-            coupling,
-            damping_rate,
-        },
-        rows,
-    )
-}
-
-/// Lays out the tables of every plate, allocates the modal sums and lowers the programs that
-/// fill the tables. Which components couple in which rows comes from the exact closed forms
-/// at each concrete `(m, n)`, so an absent component or an uncoupled row means "exactly zero".
-/// Every row of a simply supported plate couples (`beta_2` is nonzero at `n = 1`), and a Ritz
-/// plate is one row, so no spec so far gives uncoupled blocks; their loops are kept for a
-/// basis that would.
-pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables {
-    let damped = plates.iter().any(|p| !arena.is_zero(p.damping));
+/// Lays out the tables of every group of modes (in state order), allocates the modal sums
+/// and lowers the programs that fill the tables. Which components couple in which rows comes
+/// from the group's exact zeros, so an absent component or an uncoupled row means "exactly
+/// zero". Every row of a simply supported plate couples (`beta_2` is nonzero at `n = 1`), and
+/// other groups are one row, so no spec so far gives uncoupled blocks; their loops are kept for
+/// a basis that would.
+pub fn layout(arena: &mut Arena, groups: &[TableGroup]) -> Tables {
+    let damped = groups.iter().any(|g| !arena.is_zero(g.forms.damping_rate));
     let mut out = Vec::new();
     let mut forms = Vec::new();
     let mut first_mode = 0;
     let mut first_coupled = 0;
     let mut sums = 0;
     let mut projections = Vec::new();
-    for (p, (plate, sym)) in spec.plates.iter().zip(plates).enumerate() {
-        // A Ritz plate's modes are ordered by frequency, not by a grid: one row of all of
-        // them, so that its loops run over the plate in one stretch.
-        let grid = if sym.basis.is_some() {
-            [1, plate.mode_count()]
-        } else {
-            [plate.modes[0] as usize, plate.modes[1] as usize]
-        };
-        let arm = plate_frame_arm(arena, sym);
-        let mut nonzero = [Vec::new(), Vec::new()];
-        if sym.basis.is_some() {
-            // The moments of a Ritz mode are numbers: no coupling is an exact zero.
-            for (c, arm_c) in arm.iter().enumerate() {
-                nonzero[c] = vec![!arm_c.terms.is_empty(); plate.mode_count()];
-            }
-        } else {
-            for (m, n) in plate.mode_numbers() {
-                for (c, arm_c) in arm.iter().enumerate() {
-                    let v = integrals::plate_polynomial_mode(arena, arm_c, sym.size, (m, n));
-                    nonzero[c].push(!arena.is_zero(v));
-                }
-            }
-        }
+    for (gi, g) in groups.iter().enumerate() {
+        let grid = g.grid;
+        let nonzero = &g.nonzero;
         let row_components: Vec<[bool; 2]> = (0..grid[0])
             .map(|r| [0, 1].map(|c| nonzero[c][r * grid[1]..][..grid[1]].iter().any(|&v| v)))
             .collect();
@@ -575,21 +450,10 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
                 elastic_sum[c] = Some(sums);
                 momentum_sum[c] = Some(sums + 1);
                 sums += 2;
-                projections.push((p, c));
+                projections.push((gi, c));
             }
         }
-        let (cf, mode_data) = closed_forms(arena, spec, p, sym, &arm);
-        // A Ritz mode couples unless its moments are all zero (the basis rounds negligible
-        // moments to exact zeros).
-        let moments_vanish = |k: usize| {
-            sym.basis.as_ref().is_some_and(|basis| {
-                let mode = &basis.modes[k];
-                mode.integral == 0.0 && mode.first_moment.iter().all(|&v| v == 0.0)
-            })
-        };
-        let nonzero_count = (0..nonzero[0].len())
-            .filter(|&k| (nonzero[0][k] || nonzero[1][k]) && !moments_vanish(k))
-            .count();
+        let cf = g.forms.clone();
         let mut per_mode = vec![cf.frequency_squared, cf.modal_mass];
         if damped {
             per_mode.push(cf.damping_rate);
@@ -612,13 +476,16 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
             }
             constant_program(arena, &roots)
         };
-        out.push(PlateTables {
-            plate: p,
+        out.push(GroupTables {
+            group: gi,
+            appendage: g.appendage,
+            tag: g.tag.clone(),
+            data_name: g.data_name.clone(),
             grid,
             first_mode,
             first_coupled,
             coupled_count,
-            nonzero_count,
+            nonzero_count: g.coupled_modes,
             coupled,
             uncoupled,
             components,
@@ -626,14 +493,14 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
             momentum_sum,
             fill_modes,
             fill_coupled,
-            mode_data,
+            mode_data: g.mode_data.clone(),
         });
         forms.push(cf);
         first_mode += grid[0] * grid[1];
         first_coupled += coupled_count;
     }
     Tables {
-        plates: out,
+        groups: out,
         closed_forms: forms,
         coupled: first_coupled,
         energy_sum: sums,
@@ -647,7 +514,8 @@ pub fn layout(arena: &mut Arena, spec: &Spec, plates: &[PlateSymbols]) -> Tables
 /// The modal sums as symbols, for the equations of [`crate::mechanics::equations`].
 pub struct SummedModes<'a> {
     tables: &'a Tables,
-    rotations: Vec<crate::mechanics::Mat3>,
+    /// Per group, its two directions (body vectors).
+    directions: Vec<[Vec3; 2]>,
     elastic: Vec<[Option<Id>; 2]>,
     momentum: Vec<[Option<Id>; 2]>,
     energy: Id,
@@ -659,7 +527,7 @@ impl<'a> SummedModes<'a> {
         let mut out = vec![self.energy; self.tables.sums];
         for (t, (e, h)) in self
             .tables
-            .plates
+            .groups
             .iter()
             .zip(self.elastic.iter().zip(&self.momentum))
         {
@@ -676,37 +544,37 @@ impl<'a> SummedModes<'a> {
     }
 
     /// Creates the symbols of the sums.
-    pub fn new(arena: &mut Arena, tables: &'a Tables, plates: &[PlateSymbols]) -> Self {
+    pub fn new(arena: &mut Arena, tables: &'a Tables, groups: &[TableGroup]) -> Self {
         let mut elastic = Vec::new();
         let mut momentum = Vec::new();
-        for t in &tables.plates {
-            let p = t.plate + 1;
+        for t in &tables.groups {
+            let tag = &t.tag;
             elastic.push([0, 1].map(|c| {
                 t.elastic_sum[c]
-                    .map(|i| arena.symbol(&format!("S{p}_{}", c + 1), SymbolKind::ModalSum(i)))
+                    .map(|i| arena.symbol(&format!("S{tag}_{}", c + 1), SymbolKind::ModalSum(i)))
             }));
             momentum.push([0, 1].map(|c| {
                 t.momentum_sum[c]
-                    .map(|i| arena.symbol(&format!("H{p}_{}", c + 1), SymbolKind::ModalSum(i)))
+                    .map(|i| arena.symbol(&format!("H{tag}_{}", c + 1), SymbolKind::ModalSum(i)))
             }));
         }
         let energy = arena.symbol("E", SymbolKind::ModalSum(tables.energy_sum));
         SummedModes {
             tables,
-            rotations: plates.iter().map(|p| p.rotation).collect(),
+            directions: groups.iter().map(|g| g.directions).collect(),
             elastic,
             momentum,
             energy,
         }
     }
 
-    /// `sum_p sum_c R_p[i][c] sums[p][c]`: body component `i` of plate-frame sums.
+    /// `sum_g sum_c e_gc[i] sums[g][c]`: body component `i` of the groups' sums.
     fn to_body(&self, arena: &mut Arena, sums: &[[Option<Id>; 2]], i: usize) -> Vec<Id> {
         let mut terms = Vec::new();
-        for (p, s) in sums.iter().enumerate() {
+        for (g, s) in sums.iter().enumerate() {
             for c in 0..2 {
                 if let Some(v) = s[c] {
-                    terms.push(arena.mul2(self.rotations[p][i][c], v));
+                    terms.push(arena.mul2(self.directions[g][c][i], v));
                 }
             }
         }
@@ -730,9 +598,9 @@ impl ModalTerms for SummedModes<'_> {
         self.tables
             .projections
             .iter()
-            .map(|&(p, c)| {
+            .map(|&(g, c)| {
                 let terms: Vec<Id> = (0..3)
-                    .map(|i| arena.mul2(self.rotations[p][i][c], wdot[i]))
+                    .map(|i| arena.mul2(self.directions[g][c][i], wdot[i]))
                     .collect();
                 arena.add(&terms)
             })
@@ -752,17 +620,19 @@ impl ModalTerms for SummedModes<'_> {
     }
 }
 
-/// `sum_p R_p G_p R_p^T` with the entries of `G_p` as symbols (zero for absent components):
-/// the modal part of the Schur complement, summed numerically by `Model::new`.
+/// `sum_g D_g G_g D_g^T` with the entries of the group Gram matrices
+/// `G_g = sum_k beta_k beta_k^T / mu_k` as symbols (zero for absent components) and `D_g` the
+/// group's directions as columns: the modal part of the Schur complement, summed numerically
+/// by `Model::new`.
 pub fn modal_gram(
     arena: &mut Arena,
     tables: &Tables,
-    plates: &[PlateSymbols],
+    groups: &[TableGroup],
 ) -> crate::mechanics::Mat3 {
     let zero = arena.int(0);
     let mut out = [[zero; 3]; 3];
-    for t in &tables.plates {
-        let r = plates[t.plate].rotation;
+    for t in &tables.groups {
+        let d = groups[t.group].directions;
         let g = |arena: &mut Arena, a: usize, b: usize| {
             if !(t.components[a] && t.components[b]) {
                 return arena.int(0);
@@ -773,9 +643,9 @@ pub fn modal_gram(
                 _ => 2,
             };
             arena.symbol(
-                &format!("G{}_{}{}", t.plate + 1, a.min(b) + 1, a.max(b) + 1),
-                SymbolKind::PlateGram {
-                    plate: t.plate,
+                &format!("G{}_{}{}", t.tag, a.min(b) + 1, a.max(b) + 1),
+                SymbolKind::GroupGram {
+                    group: t.group,
                     entry,
                 },
             )
@@ -786,7 +656,7 @@ pub fn modal_gram(
                 for a in 0..2 {
                     for b in 0..2 {
                         let gab = g(arena, a, b);
-                        terms.push(arena.mul(&[r[i][a], gab, r[j][b]]));
+                        terms.push(arena.mul(&[d[a][i], gab, d[b][j]]));
                     }
                 }
                 out[i][j] = arena.add(&terms);

@@ -1,11 +1,23 @@
 //! The physical parameters that stay symbolic in the derivation and become fields of the
-//! generated `Params`: body inertia, gains, and per plate its size, offset, density and stiffness.
+//! generated `Params`: body inertia, gains, per plate its size, offset, density, stiffness and
+//! damping, per beam its root, length, mass per length, bending stiffness, tip body and damping.
 //!
 //! A parameter whose spec value is exactly zero is not a symbol but a structural zero, so
 //! that it vanishes from the emitted code; the generated `Model::new` refuses a nonzero value
 //! for it with a clear error instead of silently ignoring it.
 
+use crate::expr::{Arena, Id, SymbolKind};
 use model_spec::Spec;
+
+/// The expression of parameter `p`: its symbol, or 0 when its spec value makes it a structural
+/// zero (recorded in `zeros`).
+pub fn symbol(arena: &mut Arena, spec: &Spec, p: Param, zeros: &mut Vec<Param>) -> Id {
+    if p.zero_is_structural() && p.value(spec) == 0.0 {
+        zeros.push(p);
+        return arena.int(0);
+    }
+    arena.symbol(&p.name(), SymbolKind::Param(p))
+}
 
 /// What a parameter's value must be for `Model::new` to accept it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -69,6 +81,22 @@ pub enum Param {
     /// Damping scale of a plate: its modal damping ratio, or the factor on its per-mode
     /// ratios ([`model_spec::Damping`]).
     Damping { plate: usize },
+    /// Component `axis + 1` of a beam's root point (body coordinates).
+    BeamRoot { beam: usize, axis: usize },
+    /// A beam's length `l`.
+    BeamLength { beam: usize },
+    /// A beam's mass per unit length `m'`.
+    BeamMass { beam: usize },
+    /// A beam's bending stiffness `EI` of plane `e'_{plane+2}`.
+    BeamStiffness { beam: usize, plane: usize },
+    /// The mass `m_t` of a beam's tip body.
+    TipMass { beam: usize },
+    /// The rotary inertia `j_t` of a beam's tip body about the axes normal to the beam.
+    TipInertia { beam: usize },
+    /// The rotary inertia `j_1` of a beam's tip body about the beam axis.
+    TipAxialInertia { beam: usize },
+    /// Damping scale of a beam (as for a plate).
+    BeamDamping { beam: usize },
 }
 
 impl Param {
@@ -83,6 +111,15 @@ impl Param {
             Param::Density { plate } => format!("rho_{}", plate + 1),
             Param::Stiffness { plate } => format!("a_{}", plate + 1),
             Param::Damping { plate } => format!("zeta_{}", plate + 1),
+            // Beams are named by their appendage number, which follows every plate's.
+            Param::BeamRoot { beam, axis } => format!("r{}_{}", axis + 1, beam_tag(beam)),
+            Param::BeamLength { beam } => format!("len_{}", beam_tag(beam)),
+            Param::BeamMass { beam } => format!("mpl_{}", beam_tag(beam)),
+            Param::BeamStiffness { beam, plane } => format!("EI{}_{}", plane + 2, beam_tag(beam)),
+            Param::TipMass { beam } => format!("mt_{}", beam_tag(beam)),
+            Param::TipInertia { beam } => format!("jt_{}", beam_tag(beam)),
+            Param::TipAxialInertia { beam } => format!("j1_{}", beam_tag(beam)),
+            Param::BeamDamping { beam } => format!("zetab_{}", beam_tag(beam)),
         }
     }
 
@@ -100,6 +137,24 @@ impl Param {
             Param::Density { plate } => format!("density rho of {}", plate_name(plate)),
             Param::Stiffness { plate } => format!("stiffness a of {}", plate_name(plate)),
             Param::Damping { plate } => format!("damping of {}", plate_name(plate)),
+            Param::BeamRoot { beam, axis } => {
+                format!("root r{} of {}", axis + 1, spec.beams[beam].name)
+            }
+            Param::BeamLength { beam } => format!("length of {}", spec.beams[beam].name),
+            Param::BeamMass { beam } => format!("mass per length of {}", spec.beams[beam].name),
+            Param::BeamStiffness { beam, plane } => {
+                format!(
+                    "bending stiffness EI{} of {}",
+                    plane + 2,
+                    spec.beams[beam].name
+                )
+            }
+            Param::TipMass { beam } => format!("tip mass of {}", spec.beams[beam].name),
+            Param::TipInertia { beam } => format!("tip inertia of {}", spec.beams[beam].name),
+            Param::TipAxialInertia { beam } => {
+                format!("tip axial inertia of {}", spec.beams[beam].name)
+            }
+            Param::BeamDamping { beam } => format!("damping of {}", spec.beams[beam].name),
         }
     }
 
@@ -114,6 +169,14 @@ impl Param {
             Param::Density { plate } => spec.plates[plate].density,
             Param::Stiffness { plate } => spec.plates[plate].stiffness,
             Param::Damping { plate } => spec.plates[plate].damping.scale,
+            Param::BeamRoot { beam, axis } => spec.beams[beam].root[axis],
+            Param::BeamLength { beam } => spec.beams[beam].length,
+            Param::BeamMass { beam } => spec.beams[beam].mass_per_length,
+            Param::BeamStiffness { beam, plane } => spec.beams[beam].bending_stiffness[plane],
+            Param::TipMass { beam } => spec.beams[beam].tip_mass,
+            Param::TipInertia { beam } => spec.beams[beam].tip_inertia,
+            Param::TipAxialInertia { beam } => spec.beams[beam].tip_axial_inertia,
+            Param::BeamDamping { beam } => spec.beams[beam].damping.scale,
         }
     }
 
@@ -129,6 +192,16 @@ impl Param {
             Param::Density { plate } => spec.plates[plate].density = v,
             Param::Stiffness { plate } => spec.plates[plate].stiffness = v,
             Param::Damping { plate } => spec.plates[plate].damping.scale = v,
+            Param::BeamRoot { beam, axis } => spec.beams[beam].root[axis] = v,
+            Param::BeamLength { beam } => spec.beams[beam].length = v,
+            Param::BeamMass { beam } => spec.beams[beam].mass_per_length = v,
+            Param::BeamStiffness { beam, plane } => {
+                spec.beams[beam].bending_stiffness[plane] = v;
+            }
+            Param::TipMass { beam } => spec.beams[beam].tip_mass = v,
+            Param::TipInertia { beam } => spec.beams[beam].tip_inertia = v,
+            Param::TipAxialInertia { beam } => spec.beams[beam].tip_axial_inertia = v,
+            Param::BeamDamping { beam } => spec.beams[beam].damping.scale = v,
         }
     }
 
@@ -144,6 +217,16 @@ impl Param {
             Param::Density { plate } => format!("plates[{plate}].density"),
             Param::Stiffness { plate } => format!("plates[{plate}].stiffness"),
             Param::Damping { plate } => format!("plates[{plate}].damping"),
+            Param::BeamRoot { beam, axis } => format!("beams[{beam}].root[{axis}]"),
+            Param::BeamLength { beam } => format!("beams[{beam}].length"),
+            Param::BeamMass { beam } => format!("beams[{beam}].mass_per_length"),
+            Param::BeamStiffness { beam, plane } => {
+                format!("beams[{beam}].bending_stiffness[{plane}]")
+            }
+            Param::TipMass { beam } => format!("beams[{beam}].tip_mass"),
+            Param::TipInertia { beam } => format!("beams[{beam}].tip_inertia"),
+            Param::TipAxialInertia { beam } => format!("beams[{beam}].tip_axial_inertia"),
+            Param::BeamDamping { beam } => format!("beams[{beam}].damping"),
         }
     }
 
@@ -161,6 +244,20 @@ impl Param {
             Param::Density { plate } => format!("{}.density", plate_name(plate)),
             Param::Stiffness { plate } => format!("{}.stiffness", plate_name(plate)),
             Param::Damping { plate } => format!("{}.damping", plate_name(plate)),
+            Param::BeamRoot { beam, axis } => {
+                format!("{}.root.{}", spec.beams[beam].name, axis + 1)
+            }
+            Param::BeamLength { beam } => format!("{}.length", spec.beams[beam].name),
+            Param::BeamMass { beam } => format!("{}.mass_per_length", spec.beams[beam].name),
+            Param::BeamStiffness { beam, plane } => {
+                format!("{}.bending_stiffness.{}", spec.beams[beam].name, plane + 1)
+            }
+            Param::TipMass { beam } => format!("{}.tip_mass", spec.beams[beam].name),
+            Param::TipInertia { beam } => format!("{}.tip_inertia", spec.beams[beam].name),
+            Param::TipAxialInertia { beam } => {
+                format!("{}.tip_axial_inertia", spec.beams[beam].name)
+            }
+            Param::BeamDamping { beam } => format!("{}.damping", spec.beams[beam].name),
         }
     }
 
@@ -168,7 +265,16 @@ impl Param {
     /// damping scales are (an undamped plate has no damping terms at all); every other
     /// parameter is positive or a gain that may be tuned at run time.
     pub fn zero_is_structural(self) -> bool {
-        matches!(self, Param::Offset { .. } | Param::Damping { .. })
+        matches!(
+            self,
+            Param::Offset { .. }
+                | Param::Damping { .. }
+                | Param::BeamRoot { .. }
+                | Param::TipMass { .. }
+                | Param::TipInertia { .. }
+                | Param::TipAxialInertia { .. }
+                | Param::BeamDamping { .. }
+        )
     }
 
     /// What the generated `Model::new` requires of this parameter's value; `structural` says
@@ -176,8 +282,17 @@ impl Param {
     /// their error messages.
     pub fn requirement(self, spec: &Spec, structural: bool) -> Requirement {
         match self {
-            Param::Offset { .. } | Param::Damping { .. } if structural => {
-                Requirement::StructuralZero
+            p if structural && p.zero_is_structural() => Requirement::StructuralZero,
+            // A tip body changes the beam's modes: their eigenvalues are roots of a
+            // transcendental equation in m_t / (m' l) and j_t / (m' l^3), solved when the
+            // model is generated, so these four stay at their spec values.
+            Param::BeamLength { beam }
+            | Param::BeamMass { beam }
+            | Param::TipMass { beam }
+            | Param::TipInertia { beam }
+                if spec.beams[beam].has_tip_body() =>
+            {
+                Requirement::SpecValue(self.value(spec).to_bits())
             }
             // The Ritz basis of a plate that is not simply supported all round is solved for
             // its aspect ratio when the model is generated; emitting an eigen-solver for
@@ -187,12 +302,23 @@ impl Param {
             }
             // Offsets take any sign; body inertia is left to the positive-definiteness check
             // of `A`, which names the failing minor.
-            Param::Offset { .. } | Param::Inertia(_) => Requirement::Finite,
-            // Gains may be switched off.
-            Param::Gain | Param::Alpha(_) | Param::Damping { .. } => Requirement::NonNegative,
-            Param::Size { .. } | Param::Density { .. } | Param::Stiffness { .. } => {
-                Requirement::Positive
+            Param::Offset { .. } | Param::Inertia(_) | Param::BeamRoot { .. } => {
+                Requirement::Finite
             }
+            // Gains may be switched off.
+            Param::Gain
+            | Param::Alpha(_)
+            | Param::Damping { .. }
+            | Param::BeamDamping { .. }
+            | Param::TipMass { .. }
+            | Param::TipInertia { .. }
+            | Param::TipAxialInertia { .. } => Requirement::NonNegative,
+            Param::Size { .. }
+            | Param::Density { .. }
+            | Param::Stiffness { .. }
+            | Param::BeamLength { .. }
+            | Param::BeamMass { .. }
+            | Param::BeamStiffness { .. } => Requirement::Positive,
         }
     }
 
@@ -208,6 +334,21 @@ impl Param {
             out.push(Param::Stiffness { plate });
             out.push(Param::Damping { plate });
         }
+        for beam in 0..spec.beams.len() {
+            out.extend((0..3).map(|axis| Param::BeamRoot { beam, axis }));
+            out.push(Param::BeamLength { beam });
+            out.push(Param::BeamMass { beam });
+            out.extend((0..2).map(|plane| Param::BeamStiffness { beam, plane }));
+            out.push(Param::TipMass { beam });
+            out.push(Param::TipInertia { beam });
+            out.push(Param::TipAxialInertia { beam });
+            out.push(Param::BeamDamping { beam });
+        }
         out
     }
+}
+
+/// The tag of beam `beam` in parameter names: `b<n>` with `n` from 1 among the beams.
+fn beam_tag(beam: usize) -> String {
+    format!("b{}", beam + 1)
 }

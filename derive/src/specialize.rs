@@ -60,6 +60,7 @@ fn key(instr: Instr) -> InstrKey {
         Instr::Mul(a, b) => (2, a.into(), b.into()),
         Instr::Div(a, b) => (3, a.into(), b.into()),
         Instr::Neg(a) => (4, a.into(), a.into()),
+        Instr::Sqrt(a) => (5, a.into(), a.into()),
     }
 }
 
@@ -138,6 +139,14 @@ pub fn specialize(program: &Program, constants: &[f64]) -> Program {
                 out.sum(a, b)
             }
             Instr::Neg(a) => negate(known(&temps, a)),
+            Instr::Sqrt(a) => match known(&temps, a) {
+                Known::Zero => Known::Zero,
+                Known::Signed(false, a) => Known::Signed(false, out.emit(Instr::Sqrt(a))),
+                Known::Signed(true, a) => {
+                    let negated = out.emit(Instr::Neg(a));
+                    Known::Signed(false, out.emit(Instr::Sqrt(negated)))
+                }
+            },
             Instr::Mul(a, b) => match (known(&temps, a), known(&temps, b)) {
                 (Known::Zero, _) | (_, Known::Zero) => Known::Zero,
                 (Known::Signed(na, Operand::Literal(one)), Known::Signed(nb, x))
@@ -183,7 +192,7 @@ fn without_dead_code(program: Program) -> Program {
             Instr::Add(a, b) | Instr::Sub(a, b) | Instr::Mul(a, b) | Instr::Div(a, b) => {
                 [Some(a), Some(b)]
             }
-            Instr::Neg(a) => [Some(a), None],
+            Instr::Neg(a) | Instr::Sqrt(a) => [Some(a), None],
         }
     };
     let mut live = vec![false; program.instrs.len()];
@@ -228,6 +237,7 @@ fn without_dead_code(program: Program) -> Program {
             Instr::Mul(a, b) => Instr::Mul(map(a), map(b)),
             Instr::Div(a, b) => Instr::Div(map(a), map(b)),
             Instr::Neg(a) => Instr::Neg(map(a)),
+            Instr::Sqrt(a) => Instr::Sqrt(map(a)),
         })
         .collect();
     Program {

@@ -6,7 +6,7 @@
 //!   not below the converged values (a Ritz basis bounds the frequencies from above; the
 //!   bounds used are a little below the published converged values). The Ritz solver on
 //!   S-S-S-S is exact.
-//! - The generator's basis (`derive::ritz`, closed-form integrals and its own eigen-solver)
+//! - The generator's basis (`derive::appendage::plate::ritz`, closed-form integrals and its own eigen-solver)
 //!   gives the oracle's frequencies (quadrature and nalgebra) to 1e-12, for every family.
 //! - With damping and k > 0 every mode of the paper's spacecraft decays; without damping the
 //!   antisymmetric pair stays undamped.
@@ -101,7 +101,7 @@ fn clamped_square_plate_matches_leissa() {
 #[test]
 fn simply_supported_square_plate_is_exact() {
     let e = model_spec::Edge::SimplySupported;
-    let basis = derive::ritz::plate_modes([e; 4], 0.3, [1.0, 1.0], [8, 8]);
+    let basis = derive::appendage::plate::ritz::plate_modes([e; 4], 0.3, [1.0, 1.0], [8, 8]);
     let mut exact: Vec<f64> = (1..=8)
         .flat_map(|m| (1..=8).map(move |n| std::f64::consts::PI.powi(2) * (m * m + n * n) as f64))
         .collect();
@@ -135,7 +135,7 @@ fn generator_and_oracle_agree_on_every_family() {
         "CFFF", "FCFF", "CCCC", "CSCF", "SFSF", "SCSC", "CFCF", "SSFF", "FSCS",
     ] {
         let spec = square_plate(edges, 5);
-        let mut generated = derive::mechanics::fixed_body_frequencies(&spec, 0);
+        let mut generated = derive::appendage::fixed_body_frequencies(&spec, 0);
         generated.sort_by(f64::total_cmp);
         let oracle = oracle::PlateConstants::frequencies(&spec.plates[0]).unwrap();
         for (g, o) in generated.iter().zip(&oracle) {

@@ -226,7 +226,7 @@ pub fn summary(spec: &Spec, file: &str) -> String {
             "basis"
         };
         let _ = writeln!(out, "    {label:<10} {shown}");
-        let omega: Vec<String> = derive::mechanics::fixed_body_frequencies(spec, p)
+        let omega: Vec<String> = derive::appendage::fixed_body_frequencies(spec, p)
             .iter()
             .map(|&w| rounded(w))
             .collect();

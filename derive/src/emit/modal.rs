@@ -14,14 +14,14 @@
 use super::{Constructor, Context, idx, operand, statements, statements_storing};
 use crate::compile::Compiled;
 use crate::lower::{Operand, Program};
-use crate::modal::{Block, PlateTables, SUM_LANES as LANES, Tables};
+use crate::modal::{Block, GroupTables, SUM_LANES as LANES, Tables};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 use std::collections::BTreeSet;
 
 /// The global state-order index of the first mode of row `r` of a block, and the span of
 /// modes one block row covers.
-fn row_geometry(t: &PlateTables, b: &Block) -> (usize, usize, usize) {
+fn row_geometry(t: &GroupTables, b: &Block) -> (usize, usize, usize) {
     let m2 = t.grid[1];
     let first = t.first_mode + b.rows.start * m2 + b.cols.start;
     let row_stride = b.rows.step * m2;
@@ -51,7 +51,7 @@ fn sum_loops(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
         // swaps).
         body.extend(quote!(let mut #s = -0.0f64;));
     }
-    for t in &tables.plates {
+    for t in &tables.groups {
         // (sum index, component, its terms: (table, reads q or qdot)); with damping the
         // elastic sums gain `(d_k / mu_k) beta_k qdot_k`.
         type Terms = Vec<(TokenStream, bool)>;
@@ -195,12 +195,12 @@ fn accelerations(tables: &Tables) -> TokenStream {
             TokenStream::new()
         }
     };
-    for t in &tables.plates {
+    for t in &tables.groups {
         let terms: Vec<(usize, usize)> = tables
             .projections
             .iter()
             .enumerate()
-            .filter(|(_, (p, _))| *p == t.plate)
+            .filter(|(_, (p, _))| *p == t.group)
             .map(|(j, &(_, c))| (j, c))
             .collect();
         for b in &t.coupled {
@@ -267,7 +267,7 @@ fn accelerations(tables: &Tables) -> TokenStream {
 fn sum_sets(tables: &Tables) -> (BTreeSet<usize>, BTreeSet<usize>) {
     let mut elastic = BTreeSet::new();
     let mut momentum = BTreeSet::new();
-    for t in &tables.plates {
+    for t in &tables.groups {
         elastic.extend(t.elastic_sum.iter().flatten());
         momentum.extend(t.momentum_sum.iter().flatten());
     }
@@ -462,12 +462,12 @@ fn fill(
 /// The table-filling loops of `Model::new` and the plate Gram sums.
 fn fill_tables(tables: &Tables) -> TokenStream {
     let mut body = TokenStream::new();
-    for t in &tables.plates {
+    for t in &tables.groups {
         let (m1, m2) = (idx(t.grid[0]), idx(t.grid[1]));
         let first = idx(t.first_mode);
         // The plate's per-mode numbers (a Ritz basis, a damping profile), as a table of
         // `Model::new`, one row per mode.
-        let data_name = format_ident!("PLATE{}_MODE_DATA", t.plate + 1);
+        let data_name = format_ident!("{}", t.data_name);
         let width = t.mode_data.first().map_or(0, Vec::len);
         if width > 0 {
             let rows: Vec<TokenStream> = t
@@ -555,7 +555,7 @@ fn fill_tables(tables: &Tables) -> TokenStream {
             if !(t.components[ca] && t.components[cb]) {
                 continue;
             }
-            let g = format_ident!("gram{}_{}", t.plate + 1, entry);
+            let g = format_ident!("gram{}_{}", t.group + 1, entry);
             let (ca, cb) = (idx(ca), idx(cb));
             body.extend(quote! {
                 let mut #g = 0.0f64;
@@ -620,7 +620,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
         .as_ref()
         .map(|j| jacobians(tables, j))
         .unwrap_or_default();
-    let plates = &tables.plates;
+    let plates = &tables.groups;
     let loops_doc = format!(
         "Cost per call: the straight-line core ({} operations) and loops over the tables: \
          {} modes with a nonzero coupling, in coupled rows of {} table entries in {} blocks; \
@@ -631,7 +631,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
         plates.iter().map(|t| t.coupled.len()).sum::<usize>(),
         plates
             .iter()
-            .map(PlateTables::uncoupled_count)
+            .map(GroupTables::uncoupled_count)
             .sum::<usize>(),
         plates.iter().map(|t| t.uncoupled.len()).sum::<usize>(),
     );
@@ -769,8 +769,8 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
 
 /// What a modal sum is: its plate, plate-frame component, and whether it sums over `q`
 /// (elastic) or `qdot` (momentum).
-fn sum_meaning(tables: &Tables, i: usize) -> Option<(&PlateTables, usize, bool)> {
-    tables.plates.iter().find_map(|t| {
+fn sum_meaning(tables: &Tables, i: usize) -> Option<(&GroupTables, usize, bool)> {
+    tables.groups.iter().find_map(|t| {
         (0..2).find_map(|c| {
             if t.elastic_sum[c] == Some(i) {
                 Some((t, c, true))
@@ -912,12 +912,12 @@ fn jacobian_helpers(tables: &Tables) -> TokenStream {
         });
     }
     let mut rows = TokenStream::new();
-    for t in &tables.plates {
+    for t in &tables.groups {
         let terms: Vec<(usize, usize)> = tables
             .projections
             .iter()
             .enumerate()
-            .filter(|(_, (p, _))| *p == t.plate)
+            .filter(|(_, (p, _))| *p == t.group)
             .map(|(j, &(_, c))| (j, c))
             .collect();
         for b in &t.coupled {

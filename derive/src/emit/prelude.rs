@@ -40,6 +40,19 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
         })
         .collect();
 
+    let BeamItems {
+        field: beam_field,
+        items: beam_items,
+        default: beam_default,
+    } = beams(c);
+    let spec_value_reason = if spec.beams.is_empty() {
+        "the plate's modes were computed for it"
+    } else {
+        "the appendage's modes were computed for it"
+    };
+    let spec_value_message = format!(
+        "the {{}} is fixed at {{:e}} in this model, since {spec_value_reason}; regenerate from a spec with the new value to change it"
+    );
     let emits_jacobians = c.jacobians.is_some() || c.core_jacobians.is_some();
     quote! {
         /// Dimension of the state vector `X = (g~, w, q, qdot)`.
@@ -156,7 +169,7 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
                     ),
                     Error::SpecValue { parameter, value } => write!(
                         f,
-                        "the {} is fixed at {:e} in this model, since the plate's modes were computed for it; regenerate from a spec with the new value to change it",
+                        #spec_value_message,
                         parameter, value
                     ),
                     Error::NonPhysical { parameter, requirement, value } => {
@@ -197,7 +210,10 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
             pub alpha: [f64; 3],
             /// The plates, in state order.
             pub plates: [PlateParams; PLATES],
+            #beam_field
         }
+
+        #beam_items
 
         impl Default for Params {
             fn default() -> Self {
@@ -207,6 +223,7 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
                     k: #k,
                     alpha: [#(#alpha),*],
                     plates: [#(#plate_defaults),*],
+                    #beam_default
                 }
             }
         }
@@ -233,4 +250,159 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
             Ok([c11 / det, c12 / det, c13 / det, c22 / det, c23 / det, c33 / det])
         }
     }
+}
+
+/// The emitted pieces of a model with beams (all empty without): `BeamParams`, the field
+/// `beams` of `Params` and its default, and the `sqrt` of `Model::new`.
+struct BeamItems {
+    field: Option<TokenStream>,
+    items: Option<TokenStream>,
+    default: Option<TokenStream>,
+}
+
+fn beams(c: &Compiled) -> BeamItems {
+    let spec = &c.spec;
+    if spec.beams.is_empty() {
+        return BeamItems {
+            field: None,
+            items: None,
+            default: None,
+        };
+    }
+    let count = idx(spec.beams.len());
+    let defaults: Vec<TokenStream> = spec
+        .beams
+        .iter()
+        .map(|b| {
+            let root = b.root.map(literal);
+            let length = literal(b.length);
+            let mass = literal(b.mass_per_length);
+            let stiffness = b.bending_stiffness.map(literal);
+            let tip_mass = literal(b.tip_mass);
+            let tip_inertia = literal(b.tip_inertia);
+            let tip_axial = literal(b.tip_axial_inertia);
+            let damping = literal(b.damping.scale);
+            quote!(BeamParams {
+                root: [#(#root),*],
+                length: #length,
+                mass_per_length: #mass,
+                bending_stiffness: [#(#stiffness),*],
+                tip_mass: #tip_mass,
+                tip_inertia: #tip_inertia,
+                tip_axial_inertia: #tip_axial,
+                damping: #damping,
+            })
+        })
+        .collect();
+    let sqrt = uses_sqrt(c).then(|| {
+        quote! {
+            /// The correctly rounded square root of a positive finite `x` (NaN otherwise), in
+            /// integer arithmetic: `f64::sqrt` is not in `core`. Equal to `f64::sqrt` bit for bit.
+            fn sqrt(x: f64) -> f64 {
+                if !(x > 0.0 && x <= f64::MAX) {
+                    return if x == 0.0 { 0.0 } else { f64::NAN };
+                }
+                let bits = x.to_bits();
+                let biased = (bits >> 52) as i32;
+                // x = m 2^e with an integer m.
+                let (mut m, mut e) = if biased == 0 {
+                    (bits as u128, -1074i32)
+                } else {
+                    (((bits & 0xF_FFFF_FFFF_FFFF) | (1u64 << 52)) as u128, biased - 1075)
+                };
+                if e & 1 != 0 {
+                    m <<= 1;
+                    e -= 1;
+                }
+                // Shift m by an even amount so that its top bit is bit 110 or 111: the root
+                // then has 56 bits, three below the 53 kept.
+                let top = 127 - m.leading_zeros() as i32;
+                let mut shift = 110 - top;
+                shift += shift & 1;
+                m <<= shift;
+                e -= shift;
+                // Bit-by-bit integer root: r = floor(sqrt(m)), m - r^2 left in `rest`.
+                let mut rest = m;
+                let mut r: u128 = 0;
+                let mut one: u128 = 1 << 126;
+                while one > rest {
+                    one >>= 2;
+                }
+                while one != 0 {
+                    if rest >= r + one {
+                        rest -= r + one;
+                        r = (r >> 1) + one;
+                    } else {
+                        r >>= 1;
+                    }
+                    one >>= 2;
+                }
+                // Round to nearest, ties to even, on the three dropped bits and the remainder.
+                let mut q = (r >> 3) as u64;
+                let dropped = (r & 7) as u64;
+                if dropped > 4 || (dropped == 4 && (rest != 0 || q & 1 == 1)) {
+                    q += 1;
+                }
+                let mut exponent = e / 2 + 3;
+                if q == 1u64 << 53 {
+                    q >>= 1;
+                    exponent += 1;
+                }
+                f64::from_bits((((exponent + 52 + 1023) as u64) << 52) | (q & 0xF_FFFF_FFFF_FFFF))
+            }
+        }
+    });
+    BeamItems {
+        field: Some(quote! {
+            /// The beams, in state order after the plates.
+            pub beams: [BeamParams; BEAMS],
+        }),
+        items: Some(quote! {
+            /// Number of beams.
+            pub const BEAMS: usize = #count;
+
+            /// Parameters of one beam. The length, the mass per length and the tip body are
+            /// fixed at their spec values when a tip body loads the beam (its modes were
+            /// computed for them); the root, the bending stiffness and the damping are free.
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct BeamParams {
+                /// The root point, body coordinates.
+                pub root: [f64; 3],
+                /// Length `l`.
+                pub length: f64,
+                /// Mass per unit length `m'`.
+                pub mass_per_length: f64,
+                /// Bending stiffness `EI_2, EI_3`.
+                pub bending_stiffness: [f64; 2],
+                /// Tip body mass `m_t`.
+                pub tip_mass: f64,
+                /// Tip body rotary inertia `j_t` about the axes normal to the beam.
+                pub tip_inertia: f64,
+                /// Tip body rotary inertia `j_1` about the beam axis.
+                pub tip_axial_inertia: f64,
+                /// Damping scale: the modal damping ratio, or the factor on the per-mode ratios.
+                pub damping: f64,
+            }
+
+            #sqrt
+        }),
+        default: Some(quote!(beams: [#(#defaults),*],)),
+    }
+}
+
+/// Whether `Model::new` takes a square root (a damped beam).
+fn uses_sqrt(c: &Compiled) -> bool {
+    let fills = c.tables.iter().flat_map(|t| {
+        t.groups
+            .iter()
+            .flat_map(|g| [&g.fill_modes, &g.fill_coupled])
+    });
+    [&c.constant_program, &c.mass]
+        .into_iter()
+        .chain(fills)
+        .any(|p| {
+            p.instrs
+                .iter()
+                .any(|i| matches!(i, crate::lower::Instr::Sqrt(_)))
+        })
 }

@@ -76,6 +76,17 @@ impl Differentiator {
                     }
                     arena.add(&terms)
                 }
+                Node::Sqrt(base) => {
+                    // d sqrt(b) = b' / (2 sqrt(b))
+                    let db = self.derivative(arena, base);
+                    if arena.is_zero(db) {
+                        arena.int(0)
+                    } else {
+                        let half = arena.rational(1, 2);
+                        let inv = arena.pow(id, -1);
+                        arena.mul(&[half, inv, db])
+                    }
+                }
                 Node::Pow(base, e) => {
                     // d(b^e) = e b^(e-1) b'
                     let db = self.derivative(arena, base);

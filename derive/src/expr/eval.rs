@@ -33,6 +33,10 @@ impl<'a, F: Fn(Symbol) -> f64> Evaluation<'a, F> {
                 let (b, e) = (*b, *e);
                 self.value(b).powi(e)
             }
+            Node::Sqrt(b) => {
+                let b = *b;
+                self.value(b).sqrt()
+            }
         };
         self.cache[id.0 as usize] = Some(v);
         v

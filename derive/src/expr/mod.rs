@@ -61,9 +61,10 @@ pub enum SymbolKind {
     /// A sum over modal coordinates computed by a loop over the model's tables at every call
     /// (the table form, [`crate::modal`]); its index is its slot among the model's modal sums.
     ModalSum(usize),
-    /// Entry `entry` (0: 11, 1: 12, 2: 22) of a plate's modal Gram matrix
-    /// `G_p = sum_k beta_k beta_k^T / mu_k` (plate frame), summed by a loop in `Model::new`.
-    PlateGram { plate: usize, entry: usize },
+    /// Entry `entry` (0: 11, 1: 12, 2: 22) of a table group's modal Gram matrix
+    /// `G_g = sum_k beta_k beta_k^T / mu_k` (on the group's directions; a plate's frame),
+    /// summed by a loop in `Model::new`.
+    GroupGram { group: usize, entry: usize },
     /// The mode number `m` (axis 0) or `n` (axis 1) in a closed form that is a function of them.
     ModeNumber(usize),
     /// `(-1)^m` (axis 0) or `(-1)^n` (axis 1) in such a closed form.
@@ -96,6 +97,9 @@ pub enum Node {
     Mul(Vec<Id>),
     /// An integer power other than 0 and 1 of a base that is neither a number, a power nor a product.
     Pow(Id, i32),
+    /// The square root of a positive, state-independent expression (a beam's
+    /// `sqrt(EI / m')`); never of a number.
+    Sqrt(Id),
 }
 
 /// The arena of interned nodes and the symbol table.
@@ -175,7 +179,7 @@ impl Arena {
                 SymbolKind::State(_) | SymbolKind::Torque(_) | SymbolKind::ModalSum(_)
             ),
             Node::Add(xs) | Node::Mul(xs) => xs.iter().any(|&x| self.is_runtime(x)),
-            Node::Pow(b, _) => self.is_runtime(*b),
+            Node::Pow(b, _) | Node::Sqrt(b) => self.is_runtime(*b),
         };
         let id = Id(self.nodes.len() as u32);
         self.nodes.push(node.clone());
@@ -412,6 +416,19 @@ impl Arena {
             }
             _ => self.intern(Node::Pow(base, e)),
         }
+    }
+
+    /// `sqrt(x)` of a positive `x`; a number is folded when its root is exact.
+    pub fn sqrt(&mut self, x: Id) -> Id {
+        if let Node::Num(v) = self.node(x).clone() {
+            let (n, d) = (v.numer().clone(), v.denom().clone());
+            let (rn, rd) = (n.sqrt(), d.sqrt());
+            if &rn * &rn == n && &rd * &rd == d {
+                self.fire(Rule::FoldConstants);
+                return self.num(Q::new(rn, rd));
+            }
+        }
+        self.intern(Node::Sqrt(x))
     }
 
     /// `a + b`.

@@ -40,6 +40,7 @@ impl Arena {
                 let s = if neg { format!("-{body}") } else { body };
                 if prec >= 1 { format!("({s})") } else { s }
             }
+            Node::Sqrt(b) => format!("sqrt({})", self.print_prec(*b, 0)),
             Node::Pow(b, e) => {
                 if *e < 0 {
                     let inner = if *e == -1 {

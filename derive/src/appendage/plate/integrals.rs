@@ -4,8 +4,8 @@
 //! of the one-dimensional integrals below, which are exact expressions in `l`, `m` and `pi`.
 //! There is no numeric quadrature here; the tests compare with quadrature.
 
+use crate::appendage::plate::poly::PlatePoly;
 use crate::expr::{Arena, Id};
-use crate::poly::PlatePoly;
 
 /// `∫_0^l x^a dx = l^(a+1) / (a+1)`.
 pub fn power(arena: &mut Arena, l: Id, a: u32) -> Id {
@@ -115,7 +115,7 @@ pub fn plate_polynomial(arena: &mut Arena, p: &PlatePoly, l: [Id; 2]) -> Id {
 
 /// `∫∫ p(x1, x2) phi dA` for a polynomial of degree at most one, given the moments
 /// `(∫ phi, ∫ x1 phi, ∫ x2 phi)` of a mode of a Ritz basis (numbers from
-/// [`crate::ritz`]).
+/// [`crate::appendage::plate::ritz`]).
 pub fn plate_polynomial_moments(arena: &mut Arena, p: &PlatePoly, moments: [Id; 3]) -> Id {
     let mut terms = Vec::with_capacity(p.terms.len());
     for (&(a, b), &c) in &p.terms {
