@@ -12,9 +12,12 @@
 //! `d_k = 2 zeta_k sqrt(kappa_k mu_k)` for every plate.
 
 use crate::Error;
+use crate::beam_constants::{
+    BeamConstants, beam_modes, check_beam, frequencies_of, integrate_beam,
+};
 use crate::quadrature::{GaussLegendre, plate_points};
 use crate::ritz::{RitzModes, is_held};
-use model_spec::{Formulation, MAX_MODES_PER_AXIS, Plate, Spec};
+use model_spec::{Beam, Formulation, MAX_MODES_PER_AXIS, Plate, Spec};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
@@ -38,14 +41,20 @@ pub struct PlateConstants {
     pub damping: Vec<f64>,
     /// Couplings `b_k = rho ∫ (r0 x n_p) phi_k`, body coordinates.
     pub b: Vec<[f64; 3]>,
-    /// Index (from 0, spec order) of the plate each mode belongs to.
+    /// Index (from 0) of the appendage each mode belongs to, in [`Spec::appendages`] order
+    /// (all plates, then all beams): for a plate mode its plate's index, for a mode of beam
+    /// `i` the index `plates.len() + i` (the name predates beams; its meaning for plates is
+    /// unchanged).
     pub mode_plate: Vec<usize>,
     /// `(m, n)` of each mode; for a plate that is not simply supported the label of the
-    /// state slot (the `k`-th pair of [`Plate::mode_numbers`]), not a wave number.
+    /// state slot (the `k`-th pair of [`Plate::mode_numbers`]), not a wave number; for a beam
+    /// mode `(c, k)`: bending plane `e'_c` (`c` = 2 or 3) and mode number `k` from 1.
     pub mode_numbers: Vec<(u32, u32)>,
-    /// Frozen-plate inertia `J = sum_p rho ∫ (|r0|^2 Id - r0 r0^T)` (row-major).
+    /// Frozen inertia of all appendages `J = sum_a J_a` (plates: `rho ∫ (|r0|^2 Id - r0 r0^T)`;
+    /// beams: [`BeamConstants::frozen_inertia`]), row-major.
     pub frozen_inertia: [[f64; 3]; 3],
-    /// `C = sum_p rho ∫ (r0 x n)(r0 x n)^T` (row-major).
+    /// The complete coupling `C = sum_a C_a` (plates: `rho ∫ (r0 x n)(r0 x n)^T`; beams:
+    /// [`BeamConstants::c_matrix`]), row-major.
     pub c_matrix: [[f64; 3]; 3],
     /// The paper's `L = I + J - C`.
     pub paper_l: [[f64; 3]; 3],
@@ -57,6 +66,9 @@ pub struct PlateConstants {
     /// supported, the grid of `J` and `C`; its modal integrals use the composite rule of
     /// [`crate::beam::beam_rule`] with the same number of extra points).
     pub quadrature_points: Vec<usize>,
+    /// Per beam (spec order): roots, frequencies, `J_b`, `C_b` and its quadrature; its modal
+    /// vectors are the slice `first_mode..` of `mu`, `kappa`, `b`.
+    pub beams: Vec<BeamConstants>,
 }
 
 /// What one plate contributes (before summing over plates).
@@ -174,6 +186,9 @@ fn check_spec(spec: &Spec) -> Result<(), Error> {
                 }
             }
         }
+    }
+    for (i, beam) in spec.beams.iter().enumerate() {
+        check_beam(beam, i)?;
     }
     Ok(())
 }
@@ -333,6 +348,24 @@ impl PlateConstants {
             mode_numbers.extend(plate.mode_numbers());
             quadrature_points.push(points);
         }
+        let mut beams = Vec::with_capacity(spec.beams.len());
+        for (i, beam) in spec.beams.iter().enumerate() {
+            let integrals = integrate_beam(beam, extra, mu.len());
+            frozen_inertia += integrals.frozen_inertia;
+            c_matrix += integrals.c_matrix;
+            for (k, (&kappa_k, &mu_k)) in integrals.kappa.iter().zip(&integrals.mu).enumerate() {
+                damping.push(2.0 * beam.damping.ratio(k) * (kappa_k * mu_k).sqrt());
+            }
+            mu.extend(integrals.mu);
+            kappa.extend(integrals.kappa);
+            b.extend(integrals.b);
+            mode_plate.extend(std::iter::repeat_n(
+                spec.plates.len() + i,
+                beam.mode_count(),
+            ));
+            mode_numbers.extend(beam.mode_planes().map(|(c, k)| (c as u32 + 2, k)));
+            beams.push(integrals.constants);
+        }
         let body = Matrix3::from_diagonal(&Vector3::from(spec.body.inertia));
         let paper_l = body + frozen_inertia - c_matrix;
         let mut schur = body + frozen_inertia;
@@ -358,6 +391,7 @@ impl PlateConstants {
             schur: from_matrix3(&schur),
             a_matrix: from_matrix3(&a_matrix),
             quadrature_points,
+            beams,
         })
     }
 
@@ -397,6 +431,15 @@ impl PlateConstants {
         } else {
             Ok(RitzModes::new(plate, 0)?.frequencies())
         }
+    }
+
+    /// The natural frequencies of one beam on a fixed body, in the beam's state order (plane
+    /// `e'_2` modes `k = 1..n2`, then plane `e'_3`): `omega_k = lambda_k^2 sqrt(EI_c / (m'
+    /// l^4))`, `lambda_k` the `k`-th root of the cantilever with the beam's tip body.
+    /// Refuses a beam the constants would refuse.
+    pub fn beam_frequencies(beam: &Beam) -> Result<Vec<f64>, Error> {
+        check_beam(beam, 0)?;
+        Ok(frequencies_of(beam, &beam_modes(beam)))
     }
 
     /// `omega_k = sqrt(kappa_k / mu_k)` of every mode, state order.

@@ -1,4 +1,5 @@
-//! Generic runtime evaluator ("the oracle") of the rigid body with Kirchhoff plates.
+//! Generic runtime evaluator ("the oracle") of the rigid body with Kirchhoff plates and
+//! Euler–Bernoulli beams.
 //!
 //! It evaluates the model's equations (README, "The model") for any [`Spec`] at run time, without code generation
 //! and without the generator's closed-form integrals, so that generated code can be checked
@@ -7,8 +8,11 @@
 //! - [`quadrature`]: Gauss–Legendre rules computed here by Newton's method;
 //! - [`beam`], [`ritz`]: for plates whose edges are not all simply supported, the beam
 //!   eigenfunctions (roots found numerically) and the Rayleigh–Ritz modes on their products;
-//! - [`PlateConstants`]: `mu`, `kappa`, `d_k`, `b_k`, `J`, `C`, `L`, `S` by tensor-product
-//!   quadrature;
+//! - [`cantilever`]: the bending modes of a beam clamped to the body, free or with a tip body
+//!   (roots by bisection, evaluated without cancellation); [`hub_beam`]: the exact planar
+//!   frequency equation of a hub with one beam, the outside check of the beam coupling;
+//! - [`PlateConstants`]: `mu`, `kappa`, `d_k`, `b_k`, `J`, `C`, `L`, `S` over all appendages
+//!   (plates, then beams) by Gauss–Legendre quadrature; [`BeamConstants`] per beam;
 //! - [`Evaluator`]: the right-hand side (open and closed loop), the feedback law, the
 //!   Lyapunov functional and its gradient. The consistent formulation solves the full
 //!   `(3 + N)`-square Lagrange mass matrix; the paper formulation solves `L` each call.
@@ -16,11 +20,15 @@
 //! State order: `X = (g~11..g~33, w1..w3, q_1..q_N, qdot_1..qdot_N)`.
 
 pub mod beam;
+mod beam_constants;
+pub mod cantilever;
 mod constants;
 mod evaluator;
+pub mod hub_beam;
 pub mod quadrature;
 pub mod ritz;
 
+pub use beam_constants::{BeamConstants, tip_parameters};
 pub use constants::{PlateConstants, first_non_positive_minor, leading_minors};
 pub use evaluator::{Evaluator, poisson_rhs};
 pub use model_spec::{Formulation, Spec};
@@ -48,7 +56,7 @@ pub enum Error {
     /// A spec built in code that no parsed spec could be (non-finite numbers, non-positive
     /// sides or density, too many modes).
     InvalidSpec {
-        /// What is wrong, naming the plate.
+        /// What is wrong, naming the plate or beam.
         reason: String,
     },
     /// `A` passed the minor test but a factorisation still failed (ill-conditioned to
