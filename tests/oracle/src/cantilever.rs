@@ -63,7 +63,13 @@ pub(crate) fn bisect(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, mut f_lo
 /// The first `count` positive roots of `f`, ascending, by sign changes on the grid
 /// `start + i step` and bisection. The caller picks `step` below half the smallest gap
 /// between roots.
+///
+/// # Panics
+/// If `f` turns non-finite (NaN parameters) or the roots run out before `count` were found
+/// below `4 count + 100` (consecutive roots of every equation here are about `pi` apart),
+/// instead of searching forever.
 pub(crate) fn grid_roots(f: impl Fn(f64) -> f64, start: f64, step: f64, count: usize) -> Vec<f64> {
+    let limit = start + 4.0 * count as f64 + 100.0;
     let mut roots = Vec::with_capacity(count);
     let mut i = 0usize;
     let mut lo = start;
@@ -73,6 +79,11 @@ pub(crate) fn grid_roots(f: impl Fn(f64) -> f64, start: f64, step: f64, count: u
         // Grid points by multiplication, not accumulation: no drift over 20000 steps.
         let hi = start + step * i as f64;
         let f_hi = f(hi);
+        assert!(
+            f_hi.is_finite() && hi < limit,
+            "root search failed at {hi} after {} of {count} roots (non-finite parameters?)",
+            roots.len()
+        );
         if f_lo == 0.0 {
             roots.push(lo);
         } else if f_hi != 0.0 && f_lo.signum() != f_hi.signum() {
@@ -91,6 +102,9 @@ const ROOT_STEP: f64 = 0.01;
 
 /// The first `count` roots `lambda_k` of the cantilever with tip parameters `m = m_t/(m' l)`,
 /// `j = j_t / (m' l^3)` (both `>= 0`; 0 and 0 is the free tip), ascending.
+///
+/// # Panics
+/// On non-finite `m` or `j` (the beam validation refuses those first).
 pub fn roots(m: f64, j: f64, count: usize) -> Vec<f64> {
     // The determinant is 2 at lambda = 0 and no root lies below the grid's start for
     // tip bodies up to hundreds of times the beam's mass.

@@ -1,4 +1,5 @@
-//! The constant coefficients of the model, by quadrature on each plate.
+//! The constant coefficients of the model, by quadrature on each plate and (in
+//! `beam_constants`) along each beam.
 //!
 //! Everything the README's model section lists as closed form is recomputed here numerically, independently of
 //! the symbolic generator: `mu_k`, `kappa_k`, the couplings `b_k`, the frozen-plate inertia
@@ -24,7 +25,9 @@ use std::f64::consts::PI;
 /// The model's constants for one spec and one formulation.
 ///
 /// Modal vectors are in state order: plate by plate; inside a simply supported plate `m`
-/// outer, `n` inner; inside any other plate ascending frequency.
+/// outer, `n` inner; inside any other plate ascending frequency; then beam by beam, inside a
+/// beam plane `e'_2` modes `1..n2`, then plane `e'_3` modes `1..n3`. `J`, `C`, `L`, `S` and
+/// the modal sums run over all appendages.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlateConstants {
     /// The formulation `a_matrix` belongs to.

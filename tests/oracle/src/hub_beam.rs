@@ -80,6 +80,9 @@ impl HubBeam {
     /// The left-hand side vanishes like `lambda^3` at 0 (the rigid rotation of the free
     /// system); the grid starts just above it, with a step far below the roots' spacing
     /// (about `pi`).
+    ///
+    /// # Panics
+    /// On non-finite parameters other than `eta = infinity`.
     pub fn roots(&self, count: usize) -> Vec<f64> {
         grid_roots(|x| self.determinant(x), 1e-2, 0.005, count)
     }

@@ -536,6 +536,13 @@ fn damped_consistent_lyapunov_identity_with_beams() {
     assert_eq!(n, 6 + 1 + 6 + 5 + 4);
     assert_eq!(eval.dim(), 12 + 2 * n);
     assert_eq!(c.damping[13 + 5 + 1], 0.0, "b2's second mode is undamped");
+    // d_k = 2 zeta_k sqrt(kappa_k mu_k) on the beams' modes.
+    let zeta = [0.05, 0.05, 0.05, 0.05, 0.05, 0.02, 0.0, 0.1, 0.04];
+    for (i, z) in zeta.iter().enumerate() {
+        let g = 13 + i;
+        let want = 2.0 * z * (c.kappa[g] * c.mu[g]).sqrt();
+        assert!((c.damping[g] - want).abs() <= 1e-15 * want, "d_{g}");
+    }
     let k = spec.control.k;
     let mut rng = Rng::spread(5);
     let mut worst_damping: f64 = 0.0;
@@ -667,6 +674,12 @@ fn beams_are_validated_by_name() {
         assert!(Evaluator::from_spec(&spec).is_err());
         assert!(PlateConstants::beam_frequencies(&bad).is_err());
     }
+}
+
+#[test]
+#[should_panic(expected = "root search failed")]
+fn a_non_finite_tip_parameter_panics_instead_of_searching_forever() {
+    cantilever::roots(f64::NAN, 0.0, 3);
 }
 
 #[test]
