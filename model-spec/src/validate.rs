@@ -3,7 +3,7 @@
 //! Rules (see the crate docs and the README's model section):
 //! - top level: `name` (`[a-z][a-z0-9_]*`, at most 64 characters, not a Rust keyword),
 //!   `formulation` (`paper` or `consistent`), tables `[body]`, `[control]`, zero or more
-//!   `[[plate]]`; nothing else;
+//!   `[[plate]]` and zero or more `[[beam]]`; nothing else;
 //! - `body.inertia`: three finite numbers > 0;
 //! - `control.k` and `control.alpha[i]`: finite and >= 0; 0 is a warning;
 //! - each plate: a unique non-blank `name`; `size` two numbers > 0; `offset` three finite
@@ -14,7 +14,14 @@
 //!   optional `edges` (`"CFFF"` or a table of the four edges x0, y0, x1, y1; default all
 //!   simply supported), which must hold the plate (a clamped edge or two simply supported
 //!   ones) and then needs `poisson_ratio` (alone or with the material form); optional
-//!   `damping`, one ratio >= 0 or one per retained mode.
+//!   `damping`, one ratio >= 0 or one per retained mode;
+//! - each beam: a `name` unique among all appendages (plates and beams share one namespace);
+//!   `root` three finite numbers; one orientation form as for plates (`e'_1` along the beam);
+//!   `length` > 0; either `mass_per_length` > 0 or both `density` > 0 and `area` > 0; either
+//!   `bending_stiffness = [EI_2, EI_3]` > 0 or both `youngs_modulus` > 0 and
+//!   `area_moments = [I_2, I_3]` > 0; `modes = [n2, n3]` in `0..=MAX_BEAM_MODES`, not both 0;
+//!   optional `tip_mass`, `tip_inertia`, `tip_axial_inertia` >= 0 (default 0); optional
+//!   `damping`, one ratio >= 0 or one per mode (`n2 + n3`, plane `e'_2` first).
 //!
 //! Integers are accepted wherever a number is expected.
 
@@ -23,13 +30,14 @@ use crate::geometry::{self, AxesDefect, ORIENTATION_PRESETS, ORTHONORMAL_TOLERAN
 use crate::location::LineIndex;
 use crate::parse::{Diagnostic, Diagnostics, Severity};
 use crate::{
-    Body, Control, Damping, EDGE_NAMES, Edge, Formulation, MAX_MODES_PER_AXIS, Plate, Spec, suggest,
+    Beam, Body, Control, Damping, EDGE_NAMES, Edge, Formulation, MAX_BEAM_MODES,
+    MAX_MODES_PER_AXIS, Plate, Spec, suggest,
 };
 use std::ops::Range;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-const TOP_KEYS: [&str; 5] = ["name", "formulation", "body", "control", "plate"];
+const TOP_KEYS: [&str; 6] = ["name", "formulation", "body", "control", "plate", "beam"];
 const BODY_KEYS: [&str; 1] = ["inertia"];
 const CONTROL_KEYS: [&str; 2] = ["k", "alpha"];
 const PLATE_KEYS: [&str; 14] = [
@@ -46,6 +54,25 @@ const PLATE_KEYS: [&str; 14] = [
     "poisson_ratio",
     "modes",
     "edges",
+    "damping",
+];
+const BEAM_KEYS: [&str; 17] = [
+    "name",
+    "root",
+    "axes",
+    "orientation",
+    "axis_angle",
+    "length",
+    "mass_per_length",
+    "density",
+    "area",
+    "bending_stiffness",
+    "youngs_modulus",
+    "area_moments",
+    "modes",
+    "tip_mass",
+    "tip_inertia",
+    "tip_axial_inertia",
     "damping",
 ];
 const AXIS_ANGLE_KEYS: [&str; 2] = ["axis", "degrees"];
@@ -76,6 +103,7 @@ fn home(name: &str) -> Option<&'static str> {
         "formulation" => Some("the top level, before any table"),
         "axis" | "degrees" => Some("`axis_angle = { axis = [x, y, z], degrees = ... }`"),
         n if PLATE_KEYS.contains(&n) => Some("a `[[plate]]` table"),
+        n if BEAM_KEYS.contains(&n) => Some("a `[[beam]]` table"),
         _ => None,
     }
 }
@@ -130,14 +158,18 @@ fn spec(cx: &mut Ctx<'_>, root: &Table<'_, '_>) -> Option<Spec> {
             "a table `[control]` with `k` and `alpha = [a1, a2, a3]`",
         )
         .and_then(|v| control(cx, v));
-    let plates = plates(cx, root);
+    // Plates and beams share one namespace; a name seen twice is reported at the later
+    // appendage in state order (plates, then beams).
+    let mut seen = Vec::new();
+    let plates = plates(cx, root, &mut seen);
+    let beams = beams(cx, root, &mut seen);
     Some(Spec {
         name: name?,
         formulation: formulation?,
         body: body?,
         control: control?,
         plates: plates?,
-        beams: Vec::new(),
+        beams: beams?,
     })
 }
 
@@ -273,32 +305,45 @@ fn control(cx: &mut Ctx<'_>, v: &Value<'_>) -> Option<Control> {
     })
 }
 
-fn plates(cx: &mut Ctx<'_>, root: &Table<'_, '_>) -> Option<Vec<Plate>> {
-    let Some(v) = root.get("plate") else {
-        return Some(Vec::new());
+/// The names of the appendages seen so far: (name, span of its value, the appendage's key
+/// such as `plate[1]`).
+type Seen = Vec<(String, Range<usize>, String)>;
+
+/// The items of the array of tables `[[kind]]` (none when the key is absent); `None` after an
+/// error.
+fn table_array<'t, 'i>(
+    cx: &mut Ctx<'_>,
+    root: &Table<'t, 'i>,
+    kind: &str,
+) -> Option<&'t [Value<'i>]> {
+    let Some(v) = root.get(kind) else {
+        return Some(&[]);
     };
     let DeValue::Array(items) = v.get_ref() else {
         let found = cx.found(v);
         cx.error(
             &v.span(),
-            "plate",
+            kind,
             format!(
-                "expected an array of tables `[[plate]]` (note the double brackets), found {found}"
+                "expected an array of tables `[[{kind}]]` (note the double brackets), found {found}"
             ),
         );
         return None;
     };
+    Some(items)
+}
+
+fn plates(cx: &mut Ctx<'_>, root: &Table<'_, '_>, seen: &mut Seen) -> Option<Vec<Plate>> {
+    let items = table_array(cx, root, "plate")?;
     let mut plates = Vec::with_capacity(items.len().min(1024));
     let mut good = true;
-    // (name, span of its value, 1-based plate index) of the names seen so far.
-    let mut seen: Vec<(String, Range<usize>, usize)> = Vec::new();
     for (i, item) in items.iter().enumerate() {
         let key = index("plate", i);
         let Some(t) = cx.table(item, &key, "a plate table `[[plate]]`") else {
             good = false;
             continue;
         };
-        match plate(cx, &t, i + 1, &mut seen) {
+        match plate(cx, &t, seen) {
             Some(p) => plates.push(p),
             None => good = false,
         }
@@ -306,14 +351,9 @@ fn plates(cx: &mut Ctx<'_>, root: &Table<'_, '_>) -> Option<Vec<Plate>> {
     good.then_some(plates)
 }
 
-fn plate(
-    cx: &mut Ctx<'_>,
-    t: &Table<'_, '_>,
-    number: usize,
-    seen: &mut Vec<(String, Range<usize>, usize)>,
-) -> Option<Plate> {
+fn plate(cx: &mut Ctx<'_>, t: &Table<'_, '_>, seen: &mut Seen) -> Option<Plate> {
     cx.unknown_keys(t, &PLATE_KEYS, home);
-    let name = plate_name(cx, t, number, seen);
+    let name = appendage_name(cx, t, "plate", seen);
     let size = cx
         .required(t, "size", "the side lengths `[l1, l2]` > 0")
         .and_then(|v| {
@@ -327,7 +367,7 @@ fn plate(
     let offset = cx
         .required(t, "offset", "the offset `[d1, d2, d3]` in the plate frame")
         .and_then(|v| cx.numbers::<3>(v, &t.key("offset"), |_| true, "a finite number"));
-    let axes = orientation(cx, t);
+    let axes = orientation(cx, t, "plate");
     let density = cx
         .required(t, "density", "the area density `rho` > 0")
         .and_then(|v| {
@@ -357,7 +397,12 @@ fn plate(
     let edges = edges(cx, t, has_nu, size);
     let damping = match (t.get("damping"), modes) {
         (None, _) => Some(Damping::none()),
-        (Some(v), modes) => damping(cx, &t.key("damping"), v, modes),
+        (Some(v), modes) => damping(
+            cx,
+            &t.key("damping"),
+            v,
+            modes.map(|m| (m[0] as usize * m[1] as usize, "the mode grid".to_string())),
+        ),
     };
     let poisson_ratio = match poisson_ratio {
         None => None,
@@ -512,21 +557,26 @@ fn edges(
     Some(edges)
 }
 
-/// The modal damping ratio: one number >= 0 for every mode of the plate, or a list with one
-/// per retained mode (`modes`, when known, gives the expected length).
-fn damping(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>, modes: Option<[u32; 2]>) -> Option<Damping> {
+/// The modal damping ratio: one number >= 0 for every mode of the appendage, or a list with
+/// one per retained mode (`modes`, when known, gives the expected length and what it is
+/// counted from, e.g. `the mode grid`).
+fn damping(
+    cx: &mut Ctx<'_>,
+    key: &str,
+    v: &Value<'_>,
+    modes: Option<(usize, String)>,
+) -> Option<Damping> {
     const EXPECTED: &str = "a damping ratio >= 0";
     match v.get_ref() {
         DeValue::Array(items) => {
-            let count = modes.map(|m| m[0] as usize * m[1] as usize);
-            if let Some(count) = count.filter(|c| *c != items.len()) {
+            if let Some((count, of)) = modes.filter(|(c, _)| *c != items.len()) {
                 let found = cx.found(v);
                 cx.error(
                     &v.span(),
                     key,
                     format!(
-                        "expected one damping ratio per retained mode ({count} for the mode \
-                         grid), found {found}"
+                        "expected one damping ratio per retained mode ({count} for {of}), \
+                         found {found}"
                     ),
                 );
                 return None;
@@ -544,45 +594,53 @@ fn damping(cx: &mut Ctx<'_>, key: &str, v: &Value<'_>, modes: Option<[u32; 2]>) 
     }
 }
 
-/// The plate's name, checked against the names in `seen` (name, value span, plate number),
-/// to which it is added.
-fn plate_name(
+/// The name of an appendage (`kind` is `plate` or `beam`), checked against the names of the
+/// appendages in `seen` (plates and beams share one namespace), to which it is added.
+fn appendage_name(
     cx: &mut Ctx<'_>,
     t: &Table<'_, '_>,
-    number: usize,
-    seen: &mut Vec<(String, Range<usize>, usize)>,
+    kind: &str,
+    seen: &mut Seen,
 ) -> Option<String> {
-    const WHAT: &str = "a plate name like `plate-1`";
+    let what = match kind {
+        "beam" => "a beam name like `boom-1`".to_string(),
+        _ => format!("a {kind} name like `{kind}-1`"),
+    };
     let key = t.key("name");
-    let v = cx.required(t, "name", WHAT)?;
-    let name = cx.string(v, &key, WHAT)?;
+    let v = cx.required(t, "name", &what)?;
+    let name = cx.string(v, &key, &what)?;
     if name.trim().is_empty() {
         let lit = cx.literal(v);
         cx.error(
             &v.span(),
             &key,
-            format!("expected a non-empty plate name, found `{lit}`"),
+            format!("expected a non-empty {kind} name, found `{lit}`"),
         );
         return None;
     }
-    if let Some((_, first, n)) = seen.iter().find(|(s, _, _)| s == name) {
+    if let Some((_, first, other)) = seen.iter().find(|(s, _, _)| s == name) {
         let line = cx.line_of(first.start);
         let lit = cx.literal(v);
+        let among = if other.starts_with(&format!("{kind}[")) {
+            String::new()
+        } else {
+            " (plates and beams share one namespace)".to_string()
+        };
         cx.error(
             &v.span(),
             &key,
             format!(
-                "expected a unique plate name, found `{lit}` again: plate[{n}] on line {line} \
-                 already has this name"
+                "expected a unique {kind} name{among}, found `{lit}` again: {other} on line \
+                 {line} already has this name"
             ),
         );
         return None;
     }
-    seen.push((name.to_string(), v.span(), number));
+    seen.push((name.to_string(), v.span(), t.path.clone()));
     Some(name.to_string())
 }
 
-fn orientation(cx: &mut Ctx<'_>, t: &Table<'_, '_>) -> Option<[[f64; 3]; 3]> {
+fn orientation(cx: &mut Ctx<'_>, t: &Table<'_, '_>, kind: &str) -> Option<[[f64; 3]; 3]> {
     let mut given: Vec<(&str, Range<usize>)> = ORIENTATION_FORMS
         .iter()
         .filter_map(|&k| t.key_span(k).map(|s| (k, s)))
@@ -595,9 +653,11 @@ fn orientation(cx: &mut Ctx<'_>, t: &Table<'_, '_>) -> Option<[[f64; 3]; 3]> {
             cx.error(
                 &t.span,
                 &t.path,
-                "missing the plate orientation: give exactly one of `axes = [e'1, e'2, e'3]`, \
-                 `orientation = \"identity\"` / `\"inverted\"`, or \
-                 `axis_angle = { axis = [x, y, z], degrees = ... }`",
+                format!(
+                    "missing the {kind} orientation: give exactly one of \
+                     `axes = [e'1, e'2, e'3]`, `orientation = \"identity\"` / `\"inverted\"`, \
+                     or `axis_angle = {{ axis = [x, y, z], degrees = ... }}`"
+                ),
             );
             None
         }
@@ -973,6 +1033,282 @@ fn modes(cx: &mut Ctx<'_>, t: &Table<'_, '_>, v: &Value<'_>) -> Option<[u32; 2]>
     good.then_some(out)
 }
 
+fn beams(cx: &mut Ctx<'_>, root: &Table<'_, '_>, seen: &mut Seen) -> Option<Vec<Beam>> {
+    let items = table_array(cx, root, "beam")?;
+    let mut beams = Vec::with_capacity(items.len().min(1024));
+    let mut good = true;
+    for (i, item) in items.iter().enumerate() {
+        let key = index("beam", i);
+        let Some(t) = cx.table(item, &key, "a beam table `[[beam]]`") else {
+            good = false;
+            continue;
+        };
+        match beam(cx, &t, seen) {
+            Some(b) => beams.push(b),
+            None => good = false,
+        }
+    }
+    good.then_some(beams)
+}
+
+fn beam(cx: &mut Ctx<'_>, t: &Table<'_, '_>, seen: &mut Seen) -> Option<Beam> {
+    cx.unknown_keys(t, &BEAM_KEYS, home);
+    let name = appendage_name(cx, t, "beam", seen);
+    let root = cx
+        .required(
+            t,
+            "root",
+            "the root point `[r1, r2, r3]` in body coordinates",
+        )
+        .and_then(|v| cx.numbers::<3>(v, &t.key("root"), |_| true, "a finite number"));
+    let axes = orientation(cx, t, "beam");
+    let length = cx
+        .required(t, "length", "the beam length `l` > 0")
+        .and_then(|v| cx.number_where(v, &t.key("length"), |x| x > 0.0, "a length greater than 0"));
+    let mass_per_length = beam_mass(cx, t);
+    let bending_stiffness = beam_stiffness(cx, t);
+    let modes = cx
+        .required(t, "modes", "the modes per bending plane `[n2, n3]`")
+        .and_then(|v| beam_modes(cx, t, v));
+    let mut optional = |key: &str, what: &str| match t.get(key) {
+        None => Some(0.0),
+        Some(v) => cx.number_where(v, &t.key(key), |x| x >= 0.0, what),
+    };
+    let tip_mass = optional("tip_mass", "a tip mass >= 0");
+    let tip_inertia = optional("tip_inertia", "a tip rotary inertia >= 0");
+    let tip_axial_inertia = optional("tip_axial_inertia", "a tip axial inertia >= 0");
+    let damping = match t.get("damping") {
+        None => Some(Damping::none()),
+        Some(v) => damping(
+            cx,
+            &t.key("damping"),
+            v,
+            modes.map(|[n2, n3]| {
+                (
+                    n2 as usize + n3 as usize,
+                    format!("the modes of both bending planes, {n2} + {n3}, plane e'2 first"),
+                )
+            }),
+        ),
+    };
+    Some(Beam {
+        name: name?,
+        root: root?,
+        axes: axes?,
+        length: length?,
+        mass_per_length: mass_per_length?,
+        bending_stiffness: bending_stiffness?,
+        modes: modes?,
+        tip_mass: tip_mass?,
+        tip_inertia: tip_inertia?,
+        tip_axial_inertia: tip_axial_inertia?,
+        damping: damping?,
+    })
+}
+
+/// Which of two forms of a beam quantity the table `t` gives: the key `direct` (`true`), or
+/// both keys of `parts`, whose product it is (`false`). Both forms, neither, or one of the
+/// parts alone is an error (`None`); a misspelt key reported as an unknown key is not reported
+/// again as missing.
+fn product_form(
+    cx: &mut Ctx<'_>,
+    t: &Table<'_, '_>,
+    direct: &str,
+    parts: [&str; 2],
+    what: &str,
+) -> Option<bool> {
+    let [p, q] = parts;
+    let mut given: Vec<&str> = parts.into_iter().filter(|k| t.get(k).is_some()).collect();
+    given.sort_by_key(|k| t.key_span(k).map_or(0, |s| s.start));
+    let list = |keys: &[&str], sep: &str| {
+        keys.iter()
+            .map(|k| format!("`{k}`"))
+            .collect::<Vec<_>>()
+            .join(sep)
+    };
+    if let Some(v) = t.get(direct) {
+        if let Some(first) = given.first() {
+            let line = cx.line_of(v.span().start);
+            let span = t.key_span(first).unwrap_or(t.span.clone());
+            cx.error(
+                &span,
+                &t.key(first),
+                format!(
+                    "expected either `{direct}` or `{p}` and `{q}`, found both forms: \
+                     `{direct}` (line {line}) and {}",
+                    list(&given, ", ")
+                ),
+            );
+            return None;
+        }
+        return Some(true);
+    }
+    // A misspelt `direct` was reported as an unknown key already: whatever else is given,
+    // nothing is derived from its absence.
+    if cx.was_suggested(t, direct) {
+        return None;
+    }
+    if given.is_empty() {
+        if !parts.iter().any(|k| cx.was_suggested(t, k)) {
+            cx.error(
+                &t.span,
+                &t.key(direct),
+                format!(
+                    "missing key `{direct}` in `{}` (expected {what}, or `{p}` and `{q}` to \
+                     compute it)",
+                    t.path
+                ),
+            );
+        }
+        return None;
+    }
+    let missing: Vec<&str> = parts.into_iter().filter(|k| !given.contains(k)).collect();
+    let unreported: Vec<&str> = missing
+        .iter()
+        .copied()
+        .filter(|k| !cx.was_suggested(t, k))
+        .collect();
+    for k in unreported {
+        cx.error(
+            &t.span,
+            &t.key(k),
+            format!(
+                "missing key `{k}` in `{}`: {} given, and computing `{direct}` needs both `{p}` \
+                 and `{q}` (or give `{direct}`)",
+                t.path,
+                list(&given, " and ")
+            ),
+        );
+    }
+    missing.is_empty().then_some(false)
+}
+
+/// The mass per unit length: `mass_per_length`, or `density * area`.
+fn beam_mass(cx: &mut Ctx<'_>, t: &Table<'_, '_>) -> Option<f64> {
+    let form = product_form(
+        cx,
+        t,
+        "mass_per_length",
+        ["density", "area"],
+        "the mass per unit length `m'` > 0",
+    );
+    // Every value given is checked, whatever the form.
+    let mut positive = |key: &str, what: &str| {
+        t.get(key)
+            .and_then(|v| cx.number_where(v, &t.key(key), |x| x > 0.0, what))
+    };
+    let direct = positive("mass_per_length", "a mass per length greater than 0");
+    let density = positive("density", "a density greater than 0");
+    let area = positive("area", "a cross-section area greater than 0");
+    if form? {
+        return direct;
+    }
+    let (rho, a) = (density?, area?);
+    let m = rho * a;
+    if m.is_finite() && m > 0.0 {
+        return Some(m);
+    }
+    let span = t.key_span("density").unwrap_or(t.span.clone());
+    cx.error(
+        &span,
+        &t.key("density"),
+        format!(
+            "expected a density and an area giving a finite mass per length > 0, found \
+             m' = density * area = {} (density = {}, area = {})",
+            show(m),
+            show(rho),
+            show(a)
+        ),
+    );
+    None
+}
+
+/// The bending stiffness `[EI_2, EI_3]`: `bending_stiffness`, or `youngs_modulus` times
+/// `area_moments = [I_2, I_3]`.
+fn beam_stiffness(cx: &mut Ctx<'_>, t: &Table<'_, '_>) -> Option<[f64; 2]> {
+    let form = product_form(
+        cx,
+        t,
+        "bending_stiffness",
+        ["youngs_modulus", "area_moments"],
+        "the bending stiffness `[EI_2, EI_3]` > 0",
+    );
+    let direct = t.get("bending_stiffness").and_then(|v| {
+        cx.numbers::<2>(
+            v,
+            &t.key("bending_stiffness"),
+            |x| x > 0.0,
+            "a bending stiffness greater than 0",
+        )
+    });
+    let e = t.get("youngs_modulus").and_then(|v| {
+        cx.number_where(
+            v,
+            &t.key("youngs_modulus"),
+            |x| x > 0.0,
+            "a Young's modulus greater than 0",
+        )
+    });
+    let moments = t.get("area_moments").and_then(|v| {
+        cx.numbers::<2>(
+            v,
+            &t.key("area_moments"),
+            |x| x > 0.0,
+            "an area moment greater than 0",
+        )
+    });
+    if form? {
+        return direct;
+    }
+    let (e, [i2, i3]) = (e?, moments?);
+    let ei = [e * i2, e * i3];
+    if ei.iter().all(|x| x.is_finite() && *x > 0.0) {
+        return Some(ei);
+    }
+    let span = t.key_span("youngs_modulus").unwrap_or(t.span.clone());
+    cx.error(
+        &span,
+        &t.key("youngs_modulus"),
+        format!(
+            "expected a Young's modulus and area moments giving a finite bending stiffness > 0, \
+             found EI = [{}, {}] (E = {}, I = [{}, {}])",
+            show(ei[0]),
+            show(ei[1]),
+            show(e),
+            show(i2),
+            show(i3)
+        ),
+    );
+    None
+}
+
+/// The modes per bending plane `[n2, n3]`, each in `0..=MAX_BEAM_MODES`, not both 0.
+fn beam_modes(cx: &mut Ctx<'_>, t: &Table<'_, '_>, v: &Value<'_>) -> Option<[u32; 2]> {
+    let key = t.key("modes");
+    let items = cx.array(v, &key, 2, "mode counts `[n2, n3]`")?;
+    let mut out = [0u32; 2];
+    let mut good = true;
+    for (i, (item, slot)) in items.iter().zip(out.iter_mut()).enumerate() {
+        match cx.integer_in(item, &index(&key, i), 0, MAX_BEAM_MODES, "a mode count") {
+            Some(n) => *slot = n,
+            None => good = false,
+        }
+    }
+    if good && out == [0, 0] {
+        let lit = cx.literal(v);
+        cx.error(
+            &v.span(),
+            &key,
+            format!(
+                "expected at least one mode in one of the bending planes, found `{lit}`: a beam \
+                 needs at least one mode"
+            ),
+        );
+        return None;
+    }
+    good.then_some(out)
+}
+
 #[cfg(test)]
 mod tests {
     use crate::parse_str;
@@ -1151,5 +1487,299 @@ mod tests {
         let (spec, _) = parse_str("t.toml", &text).unwrap();
         assert_eq!(spec.plates[0].axes[1], [0.8, -0.6, 0.0]);
         assert!((spec.plates[0].determinant() + 1.0).abs() < 1e-15);
+    }
+
+    /// The paper's spec with one beam after its plates.
+    const BEAM: &str = r#"
+[[beam]]
+name = "boom-1"
+root = [2.0, 0.0, 0.0]
+axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+length = 10.0
+mass_per_length = 1.2
+bending_stiffness = [14000.0, 15000.0]
+modes = [8, 7]
+tip_mass = 6.0
+tip_inertia = 12.0
+tip_axial_inertia = 0.5
+damping = 0.005
+"#;
+
+    fn with_beam(replace: &[(&str, &str)]) -> String {
+        let mut beam = BEAM.to_string();
+        for (from, to) in replace {
+            assert!(beam.contains(from), "{from}");
+            beam = beam.replacen(from, to, 1);
+        }
+        format!("{PAPER}{beam}")
+    }
+
+    #[test]
+    fn a_beam_parses() {
+        let (spec, warnings) = parse_str("t.toml", &with_beam(&[])).unwrap();
+        assert!(warnings.is_empty());
+        assert_eq!(spec.plates.len(), 2);
+        assert_eq!(
+            spec.beams,
+            vec![crate::Beam {
+                name: "boom-1".to_string(),
+                root: [2.0, 0.0, 0.0],
+                axes: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                length: 10.0,
+                mass_per_length: 1.2,
+                bending_stiffness: [14000.0, 15000.0],
+                modes: [8, 7],
+                tip_mass: 6.0,
+                tip_inertia: 12.0,
+                tip_axial_inertia: 0.5,
+                damping: crate::Damping::uniform(0.005),
+            }]
+        );
+        assert_eq!(spec.modal_count(), 2 + 15);
+        assert_eq!(spec.beam_number(0), 2);
+        let names = spec.state_names();
+        assert_eq!(names[14], "q_3_e2_1");
+        assert_eq!(names[22], "q_3_e3_1");
+    }
+
+    #[test]
+    fn beam_defaults_presets_and_one_plane() {
+        let text = with_beam(&[
+            ("tip_mass = 6.0\n", ""),
+            ("tip_inertia = 12.0\n", ""),
+            ("tip_axial_inertia = 0.5\n", ""),
+            ("damping = 0.005\n", ""),
+            ("modes = [8, 7]", "modes = [0, 3]"),
+            (
+                "axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]",
+                "orientation = \"inverted\"",
+            ),
+        ]);
+        let (spec, _) = parse_str("t.toml", &text).unwrap();
+        let b = &spec.beams[0];
+        assert_eq!(
+            (b.tip_mass, b.tip_inertia, b.tip_axial_inertia),
+            (0.0, 0.0, 0.0)
+        );
+        assert!(!b.has_tip_body());
+        assert!(b.damping.is_zero());
+        assert_eq!(b.modes, [0, 3]);
+        assert_eq!(b.axes, crate::geometry::preset("inverted").unwrap());
+        // Beams alone, without plates.
+        let end = PAPER.find("[[plate]]").unwrap();
+        let (spec, _) = parse_str("t.toml", &format!("{}{BEAM}", &PAPER[..end])).unwrap();
+        assert!(spec.plates.is_empty());
+        assert_eq!(spec.beams.len(), 1);
+        assert_eq!(spec.beam_number(0), 0);
+    }
+
+    #[test]
+    fn beam_material_forms() {
+        let text = with_beam(&[
+            ("mass_per_length = 1.2", "density = 2700.0\narea = 4.0e-4"),
+            (
+                "bending_stiffness = [14000.0, 15000.0]",
+                "youngs_modulus = 7.0e10\narea_moments = [2.0e-7, 3.0e-7]",
+            ),
+        ]);
+        let (spec, _) = parse_str("t.toml", &text).unwrap();
+        let b = &spec.beams[0];
+        assert_eq!(b.mass_per_length, 2700.0 * 4.0e-4);
+        assert_eq!(b.bending_stiffness, [7.0e10 * 2.0e-7, 7.0e10 * 3.0e-7]);
+    }
+
+    #[test]
+    fn beam_damping_per_mode() {
+        let list = format!("damping = [{}]", vec!["0.01"; 15].join(", "));
+        let (spec, _) = parse_str("t.toml", &with_beam(&[("damping = 0.005", &list)])).unwrap();
+        assert_eq!(
+            spec.beams[0].damping,
+            crate::Damping::per_mode(vec![0.01; 15])
+        );
+        let e = errors(&with_beam(&[("damping = 0.005", "damping = [0.01, 0.02]")]));
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert_eq!(e[0].0, "beam[1].damping");
+        assert!(
+            e[0].1
+                .contains("(15 for the modes of both bending planes, 8 + 7, plane e'2 first)"),
+            "{e:?}"
+        );
+    }
+
+    /// One bad value per case: exactly one error, naming the key.
+    #[test]
+    fn beam_errors() {
+        for (from, to, key, fragment) in [
+            (
+                "length = 10.0",
+                "length = -1.0",
+                "beam[1].length",
+                "expected a length greater than 0, found `-1.0`",
+            ),
+            (
+                "mass_per_length = 1.2",
+                "mass_per_length = 0",
+                "beam[1].mass_per_length",
+                "greater than 0",
+            ),
+            (
+                "modes = [8, 7]",
+                "modes = [0, 0]",
+                "beam[1].modes",
+                "a beam needs at least one mode",
+            ),
+            (
+                "modes = [8, 7]",
+                "modes = [8, 65]",
+                "beam[1].modes[2]",
+                "expected a mode count between 0 and 64, found `65`",
+            ),
+            (
+                "modes = [8, 7]",
+                "modes = [8]",
+                "beam[1].modes",
+                "expected an array of 2 mode counts",
+            ),
+            (
+                "[0.0, 0.0, 1.0]]",
+                "[0.0, 0.6, 0.8]]",
+                "beam[1].axes[3]",
+                "expected e'2 and e'3 to be orthogonal",
+            ),
+            (
+                "length = 10.0",
+                "lenght = 10.0",
+                "beam[1].lenght",
+                "did you mean `length`?",
+            ),
+            (
+                "bending_stiffness = [14000.0, 15000.0]",
+                "bending_stiffness = [14000.0, 15000.0]\nyoungs_modulus = 7e10\narea_moments = [1e-7, 1e-7]",
+                "beam[1].youngs_modulus",
+                "found both forms: `bending_stiffness` (line",
+            ),
+            (
+                "bending_stiffness = [14000.0, 15000.0]",
+                "",
+                "beam[1].bending_stiffness",
+                "missing key `bending_stiffness` in `beam[1]`",
+            ),
+            (
+                "bending_stiffness = [14000.0, 15000.0]",
+                "youngs_modulus = 7e10",
+                "beam[1].area_moments",
+                "missing key `area_moments` in `beam[1]`: `youngs_modulus` given",
+            ),
+            (
+                "mass_per_length = 1.2",
+                "mass_per_length = 1.2\narea = 1.0",
+                "beam[1].area",
+                "found both forms: `mass_per_length`",
+            ),
+            (
+                "mass_per_length = 1.2",
+                "density = 1e200\narea = 1e200",
+                "beam[1].density",
+                "giving a finite mass per length > 0",
+            ),
+            (
+                "tip_mass = 6.0",
+                "tip_mass = -6.0",
+                "beam[1].tip_mass",
+                "expected a tip mass >= 0",
+            ),
+            (
+                "tip_axial_inertia = 0.5",
+                "tip_axial_inertia = nan",
+                "beam[1].tip_axial_inertia",
+                "expected a finite number",
+            ),
+            (
+                "root = [2.0, 0.0, 0.0]",
+                "root = [2.0, 0.0]",
+                "beam[1].root",
+                "expected an array of 3 numbers, found an array of 2 elements",
+            ),
+            (
+                "root = [2.0, 0.0, 0.0]",
+                "root = [2.0, inf, 0.0]",
+                "beam[1].root[2]",
+                "expected a finite number",
+            ),
+            (
+                "name = \"boom-1\"",
+                "name = \"plate-2\"",
+                "beam[1].name",
+                "expected a unique beam name (plates and beams share one namespace), found \
+                 `\"plate-2\"` again: plate[2] on line",
+            ),
+            (
+                "length = 10.0",
+                "length = 10.0\nsize = [1.0, 2.0]",
+                "beam[1].size",
+                "`size` belongs in a `[[plate]]` table",
+            ),
+        ] {
+            let e = errors(&with_beam(&[(from, to)]));
+            assert_eq!(e.len(), 1, "{to}: {e:?}");
+            assert_eq!(e[0].0, key, "{to}: {e:?}");
+            assert!(e[0].1.contains(fragment), "{to}: {e:?}");
+        }
+    }
+
+    #[test]
+    fn beam_errors_are_reported_together() {
+        let text = with_beam(&[
+            ("length = 10.0", "length = 0.0"),
+            ("modes = [8, 7]", "modes = [0, 0]"),
+            ("tip_inertia = 12.0", "tip_inertia = -1"),
+            ("[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]", "[0.0, 1.0, 0.0]]"),
+        ]);
+        let keys: Vec<String> = errors(&text).into_iter().map(|(k, _)| k).collect();
+        assert_eq!(
+            keys,
+            [
+                "beam[1].axes",
+                "beam[1].length",
+                "beam[1].modes",
+                "beam[1].tip_inertia"
+            ]
+        );
+        // A missing required key points at the table; a missing orientation names the beam.
+        let text = with_beam(&[
+            ("length = 10.0\n", ""),
+            (
+                "axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\n",
+                "",
+            ),
+        ]);
+        let e = errors(&text);
+        assert_eq!(e.len(), 2, "{e:?}");
+        assert_eq!(e[0].0, "beam[1]");
+        assert!(e[0].1.contains("missing the beam orientation"), "{e:?}");
+        assert_eq!(e[1].0, "beam[1].length");
+        assert!(
+            e[1].1.contains("missing key `length` in `beam[1]`"),
+            "{e:?}"
+        );
+        // Two beams with one name; `beam` must be an array of tables.
+        let e = errors(&format!("{}{BEAM}", with_beam(&[])));
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert_eq!(e[0].0, "beam[2].name");
+        assert!(
+            e[0].1.contains("expected a unique beam name, found"),
+            "{e:?}"
+        );
+        let e = errors(&PAPER.replacen("[body]", "beam = 1\n[body]", 1));
+        assert_eq!(e[0].0, "beam", "{e:?}");
+        assert!(e[0].1.contains("`[[beam]]`"), "{e:?}");
+    }
+
+    #[test]
+    fn a_beam_key_in_a_plate_points_at_the_beam() {
+        let text = PAPER.replacen("density = 1.0", "density = 1.0\nmass_per_length = 1.0", 1);
+        let e = errors(&text);
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert!(e[0].1.contains("belongs in a `[[beam]]` table"), "{e:?}");
     }
 }
