@@ -1,4 +1,5 @@
-//! The declarative model spec: a rigid carrier with zero or more Kirchhoff plates.
+//! The declarative model spec: a rigid carrier with zero or more Kirchhoff plates and zero or
+//! more Euler–Bernoulli beams.
 //!
 //! This crate is the only thing the two sides of the project share: the generator (`derive`)
 //! and the runtime evaluator (`oracle`) both start from a validated [`Spec`]. [`load`] and
@@ -32,11 +33,32 @@
 //! # a plate needs a clamped edge or two simply supported ones; other than SSSS needs:
 //! # poisson_ratio = 0.3          # -1 < nu < 0.5 (also allowed beside `stiffness`)
 //! damping = 0.0                  # optional: modal damping ratio >= 0, or one per mode
+//! [[beam]]                       # zero or more, cantilevered at the root, free at the tip
+//! name = "boom-1"                # unique among all appendages (plates and beams), non-empty
+//! root = [2.0, 0.0, 0.0]         # root point r_b, body coordinates
+//! axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]  # e'_1 along the beam, e'_2, e'_3
+//! # or: orientation = ... / axis_angle = { ... }, as for plates
+//! length = 10.0                  # l > 0
+//! mass_per_length = 1.2          # m' > 0, or density = rho and area = A (m' = rho A), both > 0
+//! bending_stiffness = [14000.0, 14000.0]  # EI_2 (deflection along e'_2), EI_3, each > 0,
+//! # or youngs_modulus = E and area_moments = [I_2, I_3] (EI_c = E I_c), each > 0
+//! modes = [8, 8]                 # modes per bending plane e'_2, e'_3: 0..=64 each, not both 0
+//! tip_mass = 6.0                 # optional, >= 0 (default 0): mass of a tip body
+//! tip_inertia = 12.0             # optional, >= 0 (default 0): about the axes normal to the beam
+//! tip_axial_inertia = 0.0        # optional, >= 0 (default 0): about the beam axis
+//! damping = 0.005                # optional: one ratio >= 0, or one per mode (n2 + n3 of them,
+//! #                                plane e'_2 first)
 //! ```
 //!
-//! Integers are accepted wherever a number is expected; numbers must be finite. The axes must
-//! be orthonormal within [`ORTHONORMAL_TOLERANCE`] (det = -1 is allowed). Files larger than
-//! [`MAX_SPEC_BYTES`] are refused unread.
+//! The two forms of a beam's mass and stiffness exclude each other, as do the three
+//! orientation forms. The state order of the appendages is the plates in file order, then the
+//! beams in file order, wherever the `[[beam]]` tables stand in the file (see
+//! [`Spec::appendages`]); a beam's modes are those of plane `e'_2`, then those of `e'_3`.
+//!
+//! Integers are accepted wherever a number is expected (mode counts must be integers, at most
+//! [`MAX_MODES_PER_AXIS`] per plate axis and [`MAX_BEAM_MODES`] per beam plane); numbers must
+//! be finite. The axes must be orthonormal within [`ORTHONORMAL_TOLERANCE`] (det = -1 is
+//! allowed). Files larger than [`MAX_SPEC_BYTES`] are refused unread.
 
 mod check;
 pub mod geometry;
