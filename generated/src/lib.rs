@@ -5,6 +5,10 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #[rustfmt::skip]
+pub mod boom_array;
+#[rustfmt::skip]
+pub mod boom_craft;
+#[rustfmt::skip]
 pub mod cantilever_pair;
 #[rustfmt::skip]
 pub mod cantilever_pair_8x8;

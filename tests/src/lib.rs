@@ -242,6 +242,17 @@ pub mod specs {
     pub fn three_plates_6x6() -> Spec {
         load("three-plates.toml").with_modes([6, 6]).unwrap()
     }
+
+    /// `boom-craft.toml`: the paper's plates and two booms, one with a tip body, one damped
+    /// (N = 18, straight-line form).
+    pub fn boom_craft() -> Spec {
+        load("boom-craft.toml")
+    }
+
+    /// `boom-array.toml`: four booms of 10 + 10 modes (N = 80, the table form).
+    pub fn boom_array() -> Spec {
+        load("boom-array.toml")
+    }
 }
 
 pub mod interpreter {

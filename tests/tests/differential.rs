@@ -39,20 +39,22 @@ const TOLERANCE: f64 = 1e-10;
 /// Only used when the reference vector is identically zero.
 const ZERO_FLOOR: f64 = 1e-14;
 
-/// `m * n` of every sine mode and the rank `k` (from 1, by frequency) of every Ritz mode, in
-/// state order (used to scale the amplitudes).
+/// `m * n` of every sine mode, the rank `k` (from 1, by frequency) of every Ritz mode and the
+/// mode number in its plane of every beam mode, in state order (used to scale the amplitudes).
 fn mode_scales(spec: &Spec) -> Vec<f64> {
-    spec.plates
+    let plates = spec.plates.iter().flat_map(|p| {
+        let scales: Vec<f64> = if p.is_simply_supported() {
+            p.mode_numbers().map(|(m, n)| (m * n) as f64).collect()
+        } else {
+            (1..=p.mode_count()).map(|k| k as f64).collect()
+        };
+        scales
+    });
+    let beams = spec
+        .beams
         .iter()
-        .flat_map(|p| {
-            let scales: Vec<f64> = if p.is_simply_supported() {
-                p.mode_numbers().map(|(m, n)| (m * n) as f64).collect()
-            } else {
-                (1..=p.mode_count()).map(|k| k as f64).collect()
-            };
-            scales
-        })
-        .collect()
+        .flat_map(|b| b.mode_planes().map(|(_, k)| f64::from(k)));
+    plates.chain(beams).collect()
 }
 
 /// A random state as described above: a rotation in 7 of 8 cases, arbitrary `g~` otherwise.
@@ -252,6 +254,20 @@ differential!(
     specs::cantilever_pair(),
     0x4F1B_BCDC_BFA5_3E0B
 );
+// Booms: beams with a tip body and damping beside plates (straight-line form), and four
+// booms in the table form.
+differential!(
+    boom_craft_matches_oracle,
+    boom_craft,
+    specs::boom_craft(),
+    0x3C6E_F372_FE94_F82B
+);
+differential!(
+    boom_array_matches_oracle,
+    boom_array,
+    specs::boom_array(),
+    0xA54F_F53A_5F1D_36F1
+);
 differential!(
     mixed_spacecraft_matches_oracle,
     mixed_spacecraft,
@@ -383,6 +399,16 @@ refuses_negative_inertia!(
     three_plates_6x6_refuses_negative_inertia,
     three_plates_6x6,
     specs::three_plates_6x6()
+);
+refuses_negative_inertia!(
+    boom_craft_refuses_negative_inertia,
+    boom_craft,
+    specs::boom_craft()
+);
+refuses_negative_inertia!(
+    boom_array_refuses_negative_inertia,
+    boom_array,
+    specs::boom_array()
 );
 refuses_negative_inertia!(
     four_plates_refuses_negative_inertia,
