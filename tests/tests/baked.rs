@@ -63,3 +63,8 @@ fn cantilever_pair_baked_is_bit_identical() {
 fn mixed_spacecraft_baked_is_bit_identical() {
     same_bits!(mixed_spacecraft, 15);
 }
+
+#[test]
+fn boom_craft_baked_is_bit_identical() {
+    same_bits!(boom_craft, 16);
+}

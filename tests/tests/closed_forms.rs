@@ -154,14 +154,14 @@ fn compare_tables(spec: &Spec) {
     let mut covered = vec![0usize; spec.modal_count()];
     // Every table entry a block reads, over all plates: distinct, so no two modes share one.
     let mut entries = std::collections::BTreeSet::new();
-    for (t, plate) in tables.plates.iter().zip(&spec.plates) {
+    for (t, plate) in tables.groups.iter().zip(&spec.plates) {
         let rotation = plate.rotation();
         let run = |program, m, n| derive::modal::fill_values(program, spec, t, m, n);
         for m in 1..=t.grid[0] {
             for n in 1..=t.grid[1] {
                 let k = t.first_mode + (m - 1) * t.grid[1] + (n - 1);
                 let v = run(&t.fill_modes, m, n);
-                let what = format!("{} plate {} ({m}, {n})", spec.name, t.plate + 1);
+                let what = format!("{} plate {} ({m}, {n})", spec.name, t.group + 1);
                 close(v[1], q.mu[k], q.mu[k], &format!("{what} mu"));
                 close(
                     v[0] * v[1],
@@ -232,10 +232,10 @@ fn compare_tables(spec: &Spec) {
     // Every mode is in exactly one block.
     assert!(covered.iter().all(|&c| c == 1), "{covered:?}");
     // Blocks start at even entries (aligned pairs), and the plates' ranges tile the tables.
-    for t in &tables.plates {
+    for t in &tables.groups {
         assert!(t.coupled.iter().all(|b| b.table_offset % 2 == 0));
     }
-    let counts: usize = tables.plates.iter().map(|t| t.coupled_count).sum();
+    let counts: usize = tables.groups.iter().map(|t| t.coupled_count).sum();
     assert_eq!(counts, tables.coupled);
 }
 

@@ -199,6 +199,13 @@ check_model!(
     specs::cantilever_pair(),
     1e-12
 );
+// Beams: numbers from the generation-time root solve, tip body and damping.
+check_model!(
+    boom_craft_jacobians_match_the_oracle,
+    boom_craft,
+    specs::boom_craft(),
+    1e-12
+);
 check_model!(
     mixed_spacecraft_jacobians_match_the_oracle,
     mixed_spacecraft,
@@ -323,6 +330,11 @@ check_table_model!(
     paper_10x10_jacobians_match_the_oracle,
     paper_10x10,
     specs::paper_10x10()
+);
+check_table_model!(
+    boom_array_jacobians_match_the_oracle,
+    boom_array,
+    specs::boom_array()
 );
 check_table_model!(
     three_plates_6x6_jacobians_match_the_oracle,

@@ -193,10 +193,10 @@ fn consistent_formulation_dissipates_exactly() {
 }
 
 /// With structural damping the consistent formulation dissipates
-/// `dV/dt = -k |w|^2 - sum_k d_k qdot_k^2` exactly: the damped Ritz models, 1e-12 of the
+/// `dV/dt = -k |w|^2 - sum_k d_k qdot_k^2` exactly: the damped Ritz and beam models, 1e-12 of the
 /// terms.
 #[test]
-fn damped_plates_dissipate_exactly() {
+fn damped_appendages_dissipate_exactly() {
     let tol = Some(1e-12);
     let cases = [
         (
@@ -226,6 +226,26 @@ fn damped_plates_dissipate_exactly() {
                 specs::cantilever_pair_8x8(),
                 Formulation::Consistent,
                 23,
+                tol
+            ),
+        ),
+        (
+            "boom_craft",
+            dissipation_defects!(
+                boom_craft,
+                specs::boom_craft(),
+                Formulation::Consistent,
+                24,
+                tol
+            ),
+        ),
+        (
+            "boom_array",
+            dissipation_defects!(
+                boom_array,
+                specs::boom_array(),
+                Formulation::Consistent,
+                25,
                 tol
             ),
         ),

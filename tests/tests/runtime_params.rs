@@ -25,7 +25,7 @@ macro_rules! runtime_parameters {
     ($test:ident, $module:ident, $spec:expr, $seed:expr) => {
         runtime_parameters!($test, $module, $spec, $seed, PARAMETER_SETS);
     };
-    ($test:ident, $module:ident, $spec:expr, $seed:expr, $sets:expr) => {
+    ($test:ident, $module:ident, $spec:expr, $seed:expr, $sets:expr $(, $beams:ident)?) => {
         #[test]
         fn $test() {
             let sets: usize = $sets;
@@ -66,6 +66,32 @@ macro_rules! runtime_parameters {
                     pp.stiffness = sp.stiffness;
                     pp.damping = sp.damping.scale;
                 }
+                // A model with beams (`beams` given): the root, the bending stiffness and the
+                // damping always; the length and mass per length of a beam without a tip body
+                // (with one, its modes were solved for them), the tip's axial inertia.
+                $(
+                    let _ = stringify!($beams);
+                    for (sb, pb) in spec.beams.iter_mut().zip(params.beams.iter_mut()) {
+                        for a in 0..3 {
+                            sb.root[a] *= factor();
+                        }
+                        for c in 0..2 {
+                            sb.bending_stiffness[c] *= factor();
+                        }
+                        if !sb.has_tip_body() {
+                            sb.length *= factor();
+                            sb.mass_per_length *= factor();
+                        }
+                        sb.tip_axial_inertia *= factor();
+                        sb.damping.scale *= factor();
+                        pb.root = sb.root;
+                        pb.bending_stiffness = sb.bending_stiffness;
+                        pb.length = sb.length;
+                        pb.mass_per_length = sb.mass_per_length;
+                        pb.tip_axial_inertia = sb.tip_axial_inertia;
+                        pb.damping = sb.damping.scale;
+                    }
+                )?
                 for (fi, formulation) in Formulation::ALL.into_iter().enumerate() {
                     params.formulation = to_generated!(m, formulation);
                     let model = m::Model::new(&params).expect("perturbed parameters are valid");
@@ -203,3 +229,20 @@ fn ritz_plate_sizes_are_fixed() {
     assert!(matches!(t::Model::new(&p), Err(t::Error::SpecValue { .. })));
     assert!(t::Model::new(&t::Params::default()).is_ok());
 }
+
+runtime_parameters!(
+    boom_craft_follows_its_parameters,
+    boom_craft,
+    specs::boom_craft(),
+    0x2B99_2DDF_A232_49D6,
+    PARAMETER_SETS,
+    beams
+);
+runtime_parameters!(
+    boom_array_follows_its_parameters,
+    boom_array,
+    specs::boom_array(),
+    0x6A09_E667_F3BC_C908,
+    50,
+    beams
+);

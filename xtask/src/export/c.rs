@@ -15,6 +15,7 @@
 //! - `PREFIX_DIM`, `PREFIX_MODES`, `PREFIX_PLATES`, the group offsets of the state layout and
 //!   one index constant per state coordinate (`PREFIX_X_G11`, ..., `PREFIX_X_QDOT_2_1_1`).
 
+use derive::params::{Param, Requirement};
 use model_spec::Spec;
 use std::fmt::Write as _;
 
@@ -46,6 +47,18 @@ const STATUSES: [(&str, &str); 8] = [
     ),
 ];
 
+/// The text of status `id` for `spec`: `message` with the model's name for `NAME`; a model
+/// with beams also names the beam parameters that a tip body fixes.
+fn status_text(spec: &Spec, id: &str, message: &str) -> String {
+    if id == "FIXED_PARAMETER" && !spec.beams.is_empty() {
+        return "a parameter fixed by this model was changed (a structural zero, a side of a \
+                plate whose modes were computed for it, or the length, mass per length, tip \
+                mass or tip inertia of a beam with a tip body)"
+            .to_string();
+    }
+    message.replace("NAME", &spec.name)
+}
+
 /// The identifier prefix in capitals: `paper_10x10` -> `PAPER_10X10`.
 pub fn prefix(name: &str) -> String {
     name.to_ascii_uppercase()
@@ -62,7 +75,7 @@ pub fn wrapper(spec: &Spec, has_jacobians: bool) -> String {
         .collect();
     let messages: String = STATUSES
         .iter()
-        .map(|(_, m)| format!("    {:?},\n", format!("{}\0", m.replace("NAME", n))))
+        .map(|(id, m)| format!("    {:?},\n", format!("{}\0", status_text(spec, id, m))))
         .collect();
     let plate_struct = if plates {
         "/// One plate's parameters, as `model::PlateParams`.\n#[repr(C)]\n#[derive(Clone, Copy)]\n\
@@ -83,6 +96,38 @@ pub fn wrapper(spec: &Spec, has_jacobians: bool) -> String {
     };
     let from_c_plates = if plates {
         "        plates: p.plates.map(|q| model::PlateParams { size: q.size, offset: q.offset, density: q.density, stiffness: q.stiffness, damping: q.damping }),\n"
+    } else {
+        ""
+    };
+    // A model with beams has `BeamParams` and the field `beams` (none without).
+    let beams = !spec.beams.is_empty();
+    let beam_struct = if beams {
+        "/// One beam's parameters, as `model::BeamParams`.\n#[repr(C)]\n#[derive(Clone, Copy)]\n\
+         pub struct BeamParams {\n    root: [f64; 3],\n    length: f64,\n    mass_per_length: f64,\n    \
+         bending_stiffness: [f64; 2],\n    tip_mass: f64,\n    tip_inertia: f64,\n    \
+         tip_axial_inertia: f64,\n    damping: f64,\n}\n\n"
+    } else {
+        ""
+    };
+    let beam_field = if beams {
+        "    beams: [BeamParams; model::BEAMS],\n"
+    } else {
+        ""
+    };
+    let to_c_beams = if beams {
+        "        beams: p.beams.map(|q| BeamParams { root: q.root, length: q.length, mass_per_length: q.mass_per_length, bending_stiffness: q.bending_stiffness, tip_mass: q.tip_mass, tip_inertia: q.tip_inertia, tip_axial_inertia: q.tip_axial_inertia, damping: q.damping }),\n"
+    } else {
+        ""
+    };
+    let from_c_beams = if beams {
+        "        beams: p.beams.map(|q| model::BeamParams { root: q.root, length: q.length, mass_per_length: q.mass_per_length, bending_stiffness: q.bending_stiffness, tip_mass: q.tip_mass, tip_inertia: q.tip_inertia, tip_axial_inertia: q.tip_axial_inertia, damping: q.damping }),\n"
+    } else {
+        ""
+    };
+    // Without plates the C struct has no `plates` (C has no empty arrays): the empty array
+    // of `model::Params` comes from its default.
+    let from_c_rest = if plates {
+        ""
     } else {
         "        ..model::Params::default()\n"
     };
@@ -142,7 +187,7 @@ use model::Model;
 static MESSAGES: [&str; {count}] = [
 {messages}];
 
-{plate_struct}/// `model::Params` with C layout; `formulation`: 0 paper, 1 consistent.
+{plate_struct}{beam_struct}/// `model::Params` with C layout; `formulation`: 0 paper, 1 consistent.
 #[repr(C)]
 #[derive(Clone, Copy)]
 pub struct Params {{
@@ -150,7 +195,7 @@ pub struct Params {{
     inertia: [f64; 3],
     k: f64,
     alpha: [f64; 3],
-{plate_field}}}
+{plate_field}{beam_field}}}
 
 fn to_c(p: &model::Params) -> Params {{
     Params {{
@@ -161,7 +206,7 @@ fn to_c(p: &model::Params) -> Params {{
         inertia: p.inertia,
         k: p.k,
         alpha: p.alpha,
-{to_c_plates}    }}
+{to_c_plates}{to_c_beams}    }}
 }}
 
 fn from_c(p: &Params) -> Result<model::Params, c_int> {{
@@ -174,7 +219,7 @@ fn from_c(p: &Params) -> Result<model::Params, c_int> {{
         inertia: p.inertia,
         k: p.k,
         alpha: p.alpha,
-{from_c_plates}    }})
+{from_c_plates}{from_c_beams}{from_c_rest}    }})
 }}
 
 fn status_of(e: &model::Error) -> c_int {{
@@ -314,15 +359,85 @@ pub unsafe extern "C" fn {n}_describe_params(params: *const Params, buf: *mut c_
     )
 }
 
+/// The beam a parameter belongs to, if any.
+fn beam_of(param: Param) -> Option<usize> {
+    match param {
+        Param::BeamRoot { beam, .. }
+        | Param::BeamLength { beam }
+        | Param::BeamMass { beam }
+        | Param::BeamStiffness { beam, .. }
+        | Param::TipMass { beam }
+        | Param::TipInertia { beam }
+        | Param::TipAxialInertia { beam }
+        | Param::BeamDamping { beam } => Some(beam),
+        _ => None,
+    }
+}
+
+/// The header's comment on the beam parameters that `NAME_new` requires at a fixed value:
+/// structural zeros and those fixed by a tip body ([`Requirement`]), by beam, as C fields.
+fn fixed_beam_parameters(spec: &Spec, p: &str) -> String {
+    let mut lines = Vec::new();
+    for (b, beam) in spec.beams.iter().enumerate() {
+        let mut zeros = Vec::new();
+        let mut values = Vec::new();
+        for param in Param::all(spec) {
+            if beam_of(param) != Some(b) {
+                continue;
+            }
+            let structural = param.zero_is_structural() && param.value(spec) == 0.0;
+            let field = param.field();
+            let field = field.split_once('.').map_or(field.as_str(), |(_, f)| f);
+            match param.requirement(spec, structural) {
+                Requirement::StructuralZero => zeros.push(field.to_string()),
+                Requirement::SpecValue(bits) => {
+                    values.push(format!("{field} = {:?}", f64::from_bits(bits)));
+                }
+                _ => {}
+            }
+        }
+        let mut parts = Vec::new();
+        if !values.is_empty() {
+            parts.push(format!("fixed by its tip body: {}", values.join(", ")));
+        }
+        if !zeros.is_empty() {
+            parts.push(format!("structural zeros: {}", zeros.join(", ")));
+        }
+        if !parts.is_empty() {
+            lines.push(format!(
+                "   beams[{b}] ({}): {}",
+                beam.name,
+                parts.join("; ")
+            ));
+        }
+    }
+    if lines.is_empty() {
+        return format!(
+            "/* Every beam parameter may be changed (within its range, else {p}_NON_PHYSICAL). */\n"
+        );
+    }
+    format!(
+        "/* The beam parameters that {n}_new accepts only at these values ({p}_FIXED_PARAMETER \
+         otherwise;\n   the others within their range, else {p}_NON_PHYSICAL):\n{} */\n",
+        lines.join("\n"),
+        n = spec.name
+    )
+}
+
 /// The C99 header `NAME.h`.
 pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
     let n = &spec.name;
     let p = prefix(n);
     let layout = spec.layout();
     let mut h = String::new();
+    let beams = if spec.beams.is_empty() {
+        String::new()
+    } else {
+        format!(" and {} Euler-Bernoulli beam(s)", spec.beams.len())
+    };
     let _ = writeln!(
         h,
-        "/* {n}.h: C interface of the model `{n}` (rigid body with {} Kirchhoff plate(s), \
+        "/* {n}.h: C interface of the model `{n}` (rigid body with {} Kirchhoff plate(s){beams}, \
          {} modal coordinates).\n * Generated by `{command}`; do not edit. Self-contained C99. \
          Every function returns a status\n * ({p}_OK = 0 on success, see {n}_error_message); \
          arrays are caller-owned, of the sizes\n * given below. Only {n}_new allocates (free \
@@ -339,6 +454,9 @@ pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
     let _ = writeln!(h, "#define {p}_DIM {}", layout.dim);
     let _ = writeln!(h, "#define {p}_MODES {}", layout.modal);
     let _ = writeln!(h, "#define {p}_PLATES {}", spec.plates.len());
+    if !spec.beams.is_empty() {
+        let _ = writeln!(h, "#define {p}_BEAMS {}", spec.beams.len());
+    }
     let _ = writeln!(
         h,
         "/* 1 when the Jacobian functions are part of the interface. */\n#define {p}_JACOBIANS {}\n",
@@ -361,6 +479,15 @@ pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
         "/* One index per coordinate; q_<plate>_<m>_<n> is the modal amplitude of mode (m, n) of \
          plate <plate> (from 1). */"
     );
+    if !spec.beams.is_empty() {
+        let _ = writeln!(
+            h,
+            "/* The appendages are numbered plates first, then beams: q_<a>_e2_<k> and \
+             q_<a>_e3_<k> are the amplitudes\n   of mode k of the beam numbered <a> bending \
+             along its axis e'2 and e'3 (the plates' modes of a Ritz basis,\n   edges not all \
+             simply supported, are q_<a>_<k>, k by frequency). */"
+        );
+    }
     for (i, name) in spec.state_names().iter().enumerate() {
         let _ = writeln!(h, "#define {p}_X_{} {i}", name.to_ascii_uppercase());
     }
@@ -372,7 +499,7 @@ pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
         let _ = writeln!(
             h,
             "#define {p}_{id} {i} /* {} */",
-            message.replace("NAME", n)
+            status_text(spec, id, message)
         );
     }
     let _ = writeln!(h);
@@ -385,15 +512,42 @@ pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
              double density;\n    double stiffness;\n    double damping;\n}} {n}_plate_params;\n"
         );
     }
-    let plates = if spec.plates.is_empty() {
+    if !spec.beams.is_empty() {
+        let _ = writeln!(
+            h,
+            "/* One beam, cantilevered at its root, free at its tip: root r_b in body coordinates; \
+             length l;\n   mass per length m'; bending stiffness EI2 (deflection along e'2), \
+             EI3; tip body: mass m_t, rotary\n   inertia j_t about the axes normal to the beam, \
+             j_1 about its axis; damping: the modal damping ratio,\n   or the factor on the \
+             per-mode ratios. */\n\
+             typedef struct {n}_beam_params {{\n    double root[3];\n    double length;\n    \
+             double mass_per_length;\n    double bending_stiffness[2];\n    double tip_mass;\n    \
+             double tip_inertia;\n    double tip_axial_inertia;\n    double damping;\n}} \
+             {n}_beam_params;\n"
+        );
+        let _ = writeln!(h, "{}", fixed_beam_parameters(spec, &p));
+    }
+    let mut plates = if spec.plates.is_empty() {
         String::new()
     } else {
         format!("    {n}_plate_params plates[{p}_PLATES]; /* in state order */\n")
     };
+    if !spec.beams.is_empty() {
+        plates.push_str(&format!(
+            "    {n}_beam_params beams[{p}_BEAMS]; /* in state order, after the plates */\n"
+        ));
+    }
     let names: Vec<&str> = spec.plates.iter().map(|q| q.name.as_str()).collect();
+    let beam_names = if spec.beams.is_empty() {
+        String::new()
+    } else {
+        let names: Vec<&str> = spec.beams.iter().map(|b| b.name.as_str()).collect();
+        format!("; beams: {}", names.join(", "))
+    };
     let _ = writeln!(
         h,
-        "/* The physical parameters and gains (plates: {}). Fill with {n}_params_default. */\n\
+        "/* The physical parameters and gains (plates: {}{beam_names}). Fill with \
+         {n}_params_default. */\n\
          typedef struct {n}_params {{\n    int formulation; /* {p}_FORMULATION_* */\n    \
          double inertia[3]; /* I1, I2, I3 */\n    double k; /* feedback gain */\n    \
          double alpha[3]; /* attitude weights */\n{plates}}} {n}_params;\n",
