@@ -4,8 +4,13 @@
 //! once against the shared library, evaluates 50 random states per formulation through the C
 //! interface; every number must equal the Rust model's (`generated::paper`) bit for bit. The
 //! error paths (a rejected parameter with its message, an unknown formulation, a NULL model)
-//! give their documented statuses.
+//! give their documented statuses. The same for `boom-craft.toml` (plates and beams, through
+//! `tests/export/boom_craft_check.c`): the closed loop, the right-hand side, the Lyapunov
+//! functional and the Jacobian for the spec's parameters and for changed beam parameters,
+//! the default parameters through the C struct, and the refused beam parameters with the
+//! Rust messages.
 
+use generated::boom_craft as b;
 use generated::paper as m;
 use model_spec::Formulation;
 use plate_tests::random::{self, Amplitudes, Attitude, ModalRates, Rng};
@@ -17,10 +22,15 @@ use std::process::{Command, Stdio};
 const STATES: usize = 50;
 
 fn gcc(dir: &Path, out: &str, link: &[&str]) {
+    gcc_source(dir, "paper_check.c", out, link);
+}
+
+/// Compiles `tests/export/<source>` against the header in `dir` into `dir/<out>`.
+fn gcc_source(dir: &Path, source: &str, out: &str, link: &[&str]) {
     let status = Command::new("gcc")
         .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-I"])
         .arg(dir)
-        .arg(specs::root().join("tests/export/paper_check.c"))
+        .arg(specs::root().join("tests/export").join(source))
         .args(link)
         .arg("-o")
         .arg(dir.join(out))
@@ -170,4 +180,168 @@ fn the_fmu_is_deterministic() {
         assert!(text.contains(entry), "{entry} not in the FMU");
     }
     let _ = std::fs::remove_dir_all(&base);
+}
+
+/// The hex bit patterns of `values`, each after a space.
+fn bits(values: &[f64]) -> String {
+    values
+        .iter()
+        .map(|v| format!(" {:016x}", v.to_bits()))
+        .collect()
+}
+
+/// The free parameters `change` of `boom_craft_check.c` changes, changed the same way.
+fn changed(mut p: b::Params) -> b::Params {
+    p.beams[0].bending_stiffness[1] = 0.9;
+    p.beams[0].tip_axial_inertia = 0.0007;
+    p.beams[0].root[0] = 0.55;
+    p.beams[1].length = 1.7;
+    p.beams[1].mass_per_length = 0.09;
+    p.beams[1].damping = 0.01;
+    p.plates[1].density = 1.5;
+    p
+}
+
+/// The Rust side of one case of `boom_craft_check.c`, as it prints it.
+fn expected_boom(formulation: Formulation, x: &[f64; b::DIM], f: &[f64; 3]) -> String {
+    let params = b::Params {
+        formulation: to_generated!(b, formulation),
+        ..b::Params::default()
+    };
+    let model = b::Model::new(&params).unwrap();
+    let other = b::Model::new(&changed(params)).unwrap();
+    let mut values: Vec<f64> = model.rhs(x, f).to_vec();
+    values.extend(model.control(x));
+    values.extend(model.closed_loop(x));
+    values.push(model.lyapunov(x));
+    let mut jac = [[0.0; b::DIM]; b::DIM];
+    model.closed_loop_jacobian(x, &mut jac);
+    values.extend(jac.iter().flatten());
+    values.extend(other.rhs(x, f));
+    values.extend(other.closed_loop(x));
+    // The changed parameters do change the model (else the check would not see them).
+    assert_ne!(model.closed_loop(x), other.closed_loop(x));
+    format!("case{}", bits(&values))
+}
+
+#[test]
+fn the_c_interface_of_a_model_with_beams_gives_the_rust_numbers_bit_for_bit() {
+    let dir = std::env::temp_dir().join(format!("plates-export-c-beams-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let spec = specs::boom_craft();
+    let written = xtask::export::export_c(&spec, &dir, "tests/tests/export_c.rs").expect("export");
+    for name in ["boom_craft.h", "libboom_craft.so", "libboom_craft.a"] {
+        assert!(written.contains(&dir.join(name)), "{name} not written");
+    }
+    let header = std::fs::read_to_string(dir.join("boom_craft.h")).unwrap();
+    for text in [
+        "#define BOOM_CRAFT_BEAMS 2",
+        "boom_craft_beam_params beams[BOOM_CRAFT_BEAMS];",
+        "beams: boom-1, boom-2",
+        "beams[0] (boom-1): fixed by its tip body: length = 2.0, mass_per_length = 0.1, \
+         tip_mass = 0.05, tip_inertia = 0.001; structural zeros: root[1], damping",
+        "#define BOOM_CRAFT_X_QDOT_4_E3_4 47",
+    ] {
+        assert!(header.contains(text), "the header lacks {text:?}");
+    }
+    gcc_source(
+        &dir,
+        "boom_craft_check.c",
+        "check_static",
+        &[
+            dir.join("libboom_craft.a").to_str().unwrap(),
+            "-lm",
+            "-lpthread",
+            "-ldl",
+        ],
+    );
+    gcc_source(
+        &dir,
+        "boom_craft_check.c",
+        "check_shared",
+        &["-L", dir.to_str().unwrap(), "-lboom_craft"],
+    );
+
+    let mut rng = Rng::new(2025);
+    const CASES: usize = 10;
+    let mut input = format!("{}\n", 2 * CASES);
+    let mut want = Vec::new();
+    for formulation in Formulation::ALL {
+        for _ in 0..CASES {
+            let x: [f64; b::DIM] = random::state(
+                &mut rng,
+                Attitude::Rotation,
+                Amplitudes::Uniform,
+                ModalRates::Uniform,
+            );
+            let f = random::torque(&mut rng);
+            let code = match formulation {
+                Formulation::Paper => 0,
+                Formulation::Consistent => 1,
+            };
+            input.push_str(&format!("{code}{}\n", bits(&[&x[..], &f[..]].concat())));
+            want.push(expected_boom(formulation, &x, &f));
+        }
+    }
+    // The defaults in the order of the C struct.
+    let p = b::Params::default();
+    let formulation = match p.formulation {
+        b::Formulation::Paper => 0,
+        b::Formulation::Consistent => 1,
+    };
+    let mut numbers: Vec<f64> = p.inertia.to_vec();
+    numbers.push(p.k);
+    numbers.extend(p.alpha);
+    for q in &p.plates {
+        numbers.extend(q.size);
+        numbers.extend(q.offset);
+        numbers.extend([q.density, q.stiffness, q.damping]);
+    }
+    for q in &p.beams {
+        numbers.extend(q.root);
+        numbers.extend([q.length, q.mass_per_length]);
+        numbers.extend(q.bending_stiffness);
+        numbers.extend([q.tip_mass, q.tip_inertia, q.tip_axial_inertia, q.damping]);
+    }
+    want.push(format!("defaults {formulation}{}", bits(&numbers)));
+    // The refusals: status of new, model left NULL, status of describe, the Rust message.
+    let mut refusal = |what: &str, status: i32, change: &dyn Fn(&mut b::Params)| {
+        let mut p = b::Params::default();
+        change(&mut p);
+        let message = b::Model::new(&p).unwrap_err().to_string();
+        want.push(format!("refused {what} {status} 1 {status} {message}"));
+    };
+    refusal("tip-body-length", 4, &|p| p.beams[0].length = 2.5);
+    refusal("structural-zero", 4, &|p| p.beams[1].tip_mass = 0.01);
+    refusal("negative-stiffness", 5, &|p| {
+        p.beams[1].bending_stiffness[0] = -1.0
+    });
+
+    for binary in ["check_static", "check_shared"] {
+        let mut child = Command::new(dir.join(binary))
+            .env("LD_LIBRARY_PATH", &dir)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("the C program runs");
+        let mut stdin = child.stdin.take().unwrap();
+        let text = input.clone();
+        // The output is large: write from another thread while it is read.
+        let writer = std::thread::spawn(move || stdin.write_all(text.as_bytes()).unwrap());
+        let out = child.wait_with_output().unwrap();
+        writer.join().unwrap();
+        assert!(out.status.success(), "{binary}: {:?}", out.status);
+        let text = String::from_utf8(out.stdout).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), want.len(), "{binary}");
+        for (i, (got, want)) in lines.iter().zip(&want).enumerate() {
+            assert!(
+                got == want,
+                "{binary}: line {i} differs from the Rust model:\n{}\n{}",
+                &got[..got.len().min(300)],
+                &want[..want.len().min(300)]
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -112,12 +112,14 @@ pub struct Undamped {
     pub coefficients: Vec<f64>,
 }
 
-/// A plate on its own: its edges, its natural frequencies on a fixed body and its damping.
+/// An appendage on its own: its kind, its natural frequencies on a fixed body and its damping.
 #[derive(Clone, Debug)]
-pub struct PlateSummary {
-    /// The plate's name.
+pub struct AppendageSummary {
+    /// The appendage's name.
     pub name: String,
-    /// The edge conditions, `x0 y0 x1 y1` as letters (`CFFF`).
+    /// Its kind.
+    pub kind: model_spec::AppendageKind,
+    /// A plate's edge conditions, `x0 y0 x1 y1` as letters (`CFFF`); empty for a beam.
     pub edges: String,
     /// `omega_k` (rad/s) on a fixed body, ascending (the oracle's modes).
     pub frequencies: Vec<f64>,
@@ -128,8 +130,8 @@ pub struct PlateSummary {
 /// The result of the analysis.
 #[derive(Clone, Debug)]
 pub struct Analysis {
-    /// Per plate, its fixed-body frequencies and damping.
-    pub plates: Vec<PlateSummary>,
+    /// Per appendage (state order), its fixed-body frequencies and damping.
+    pub appendages: Vec<AppendageSummary>,
     /// Number of modal coordinates with structural damping (`d_k > 0`).
     pub structurally_damped: usize,
     /// The spec's name.
@@ -220,42 +222,49 @@ impl Analysis {
 }
 
 /// Names of the modal coordinates: `plate-1 (1,1)` for sine modes, `array #2` for the second
-/// Ritz mode (by frequency) of a plate with clamped or free edges.
+/// Ritz mode (by frequency) of a plate with clamped or free edges, `boom-1 (e2) 3` for the
+/// third mode of a beam's bending plane `e'_2`.
 pub fn mode_names(spec: &Spec) -> Vec<String> {
-    spec.plates
-        .iter()
-        .flat_map(|p| {
-            let names: Vec<String> = if p.is_simply_supported() {
-                p.mode_numbers()
-                    .map(|(m, n)| format!("{} ({m},{n})", p.name))
-                    .collect()
-            } else {
-                (1..=p.mode_count())
-                    .map(|k| format!("{} #{k}", p.name))
-                    .collect()
-            };
-            names
-        })
-        .collect()
+    let plates = spec.plates.iter().flat_map(|p| {
+        let names: Vec<String> = if p.is_simply_supported() {
+            p.mode_numbers()
+                .map(|(m, n)| format!("{} ({m},{n})", p.name))
+                .collect()
+        } else {
+            (1..=p.mode_count())
+                .map(|k| format!("{} #{k}", p.name))
+                .collect()
+        };
+        names
+    });
+    let beams = spec.beams.iter().flat_map(|b| {
+        b.mode_planes()
+            .map(|(c, k)| format!("{} (e{}) {k}", b.name, c + 2))
+            .collect::<Vec<_>>()
+    });
+    plates.chain(beams).collect()
 }
 
-/// Each plate's fixed-body frequencies `sqrt(kappa_k / mu_k)` (from the oracle) and damping
-/// ratios, ascending in frequency (state order among equal ones).
-fn plate_summaries(spec: &Spec, c: &PlateConstants) -> Vec<PlateSummary> {
+/// Each appendage's fixed-body frequencies `sqrt(kappa_k / mu_k)` (from the oracle) and
+/// damping ratios, ascending in frequency (state order among equal ones).
+fn appendage_summaries(spec: &Spec, c: &PlateConstants) -> Vec<AppendageSummary> {
     let omega = c.modal_frequencies();
-    spec.plates
-        .iter()
+    spec.appendages()
         .enumerate()
-        .map(|(p, plate)| {
+        .map(|(p, appendage)| {
             let mut modes: Vec<(f64, f64)> = (0..c.modal_count())
                 .filter(|&k| c.mode_plate[k] == p)
                 .zip(0..)
-                .map(|(k, rank)| (omega[k], plate.damping.ratio(rank)))
+                .map(|(k, rank)| (omega[k], appendage.damping().ratio(rank)))
                 .collect();
             modes.sort_by(|a, b| a.0.total_cmp(&b.0));
-            PlateSummary {
-                name: plate.name.clone(),
-                edges: plate.edge_letters(),
+            AppendageSummary {
+                name: appendage.name().to_string(),
+                kind: appendage.kind(),
+                edges: match appendage {
+                    model_spec::Appendage::Plate(plate) => plate.edge_letters(),
+                    model_spec::Appendage::Beam(_) => String::new(),
+                },
                 frequencies: modes.iter().map(|m| m.0).collect(),
                 damping_ratios: modes.iter().map(|m| m.1).collect(),
             }
@@ -427,7 +436,7 @@ pub fn analyze_with_spectrum(
     };
 
     let analysis = Analysis {
-        plates: plate_summaries(spec, &constants),
+        appendages: appendage_summaries(spec, &constants),
         structurally_damped,
         spec: spec.name.clone(),
         formulation,

@@ -3,6 +3,7 @@
 
 use super::classify::{Analysis, Eigenvalue, Participation, Solver, Status};
 use crate::Failure;
+use model_spec::AppendageKind;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -127,8 +128,16 @@ pub fn text_report(a: &Analysis) -> String {
         }
     }
     let _ = writeln!(out);
-    let _ = writeln!(out, "plates on a fixed body (omega in rad/s, ascending):");
-    for p in &a.plates {
+    let heading = if a.appendages.iter().all(|p| p.kind == AppendageKind::Plate) {
+        "plates"
+    } else {
+        "appendages"
+    };
+    let _ = writeln!(
+        out,
+        "{heading} on a fixed body (omega in rad/s, ascending):"
+    );
+    for p in &a.appendages {
         let omega: Vec<String> = p.frequencies.iter().take(8).map(|&w| short(w)).collect();
         let more = if p.frequencies.len() > 8 {
             format!(" ... ({} modes)", p.frequencies.len())
@@ -157,7 +166,11 @@ pub fn text_report(a: &Analysis) -> String {
             out,
             "  {} ({}, {damping}): {}{more}",
             p.name,
-            p.edges,
+            if p.kind == AppendageKind::Plate {
+                p.edges.as_str()
+            } else {
+                "beam"
+            },
             omega.join(" ")
         );
     }
@@ -238,8 +251,9 @@ pub fn json_report(a: &Analysis) -> serde_json::Value {
         })
         .collect();
     let plates: Vec<_> = a
-        .plates
+        .appendages
         .iter()
+        .filter(|p| p.kind == AppendageKind::Plate)
         .map(|p| {
             json!({
                 "name": p.name,
@@ -249,10 +263,23 @@ pub fn json_report(a: &Analysis) -> serde_json::Value {
             })
         })
         .collect();
+    let appendages: Vec<_> = a
+        .appendages
+        .iter()
+        .map(|p| {
+            json!({
+                "name": p.name,
+                "kind": p.kind.as_str(),
+                "frequencies": p.frequencies,
+                "damping_ratios": p.damping_ratios,
+            })
+        })
+        .collect();
     json!({
         "spec": a.spec,
         "formulation": a.formulation.as_str(),
         "plates": plates,
+        "appendages": appendages,
         "structurally_damped_modes": a.structurally_damped,
         "k": a.k,
         "alpha": a.alpha,
