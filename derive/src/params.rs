@@ -55,7 +55,7 @@ impl Requirement {
             Requirement::Positive => "finite and positive",
             Requirement::StructuralZero => "zero (a structural zero of this model)",
             Requirement::SpecValue(_) => {
-                "its value in the spec (the plate's modes were computed for it)"
+                "its value in the spec (the appendage's modes were computed for it)"
             }
         }
     }

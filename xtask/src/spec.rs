@@ -124,6 +124,9 @@ pub fn summary(spec: &Spec, file: &str) -> String {
         vector(&spec.control.alpha)
     );
     let _ = writeln!(out, "  plates       {}", spec.plates.len());
+    if !spec.beams.is_empty() {
+        let _ = writeln!(out, "  beams        {}", spec.beams.len());
+    }
 
     let mut first_q = layout.deflection;
     for (p, plate) in spec.plates.iter().enumerate() {
@@ -252,6 +255,10 @@ pub fn summary(spec: &Spec, file: &str) -> String {
         first_q = q.end;
     }
 
+    for (b, beam) in spec.beams.iter().enumerate() {
+        first_q = describe_beam(&mut out, spec, b, beam, first_q, &names);
+    }
+
     let _ = writeln!(out);
     let _ = writeln!(
         out,
@@ -266,15 +273,12 @@ pub fn summary(spec: &Spec, file: &str) -> String {
         ),
     ];
     let mut start = layout.deflection;
-    for plate in &spec.plates {
-        let end = start + plate.mode_count();
-        rows.push((start..end, format!("q of `{}`", plate.name)));
-        start = end;
-    }
-    for plate in &spec.plates {
-        let end = start + plate.mode_count();
-        rows.push((start..end, format!("qdot of `{}`", plate.name)));
-        start = end;
+    for prefix in ["q", "qdot"] {
+        for appendage in spec.appendages() {
+            let end = start + appendage.mode_count();
+            rows.push((start..end, format!("{prefix} of `{}`", appendage.name())));
+            start = end;
+        }
     }
     let width = rows
         .iter()
@@ -290,6 +294,113 @@ pub fn summary(spec: &Spec, file: &str) -> String {
         );
     }
     out
+}
+
+/// The lines of beam `b`: frame, root, section, tip body, damping, modes, frequencies and its
+/// place in the state; returns the index after its modal coordinates.
+fn describe_beam(
+    out: &mut String,
+    spec: &Spec,
+    b: usize,
+    beam: &model_spec::Beam,
+    first_q: usize,
+    names: &[String],
+) -> usize {
+    let layout = spec.layout();
+    let count = beam.mode_count();
+    let _ = writeln!(out);
+    let _ = writeln!(out, "  beam[{}] `{}`", b + 1, beam.name);
+    let _ = writeln!(
+        out,
+        "    root       r = {} (body frame), clamped",
+        vector(&beam.root)
+    );
+    let r = beam.rotation();
+    let rows: Vec<Vec<String>> = r
+        .iter()
+        .map(|row| row.iter().map(|&x| num(x)).collect())
+        .collect();
+    let width = rows.iter().flatten().map(String::len).max().unwrap_or(1);
+    for (i, row) in rows.iter().enumerate() {
+        let cells: Vec<String> = row.iter().map(|c| format!("{c:>width$}")).collect();
+        let label = if i == 0 { "R =" } else { "   " };
+        let tail = if i == 0 {
+            format!(
+                "   det = {:+} (columns e'_1 along the beam, e'_2, e'_3)",
+                beam.determinant().round()
+            )
+        } else {
+            String::new()
+        };
+        let _ = writeln!(out, "    {label:<10} [ {} ]{tail}", cells.join("  "));
+    }
+    let _ = writeln!(out, "    length     l = {}", num(beam.length));
+    let _ = writeln!(
+        out,
+        "    mass       m' = {} per unit length",
+        num(beam.mass_per_length)
+    );
+    let _ = writeln!(
+        out,
+        "    stiffness  EI_2 = {}, EI_3 = {}",
+        num(beam.bending_stiffness[0]),
+        num(beam.bending_stiffness[1])
+    );
+    let tip = if beam.has_tip_body() || beam.tip_axial_inertia > 0.0 {
+        format!(
+            "m_t = {}, j_t = {}, j_1 = {}",
+            num(beam.tip_mass),
+            num(beam.tip_inertia),
+            num(beam.tip_axial_inertia)
+        )
+    } else {
+        "none (free tip)".to_string()
+    };
+    let _ = writeln!(out, "    tip body   {tip}");
+    let damping = match &beam.damping.profile {
+        _ if beam.damping.is_zero() => "none".to_string(),
+        None => format!("zeta = {} (every mode)", num(beam.damping.scale)),
+        Some(profile) => {
+            let z: Vec<String> = (0..profile.len())
+                .map(|k| num(beam.damping.ratio(k)))
+                .collect();
+            format!("zeta_k = {}", shortened(&z, 12))
+        }
+    };
+    let _ = writeln!(out, "    damping    {damping}");
+    let _ = writeln!(
+        out,
+        "    modes      {} along e'_2 + {} along e'_3 = {count} modal coordinate{}",
+        beam.modes[0],
+        beam.modes[1],
+        if count == 1 { "" } else { "s" }
+    );
+    let omega: Vec<String> = derive::appendage::fixed_body_frequencies(spec, spec.beam_number(b))
+        .iter()
+        .map(|&w| rounded(w))
+        .collect();
+    let _ = writeln!(
+        out,
+        "    omega      {} rad/s (fixed body, state order)",
+        shortened(&omega, 12)
+    );
+    let q = first_q..first_q + count;
+    let qd = layout.modal + q.start..layout.modal + q.end;
+    let _ = writeln!(
+        out,
+        "    q          X[{}..{}]  {}",
+        q.start,
+        q.end,
+        name_range(names, q.clone())
+    );
+    let _ = writeln!(
+        out,
+        "    qdot       X[{}..{}]  {}",
+        qd.start,
+        qd.end,
+        name_range(names, qd.clone())
+    );
+    q.end
 }
 
 /// At most `keep` items joined by spaces; longer lists show their first and last few.

@@ -214,15 +214,14 @@ pub fn resolve(
                 .is_some_and(|i| i.parse::<usize>().is_ok())
     };
     let found = if let Some((head, tail)) = name.split_once('*') {
-        // `*` stands for the rest of a plate's name: `plate-*.stiffness` is the stiffness of
-        // every plate whose name starts with `plate-`.
+        // `*` stands for the rest of an appendage's name: `plate-*.stiffness` is the stiffness
+        // of every plate whose name starts with `plate-`, `boom-*.damping` every boom's damping.
         match tail.strip_prefix('.') {
             Some(param_part) => spec
-                .plates
-                .iter()
-                .filter(|plate| plate.name.starts_with(head))
-                .flat_map(|plate| {
-                    let concrete = format!("{}.{param_part}", plate.name);
+                .appendages()
+                .filter(|a| a.name().starts_with(head))
+                .flat_map(|a| {
+                    let concrete = format!("{}.{param_part}", a.name());
                     matching(&|path: &str| group(path, &concrete))
                 })
                 .collect(),
