@@ -49,8 +49,23 @@ enum FuzzOrientation {
     AxisAngle { axis: [i8; 3], degrees: i16 },
 }
 
+/// One beam of a [`FuzzSpec`]: every value inside the validator's ranges.
+#[derive(Arbitrary, Debug)]
+struct FuzzBeam {
+    root: [i8; 3],
+    orientation: FuzzOrientation,
+    length: u8,
+    mass: u8,
+    stiffness: [u8; 2],
+    /// Modes per plane `modes % 5`, one raised to 1 when both are 0.
+    modes: [u8; 2],
+    /// Tip mass and inertia; 0 is no tip body.
+    tip: [u8; 2],
+    damping: u8,
+}
+
 /// A small spec: 0..=3 plates, 1..=4 modes per direction, any edges, with or without
-/// damping.
+/// damping; 0..=2 beams with up to 4 modes per plane, with or without a tip body.
 #[derive(Arbitrary, Debug)]
 struct FuzzSpec {
     inertia: [u8; 3],
@@ -59,6 +74,22 @@ struct FuzzSpec {
     consistent: bool,
     plates: Vec<FuzzPlate>,
     state: [i8; 16],
+    beams: Vec<FuzzBeam>,
+}
+
+/// The TOML of an orientation.
+fn orientation_toml(o: &FuzzOrientation) -> String {
+    match o {
+        FuzzOrientation::Identity => "orientation = \"identity\"".to_string(),
+        FuzzOrientation::Inverted => "orientation = \"inverted\"".to_string(),
+        FuzzOrientation::AxisAngle { axis, degrees } => format!(
+            "axis_angle = {{ axis = [{:?}, {:?}, {:?}], degrees = {:?} }}",
+            f64::from(axis[0]),
+            f64::from(axis[1]),
+            f64::from(axis[2]),
+            f64::from(*degrees) / 4.0
+        ),
+    }
 }
 
 impl FuzzSpec {
@@ -83,17 +114,7 @@ impl FuzzSpec {
             f64::from(self.alpha[2]) * 0.05,
         );
         for (i, p) in self.plates.iter().take(3).enumerate() {
-            let orientation = match &p.orientation {
-                FuzzOrientation::Identity => "orientation = \"identity\"".to_string(),
-                FuzzOrientation::Inverted => "orientation = \"inverted\"".to_string(),
-                FuzzOrientation::AxisAngle { axis, degrees } => format!(
-                    "axis_angle = {{ axis = [{:?}, {:?}, {:?}], degrees = {:?} }}",
-                    f64::from(axis[0]),
-                    f64::from(axis[1]),
-                    f64::from(axis[2]),
-                    f64::from(*degrees) / 4.0
-                ),
-            };
+            let orientation = orientation_toml(&p.orientation);
             let mut code = u32::from(p.edges);
             let edges: String = (0..4)
                 .map(|_| {
@@ -118,6 +139,31 @@ impl FuzzSpec {
                 1 + p.modes[1] % 4,
                 -0.9 + 1.35 * f64::from(p.poisson) / 255.0,
                 f64::from(p.damping) / 500.0,
+            );
+        }
+        for (i, b) in self.beams.iter().take(2).enumerate() {
+            let mut modes = [b.modes[0] % 5, b.modes[1] % 5];
+            if modes == [0, 0] {
+                modes[0] = 1;
+            }
+            let _ = write!(
+                s,
+                "[[beam]]\nname = \"b{i}\"\nroot = [{:?}, {:?}, {:?}]\n{}\nlength = {:?}\n\
+                 mass_per_length = {:?}\nbending_stiffness = [{:?}, {:?}]\nmodes = [{}, {}]\n\
+                 tip_mass = {:?}\ntip_inertia = {:?}\ndamping = {:?}\n",
+                f64::from(b.root[0]) * 0.02,
+                f64::from(b.root[1]) * 0.02,
+                f64::from(b.root[2]) * 0.02,
+                orientation_toml(&b.orientation),
+                positive(b.length, 0.02),
+                positive(b.mass, 0.01),
+                positive(b.stiffness[0], 0.05),
+                positive(b.stiffness[1], 0.05),
+                modes[0],
+                modes[1],
+                f64::from(b.tip[0]) * 0.005,
+                f64::from(b.tip[1]) * 0.0005,
+                f64::from(b.damping) / 500.0,
             );
         }
         s
