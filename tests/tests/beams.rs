@@ -79,14 +79,14 @@ fn worst_match(expected: &[f64], analysed: &[f64]) -> f64 {
 fn exact_frequencies(spec: &Spec, eta: [f64; 2], p: f64, tip: [f64; 2]) -> Vec<f64> {
     let b = &spec.beams[0];
     let mut out = Vec::new();
-    for c in 0..2 {
+    for (eta, stiffness) in eta.into_iter().zip(b.bending_stiffness) {
         let hub = HubBeam {
-            eta: eta[c],
+            eta,
             p,
             m: tip[0],
             j: tip[1],
         };
-        out.extend(hub.frequencies(4, b.bending_stiffness[c], b.mass_per_length, b.length));
+        out.extend(hub.frequencies(4, stiffness, b.mass_per_length, b.length));
     }
     out
 }

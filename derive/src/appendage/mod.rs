@@ -10,6 +10,9 @@
 //! kind. For the table form each kind also describes its modes as [`TableGroup`]s: rows of
 //! closed forms whose couplings lie in the span of two fixed body vectors.
 
+// Index loops over 3x3 matrices read like the formulas they transcribe.
+#![allow(clippy::needless_range_loop)]
+
 pub mod beam;
 pub mod plate;
 
