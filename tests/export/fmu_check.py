@@ -7,6 +7,13 @@ X(0) for k = 1 and k = 5; `norm` at t = 5, 10, 20, 40 must equal the `norm` colu
 logs its reason through the importer's logger: `formulation = 7`, a Real value reference that
 cannot be set (a derivative), an Integer one that does not exist, a Boolean.
 
+Then the same for `boom-craft.toml` (two plates and two beams), briefly: it validates, declares
+every runtime parameter of the beams by its sweep name (`boom-1.mass_per_length`, ...) with the
+spec's value as its start, its `norm` at t = 2.5, 5 for k = 5 equals `cargo xtask simulate
+--t-end 5` to 1e-6 relative, a free beam parameter (the damping of boom-2) changes the
+trajectory, and one its tip body fixes (the length of boom-1) or a structural zero (the root
+r2 of boom-1) is refused with the model's message in the log.
+
     python tests/export/fmu_check.py target/release/xtask
 """
 
@@ -69,6 +76,112 @@ def check_refusals(fmu: str, md) -> int:
     return 0
 
 
+BEAM_TIMES = [2.5, 5.0]
+
+# The runtime parameters of the beams of boom-craft.toml and their spec values.
+BEAM_PARAMETERS = {
+    "boom-1.root.1": 0.5, "boom-1.root.2": 0.0, "boom-1.root.3": 0.1, "boom-1.length": 2.0,
+    "boom-1.mass_per_length": 0.1, "boom-1.bending_stiffness.1": 0.5,
+    "boom-1.bending_stiffness.2": 0.8, "boom-1.tip_mass": 0.05, "boom-1.tip_inertia": 0.001,
+    "boom-1.tip_axial_inertia": 0.0005, "boom-1.damping": 0.0,
+    "boom-2.root.1": -0.5, "boom-2.root.2": 0.0, "boom-2.root.3": 0.0, "boom-2.length": 1.5,
+    "boom-2.mass_per_length": 0.08, "boom-2.bending_stiffness.1": 0.4,
+    "boom-2.bending_stiffness.2": 0.4, "boom-2.tip_mass": 0.0, "boom-2.tip_inertia": 0.0,
+    "boom-2.tip_axial_inertia": 0.0, "boom-2.damping": 0.005,
+}
+
+
+def refused_parameter(fmu: str, md, name: str, value: float, words) -> bool:
+    """Setting `name` to `value` makes the end of initialisation fail with every one of
+    `words` in the logged message."""
+    messages = []
+
+    def logger(_environment, _name, _status, _category, message):
+        messages.append(message.decode("utf-8"))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    model = FMU2Model(guid=md.guid, unzipDirectory=extract(fmu),
+                      modelIdentifier=md.modelExchange.modelIdentifier, instanceName="beams")
+    model.instantiate(callbacks=callbacks)
+    model.setupExperiment(startTime=0.0)
+    model.enterInitializationMode()
+    reference = {v.name: v.valueReference for v in md.modelVariables}
+    model.setReal([reference[name]], [value])
+    try:
+        model.exitInitializationMode()
+    except FMICallException:
+        pass
+    else:
+        print(f"FAIL: {name} = {value} was accepted", file=sys.stderr)
+        return False
+    if not any(all(w in m for w in words) for m in messages):
+        print(f"FAIL: {name} = {value} refused without a message with {words}; logged: "
+              f"{messages}", file=sys.stderr)
+        return False
+    print(f"{name} = {value} refused with the reason: {messages[-1]}")
+    model.freeInstance()
+    return True
+
+
+def check_beams(xtask: str, repo: str, tmp: pathlib.Path) -> int:
+    """The FMU of boom-craft.toml (plates and beams); 0 if every check holds."""
+    subprocess.run([xtask, "export", "--spec", "model-spec/boom-craft.toml", "--to", "fmu",
+                    "--out", str(tmp / "boom-fmu")], cwd=repo, check=True, capture_output=True)
+    fmu = str(tmp / "boom-fmu" / "boom_craft.fmu")
+    problems = validate_fmu(fmu)
+    if problems:
+        print("FAIL: FMPy finds problems in boom_craft.fmu:", *problems, sep="\n  ",
+              file=sys.stderr)
+        return 1
+    md = read_model_description(fmu)
+    declared = {v.name: v for v in md.modelVariables}
+    for name, value in BEAM_PARAMETERS.items():
+        v = declared.get(name)
+        if v is None or v.causality != "parameter" or float(v.start) != value:
+            print(f"FAIL: {name} is not a parameter with start {value}: "
+                  f"{v and (v.causality, v.start)}", file=sys.stderr)
+            return 1
+    subprocess.run([xtask, "simulate", "--spec", "model-spec/boom-craft.toml", "--k", "5",
+                    "--t-end", "5", "--out", str(tmp / "boom-sim")],
+                   cwd=repo, check=True, capture_output=True)
+    with open(tmp / "boom-sim" / "consistent-k5.csv") as f:
+        reference = {float(r["t"]): float(r["norm"]) for r in csv.DictReader(f)}
+    runs = {}
+    for label, start in [("spec", {"k": 5.0}), ("damped", {"k": 5.0, "boom-2.damping": 0.05})]:
+        result = simulate_fmu(fmu, stop_time=BEAM_TIMES[-1], relative_tolerance=1e-10,
+                              output_interval=0.05, output=["norm"], start_values=start)
+        runs[label] = result
+    worst = 0.0
+    for t in BEAM_TIMES:
+        i = int(np.argmin(np.abs(runs["spec"]["time"] - t)))
+        want = next(v for s, v in reference.items() if abs(s - t) < 1e-9)
+        got = float(runs["spec"]["norm"][i])
+        rel = abs(got - want) / abs(want)
+        worst = max(worst, rel)
+        print(f"boom-craft, k = 5, t = {t:>4}: FMU {got:.10e}, simulate {want:.10e}, "
+              f"relative difference {rel:.2e}")
+        if rel > TOLERANCE:
+            print(f"FAIL: above {TOLERANCE}", file=sys.stderr)
+            return 1
+    if np.array_equal(runs["spec"]["norm"], runs["damped"]["norm"]):
+        print("FAIL: boom-2.damping = 0.05 does not change the trajectory", file=sys.stderr)
+        return 1
+    if not refused_parameter(fmu, md, "boom-1.length", 2.5,
+                             ["length of boom-1", "fixed at 2e0"]):
+        return 1
+    if not refused_parameter(fmu, md, "boom-1.root.2", 0.1,
+                             ["root r2 of boom-1", "structural zero"]):
+        return 1
+    print(f"ok: boom_craft.fmu validates with no problems; its {len(BEAM_PARAMETERS)} beam "
+          f"parameters are declared with the spec's values; norm at t = 2.5, 5 for k = 5 "
+          f"within {worst:.1e} relative of simulate; a free beam parameter takes effect, fixed "
+          f"ones are refused with the model's message")
+    return 0
+
+
 def main() -> int:
     xtask = str(pathlib.Path(sys.argv[1]).resolve())
     repo = str(pathlib.Path(__file__).resolve().parents[2])
@@ -112,6 +225,8 @@ def main() -> int:
                     return 1
         print(f"ok: paper.fmu validates with no problems ({len(states)} states); norm at "
               f"t = 5, 10, 20, 40 for k = 1, 5 within {worst:.1e} relative of simulate")
+        if check_beams(xtask, repo, tmp):
+            return 1
     return 0
 
 

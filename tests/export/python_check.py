@@ -1,4 +1,5 @@
-"""The Python export of the paper's spec (and of its 3x3 grid, for the timing).
+"""The Python export of the paper's spec (and of its 3x3 grid, for the timing), and of
+`boom-craft.toml` (two plates and two beams).
 
 Builds the wheel with `cargo xtask export --to python --python <this interpreter>`, installs it
 with pip into the running interpreter's environment, and checks:
@@ -18,6 +19,12 @@ with pip into the running interpreter's environment, and checks:
   installed (`python3.9` ... `python3.14` on the `PATH`, or a pyenv version), a venv of that
   version gets a wheel of its tag (`cp312` for 3.12) that imports there;
 and prints the cost per state of a batch of 10^4 states against 10^4 single calls at 3x3.
+For boom-craft: rhs, control, closed_loop and lyapunov equal `cargo xtask eval --engine
+generated` (the Rust model) bit for bit at random states; solve_ivp reproduces the norms of
+`cargo xtask simulate --k 5 --t-end 5`; the spec's beam parameters given back as `beams`
+give the same model (a round trip of the defaults), a changed free one changes it, and the
+ones the model fixes (a tip body's length, a structural zero) raise ValueError with the Rust
+message; `beams` is in the signature and the docstrings describe the beams.
 
     python tests/export/python_check.py target/release/xtask
 """
@@ -41,9 +48,11 @@ from scipy.integrate import solve_ivp
 TIMES = [5.0, 10.0, 20.0, 40.0]
 
 
-def export(xtask, repo, out, modes=None, python=None, env=None):
+def export(xtask, repo, out, modes=None, python=None, env=None, spec=None):
     """Runs `xtask export --to python`; returns the wheel and the output (stdout and stderr)."""
     args = [xtask, "export", "--to", "python", "--out", str(out)]
+    if spec:
+        args += ["--spec", spec]
     if modes:
         args += ["--modes", modes]
     if python:
@@ -54,11 +63,11 @@ def export(xtask, repo, out, modes=None, python=None, env=None):
     return next(pathlib.Path(out).glob("*.whl")), run.stdout + run.stderr
 
 
-def install(xtask, repo, tmp, modes=None):
+def install(xtask, repo, tmp, modes=None, spec=None):
     """Exports the wheel for this interpreter and installs it here."""
     env = {k: v for k, v in os.environ.items() if k != "VIRTUAL_ENV"}
-    wheel, output = export(xtask, repo, tmp / ("wheel" + (modes or "")), modes, sys.executable,
-                           env)
+    out = tmp / ("wheel" + (modes or "") + (pathlib.Path(spec).stem if spec else ""))
+    wheel, output = export(xtask, repo, out, modes, sys.executable, env, spec)
     assert f"the wheel is for {sys.executable} (Python {platform.python_version()}, --python)" \
         in output, output
     subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--force-reinstall",
@@ -246,6 +255,121 @@ def venvs(xtask, repo, tmp, x, want):
     return True
 
 
+BOOM_CRAFT = "model-spec/boom-craft.toml"
+
+# The spec's beams of boom-craft.toml, as `Model(beams=...)` takes them.
+BOOM_CRAFT_BEAMS = [
+    {"root": [0.5, 0.0, 0.1], "length": 2.0, "mass_per_length": 0.1,
+     "bending_stiffness": [0.5, 0.8], "tip_mass": 0.05, "tip_inertia": 0.001,
+     "tip_axial_inertia": 0.0005, "damping": 0.0},
+    {"root": [-0.5, 0.0, 0.0], "length": 1.5, "mass_per_length": 0.08,
+     "bending_stiffness": [0.4, 0.4], "tip_mass": 0.0, "tip_inertia": 0.0,
+     "tip_axial_inertia": 0.0, "damping": 0.005},
+]
+
+
+def raises(call, kind, *words):
+    """Whether `call()` raises `kind` with every one of `words` in its message."""
+    try:
+        call()
+    except kind as e:
+        if all(w in str(e) for w in words):
+            return True
+        print(f"FAIL: the message {str(e)!r} lacks one of {words}", file=sys.stderr)
+        return False
+    print(f"FAIL: accepted, expected {kind.__name__} with {words}", file=sys.stderr)
+    return False
+
+
+def check_beams(xtask, repo, tmp) -> int:
+    """The Python module of boom-craft.toml (plates and beams); 0 if every check holds."""
+    install(xtask, repo, tmp, spec=BOOM_CRAFT)
+    boom = importlib.import_module("boom_craft")
+    m = boom.Model()
+    assert m.dim == 48 and boom.MODES == 18, (m.dim, boom.MODES)
+    assert m.state_names[14] == "q_3_e2_1" and m.state_names[47] == "qdot_4_e3_4", \
+        m.state_names
+    # Bit for bit against the Rust model (the generated module through `xtask eval`).
+    rng = np.random.default_rng(3)
+    for case in range(3):
+        x = rng.uniform(-1, 1, 48)
+        f = rng.uniform(-1, 1, 3)
+        state = tmp / f"boom-state-{case}.json"
+        state.write_text(json.dumps({"x": x.tolist(), "f": f.tolist()}))
+        run = subprocess.run([xtask, "eval", "--spec", BOOM_CRAFT, "--engine", "generated",
+                              "--state", str(state)], cwd=repo, check=True, capture_output=True,
+                             text=True)
+        want = json.loads(run.stdout)
+        for name, got in [("rhs", m.rhs(x, f)), ("control", m.control(x)),
+                          ("closed_loop", m.closed_loop(x)), ("lyapunov", m.lyapunov(x))]:
+            if not np.array_equal(np.asarray(got), np.asarray(want[name])):
+                print(f"FAIL: boom_craft {name} differs from the Rust model at state {case}",
+                      file=sys.stderr)
+                return 1
+    # The closed loop against `simulate`.
+    subprocess.run([xtask, "simulate", "--spec", BOOM_CRAFT, "--k", "5", "--t-end", "5",
+                    "--out", str(tmp / "boom-sim")], cwd=repo, check=True, capture_output=True)
+    with open(tmp / "boom-sim" / "consistent-k5.csv") as f:
+        reference = {float(r["t"]): float(r["norm"]) for r in csv.DictReader(f)}
+    x0 = np.zeros(48)
+    x0[[4, 5, 7, 8]] = [-1.0, 1.0, -1.0, -1.0]
+    sol = solve_ivp(lambda t, x: m.closed_loop(x), (0.0, 5.0), x0, method="DOP853",
+                    rtol=1e-10, atol=1e-13, t_eval=[2.5, 5.0])
+    assert sol.success, sol.message
+    worst = 0.0
+    for t, x in zip(sol.t, sol.y.T):
+        want = next(v for s, v in reference.items() if abs(s - t) < 1e-9)
+        rel = abs(np.linalg.norm(x) - want) / want
+        worst = max(worst, rel)
+        if rel > 1e-6:
+            print(f"FAIL: boom_craft, t = {t}: {np.linalg.norm(x)} vs {want}", file=sys.stderr)
+            return 1
+    # The parameters of the beams.
+    xs = rng.uniform(-1, 1, (5, 48))
+    same = [boom.Model(beams=BOOM_CRAFT_BEAMS), boom.Model(beams=[None, {}]),
+            boom.Model(beams=({"length": None}, None))]
+    for other in same:
+        if not np.array_equal(other.closed_loop(xs), m.closed_loop(xs)):
+            print("FAIL: the spec's beams given back change the model", file=sys.stderr)
+            return 1
+    for change in [[{"bending_stiffness": [0.6, 0.8]}, {}], [{}, {"damping": 0.05}],
+                   [{"tip_axial_inertia": 0.001}, {}], [{}, {"length": 1.7, "root": [-0.6, 0, 0]}]]:
+        if np.array_equal(boom.Model(beams=change).closed_loop(xs), m.closed_loop(xs)):
+            print(f"FAIL: beams={change} does not change the model", file=sys.stderr)
+            return 1
+    module, model = boom.__doc__ or "", boom.Model.__doc__ or ""
+    keywords = list(inspect.signature(boom.Model).parameters)
+    if not all([
+        raises(lambda: boom.Model(beams=[{"length": 2.5}, {}]), ValueError,
+               "the length of boom-1 is fixed at 2e0"),
+        raises(lambda: boom.Model(beams=[{"root": [0.5, 0.1, 0.1]}, {}]), ValueError,
+               "root r2 of boom-1", "structural zero"),
+        raises(lambda: boom.Model(beams=[{}, {"bending_stiffness": [-1.0, 0.4]}]), ValueError,
+               "bending stiffness EI2 of boom-2 must be finite and positive"),
+        raises(lambda: boom.Model(beams=[{}]), ValueError, "beams must have 2 entries, found 1"),
+        raises(lambda: boom.Model(beams=[{}, {"bending_stiffness": [1.0]}]), ValueError,
+               "beams[1].bending_stiffness must be 2 numbers"),
+        raises(lambda: boom.Model(beams=[{"lenght": 2.0}, {}]), TypeError, "`lenght`"),
+        raises(lambda: boom.Model(beam=[]), TypeError, "plates, beams"),
+    ]):
+        return 1
+    checks = [
+        ("the signature", keywords == ["formulation", "inertia", "k", "alpha", "plates",
+                                       "beams"]),
+        ("the module's docstring", "boom-1: 4 + 4 modes" in module and "Beams" in module),
+        ("Model's docstring", "beams        a list with one dict per beam" in model
+         and "fixed by its tip body: length = 2.0" in model),
+    ]
+    for what, ok in checks:
+        if not ok:
+            print(f"FAIL: boom_craft {what}: {module!r} {model!r} {keywords}", file=sys.stderr)
+            return 1
+    print(f"ok: boom_craft (plates and beams) equals the Rust model bit for bit; solve_ivp "
+          f"within {worst:.1e} of simulate; beam parameters round trip, take effect, and the "
+          f"fixed ones are refused with the Rust message")
+    return 0
+
+
 def main() -> int:
     xtask = str(pathlib.Path(sys.argv[1]).resolve())
     repo = str(pathlib.Path(__file__).resolve().parents[2])
@@ -308,6 +432,8 @@ def main() -> int:
         m3 = paper.Model(k=None, plates=({"density": None}, None))
         assert np.array_equal(m3.closed_loop(xs[0]), m.closed_loop(xs[0]))
         if not venvs(xtask, repo, tmp, xs[0], m.closed_loop(xs[0])):
+            return 1
+        if check_beams(xtask, repo, tmp):
             return 1
 
         install(xtask, repo, tmp, "3x3")

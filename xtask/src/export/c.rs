@@ -3,7 +3,10 @@
 //!
 //! The interface, for a model `NAME` (`PREFIX` = `NAME` in capitals):
 //! - `NAME_params` mirrors `Params` (`#[repr(C)]`, the formulation as an `int`), and
-//!   `NAME_params_default` fills the spec's values.
+//!   `NAME_params_default` fills the spec's values. A model with beams adds
+//!   `NAME_beam_params` (as `model::BeamParams`), the field `beams[PREFIX_BEAMS]` after
+//!   `plates`, `PREFIX_BEAMS`, and a comment naming the beam fields the model fixes; a
+//!   plate-only model's files are as they were before beams.
 //! - `NAME_new` / `NAME_free`: the one allocation, the model with its constants.
 //! - `NAME_rhs`, `NAME_control`, `NAME_closed_loop`, `NAME_lyapunov`, and the three Jacobians
 //!   where the model emits them (`PREFIX_JACOBIANS`), on caller-owned arrays: nothing else
@@ -360,7 +363,7 @@ pub unsafe extern "C" fn {n}_describe_params(params: *const Params, buf: *mut c_
 }
 
 /// The beam a parameter belongs to, if any.
-fn beam_of(param: Param) -> Option<usize> {
+pub(crate) fn beam_of(param: Param) -> Option<usize> {
     match param {
         Param::BeamRoot { beam, .. }
         | Param::BeamLength { beam }
@@ -374,28 +377,39 @@ fn beam_of(param: Param) -> Option<usize> {
     }
 }
 
+/// The parameters of beam `b` that the model accepts at one value only ([`Requirement`]),
+/// named as fields of one beam (`length`, `root[1]`): those its tip body fixes, with their
+/// values, and the structural zeros.
+pub(crate) fn fixed_beam_fields(spec: &Spec, b: usize) -> (Vec<(String, f64)>, Vec<String>) {
+    let (mut values, mut zeros) = (Vec::new(), Vec::new());
+    for param in Param::all(spec) {
+        if beam_of(param) != Some(b) {
+            continue;
+        }
+        let structural = param.zero_is_structural() && param.value(spec) == 0.0;
+        let field = param.field();
+        let field = field
+            .split_once('.')
+            .map_or(field.clone(), |(_, f)| f.to_string());
+        match param.requirement(spec, structural) {
+            Requirement::StructuralZero => zeros.push(field),
+            Requirement::SpecValue(bits) => values.push((field, f64::from_bits(bits))),
+            _ => {}
+        }
+    }
+    (values, zeros)
+}
+
 /// The header's comment on the beam parameters that `NAME_new` requires at a fixed value:
-/// structural zeros and those fixed by a tip body ([`Requirement`]), by beam, as C fields.
+/// structural zeros and those fixed by a tip body, by beam, as C fields.
 fn fixed_beam_parameters(spec: &Spec, p: &str) -> String {
     let mut lines = Vec::new();
     for (b, beam) in spec.beams.iter().enumerate() {
-        let mut zeros = Vec::new();
-        let mut values = Vec::new();
-        for param in Param::all(spec) {
-            if beam_of(param) != Some(b) {
-                continue;
-            }
-            let structural = param.zero_is_structural() && param.value(spec) == 0.0;
-            let field = param.field();
-            let field = field.split_once('.').map_or(field.as_str(), |(_, f)| f);
-            match param.requirement(spec, structural) {
-                Requirement::StructuralZero => zeros.push(field.to_string()),
-                Requirement::SpecValue(bits) => {
-                    values.push(format!("{field} = {:?}", f64::from_bits(bits)));
-                }
-                _ => {}
-            }
-        }
+        let (values, zeros) = fixed_beam_fields(spec, b);
+        let values: Vec<String> = values
+            .iter()
+            .map(|(field, v)| format!("{field} = {v:?}"))
+            .collect();
         let mut parts = Vec::new();
         if !values.is_empty() {
             parts.push(format!("fixed by its tip body: {}", values.join(", ")));

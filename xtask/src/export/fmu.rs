@@ -7,8 +7,12 @@
 //!   start values of `cargo xtask simulate` (the paper's `X(0)`);
 //! - their derivatives `der(g11)`, ...;
 //! - every runtime parameter of `Params`, named as `cargo xtask sweep` names them (`inertia.1`,
-//!   `k`, `alpha.2`, `plate-1.size.1`, ...), start value the spec's, and the Integer parameter
-//!   `formulation` (0 paper, 1 consistent);
+//!   `k`, `alpha.2`, `plate-1.size.1`, ..., and for a beam `boom-1.root.3`, `boom-1.length`,
+//!   `boom-1.mass_per_length`, `boom-1.bending_stiffness.2`, `boom-1.tip_mass`, ...), start
+//!   value the spec's, and the Integer parameter `formulation` (0 paper, 1 consistent). The
+//!   parameters a model fixes (structural zeros, a plate side of a Ritz basis, the length,
+//!   mass per length and tip body of a beam with a tip body) are declared like the others; a
+//!   beam's say so in their description;
 //! - the inputs `disturbance.1..3`, an external torque added to the feedback;
 //! - the outputs `norm` (`||X||`), `lyapunov` (`V(X)`) and `torque.1..3` (the feedback `G(X)`).
 //!
@@ -20,6 +24,7 @@
 //! cannot be set, a NULL array, a Boolean or String access (there are none), an unsupported
 //! function, an instantiation for another kind or GUID, and a panic inside the model.
 
+use derive::params::{Param, Requirement};
 use model_spec::Spec;
 use std::fmt::Write as _;
 
@@ -43,6 +48,24 @@ pub fn guid(module: &str) -> String {
         &g[0..4],
         &g[4..16]
     )
+}
+
+/// What the description of a beam parameter adds when the model accepts one value only (any
+/// other makes the next evaluation fail with the model's message, as for a fixed plate
+/// parameter): a structural zero, or a value its tip body fixes. Empty otherwise, and for
+/// every parameter that is not a beam's (whose descriptions stay as they were).
+fn fixed_note(spec: &Spec, p: Param) -> &'static str {
+    if super::c::beam_of(p).is_none() {
+        return "";
+    }
+    let structural = p.zero_is_structural() && p.value(spec) == 0.0;
+    match p.requirement(spec, structural) {
+        Requirement::StructuralZero => " (a structural zero of this model: only 0 is accepted)",
+        Requirement::SpecValue(_) => {
+            " (fixed at the spec's value: the beam's modes were computed for its tip body)"
+        }
+        _ => "",
+    }
 }
 
 /// `modelDescription.xml`.
@@ -85,6 +108,7 @@ pub fn model_description(spec: &Spec, guid: &str, command: &str) -> String {
         derivatives.push(at);
     }
     for (j, p) in params.iter().enumerate() {
+        let description = format!("{}{}", p.describe(spec), fixed_note(spec, *p));
         next(
             &mut v,
             format!(
@@ -92,7 +116,7 @@ pub fn model_description(spec: &Spec, guid: &str, command: &str) -> String {
                  causality=\"parameter\" variability=\"tunable\" initial=\"exact\">\n      <Real start=\"{:?}\"/>\n    </ScalarVariable>",
                 xml(&p.path(spec)),
                 2 * dim + j,
-                xml(&p.describe(spec)),
+                xml(&description),
                 p.value(spec)
             ),
         );
@@ -156,7 +180,7 @@ pub fn model_description(spec: &Spec, guid: &str, command: &str) -> String {
   fmiVersion="2.0"
   modelName="{n}"
   guid="{guid}"
-  description="Rigid body with {plates} Kirchhoff plate(s) ({modes} modal coordinates) under the stabilising feedback, derived and emitted by the plates toolchain"
+  description="Rigid body with {plates} Kirchhoff plate(s){beams} ({modes} modal coordinates) under the stabilising feedback, derived and emitted by the plates toolchain"
   generationTool="plates: {tool}"
   variableNamingConvention="flat"
   numberOfEventIndicators="0">
@@ -175,6 +199,11 @@ pub fn model_description(spec: &Spec, guid: &str, command: &str) -> String {
 </fmiModelDescription>
 "#,
         plates = spec.plates.len(),
+        beams = if spec.beams.is_empty() {
+            String::new()
+        } else {
+            format!(" and {} Euler-Bernoulli beam(s)", spec.beams.len())
+        },
         modes = spec.modal_count(),
         tool = xml(command),
         outputs = unknowns(&outputs),

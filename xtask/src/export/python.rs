@@ -4,7 +4,10 @@
 //! `Model(**params)` takes the spec's parameters as keywords, each defaulting to the spec's
 //! value: `formulation` (`"paper"` or `"consistent"`), `inertia` (3 numbers), `k`, `alpha` (3
 //! numbers), and `plates`, a list with one dict per plate (keys `size`, `offset`, `density`,
-//! `stiffness`, `damping`, each optional). A refused parameter raises `ValueError` with the
+//! `stiffness`, `damping`, each optional); a model with beams also takes `beams`, one dict per
+//! beam (keys `root`, `length`, `mass_per_length`, `bending_stiffness`, `tip_mass`,
+//! `tip_inertia`, `tip_axial_inertia`, `damping`, the fields of `BeamParams`, each optional;
+//! the docstring names those the model fixes). A refused parameter raises `ValueError` with the
 //! message of the Rust `Model::new`; a keyword given as `None` keeps the spec's value.
 //! `closed_loop(x)`, `rhs(x, f)`, `control(x)`, `lyapunov(x)` and `jacobian(x)` take a state
 //! of shape `(dim,)` or a batch `(n, dim)` (with `f` of shape `(3,)` or `(n, 3)`): a float64
@@ -12,7 +15,8 @@
 //! (lists, float32, integers, ...); complex numbers, strings, other shapes and NaN or infinite
 //! entries raise `ValueError` saying why. A batch is evaluated in Rust with the interpreter released and
 //! comes back as one array. `dim` and `state_names` describe the state. The module and the
-//! class have docstrings written from the spec (its plates, parameters and their values), and
+//! class have docstrings written from the spec (its plates and beams, parameters and their
+//! values), and
 //! `Model`'s signature shows the keywords with the spec's values.
 
 use model_spec::Spec;
@@ -34,9 +38,14 @@ pub fn pyproject(spec: &Spec) -> String {
     format!(
         "[build-system]\nrequires = [\"maturin>=1.16,<2\"]\nbuild-backend = \"maturin\"\n\n\
          [project]\nname = \"{name}\"\nversion = \"0.1.0\"\n\
-         description = \"The model `{name}` (rigid body with Kirchhoff plates), exported by the plates toolchain\"\n\
+         description = \"The model `{name}` (rigid body with Kirchhoff plates{beams}), exported by the plates toolchain\"\n\
          requires-python = \">=3.9\"\ndependencies = [\"numpy\"]\n",
-        name = spec.name
+        name = spec.name,
+        beams = if spec.beams.is_empty() {
+            ""
+        } else {
+            " and Euler-Bernoulli beams"
+        }
     )
 }
 
@@ -66,6 +75,44 @@ fn plate_dict(spec: &Spec, i: usize) -> String {
     )
 }
 
+/// The spec's parameters of the beam `i` as the dict `Model(beams=...)` takes.
+fn beam_dict(spec: &Spec, i: usize) -> String {
+    let b = &spec.beams[i];
+    format!(
+        "{{\"root\": {}, \"length\": {}, \"mass_per_length\": {}, \"bending_stiffness\": {},\n\
+         \x20         \"tip_mass\": {}, \"tip_inertia\": {}, \"tip_axial_inertia\": {}, \"damping\": {}}}",
+        floats(&b.root),
+        float(b.length),
+        float(b.mass_per_length),
+        floats(&b.bending_stiffness),
+        float(b.tip_mass),
+        float(b.tip_inertia),
+        float(b.tip_axial_inertia),
+        float(b.damping.scale)
+    )
+}
+
+/// What the docstring of `Model` says of the beams' parameters the model fixes, one line per
+/// beam that has any (empty when none has).
+fn fixed_beams(spec: &Spec) -> String {
+    let mut lines = String::new();
+    for (b, beam) in spec.beams.iter().enumerate() {
+        let (values, zeros) = super::c::fixed_beam_fields(spec, b);
+        let mut parts = Vec::new();
+        if !values.is_empty() {
+            let values: Vec<String> = values.iter().map(|(f, v)| format!("{f} = {v:?}")).collect();
+            parts.push(format!("fixed by its tip body: {}", values.join(", ")));
+        }
+        if !zeros.is_empty() {
+            parts.push(format!("structural zeros (only 0): {}", zeros.join(", ")));
+        }
+        if !parts.is_empty() {
+            lines.push_str(&format!("\x20     {}: {}\n", beam.name, parts.join("; ")));
+        }
+    }
+    lines
+}
+
 /// `text` as Rust doc comment lines (`///`), which PyO3 makes the docstring.
 fn doc_comment(text: &str) -> String {
     text.lines()
@@ -88,6 +135,9 @@ fn module_doc(spec: &Spec) -> String {
         .map(|p| format!("\x20   {}: {}x{} modes", p.name, p.modes[0], p.modes[1]))
         .collect();
     let name = &spec.name;
+    if !spec.beams.is_empty() {
+        return module_doc_with_beams(spec, &plates);
+    }
     format!(
         "The model {name}: a rigid spacecraft body with {n} elastic Kirchhoff plate{s} under the\n\
          feedback law f = -k w + w x K + tau, exported by the plates toolchain\n\
@@ -117,6 +167,107 @@ fn module_doc(spec: &Spec) -> String {
         plates = plates.join("\n"),
         dim = layout.dim,
         modal = layout.modal,
+    )
+}
+
+/// The docstring of the Python module of a model with beams (`plates`: the lines of the
+/// plates).
+fn module_doc_with_beams(spec: &Spec, plates: &[String]) -> String {
+    let layout = spec.layout();
+    let beams: Vec<String> = spec
+        .beams
+        .iter()
+        .map(|b| {
+            format!(
+                "\x20   {}: {} + {} modes (bending along e'2, e'3){}",
+                b.name,
+                b.modes[0],
+                b.modes[1],
+                if b.has_tip_body() {
+                    ", with a tip body"
+                } else {
+                    ""
+                }
+            )
+        })
+        .collect();
+    let name = &spec.name;
+    let plural = |n: usize| if n == 1 { "" } else { "s" };
+    let plates = if plates.is_empty() {
+        "\x20   none".to_string()
+    } else {
+        plates.join("\n")
+    };
+    format!(
+        "The model {name}: a rigid spacecraft body with {n} elastic Kirchhoff plate{s} and {nb}\n\
+         Euler-Bernoulli beam{sb} under the feedback law f = -k w + w x K + tau, exported by the\n\
+         plates toolchain (cargo xtask export --to python). Plates, in state order:\n\
+         {plates}\n\
+         Beams, in state order after the plates (cantilevered at the root, free at the tip):\n\
+         {beams}\n\
+         \n\
+         The state X has DIM = {dim} coordinates, named in STATE_NAMES: the nine entries\n\
+         g11 .. g33 of the attitude, the angular velocity w1 .. w3, the MODES = {modal} modal\n\
+         coordinates q (appendage by appendage: the plates, then the beams, a beam's modes of\n\
+         plane e'2 before those of e'3), then their rates qdot in the same order.\n\
+         \n\
+         Contents:\n\
+         \x20   Model        the model for one set of parameters; see help({name}.Model)\n\
+         \x20   DIM          the state dimension 12 + 2 N\n\
+         \x20   MODES        N, the number of modal coordinates\n\
+         \x20   STATE_NAMES  the names of the state coordinates, in order\n\
+         \n\
+         Example (the closed loop from the paper's X(0) for 40 s):\n\
+         \x20   import numpy as np\n\
+         \x20   from scipy.integrate import solve_ivp\n\
+         \x20   import {name}\n\
+         \x20   m = {name}.Model(k=1.0)\n\
+         \x20   x0 = np.zeros(m.dim); x0[[4, 5, 7, 8]] = [-1, 1, -1, -1]\n\
+         \x20   sol = solve_ivp(lambda t, x: m.closed_loop(x), (0, 40), x0, method=\"DOP853\", rtol=1e-10)\n\
+         \x20   print(np.linalg.norm(sol.y[:, -1]))\n",
+        n = spec.plates.len(),
+        s = plural(spec.plates.len()),
+        nb = spec.beams.len(),
+        sb = plural(spec.beams.len()),
+        beams = beams.join("\n"),
+        dim = layout.dim,
+        modal = layout.modal,
+    )
+}
+
+/// The keyword `beams` in the docstring of `Model` (empty without beams).
+fn beams_keyword_doc(spec: &Spec) -> String {
+    if spec.beams.is_empty() {
+        return String::new();
+    }
+    let names: Vec<&str> = spec.beams.iter().map(|b| b.name.as_str()).collect();
+    let dicts: Vec<String> = (0..spec.beams.len())
+        .map(|i| {
+            format!(
+                "\x20       {}{}",
+                beam_dict(spec, i),
+                if i + 1 < spec.beams.len() { "," } else { "" }
+            )
+        })
+        .collect();
+    let fixed = fixed_beams(spec);
+    let fixed = if fixed.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "\x20                the model accepts only these values (else ValueError):\n{fixed}"
+        )
+    };
+    format!(
+        "\x20   beams        a list with one dict per beam, in state order ({names}),\n\
+         \x20                with the keys root (3 numbers, body coordinates), length,\n\
+         \x20                mass_per_length, bending_stiffness (2 numbers: EI2, EI3),\n\
+         \x20                tip_mass, tip_inertia, tip_axial_inertia and damping, each\n\
+         \x20                optional (None for the spec's beam or value); spec:\n\
+         \x20       [\n{dicts}\n\x20       ]\n\
+         {fixed}",
+        names = names.join(", "),
+        dicts = dicts.join("\n"),
     )
 }
 
@@ -154,6 +305,7 @@ fn class_doc(spec: &Spec, has_jacobians: bool) -> String {
          \x20                stiffness and damping, each optional (None for the spec's\n\
          \x20                plate or value); spec:\n\
          \x20       [\n{plates}\n\x20       ]\n\
+         {beams}\
          \n\
          A value the model refuses raises ValueError with the reason; an unknown keyword\n\
          raises TypeError.\n\
@@ -171,7 +323,7 @@ fn class_doc(spec: &Spec, has_jacobians: bool) -> String {
          \x20   dim, state_names  the state dimension and the names of its coordinates\n\
          \n\
          Example:\n\
-         \x20   m = {name}.Model(k=5.0, plates=[{{\"density\": 1.2}}{others}])\n\
+         \x20   m = {name}.Model(k=5.0, plates=[{{\"density\": 1.2}}{others}]{beam_example})\n\
          \x20   m.closed_loop(np.zeros(m.dim))\n",
         formulation = spec.formulation.as_str(),
         inertia = floats(&spec.body.inertia),
@@ -180,6 +332,16 @@ fn class_doc(spec: &Spec, has_jacobians: bool) -> String {
         plate_names = plate_names.join(", "),
         plates = plates.join("\n"),
         others = ", {}".repeat(spec.plates.len().saturating_sub(1)),
+        beams = beams_keyword_doc(spec),
+        beam_example = match spec.beams.first() {
+            None => String::new(),
+            Some(b) => format!(
+                ",\n{}beams=[{{\"bending_stiffness\": {}}}{}]",
+                " ".repeat(4 + "m = .Model(".len() + name.len()),
+                floats(&b.bending_stiffness.map(|v| 2.0 * v)),
+                ", {}".repeat(spec.beams.len() - 1)
+            ),
+        },
     )
 }
 
@@ -187,13 +349,74 @@ fn class_doc(spec: &Spec, has_jacobians: bool) -> String {
 /// spec's plates).
 fn signature(spec: &Spec) -> String {
     format!(
-        "(*, formulation={:?}, inertia={}, k={}, alpha={}, plates=None)",
+        "(*, formulation={:?}, inertia={}, k={}, alpha={}, plates=None{})",
         spec.formulation.as_str(),
         floats(&spec.body.inertia),
         float(spec.control.k),
-        floats(&spec.control.alpha)
+        floats(&spec.control.alpha),
+        if spec.beams.is_empty() {
+            ""
+        } else {
+            ", beams=None"
+        }
     )
     .replace('"', "'")
+}
+
+/// The arm of the keyword `beams` in `Model::new` of the wrapper (empty without beams).
+fn beams_arm(spec: &Spec) -> &'static str {
+    if spec.beams.is_empty() {
+        return "";
+    }
+    r#"                "beams" => {
+                    // Any sequence (a list, a tuple), but not a string.
+                    let list: Vec<Bound<'_, PyAny>> = value.extract().map_err(|_| {
+                        PyValueError::new_err("beams must be a list of dicts, one per beam")
+                    })?;
+                    if list.len() != model::BEAMS {
+                        return Err(PyValueError::new_err(format!(
+                            "beams must have {} entries, found {}",
+                            model::BEAMS,
+                            list.len()
+                        )));
+                    }
+                    for (i, beam) in list.iter().enumerate() {
+                        if beam.is_none() {
+                            continue;
+                        }
+                        let d = beam.cast::<PyDict>().map_err(|_| {
+                            PyValueError::new_err(format!("beams[{i}] must be a dict"))
+                        })?;
+                        let q = &mut p.beams[i];
+                        for (k, v) in d.iter() {
+                            let k: String = k.extract()?;
+                            if v.is_none() {
+                                continue;
+                            }
+                            match k.as_str() {
+                                "root" => q.root = three(&v, "root")?,
+                                "length" => q.length = v.extract()?,
+                                "mass_per_length" => q.mass_per_length = v.extract()?,
+                                "bending_stiffness" => {
+                                    let s: Vec<f64> = v.extract()?;
+                                    q.bending_stiffness = s.try_into().map_err(|_| {
+                                        PyValueError::new_err(format!("beams[{i}].bending_stiffness must be 2 numbers"))
+                                    })?;
+                                }
+                                "tip_mass" => q.tip_mass = v.extract()?,
+                                "tip_inertia" => q.tip_inertia = v.extract()?,
+                                "tip_axial_inertia" => q.tip_axial_inertia = v.extract()?,
+                                "damping" => q.damping = v.extract()?,
+                                other => {
+                                    return Err(PyTypeError::new_err(format!(
+                                        "beams[{i}]: unexpected key `{other}` (expected root, length, mass_per_length, bending_stiffness, tip_mass, tip_inertia, tip_axial_inertia, damping)"
+                                    )))
+                                }
+                            }
+                        }
+                    }
+                }
+"#
 }
 
 /// `src/lib.rs` of the wrapper crate.
@@ -431,9 +654,9 @@ impl PyModel {{
                         }}
                     }}
                 }}
-                other => {{
+{beams_arm}                other => {{
                     return Err(PyTypeError::new_err(format!(
-                        "Model() got an unexpected keyword argument `{{other}}` (expected formulation, inertia, k, alpha, plates)"
+                        "Model() got an unexpected keyword argument `{{other}}` (expected formulation, inertia, k, alpha, plates{beams_keyword})"
                     )))
                 }}
             }}
@@ -520,5 +743,7 @@ fn {name}(m: &Bound<'_, PyModule>) -> PyResult<()> {{
         module_doc = doc_comment(&module_doc(spec)),
         class_doc = doc_comment(&class_doc(spec, has_jacobians)),
         signature = signature(spec),
+        beams_arm = beams_arm(spec),
+        beams_keyword = if spec.beams.is_empty() { "" } else { ", beams" },
     )
 }
