@@ -96,7 +96,14 @@ pub fn compile_as(spec: &Spec, form: Form) -> Compiled {
 
 /// Derives and lowers a spec as `emission` asks.
 pub fn compile_with(spec: &Spec, emission: &Emission) -> Compiled {
-    match emission.form {
+    // A modal appendage's couplings span all three body axes, the table form's groups two
+    // directions: models with modal data are emitted straight-line.
+    let form = if spec.modals.is_empty() {
+        emission.form
+    } else {
+        Form::StraightLine
+    };
+    match form {
         Form::StraightLine => {
             let mut arena = Arena::new();
             let mechanics = mechanics::derive(&mut arena, spec);

@@ -97,6 +97,10 @@ pub enum Param {
     TipAxialInertia { beam: usize },
     /// Damping scale of a beam (as for a plate).
     BeamDamping { beam: usize },
+    /// Component `axis + 1` of a modal appendage's interface point (body coordinates).
+    ModalAttach { modal: usize, axis: usize },
+    /// Damping scale of a modal appendage (as for a plate).
+    ModalDamping { modal: usize },
 }
 
 impl Param {
@@ -120,6 +124,8 @@ impl Param {
             Param::TipInertia { beam } => format!("jt_{}", beam_tag(beam)),
             Param::TipAxialInertia { beam } => format!("j1_{}", beam_tag(beam)),
             Param::BeamDamping { beam } => format!("zetab_{}", beam_tag(beam)),
+            Param::ModalAttach { modal, axis } => format!("rA{}_f{}", axis + 1, modal + 1),
+            Param::ModalDamping { modal } => format!("zetaf_{}", modal + 1),
         }
     }
 
@@ -155,6 +161,14 @@ impl Param {
                 format!("tip axial inertia of {}", spec.beams[beam].name)
             }
             Param::BeamDamping { beam } => format!("damping of {}", spec.beams[beam].name),
+            Param::ModalAttach { modal, axis } => {
+                format!(
+                    "interface point r{} of {}",
+                    axis + 1,
+                    spec.modals[modal].name
+                )
+            }
+            Param::ModalDamping { modal } => format!("damping of {}", spec.modals[modal].name),
         }
     }
 
@@ -177,6 +191,8 @@ impl Param {
             Param::TipInertia { beam } => spec.beams[beam].tip_inertia,
             Param::TipAxialInertia { beam } => spec.beams[beam].tip_axial_inertia,
             Param::BeamDamping { beam } => spec.beams[beam].damping.scale,
+            Param::ModalAttach { modal, axis } => spec.modals[modal].attach[axis],
+            Param::ModalDamping { modal } => spec.modals[modal].damping.scale,
         }
     }
 
@@ -202,6 +218,8 @@ impl Param {
             Param::TipInertia { beam } => spec.beams[beam].tip_inertia = v,
             Param::TipAxialInertia { beam } => spec.beams[beam].tip_axial_inertia = v,
             Param::BeamDamping { beam } => spec.beams[beam].damping.scale = v,
+            Param::ModalAttach { modal, axis } => spec.modals[modal].attach[axis] = v,
+            Param::ModalDamping { modal } => spec.modals[modal].damping.scale = v,
         }
     }
 
@@ -227,6 +245,8 @@ impl Param {
             Param::TipInertia { beam } => format!("beams[{beam}].tip_inertia"),
             Param::TipAxialInertia { beam } => format!("beams[{beam}].tip_axial_inertia"),
             Param::BeamDamping { beam } => format!("beams[{beam}].damping"),
+            Param::ModalAttach { modal, axis } => format!("modals[{modal}].attach[{axis}]"),
+            Param::ModalDamping { modal } => format!("modals[{modal}].damping"),
         }
     }
 
@@ -258,6 +278,10 @@ impl Param {
                 format!("{}.tip_axial_inertia", spec.beams[beam].name)
             }
             Param::BeamDamping { beam } => format!("{}.damping", spec.beams[beam].name),
+            Param::ModalAttach { modal, axis } => {
+                format!("{}.attach.{}", spec.modals[modal].name, axis + 1)
+            }
+            Param::ModalDamping { modal } => format!("{}.damping", spec.modals[modal].name),
         }
     }
 
@@ -274,6 +298,8 @@ impl Param {
                 | Param::TipInertia { .. }
                 | Param::TipAxialInertia { .. }
                 | Param::BeamDamping { .. }
+                | Param::ModalAttach { .. }
+                | Param::ModalDamping { .. }
         )
     }
 
@@ -302,14 +328,16 @@ impl Param {
             }
             // Offsets take any sign; body inertia is left to the positive-definiteness check
             // of `A`, which names the failing minor.
-            Param::Offset { .. } | Param::Inertia(_) | Param::BeamRoot { .. } => {
-                Requirement::Finite
-            }
+            Param::Offset { .. }
+            | Param::Inertia(_)
+            | Param::BeamRoot { .. }
+            | Param::ModalAttach { .. } => Requirement::Finite,
             // Gains may be switched off.
             Param::Gain
             | Param::Alpha(_)
             | Param::Damping { .. }
             | Param::BeamDamping { .. }
+            | Param::ModalDamping { .. }
             | Param::TipMass { .. }
             | Param::TipInertia { .. }
             | Param::TipAxialInertia { .. } => Requirement::NonNegative,
@@ -343,6 +371,10 @@ impl Param {
             out.push(Param::TipInertia { beam });
             out.push(Param::TipAxialInertia { beam });
             out.push(Param::BeamDamping { beam });
+        }
+        for modal in 0..spec.modals.len() {
+            out.extend((0..3).map(|axis| Param::ModalAttach { modal, axis }));
+            out.push(Param::ModalDamping { modal });
         }
         out
     }

@@ -70,6 +70,8 @@ pub(crate) struct Ctx<'a> {
     pub(crate) file: &'a str,
     pub(crate) lines: LineIndex<'a>,
     pub(crate) diagnostics: Vec<Diagnostic>,
+    /// The directory relative paths in the file are relative to (`None`: the current one).
+    pub(crate) base: Option<std::path::PathBuf>,
     /// `(table path, known key)` pairs already suggested for an unknown key: a missing key
     /// that was suggested is not reported a second time.
     suggested: Vec<(String, &'static str)>,
@@ -82,6 +84,7 @@ impl<'a> Ctx<'a> {
             file,
             lines,
             diagnostics: Vec::new(),
+            base: None,
             suggested: Vec::new(),
         }
     }

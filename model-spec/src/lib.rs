@@ -63,12 +63,14 @@
 mod check;
 pub mod geometry;
 mod location;
+pub mod modal;
 mod parse;
 pub mod suggest;
 mod validate;
 
 pub use geometry::ORTHONORMAL_TOLERANCE;
-pub use parse::{Diagnostic, Diagnostics, MAX_SPEC_BYTES, Severity, load, parse_str};
+pub use modal::{ModalData, ModalMode, load_modal, parse_modal_str};
+pub use parse::{Diagnostic, Diagnostics, MAX_SPEC_BYTES, Severity, load, parse_str, parse_str_in};
 
 /// The largest mode count accepted on either axis of a plate's mode grid.
 ///
@@ -437,6 +439,55 @@ impl Beam {
     }
 }
 
+/// An appendage described by finite-element modal data (`[[modal]]`): fixed-interface normal
+/// modes about its interface point A, read from a modal-data file ([`modal`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Modal {
+    /// A unique name among all appendages.
+    pub name: String,
+    /// The data file as the spec names it (relative to the spec file).
+    pub data_file: String,
+    /// The interface point A, body coordinates.
+    pub attach: [f64; 3],
+    /// The FE model's basic axes in body coordinates: `axes[j]` is column `j` of `R`
+    /// (det = -1 allowed: a mirrored FE model).
+    pub axes: [[f64; 3]; 3],
+    /// The number of modes retained: the first `modes` of the file.
+    pub modes: usize,
+    /// Modal damping ratios of the retained modes: the spec's `damping` for every mode, or the
+    /// file's ratios (0 where it has none).
+    pub damping: Damping,
+    /// The file's contents, in SI units.
+    pub data: ModalData,
+}
+
+impl Modal {
+    /// The frame `R` row-major, as [`Plate::rotation`].
+    pub fn rotation(&self) -> [[f64; 3]; 3] {
+        let a = &self.axes;
+        [
+            [a[0][0], a[1][0], a[2][0]],
+            [a[0][1], a[1][1], a[2][1]],
+            [a[0][2], a[1][2], a[2][2]],
+        ]
+    }
+
+    /// `det R`.
+    pub fn determinant(&self) -> f64 {
+        geometry::determinant(&self.axes)
+    }
+
+    /// The retained modes.
+    pub fn retained(&self) -> &[ModalMode] {
+        &self.data.modes[..self.modes]
+    }
+
+    /// The labels of its modes in state order: `1`, `2`, ...
+    pub fn mode_labels(&self) -> Vec<String> {
+        (1..=self.modes).map(|k| k.to_string()).collect()
+    }
+}
+
 /// What kind of elastic appendage a part of the model is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AppendageKind {
@@ -444,6 +495,8 @@ pub enum AppendageKind {
     Plate,
     /// An Euler–Bernoulli beam (`[[beam]]`).
     Beam,
+    /// Finite-element modal data (`[[modal]]`).
+    Modal,
 }
 
 impl AppendageKind {
@@ -452,6 +505,7 @@ impl AppendageKind {
         match self {
             AppendageKind::Plate => "plate",
             AppendageKind::Beam => "beam",
+            AppendageKind::Modal => "modal",
         }
     }
 }
@@ -463,6 +517,8 @@ pub enum Appendage<'a> {
     Plate(&'a Plate),
     /// A beam.
     Beam(&'a Beam),
+    /// Modal data.
+    Modal(&'a Modal),
 }
 
 impl<'a> Appendage<'a> {
@@ -471,6 +527,7 @@ impl<'a> Appendage<'a> {
         match self {
             Appendage::Plate(_) => AppendageKind::Plate,
             Appendage::Beam(_) => AppendageKind::Beam,
+            Appendage::Modal(_) => AppendageKind::Modal,
         }
     }
 
@@ -479,6 +536,7 @@ impl<'a> Appendage<'a> {
         match self {
             Appendage::Plate(p) => &p.name,
             Appendage::Beam(b) => &b.name,
+            Appendage::Modal(m) => &m.name,
         }
     }
 
@@ -487,6 +545,7 @@ impl<'a> Appendage<'a> {
         match self {
             Appendage::Plate(p) => p.mode_count(),
             Appendage::Beam(b) => b.mode_count(),
+            Appendage::Modal(m) => m.modes,
         }
     }
 
@@ -495,6 +554,7 @@ impl<'a> Appendage<'a> {
         match self {
             Appendage::Plate(p) => p.mode_labels(),
             Appendage::Beam(b) => b.mode_labels(),
+            Appendage::Modal(m) => m.mode_labels(),
         }
     }
 
@@ -503,6 +563,7 @@ impl<'a> Appendage<'a> {
         match self {
             Appendage::Plate(p) => &p.damping,
             Appendage::Beam(b) => &b.damping,
+            Appendage::Modal(m) => &m.damping,
         }
     }
 
@@ -512,6 +573,7 @@ impl<'a> Appendage<'a> {
         match self {
             Appendage::Plate(p) => p.rotation(),
             Appendage::Beam(b) => b.rotation(),
+            Appendage::Modal(m) => m.rotation(),
         }
     }
 }
@@ -531,6 +593,8 @@ pub struct Spec {
     pub plates: Vec<Plate>,
     /// The beams, in state order after every plate.
     pub beams: Vec<Beam>,
+    /// The appendages from modal data, in state order after every beam.
+    pub modals: Vec<Modal>,
 }
 
 /// Where each group of coordinates sits in the state vector `X` (the state order of the README).
@@ -594,11 +658,17 @@ impl Spec {
             .iter()
             .map(Appendage::Plate)
             .chain(self.beams.iter().map(Appendage::Beam))
+            .chain(self.modals.iter().map(Appendage::Modal))
     }
 
     /// The number of appendages of every kind.
     pub fn appendage_count(&self) -> usize {
-        self.plates.len() + self.beams.len()
+        self.plates.len() + self.beams.len() + self.modals.len()
+    }
+
+    /// The appendage number (0-based, state order) of modal appendage `m`.
+    pub fn modal_number(&self, m: usize) -> usize {
+        self.plates.len() + self.beams.len() + m
     }
 
     /// The appendage number (0-based, state order) of beam `b`.

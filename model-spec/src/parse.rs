@@ -122,6 +122,16 @@ fn too_large(file: &str, size: String) -> Diagnostics {
 /// On success returns the spec and its warnings; on failure all errors (and warnings), in
 /// the order of their position in the file.
 pub fn parse_str(file: &str, text: &str) -> Result<(Spec, Vec<Diagnostic>), Diagnostics> {
+    parse_str_in(file, text, None)
+}
+
+/// [`parse_str`] for a spec whose relative paths (the `data` files of `[[modal]]`
+/// appendages) are relative to `base`; `None`: to the current directory.
+pub fn parse_str_in(
+    file: &str,
+    text: &str,
+    base: Option<&Path>,
+) -> Result<(Spec, Vec<Diagnostic>), Diagnostics> {
     if text.len() > MAX_SPEC_BYTES {
         return Err(too_large(file, text.len().to_string()));
     }
@@ -138,13 +148,21 @@ pub fn parse_str(file: &str, text: &str) -> Result<(Spec, Vec<Diagnostic>), Diag
             first,
         )]));
     }
-    crate::validate::validate(file, lines, &doc)
+    crate::validate::validate(file, lines, &doc, base)
 }
 
 /// Reads, parses and validates a spec file. The file is read as bytes (at most
 /// [`MAX_SPEC_BYTES`] + 1 of them); text that is not UTF-8 is an error located at the first
 /// bad byte.
 pub fn load(path: &Path) -> Result<(Spec, Vec<Diagnostic>), Diagnostics> {
+    let file = path.display().to_string();
+    let text = read_text(path)?;
+    parse_str_in(&file, &text, Some(path.parent().unwrap_or(Path::new(""))))
+}
+
+/// The text of a file of at most [`MAX_SPEC_BYTES`] bytes, or the located reason it cannot
+/// be read (unreadable, a directory, too large, not UTF-8).
+pub(crate) fn read_text(path: &Path) -> Result<String, Diagnostics> {
     let file = path.display().to_string();
     // A file that cannot be opened or read has no position to report: line 0 (see
     // `Diagnostic::line`), and the reason the operating system gives.
@@ -192,11 +210,11 @@ pub fn load(path: &Path) -> Result<(Spec, Vec<Diagnostic>), Diagnostics> {
             ));
         }
     };
-    parse_str(&file, text)
+    Ok(text.to_string())
 }
 
 /// Turns the first TOML syntax error into a diagnostic, naming the key it occurs in or after.
-fn syntax_error(
+pub(crate) fn syntax_error(
     file: &str,
     lines: &LineIndex<'_>,
     doc: &DeTable<'_>,

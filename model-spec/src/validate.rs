@@ -31,13 +31,31 @@ use crate::location::LineIndex;
 use crate::parse::{Diagnostic, Diagnostics, Severity};
 use crate::{
     Beam, Body, Control, Damping, EDGE_NAMES, Edge, Formulation, MAX_BEAM_MODES,
-    MAX_MODES_PER_AXIS, Plate, Spec, suggest,
+    MAX_MODES_PER_AXIS, Modal, Plate, Spec, suggest,
 };
 use std::ops::Range;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-const TOP_KEYS: [&str; 6] = ["name", "formulation", "body", "control", "plate", "beam"];
+const TOP_KEYS: [&str; 7] = [
+    "name",
+    "formulation",
+    "body",
+    "control",
+    "plate",
+    "beam",
+    "modal",
+];
+const MODAL_KEYS: [&str; 8] = [
+    "name",
+    "data",
+    "attach",
+    "axes",
+    "orientation",
+    "axis_angle",
+    "modes",
+    "damping",
+];
 const BODY_KEYS: [&str; 1] = ["inertia"];
 const CONTROL_KEYS: [&str; 2] = ["k", "alpha"];
 const PLATE_KEYS: [&str; 14] = [
@@ -104,6 +122,7 @@ fn home(name: &str) -> Option<&'static str> {
         "axis" | "degrees" => Some("`axis_angle = { axis = [x, y, z], degrees = ... }`"),
         n if PLATE_KEYS.contains(&n) => Some("a `[[plate]]` table"),
         n if BEAM_KEYS.contains(&n) => Some("a `[[beam]]` table"),
+        "data" | "attach" => Some("a `[[modal]]` table"),
         _ => None,
     }
 }
@@ -113,8 +132,10 @@ pub(crate) fn validate(
     file: &str,
     lines: LineIndex<'_>,
     doc: &Spanned<DeTable<'_>>,
+    base: Option<&std::path::Path>,
 ) -> Result<(Spec, Vec<Diagnostic>), Diagnostics> {
     let mut cx = Ctx::new(file, lines);
+    cx.base = base.map(std::path::Path::to_path_buf);
     let root = Table {
         map: doc.get_ref(),
         // The document's span may be empty; missing top-level keys point at 1:1.
@@ -163,6 +184,7 @@ fn spec(cx: &mut Ctx<'_>, root: &Table<'_, '_>) -> Option<Spec> {
     let mut seen = Vec::new();
     let plates = plates(cx, root, &mut seen);
     let beams = beams(cx, root, &mut seen);
+    let modals = modals(cx, root, &mut seen);
     Some(Spec {
         name: name?,
         formulation: formulation?,
@@ -170,6 +192,127 @@ fn spec(cx: &mut Ctx<'_>, root: &Table<'_, '_>) -> Option<Spec> {
         control: control?,
         plates: plates?,
         beams: beams?,
+        modals: modals?,
+    })
+}
+
+fn modals(cx: &mut Ctx<'_>, root: &Table<'_, '_>, seen: &mut Seen) -> Option<Vec<Modal>> {
+    let items = table_array(cx, root, "modal")?;
+    let mut out = Vec::with_capacity(items.len().min(1024));
+    let mut good = true;
+    for (i, item) in items.iter().enumerate() {
+        let key = index("modal", i);
+        let Some(t) = cx.table(item, &key, "a modal-data table `[[modal]]`") else {
+            good = false;
+            continue;
+        };
+        match modal(cx, &t, seen) {
+            Some(m) => out.push(m),
+            None => good = false,
+        }
+    }
+    good.then_some(out)
+}
+
+/// One `[[modal]]` appendage: its data file is read and validated here (its own diagnostics
+/// name that file), relative to the spec's directory.
+fn modal(cx: &mut Ctx<'_>, t: &Table<'_, '_>, seen: &mut Seen) -> Option<Modal> {
+    cx.unknown_keys(t, &MODAL_KEYS, home);
+    let name = appendage_name(cx, t, "modal", seen);
+    let attach = cx
+        .required(
+            t,
+            "attach",
+            "the interface point `[x, y, z]` in body coordinates",
+        )
+        .and_then(|v| cx.numbers::<3>(v, &t.key("attach"), |_| true, "a finite number"));
+    let axes = orientation(cx, t, "modal");
+    let data_key = t.key("data");
+    let data = cx
+        .required(
+            t,
+            "data",
+            "the modal-data file, e.g. `\"array.modal.toml\"`",
+        )
+        .and_then(|v| {
+            let written = cx.string(v, &data_key, "a file name")?.to_string();
+            let path = match &cx.base {
+                Some(base) => base.join(&written),
+                None => std::path::PathBuf::from(&written),
+            };
+            match crate::modal::load_modal(&path) {
+                Ok((data, warnings)) => {
+                    cx.diagnostics.extend(warnings);
+                    Some((written, data, v.span()))
+                }
+                Err(e) => {
+                    let first = e.0.first().map(|d| d.message.clone()).unwrap_or_default();
+                    cx.error(
+                        &v.span(),
+                        &data_key,
+                        format!(
+                            "the modal-data file `{}` is refused: {first}",
+                            path.display()
+                        ),
+                    );
+                    cx.diagnostics.extend(e.0);
+                    None
+                }
+            }
+        });
+    let modes = match (t.get("modes"), &data) {
+        (None, Some((_, d, _))) => Some(d.modes.len()),
+        (None, None) => None,
+        (Some(v), Some((_, d, _))) => cx
+            .integer_in(
+                v,
+                &t.key("modes"),
+                1,
+                d.modes.len() as u32,
+                "a mode count of the file",
+            )
+            .map(|n| n as usize),
+        (Some(_), None) => None,
+    };
+    let damping = match (t.get("damping"), &data, modes) {
+        (Some(v), _, _) => cx
+            .number_where(v, &t.key("damping"), |x| x >= 0.0, "a damping ratio >= 0")
+            .map(Damping::uniform),
+        (None, Some((_, d, _)), Some(n)) => Some(Damping::per_mode(
+            d.modes[..n]
+                .iter()
+                .map(|m| m.damping.unwrap_or(0.0))
+                .collect(),
+        )),
+        _ => None,
+    };
+    let (data_file, data, span) = data?;
+    let modes = modes?;
+    let fractions = data.effective_mass_fractions(modes);
+    let low: Vec<String> = fractions
+        .iter()
+        .zip(["T1", "T2", "T3", "R1", "R2", "R3"])
+        .filter(|(f, _)| f.is_finite() && **f < 0.8)
+        .map(|(f, d)| format!("{d} {:.1}%", 100.0 * f))
+        .collect();
+    if !low.is_empty() {
+        cx.warning(
+            &span,
+            &data_key,
+            format!(
+                "the {modes} retained modes carry little of the elastic mass (effective-mass                  fractions {}): the coupling C of the model is that of all modes, the modal sum                  only of these",
+                low.join(", ")
+            ),
+        );
+    }
+    Some(Modal {
+        name: name?,
+        data_file,
+        attach: attach?,
+        axes: axes?,
+        modes,
+        damping: damping?,
+        data,
     })
 }
 

@@ -41,6 +41,7 @@ fn hub_with_beam(eta: [f64; 2], p: f64, tip: [f64; 2], ei: [f64; 2], modes: u32)
             tip_axial_inertia: 0.0,
             damping: Damping::none(),
         }],
+        modals: Vec::new(),
     }
 }
 

@@ -372,6 +372,7 @@ fn configuration() -> (Paper, Spec) {
             ),
         ],
         beams: Vec::new(),
+        modals: Vec::new(),
     };
     (Paper::new(inertia, k, alpha, [p1, p2]), spec)
 }

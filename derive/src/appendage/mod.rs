@@ -14,6 +14,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod beam;
+pub mod modal;
 pub mod plate;
 
 use crate::expr::{Arena, Id, SymbolKind};
@@ -52,6 +53,8 @@ pub struct Derivation {
     pub plates: Vec<plate::PlateSymbols>,
     /// Per beam, its symbols.
     pub beams: Vec<beam::BeamSymbols>,
+    /// Per modal appendage, its symbols.
+    pub modals: Vec<modal::ModalSymbols>,
 }
 
 impl Derivation {
@@ -63,7 +66,8 @@ impl Derivation {
             .zip(&self.plates)
             .map(|(p, sym)| plate::frequencies(p, sym.basis.as_deref()));
         let beams = self.beams.iter().map(beam::BeamSymbols::frequencies);
-        plates.chain(beams).collect()
+        let modals = self.modals.iter().map(|m| m.frequencies.clone());
+        plates.chain(beams).chain(modals).collect()
     }
 
     /// The groups of modes of the table form, in state order.
@@ -94,6 +98,7 @@ pub fn derive(
         modes: Vec::new(),
         plates: Vec::new(),
         beams: Vec::new(),
+        modals: Vec::new(),
     };
     for p in 0..spec.plates.len() {
         let sym = plate::derive(arena, spec, p, structural_zeros, mode_limit, &mut out);
@@ -102,6 +107,10 @@ pub fn derive(
     for b in 0..spec.beams.len() {
         let sym = beam::derive(arena, spec, b, structural_zeros, mode_limit, &mut out);
         out.beams.push(sym);
+    }
+    for n in 0..spec.modals.len() {
+        let sym = modal::derive(arena, spec, n, structural_zeros, mode_limit, &mut out);
+        out.modals.push(sym);
     }
     out
 }
@@ -112,6 +121,7 @@ pub fn fixed_body_frequencies(spec: &Spec, a: usize) -> Vec<f64> {
     match spec.appendages().nth(a) {
         Some(model_spec::Appendage::Plate(p)) => plate::frequencies(p, plate::basis(p).as_ref()),
         Some(model_spec::Appendage::Beam(b)) => beam::fixed_body_frequencies(b),
+        Some(model_spec::Appendage::Modal(m)) => modal::fixed_body_frequencies(m),
         None => Vec::new(),
     }
 }

@@ -369,6 +369,20 @@ impl PlateConstants {
             mode_numbers.extend(beam.mode_planes().map(|(c, k)| (c as u32 + 2, k)));
             beams.push(integrals.constants);
         }
+        for (i, modal) in spec.modals.iter().enumerate() {
+            let integrals = crate::fe_modal::integrate_modal(modal);
+            frozen_inertia += integrals.frozen_inertia;
+            c_matrix += integrals.c_matrix;
+            mu.extend(integrals.mu);
+            kappa.extend(integrals.kappa);
+            damping.extend(integrals.damping);
+            b.extend(integrals.b);
+            mode_plate.extend(std::iter::repeat_n(
+                spec.plates.len() + spec.beams.len() + i,
+                modal.modes,
+            ));
+            mode_numbers.extend((1..=modal.modes as u32).map(|k| (0, k)));
+        }
         let body = Matrix3::from_diagonal(&Vector3::from(spec.body.inertia));
         let paper_l = body + frozen_inertia - c_matrix;
         let mut schur = body + frozen_inertia;
@@ -417,6 +431,7 @@ impl PlateConstants {
             },
             plates: vec![plate.clone()],
             beams: Vec::new(),
+            modals: Vec::new(),
         };
         check_spec(&spec)?;
         if plate.is_simply_supported() {

@@ -24,6 +24,7 @@ mod beam_constants;
 pub mod cantilever;
 mod constants;
 mod evaluator;
+pub mod fe_modal;
 pub mod hub_beam;
 pub mod quadrature;
 pub mod ritz;

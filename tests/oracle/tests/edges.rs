@@ -513,6 +513,7 @@ fn damped_spec(formulation: Formulation) -> Spec {
         },
         plates: vec![p1, p2],
         beams: Vec::new(),
+        modals: Vec::new(),
     }
 }
 

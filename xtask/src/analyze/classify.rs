@@ -242,7 +242,12 @@ pub fn mode_names(spec: &Spec) -> Vec<String> {
             .map(|(c, k)| format!("{} (e{}) {k}", b.name, c + 2))
             .collect::<Vec<_>>()
     });
-    plates.chain(beams).collect()
+    let modals = spec.modals.iter().flat_map(|m| {
+        (1..=m.modes)
+            .map(|k| format!("{} mode {k}", m.name))
+            .collect::<Vec<_>>()
+    });
+    plates.chain(beams).chain(modals).collect()
 }
 
 /// Each appendage's fixed-body frequencies `sqrt(kappa_k / mu_k)` (from the oracle) and
@@ -263,7 +268,9 @@ fn appendage_summaries(spec: &Spec, c: &PlateConstants) -> Vec<AppendageSummary>
                 kind: appendage.kind(),
                 edges: match appendage {
                     model_spec::Appendage::Plate(plate) => plate.edge_letters(),
-                    model_spec::Appendage::Beam(_) => String::new(),
+                    model_spec::Appendage::Beam(_) | model_spec::Appendage::Modal(_) => {
+                        String::new()
+                    }
                 },
                 frequencies: modes.iter().map(|m| m.0).collect(),
                 damping_ratios: modes.iter().map(|m| m.1).collect(),

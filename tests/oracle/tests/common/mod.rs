@@ -34,6 +34,7 @@ pub fn paper_spec() -> Spec {
         },
         plates: vec![plate("plate-1", 1.0), plate("plate-2", -1.0)],
         beams: Vec::new(),
+        modals: Vec::new(),
     }
 }
 
@@ -124,6 +125,7 @@ pub fn generic_spec(formulation: Formulation) -> Spec {
         },
         plates,
         beams: Vec::new(),
+        modals: Vec::new(),
     }
 }
 

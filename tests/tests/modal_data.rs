@@ -1,0 +1,287 @@
+//! Appendages from finite-element modal data, checked physically: a beam of this project
+//! written out as modal data (its own modes, participation factors and rigid-body mass
+//! matrices about its root, in its own frame) and read back as a `[[modal]]` appendage gives
+//! the same model as the beam itself: the same linearised spectrum (`analyze`), the same
+//! right-hand side, and the same trajectories, in both formulations. And a body with one modal
+//! appendage has, at `k = 0`, `alpha = 0`, the eigenvalues of the data alone.
+
+use model_spec::{Beam, Formulation, Spec};
+use plate_tests::specs;
+
+/// `beam` as the text of a modal-data file (SI units), from the generator's own closed forms:
+/// per mode `omega_k`, `m_k = mu_k`, `MPF_k = L_k / m_k` with `L_t = P e_c`,
+/// `L_r = Q (e_1 x e_c)` in the beam frame; `M_A^free` of the bending motion and `M_A^all` of
+/// the whole beam and its tip body about the root.
+fn beam_as_modal_data(beam: &Beam) -> String {
+    let modes = derive::appendage::beam::beam_modes(beam);
+    let (l, mpl, mt, jt, j1) = (
+        beam.length,
+        beam.mass_per_length,
+        beam.tip_mass,
+        beam.tip_inertia,
+        beam.tip_axial_inertia,
+    );
+    let mut out = String::from(
+        "format = 1\ninterface = \"root\"\nsource = \"a beam of the project\"\n\
+         units = { length = \"m\", mass = \"kg\" }\n",
+    );
+    let mass = mpl * l + mt;
+    let first = mpl * l * l / 2.0 + mt * l;
+    let second = mpl * l * l * l / 3.0 + mt * l * l + jt;
+    let mut free = [[0.0f64; 6]; 6];
+    free[1][1] = mass;
+    free[1][5] = first;
+    free[5][1] = first;
+    free[5][5] = second;
+    free[2][2] = mass;
+    free[2][4] = -first;
+    free[4][2] = -first;
+    free[4][4] = second;
+    let mut all = free;
+    all[0][0] = mass;
+    all[3][3] = j1;
+    let rows = |m: &[[f64; 6]; 6]| {
+        let r: Vec<String> = m
+            .iter()
+            .map(|row| {
+                let v: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
+                format!("[{}]", v.join(", "))
+            })
+            .collect();
+        r.join(", ")
+    };
+    out += &format!("[mass]\nall = [{}]\nfree = [{}]\n", rows(&all), rows(&free));
+    for (rank, (c, k)) in beam.mode_planes().enumerate() {
+        let md = modes[k as usize - 1];
+        let omega = md.lambda * md.lambda * (beam.bending_stiffness[c] / mpl).sqrt() / (l * l);
+        let mu = mpl * l
+            + mt * md.tip_deflection * md.tip_deflection / 4.0
+            + 0.75 * jt * md.tip_slope * md.tip_slope / (l * l);
+        let p = 2.0 * md.sigma * mpl * l / md.lambda;
+        let q = 2.0 * mpl * l * l / (md.lambda * md.lambda);
+        let moments = if c == 0 {
+            [0.0, p, 0.0, 0.0, 0.0, q]
+        } else {
+            [0.0, 0.0, p, 0.0, -q, 0.0]
+        };
+        let mpf: Vec<String> = moments.iter().map(|x| format!("{:?}", x / mu)).collect();
+        out += &format!(
+            "[[mode]]\nfrequency = {omega:?}\ngeneralized_mass = {mu:?}\nparticipation = [{}]\n\
+             damping = {:?}\n",
+            mpf.join(", "),
+            beam.damping.ratio(rank)
+        );
+    }
+    out
+}
+
+/// boom-craft with its beams in the order `[boom-2, boom-1]` (so that the last beam has the tip
+/// body), and the same spec with `beam` (0 or 1 of that order) made the last appendage as modal
+/// data written to `dir`: both have the same state layout when `beam` is the last beam.
+fn beam_and_modal(dir: &std::path::Path) -> (Spec, Spec) {
+    let mut with_beams = specs::boom_craft();
+    with_beams.beams.swap(0, 1);
+    let beam = with_beams.beams[1].clone();
+    let data = dir.join("boom.modal.toml");
+    std::fs::write(&data, beam_as_modal_data(&beam)).unwrap();
+    let axes: Vec<String> = beam
+        .axes
+        .iter()
+        .map(|a| format!("[{:?}, {:?}, {:?}]", a[0], a[1], a[2]))
+        .collect();
+    let text = format!(
+        "name = \"modal_boom\"\nformulation = \"consistent\"\n[body]\ninertia = {:?}\n\
+         [control]\nk = {:?}\nalpha = {:?}\n{}\n[[beam]]\nname = \"boom-2\"\nroot = {:?}\n\
+         axes = [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]\nlength = 1.5\n\
+         mass_per_length = 0.08\nbending_stiffness = [0.4, 0.4]\nmodes = [4, 4]\ndamping = 0.005\n\
+         [[modal]]\nname = \"boom-1\"\ndata = \"boom.modal.toml\"\nattach = [{:?}, {:?}, {:?}]\n\
+         axes = [{}]\n",
+        with_beams.body.inertia,
+        with_beams.control.k,
+        with_beams.control.alpha,
+        plates_toml(),
+        with_beams.beams[0].root,
+        beam.root[0],
+        beam.root[1],
+        beam.root[2],
+        axes.join(", "),
+    );
+    let spec_path = dir.join("modal-boom.toml");
+    std::fs::write(&spec_path, &text).unwrap();
+    let (modal, _) = model_spec::load(&spec_path).unwrap_or_else(|e| panic!("{e}"));
+    (with_beams, modal)
+}
+
+/// The paper's two plates, as in boom-craft.
+fn plates_toml() -> String {
+    let text = std::fs::read_to_string(specs::path("boom-craft.toml")).unwrap();
+    let start = text.find("[[plate]]").unwrap();
+    let end = text.find("[[beam]]").unwrap();
+    text[start..end].to_string()
+}
+
+fn eigenvalues(spec: &Spec, formulation: Formulation) -> Vec<(f64, f64)> {
+    let a = xtask::analyze::analyze(spec, formulation, spec.control.k).unwrap();
+    let mut v: Vec<(f64, f64)> = a.eigenvalues.iter().map(|e| (e.re, e.im)).collect();
+    v.sort_by(|x, y| x.1.total_cmp(&y.1).then(x.0.total_cmp(&y.0)));
+    v
+}
+
+#[test]
+fn a_beam_written_as_modal_data_is_the_same_model() {
+    let dir = std::env::temp_dir().join(format!("plates-modal-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (beams, modal) = beam_and_modal(&dir);
+    assert_eq!(beams.state_names().len(), modal.state_names().len());
+    for formulation in Formulation::ALL {
+        // The spectrum.
+        let (a, b) = (
+            eigenvalues(&beams, formulation),
+            eigenvalues(&modal, formulation),
+        );
+        assert_eq!(a.len(), b.len());
+        let scale = a.iter().fold(0.0f64, |m, e| m.max(e.0.hypot(e.1)));
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x.0 - y.0).hypot(x.1 - y.1))
+            .fold(0.0f64, f64::max);
+        eprintln!(
+            "{formulation}: spectra differ by {:.1e} of the largest |lambda|",
+            worst / scale
+        );
+        assert!(worst <= 1e-10 * scale, "{formulation}: {worst:e}");
+        // Trajectories of the closed loop from the paper's initial attitude with the modes
+        // excited, through the oracle (both specs), DOP853 at rtol 1e-11.
+        let run = |spec: &Spec| {
+            let ev = oracle::Evaluator::new(spec, formulation, spec.control.k, spec.control.alpha)
+                .unwrap();
+            let mut x0 = vec![0.0; spec.dim()];
+            x0[4] = -1.0;
+            x0[5] = 1.0;
+            x0[7] = -1.0;
+            x0[8] = -1.0;
+            let layout = spec.layout();
+            for (i, q) in layout.deflection_range().enumerate() {
+                x0[q] = 0.01 / (i as f64 + 1.0);
+            }
+            let options = dynamics::integrate::Options {
+                rtol: 1e-11,
+                atol: 1e-13,
+                ..Default::default()
+            };
+            let mut samples = Vec::new();
+            dynamics::integrate::integrate(
+                |_, x, dx| ev.closed_loop_into(x, dx).unwrap(),
+                0.0,
+                &x0,
+                5.0,
+                0.5,
+                &options,
+                |_, x| samples.push(x.to_vec()),
+            )
+            .unwrap();
+            samples
+        };
+        let (p, q) = (run(&beams), run(&modal));
+        let mut worst = 0.0f64;
+        for (x, y) in p.iter().zip(&q) {
+            let norm = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let diff = x
+                .iter()
+                .zip(y)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            worst = worst.max(diff / norm);
+        }
+        eprintln!("{formulation}: trajectories over [0, 5] differ by {worst:.1e} (relative)");
+        assert!(worst < 1e-9, "{formulation}: {worst:e}");
+        // The generated right-hand side of both, at the same states.
+        let rhs = |spec: &Spec, x: &[f64]| {
+            let c = derive::compile::compile_as(spec, derive::modal::Form::StraightLine);
+            let (_, constants) =
+                derive::compile::model_constants(spec, &c.mass, &c.constant_program, formulation)
+                    .unwrap();
+            plate_tests::interpreter::run(&c.closed_loop, x, &[0.0; 3], &constants)
+        };
+        let x = &p[3];
+        let (u, v) = (rhs(&beams, x), rhs(&modal, x));
+        let scale = u.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        let diff = u
+            .iter()
+            .zip(&v)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            diff <= 1e-12 * scale,
+            "{formulation}: generated rhs {diff:e} of {scale:e}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// One modal appendage on a body, `k = 0`, `alpha = 0`: the eigenvalues of the undamped
+/// second-order system `[[I + J, B^T], [B, diag(m)]] x'' + diag(0, omega^2 m) x = 0`, computed
+/// here from the data alone, are those `analyze` reports.
+#[test]
+fn a_body_with_modal_data_has_the_data_eigenvalues() {
+    let dir = std::env::temp_dir().join(format!("plates-modal-eig-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (_, mut modal) = beam_and_modal(&dir);
+    modal.plates.clear();
+    modal.beams.clear();
+    modal.control.k = 0.0;
+    modal.control.alpha = [0.0; 3];
+    modal.modals[0].damping = model_spec::Damping::none();
+    let m = &modal.modals[0];
+    // From the data: T, B (rows b_k = T^T L_k), J = T^T M_all T.
+    let t = oracle::fe_modal::body_to_interface(m);
+    let n = m.modes;
+    let mut mass = nalgebra::DMatrix::<f64>::zeros(3 + n, 3 + n);
+    let mut stiffness = nalgebra::DMatrix::<f64>::zeros(3 + n, 3 + n);
+    let all = nalgebra::Matrix6::from_fn(|i, j| m.data.mass_all[i][j]);
+    let j = t.transpose() * all * t;
+    for p in 0..3 {
+        mass[(p, p)] += modal.body.inertia[p];
+        for q in 0..3 {
+            mass[(p, q)] += j[(p, q)];
+        }
+    }
+    for (k, mode) in m.retained().iter().enumerate() {
+        let l = nalgebra::Vector6::from(mode.participation) * mode.generalized_mass;
+        let b = t.transpose() * l;
+        for p in 0..3 {
+            mass[(p, 3 + k)] = b[p];
+            mass[(3 + k, p)] = b[p];
+        }
+        mass[(3 + k, 3 + k)] = mode.generalized_mass;
+        stiffness[(3 + k, 3 + k)] = mode.frequency * mode.frequency * mode.generalized_mass;
+    }
+    // omega^2 are the eigenvalues of M^-1 K (similar to the symmetric L^-1 K L^-T).
+    let chol = mass.clone().cholesky().unwrap();
+    let linv = chol.l().try_inverse().unwrap();
+    let sym = &linv * &stiffness * linv.transpose();
+    let mut expected: Vec<f64> = sym
+        .symmetric_eigen()
+        .eigenvalues
+        .iter()
+        .filter(|&&w2| w2 > 1e-9)
+        .map(|w2| w2.sqrt())
+        .collect();
+    expected.sort_by(f64::total_cmp);
+    let a = xtask::analyze::analyze(&modal, Formulation::Consistent, 0.0).unwrap();
+    let mut got: Vec<f64> = a
+        .eigenvalues
+        .iter()
+        .map(|e| e.im)
+        .filter(|&im| im > 1e-6)
+        .collect();
+    got.sort_by(f64::total_cmp);
+    assert_eq!(got.len(), expected.len(), "{got:?} vs {expected:?}");
+    for (g, e) in got.iter().zip(&expected) {
+        assert!((g - e).abs() <= 1e-10 * e, "{g} vs {e}");
+    }
+    eprintln!(
+        "{} frequencies from the data alone, matched to 1e-10",
+        expected.len()
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
