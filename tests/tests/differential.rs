@@ -54,7 +54,11 @@ fn mode_scales(spec: &Spec) -> Vec<f64> {
         .beams
         .iter()
         .flat_map(|b| b.mode_planes().map(|(_, k)| f64::from(k)));
-    plates.chain(beams).collect()
+    let modals = spec
+        .modals
+        .iter()
+        .flat_map(|m| (1..=m.modes).map(|k| k as f64));
+    plates.chain(beams).chain(modals).collect()
 }
 
 /// A random state as described above: a rotation in 7 of 8 cases, arbitrary `g~` otherwise.
@@ -267,6 +271,13 @@ differential!(
     boom_array,
     specs::boom_array(),
     0xA54F_F53A_5F1D_36F1
+);
+// Finite-element modal data beside a plate.
+differential!(
+    fe_array_matches_oracle,
+    fe_array,
+    specs::fe_array(),
+    0x1F83_D9AB_FB41_BD6B
 );
 differential!(
     mixed_spacecraft_matches_oracle,

@@ -207,6 +207,12 @@ check_model!(
     1e-12
 );
 check_model!(
+    fe_array_jacobians_match_the_oracle,
+    fe_array,
+    specs::fe_array(),
+    1e-12
+);
+check_model!(
     mixed_spacecraft_jacobians_match_the_oracle,
     mixed_spacecraft,
     specs::mixed_spacecraft(),

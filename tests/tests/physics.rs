@@ -240,6 +240,16 @@ fn damped_appendages_dissipate_exactly() {
             ),
         ),
         (
+            "fe_array",
+            dissipation_defects!(
+                fe_array,
+                specs::fe_array(),
+                Formulation::Consistent,
+                26,
+                tol
+            ),
+        ),
+        (
             "boom_array",
             dissipation_defects!(
                 boom_array,

@@ -20,6 +20,15 @@ computed here from the spec itself (`r0(x) = R_p (d_p + (x1, x2, 0))`, `tomllib`
   paper's X(0) turns the body a quarter turn about e1), coloured as undeflected, and both
   plots drawn.
 
+For `boom-craft` (two plates and two beams) the page must also draw the beams: the page
+reports the polyline nodes it drew (`beam_nodes`, canvas pixels) and the count of segments,
+and these must be where `r0(s) = r_b + s e'_1` of the spec puts them, with the beam's colour
+in the screenshot there. A beam mode (`boom-1 (e2) 1`, as `analyze` labels it) at the default
+amplitude moves the nodes to `exp([theta]x) (r0 + w_2 e'_2 + w_3 e'_3)`, computed here from the
+page's data, and visibly off their place at amplitude 0; a frame of the motion puts them at
+`G (r0 + w_2 e'_2 + w_3 e'_3)` of that frame. `boom-array` (four beams, no plate) draws its
+beams in place, with the farthest tip as the length unit.
+
 Chromium is installed from the distribution's packages when absent; where that fails, the
 check is skipped with a message. Pillow reads the screenshots.
 
@@ -130,29 +139,55 @@ def page_data(page: pathlib.Path) -> dict:
 
 
 # Geometry from the spec file, independently of the page.
+def rodrigues(theta: list[float]) -> list[list[float]]:
+    """exp([theta]x), rows."""
+    angle = math.sqrt(sum(x * x for x in theta))
+    if angle < 1e-12:
+        return [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    k = [x / angle for x in theta]
+    c, s, v = math.cos(angle), math.sin(angle), 1 - math.cos(angle)
+    return [[c + k[0] * k[0] * v, k[0] * k[1] * v - k[2] * s, k[0] * k[2] * v + k[1] * s],
+            [k[1] * k[0] * v + k[2] * s, c + k[1] * k[1] * v, k[1] * k[2] * v - k[0] * s],
+            [k[2] * k[0] * v - k[1] * s, k[2] * k[1] * v + k[0] * s, c + k[2] * k[2] * v]]
+
+
+def axes_of(entry: dict) -> list[list[float]]:
+    """The axes (columns of R) of a plate or beam entry of the spec."""
+    if "axes" in entry:
+        return entry["axes"]
+    if entry.get("orientation", "identity") == "inverted":
+        return [[-1, 0, 0], [0, -1, 0], [0, 0, -1]]
+    if "axis_angle" in entry:
+        a = entry["axis_angle"]
+        n = math.sqrt(sum(x * x for x in a["axis"]))
+        m = rodrigues([x / n * math.radians(a["degrees"]) for x in a["axis"]])
+        return [[m[0][j], m[1][j], m[2][j]] for j in range(3)]
+    return [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+
+
 def spec_plates(spec_file: pathlib.Path) -> list[dict]:
     spec = tomllib.loads(spec_file.read_text())
-    plates = []
-    for p in spec.get("plate", []):
-        if "axes" in p:
-            axes = p["axes"]
-        elif p.get("orientation", "identity") == "inverted":
-            axes = [[-1, 0, 0], [0, -1, 0], [0, 0, -1]]
-        elif "axis_angle" in p:
-            a = p["axis_angle"]
-            k = a["axis"]
-            n = math.sqrt(sum(x * x for x in k))
-            k = [x / n for x in k]
-            t = math.radians(a["degrees"])
-            c, s, v = math.cos(t), math.sin(t), 1 - math.cos(t)
-            m = [[c + k[0] * k[0] * v, k[0] * k[1] * v - k[2] * s, k[0] * k[2] * v + k[1] * s],
-                 [k[1] * k[0] * v + k[2] * s, c + k[1] * k[1] * v, k[1] * k[2] * v - k[0] * s],
-                 [k[2] * k[0] * v - k[1] * s, k[2] * k[1] * v + k[0] * s, c + k[2] * k[2] * v]]
-            axes = [[m[0][j], m[1][j], m[2][j]] for j in range(3)]
-        else:
-            axes = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
-        plates.append({"name": p["name"], "size": p["size"], "offset": p["offset"], "axes": axes})
-    return plates
+    return [{"name": p["name"], "size": p["size"], "offset": p["offset"], "axes": axes_of(p)}
+            for p in spec.get("plate", [])]
+
+
+def spec_beams(spec_file: pathlib.Path) -> list[dict]:
+    spec = tomllib.loads(spec_file.read_text())
+    return [{"name": b["name"], "root": b["root"], "length": b["length"], "axes": axes_of(b),
+             "tip": b.get("tip_mass", 0) > 0 or b.get("tip_inertia", 0) > 0}
+            for b in spec.get("beam", [])]
+
+
+def beam_points(beam: dict, nodes: int, w: list[float] | None = None) -> list[list[float]]:
+    """r0(s) = r_b + s e'_1 at s = k l / (nodes - 1), plus w_2 e'_2 + w_3 e'_3 (w: w_2 at the
+    nodes, then w_3, in length units)."""
+    e1, e2, e3 = beam["axes"]
+    out = []
+    for k in range(nodes):
+        s = beam["length"] * k / (nodes - 1)
+        w2, w3 = (w[k], w[nodes + k]) if w else (0.0, 0.0)
+        out.append([beam["root"][i] + s * e1[i] + w2 * e2[i] + w3 * e3[i] for i in range(3)])
+    return out
 
 
 def point(plate: dict, x1: float, x2: float) -> list[float]:
@@ -167,6 +202,13 @@ def pixel_of(status: dict, p: list[float]) -> tuple[int, int]:
     x = box["left"] + cam["centre"][0] + cam["scale"] * dot(p, cam["right"])
     y = box["top"] + cam["centre"][1] - cam["scale"] * dot(p, cam["up"])
     return round(x), round(y)
+
+
+def canvas_pixel(status: dict, p: list[float]) -> tuple[float, float]:
+    """The canvas position (not rounded, without the canvas's place in the page) of p."""
+    cam = status["camera"]
+    dot = lambda a, b: sum(x * y for x, y in zip(a, b))
+    return cam["centre"][0] + cam["scale"] * dot(p, cam["right"]), cam["centre"][1] - cam["scale"] * dot(p, cam["up"])
 
 
 def hex_colour(text: str) -> tuple[int, int, int]:
@@ -306,6 +348,148 @@ def check_motion_start(name, status, image, data, plates):
     print(f"  {name}: ||X(t)|| and V(t) plotted")
 
 
+def check_beam_nodes(name, status, data, beams, expected, what):
+    """The page drew every beam's segments and put its nodes at `expected` (body points)."""
+    spec_beams_data = data["spec"]["beams"]
+    segments = sum(b["nodes"] - 1 for b in spec_beams_data)
+    if status.get("beam_segments") != segments:
+        fail(f"{name}: {what}: {status.get('beam_segments')} beam segments drawn, expected {segments}")
+    drawn = status["beam_nodes"]
+    if len(drawn) != len(beams):
+        fail(f"{name}: {what}: {len(drawn)} beams drawn, the spec has {len(beams)}")
+    worst = 0.0
+    for beam, nodes, points in zip(beams, drawn, expected):
+        if len(nodes) != len(points):
+            fail(f"{name}: {what}: {beam['name']} has {len(nodes)} nodes drawn, expected {len(points)}")
+        for k, (xy, p) in enumerate(zip(nodes, points)):
+            x, y = canvas_pixel(status, p)
+            error = math.hypot(xy[0] - x, xy[1] - y)
+            worst = max(worst, error)
+            if error > 1.0:
+                fail(f"{name}: {what}: node {k} of {beam['name']} drawn at {xy}, expected ({x:.1f}, {y:.1f})")
+    print(f"  {name}: {what}: {segments} beam segments, every node within {worst:.2f} px of its place")
+
+
+def check_beam_colour(name, status, image, data, beams, what):
+    """The screenshot shows each beam's colour at (most of) its drawn nodes."""
+    box = status["canvas"]
+    for beam, bd, nodes in zip(beams, data["spec"]["beams"], status["beam_nodes"]):
+        colour = hex_colour(bd["colour"])
+        hits = sum(near(image, (round(box["left"] + x), round(box["top"] + y)),
+                        lambda px: shaded(px, colour, 0.8), radius=1)
+                   for x, y in nodes)
+        # The body, axes, arrows and labels in front may cover a few nodes.
+        if hits < 0.7 * len(nodes):
+            fail(f"{name}: {what}: only {fraction(hits, len(nodes))} nodes of {beam['name']} show its colour {bd['colour']}")
+        print(f"  {name}: {what}: {beam['name']}: {fraction(hits, len(nodes))} nodes in its colour {bd['colour']}")
+
+
+def mode_beam_points(data, beams, number, amplitude):
+    """Body points of the beams' nodes in mode `number` at phase 0: exp([a reach Re theta]x)
+    (r0 + w_2 e'_2 + w_3 e'_3), w = a reach Re(shape) / QUANTUM."""
+    mode = next(m for m in data["modes"]["shown"] if m["number"] == number)
+    size = amplitude * data["spec"]["reach"]
+    g = rodrigues([size * t[0] for t in mode["theta"]])
+    out = []
+    for beam, bd, d in zip(beams, data["spec"]["beams"], mode["beams"]):
+        w = [size * x / QUANTUM for x in d["re"]]
+        out.append([[sum(g[i][j] * p[j] for j in range(3)) for i in range(3)]
+                    for p in beam_points(beam, bd["nodes"], w)])
+    return out
+
+
+def check_beams(browser: str, xtask: str, work: pathlib.Path) -> None:
+    """boom-craft: the beams drawn where the spec puts them, a beam mode and the motion move them."""
+    spec_name, model = "boom-craft", "boom_craft"
+    spec_file = ROOT / "model-spec" / f"{spec_name}.toml"
+    run = subprocess.run([xtask, "view", "--spec", str(spec_file), "--simulate", "--out", str(work)],
+                         cwd=ROOT, capture_output=True, text=True)
+    if run.returncode != 0:
+        fail(f"xtask view --spec {spec_file}: exit {run.returncode}\n{run.stderr}")
+    print(run.stdout.strip())
+    page = work / f"{model}.html"
+    data = page_data(page)
+    plates, beams = spec_plates(spec_file), spec_beams(spec_file)
+    if [b["name"] for b in data["spec"]["beams"]] != [b["name"] for b in beams]:
+        fail(f"{spec_name}: the page's beams {data['spec']['beams']} are not the spec's {beams}")
+    for beam, bd in zip(beams, data["spec"]["beams"]):
+        if (bd["tip"] is not None) != beam["tip"]:
+            fail(f"{spec_name}: {beam['name']}: tip body {bd['tip']} in the page, the spec says {beam['tip']}")
+    tips = [math.sqrt(sum(x * x for x in beam_points(b, 2)[1])) for b in beams]
+    if data["spec"]["reach"] < max(tips) - 1e-12:
+        fail(f"{spec_name}: reach {data['spec']['reach']} does not include the beam tips ({tips})")
+
+    status, image = open_page(browser, work, page, "", work / f"{model}-initial.png")
+    check_undeformed(spec_name, status, image, data, plates)
+    undeformed = [beam_points(b, bd["nodes"]) for b, bd in zip(beams, data["spec"]["beams"])]
+    check_beam_nodes(spec_name, status, data, beams, undeformed, "undeformed")
+    check_beam_colour(spec_name, status, image, data, beams, "undeformed")
+
+    # The first shown mode mostly of boom-1's first bending mode along e'_2.
+    label = f"{beams[0]['name']} (e2) 1"
+    number = next((m["number"] for m in data["modes"]["shown"]
+                   if any(c == label and s >= 0.5 for c, s in m["participation"])), None)
+    if number is None:
+        fail(f"{spec_name}: no shown mode has `{label}` as its main coordinate")
+    status, flat = open_page(browser, work, page, f"#mode={number}&phase=0&amplitude=0",
+                             work / f"{model}-beam-mode-flat.png")
+    check_beam_nodes(spec_name, status, data, beams, mode_beam_points(data, beams, number, 0.0),
+                     f"mode {number} ({label}) at amplitude 0")
+    status, deformed = open_page(browser, work, page, f"#mode={number}&phase=0",
+                                 work / f"{model}-beam-mode.png")
+    moved = mode_beam_points(data, beams, number, 0.15)
+    check_beam_nodes(spec_name, status, data, beams, moved, f"mode {number} ({label})")
+    check_beam_colour(spec_name, status, deformed, data, beams, f"mode {number} ({label})")
+    tip = status["beam_nodes"][0][-1]
+    rest = canvas_pixel(status, undeformed[0][-1])
+    shift = math.hypot(tip[0] - rest[0], tip[1] - rest[1])
+    if shift < 10:
+        fail(f"{spec_name}: mode {number} ({label}) moves the tip of {beams[0]['name']} by only {shift:.1f} px")
+    changed = differing_pixels(flat, deformed, status["canvas"])
+    if changed < 100:
+        fail(f"{spec_name}: mode {number} at the default amplitude looks like amplitude 0 ({changed} pixels differ)")
+    print(f"  {spec_name}: mode {number} ({label}) moves the tip of {beams[0]['name']} by {shift:.1f} px "
+          f"({changed} sampled pixels differ from amplitude 0)")
+
+    # The motion at the frame of the largest beam deflection (a frame's own time: no
+    # interpolation), drawn at G (r0 + w) of that frame.
+    m = data["motion"]
+    frame = max(range(len(m["times"]) - 1), key=lambda i: max(abs(x) for b in m["beams"][i] for x in b))
+    t = m["times"][frame]
+    status, image = open_page(browser, work, page, f"#time={t!r}", work / f"{model}-motion.png")
+    if status["view"] != "motion" or status["time"] != t:
+        fail(f"{spec_name}: expected the motion at t = {t}, the page shows {status['view']} at {status['time']}")
+    g = m["attitudes"][frame]
+    size = 0.15 * data["spec"]["reach"]  # the largest deflection, at the default scale
+    expected = []
+    for beam, bd, w in zip(beams, data["spec"]["beams"], m["beams"][frame]):
+        points = beam_points(beam, bd["nodes"], [size * x / QUANTUM for x in w])
+        expected.append([rotate(g, p) for p in points])
+    check_beam_nodes(spec_name, status, data, beams, expected, f"motion at t = {t}")
+    check_beam_colour(spec_name, status, image, data, beams, f"motion at t = {t}")
+
+
+def check_beams_without_plates(browser: str, xtask: str, work: pathlib.Path) -> None:
+    """boom-array (four beams, no plate): the page works without plates, the beams in place."""
+    spec_file = ROOT / "model-spec" / "boom-array.toml"
+    run = subprocess.run([xtask, "view", "--spec", str(spec_file), "--out", str(work)],
+                         cwd=ROOT, capture_output=True, text=True)
+    if run.returncode != 0:
+        fail(f"xtask view --spec {spec_file}: exit {run.returncode}\n{run.stderr}")
+    print(run.stdout.strip())
+    page = work / "boom_array.html"
+    data = page_data(page)
+    beams = spec_beams(spec_file)
+    status, image = open_page(browser, work, page, "", work / "boom_array-initial.png")
+    expected = [beam_points(b, bd["nodes"]) for b, bd in zip(beams, data["spec"]["beams"])]
+    check_beam_nodes("boom-array", status, data, beams, expected, "undeformed")
+    check_beam_colour("boom-array", status, image, data, beams, "undeformed")
+    farthest = max(math.sqrt(sum(x * x for x in points[-1])) for points in expected)
+    if abs(data["spec"]["reach"] - farthest) > 1e-12:
+        fail(f"boom-array: reach {data['spec']['reach']}, the farthest beam tip is at {farthest}")
+    print(f"  boom-array: reach {data['spec']['reach']} = the farthest beam tip")
+
+
 def check_large_model(browser: str, xtask: str, work: pathlib.Path) -> None:
     """four-plates (N = 4096): the page stays small and a frame of a mode draws quickly."""
     spec_file = ROOT / "model-spec" / "four-plates.toml"
@@ -383,6 +567,8 @@ def main() -> None:
                 bottom = max(b["top"] + b["height"] for b in boxes) + 8
                 deformed.crop((0, 0, WINDOW[0], min(WINDOW[1], round(bottom)))).save(args.figure, optimize=True)
                 print(f"saved {args.figure}")
+        check_beams(browser, xtask, work)
+        check_beams_without_plates(browser, xtask, work)
         check_large_model(browser, xtask, work)
     print("browser check passed")
 

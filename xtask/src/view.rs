@@ -6,10 +6,13 @@
 //! access. Its data come from the code paths of the other commands, computed once here:
 //!
 //! - the geometry from the spec's plates ([`scene`]): `r0(x) = R_p (d_p + (x1, x2, 0))`, the
-//!   normal `R_p e3`, the edge conditions, the mesh on which deflections are sampled;
+//!   normal `R_p e3`, the edge conditions, the mesh on which deflections are sampled; and
+//!   from its beams: `r0(s) = r_b + s e'_1` at nodes along each, with the clamped-free mode
+//!   shapes there;
 //! - the modes from [`crate::analyze::analyze`] (labels, participation shares) and the
 //!   eigenvectors of the same structured solver ([`modes`]), turned into the body's rotation
-//!   `theta` and each plate's deflection `w_p = sum_k q_k phi_k` on the mesh;
+//!   `theta`, each plate's deflection `w_p = sum_k q_k phi_k` on the mesh and each beam's
+//!   `(w_2, w_3)` at its nodes;
 //! - the motion from [`crate::simulate::simulate_plan`] with the engine `simulate` uses by
 //!   default ([`motion`]): the attitude `G = g~ + Id`, the deflections, `||X||` and `V`.
 //!
@@ -80,9 +83,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let mut text = String::new();
     let _ = writeln!(
         text,
-        "spec `{}`: {} plate(s), {} of {} eigenvalues animated{}",
+        "spec `{}`: {} plate(s){}, {} of {} eigenvalues animated{}",
         spec.name,
         spec.plates.len(),
+        if spec.beams.is_empty() {
+            String::new()
+        } else {
+            format!(", {} beam(s)", spec.beams.len())
+        },
         modes.shown.len(),
         modes.total,
         motion.as_ref().map_or(String::new(), |m| format!(

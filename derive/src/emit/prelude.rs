@@ -45,6 +45,11 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
         items: beam_items,
         default: beam_default,
     } = beams(c);
+    let BeamItems {
+        field: modal_field,
+        items: modal_items,
+        default: modal_default,
+    } = modals(c);
     let spec_value_reason = if spec.beams.is_empty() {
         "the plate's modes were computed for it"
     } else {
@@ -211,9 +216,11 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
             /// The plates, in state order.
             pub plates: [PlateParams; PLATES],
             #beam_field
+            #modal_field
         }
 
         #beam_items
+        #modal_items
 
         impl Default for Params {
             fn default() -> Self {
@@ -224,6 +231,7 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
                     alpha: [#(#alpha),*],
                     plates: [#(#plate_defaults),*],
                     #beam_default
+                    #modal_default
                 }
             }
         }
@@ -387,6 +395,53 @@ fn beams(c: &Compiled) -> BeamItems {
             #sqrt
         }),
         default: Some(quote!(beams: [#(#defaults),*],)),
+    }
+}
+
+/// The emitted pieces of a model with modal-data appendages (all empty without):
+/// `ModalParams`, the field `modals` of `Params` and its default.
+fn modals(c: &Compiled) -> BeamItems {
+    let spec = &c.spec;
+    if spec.modals.is_empty() {
+        return BeamItems {
+            field: None,
+            items: None,
+            default: None,
+        };
+    }
+    let count = idx(spec.modals.len());
+    let defaults: Vec<TokenStream> = spec
+        .modals
+        .iter()
+        .map(|m| {
+            let attach = m.attach.map(literal);
+            let damping = literal(m.damping.scale);
+            quote!(ModalParams {
+                attach: [#(#attach),*],
+                damping: #damping,
+            })
+        })
+        .collect();
+    BeamItems {
+        field: Some(quote! {
+            /// The appendages from finite-element modal data, in state order after the beams.
+            pub modals: [ModalParams; MODALS],
+        }),
+        items: Some(quote! {
+            /// Number of appendages from modal data.
+            pub const MODALS: usize = #count;
+
+            /// Parameters of one appendage from modal data: its interface point and damping
+            /// scale (the data's numbers and the frame are constants of the model).
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct ModalParams {
+                /// The interface point A, body coordinates.
+                pub attach: [f64; 3],
+                /// Damping scale: the factor on the modes' damping ratios.
+                pub damping: f64,
+            }
+        }),
+        default: Some(quote!(modals: [#(#defaults),*],)),
     }
 }
 

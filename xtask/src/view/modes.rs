@@ -1,6 +1,7 @@
 //! The modes the page animates: the eigenvalues of `analyze` with their participation shares,
-//! and for each the shape of its eigenvector, the body's rotation `theta` and every plate's
-//! deflection `w_p = sum_k q_k phi_k` at the mesh nodes.
+//! and for each the shape of its eigenvector, the body's rotation `theta`, every plate's
+//! deflection `w_p = sum_k q_k phi_k` at the mesh nodes and every beam's `(w_2, w_3)` at its
+//! nodes.
 //!
 //! The list and its order are [`crate::analyze::analyze`]'s (slowest decay first). The
 //! eigenvectors come from the very solve that `analyze` classified
@@ -9,8 +10,8 @@
 //! smallest `|lambda|` (the slowest motions; `analyze` lists them all), so that the page stays
 //! small at `N = 4096`.
 //!
-//! A shape is scaled so that its largest entry, among `reach |theta_i|` and the deflections,
-//! is 1 and real (`reach` the vehicle's size, [`super::scene::Scene::reach`]): at phase 0 the
+//! A shape is scaled so that its largest entry, among `reach |theta_i|` and the deflections
+//! (the plates' and each bending plane's of the beams), is 1 and real (`reach` the vehicle's size, [`super::scene::Scene::reach`]): at phase 0 the
 //! page shows the mode's largest displacement, and the amplitude slider is in units of the
 //! vehicle's size.
 
@@ -33,6 +34,9 @@ pub struct Mode {
     pub theta: [Complex64; 3],
     /// Per plate, the deflection at its mesh nodes (scaled alike).
     pub deflections: Vec<Vec<Complex64>>,
+    /// Per beam, `w_2` at its nodes then `w_3` ([`super::scene::BeamLine::deflection`],
+    /// scaled alike).
+    pub beam_deflections: Vec<Vec<Complex64>>,
 }
 
 /// The animated modes of a spec.
@@ -108,40 +112,52 @@ pub fn modes(
         let q = &vector[6..6 + n];
         let deflections: Vec<Vec<Complex64>> =
             scene.plates.iter().map(|p| p.deflection(q)).collect();
-        let (theta, deflections) = normalised(theta, deflections, scene.reach);
+        let beam_deflections: Vec<Vec<Complex64>> =
+            scene.beams.iter().map(|b| b.deflection(q)).collect();
+        let (theta, deflections, beam_deflections) =
+            normalised(theta, deflections, beam_deflections, scene.reach);
         list.push(Mode {
             number: i + 1,
             eigenvalue,
             theta,
             deflections,
+            beam_deflections,
         });
     }
     Ok(Modes { total, shown: list })
 }
 
-/// The shape divided by its largest entry among `reach theta_i` and the deflections, so that
-/// that entry is 1 and every other at most 1 in magnitude.
+/// A mode's shape: `theta`, the plates' deflections, the beams'.
+type Shape = ([Complex64; 3], Vec<Vec<Complex64>>, Vec<Vec<Complex64>>);
+
+/// The shape divided by its largest entry among `reach theta_i` and the deflections (plates'
+/// and beams'), so that that entry is 1 and every other at most 1 in magnitude.
 fn normalised(
     theta: [Complex64; 3],
     deflections: Vec<Vec<Complex64>>,
+    beam_deflections: Vec<Vec<Complex64>>,
     reach: f64,
-) -> ([Complex64; 3], Vec<Vec<Complex64>>) {
+) -> Shape {
     let largest = theta
         .iter()
         .map(|t| t * reach)
         .chain(deflections.iter().flatten().copied())
+        .chain(beam_deflections.iter().flatten().copied())
         .fold(Complex64::new(0.0, 0.0), |a, b| {
             if b.norm() > a.norm() { b } else { a }
         });
     if largest.norm() == 0.0 {
-        return (theta, deflections);
+        return (theta, deflections, beam_deflections);
     }
     let scale = Complex64::new(1.0, 0.0) / largest;
+    let scaled = |list: Vec<Vec<Complex64>>| -> Vec<Vec<Complex64>> {
+        list.into_iter()
+            .map(|d| d.into_iter().map(|w| w * scale).collect())
+            .collect()
+    };
     (
         theta.map(|t| t * scale),
-        deflections
-            .into_iter()
-            .map(|d| d.into_iter().map(|w| w * scale).collect())
-            .collect(),
+        scaled(deflections),
+        scaled(beam_deflections),
     )
 }

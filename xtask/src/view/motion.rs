@@ -3,8 +3,9 @@
 //! `cargo xtask simulate`), thinned to frames.
 //!
 //! Each frame holds the attitude `G = g~ + Id` (rows `g_i`, so that a body point `r` is at `G r`
-//! in the frame of the initial axes) and each plate's deflection `w_p = sum_k q_k phi_k` at its
-//! mesh nodes. At most [`MAX_FRAMES`] frames, and fewer when the plates have many nodes, so
+//! in the frame of the initial axes), each plate's deflection `w_p = sum_k q_k phi_k` at its
+//! mesh nodes and each beam's `(w_2, w_3)` at its nodes. At most [`MAX_FRAMES`] frames, and
+//! fewer when the appendages have many nodes, so
 //! that the frames hold at most [`FRAME_NUMBERS`] numbers; the page interpolates between them.
 //! `||X(t)||` and `V(t)` are kept at every output sample for the plots.
 
@@ -29,7 +30,10 @@ pub struct Motion {
     pub attitudes: Vec<[f64; 9]>,
     /// Per frame, per plate, the deflection at the mesh nodes.
     pub deflections: Vec<Vec<Vec<f64>>>,
-    /// The largest deflection magnitude over all frames and plates.
+    /// Per frame, per beam, `w_2` at the nodes then `w_3`.
+    pub beam_deflections: Vec<Vec<Vec<f64>>>,
+    /// The largest deflection magnitude over all frames, plates and beams (each bending
+    /// plane apart).
     pub largest_deflection: f64,
     /// `(t, ||X(t)||, V(t))` at every output sample.
     pub curves: Vec<[f64; 3]>,
@@ -55,7 +59,11 @@ pub fn motion(
     };
     let plan = simulate::plan(&options)?;
     // The same spec as the page's (up to the attitude weights, which the plan keeps apart).
-    debug_assert!(plan.spec.plates == spec.plates && plan.alpha == spec.control.alpha);
+    debug_assert!(
+        plan.spec.plates == spec.plates
+            && plan.spec.beams == spec.beams
+            && plan.alpha == spec.control.alpha
+    );
     let show_progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let runs: Vec<Run> = simulate::simulate_plan(&plan, show_progress)?;
     let samples = &runs[0].trajectory.samples;
@@ -63,7 +71,8 @@ pub fn motion(
         return Err(Failure::other("the simulation returned no samples"));
     }
     let layout = spec.layout();
-    let nodes: usize = scene.plates.iter().map(|p| p.nodes.len()).sum();
+    let nodes: usize = scene.plates.iter().map(|p| p.nodes.len()).sum::<usize>()
+        + scene.beams.iter().map(|b| 2 * b.nodes.len()).sum::<usize>();
     let frames = (FRAME_NUMBERS / (9 + nodes)).clamp(2, MAX_FRAMES);
     let stride = samples.len().div_ceil(frames).max(1);
     let mut picked: Vec<usize> = (0..samples.len()).step_by(stride).collect();
@@ -75,6 +84,7 @@ pub fn motion(
         times: Vec::new(),
         attitudes: Vec::new(),
         deflections: Vec::new(),
+        beam_deflections: Vec::new(),
         largest_deflection: 0.0,
         curves: samples.iter().map(|s| [s.t, s.norm, s.lyapunov]).collect(),
     };
@@ -87,12 +97,14 @@ pub fn motion(
         }
         let q = &s.x[layout.deflection_range()];
         let deflections: Vec<Vec<f64>> = scene.plates.iter().map(|p| p.deflection(q)).collect();
-        for w in deflections.iter().flatten() {
+        let beam_deflections: Vec<Vec<f64>> = scene.beams.iter().map(|b| b.deflection(q)).collect();
+        for w in deflections.iter().chain(&beam_deflections).flatten() {
             motion.largest_deflection = motion.largest_deflection.max(w.abs());
         }
         motion.times.push(s.t);
         motion.attitudes.push(attitude);
         motion.deflections.push(deflections);
+        motion.beam_deflections.push(beam_deflections);
     }
     Ok(motion)
 }

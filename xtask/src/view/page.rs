@@ -6,7 +6,8 @@
 //! geometry and the eigenvalues in full (shortest round-trip form), the attitudes to 6
 //! decimals, `||X||` and `V` to 6 significant digits, the participation shares to 4 decimals,
 //! and deflections as integers in `[-QUANTUM, QUANTUM]` of the largest one (a mode's shape is
-//! scaled to 1 already; a motion's by its largest deflection, stated in the data). The JSON is
+//! scaled to 1 already; a motion's by its largest deflection, stated in the data). A beam's
+//! deflections are one list per beam: `w_2` at its nodes, then `w_3`, next to the plates'. The JSON is
 //! put inside a `<script type="application/json">` element with every `<` escaped, so that
 //! no name in a spec can end the element.
 
@@ -31,6 +32,12 @@ pub const QUANTUM: f64 = 999.0;
 /// grey, which the body axes and the deflection colours use.
 pub const PLATE_COLOURS: [&str; 8] = [
     "#1f77b4", "#ff7f0e", "#9467bd", "#17becf", "#8c564b", "#e377c2", "#bcbd22", "#7f7fbf",
+];
+
+/// The beams' colours, in spec order (repeated after six beams): none a plate's, red, green
+/// or grey.
+pub const BEAM_COLOURS: [&str; 6] = [
+    "#e6a100", "#00917c", "#b0177f", "#6b6b00", "#1a2b6b", "#c0500a",
 ];
 
 /// The whole page.
@@ -109,6 +116,29 @@ fn spec_data(spec: &Spec, scene: &Scene, formulation: Formulation, k: f64) -> Va
             })
         })
         .collect();
+    let beams: Vec<Value> = spec
+        .beams
+        .iter()
+        .zip(&scene.beams)
+        .enumerate()
+        .map(|(b, (beam, line))| {
+            json!({
+                "name": beam.name,
+                "root": beam.root,
+                "rotation": beam.rotation(),
+                "determinant": beam.determinant().round(),
+                "length": beam.length,
+                "modes": beam.modes,
+                "nodes": line.nodes.len(),
+                "colour": BEAM_COLOURS[b % BEAM_COLOURS.len()],
+                "tip": if beam.has_tip_body() {
+                    json!({ "mass": beam.tip_mass, "inertia": beam.tip_inertia })
+                } else {
+                    Value::Null
+                },
+            })
+        })
+        .collect();
     json!({
         "name": spec.name,
         "formulation": formulation.as_str(),
@@ -119,6 +149,7 @@ fn spec_data(spec: &Spec, scene: &Scene, formulation: Formulation, k: f64) -> Va
         "modal": spec.layout().modal,
         "reach": scene.reach,
         "plates": plates,
+        "beams": beams,
     })
 }
 
@@ -135,21 +166,21 @@ fn mode_data(mode: &Mode) -> Value {
         Status::Undamped => "undamped",
         Status::Growing => "growing",
     };
-    let deflections: Vec<Value> = mode
-        .deflections
-        .iter()
-        .map(|d| {
-            let re: Vec<i64> = d.iter().map(|w| quantised(w.re, 1.0)).collect();
-            let im: Vec<i64> = d.iter().map(|w| quantised(w.im, 1.0)).collect();
-            // A real shape (every phase the same up to sign) needs no imaginary part.
-            let im = if im.iter().all(|&v| v == 0) {
-                Vec::new()
-            } else {
-                im
-            };
-            json!({ "re": re, "im": im })
-        })
-        .collect();
+    let deflections = |list: &[Vec<crate::analyze::linear::Complex64>]| -> Vec<Value> {
+        list.iter()
+            .map(|d| {
+                let re: Vec<i64> = d.iter().map(|w| quantised(w.re, 1.0)).collect();
+                let im: Vec<i64> = d.iter().map(|w| quantised(w.im, 1.0)).collect();
+                // A real shape (every phase the same up to sign) needs no imaginary part.
+                let im = if im.iter().all(|&v| v == 0) {
+                    Vec::new()
+                } else {
+                    im
+                };
+                json!({ "re": re, "im": im })
+            })
+            .collect()
+    };
     json!({
         "number": mode.number,
         "re": e.re,
@@ -159,12 +190,23 @@ fn mode_data(mode: &Mode) -> Value {
         "participation": shares(&e.participation),
         "elastic": shares(&e.elastic_participation),
         "theta": mode.theta.map(|t| [decimals(t.re, 6), decimals(t.im, 6)]),
-        "deflections": deflections,
+        "deflections": deflections(&mode.deflections),
+        "beams": deflections(&mode.beam_deflections),
     })
 }
 
 fn motion_data(m: &Motion, formulation: Formulation, k: f64) -> Value {
     let largest = m.largest_deflection;
+    let frames = |list: &[Vec<Vec<f64>>]| -> Vec<Vec<Vec<i64>>> {
+        list.iter()
+            .map(|frame| {
+                frame
+                    .iter()
+                    .map(|w| w.iter().map(|&x| quantised(x, largest)).collect())
+                    .collect()
+            })
+            .collect()
+    };
     json!({
         "formulation": formulation.as_str(),
         "k": k,
@@ -172,10 +214,8 @@ fn motion_data(m: &Motion, formulation: Formulation, k: f64) -> Value {
         "times": m.times.iter().map(|&t| decimals(t, 6)).collect::<Vec<_>>(),
         "attitudes": m.attitudes.iter().map(|g| g.map(|x| decimals(x, 6))).collect::<Vec<_>>(),
         "largest_deflection": significant(largest, 6),
-        "deflections": m.deflections.iter().map(|frame| {
-            frame.iter().map(|w| w.iter().map(|&x| quantised(x, largest)).collect::<Vec<_>>())
-                .collect::<Vec<_>>()
-        }).collect::<Vec<_>>(),
+        "deflections": frames(&m.deflections),
+        "beams": frames(&m.beam_deflections),
         "curves": {
             "t": m.curves.iter().map(|c| decimals(c[0], 6)).collect::<Vec<_>>(),
             "norm": m.curves.iter().map(|c| significant(c[1], 6)).collect::<Vec<_>>(),

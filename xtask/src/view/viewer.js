@@ -1,5 +1,5 @@
 // The renderer and the controls of `cargo xtask view`: a Canvas-2D drawing of the vehicle with
-// an orthographic camera and depth-sorted polygons, the mode animation and the playback of the
+// an orthographic camera and depth-sorted polygons and lines (plates, beams), the mode animation and the playback of the
 // closed-loop motion. Every number it draws comes from the JSON document #data written by the
 // generator; this script only places, interpolates and colours them.
 "use strict";
@@ -67,6 +67,25 @@
       description: p.name + ": plate " + p.size[0] + " x " + p.size[1] + ", edges x0 y0 x1 y1 = " +
         p.edges + " (C clamped, S simply supported, F free), " + p.modes[0] + " x " + p.modes[1] +
         " " + p.basis + " modes, det R = " + (p.determinant < 0 ? "-1 (a reflected frame)" : "+1"),
+    };
+  });
+
+  // The beams in body coordinates: r0(s) = r_b + s e'_1 at nodes s = k l / (nodes - 1),
+  // deflected by w_2 e'_2 + w_3 e'_3 (e'_j the columns of R_b).
+  const beams = (spec.beams || []).map(function (b, index) {
+    const R = b.rotation;
+    const axis = (j) => [R[0][j], R[1][j], R[2][j]];
+    const e1 = axis(0);
+    const nodes = Array.from({ length: b.nodes }, (_, k) => add(b.root, mul(e1, b.length * k / (b.nodes - 1))));
+    const vector = (v) => "(" + v.map((x) => number(x, 4)).join(", ") + ")";
+    return {
+      index, spec: b, nodes, e1, e2: axis(1), e3: axis(2),
+      colour: b.colour,
+      description: b.name + ": beam of length " + b.length + " from r = " + vector(b.root) + " along e'1 = " +
+        vector(e1) + ", " + b.modes[0] + " + " + b.modes[1] + " clamped-free modes (deflection along e'2, e'3), " +
+        (b.tip ? "tip body m_t = " + b.tip.mass + ", j_t = " + b.tip.inertia : "no tip body") +
+        ", det R = " + (b.determinant < 0 ? "-1 (a reflected frame)" : "+1"),
+      tipDescription: b.tip ? b.name + ": tip body at s = l, m_t = " + b.tip.mass + ", j_t = " + b.tip.inertia : null,
     };
   });
 
@@ -147,18 +166,21 @@
       const size = state.amplitude * reach;
       const theta = mode.theta.map((t) => size * (t[0] * c - t[1] * s));
       let largest = 0;
-      const values = mode.deflections.map(function (d) {
+      const atPhase = (list) => list.map(function (d) {
         return d.re.map(function (re, i) {
           const im = d.im.length ? d.im[i] : 0;
           largest = Math.max(largest, Math.hypot(re, im));
           return (re * c - im * s) / QUANTUM;
         });
       });
+      const values = atPhase(mode.deflections);
+      const beamValues = atPhase(mode.beams || []);
       const colourScale = largest > 0 ? QUANTUM / largest : 0;
       return {
         attitude: rotation(theta),
         deflections: values.map((v) => v.map((x) => x * size)),
         colours: values.map((v) => v.map((x) => x * colourScale)),
+        beams: beams.map((b) => beamValues[b.index].map((x) => x * size)),
       };
     }
     if (state.view === "motion" && data.motion) {
@@ -171,17 +193,22 @@
       const f = span > 0 ? Math.max(0, Math.min(1, (state.time - times[i]) / span)) : 0;
       const g = m.attitudes[i].map((x, k) => x + f * (m.attitudes[j][k] - x));
       const size = state.exaggeration * reach;
-      const values = m.deflections[i].map((w, p) => w.map((x, n) => (x + f * (m.deflections[j][p][n] - x)) / QUANTUM));
+      const between = (list) => list[i].map((w, p) => w.map((x, n) => (x + f * (list[j][p][n] - x)) / QUANTUM));
+      const values = between(m.deflections);
+      const beamValues = m.beams ? between(m.beams) : [];
       return {
         attitude: [[g[0], g[1], g[2]], [g[3], g[4], g[5]], [g[6], g[7], g[8]]],
         deflections: values.map((v) => v.map((x) => x * size)),
         colours: values,
+        beams: beams.map((b) => beamValues[b.index].map((x) => x * size)),
       };
     }
-    return { attitude: IDENTITY, deflections: plates.map(() => null), colours: plates.map(() => null) };
+    return { attitude: IDENTITY, deflections: plates.map(() => null), colours: plates.map(() => null),
+      beams: beams.map(() => null) };
   }
 
   let drawMilliseconds = 0;  // the duration of the last frame, for the smoothness check
+  let lastBeams = { segments: 0, nodes: [] };  // the beams the last frame drew (canvas pixels)
   function draw() {
     const started = performance.now();
     const frame = cameraFrame();
@@ -245,6 +272,36 @@
       labels.push({ at: points[1], text: "n", colour: "#333", font: "italic 12px serif" });
     }
 
+    // The beams: a thick polyline from the root to the tip, a disc for a tip body, the name
+    // beyond the tip.
+    const beamNodes = [];
+    let beamSegments = 0;
+    for (const beam of beams) {
+      const w = config.beams[beam.index];
+      const n = beam.nodes.length;
+      const position = beam.nodes.map((r, k) => shown(w ? add(r, add(mul(beam.e2, w[k]), mul(beam.e3, w[n + k]))) : r));
+      const screen = position.map(project);
+      for (let k = 0; k + 1 < n; k++) {
+        const points = [screen[k], screen[k + 1]];
+        primitives.push({ kind: "line", points, depth: (points[0][2] + points[1][2]) / 2 + 2e-6, colour: beam.colour,
+          width: 4, cap: "round", part: beam.description });
+        beamSegments++;
+      }
+      const tip = screen[n - 1];
+      if (beam.tipDescription) {
+        primitives.push({ kind: "disc", points: [tip], radius: 6, depth: tip[2] + 3e-6, fill: beam.colour,
+          stroke: "#222222", part: beam.tipDescription });
+      }
+      // The name beyond the tip along e'1, at least 22 pixels from it on the screen.
+      const beyond = project(add(position[n - 1], mul(shown(beam.e1), 0.09 * reach)));
+      const away = [beyond[0] - tip[0], beyond[1] - tip[1]];
+      const gap = Math.hypot(away[0], away[1]);
+      const u = gap > 1e-6 ? [away[0] / gap, away[1] / gap] : [0, 1];
+      const at = [tip[0] + Math.max(gap, 22) * u[0], tip[1] + Math.max(gap, 22) * u[1], tip[2]];
+      labels.push({ at, text: beam.spec.name, colour: beam.colour, font: "bold 12px sans-serif" });
+      beamNodes.push(screen.map((p) => [p[0], p[1]]));
+    }
+
     // The body frame.
     const origin = project(shown([0, 0, 0]));
     for (let i = 0; i < 3; i++) {
@@ -264,6 +321,16 @@
     context.lineJoin = "round";
     for (const p of primitives) {
       context.beginPath();
+      if (p.kind === "disc") {
+        context.arc(p.points[0][0], p.points[0][1], p.radius, 0, TAU);
+        context.fillStyle = p.fill;
+        context.fill();
+        context.setLineDash([]);
+        context.lineWidth = 1.2;
+        context.strokeStyle = p.stroke;
+        context.stroke();
+        continue;
+      }
       context.moveTo(p.points[0][0], p.points[0][1]);
       for (let k = 1; k < p.points.length; k++) { context.lineTo(p.points[k][0], p.points[k][1]); }
       if (p.kind === "polygon") {
@@ -278,6 +345,7 @@
         }
       } else {
         context.setLineDash(p.dash || []);
+        context.lineCap = p.cap || "butt";
         context.lineWidth = p.width;
         context.strokeStyle = p.colour;
         context.stroke();
@@ -296,7 +364,9 @@
       context.fillStyle = l.colour;
       context.fillText(l.text, l.at[0] + offset[0], l.at[1] + offset[1]);
     }
+    context.lineCap = "butt";
     drawn = primitives;
+    lastBeams = { segments: beamSegments, nodes: beamNodes };
     document.getElementById("view-state").textContent = viewText();
     drawMilliseconds = performance.now() - started;
   }
@@ -351,7 +421,8 @@
 
   // The header, the legend, the mode list.
   document.getElementById("title").textContent = "spec " + spec.name;
-  document.getElementById("summary").textContent = spec.plates.length + " plate(s), N = " + spec.modal +
+  document.getElementById("summary").textContent = spec.plates.length + " plate(s)" +
+    (beams.length ? ", " + beams.length + " beam(s)" : "") + ", N = " + spec.modal +
     " modal coordinates, dim X = " + spec.dim + ", formulation " + spec.formulation + ", k = " + spec.k +
     ", alpha = (" + spec.alpha.join(", ") + "); body frame e1 e2 e3 at the centre O; lengths as in the spec.";
   const legend = document.getElementById("legend");
@@ -366,8 +437,13 @@
   legendItem("rgb(200,200,200)", bodyDescription);
   AXIS_COLOURS.forEach((c, i) => legendItem(c, "body axis e" + (i + 1)));
   plates.forEach((p) => legendItem(p.colour, p.description));
+  beams.forEach((b) => legendItem(b.colour, b.description));
   legendItem("#ffffff", "edges: C thick line, S dashed, F thin; n: the plate normal R_p e3; " +
     "deflection colours: blue negative, red positive (along n)");
+  if (beams.length) {
+    legendItem("#ffffff", "beams: a thick line from the root r_b along e'1 (in the beam's colour), a disc its " +
+      "tip body; deflected by w_2 e'2 + w_3 e'3");
+  }
 
   const shownModes = data.modes.shown;
   document.getElementById("modes-note").textContent = shownModes.length === data.modes.total
@@ -557,7 +633,10 @@
   function partAt(x, y) {
     for (let k = drawn.length - 1; k >= 0; k--) {
       const p = drawn[k];
-      if (p.kind === "polygon" ? inside(p.points, x, y) : nearLine(p.points, x, y)) { return p.part; }
+      const hit = p.kind === "polygon" ? inside(p.points, x, y)
+        : p.kind === "disc" ? Math.hypot(p.points[0][0] - x, p.points[0][1] - y) <= p.radius
+          : nearLine(p.points, x, y);
+      if (hit) { return p.part; }
     }
     return null;
   }
@@ -600,8 +679,9 @@
     requestAnimationFrame(tick);
   }
 
-  // The status a headless browser reads: errors, what is shown, and the camera that maps a
-  // body point p to the page pixel (left + centre_x + scale p.right, top + centre_y - scale p.up).
+  // The status a headless browser reads: errors, what is shown, the camera that maps a body
+  // point p to the page pixel (left + centre_x + scale p.right, top + centre_y - scale p.up), and
+  // the beams the last frame drew (segment count; per beam its nodes in canvas pixels).
   function pageBox(e) {
     const box = e.getBoundingClientRect();
     return { left: box.left + window.scrollX, top: box.top + window.scrollY, width: e.width, height: e.height };
@@ -616,6 +696,8 @@
       phase: state.phase,
       time: state.time,
       draw_ms: drawMilliseconds,
+      beam_segments: lastBeams.segments,
+      beam_nodes: lastBeams.nodes,
       camera: { right: frame.right, up: frame.up, toward: frame.toward, scale: frame.scale, centre: frame.centre,
         azimuth: state.camera.azimuth, elevation: state.camera.elevation },
       canvas: pageBox(canvas),
