@@ -246,7 +246,17 @@ fn modal(cx: &mut Ctx<'_>, t: &Table<'_, '_>, seen: &mut Seen) -> Option<Modal> 
                     Some((written, data, v.span()))
                 }
                 Err(e) => {
-                    let first = e.0.first().map(|d| d.message.clone()).unwrap_or_default();
+                    let first = e
+                        .errors()
+                        .next()
+                        .map(|d| {
+                            if d.line == 0 {
+                                d.message.clone()
+                            } else {
+                                format!("`{}` (line {}): {}", d.key, d.line, d.message)
+                            }
+                        })
+                        .unwrap_or_default();
                     cx.error(
                         &v.span(),
                         &data_key,
