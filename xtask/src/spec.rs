@@ -127,6 +127,9 @@ pub fn summary(spec: &Spec, file: &str) -> String {
     if !spec.beams.is_empty() {
         let _ = writeln!(out, "  beams        {}", spec.beams.len());
     }
+    if !spec.modals.is_empty() {
+        let _ = writeln!(out, "  modal data   {}", spec.modals.len());
+    }
 
     let mut first_q = layout.deflection;
     for (p, plate) in spec.plates.iter().enumerate() {
@@ -258,6 +261,9 @@ pub fn summary(spec: &Spec, file: &str) -> String {
     for (b, beam) in spec.beams.iter().enumerate() {
         first_q = describe_beam(&mut out, spec, b, beam, first_q, &names);
     }
+    for (m, modal) in spec.modals.iter().enumerate() {
+        first_q = describe_modal(&mut out, spec, m, modal, first_q, &names);
+    }
 
     let _ = writeln!(out);
     let _ = writeln!(
@@ -384,6 +390,109 @@ fn describe_beam(
         "    omega      {} rad/s (fixed body, state order)",
         shortened(&omega, 12)
     );
+    let q = first_q..first_q + count;
+    let qd = layout.modal + q.start..layout.modal + q.end;
+    let _ = writeln!(
+        out,
+        "    q          X[{}..{}]  {}",
+        q.start,
+        q.end,
+        name_range(names, q.clone())
+    );
+    let _ = writeln!(
+        out,
+        "    qdot       X[{}..{}]  {}",
+        qd.start,
+        qd.end,
+        name_range(names, qd.clone())
+    );
+    q.end
+}
+
+/// The lines of modal appendage `m`: data file, interface, frame, units, modes, frequencies,
+/// effective-mass fractions and its place in the state; returns the index after its modal
+/// coordinates.
+fn describe_modal(
+    out: &mut String,
+    spec: &Spec,
+    m: usize,
+    modal: &model_spec::Modal,
+    first_q: usize,
+    names: &[String],
+) -> usize {
+    let layout = spec.layout();
+    let data = &modal.data;
+    let _ = writeln!(out);
+    let _ = writeln!(out, "  modal[{}] `{}`", m + 1, modal.name);
+    let _ = writeln!(
+        out,
+        "    data       {} (fingerprint {:016x}{})",
+        modal.data_file,
+        data.fingerprint,
+        data.source
+            .as_ref()
+            .map_or(String::new(), |s| format!(", source: {s}"))
+    );
+    let _ = writeln!(
+        out,
+        "    interface  `{}` at r_A = {} (body frame), clamped in the FE analysis",
+        data.interface,
+        vector(&modal.attach)
+    );
+    let r = modal.rotation();
+    let rows: Vec<Vec<String>> = r
+        .iter()
+        .map(|row| row.iter().map(|&x| num(x)).collect())
+        .collect();
+    let width = rows.iter().flatten().map(String::len).max().unwrap_or(1);
+    for (i, row) in rows.iter().enumerate() {
+        let cells: Vec<String> = row.iter().map(|c| format!("{c:>width$}")).collect();
+        let label = if i == 0 { "R =" } else { "   " };
+        let tail = if i == 0 {
+            format!(
+                "   det = {:+} (columns: the FE basic axes)",
+                modal.determinant().round()
+            )
+        } else {
+            String::new()
+        };
+        let _ = writeln!(out, "    {label:<10} [ {} ]{tail}", cells.join("  "));
+    }
+    let _ = writeln!(
+        out,
+        "    units      {}, {} in the file (converted to m, kg)",
+        data.units.0, data.units.1
+    );
+    let count = modal.modes;
+    let _ = writeln!(
+        out,
+        "    modes      {count} of the file's {} = {count} modal coordinate{}",
+        data.modes.len(),
+        if count == 1 { "" } else { "s" }
+    );
+    let omega: Vec<String> = modal
+        .retained()
+        .iter()
+        .map(|m| rounded(m.frequency))
+        .collect();
+    let _ = writeln!(
+        out,
+        "    omega      {} rad/s (fixed interface, state order)",
+        shortened(&omega, 12)
+    );
+    let fractions: Vec<String> = data
+        .effective_mass_fractions(count)
+        .iter()
+        .zip(["T1", "T2", "T3", "R1", "R2", "R3"])
+        .map(|(f, d)| {
+            if f.is_finite() {
+                format!("{d} {:.1}%", 100.0 * f)
+            } else {
+                format!("{d} -")
+            }
+        })
+        .collect();
+    let _ = writeln!(out, "    eff. mass  {}", fractions.join(", "));
     let q = first_q..first_q + count;
     let qd = layout.modal + q.start..layout.modal + q.end;
     let _ = writeln!(
