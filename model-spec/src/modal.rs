@@ -29,8 +29,58 @@
 use crate::check::{Ctx, Table, Value, index};
 use crate::location::LineIndex;
 use crate::parse::{Diagnostic, Diagnostics, Severity};
+use crate::{Damping, geometry};
 use std::path::Path;
 use toml::de::{DeTable, DeValue};
+
+/// An appendage described by finite-element modal data (`[[modal]]`): fixed-interface normal
+/// modes about its interface point A, read from a modal-data file ([`crate::modal`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Modal {
+    /// A unique name among all appendages.
+    pub name: String,
+    /// The data file as the spec names it (relative to the spec file).
+    pub data_file: String,
+    /// The interface point A, body coordinates.
+    pub attach: [f64; 3],
+    /// The FE model's basic axes in body coordinates: `axes[j]` is column `j` of `R`
+    /// (det = -1 allowed: a mirrored FE model).
+    pub axes: [[f64; 3]; 3],
+    /// The number of modes retained: the first `modes` of the file.
+    pub modes: usize,
+    /// Modal damping ratios of the retained modes: the spec's `damping` for every mode, or the
+    /// file's ratios (0 where it has none).
+    pub damping: Damping,
+    /// The file's contents, in SI units.
+    pub data: ModalData,
+}
+
+impl Modal {
+    /// The frame `R` row-major, as [`crate::Plate::rotation`].
+    pub fn rotation(&self) -> [[f64; 3]; 3] {
+        let a = &self.axes;
+        [
+            [a[0][0], a[1][0], a[2][0]],
+            [a[0][1], a[1][1], a[2][1]],
+            [a[0][2], a[1][2], a[2][2]],
+        ]
+    }
+
+    /// `det R`.
+    pub fn determinant(&self) -> f64 {
+        geometry::determinant(&self.axes)
+    }
+
+    /// The retained modes.
+    pub fn retained(&self) -> &[ModalMode] {
+        &self.data.modes[..self.modes]
+    }
+
+    /// The labels of its modes in state order: `1`, `2`, ...
+    pub fn mode_labels(&self) -> Vec<String> {
+        (1..=self.modes).map(|k| k.to_string()).collect()
+    }
+}
 
 /// One mode of the data.
 #[derive(Clone, Debug, PartialEq)]
