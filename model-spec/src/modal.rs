@@ -26,6 +26,9 @@
 //! output), `omega_k > 0`, `m_k > 0`, `M_A^free` and `M_A^all - M_A^free` positive
 //! semidefinite (to the same relative precision).
 
+// Index loops over 6x6 matrices read like the formulas they transcribe.
+#![allow(clippy::needless_range_loop)]
+
 use crate::check::{Ctx, Table, Value, index};
 use crate::location::LineIndex;
 use crate::parse::{Diagnostic, Diagnostics, Severity};

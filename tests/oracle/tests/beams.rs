@@ -48,6 +48,7 @@ fn beam_spec(inertia: [f64; 3], beams: Vec<Beam>) -> Spec {
         },
         plates: Vec::new(),
         beams,
+        modals: Vec::new(),
     }
 }
 
