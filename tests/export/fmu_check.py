@@ -12,7 +12,11 @@ every runtime parameter of the beams by its sweep name (`boom-1.mass_per_length`
 spec's value as its start, its `norm` at t = 2.5, 5 for k = 5 equals `cargo xtask simulate
 --t-end 5` to 1e-6 relative, a free beam parameter (the damping of boom-2) changes the
 trajectory, and one its tip body fixes (the length of boom-1) or a structural zero (the root
-r2 of boom-1) is refused with the model's message in the log.
+r2 of boom-1) is refused with the model's message in the log. And for `fe-array.toml` (a plate
+and the appendage `mast` from finite-element modal data): it validates, declares `mast.attach.1..3`
+and `mast.damping` with the spec's values, its `norm` at t = 2.5, 5 for k = 5 equals `cargo
+xtask simulate --t-end 5` to 1e-6 relative, the damping of the mast changes the trajectory and
+a structural zero (the interface point's r1) is refused with the model's message.
 
     python tests/export/fmu_check.py target/release/xtask
 """
@@ -182,6 +186,67 @@ def check_beams(xtask: str, repo: str, tmp: pathlib.Path) -> int:
     return 0
 
 
+# The runtime parameters of the modal appendage of fe-array.toml and their spec values.
+MODAL_PARAMETERS = {"mast.attach.1": 0.0, "mast.attach.2": 0.0, "mast.attach.3": 0.6,
+                    "mast.damping": 1.0}
+
+
+def check_modal(xtask: str, repo: str, tmp: pathlib.Path) -> int:
+    """The FMU of fe-array.toml (a plate and modal data); 0 if every check holds."""
+    subprocess.run([xtask, "export", "--spec", "model-spec/fe-array.toml", "--to", "fmu",
+                    "--out", str(tmp / "fe-fmu")], cwd=repo, check=True, capture_output=True)
+    fmu = str(tmp / "fe-fmu" / "fe_array.fmu")
+    problems = validate_fmu(fmu)
+    if problems:
+        print("FAIL: FMPy finds problems in fe_array.fmu:", *problems, sep="\n  ",
+              file=sys.stderr)
+        return 1
+    md = read_model_description(fmu)
+    declared = {v.name: v for v in md.modelVariables}
+    for name, value in MODAL_PARAMETERS.items():
+        v = declared.get(name)
+        if v is None or v.causality != "parameter" or float(v.start) != value:
+            print(f"FAIL: {name} is not a parameter with start {value}: "
+                  f"{v and (v.causality, v.start)}", file=sys.stderr)
+            return 1
+    if "structural zero" not in (declared["mast.attach.1"].description or ""):
+        print("FAIL: the description of mast.attach.1 does not say it is a structural zero",
+              file=sys.stderr)
+        return 1
+    subprocess.run([xtask, "simulate", "--spec", "model-spec/fe-array.toml", "--k", "5",
+                    "--t-end", "5", "--out", str(tmp / "fe-sim")],
+                   cwd=repo, check=True, capture_output=True)
+    with open(tmp / "fe-sim" / "consistent-k5.csv") as f:
+        reference = {float(r["t"]): float(r["norm"]) for r in csv.DictReader(f)}
+    runs = {}
+    for label, start in [("spec", {"k": 5.0}), ("damped", {"k": 5.0, "mast.damping": 10.0})]:
+        runs[label] = simulate_fmu(fmu, stop_time=BEAM_TIMES[-1], relative_tolerance=1e-10,
+                                   output_interval=0.05, output=["norm"], start_values=start)
+    worst = 0.0
+    for t in BEAM_TIMES:
+        i = int(np.argmin(np.abs(runs["spec"]["time"] - t)))
+        want = next(v for s, v in reference.items() if abs(s - t) < 1e-9)
+        got = float(runs["spec"]["norm"][i])
+        rel = abs(got - want) / abs(want)
+        worst = max(worst, rel)
+        print(f"fe-array, k = 5, t = {t:>4}: FMU {got:.10e}, simulate {want:.10e}, "
+              f"relative difference {rel:.2e}")
+        if rel > TOLERANCE:
+            print(f"FAIL: above {TOLERANCE}", file=sys.stderr)
+            return 1
+    if np.array_equal(runs["spec"]["norm"], runs["damped"]["norm"]):
+        print("FAIL: mast.damping = 10 does not change the trajectory", file=sys.stderr)
+        return 1
+    if not refused_parameter(fmu, md, "mast.attach.1", 0.1,
+                             ["interface point r1 of mast", "structural zero"]):
+        return 1
+    print(f"ok: fe_array.fmu validates with no problems; its {len(MODAL_PARAMETERS)} modal "
+          f"parameters are declared with the spec's values; norm at t = 2.5, 5 for k = 5 "
+          f"within {worst:.1e} relative of simulate; the mast's damping takes effect, a "
+          f"structural zero is refused with the model's message")
+    return 0
+
+
 def main() -> int:
     xtask = str(pathlib.Path(sys.argv[1]).resolve())
     repo = str(pathlib.Path(__file__).resolve().parents[2])
@@ -226,6 +291,8 @@ def main() -> int:
         print(f"ok: paper.fmu validates with no problems ({len(states)} states); norm at "
               f"t = 5, 10, 20, 40 for k = 1, 5 within {worst:.1e} relative of simulate")
         if check_beams(xtask, repo, tmp):
+            return 1
+        if check_modal(xtask, repo, tmp):
             return 1
     return 0
 

@@ -1,5 +1,6 @@
-"""The Python export of the paper's spec (and of its 3x3 grid, for the timing), and of
-`boom-craft.toml` (two plates and two beams).
+"""The Python export of the paper's spec (and of its 3x3 grid, for the timing), of
+`boom-craft.toml` (two plates and two beams) and of `fe-array.toml` (a plate and an appendage
+from finite-element modal data).
 
 Builds the wheel with `cargo xtask export --to python --python <this interpreter>`, installs it
 with pip into the running interpreter's environment, and checks:
@@ -25,8 +26,17 @@ generated` (the Rust model) bit for bit at random states; solve_ivp reproduces t
 give the same model (a round trip of the defaults), a changed free one changes it, and the
 ones the model fixes (a tip body's length, a structural zero) raise ValueError with the Rust
 message; `beams` is in the signature and the docstrings describe the beams.
+For fe-array the same, with `modals`: rhs, control, closed_loop and lyapunov equal the Rust
+model bit for bit, solve_ivp reproduces `simulate --k 5 --t-end 5`, the spec's `modals` given
+back give the same model, a changed interface point or damping changes it, a structural zero
+of the interface point and a negative damping raise ValueError with the Rust message, and the
+signature and docstrings show `modals`. Its wheel costs about a minute to build (PyO3 and
+rust-numpy compiled once more, in the model's own target directory), so this check runs only
+with `--modal` (or PLATES_CHECK_MODAL=1); without it, fe-array's Python wrapper is checked
+without building by `tests/tests/export_c.rs` (the `modals` keyword, its validation, the
+signature and the docstrings).
 
-    python tests/export/python_check.py target/release/xtask
+    python tests/export/python_check.py target/release/xtask [--modal]
 """
 
 import csv
@@ -370,6 +380,103 @@ def check_beams(xtask, repo, tmp) -> int:
     return 0
 
 
+FE_ARRAY = "model-spec/fe-array.toml"
+
+# The spec's modal appendage of fe-array.toml, as `Model(modals=...)` takes it.
+FE_ARRAY_MODALS = [{"attach": [0.0, 0.0, 0.6], "damping": 1.0}]
+
+
+def same_as_rust(xtask, repo, tmp, spec, m, label, dim, rng) -> bool:
+    """rhs, control, closed_loop and lyapunov of `m` equal `xtask eval --engine generated` of
+    `spec` bit for bit at 3 random states."""
+    for case in range(3):
+        x = rng.uniform(-1, 1, dim)
+        f = rng.uniform(-1, 1, 3)
+        state = tmp / f"{label}-state-{case}.json"
+        state.write_text(json.dumps({"x": x.tolist(), "f": f.tolist()}))
+        run = subprocess.run([xtask, "eval", "--spec", spec, "--engine", "generated",
+                              "--state", str(state)], cwd=repo, check=True, capture_output=True,
+                             text=True)
+        want = json.loads(run.stdout)
+        for name, got in [("rhs", m.rhs(x, f)), ("control", m.control(x)),
+                          ("closed_loop", m.closed_loop(x)), ("lyapunov", m.lyapunov(x))]:
+            if not np.array_equal(np.asarray(got), np.asarray(want[name])):
+                print(f"FAIL: {label} {name} differs from the Rust model at state {case}",
+                      file=sys.stderr)
+                return False
+    return True
+
+
+def check_modal(xtask, repo, tmp) -> int:
+    """The Python module of fe-array.toml (a plate and modal data); 0 if every check holds."""
+    install(xtask, repo, tmp, spec=FE_ARRAY)
+    fe = importlib.import_module("fe_array")
+    m = fe.Model()
+    assert m.dim == 40 and fe.MODES == 14, (m.dim, fe.MODES)
+    assert m.state_names[16] == "q_2_1" and m.state_names[39] == "qdot_2_10", m.state_names
+    rng = np.random.default_rng(5)
+    if not same_as_rust(xtask, repo, tmp, FE_ARRAY, m, "fe_array", 40, rng):
+        return 1
+    subprocess.run([xtask, "simulate", "--spec", FE_ARRAY, "--k", "5", "--t-end", "5",
+                    "--out", str(tmp / "fe-sim")], cwd=repo, check=True, capture_output=True)
+    with open(tmp / "fe-sim" / "consistent-k5.csv") as f:
+        reference = {float(r["t"]): float(r["norm"]) for r in csv.DictReader(f)}
+    x0 = np.zeros(40)
+    x0[[4, 5, 7, 8]] = [-1.0, 1.0, -1.0, -1.0]
+    sol = solve_ivp(lambda t, x: m.closed_loop(x), (0.0, 5.0), x0, method="DOP853",
+                    rtol=1e-10, atol=1e-13, t_eval=[2.5, 5.0])
+    assert sol.success, sol.message
+    worst = 0.0
+    for t, x in zip(sol.t, sol.y.T):
+        want = next(v for s, v in reference.items() if abs(s - t) < 1e-9)
+        rel = abs(np.linalg.norm(x) - want) / want
+        worst = max(worst, rel)
+        if rel > 1e-6:
+            print(f"FAIL: fe_array, t = {t}: {np.linalg.norm(x)} vs {want}", file=sys.stderr)
+            return 1
+    xs = rng.uniform(-1, 1, (5, 40))
+    same = [fe.Model(modals=FE_ARRAY_MODALS), fe.Model(modals=[None]),
+            fe.Model(modals=({"attach": None},))]
+    for other in same:
+        if not np.array_equal(other.closed_loop(xs), m.closed_loop(xs)):
+            print("FAIL: the spec's modals given back change the model", file=sys.stderr)
+            return 1
+    for change in [[{"attach": [0.0, 0.0, 0.7]}], [{"damping": 2.0}]]:
+        if np.array_equal(fe.Model(modals=change).closed_loop(xs), m.closed_loop(xs)):
+            print(f"FAIL: modals={change} does not change the model", file=sys.stderr)
+            return 1
+    module, model = fe.__doc__ or "", fe.Model.__doc__ or ""
+    keywords = list(inspect.signature(fe.Model).parameters)
+    if not all([
+        raises(lambda: fe.Model(modals=[{"attach": [0.1, 0.0, 0.6]}]), ValueError,
+               "interface point r1 of mast", "structural zero"),
+        raises(lambda: fe.Model(modals=[{"damping": -1.0}]), ValueError,
+               "damping of mast must be finite and >= 0"),
+        raises(lambda: fe.Model(modals=[{}, {}]), ValueError,
+               "modals must have 1 entries, found 2"),
+        raises(lambda: fe.Model(modals=[{"attach": [0.0, 0.6]}]), ValueError,
+               "attach must be 3 numbers"),
+        raises(lambda: fe.Model(modals=[{"atach": [0.0, 0.0, 0.6]}]), TypeError, "`atach`"),
+        raises(lambda: fe.Model(modal=[]), TypeError, "plates, modals"),
+    ]):
+        return 1
+    checks = [
+        ("the signature", keywords == ["formulation", "inertia", "k", "alpha", "plates",
+                                       "modals"]),
+        ("the module's docstring", "mast: 10 modes" in module and "modal data" in module),
+        ("Model's docstring", "modals       a list with one dict per appendage" in model
+         and "mast: structural zeros (only 0): attach[0], attach[1]" in model),
+    ]
+    for what, ok in checks:
+        if not ok:
+            print(f"FAIL: fe_array {what}: {module!r} {model!r} {keywords}", file=sys.stderr)
+            return 1
+    print(f"ok: fe_array (a plate and modal data) equals the Rust model bit for bit; solve_ivp "
+          f"within {worst:.1e} of simulate; modal parameters round trip, take effect, and the "
+          f"structural zeros are refused with the Rust message")
+    return 0
+
+
 def main() -> int:
     xtask = str(pathlib.Path(sys.argv[1]).resolve())
     repo = str(pathlib.Path(__file__).resolve().parents[2])
@@ -434,6 +541,9 @@ def main() -> int:
         if not venvs(xtask, repo, tmp, xs[0], m.closed_loop(xs[0])):
             return 1
         if check_beams(xtask, repo, tmp):
+            return 1
+        if ("--modal" in sys.argv[2:] or os.environ.get("PLATES_CHECK_MODAL") == "1") \
+                and check_modal(xtask, repo, tmp):
             return 1
 
         install(xtask, repo, tmp, "3x3")

@@ -8,9 +8,12 @@
 //! `tests/export/boom_craft_check.c`): the closed loop, the right-hand side, the Lyapunov
 //! functional and the Jacobian for the spec's parameters and for changed beam parameters,
 //! the default parameters through the C struct, and the refused beam parameters with the
-//! Rust messages.
+//! Rust messages. And for `fe-array.toml` (a plate and an appendage from finite-element modal
+//! data, through `tests/export/fe_array_check.c`): the same with changed and refused
+//! parameters of the modal appendage.
 
 use generated::boom_craft as b;
+use generated::fe_array as fe;
 use generated::paper as m;
 use model_spec::Formulation;
 use plate_tests::random::{self, Amplitudes, Attitude, ModalRates, Rng};
@@ -244,23 +247,7 @@ fn the_c_interface_of_a_model_with_beams_gives_the_rust_numbers_bit_for_bit() {
     ] {
         assert!(header.contains(text), "the header lacks {text:?}");
     }
-    gcc_source(
-        &dir,
-        "boom_craft_check.c",
-        "check_static",
-        &[
-            dir.join("libboom_craft.a").to_str().unwrap(),
-            "-lm",
-            "-lpthread",
-            "-ldl",
-        ],
-    );
-    gcc_source(
-        &dir,
-        "boom_craft_check.c",
-        "check_shared",
-        &["-L", dir.to_str().unwrap(), "-lboom_craft"],
-    );
+    compile_both(&dir, "boom_craft_check.c", "boom_craft");
 
     let mut rng = Rng::new(2025);
     const CASES: usize = 10;
@@ -317,15 +304,43 @@ fn the_c_interface_of_a_model_with_beams_gives_the_rust_numbers_bit_for_bit() {
         p.beams[1].bending_stiffness[0] = -1.0
     });
 
+    run_checks(&dir, &input, &want);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Compiles `tests/export/<source>` against the export in `dir` of the library `lib`, once
+/// linked statically and once against the shared library.
+fn compile_both(dir: &Path, source: &str, lib: &str) {
+    gcc_source(
+        dir,
+        source,
+        "check_static",
+        &[
+            dir.join(format!("lib{lib}.a")).to_str().unwrap(),
+            "-lm",
+            "-lpthread",
+            "-ldl",
+        ],
+    );
+    gcc_source(
+        dir,
+        source,
+        "check_shared",
+        &["-L", dir.to_str().unwrap(), &format!("-l{lib}")],
+    );
+}
+
+/// Runs both programs of [`compile_both`] on `input`; their lines must be `want`.
+fn run_checks(dir: &Path, input: &str, want: &[String]) {
     for binary in ["check_static", "check_shared"] {
         let mut child = Command::new(dir.join(binary))
-            .env("LD_LIBRARY_PATH", &dir)
+            .env("LD_LIBRARY_PATH", dir)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .spawn()
             .expect("the C program runs");
         let mut stdin = child.stdin.take().unwrap();
-        let text = input.clone();
+        let text = input.to_string();
         // The output is large: write from another thread while it is read.
         let writer = std::thread::spawn(move || stdin.write_all(text.as_bytes()).unwrap());
         let out = child.wait_with_output().unwrap();
@@ -334,7 +349,7 @@ fn the_c_interface_of_a_model_with_beams_gives_the_rust_numbers_bit_for_bit() {
         let text = String::from_utf8(out.stdout).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), want.len(), "{binary}");
-        for (i, (got, want)) in lines.iter().zip(&want).enumerate() {
+        for (i, (got, want)) in lines.iter().zip(want).enumerate() {
             assert!(
                 got == want,
                 "{binary}: line {i} differs from the Rust model:\n{}\n{}",
@@ -343,5 +358,147 @@ fn the_c_interface_of_a_model_with_beams_gives_the_rust_numbers_bit_for_bit() {
             );
         }
     }
+}
+
+/// The free parameters `change` of `fe_array_check.c` changes, changed the same way.
+fn changed_fe(mut p: fe::Params) -> fe::Params {
+    p.modals[0].attach[2] = 0.7;
+    p.modals[0].damping = 2.0;
+    p.plates[0].density = 1.2;
+    p
+}
+
+/// The Rust side of one case of `fe_array_check.c`, as it prints it.
+fn expected_fe(formulation: Formulation, x: &[f64; fe::DIM], f: &[f64; 3]) -> String {
+    let params = fe::Params {
+        formulation: to_generated!(fe, formulation),
+        ..fe::Params::default()
+    };
+    let model = fe::Model::new(&params).unwrap();
+    let other = fe::Model::new(&changed_fe(params)).unwrap();
+    let mut values: Vec<f64> = model.rhs(x, f).to_vec();
+    values.extend(model.control(x));
+    values.extend(model.closed_loop(x));
+    values.push(model.lyapunov(x));
+    let mut jac = [[0.0; fe::DIM]; fe::DIM];
+    model.closed_loop_jacobian(x, &mut jac);
+    values.extend(jac.iter().flatten());
+    values.extend(other.rhs(x, f));
+    values.extend(other.closed_loop(x));
+    // The changed parameters do change the model (else the check would not see them).
+    assert_ne!(model.closed_loop(x), other.closed_loop(x));
+    format!("case{}", bits(&values))
+}
+
+#[test]
+fn the_c_interface_of_a_model_with_modal_data_gives_the_rust_numbers_bit_for_bit() {
+    let dir = std::env::temp_dir().join(format!("plates-export-c-modal-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
+    let spec = specs::fe_array();
+    let written = xtask::export::export_c(&spec, &dir, "tests/tests/export_c.rs").expect("export");
+    for name in ["fe_array.h", "libfe_array.so", "libfe_array.a"] {
+        assert!(written.contains(&dir.join(name)), "{name} not written");
+    }
+    let header = std::fs::read_to_string(dir.join("fe_array.h")).unwrap();
+    for text in [
+        "#define FE_ARRAY_MODALS 1",
+        "fe_array_modal_params modals[FE_ARRAY_MODALS];",
+        "plates: panel; modal appendages: mast",
+        "modals[0] (mast): structural zeros: attach[0], attach[1]",
+        "#define FE_ARRAY_X_QDOT_2_10 39",
+    ] {
+        assert!(header.contains(text), "the header lacks {text:?}");
+    }
+    compile_both(&dir, "fe_array_check.c", "fe_array");
+
+    let mut rng = Rng::new(2026);
+    const CASES: usize = 10;
+    let mut input = format!("{}\n", 2 * CASES);
+    let mut want = Vec::new();
+    for formulation in Formulation::ALL {
+        for _ in 0..CASES {
+            let x: [f64; fe::DIM] = random::state(
+                &mut rng,
+                Attitude::Rotation,
+                Amplitudes::Uniform,
+                ModalRates::Uniform,
+            );
+            let f = random::torque(&mut rng);
+            let code = match formulation {
+                Formulation::Paper => 0,
+                Formulation::Consistent => 1,
+            };
+            input.push_str(&format!("{code}{}\n", bits(&[&x[..], &f[..]].concat())));
+            want.push(expected_fe(formulation, &x, &f));
+        }
+    }
+    // The defaults in the order of the C struct.
+    let p = fe::Params::default();
+    let formulation = match p.formulation {
+        fe::Formulation::Paper => 0,
+        fe::Formulation::Consistent => 1,
+    };
+    let mut numbers: Vec<f64> = p.inertia.to_vec();
+    numbers.push(p.k);
+    numbers.extend(p.alpha);
+    for q in &p.plates {
+        numbers.extend(q.size);
+        numbers.extend(q.offset);
+        numbers.extend([q.density, q.stiffness, q.damping]);
+    }
+    for q in &p.modals {
+        numbers.extend(q.attach);
+        numbers.push(q.damping);
+    }
+    want.push(format!("defaults {formulation}{}", bits(&numbers)));
+    // The refusals: status of new, model left NULL, status of describe, the Rust message.
+    let mut refusal = |what: &str, status: i32, change: &dyn Fn(&mut fe::Params)| {
+        let mut p = fe::Params::default();
+        change(&mut p);
+        let message = fe::Model::new(&p).unwrap_err().to_string();
+        want.push(format!("refused {what} {status} 1 {status} {message}"));
+    };
+    refusal("structural-zero", 4, &|p| p.modals[0].attach[0] = 0.1);
+    refusal("negative-damping", 5, &|p| p.modals[0].damping = -1.0);
+
+    run_checks(&dir, &input, &want);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The Python wrapper of `fe-array.toml`, checked without building its wheel (which
+/// `tests/export/python_check.py --modal` builds and runs): the keyword `modals` with its
+/// validation, the signature and the docstrings; the FMU's description of the modal
+/// parameters.
+#[test]
+fn the_python_and_fmu_exports_of_modal_data_declare_the_modal_parameters() {
+    let spec = specs::fe_array();
+    let wrapper = xtask::export::python::wrapper(&spec, true);
+    for text in [
+        "\"modals\" => {",
+        "if list.len() != model::MODALS {",
+        "\"attach\" => q.attach = three(&v, \"attach\")?,",
+        "\"damping\" => q.damping = v.extract()?,",
+        "(expected attach, damping)",
+        "(expected formulation, inertia, k, alpha, plates, modals)",
+        "plates=None, modals=None)",
+        "///     modals       a list with one dict per appendage from finite-element modal data,",
+        "///         {\"attach\": (0.0, 0.0, 0.6), \"damping\": 1.0}",
+        "///       mast: structural zeros (only 0): attach[0], attach[1]",
+        "///     mast: 10 modes from fe-array.modal.toml",
+    ] {
+        assert!(wrapper.contains(text), "the Python wrapper lacks {text:?}");
+    }
+    let description = xtask::export::fmu::model_description(&spec, "{guid}", "test");
+    for text in [
+        "name=\"mast.attach.1\" valueReference=\"95\" description=\"interface point r1 of mast \
+         (a structural zero of this model: only 0 is accepted)\"",
+        "name=\"mast.attach.3\" valueReference=\"97\" description=\"interface point r3 of mast\"",
+        "name=\"mast.damping\" valueReference=\"98\" description=\"damping of mast\"",
+        "and 1 appendage(s) from finite-element modal data (14 modal coordinates)",
+    ] {
+        assert!(
+            description.contains(text),
+            "the FMU's description lacks {text:?}"
+        );
+    }
 }

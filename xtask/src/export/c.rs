@@ -6,7 +6,11 @@
 //!   `NAME_params_default` fills the spec's values. A model with beams adds
 //!   `NAME_beam_params` (as `model::BeamParams`), the field `beams[PREFIX_BEAMS]` after
 //!   `plates`, `PREFIX_BEAMS`, and a comment naming the beam fields the model fixes; a
-//!   plate-only model's files are as they were before beams.
+//!   plate-only model's files are as they were before beams. A model with appendages from
+//!   finite-element modal data adds likewise `NAME_modal_params` (as `model::ModalParams`:
+//!   the interface point `attach` and the damping scale), the field `modals[PREFIX_MODALS]`
+//!   after `beams` (or `plates`), `PREFIX_MODALS` and the comment on the modal fields the
+//!   model fixes (structural zeros); a model without them is unchanged.
 //! - `NAME_new` / `NAME_free`: the one allocation, the model with its constants.
 //! - `NAME_rhs`, `NAME_control`, `NAME_closed_loop`, `NAME_lyapunov`, and the three Jacobians
 //!   where the model emits them (`PREFIX_JACOBIANS`), on caller-owned arrays: nothing else
@@ -127,6 +131,29 @@ pub fn wrapper(spec: &Spec, has_jacobians: bool) -> String {
     } else {
         ""
     };
+    // A model with modal appendages has `ModalParams` and the field `modals` (none without).
+    let modals = !spec.modals.is_empty();
+    let modal_struct = if modals {
+        "/// One modal appendage's parameters, as `model::ModalParams`.\n#[repr(C)]\n#[derive(Clone, Copy)]\n\
+         pub struct ModalParams {\n    attach: [f64; 3],\n    damping: f64,\n}\n\n"
+    } else {
+        ""
+    };
+    let modal_field = if modals {
+        "    modals: [ModalParams; model::MODALS],\n"
+    } else {
+        ""
+    };
+    let to_c_modals = if modals {
+        "        modals: p.modals.map(|q| ModalParams { attach: q.attach, damping: q.damping }),\n"
+    } else {
+        ""
+    };
+    let from_c_modals = if modals {
+        "        modals: p.modals.map(|q| model::ModalParams { attach: q.attach, damping: q.damping }),\n"
+    } else {
+        ""
+    };
     // Without plates the C struct has no `plates` (C has no empty arrays): the empty array
     // of `model::Params` comes from its default.
     let from_c_rest = if plates {
@@ -190,7 +217,7 @@ use model::Model;
 static MESSAGES: [&str; {count}] = [
 {messages}];
 
-{plate_struct}{beam_struct}/// `model::Params` with C layout; `formulation`: 0 paper, 1 consistent.
+{plate_struct}{beam_struct}{modal_struct}/// `model::Params` with C layout; `formulation`: 0 paper, 1 consistent.
 #[repr(C)]
 #[derive(Clone, Copy)]
 pub struct Params {{
@@ -198,7 +225,7 @@ pub struct Params {{
     inertia: [f64; 3],
     k: f64,
     alpha: [f64; 3],
-{plate_field}{beam_field}}}
+{plate_field}{beam_field}{modal_field}}}
 
 fn to_c(p: &model::Params) -> Params {{
     Params {{
@@ -209,7 +236,7 @@ fn to_c(p: &model::Params) -> Params {{
         inertia: p.inertia,
         k: p.k,
         alpha: p.alpha,
-{to_c_plates}{to_c_beams}    }}
+{to_c_plates}{to_c_beams}{to_c_modals}    }}
 }}
 
 fn from_c(p: &Params) -> Result<model::Params, c_int> {{
@@ -222,7 +249,7 @@ fn from_c(p: &Params) -> Result<model::Params, c_int> {{
         inertia: p.inertia,
         k: p.k,
         alpha: p.alpha,
-{from_c_plates}{from_c_beams}{from_c_rest}    }})
+{from_c_plates}{from_c_beams}{from_c_modals}{from_c_rest}    }})
 }}
 
 fn status_of(e: &model::Error) -> c_int {{
@@ -377,13 +404,33 @@ pub(crate) fn beam_of(param: Param) -> Option<usize> {
     }
 }
 
+/// The modal appendage a parameter belongs to, if any.
+pub(crate) fn modal_of(param: Param) -> Option<usize> {
+    match param {
+        Param::ModalAttach { modal, .. } | Param::ModalDamping { modal } => Some(modal),
+        _ => None,
+    }
+}
+
 /// The parameters of beam `b` that the model accepts at one value only ([`Requirement`]),
 /// named as fields of one beam (`length`, `root[1]`): those its tip body fixes, with their
 /// values, and the structural zeros.
 pub(crate) fn fixed_beam_fields(spec: &Spec, b: usize) -> (Vec<(String, f64)>, Vec<String>) {
+    fixed_fields(spec, |p| beam_of(p) == Some(b))
+}
+
+/// The structural zeros of modal appendage `m`, named as fields of one `ModalParams`
+/// (`attach[0]`); the model fixes no other of its parameters.
+pub(crate) fn fixed_modal_fields(spec: &Spec, m: usize) -> Vec<String> {
+    fixed_fields(spec, |p| modal_of(p) == Some(m)).1
+}
+
+/// The parameters `of` selects that the model accepts at one value only, named as fields of
+/// their appendage: those fixed at their spec value, with it, and the structural zeros.
+fn fixed_fields(spec: &Spec, of: impl Fn(Param) -> bool) -> (Vec<(String, f64)>, Vec<String>) {
     let (mut values, mut zeros) = (Vec::new(), Vec::new());
     for param in Param::all(spec) {
-        if beam_of(param) != Some(b) {
+        if !of(param) {
             continue;
         }
         let structural = param.zero_is_structural() && param.value(spec) == 0.0;
@@ -438,6 +485,34 @@ fn fixed_beam_parameters(spec: &Spec, p: &str) -> String {
     )
 }
 
+/// The header's comment on the modal-appendage parameters that `NAME_new` requires at a fixed
+/// value: the structural zeros, by appendage, as C fields.
+fn fixed_modal_parameters(spec: &Spec, p: &str) -> String {
+    let mut lines = Vec::new();
+    for (m, modal) in spec.modals.iter().enumerate() {
+        let zeros = fixed_modal_fields(spec, m);
+        if !zeros.is_empty() {
+            lines.push(format!(
+                "   modals[{m}] ({}): structural zeros: {}",
+                modal.name,
+                zeros.join(", ")
+            ));
+        }
+    }
+    if lines.is_empty() {
+        return format!(
+            "/* Every modal-appendage parameter may be changed (within its range, else \
+             {p}_NON_PHYSICAL). */\n"
+        );
+    }
+    format!(
+        "/* The modal-appendage parameters that {n}_new accepts only at 0 ({p}_FIXED_PARAMETER \
+         otherwise;\n   the others within their range, else {p}_NON_PHYSICAL):\n{} */\n",
+        lines.join("\n"),
+        n = spec.name
+    )
+}
+
 /// The C99 header `NAME.h`.
 pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
     let n = &spec.name;
@@ -448,6 +523,14 @@ pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
         String::new()
     } else {
         format!(" and {} Euler-Bernoulli beam(s)", spec.beams.len())
+    };
+    let beams = if spec.modals.is_empty() {
+        beams
+    } else {
+        format!(
+            "{beams} and {} appendage(s) from finite-element modal data",
+            spec.modals.len()
+        )
     };
     let _ = writeln!(
         h,
@@ -470,6 +553,9 @@ pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
     let _ = writeln!(h, "#define {p}_PLATES {}", spec.plates.len());
     if !spec.beams.is_empty() {
         let _ = writeln!(h, "#define {p}_BEAMS {}", spec.beams.len());
+    }
+    if !spec.modals.is_empty() {
+        let _ = writeln!(h, "#define {p}_MODALS {}", spec.modals.len());
     }
     let _ = writeln!(
         h,
@@ -500,6 +586,14 @@ pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
              q_<a>_e3_<k> are the amplitudes\n   of mode k of the beam numbered <a> bending \
              along its axis e'2 and e'3 (the plates' modes of a Ritz basis,\n   edges not all \
              simply supported, are q_<a>_<k>, k by frequency). */"
+        );
+    }
+    if !spec.modals.is_empty() {
+        let _ = writeln!(
+            h,
+            "/* The appendages from finite-element modal data are numbered after the plates and \
+             beams: q_<a>_<k> is the\n   amplitude of mode k (in the data's order) of the \
+             appendage numbered <a>. */"
         );
     }
     for (i, name) in spec.state_names().iter().enumerate() {
@@ -541,6 +635,17 @@ pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
         );
         let _ = writeln!(h, "{}", fixed_beam_parameters(spec, &p));
     }
+    if !spec.modals.is_empty() {
+        let _ = writeln!(
+            h,
+            "/* One appendage from finite-element modal data: attach, its interface point A in \
+             body coordinates;\n   damping: the factor on its modes' damping ratios (the modal \
+             data and the frame are constants\n   of the model). */\n\
+             typedef struct {n}_modal_params {{\n    double attach[3];\n    double damping;\n}} \
+             {n}_modal_params;\n"
+        );
+        let _ = writeln!(h, "{}", fixed_modal_parameters(spec, &p));
+    }
     let mut plates = if spec.plates.is_empty() {
         String::new()
     } else {
@@ -551,12 +656,24 @@ pub fn header(spec: &Spec, has_jacobians: bool, command: &str) -> String {
             "    {n}_beam_params beams[{p}_BEAMS]; /* in state order, after the plates */\n"
         ));
     }
+    if !spec.modals.is_empty() {
+        plates.push_str(&format!(
+            "    {n}_modal_params modals[{p}_MODALS]; /* in state order, after the plates and \
+             beams */\n"
+        ));
+    }
     let names: Vec<&str> = spec.plates.iter().map(|q| q.name.as_str()).collect();
     let beam_names = if spec.beams.is_empty() {
         String::new()
     } else {
         let names: Vec<&str> = spec.beams.iter().map(|b| b.name.as_str()).collect();
         format!("; beams: {}", names.join(", "))
+    };
+    let beam_names = if spec.modals.is_empty() {
+        beam_names
+    } else {
+        let names: Vec<&str> = spec.modals.iter().map(|m| m.name.as_str()).collect();
+        format!("{beam_names}; modal appendages: {}", names.join(", "))
     };
     let _ = writeln!(
         h,

@@ -12,7 +12,9 @@
 //!   value the spec's, and the Integer parameter `formulation` (0 paper, 1 consistent). The
 //!   parameters a model fixes (structural zeros, a plate side of a Ritz basis, the length,
 //!   mass per length and tip body of a beam with a tip body) are declared like the others; a
-//!   beam's say so in their description;
+//!   beam's say so in their description. An appendage from finite-element modal data has
+//!   `mast.attach.1..3` (its interface point) and `mast.damping`, their structural zeros
+//!   saying so too;
 //! - the inputs `disturbance.1..3`, an external torque added to the feedback;
 //! - the outputs `norm` (`||X||`), `lyapunov` (`V(X)`) and `torque.1..3` (the feedback `G(X)`).
 //!
@@ -50,12 +52,12 @@ pub fn guid(module: &str) -> String {
     )
 }
 
-/// What the description of a beam parameter adds when the model accepts one value only (any
+/// What the description of a beam or modal-appendage parameter adds when the model accepts one value only (any
 /// other makes the next evaluation fail with the model's message, as for a fixed plate
 /// parameter): a structural zero, or a value its tip body fixes. Empty otherwise, and for
 /// every parameter that is not a beam's (whose descriptions stay as they were).
 fn fixed_note(spec: &Spec, p: Param) -> &'static str {
-    if super::c::beam_of(p).is_none() {
+    if super::c::beam_of(p).is_none() && super::c::modal_of(p).is_none() {
         return "";
     }
     let structural = p.zero_is_structural() && p.value(spec) == 0.0;
@@ -203,6 +205,13 @@ pub fn model_description(spec: &Spec, guid: &str, command: &str) -> String {
             String::new()
         } else {
             format!(" and {} Euler-Bernoulli beam(s)", spec.beams.len())
+        } + &if spec.modals.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " and {} appendage(s) from finite-element modal data",
+                spec.modals.len()
+            )
         },
         modes = spec.modal_count(),
         tool = xml(command),

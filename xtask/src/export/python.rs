@@ -7,7 +7,10 @@
 //! `stiffness`, `damping`, each optional); a model with beams also takes `beams`, one dict per
 //! beam (keys `root`, `length`, `mass_per_length`, `bending_stiffness`, `tip_mass`,
 //! `tip_inertia`, `tip_axial_inertia`, `damping`, the fields of `BeamParams`, each optional;
-//! the docstring names those the model fixes). A refused parameter raises `ValueError` with the
+//! the docstring names those the model fixes); a model with appendages from finite-element
+//! modal data also takes `modals`, one dict per such appendage (keys `attach`, its interface
+//! point, and `damping`, the fields of `ModalParams`, each optional; the docstring names the
+//! structural zeros). A refused parameter raises `ValueError` with the
 //! message of the Rust `Model::new`; a keyword given as `None` keeps the spec's value.
 //! `closed_loop(x)`, `rhs(x, f)`, `control(x)`, `lyapunov(x)` and `jacobian(x)` take a state
 //! of shape `(dim,)` or a batch `(n, dim)` (with `f` of shape `(3,)` or `(n, 3)`): a float64
@@ -15,7 +18,7 @@
 //! (lists, float32, integers, ...); complex numbers, strings, other shapes and NaN or infinite
 //! entries raise `ValueError` saying why. A batch is evaluated in Rust with the interpreter released and
 //! comes back as one array. `dim` and `state_names` describe the state. The module and the
-//! class have docstrings written from the spec (its plates and beams, parameters and their
+//! class have docstrings written from the spec (its appendages, parameters and their
 //! values), and
 //! `Model`'s signature shows the keywords with the spec's values.
 
@@ -41,10 +44,12 @@ pub fn pyproject(spec: &Spec) -> String {
          description = \"The model `{name}` (rigid body with Kirchhoff plates{beams}), exported by the plates toolchain\"\n\
          requires-python = \">=3.9\"\ndependencies = [\"numpy\"]\n",
         name = spec.name,
-        beams = if spec.beams.is_empty() {
-            ""
-        } else {
-            " and Euler-Bernoulli beams"
+        beams = match (spec.beams.is_empty(), spec.modals.is_empty()) {
+            (true, true) => "",
+            (false, true) => " and Euler-Bernoulli beams",
+            (true, false) => " and appendages from finite-element modal data",
+            (false, false) =>
+                ", Euler-Bernoulli beams and appendages from finite-element modal data",
         }
     )
 }
@@ -92,6 +97,16 @@ fn beam_dict(spec: &Spec, i: usize) -> String {
     )
 }
 
+/// The spec's parameters of the modal appendage `i` as the dict `Model(modals=...)` takes.
+fn modal_dict(spec: &Spec, i: usize) -> String {
+    let m = &spec.modals[i];
+    format!(
+        "{{\"attach\": {}, \"damping\": {}}}",
+        floats(&m.attach),
+        float(m.damping.scale)
+    )
+}
+
 /// What the docstring of `Model` says of the beams' parameters the model fixes, one line per
 /// beam that has any (empty when none has).
 fn fixed_beams(spec: &Spec) -> String {
@@ -135,6 +150,9 @@ fn module_doc(spec: &Spec) -> String {
         .map(|p| format!("\x20   {}: {}x{} modes", p.name, p.modes[0], p.modes[1]))
         .collect();
     let name = &spec.name;
+    if !spec.modals.is_empty() {
+        return module_doc_with_modals(spec, &plates);
+    }
     if !spec.beams.is_empty() {
         return module_doc_with_beams(spec, &plates);
     }
@@ -235,6 +253,143 @@ fn module_doc_with_beams(spec: &Spec, plates: &[String]) -> String {
     )
 }
 
+/// The docstring of the Python module of a model with appendages from finite-element modal
+/// data (and maybe beams; `plates`: the lines of the plates).
+fn module_doc_with_modals(spec: &Spec, plates: &[String]) -> String {
+    let layout = spec.layout();
+    let name = &spec.name;
+    let plural = |n: usize| if n == 1 { "" } else { "s" };
+    let plates = if plates.is_empty() {
+        "\x20   none".to_string()
+    } else {
+        plates.join("\n")
+    };
+    let (beams_intro, beams, beams_order) = if spec.beams.is_empty() {
+        (String::new(), String::new(), "")
+    } else {
+        let lines: Vec<String> = spec
+            .beams
+            .iter()
+            .map(|b| {
+                format!(
+                    "\x20   {}: {} + {} modes (bending along e'2, e'3){}\n",
+                    b.name,
+                    b.modes[0],
+                    b.modes[1],
+                    if b.has_tip_body() {
+                        ", with a tip body"
+                    } else {
+                        ""
+                    }
+                )
+            })
+            .collect();
+        (
+            format!(
+                ", {} Euler-Bernoulli beam{}",
+                spec.beams.len(),
+                plural(spec.beams.len())
+            ),
+            format!(
+                "Beams, in state order after the plates (cantilevered at the root, free at the \
+                 tip):\n{}",
+                lines.concat()
+            ),
+            ", then the beams, a beam's modes of plane e'2 before those of e'3",
+        )
+    };
+    let modals: Vec<String> = spec
+        .modals
+        .iter()
+        .map(|m| format!("\x20   {}: {} modes from {}", m.name, m.modes, m.data_file))
+        .collect();
+    format!(
+        "The model {name}: a rigid spacecraft body with {n} elastic Kirchhoff plate{s}{beams_intro}\n\
+         and {nm} appendage{sm} from finite-element modal data under the feedback law\n\
+         f = -k w + w x K + tau, exported by the plates toolchain (cargo xtask export --to\n\
+         python). Plates, in state order:\n\
+         {plates}\n\
+         {beams}\
+         Appendages from modal data, in state order after the plates and beams (each about\n\
+         its interface point, its modes in the data's order):\n\
+         {modals}\n\
+         \n\
+         The state X has DIM = {dim} coordinates, named in STATE_NAMES: the nine entries\n\
+         g11 .. g33 of the attitude, the angular velocity w1 .. w3, the MODES = {modal} modal\n\
+         coordinates q (appendage by appendage: the plates{beams_order}, then the\n\
+         appendages from modal data), then their rates qdot in the same order.\n\
+         \n\
+         Contents:\n\
+         \x20   Model        the model for one set of parameters; see help({name}.Model)\n\
+         \x20   DIM          the state dimension 12 + 2 N\n\
+         \x20   MODES        N, the number of modal coordinates\n\
+         \x20   STATE_NAMES  the names of the state coordinates, in order\n\
+         \n\
+         Example (the closed loop from the paper's X(0) for 40 s):\n\
+         \x20   import numpy as np\n\
+         \x20   from scipy.integrate import solve_ivp\n\
+         \x20   import {name}\n\
+         \x20   m = {name}.Model(k=1.0)\n\
+         \x20   x0 = np.zeros(m.dim); x0[[4, 5, 7, 8]] = [-1, 1, -1, -1]\n\
+         \x20   sol = solve_ivp(lambda t, x: m.closed_loop(x), (0, 40), x0, method=\"DOP853\", rtol=1e-10)\n\
+         \x20   print(np.linalg.norm(sol.y[:, -1]))\n",
+        n = spec.plates.len(),
+        s = plural(spec.plates.len()),
+        nm = spec.modals.len(),
+        sm = plural(spec.modals.len()),
+        modals = modals.join("\n"),
+        dim = layout.dim,
+        modal = layout.modal,
+    )
+}
+
+/// The keyword `modals` in the docstring of `Model` (empty without modal appendages).
+fn modals_keyword_doc(spec: &Spec) -> String {
+    if spec.modals.is_empty() {
+        return String::new();
+    }
+    let names: Vec<&str> = spec.modals.iter().map(|m| m.name.as_str()).collect();
+    let dicts: Vec<String> = (0..spec.modals.len())
+        .map(|i| {
+            format!(
+                "\x20       {}{}",
+                modal_dict(spec, i),
+                if i + 1 < spec.modals.len() { "," } else { "" }
+            )
+        })
+        .collect();
+    let mut fixed = String::new();
+    for (m, modal) in spec.modals.iter().enumerate() {
+        let zeros = super::c::fixed_modal_fields(spec, m);
+        if !zeros.is_empty() {
+            fixed.push_str(&format!(
+                "\x20     {}: structural zeros (only 0): {}\n",
+                modal.name,
+                zeros.join(", ")
+            ));
+        }
+    }
+    let fixed = if fixed.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "\x20                the model accepts only these values (else ValueError):\n{fixed}"
+        )
+    };
+    format!(
+        "\x20   modals       a list with one dict per appendage from finite-element modal data,\n\
+         \x20                in state order ({names}), with the keys attach (3 numbers,\n\
+         \x20                the interface point in body coordinates) and damping (the\n\
+         \x20                factor on the modes' damping ratios), each optional (None for\n\
+         \x20                the spec's appendage or value; the modal data and the frame\n\
+         \x20                are constants of the model); spec:\n\
+         \x20       [\n{dicts}\n\x20       ]\n\
+         {fixed}",
+        names = names.join(", "),
+        dicts = dicts.join("\n"),
+    )
+}
+
 /// The keyword `beams` in the docstring of `Model` (empty without beams).
 fn beams_keyword_doc(spec: &Spec) -> String {
     if spec.beams.is_empty() {
@@ -306,6 +461,7 @@ fn class_doc(spec: &Spec, has_jacobians: bool) -> String {
          \x20                plate or value); spec:\n\
          \x20       [\n{plates}\n\x20       ]\n\
          {beams}\
+         {modals}\
          \n\
          A value the model refuses raises ValueError with the reason; an unknown keyword\n\
          raises TypeError.\n\
@@ -333,6 +489,7 @@ fn class_doc(spec: &Spec, has_jacobians: bool) -> String {
         plates = plates.join("\n"),
         others = ", {}".repeat(spec.plates.len().saturating_sub(1)),
         beams = beams_keyword_doc(spec),
+        modals = modals_keyword_doc(spec),
         beam_example = match spec.beams.first() {
             None => String::new(),
             Some(b) => format!(
@@ -340,6 +497,14 @@ fn class_doc(spec: &Spec, has_jacobians: bool) -> String {
                 " ".repeat(4 + "m = .Model(".len() + name.len()),
                 floats(&b.bending_stiffness.map(|v| 2.0 * v)),
                 ", {}".repeat(spec.beams.len() - 1)
+            ),
+        } + &match spec.modals.first() {
+            None => String::new(),
+            Some(m) => format!(
+                ",\n{}modals=[{{\"damping\": {}}}{}]",
+                " ".repeat(4 + "m = .Model(".len() + name.len()),
+                float(2.0 * m.damping.scale),
+                ", {}".repeat(spec.modals.len() - 1)
             ),
         },
     )
@@ -349,7 +514,7 @@ fn class_doc(spec: &Spec, has_jacobians: bool) -> String {
 /// spec's plates).
 fn signature(spec: &Spec) -> String {
     format!(
-        "(*, formulation={:?}, inertia={}, k={}, alpha={}, plates=None{})",
+        "(*, formulation={:?}, inertia={}, k={}, alpha={}, plates=None{}{})",
         spec.formulation.as_str(),
         floats(&spec.body.inertia),
         float(spec.control.k),
@@ -358,9 +523,60 @@ fn signature(spec: &Spec) -> String {
             ""
         } else {
             ", beams=None"
+        },
+        if spec.modals.is_empty() {
+            ""
+        } else {
+            ", modals=None"
         }
     )
     .replace('"', "'")
+}
+
+/// The arm of the keyword `modals` in `Model::new` of the wrapper (empty without modal
+/// appendages).
+fn modals_arm(spec: &Spec) -> &'static str {
+    if spec.modals.is_empty() {
+        return "";
+    }
+    r#"                "modals" => {
+                    // Any sequence (a list, a tuple), but not a string.
+                    let list: Vec<Bound<'_, PyAny>> = value.extract().map_err(|_| {
+                        PyValueError::new_err("modals must be a list of dicts, one per modal appendage")
+                    })?;
+                    if list.len() != model::MODALS {
+                        return Err(PyValueError::new_err(format!(
+                            "modals must have {} entries, found {}",
+                            model::MODALS,
+                            list.len()
+                        )));
+                    }
+                    for (i, modal) in list.iter().enumerate() {
+                        if modal.is_none() {
+                            continue;
+                        }
+                        let d = modal.cast::<PyDict>().map_err(|_| {
+                            PyValueError::new_err(format!("modals[{i}] must be a dict"))
+                        })?;
+                        let q = &mut p.modals[i];
+                        for (k, v) in d.iter() {
+                            let k: String = k.extract()?;
+                            if v.is_none() {
+                                continue;
+                            }
+                            match k.as_str() {
+                                "attach" => q.attach = three(&v, "attach")?,
+                                "damping" => q.damping = v.extract()?,
+                                other => {
+                                    return Err(PyTypeError::new_err(format!(
+                                        "modals[{i}]: unexpected key `{other}` (expected attach, damping)"
+                                    )))
+                                }
+                            }
+                        }
+                    }
+                }
+"#
 }
 
 /// The arm of the keyword `beams` in `Model::new` of the wrapper (empty without beams).
@@ -654,9 +870,9 @@ impl PyModel {{
                         }}
                     }}
                 }}
-{beams_arm}                other => {{
+{beams_arm}{modals_arm}                other => {{
                     return Err(PyTypeError::new_err(format!(
-                        "Model() got an unexpected keyword argument `{{other}}` (expected formulation, inertia, k, alpha, plates{beams_keyword})"
+                        "Model() got an unexpected keyword argument `{{other}}` (expected formulation, inertia, k, alpha, plates{beams_keyword}{modals_keyword})"
                     )))
                 }}
             }}
@@ -745,5 +961,11 @@ fn {name}(m: &Bound<'_, PyModule>) -> PyResult<()> {{
         signature = signature(spec),
         beams_arm = beams_arm(spec),
         beams_keyword = if spec.beams.is_empty() { "" } else { ", beams" },
+        modals_arm = modals_arm(spec),
+        modals_keyword = if spec.modals.is_empty() {
+            ""
+        } else {
+            ", modals"
+        },
     )
 }
