@@ -248,3 +248,13 @@ pub fn derivation(data: &[u8]) {
         );
     }
 }
+
+/// f06 bytes: the whole `cargo xtask import nastran` path short of the file system (parse,
+/// checks, the move to A, the TOML text). Errors are fine; panics are not.
+pub fn nastran(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    let options = xtask::import::nastran::Options::default();
+    if let Ok(imported) = xtask::import::nastran::import_str("fuzz.f06", &text, &options) {
+        let _ = imported.modal.to_toml();
+    }
+}

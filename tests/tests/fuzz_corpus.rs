@@ -44,3 +44,8 @@ fn eval_state_corpus_replays() {
 fn derivation_corpus_replays() {
     replay("derivation", plate_tests::fuzzing::derivation);
 }
+
+#[test]
+fn nastran_corpus_replays() {
+    replay("nastran", plate_tests::fuzzing::nastran);
+}

@@ -9,6 +9,7 @@ pub mod eval;
 pub mod export;
 pub mod failure;
 pub mod generate;
+pub mod import;
 pub mod options;
 pub mod scratch;
 pub mod simulate;

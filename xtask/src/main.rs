@@ -1,7 +1,7 @@
 //! Entry point of `cargo xtask`: parses the command line and dispatches to one task module.
 
 use clap::{Parser, Subcommand};
-use xtask::{analyze, bench, eval, export, generate, simulate, spec, sweep, view};
+use xtask::{analyze, bench, eval, export, generate, import, simulate, spec, sweep, view};
 
 /// Equations of motion of a rigid body with elastic Kirchhoff plates: validate a spec, derive
 /// and emit its model as Rust, evaluate, simulate, analyse, study and export it, and time it.
@@ -33,6 +33,8 @@ enum Task {
     Export(export::Args),
     /// One HTML page of the spacecraft in 3-D: its parts, its modes animated, its motion.
     View(view::Args),
+    /// Modal data of an appendage from another tool's output: `import nastran FILE.f06`.
+    Import(import::Args),
     /// Compile time, ns per closed_loop call and flops of the generated code and the evaluator.
     Bench(bench::Args),
 }
@@ -54,6 +56,7 @@ fn main() {
         Task::Sweep(a) => sweep::run(a),
         Task::Export(a) => export::run(a),
         Task::View(a) => view::run(a),
+        Task::Import(a) => import::run(a),
     };
     if let Err(failure) = result {
         eprintln!("{failure}");
