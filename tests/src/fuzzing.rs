@@ -255,6 +255,18 @@ pub fn nastran(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
     let options = xtask::import::nastran::Options::default();
     if let Ok(imported) = xtask::import::nastran::import_str("fuzz.f06", &text, &options) {
-        let _ = imported.modal.to_toml();
+        // Whatever the import accepts, the modal-data reader must accept too.
+        let written = imported.modal.to_toml();
+        if let Err(e) = model_spec::parse_modal_str("imported.modal.toml", &written) {
+            panic!("the import wrote a modal-data file the reader refuses:\n{e}\n{written}");
+        }
+    }
+}
+
+/// Modal-data bytes: the reader of `[[modal]]` data files (`model_spec::modal`), which must
+/// never panic.
+pub fn modal_data_bytes(data: &[u8]) {
+    if let Ok(text) = std::str::from_utf8(data) {
+        let _ = model_spec::parse_modal_str("fuzz.modal.toml", text);
     }
 }

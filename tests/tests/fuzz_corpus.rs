@@ -49,3 +49,8 @@ fn derivation_corpus_replays() {
 fn nastran_corpus_replays() {
     replay("nastran", plate_tests::fuzzing::nastran);
 }
+
+#[test]
+fn modal_data_corpus_replays() {
+    replay("modal_data", plate_tests::fuzzing::modal_data_bytes);
+}

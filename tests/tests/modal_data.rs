@@ -129,6 +129,53 @@ fn a_beam_written_as_modal_data_is_the_same_model() {
         }
         eprintln!("{formulation}: trajectories over [0, 5] differ by {worst:.1e} (relative)");
         assert!(worst < 1e-9, "{formulation}: {worst:e}");
+        // And through `cargo xtask simulate` itself (the generated engine, scratch builds of
+        // both specs), from its default initial state.
+        let simulated = |spec_path: &std::path::Path| {
+            let args = xtask::simulate::Args {
+                model: xtask::options::ModelOptions {
+                    spec: Some(spec_path.to_path_buf()),
+                    ..Default::default()
+                },
+                formulation: vec![formulation],
+                k: Some("5".into()),
+                t_end: 5.0,
+                rtol: 1e-11,
+                ..Default::default()
+            };
+            let plan = xtask::simulate::plan(&args).unwrap();
+            xtask::simulate::simulate_plan(&plan, false)
+                .unwrap()
+                .remove(0)
+                .trajectory
+        };
+        let beams_path = dir.join("beams-first.toml");
+        let mut text = std::fs::read_to_string(specs::path("boom-craft.toml")).unwrap();
+        // The same reordering as `beams`: boom-2's table before boom-1's.
+        let b1 = text.find("[[beam]]\nname = \"boom-1\"").unwrap();
+        let b2 = text.find("[[beam]]\nname = \"boom-2\"").unwrap();
+        let (first, second) = (text[b1..b2].to_string(), text[b2..].to_string());
+        text.truncate(b1);
+        text.push_str(&second);
+        text.push('\n');
+        text.push_str(&first);
+        std::fs::write(&beams_path, text).unwrap();
+        let (a, b) = (
+            simulated(&beams_path),
+            simulated(&dir.join("modal-boom.toml")),
+        );
+        assert_eq!(a.samples.len(), b.samples.len());
+        let mut worst_sim = 0.0f64;
+        for (x, y) in a.samples.iter().zip(&b.samples) {
+            let norm = x.x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let diff =
+                x.x.iter()
+                    .zip(&y.x)
+                    .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+            worst_sim = worst_sim.max(diff / norm);
+        }
+        eprintln!("{formulation}: `simulate` (generated engine) differs by {worst_sim:.1e}");
+        assert!(worst_sim < 1e-9, "{formulation}: simulate {worst_sim:e}");
         // The generated right-hand side of both, at the same states.
         let rhs = |spec: &Spec, x: &[f64]| {
             let c = derive::compile::compile_as(spec, derive::modal::Form::StraightLine);
@@ -229,5 +276,8 @@ fn the_committed_modal_data_is_reproducible() {
     if std::env::var_os("PLATES_WRITE_MODAL_EXAMPLE").is_some() {
         std::fs::write(specs::path("fe-array.modal.toml"), &written).unwrap();
     }
-    assert_eq!(committed, written, "regenerate with PLATES_WRITE_MODAL_EXAMPLE=1");
+    assert_eq!(
+        committed, written,
+        "regenerate with PLATES_WRITE_MODAL_EXAMPLE=1"
+    );
 }
