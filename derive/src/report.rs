@@ -274,7 +274,13 @@ fn modal_rows(spec: &model_spec::Spec) -> Vec<ModalRow> {
                 .data
                 .effective_mass_fractions(m.modes)
                 .iter()
-                .map(|x| if x.is_finite() { format!("{x:.4}") } else { "-".into() })
+                .map(|x| {
+                    if x.is_finite() {
+                        format!("{x:.4}")
+                    } else {
+                        "-".into()
+                    }
+                })
                 .collect();
             let omega: Vec<f64> = m.retained().iter().map(|x| x.frequency).collect();
             ModalRow {
@@ -282,7 +288,10 @@ fn modal_rows(spec: &model_spec::Spec) -> Vec<ModalRow> {
                 file: m.data_file.clone(),
                 fingerprint: format!("{:016x}", m.data.fingerprint),
                 interface: m.data.interface.clone(),
-                units: format!("{}, {} (converted to m, kg)", m.data.units.0, m.data.units.1),
+                units: format!(
+                    "{}, {} (converted to m, kg)",
+                    m.data.units.0, m.data.units.1
+                ),
                 modes: format!("{} ({})", m.modes, m.data.modes.len()),
                 fractions: f.join(" "),
                 omega: frequency_list(&omega),
@@ -486,7 +495,10 @@ fn layout(c: &Compiled) -> (Vec<LayoutRow>, Vec<PlateRow>, Vec<PlateRow>, Vec<Pl
         let (a, b) = (l.deflection + start, l.deflection_rate + start);
         rows.push(LayoutRow {
             range: format!("{}..{}", a, a + n),
-            what: format!("q of `{}`, the modes of `{}` in its order", m.name, m.data_file),
+            what: format!(
+                "q of `{}`, the modes of `{}` in its order",
+                m.name, m.data_file
+            ),
         });
         modals.push(PlateRow {
             name: m.name.clone(),

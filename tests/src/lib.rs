@@ -312,71 +312,70 @@ pub mod modal_export {
         }
     }
 
-/// `beam` as the text of a modal-data file (SI units), from the generator's own closed forms:
-/// per mode `omega_k`, `m_k = mu_k`, `MPF_k = L_k / m_k` with `L_t = P e_c`,
-/// `L_r = Q (e_1 x e_c)` in the beam frame; `M_A^free` of the bending motion and `M_A^all` of
-/// the whole beam and its tip body about the root.
-pub fn beam_as_modal_data(beam: &Beam) -> String {
-    let modes = derive::appendage::beam::beam_modes(beam);
-    let (l, mpl, mt, jt, j1) = (
-        beam.length,
-        beam.mass_per_length,
-        beam.tip_mass,
-        beam.tip_inertia,
-        beam.tip_axial_inertia,
-    );
-    let mut out = String::from(
-        "format = 1\ninterface = \"root\"\nsource = \"a beam of the project\"\n\
-         units = { length = \"m\", mass = \"kg\" }\n",
-    );
-    let mass = mpl * l + mt;
-    let first = mpl * l * l / 2.0 + mt * l;
-    let second = mpl * l * l * l / 3.0 + mt * l * l + jt;
-    let mut free = [[0.0f64; 6]; 6];
-    free[1][1] = mass;
-    free[1][5] = first;
-    free[5][1] = first;
-    free[5][5] = second;
-    free[2][2] = mass;
-    free[2][4] = -first;
-    free[4][2] = -first;
-    free[4][4] = second;
-    let mut all = free;
-    all[0][0] = mass;
-    all[3][3] = j1;
-    let rows = |m: &[[f64; 6]; 6]| {
-        let r: Vec<String> = m
-            .iter()
-            .map(|row| {
-                let v: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
-                format!("[{}]", v.join(", "))
-            })
-            .collect();
-        r.join(", ")
-    };
-    out += &format!("[mass]\nall = [{}]\nfree = [{}]\n", rows(&all), rows(&free));
-    for (rank, (c, k)) in beam.mode_planes().enumerate() {
-        let md = modes[k as usize - 1];
-        let omega = md.lambda * md.lambda * (beam.bending_stiffness[c] / mpl).sqrt() / (l * l);
-        let mu = mpl * l
-            + mt * md.tip_deflection * md.tip_deflection / 4.0
-            + 0.75 * jt * md.tip_slope * md.tip_slope / (l * l);
-        let p = 2.0 * md.sigma * mpl * l / md.lambda;
-        let q = 2.0 * mpl * l * l / (md.lambda * md.lambda);
-        let moments = if c == 0 {
-            [0.0, p, 0.0, 0.0, 0.0, q]
-        } else {
-            [0.0, 0.0, p, 0.0, -q, 0.0]
-        };
-        let mpf: Vec<String> = moments.iter().map(|x| format!("{:?}", x / mu)).collect();
-        out += &format!(
-            "[[mode]]\nfrequency = {omega:?}\ngeneralized_mass = {mu:?}\nparticipation = [{}]\n\
-             damping = {:?}\n",
-            mpf.join(", "),
-            beam.damping.ratio(rank)
+    /// `beam` as the text of a modal-data file (SI units), from the generator's own closed forms:
+    /// per mode `omega_k`, `m_k = mu_k`, `MPF_k = L_k / m_k` with `L_t = P e_c`,
+    /// `L_r = Q (e_1 x e_c)` in the beam frame; `M_A^free` of the bending motion and `M_A^all` of
+    /// the whole beam and its tip body about the root.
+    pub fn beam_as_modal_data(beam: &Beam) -> String {
+        let modes = derive::appendage::beam::beam_modes(beam);
+        let (l, mpl, mt, jt, j1) = (
+            beam.length,
+            beam.mass_per_length,
+            beam.tip_mass,
+            beam.tip_inertia,
+            beam.tip_axial_inertia,
         );
+        let mut out = String::from(
+            "format = 1\ninterface = \"root\"\nsource = \"a beam of the project\"\n\
+         units = { length = \"m\", mass = \"kg\" }\n",
+        );
+        let mass = mpl * l + mt;
+        let first = mpl * l * l / 2.0 + mt * l;
+        let second = mpl * l * l * l / 3.0 + mt * l * l + jt;
+        let mut free = [[0.0f64; 6]; 6];
+        free[1][1] = mass;
+        free[1][5] = first;
+        free[5][1] = first;
+        free[5][5] = second;
+        free[2][2] = mass;
+        free[2][4] = -first;
+        free[4][2] = -first;
+        free[4][4] = second;
+        let mut all = free;
+        all[0][0] = mass;
+        all[3][3] = j1;
+        let rows = |m: &[[f64; 6]; 6]| {
+            let r: Vec<String> = m
+                .iter()
+                .map(|row| {
+                    let v: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
+                    format!("[{}]", v.join(", "))
+                })
+                .collect();
+            r.join(", ")
+        };
+        out += &format!("[mass]\nall = [{}]\nfree = [{}]\n", rows(&all), rows(&free));
+        for (rank, (c, k)) in beam.mode_planes().enumerate() {
+            let md = modes[k as usize - 1];
+            let omega = md.lambda * md.lambda * (beam.bending_stiffness[c] / mpl).sqrt() / (l * l);
+            let mu = mpl * l
+                + mt * md.tip_deflection * md.tip_deflection / 4.0
+                + 0.75 * jt * md.tip_slope * md.tip_slope / (l * l);
+            let p = 2.0 * md.sigma * mpl * l / md.lambda;
+            let q = 2.0 * mpl * l * l / (md.lambda * md.lambda);
+            let moments = if c == 0 {
+                [0.0, p, 0.0, 0.0, 0.0, q]
+            } else {
+                [0.0, 0.0, p, 0.0, -q, 0.0]
+            };
+            let mpf: Vec<String> = moments.iter().map(|x| format!("{:?}", x / mu)).collect();
+            out += &format!(
+                "[[mode]]\nfrequency = {omega:?}\ngeneralized_mass = {mu:?}\nparticipation = [{}]\n\
+             damping = {:?}\n",
+                mpf.join(", "),
+                beam.damping.ratio(rank)
+            );
+        }
+        out
     }
-    out
-}
-
 }
