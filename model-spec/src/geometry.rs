@@ -89,6 +89,17 @@ pub fn orthonormality_defects(axes: &[[f64; 3]; 3], tolerance: f64) -> Vec<AxesD
     defects
 }
 
+/// The frame matrix of `axes` (each an axis in body coordinates) row-major: `[i][j]` is body
+/// component `i` of axis `j`, i.e. the axes are its columns.
+pub fn frame_matrix(axes: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let a = axes;
+    [
+        [a[0][0], a[1][0], a[2][0]],
+        [a[0][1], a[1][1], a[2][1]],
+        [a[0][2], a[1][2], a[2][2]],
+    ]
+}
+
 /// `det R_p = e'_1 . (e'_2 x e'_3)` of the matrix whose columns are `axes`.
 pub fn determinant(axes: &[[f64; 3]; 3]) -> f64 {
     dot(&axes[0], &cross(&axes[1], &axes[2]))

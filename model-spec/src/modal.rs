@@ -61,12 +61,7 @@ pub struct Modal {
 impl Modal {
     /// The frame `R` row-major, as [`crate::Plate::rotation`].
     pub fn rotation(&self) -> [[f64; 3]; 3] {
-        let a = &self.axes;
-        [
-            [a[0][0], a[1][0], a[2][0]],
-            [a[0][1], a[1][1], a[2][1]],
-            [a[0][2], a[1][2], a[2][2]],
-        ]
+        geometry::frame_matrix(&self.axes)
     }
 
     /// `det R`.

@@ -160,12 +160,7 @@ impl Plate {
     /// The orientation matrix `R_p` in row-major order: `rotation()[i][j]` is the body
     /// component `i` of the plate axis `e'_{j+1}`.
     pub fn rotation(&self) -> [[f64; 3]; 3] {
-        let a = &self.axes;
-        [
-            [a[0][0], a[1][0], a[2][0]],
-            [a[0][1], a[1][1], a[2][1]],
-            [a[0][2], a[1][2], a[2][2]],
-        ]
+        geometry::frame_matrix(&self.axes)
     }
 
     /// `det R_p`: +1 for a rotation, -1 for a reflection such as the paper's plate 2.

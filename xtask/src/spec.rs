@@ -155,21 +155,7 @@ pub fn summary(spec: &Spec, file: &str) -> String {
             vector(&plate.offset),
             rd
         );
-        let rows: Vec<Vec<String>> = r
-            .iter()
-            .map(|row| row.iter().map(|&x| num(x)).collect())
-            .collect();
-        let width = rows.iter().flatten().map(String::len).max().unwrap_or(1);
-        for (i, row) in rows.iter().enumerate() {
-            let cells: Vec<String> = row.iter().map(|c| format!("{c:>width$}")).collect();
-            let label = if i == 0 { "R =" } else { "   " };
-            let tail = if i == 0 {
-                format!("   det = {:+}", plate.determinant().round())
-            } else {
-                String::new()
-            };
-            let _ = writeln!(out, "    {label:<10} [ {} ]{tail}", cells.join("  "));
-        }
+        frame_lines(&mut out, &r, plate.determinant(), "");
         let _ = writeln!(out, "    density    rho = {}", num(plate.density));
         let _ = writeln!(out, "    stiffness  a = {}", num(plate.stiffness));
         let _ = writeln!(
@@ -302,6 +288,25 @@ pub fn summary(spec: &Spec, file: &str) -> String {
     out
 }
 
+/// The lines `R = [ ... ]   det = +1<note>` of an appendage's frame.
+fn frame_lines(out: &mut String, r: &[[f64; 3]; 3], det: f64, note: &str) {
+    let rows: Vec<Vec<String>> = r
+        .iter()
+        .map(|row| row.iter().map(|&x| num(x)).collect())
+        .collect();
+    let width = rows.iter().flatten().map(String::len).max().unwrap_or(1);
+    for (i, row) in rows.iter().enumerate() {
+        let cells: Vec<String> = row.iter().map(|c| format!("{c:>width$}")).collect();
+        let label = if i == 0 { "R =" } else { "   " };
+        let tail = if i == 0 {
+            format!("   det = {:+}{note}", det.round())
+        } else {
+            String::new()
+        };
+        let _ = writeln!(out, "    {label:<10} [ {} ]{tail}", cells.join("  "));
+    }
+}
+
 /// The lines of beam `b`: frame, root, section, tip body, damping, modes, frequencies and its
 /// place in the state; returns the index after its modal coordinates.
 fn describe_beam(
@@ -321,25 +326,12 @@ fn describe_beam(
         "    root       r = {} (body frame), clamped",
         vector(&beam.root)
     );
-    let r = beam.rotation();
-    let rows: Vec<Vec<String>> = r
-        .iter()
-        .map(|row| row.iter().map(|&x| num(x)).collect())
-        .collect();
-    let width = rows.iter().flatten().map(String::len).max().unwrap_or(1);
-    for (i, row) in rows.iter().enumerate() {
-        let cells: Vec<String> = row.iter().map(|c| format!("{c:>width$}")).collect();
-        let label = if i == 0 { "R =" } else { "   " };
-        let tail = if i == 0 {
-            format!(
-                "   det = {:+} (columns e'_1 along the beam, e'_2, e'_3)",
-                beam.determinant().round()
-            )
-        } else {
-            String::new()
-        };
-        let _ = writeln!(out, "    {label:<10} [ {} ]{tail}", cells.join("  "));
-    }
+    frame_lines(
+        out,
+        &beam.rotation(),
+        beam.determinant(),
+        " (columns e'_1 along the beam, e'_2, e'_3)",
+    );
     let _ = writeln!(out, "    length     l = {}", num(beam.length));
     let _ = writeln!(
         out,
@@ -439,25 +431,12 @@ fn describe_modal(
         data.interface,
         vector(&modal.attach)
     );
-    let r = modal.rotation();
-    let rows: Vec<Vec<String>> = r
-        .iter()
-        .map(|row| row.iter().map(|&x| num(x)).collect())
-        .collect();
-    let width = rows.iter().flatten().map(String::len).max().unwrap_or(1);
-    for (i, row) in rows.iter().enumerate() {
-        let cells: Vec<String> = row.iter().map(|c| format!("{c:>width$}")).collect();
-        let label = if i == 0 { "R =" } else { "   " };
-        let tail = if i == 0 {
-            format!(
-                "   det = {:+} (columns: the FE basic axes)",
-                modal.determinant().round()
-            )
-        } else {
-            String::new()
-        };
-        let _ = writeln!(out, "    {label:<10} [ {} ]{tail}", cells.join("  "));
-    }
+    frame_lines(
+        out,
+        &modal.rotation(),
+        modal.determinant(),
+        " (columns: the FE basic axes)",
+    );
     let _ = writeln!(
         out,
         "    units      {}, {} in the file (converted to m, kg)",

@@ -314,6 +314,20 @@ pub(super) fn derive(
     sym
 }
 
+/// The moments `∫ m' s^n ds` (n = 0, 1, 2) of the distributed mass along the beam:
+/// `m' l`, `m' l^2 / 2`, `m' l^3 / 3`.
+fn mass_moments(arena: &mut Arena, l: Id, mpl: Id) -> [Id; 3] {
+    let l2 = arena.pow(l, 2);
+    let l3 = arena.pow(l, 3);
+    let third = arena.rational(1, 3);
+    let half = arena.rational(1, 2);
+    [
+        arena.mul2(mpl, l),
+        arena.mul(&[half, mpl, l2]),
+        arena.mul(&[third, mpl, l3]),
+    ]
+}
+
 /// `J += ∫ m' (|r0|^2 Id - r0 r0^T) ds + m_t (|r_t|^2 Id - r_t r_t^T)
 /// + j_t (e'_2 e'_2^T + e'_3 e'_3^T) + j_1 e'_1 e'_1^T`, `r0 = r + s e'_1`, `r_t = r + l e'_1`.
 fn add_frozen_inertia(arena: &mut Arena, sym: &BeamSymbols, j: &mut Mat3) {
@@ -322,13 +336,7 @@ fn add_frozen_inertia(arena: &mut Arena, sym: &BeamSymbols, j: &mut Mat3) {
     let e1 = sym.axis(0);
     let zero = arena.int(0);
     // Second moments of the distributed mass about O: ∫ m' r0 r0^T ds and its trace.
-    let l2 = arena.pow(l, 2);
-    let l3 = arena.pow(l, 3);
-    let third = arena.rational(1, 3);
-    let half = arena.rational(1, 2);
-    let m0 = arena.mul2(mpl, l);
-    let m1 = arena.mul(&[half, mpl, l2]);
-    let m2 = arena.mul(&[third, mpl, l3]);
+    let [m0, m1, m2] = mass_moments(arena, l, mpl);
     let mut second = [[zero; 3]; 3];
     add_outer(arena, &mut second, m0, &r, &r, false);
     add_outer(arena, &mut second, m1, &r, &e1, true);
@@ -363,13 +371,7 @@ fn add_frozen_inertia(arena: &mut Arena, sym: &BeamSymbols, j: &mut Mat3) {
 fn add_complete_coupling(arena: &mut Arena, sym: &BeamSymbols, cg: &mut Mat3) {
     let (l, mpl) = (sym.length, sym.mass_per_length);
     let [mt, jt, _] = sym.tip;
-    let l2 = arena.pow(l, 2);
-    let l3 = arena.pow(l, 3);
-    let third = arena.rational(1, 3);
-    let half = arena.rational(1, 2);
-    let m0 = arena.mul2(mpl, l);
-    let m1 = arena.mul(&[half, mpl, l2]);
-    let m2 = arena.mul(&[third, mpl, l3]);
+    let [m0, m1, m2] = mass_moments(arena, l, mpl);
     for c in 0..2 {
         let [u, a] = sym.directions(arena, c);
         add_outer(arena, cg, m0, &u, &u, false);
