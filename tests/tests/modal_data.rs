@@ -56,9 +56,27 @@ fn plates_toml() -> String {
 
 fn eigenvalues(spec: &Spec, formulation: Formulation) -> Vec<(f64, f64)> {
     let a = xtask::analyze::analyze(spec, formulation, spec.control.k).unwrap();
-    let mut v: Vec<(f64, f64)> = a.eigenvalues.iter().map(|e| (e.re, e.im)).collect();
-    v.sort_by(|x, y| x.1.total_cmp(&y.1).then(x.0.total_cmp(&y.0)));
-    v
+    a.eigenvalues.iter().map(|e| (e.re, e.im)).collect()
+}
+
+/// The largest distance between the eigenvalues of `a` and `b` matched one to one, each to
+/// the nearest unmatched one (sorting alone pairs nearly equal eigenvalues arbitrarily).
+fn spectral_distance(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let mut used = vec![false; b.len()];
+    let mut worst = 0.0f64;
+    for x in a {
+        let (j, d) = b
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| !used[*j])
+            .map(|(j, y)| (j, (x.0 - y.0).hypot(x.1 - y.1)))
+            .min_by(|p, q| p.1.total_cmp(&q.1))
+            .unwrap();
+        used[j] = true;
+        worst = worst.max(d);
+    }
+    worst
 }
 
 #[test]
@@ -75,11 +93,7 @@ fn a_beam_written_as_modal_data_is_the_same_model() {
         );
         assert_eq!(a.len(), b.len());
         let scale = a.iter().fold(0.0f64, |m, e| m.max(e.0.hypot(e.1)));
-        let worst = a
-            .iter()
-            .zip(&b)
-            .map(|(x, y)| (x.0 - y.0).hypot(x.1 - y.1))
-            .fold(0.0f64, f64::max);
+        let worst = spectral_distance(&a, &b);
         eprintln!(
             "{formulation}: spectra differ by {:.1e} of the largest |lambda|",
             worst / scale
@@ -280,4 +294,109 @@ fn the_committed_modal_data_is_reproducible() {
         committed, written,
         "regenerate with PLATES_WRITE_MODAL_EXAMPLE=1"
     );
+}
+
+/// The paper's plate 2 written as modal data about the centre of mass (`r_A = 0`, the body
+/// frame as the FE frame, so `T = [0; Id]`): `L_k = (0, b_k)`, `M_A^all` with the plate's
+/// mass and `J_p`, `M_A^free` with `C_p`, all from the generator's closed forms. The paper
+/// model with plate 2 replaced by these data is the paper model.
+#[test]
+fn a_plate_written_as_modal_data_is_the_same_model() {
+    let paper = specs::paper_3x3();
+    let mut alone = paper.clone();
+    alone.plates.remove(0);
+    let compiled = derive::compile::compile_as(&alone, derive::modal::Form::StraightLine);
+    let arena = &compiled.arena;
+    let mut eval =
+        derive::expr::eval::Evaluation::new(arena, |s| match arena.symbol_info(s).kind {
+            derive::expr::SymbolKind::Param(p) => p.value(&alone),
+            derive::expr::SymbolKind::Literal(v) => v,
+            _ => f64::NAN,
+        });
+    let m = &compiled.mechanics;
+    let plate = &alone.plates[0];
+    let mass = plate.density * plate.size[0] * plate.size[1];
+    let mut all = [[0.0f64; 6]; 6];
+    let mut free = [[0.0f64; 6]; 6];
+    for i in 0..3 {
+        all[i][i] = mass;
+        for j in 0..3 {
+            all[3 + i][3 + j] = eval.value(m.frozen_inertia[i][j]);
+            free[3 + i][3 + j] = eval.value(m.coupling_gram[i][j]);
+        }
+    }
+    let rows = |m: &[[f64; 6]; 6]| {
+        let r: Vec<String> = m
+            .iter()
+            .map(|row| {
+                let v: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
+                format!("[{}]", v.join(", "))
+            })
+            .collect();
+        r.join(", ")
+    };
+    let mut data = format!(
+        "format = 1\ninterface = \"O\"\nunits = {{ length = \"m\", mass = \"kg\" }}\n\
+         [mass]\nall = [{}]\nfree = [{}]\n",
+        rows(&all),
+        rows(&free)
+    );
+    for md in &m.modes {
+        let mu = eval.value(md.modal_mass);
+        let omega = (eval.value(md.modal_stiffness) / mu).sqrt();
+        let b: Vec<String> = (0..3)
+            .map(|i| format!("{:?}", eval.value(md.coupling[i]) / mu))
+            .collect();
+        data += &format!(
+            "[[mode]]\nfrequency = {omega:?}\ngeneralized_mass = {mu:?}\n\
+             participation = [0.0, 0.0, 0.0, {}]\n",
+            b.join(", ")
+        );
+    }
+    let dir = std::env::temp_dir().join(format!("plates-modal-plate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("plate-2.modal.toml"), data).unwrap();
+    let text = std::fs::read_to_string(specs::path("paper.toml")).unwrap();
+    let cut = text.rfind("[[plate]]").unwrap();
+    let text = format!(
+        "{}[[modal]]\nname = \"plate-2\"\ndata = \"plate-2.modal.toml\"\nattach = [0.0, 0.0, 0.0]\n\
+         axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\n",
+        text[..cut].replace("modes = [1, 1]", "modes = [3, 3]")
+    );
+    std::fs::write(dir.join("paper-modal.toml"), text).unwrap();
+    let (modal, _) =
+        model_spec::load(&dir.join("paper-modal.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(modal.dim(), paper.dim());
+    for formulation in Formulation::ALL {
+        let (a, b) = (
+            eigenvalues(&paper, formulation),
+            eigenvalues(&modal, formulation),
+        );
+        let scale = a.iter().fold(0.0f64, |m, e| m.max(e.0.hypot(e.1)));
+        let worst = spectral_distance(&a, &b);
+        eprintln!(
+            "plate as modal data, {formulation}: spectra differ by {:.1e}",
+            worst / scale
+        );
+        assert!(worst <= 1e-10 * scale, "{formulation}: {worst:e}");
+        let ev = |s: &Spec| {
+            oracle::Evaluator::new(s, formulation, s.control.k, s.control.alpha).unwrap()
+        };
+        let (p, q) = (ev(&paper), ev(&modal));
+        let mut x = vec![0.0; paper.dim()];
+        for (i, v) in x.iter_mut().enumerate() {
+            *v = ((i * 7 + 3) % 11) as f64 / 11.0 - 0.5;
+        }
+        let (u, v) = (p.closed_loop(&x).unwrap(), q.closed_loop(&x).unwrap());
+        let scale = u.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        let diff = u
+            .iter()
+            .zip(&v)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            diff <= 1e-10 * scale,
+            "{formulation}: closed loop {diff:e} of {scale:e}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
