@@ -295,6 +295,19 @@ pub mod modal_export {
 
     use model_spec::{Beam, Damping};
 
+    /// The rows of a 6x6 matrix as the inside of a TOML array of arrays, every number to the
+    /// last bit.
+    pub fn toml_rows(m: &[[f64; 6]; 6]) -> String {
+        let r: Vec<String> = m
+            .iter()
+            .map(|row| {
+                let v: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
+                format!("[{}]", v.join(", "))
+            })
+            .collect();
+        r.join(", ")
+    }
+
     /// The mast of `model-spec/fe-array.toml`: 3 m, a tip antenna, 6 + 6 modes, 1 % damping.
     pub fn example_mast() -> Beam {
         Beam {
@@ -344,17 +357,11 @@ pub mod modal_export {
         let mut all = free;
         all[0][0] = mass;
         all[3][3] = j1;
-        let rows = |m: &[[f64; 6]; 6]| {
-            let r: Vec<String> = m
-                .iter()
-                .map(|row| {
-                    let v: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
-                    format!("[{}]", v.join(", "))
-                })
-                .collect();
-            r.join(", ")
-        };
-        out += &format!("[mass]\nall = [{}]\nfree = [{}]\n", rows(&all), rows(&free));
+        out += &format!(
+            "[mass]\nall = [{}]\nfree = [{}]\n",
+            toml_rows(&all),
+            toml_rows(&free)
+        );
         for (rank, (c, k)) in beam.mode_planes().enumerate() {
             let md = modes[k as usize - 1];
             let omega = md.lambda * md.lambda * (beam.bending_stiffness[c] / mpl).sqrt() / (l * l);

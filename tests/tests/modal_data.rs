@@ -54,29 +54,19 @@ fn plates_toml() -> String {
     text[start..end].to_string()
 }
 
-fn eigenvalues(spec: &Spec, formulation: Formulation) -> Vec<(f64, f64)> {
+fn eigenvalues(spec: &Spec, formulation: Formulation) -> Vec<dynamics::spectrum::Complex64> {
     let a = xtask::analyze::analyze(spec, formulation, spec.control.k).unwrap();
-    a.eigenvalues.iter().map(|e| (e.re, e.im)).collect()
+    a.values()
 }
 
 /// The largest distance between the eigenvalues of `a` and `b` matched one to one, each to
 /// the nearest unmatched one (sorting alone pairs nearly equal eigenvalues arbitrarily).
-fn spectral_distance(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
+fn spectral_distance(
+    a: &[dynamics::spectrum::Complex64],
+    b: &[dynamics::spectrum::Complex64],
+) -> f64 {
     assert_eq!(a.len(), b.len());
-    let mut used = vec![false; b.len()];
-    let mut worst = 0.0f64;
-    for x in a {
-        let (j, d) = b
-            .iter()
-            .enumerate()
-            .filter(|(j, _)| !used[*j])
-            .map(|(j, y)| (j, (x.0 - y.0).hypot(x.1 - y.1)))
-            .min_by(|p, q| p.1.total_cmp(&q.1))
-            .unwrap();
-        used[j] = true;
-        worst = worst.max(d);
-    }
-    worst
+    dynamics::spectrum::greedy_mismatch(a, b, |_| 1.0)
 }
 
 #[test]
@@ -92,7 +82,7 @@ fn a_beam_written_as_modal_data_is_the_same_model() {
             eigenvalues(&modal, formulation),
         );
         assert_eq!(a.len(), b.len());
-        let scale = a.iter().fold(0.0f64, |m, e| m.max(e.0.hypot(e.1)));
+        let scale = a.iter().fold(0.0f64, |m, e| m.max(e.norm()));
         let worst = spectral_distance(&a, &b);
         eprintln!(
             "{formulation}: spectra differ by {:.1e} of the largest |lambda|",
@@ -325,21 +315,11 @@ fn a_plate_written_as_modal_data_is_the_same_model() {
             free[3 + i][3 + j] = eval.value(m.coupling_gram[i][j]);
         }
     }
-    let rows = |m: &[[f64; 6]; 6]| {
-        let r: Vec<String> = m
-            .iter()
-            .map(|row| {
-                let v: Vec<String> = row.iter().map(|x| format!("{x:?}")).collect();
-                format!("[{}]", v.join(", "))
-            })
-            .collect();
-        r.join(", ")
-    };
     let mut data = format!(
         "format = 1\ninterface = \"O\"\nunits = {{ length = \"m\", mass = \"kg\" }}\n\
          [mass]\nall = [{}]\nfree = [{}]\n",
-        rows(&all),
-        rows(&free)
+        plate_tests::modal_export::toml_rows(&all),
+        plate_tests::modal_export::toml_rows(&free)
     );
     for md in &m.modes {
         let mu = eval.value(md.modal_mass);
@@ -372,7 +352,7 @@ fn a_plate_written_as_modal_data_is_the_same_model() {
             eigenvalues(&paper, formulation),
             eigenvalues(&modal, formulation),
         );
-        let scale = a.iter().fold(0.0f64, |m, e| m.max(e.0.hypot(e.1)));
+        let scale = a.iter().fold(0.0f64, |m, e| m.max(e.norm()));
         let worst = spectral_distance(&a, &b);
         eprintln!(
             "plate as modal data, {formulation}: spectra differ by {:.1e}",

@@ -227,20 +227,7 @@ pub fn summary(spec: &Spec, file: &str) -> String {
             "    omega      {} rad/s (fixed body, state order)",
             shortened(&omega, 12)
         );
-        let _ = writeln!(
-            out,
-            "    q          X[{}..{}]  {}",
-            q.start,
-            q.end,
-            name_range(&names, q.clone())
-        );
-        let _ = writeln!(
-            out,
-            "    qdot       X[{}..{}]  {}",
-            qd.start,
-            qd.end,
-            name_range(&names, qd.clone())
-        );
+        coordinate_lines(&mut out, q.clone(), qd, &names);
         first_q = q.end;
     }
 
@@ -286,6 +273,29 @@ pub fn summary(spec: &Spec, file: &str) -> String {
         );
     }
     out
+}
+
+/// The lines `q X[..] names` and `qdot X[..] names` of an appendage's coordinates.
+fn coordinate_lines(
+    out: &mut String,
+    q: std::ops::Range<usize>,
+    qd: std::ops::Range<usize>,
+    names: &[String],
+) {
+    let _ = writeln!(
+        out,
+        "    q          X[{}..{}]  {}",
+        q.start,
+        q.end,
+        name_range(names, q.clone())
+    );
+    let _ = writeln!(
+        out,
+        "    qdot       X[{}..{}]  {}",
+        qd.start,
+        qd.end,
+        name_range(names, qd.clone())
+    );
 }
 
 /// The lines `R = [ ... ]   det = +1<note>` of an appendage's frame.
@@ -384,20 +394,7 @@ fn describe_beam(
     );
     let q = first_q..first_q + count;
     let qd = layout.modal + q.start..layout.modal + q.end;
-    let _ = writeln!(
-        out,
-        "    q          X[{}..{}]  {}",
-        q.start,
-        q.end,
-        name_range(names, q.clone())
-    );
-    let _ = writeln!(
-        out,
-        "    qdot       X[{}..{}]  {}",
-        qd.start,
-        qd.end,
-        name_range(names, qd.clone())
-    );
+    coordinate_lines(out, q.clone(), qd, names);
     q.end
 }
 
@@ -474,20 +471,7 @@ fn describe_modal(
     let _ = writeln!(out, "    eff. mass  {}", fractions.join(", "));
     let q = first_q..first_q + count;
     let qd = layout.modal + q.start..layout.modal + q.end;
-    let _ = writeln!(
-        out,
-        "    q          X[{}..{}]  {}",
-        q.start,
-        q.end,
-        name_range(names, q.clone())
-    );
-    let _ = writeln!(
-        out,
-        "    qdot       X[{}..{}]  {}",
-        qd.start,
-        qd.end,
-        name_range(names, qd.clone())
-    );
+    coordinate_lines(out, q.clone(), qd, names);
     q.end
 }
 
