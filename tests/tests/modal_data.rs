@@ -260,6 +260,14 @@ fn a_body_with_modal_data_has_the_data_eigenvalues() {
         .filter(|&im| im > 1e-6)
         .collect();
     got.sort_by(f64::total_cmp);
+    // The report names the appendage's kind in its fixed-body frequencies.
+    let text = xtask::analyze::report::text_report(&a);
+    assert!(
+        text.lines().any(|l| l
+            .trim_start()
+            .starts_with(&format!("{} (modal data", modal.modals[0].name))),
+        "{text}"
+    );
     assert_eq!(got.len(), expected.len(), "{got:?} vs {expected:?}");
     for (g, e) in got.iter().zip(&expected) {
         assert!((g - e).abs() <= 1e-10 * e, "{g} vs {e}");

@@ -317,3 +317,47 @@ fn bad_options_exit_2() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--reference`: every run is measured against DOP853 at the given tolerance on the same
+/// grid; a looser tolerance deviates more, and the summary prints the comparison.
+#[test]
+fn reference_runs_measure_the_achieved_accuracy() {
+    let deviation = |method: &str, rtol: f64| {
+        let args = Args {
+            formulation: vec![Formulation::Consistent],
+            engine: EngineKind::Interp,
+            t_end: 8.0,
+            rtol,
+            method: xtask::options::parse_method(method).unwrap(),
+            reference: Some(1e-12),
+            ..paper_args()
+        };
+        let plan = plan(&args).unwrap();
+        let runs = simulate_plan(&plan, false).unwrap();
+        let text = xtask::simulate::summary(&plan, &runs);
+        assert!(
+            text.contains("deviation from DOP853 at rtol = 1e-12"),
+            "{text}"
+        );
+        let reference = runs[0].reference.as_ref().unwrap();
+        assert_eq!(reference.rtol, 1e-12);
+        assert!(reference.stats.steps > runs[0].trajectory.stats.steps);
+        reference.deviation
+    };
+    for method in ["dop853", "imex"] {
+        let loose = deviation(method, 1e-5);
+        let tight = deviation(method, 1e-9);
+        eprintln!("{method}: rtol 1e-5 {loose:?}, rtol 1e-9 {tight:?}");
+        assert!(loose.worst() > 0.0 && loose.worst().is_finite());
+        assert!(
+            tight.worst() < 0.1 * loose.worst(),
+            "{loose:?} vs {tight:?}"
+        );
+    }
+    let bad = Args {
+        reference: Some(0.0),
+        ..paper_args()
+    };
+    let err = plan(&bad).unwrap_err();
+    assert!(err.message.contains("--reference"), "{}", err.message);
+}

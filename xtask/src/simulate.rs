@@ -19,7 +19,7 @@ use crate::workspace;
 use dynamics::integrate::Method;
 use dynamics::plot::{Figure, PlotKind, Series, write_png, write_svg};
 use dynamics::runner::SimulateRequest;
-use dynamics::trajectory::Trajectory;
+use dynamics::trajectory::{Deviation, Trajectory};
 use model_spec::{Formulation, Spec};
 use serde::Deserialize;
 use std::fmt::Write as _;
@@ -79,6 +79,11 @@ pub struct Args {
     /// Output directory (CSV, SVG, PNG); default `target/simulate/<model name>/`.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also integrate every run with DOP853 at this relative tolerance (e.g. `1e-12`) and
+    /// report the run's deviation from it in `w`, `g~` and `||X||` over the output grid, with
+    /// both wall times: the achieved accuracy of the method and tolerance asked for.
+    #[arg(long, value_name = "RTOL")]
+    pub reference: Option<f64>,
 }
 
 impl Default for Args {
@@ -96,6 +101,7 @@ impl Default for Args {
             x0: None,
             engine: EngineKind::Generated,
             out: None,
+            reference: None,
         }
     }
 }
@@ -118,6 +124,19 @@ pub struct Run {
     pub gain: Gain,
     /// The samples and statistics.
     pub trajectory: Trajectory,
+    /// With `--reference`: the DOP853 reference run and the deviation from it.
+    pub reference: Option<Reference>,
+}
+
+/// A run's reference (`--reference`): DOP853 at a tight tolerance on the same grid.
+#[derive(Clone, Debug)]
+pub struct Reference {
+    /// Its relative tolerance.
+    pub rtol: f64,
+    /// Its work counters and wall time.
+    pub stats: dynamics::trajectory::RunStats,
+    /// The run's deviation from it.
+    pub deviation: Deviation,
 }
 
 impl Run {
@@ -157,6 +176,8 @@ pub struct Plan {
     pub method: Method,
     /// Engine.
     pub engine: EngineKind,
+    /// The relative tolerance of the DOP853 reference runs, if asked for.
+    pub reference: Option<f64>,
 }
 
 /// Runs the task.
@@ -283,6 +304,13 @@ pub fn plan(args: &Args) -> Result<Plan, Failure> {
             args.rtol
         )));
     }
+    if let Some(r) = args.reference
+        && !(r.is_finite() && r > 0.0 && r < 1.0)
+    {
+        return Err(Failure::input(format!(
+            "--reference must be a relative tolerance in (0, 1), found {r}"
+        )));
+    }
     let x0 = match &args.x0 {
         Some(path) => read_initial_state(path, spec.dim())?,
         None => paper_initial_state(spec.dim()),
@@ -299,6 +327,7 @@ pub fn plan(args: &Args) -> Result<Plan, Failure> {
         atol: args.rtol * 1e-3,
         method: args.method,
         engine: args.engine,
+        reference: args.reference,
     })
 }
 
@@ -345,7 +374,7 @@ pub fn simulate_plan(plan: &Plan, show_progress: bool) -> Result<Vec<Run>, Failu
     let mut runs = Vec::new();
     for &formulation in &plan.formulations {
         for gain in &plan.gains {
-            let request = SimulateRequest {
+            let mut request = SimulateRequest {
                 formulation,
                 k: gain.value,
                 alpha: plan.alpha,
@@ -357,32 +386,61 @@ pub fn simulate_plan(plan: &Plan, show_progress: bool) -> Result<Vec<Run>, Failu
                 method: plan.method,
                 progress: show_progress,
             };
-            let mut progress = Progress {
-                enabled: show_progress,
-                label: format!("{formulation} k={}", gain.label),
-                t_end: plan.t_end,
-                start: Instant::now(),
-                last: None,
+            let label = format!("{formulation} k={}", gain.label);
+            let trajectory = simulate_one(plan, &request, &label, show_progress)?;
+            let reference = match plan.reference {
+                Some(rtol) => {
+                    request.method = Method::Dop853;
+                    request.rtol = rtol;
+                    request.atol = rtol * 1e-3;
+                    let label = format!("{label} (reference, dop853 rtol {})", short(rtol));
+                    let reference = simulate_one(plan, &request, &label, show_progress)?;
+                    let deviation = trajectory.deviation_from(&reference).ok_or_else(|| {
+                        Failure::other(format!(
+                            "simulating {label}: its output grid differs from the run's"
+                        ))
+                    })?;
+                    Some(Reference {
+                        rtol,
+                        stats: reference.stats,
+                        deviation,
+                    })
+                }
+                None => None,
             };
-            let result = engine::simulate(&plan.spec, plan.engine, &request, &mut |t| {
-                progress.update(t)
-            });
-            progress.finish();
-            let trajectory = result.map_err(|f| Failure {
-                status: f.status,
-                message: format!(
-                    "simulating {formulation}, k = {}: {}",
-                    gain.label, f.message
-                ),
-            })?;
             runs.push(Run {
                 formulation,
                 gain: gain.clone(),
                 trajectory,
+                reference,
             });
         }
     }
     Ok(runs)
+}
+
+/// One integration of the plan's engine, with the progress line; errors name the run.
+fn simulate_one(
+    plan: &Plan,
+    request: &SimulateRequest,
+    label: &str,
+    show_progress: bool,
+) -> Result<Trajectory, Failure> {
+    let mut progress = Progress {
+        enabled: show_progress,
+        label: label.to_string(),
+        t_end: plan.t_end,
+        start: Instant::now(),
+        last: None,
+    };
+    let result = engine::simulate(&plan.spec, plan.engine, request, &mut |t| {
+        progress.update(t)
+    });
+    progress.finish();
+    result.map_err(|f| Failure {
+        status: f.status,
+        message: format!("simulating {label}: {}", f.message),
+    })
 }
 
 /// A number that reads back exactly, without Rust's endless zeros for tiny values.
@@ -575,6 +633,54 @@ pub fn summary(plan: &Plan, runs: &[Run]) -> String {
             tr.max_orthogonality()
         );
         let _ = writeln!(out, "{line}");
+    }
+    let compared: Vec<(&Run, &Reference)> = runs
+        .iter()
+        .filter_map(|r| r.reference.as_ref().map(|c| (r, c)))
+        .collect();
+    if let Some((_, first)) = compared.first() {
+        let _ = writeln!(
+            out,
+            "\ndeviation from DOP853 at rtol = {} over the output grid (max |error| / max |reference|):",
+            short(first.rtol)
+        );
+        let _ = writeln!(
+            out,
+            "{:<12} {:>6} {:>7} {:>10} {:>10} {:>10} {:>11} {:>9} {:>9} {:>7}",
+            "formulation",
+            "k",
+            "method",
+            "in w",
+            "in g~",
+            "in |X|",
+            "ref. steps",
+            "wall [ms]",
+            "ref. [ms]",
+            "ratio"
+        );
+        for (run, reference) in compared {
+            let d = &reference.deviation;
+            let wall = run.trajectory.stats.wall_seconds;
+            let ratio = if wall > 0.0 {
+                format!("{:.2}", reference.stats.wall_seconds / wall)
+            } else {
+                "-".to_string()
+            };
+            let _ = writeln!(
+                out,
+                "{:<12} {:>6} {:>7} {:>10.2e} {:>10.2e} {:>10.2e} {:>11} {:>9.1} {:>9.1} {:>7}",
+                run.formulation.as_str(),
+                run.gain.label,
+                run.trajectory.stats.method.as_str(),
+                d.rate,
+                d.attitude,
+                d.norm,
+                reference.stats.steps,
+                wall * 1e3,
+                reference.stats.wall_seconds * 1e3,
+                ratio
+            );
+        }
     }
     out
 }

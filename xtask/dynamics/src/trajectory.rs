@@ -9,7 +9,7 @@
 
 use crate::engine::{Engine, norm, orthogonality_error};
 use crate::integrate::{Error, Method, Options, integrate_split, integrate_with_progress};
-use crate::linear_part::LinearPart;
+use crate::linear_part::{BODY, LinearPart};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -49,6 +49,29 @@ pub struct RunStats {
     /// The method that integrated ([`Method::Auto`] resolved).
     #[serde(default)]
     pub method: Method,
+}
+
+/// The attitude coordinates `g~11 .. g~33` are `X[..ATTITUDE]`, the body's rate `w` follows.
+const ATTITUDE: usize = 9;
+
+/// A trajectory's distance from a reference on the same grid ([`Trajectory::deviation_from`]):
+/// `max_t |w - w_ref| / max_t |w_ref|` (Euclidean norms of the three rates), the same for the
+/// nine `g~`, and `max_t | ||X|| - ||X_ref|| | / max_t ||X_ref||`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Deviation {
+    /// Of the body's rate `w`.
+    pub rate: f64,
+    /// Of the attitude `g~`.
+    pub attitude: f64,
+    /// Of `||X||`.
+    pub norm: f64,
+}
+
+impl Deviation {
+    /// The largest of the three.
+    pub fn worst(&self) -> f64 {
+        self.rate.max(self.attitude).max(self.norm)
+    }
 }
 
 /// Every how many right-hand side calls one is timed.
@@ -94,6 +117,51 @@ impl Trajectory {
             .iter()
             .map(|s| s.orthogonality)
             .fold(0.0, f64::max)
+    }
+
+    /// How far this trajectory is from `reference` on their common output grid: per
+    /// quantity, the largest deviation over the grid relative to the reference's largest
+    /// magnitude ([`Deviation`]). `None` when the grids differ (another `dt`, `t_end` or
+    /// state dimension).
+    pub fn deviation_from(&self, reference: &Trajectory) -> Option<Deviation> {
+        if self.dim != reference.dim
+            || self.dim < BODY
+            || self.samples.len() != reference.samples.len()
+            || self
+                .samples
+                .iter()
+                .zip(&reference.samples)
+                .any(|(a, b)| (a.t - b.t).abs() > 1e-9 * b.t.abs().max(1.0))
+        {
+            return None;
+        }
+        let euclid = |a: &[f64], b: Option<&[f64]>| -> f64 {
+            a.iter()
+                .enumerate()
+                .map(|(i, v)| (v - b.map_or(0.0, |b| b[i])).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        // (largest deviation, largest reference magnitude) per quantity.
+        let mut rate = (0.0f64, 0.0f64);
+        let mut attitude = (0.0f64, 0.0f64);
+        let mut norm = (0.0f64, 0.0f64);
+        for (s, r) in self.samples.iter().zip(&reference.samples) {
+            let (w, w_ref) = (&s.x[ATTITUDE..BODY], &r.x[ATTITUDE..BODY]);
+            let (g, g_ref) = (&s.x[..ATTITUDE], &r.x[..ATTITUDE]);
+            rate.0 = rate.0.max(euclid(w, Some(w_ref)));
+            rate.1 = rate.1.max(euclid(w_ref, None));
+            attitude.0 = attitude.0.max(euclid(g, Some(g_ref)));
+            attitude.1 = attitude.1.max(euclid(g_ref, None));
+            norm.0 = norm.0.max((s.norm - r.norm).abs());
+            norm.1 = norm.1.max(r.norm);
+        }
+        let relative = |(d, m): (f64, f64)| if m > 0.0 { d / m } else { d };
+        Some(Deviation {
+            rate: relative(rate),
+            attitude: relative(attitude),
+            norm: relative(norm),
+        })
     }
 }
 
@@ -233,6 +301,40 @@ mod tests {
         assert!((last.x[0] - (3f64.cos() - 1.0)).abs() < 1e-8);
         assert_eq!(traj.norm_at(1.0), Some(traj.samples[2].norm));
         assert_eq!(traj.norm_at(7.0), None);
+    }
+
+    /// The deviation from a tight reference falls with the tolerance, is zero against itself,
+    /// and is refused across different grids.
+    #[test]
+    fn deviation_measures_against_a_reference() {
+        let mut x0 = vec![0.0; 12];
+        x0[9] = 0.3;
+        x0[11] = 1.0;
+        let run = |rtol: f64, dt: f64| {
+            let options = Options {
+                rtol,
+                atol: rtol * 1e-3,
+                ..Options::default()
+            };
+            simulate(&FreeSpin, &x0, 10.0, dt, &options, &mut |_| {}).unwrap()
+        };
+        let reference = run(1e-13, 0.5);
+        let loose = run(1e-4, 0.5).deviation_from(&reference).unwrap();
+        let tight = run(1e-8, 0.5).deviation_from(&reference).unwrap();
+        // The rate is constant, exact for any tolerance; the attitude carries the error.
+        assert!(
+            loose.rate < 1e-14 && tight.rate < 1e-14,
+            "{loose:?} {tight:?}"
+        );
+        assert!(loose.attitude > 1e-9, "{loose:?}");
+        assert!(
+            tight.attitude < 1e-3 * loose.attitude,
+            "{loose:?} {tight:?}"
+        );
+        assert_eq!(loose.worst(), loose.attitude.max(loose.norm));
+        let same = reference.deviation_from(&reference).unwrap();
+        assert_eq!(same.worst(), 0.0);
+        assert_eq!(run(1e-8, 0.25).deviation_from(&reference), None);
     }
 
     #[test]

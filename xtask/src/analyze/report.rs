@@ -166,10 +166,10 @@ pub fn text_report(a: &Analysis) -> String {
             out,
             "  {} ({}, {damping}): {}{more}",
             p.name,
-            if p.kind == AppendageKind::Plate {
-                p.edges.as_str()
-            } else {
-                "beam"
+            match p.kind {
+                AppendageKind::Plate => p.edges.as_str(),
+                AppendageKind::Beam => "beam",
+                AppendageKind::Modal => "modal data",
             },
             omega.join(" ")
         );

@@ -246,10 +246,18 @@ pub(crate) struct Ark<'a> {
     r: Vec<f64>,
     pub(super) y_new: Vec<f64>,
     /// `f(y_new)`, the next step's first stage.
-    f_new: Vec<f64>,
+    pub(super) f_new: Vec<f64>,
     /// The step's start for the dense output.
-    y_old: Vec<f64>,
-    h_dense: f64,
+    pub(super) y_old: Vec<f64>,
+    pub(super) h_dense: f64,
+    /// The previous step's start `y`, `f(y)` and length, for the quintic dense output
+    /// (valid once a step has been accepted).
+    pub(super) y_prev: Vec<f64>,
+    pub(super) f_prev: Vec<f64>,
+    pub(super) h_prev: f64,
+    pub(super) has_prev: bool,
+    /// The length of the last attempted step.
+    h_attempt: f64,
     /// The error norm's weights: `omega_j |A^-1 b_j|` for `q_j`, `|A^-1 b_j|` for `qdot_j`, 1
     /// for the body's coordinates.
     weight: Vec<f64>,
@@ -274,6 +282,11 @@ impl<'a> Ark<'a> {
             f_new: vec![0.0; n],
             y_old: vec![0.0; n],
             h_dense: 0.0,
+            y_prev: vec![0.0; n],
+            f_prev: vec![0.0; n],
+            h_prev: 0.0,
+            has_prev: false,
+            h_attempt: 0.0,
             weight: (0..n)
                 .map(|i| {
                     let modes = part.modes.len();
@@ -307,6 +320,43 @@ impl<'a> Ark<'a> {
     }
 }
 
+impl Ark<'_> {
+    /// The dense output from the second step on: the quintic Hermite interpolant of the values
+    /// and derivatives at the previous step's start, this step's start and its end (nodes
+    /// `-h_prev, 0, h`, Newton form on the doubled nodes). Its error is `O(h^6)`, below the
+    /// method's own `O(h^5)`; the cubic one on the step alone (`O(h^4)`) set the error on the
+    /// output grid at loose tolerances (README, "Simulation paced by the body").
+    fn quintic_dense(&self, theta: f64, out: &mut [f64]) {
+        let n = self.n;
+        let (a, c) = (-self.h_prev, self.h_dense);
+        let x = theta * c;
+        // Products of the Newton basis at x: (x - a)^2, (x - a)^2 x, (x - a)^2 x^2,
+        // (x - a)^2 x^2 (x - c).
+        let p2 = (x - a) * (x - a);
+        let p3 = p2 * x;
+        let p4 = p3 * x;
+        let p5 = p4 * (x - c);
+        let (ba, cb, ca) = (-a, c, c - a);
+        for k in 0..n {
+            let (ya, yb, yc) = (self.y_prev[k], self.y_old[k], self.y_new[k]);
+            let (da, db, dc) = (self.f_prev[k], self.f[k], self.f_new[k]);
+            let s_ab = (yb - ya) / ba;
+            let s_bc = (yc - yb) / cb;
+            let d2_0 = (s_ab - da) / ba;
+            let d2_1 = (db - s_ab) / ba;
+            let d2_2 = (s_bc - db) / cb;
+            let d2_3 = (dc - s_bc) / cb;
+            let d3_0 = (d2_1 - d2_0) / ba;
+            let d3_1 = (d2_2 - d2_1) / ca;
+            let d3_2 = (d2_3 - d2_2) / cb;
+            let d4_0 = (d3_1 - d3_0) / ca;
+            let d4_1 = (d3_2 - d3_1) / ca;
+            let d5 = (d4_1 - d4_0) / ca;
+            out[k] = ya + da * (x - a) + d2_0 * p2 + d3_0 * p3 + d4_0 * p4 + d5 * p5;
+        }
+    }
+}
+
 impl Scheme for Ark<'_> {
     // The type's defaults; every instance answers with its tableau's (`order`, `control`).
     const ORDER: i32 = 5;
@@ -322,6 +372,7 @@ impl Scheme for Ark<'_> {
 
     fn k1_mut(&mut self) -> &mut [f64] {
         self.first_stage_ready = false;
+        self.has_prev = false;
         &mut self.f[..self.n]
     }
 
@@ -335,6 +386,7 @@ impl Scheme for Ark<'_> {
     ) -> f64 {
         let n = self.n;
         let tab = self.tableau;
+        self.h_attempt = h;
         if !self.first_stage_ready {
             self.part.apply(y, &mut self.lin[..n]);
             self.first_stage_ready = true;
@@ -423,7 +475,10 @@ impl Scheme for Ark<'_> {
     }
 
     fn dense(&self, theta: f64, out: &mut [f64]) {
-        // Cubic Hermite between (y, f(y)) and (y_new, f(y_new)).
+        if self.has_prev {
+            return self.quintic_dense(theta, out);
+        }
+        // First step: cubic Hermite between (y, f(y)) and (y_new, f(y_new)).
         let h = self.h_dense;
         let t2 = theta * theta;
         let t3 = t2 * theta;
@@ -442,6 +497,10 @@ impl Scheme for Ark<'_> {
 
     fn advance(&mut self, y: &mut [f64]) {
         let n = self.n;
+        self.y_prev.copy_from_slice(y);
+        self.f_prev.copy_from_slice(&self.f[..n]);
+        self.h_prev = self.h_attempt;
+        self.has_prev = true;
         y.copy_from_slice(&self.y_new);
         self.f[..n].copy_from_slice(&self.f_new);
         self.first_stage_ready = false;

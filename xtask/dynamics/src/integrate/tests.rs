@@ -681,3 +681,66 @@ fn ark_high_modes_are_damped_never_amplified() {
         }
     }
 }
+
+/// The quintic dense output of the ARK pairs reproduces a polynomial of degree 5 from its
+/// values and derivatives at the previous step's start, the step's start and its end (steps
+/// of unequal length), and is `O(h^6)` on `cos`.
+#[test]
+fn ark_quintic_dense_output_is_exact_to_degree_five() {
+    let part = linear_model(&[(1.0, 0.0, [0.0; 3])]);
+    let n = part.dim();
+    let mut s = Ark::new(&ARK548, &part);
+    let (h_prev, h) = (0.7, 1.3);
+    let fill = |s: &mut Ark, y: &dyn Fn(f64) -> f64, dy: &dyn Fn(f64) -> f64, h: f64| {
+        for k in 0..n {
+            // A different function per component: shifted in time.
+            let shift = 0.1 * k as f64;
+            s.y_prev[k] = y(-h_prev + shift);
+            s.f_prev[k] = dy(-h_prev + shift);
+            s.y_old[k] = y(shift);
+            s.f[k] = dy(shift);
+            s.y_new[k] = y(h + shift);
+            s.f_new[k] = dy(h + shift);
+        }
+        s.h_prev = h_prev;
+        s.h_dense = h;
+        s.has_prev = true;
+    };
+    let p = |t: f64| {
+        0.3 - 1.1 * t + 0.5 * t.powi(2) + 0.25 * t.powi(3) - 0.4 * t.powi(4) + 0.07 * t.powi(5)
+    };
+    let dp = |t: f64| -1.1 + t + 0.75 * t.powi(2) - 1.6 * t.powi(3) + 0.35 * t.powi(4);
+    fill(&mut s, &p, &dp, h);
+    let mut out = vec![0.0; n];
+    for theta in [0.0, 0.2, 0.5, 0.9, 1.0] {
+        s.dense(theta, &mut out);
+        for (k, &o) in out.iter().enumerate() {
+            let want = p(theta * h + 0.1 * k as f64);
+            assert!(
+                (o - want).abs() < 1e-12 * want.abs().max(1.0),
+                "{theta} {k}: {o} vs {want}"
+            );
+        }
+    }
+    // On cos with both steps halved the error falls by about 2^6.
+    let err = |scale: f64| {
+        let mut s = Ark::new(&ARK548, &part);
+        let (hp, hh) = (h_prev * scale, h * scale);
+        for k in 0..n {
+            s.y_prev[k] = (-hp).cos();
+            s.f_prev[k] = -(-hp).sin();
+            s.y_old[k] = 1.0;
+            s.f[k] = 0.0;
+            s.y_new[k] = hh.cos();
+            s.f_new[k] = -hh.sin();
+        }
+        s.h_prev = hp;
+        s.h_dense = hh;
+        s.has_prev = true;
+        let mut out = vec![0.0; n];
+        s.dense(0.5, &mut out);
+        (out[0] - (0.5 * hh).cos()).abs()
+    };
+    let ratio = err(0.2) / err(0.1);
+    assert!(ratio > 40.0 && ratio < 90.0, "error ratio {ratio}");
+}
