@@ -29,6 +29,18 @@ page's data, and visibly off their place at amplitude 0; a frame of the motion p
 `G (r0 + w_2 e'_2 + w_3 e'_3)` of that frame. `boom-array` (four beams, no plate) draws its
 beams in place, with the farthest tip as the length unit.
 
+For `fe-array` (a panel and a mast from modal data) the page's data must carry the mast's
+name, interface point A, frame R and centre of mass c as computed here from the spec and its
+modal-data file (`c - A` from the coupling block `M_tr = -m [c - A]x` of `M_A^all`, in SI
+units, turned by R); the page reports where it drew A and c (`modal_points`), which must be
+their projections, with the square marker in the mast's colour around A, the disc at c, and
+the FE axes y and z (those not along the mast) in their colours from A along `R e_j`. The same
+spec with a mirrored FE frame (`det R = -1`, the FE x axis reversed) must hang the mast below
+A, nothing drawn where the unmirrored centre is. The mode labels are `analyze --json`'s (`mast
+mode 7`), in the mode table too, and the legend says the elastic motion is not drawn; a mode
+with a body rotation and a frame of the motion move A and c rigidly with the body
+(`exp([theta]x)`, `G`).
+
 Chromium is installed from the distribution's packages when absent; where that fails, the
 check is skipped with a message. Pillow reads the screenshots.
 
@@ -52,6 +64,11 @@ WINDOW = (1280, 1000)
 BACKGROUND = (255, 255, 255)
 QUANTUM = 999.0
 AXIS_COLOURS = {"e1": (0xD6, 0x27, 0x28), "e3": (0x22, 0x22, 0x22)}
+# The colours of a modal appendage's FE axes x, y, z (those of the body axes e1, e2, e3).
+FE_AXIS_COLOURS = [(0xD6, 0x27, 0x28), (0x2C, 0xA0, 0x2C), (0x22, 0x22, 0x22)]
+# The units of a modal-data file, to metres and kilograms.
+LENGTH_UNITS = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "in": 0.0254, "ft": 0.3048}
+MASS_UNITS = {"kg": 1.0, "g": 1e-3, "t": 1e3, "lbm": 0.45359237, "slug": 14.593902937206364}
 PLOT_LINE = (0x1F, 0x4E, 0x9C)
 # A mode's frame at N = 4096 must draw in less than this (mean of 20 frames; headless,
 # software rendering, on a shared machine; an animation at 60 frames per second has 16 ms).
@@ -248,7 +265,7 @@ def rotate(g: list[float], p: list[float]) -> list[float]:
     return [sum(g[3 * i + j] * p[j] for j in range(3)) for i in range(3)]
 
 
-def check_undeformed(name, status, image, data, plates):
+def check_undeformed(name, status, image, data, plates, axes=tuple(AXIS_COLOURS)):
     if status["view"] != "geometry":
         fail(f"{name}: the initial view is {status['view']}, not the undeformed vehicle")
     if abs(status["camera"]["azimuth"] - math.radians(30)) > 1e-9 or \
@@ -264,12 +281,13 @@ def check_undeformed(name, status, image, data, plates):
             fail(f"{name}: only {fraction(hits, len(cells))} cells of {plate['name']} show its colour {pd['colour']}")
         print(f"  {name}: {plate['name']}: {fraction(hits, len(cells))} cells in its colour")
     reach = data["spec"]["reach"]
-    for axis, colour in AXIS_COLOURS.items():
+    for axis in axes:
+        colour = AXIS_COLOURS[axis]
         e = [0.0, 0.0, 0.0]
         e["e1 e2 e3".split().index(axis)] = 0.3 * reach
         if not near(image, pixel_of(status, e), lambda px: shaded(px, colour, 0.0) or max(abs(a - b) for a, b in zip(px, colour)) < 40):
             fail(f"{name}: body axis {axis} is not drawn at {pixel_of(status, e)}")
-    print(f"  {name}: body axes e1, e3 in place")
+    print(f"  {name}: body axes {', '.join(axes)} in place")
 
 
 def check_reflection(name, status, image, data, plates):
@@ -490,6 +508,228 @@ def check_beams_without_plates(browser: str, xtask: str, work: pathlib.Path) -> 
     print(f"  boom-array: reach {data['spec']['reach']} = the farthest beam tip")
 
 
+def spec_modals(spec_file: pathlib.Path) -> list[dict]:
+    """Each [[modal]] appendage of the spec with its mass and centre of mass from its data
+    file: m from the translational block, `c - A` from the coupling block `M_tr = -m [c - A]x`
+    (rows T1 T2 T3, columns R1 R2 R3), converted to SI, and c = A + R (c - A)."""
+    spec = tomllib.loads(spec_file.read_text())
+    out = []
+    for a in spec.get("modal", []):
+        data = tomllib.loads((spec_file.parent / a["data"]).read_text())
+        cl, cm = LENGTH_UNITS[data["units"]["length"]], MASS_UNITS[data["units"]["mass"]]
+        all_ = data["mass"]["all"]
+        m = (all_[0][0] + all_[1][1] + all_[2][2]) / 3
+        # -m [d]x has (T2,R3) = m d1, (T3,R1) = m d2, (T1,R2) = m d3, and the negatives mirrored.
+        d = [(all_[1][5] - all_[2][4]) / (2 * m), (all_[2][3] - all_[0][5]) / (2 * m),
+             (all_[0][4] - all_[1][3]) / (2 * m)]
+        d = [x * cl for x in d]
+        axes = axes_of(a)
+        centre = [a["attach"][i] + sum(axes[j][i] * d[j] for j in range(3)) for i in range(3)]
+        out.append({"name": a["name"], "attach": a["attach"], "axes": axes, "mass": m * cm,
+                    "centre": centre, "offset": d})
+    return out
+
+
+def determinant(axes: list[list[float]]) -> float:
+    a, b, c = axes
+    return (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+            + a[2] * (b[0] * c[1] - b[1] * c[0]))
+
+
+def close(a, b, tolerance=1e-9) -> bool:
+    return all(abs(x - y) <= tolerance * max(1.0, abs(y)) for x, y in zip(a, b))
+
+
+def is_colour(colour, tolerance=30):
+    return lambda px: max(abs(p - c) for p, c in zip(px, colour)) <= tolerance
+
+
+def check_modal_data(name, data, modals):
+    """The page's JSON: each modal appendage's name, A, R, det R, m and c as the spec and its
+    data file give them; the length unit reaches A and c."""
+    page = data["spec"].get("modals", [])
+    if [a["name"] for a in page] != [a["name"] for a in modals]:
+        fail(f"{name}: the page's modal appendages {[a['name'] for a in page]} are not the spec's "
+             f"{[a['name'] for a in modals]}")
+    for a, pa in zip(modals, page):
+        rotation = [[a["axes"][j][i] for j in range(3)] for i in range(3)]
+        checks = {
+            "attach": pa["attach"] == a["attach"],
+            "rotation": all(close(r, w, 1e-15) for r, w in zip(pa["rotation"], rotation)),
+            "determinant": pa["determinant"] == round(determinant(a["axes"])),
+            "mass": close([pa["mass"]], [a["mass"]], 1e-12),
+            "centre": close(pa["centre"], a["centre"], 1e-12),
+            "offset": close(pa["offset"], a["offset"], 1e-12),
+        }
+        wrong = [k for k, good in checks.items() if not good]
+        if wrong:
+            fail(f"{name}: {a['name']}: the page's {', '.join(wrong)} differ from the spec's: {pa}, expected {a}")
+        for what in ("attach", "centre"):
+            if data["spec"]["reach"] < math.sqrt(sum(x * x for x in a[what])) - 1e-12:
+                fail(f"{name}: reach {data['spec']['reach']} does not include {a['name']}'s {what} {a[what]}")
+        print(f"  {name}: {a['name']}: A = {a['attach']}, det R = {pa['determinant']}, m = {a['mass']:.6g}, "
+              f"c = ({', '.join(f'{x:.6g}' for x in a['centre'])}) in the page's data")
+
+
+def check_modal_points(name, status, modals, expected, what):
+    """The page drew A and c of each modal appendage at the projections of `expected` (body
+    points, (A, c) per appendage)."""
+    drawn = status.get("modal_points", [])
+    if len(drawn) != len(modals):
+        fail(f"{name}: {what}: {len(drawn)} modal appendages drawn, the spec has {len(modals)}")
+    worst = 0.0
+    for a, d, (attach, centre) in zip(modals, drawn, expected):
+        for key, p in (("attach", attach), ("centre", centre)):
+            x, y = canvas_pixel(status, p)
+            error = math.hypot(d[key][0] - x, d[key][1] - y)
+            worst = max(worst, error)
+            if error > 1.0:
+                fail(f"{name}: {what}: {a['name']}'s {key} drawn at {d[key]}, expected ({x:.1f}, {y:.1f})")
+    print(f"  {name}: {what}: A and c of every modal appendage within {worst:.2f} px of their place")
+
+
+def check_modal_pixels(name, status, image, data, modals, expected, what, attitude=None):
+    """The square marker (its centre and four inner corners) and the disc in the appendage's
+    colour at A and c (`expected`, body points), and the FE axes not along A -> c in their
+    colours from A along `G R e_j` (G the attitude, row-major; the identity if None)."""
+    reach = data["spec"]["reach"]
+    for a, pa, (attach, centre) in zip(modals, data["spec"]["modals"], expected):
+        colour = is_colour(hex_colour(pa["colour"]))
+        ax, ay = pixel_of(status, attach)
+        marker = [(ax + dx, ay + dy) for dx, dy in ((0, 0), (-3, -3), (3, -3), (-3, 3), (3, 3))]
+        missing = [xy for xy in marker if not colour(image.getpixel(xy))]
+        if missing:
+            fail(f"{name}: {what}: the marker of {a['name']} at A {(ax, ay)} is not drawn in its colour "
+                 f"{pa['colour']} at {missing}: {[image.getpixel(xy) for xy in missing]}")
+        if not near(image, pixel_of(status, centre), colour, radius=1):
+            fail(f"{name}: {what}: no disc of {a['name']} at c {pixel_of(status, centre)}")
+        along = [c - x for c, x in zip(centre, attach)]
+        length = math.sqrt(sum(x * x for x in along)) or 1.0
+        axes_drawn = []
+        for j, axis in enumerate(a["axes"]):
+            shown_axis = rotate(attitude, axis) if attitude else axis
+            if abs(sum(u * v for u, v in zip(shown_axis, along))) > 0.9 * length:
+                continue  # under the line to c
+            xy = pixel_of(status, [x + 0.1 * reach * u for x, u in zip(attach, shown_axis)])
+            if math.hypot(xy[0] - ax, xy[1] - ay) < 12:
+                continue  # seen end-on
+            if not near(image, xy, is_colour(FE_AXIS_COLOURS[j], 40), radius=2):
+                fail(f"{name}: {what}: the FE axis {'xyz'[j]} of {a['name']} is not drawn at {xy} "
+                     f"(A + 0.1 reach R e_{j + 1})")
+            axes_drawn.append("xyz"[j])
+        if not axes_drawn:
+            fail(f"{name}: {what}: no FE axis of {a['name']} could be checked")
+        print(f"  {name}: {what}: {a['name']}: marker at A, disc at c, FE axes {' '.join(axes_drawn)} "
+              f"along R e_j, in their colours")
+
+
+def check_modal(browser: str, xtask: str, work: pathlib.Path) -> None:
+    """fe-array: the mast from modal data drawn at A with its frame, its centre of mass, its
+    modes labelled as analyze labels them, rigid in the modes and the motion; mirrored too."""
+    spec_name, model = "fe-array", "fe_array"
+    spec_file = ROOT / "model-spec" / f"{spec_name}.toml"
+    # The oracle's engine: the motion is the view's concern here, not the generated code's.
+    run = subprocess.run([xtask, "view", "--spec", str(spec_file), "--simulate", "--engine", "interp",
+                          "--out", str(work)], cwd=ROOT, capture_output=True, text=True)
+    if run.returncode != 0:
+        fail(f"xtask view --spec {spec_file}: exit {run.returncode}\n{run.stderr}")
+    print(run.stdout.strip())
+    page = work / f"{model}.html"
+    data = page_data(page)
+    plates, modals = spec_plates(spec_file), spec_modals(spec_file)
+    check_modal_data(spec_name, data, modals)
+    status, image = open_page(browser, work, page, "", work / f"{model}-initial.png")
+    # The mast stands on e3 and covers that axis.
+    check_undeformed(spec_name, status, image, data, plates, ("e1",))
+    at_rest = [(a["attach"], a["centre"]) for a in modals]
+    check_modal_points(spec_name, status, modals, at_rest, "undeformed")
+    check_modal_pixels(spec_name, status, image, data, modals, at_rest, "undeformed")
+
+    # The labels of analyze, in the data and in the page's mode table; the legend's caveat.
+    run = subprocess.run([xtask, "analyze", "--spec", str(spec_file), "--json"], cwd=ROOT,
+                         capture_output=True, text=True)
+    if run.returncode != 0:
+        fail(f"xtask analyze --spec {spec_file} --json: exit {run.returncode}\n{run.stderr}")
+    analysis = json.loads(run.stdout)["eigenvalues"]
+    for m in data["modes"]["shown"]:
+        if m["label"] != analysis[m["number"] - 1]["mode"]:
+            fail(f"{spec_name}: mode {m['number']} is labelled `{m['label']}`, analyze says "
+                 f"`{analysis[m['number'] - 1]['mode']}`")
+    mast = modals[0]["name"]
+    labels = [m["label"] for m in data["modes"]["shown"] if f"{mast} mode " in m["label"]]
+    if not labels:
+        fail(f"{spec_name}: no mode label names `{mast} mode k`")
+    dom = chromium(browser, work / "profile-dom", ["--dump-dom", page.resolve().as_uri()]).stdout
+    if f'<td class="label">{labels[0]}</td>' not in dom:
+        fail(f"{spec_name}: the mode table has no row labelled `{labels[0]}`")
+    if f"{mast}: modal data" not in dom or "the data give no mode shapes" not in dom:
+        fail(f"{spec_name}: the legend does not describe {mast} as rigid (no mode shapes in its data)")
+    print(f"  {spec_name}: mode labels as analyze's ({len(labels)} name `{mast} mode k`, e.g. `{labels[0]}` "
+          "in the table); the legend says its elastic motion is not drawn")
+
+    # The mode with the largest body rotation, at phase 0: A and c at exp([theta]x) of theirs.
+    size = 0.15 * data["spec"]["reach"]
+    mode = max(data["modes"]["shown"], key=lambda m: math.sqrt(sum(t[0] ** 2 for t in m["theta"])))
+    g = rodrigues([size * t[0] for t in mode["theta"]])
+    flat = [x for row in g for x in row]
+    turned = [(rotate(flat, a), rotate(flat, c)) for a, c in at_rest]
+    status, image = open_page(browser, work, page, f"#mode={mode['number']}&phase=0", work / f"{model}-mode.png")
+    check_modal_points(spec_name, status, modals, turned, f"mode {mode['number']}")
+    check_modal_pixels(spec_name, status, image, data, modals, turned, f"mode {mode['number']}", flat)
+    moved = math.hypot(*(p - q for p, q in zip(canvas_pixel(status, turned[0][1]), canvas_pixel(status, at_rest[0][1]))))
+    if moved < 5:
+        fail(f"{spec_name}: mode {mode['number']} turns {mast}'s centre of mass by only {moved:.1f} px")
+    print(f"  {spec_name}: mode {mode['number']} turns {mast} rigidly with the body ({moved:.1f} px at c)")
+
+    # The frame of the motion farthest from the initial attitude: A and c at G of theirs.
+    m = data["motion"]
+    first = m["attitudes"][0]
+    frame = max(range(len(m["times"])), key=lambda i: sum((x - y) ** 2 for x, y in zip(m["attitudes"][i], first)))
+    t = m["times"][frame]
+    g = m["attitudes"][frame]
+    status, image = open_page(browser, work, page, f"#time={t!r}", work / f"{model}-motion.png")
+    if status["view"] != "motion" or status["time"] != t:
+        fail(f"{spec_name}: expected the motion at t = {t}, the page shows {status['view']} at {status['time']}")
+    check_modal_points(spec_name, status, modals, [(rotate(g, a), rotate(g, c)) for a, c in at_rest],
+                       f"motion at t = {t}")
+
+    # A mirrored FE frame: the FE x axis reversed hangs the mast below A.
+    mirrored_dir = work / "mirrored"
+    mirrored_dir.mkdir()
+    text = spec_file.read_text()
+    axes_line = "axes = [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]"
+    if text.count(axes_line) != 1:
+        fail(f"{spec_file}: the mast's axes line `{axes_line}` is not in the spec once")
+    text = text.replace(axes_line, "axes = [[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]")
+    text = text.replace(f'name = "{model}"', 'name = "fe_array_mirrored"')
+    mirrored_spec = mirrored_dir / "fe-array-mirrored.toml"
+    mirrored_spec.write_text(text)
+    for entry in tomllib.loads(text).get("modal", []):
+        shutil.copy(spec_file.parent / entry["data"], mirrored_dir / entry["data"])
+    run = subprocess.run([xtask, "view", "--spec", str(mirrored_spec), "--out", str(work)], cwd=ROOT,
+                         capture_output=True, text=True)
+    if run.returncode != 0:
+        fail(f"xtask view --spec {mirrored_spec}: exit {run.returncode}\n{run.stderr}")
+    print(run.stdout.strip())
+    page = work / "fe_array_mirrored.html"
+    data = page_data(page)
+    mirrored = spec_modals(mirrored_spec)
+    check_modal_data("fe-array mirrored", data, mirrored)
+    if data["spec"]["modals"][0]["determinant"] != -1:
+        fail(f"fe-array mirrored: det R = {data['spec']['modals'][0]['determinant']}, expected -1")
+    a = mirrored[0]
+    if not a["centre"][2] < a["attach"][2]:
+        fail(f"fe-array mirrored: the centre {a['centre']} is expected below A {a['attach']}")
+    status, image = open_page(browser, work, page, "", work / "fe_array_mirrored-initial.png")
+    points = [(b["attach"], b["centre"]) for b in mirrored]
+    check_modal_points("fe-array mirrored", status, mirrored, points, "undeformed")
+    check_modal_pixels("fe-array mirrored", status, image, data, mirrored, points, "undeformed")
+    unmirrored = pixel_of(status, modals[0]["centre"])
+    if near(image, unmirrored, is_colour(hex_colour(data["spec"]["modals"][0]["colour"])), radius=2):
+        fail(f"fe-array mirrored: {mast} is drawn at {unmirrored}, where its centre would be without the reflection")
+    print(f"  fe-array mirrored: det R = -1 hangs {mast} below A; nothing of it where the unmirrored c is")
+
+
 def check_large_model(browser: str, xtask: str, work: pathlib.Path) -> None:
     """four-plates (N = 4096): the page stays small and a frame of a mode draws quickly."""
     spec_file = ROOT / "model-spec" / "four-plates.toml"
@@ -569,6 +809,7 @@ def main() -> None:
                 print(f"saved {args.figure}")
         check_beams(browser, xtask, work)
         check_beams_without_plates(browser, xtask, work)
+        check_modal(browser, xtask, work)
         check_large_model(browser, xtask, work)
     print("browser check passed")
 

@@ -8,11 +8,13 @@
 //! - the geometry from the spec's plates ([`scene`]): `r0(x) = R_p (d_p + (x1, x2, 0))`, the
 //!   normal `R_p e3`, the edge conditions, the mesh on which deflections are sampled; and
 //!   from its beams: `r0(s) = r_b + s e'_1` at nodes along each, with the clamped-free mode
-//!   shapes there;
+//!   shapes there; and from its appendages from modal data: the interface point, the FE
+//!   frame, the mass, the centre of mass and the ellipsoid of gyration from `M_A^all`, drawn
+//!   rigid with the body (the data give no mode shapes);
 //! - the modes from [`crate::analyze::analyze`] (labels, participation shares) and the
 //!   eigenvectors of the same structured solver ([`modes`]), turned into the body's rotation
-//!   `theta`, each plate's deflection `w_p = sum_k q_k phi_k` on the mesh and each beam's
-//!   `(w_2, w_3)` at its nodes;
+//!   `theta`, each plate's deflection `w_p = sum_k q_k phi_k` on the mesh, each beam's
+//!   `(w_2, w_3)` at its nodes and each modal appendage's `sqrt(m_k / m) q_k`;
 //! - the motion from [`crate::simulate::simulate_plan`] with the engine `simulate` uses by
 //!   default ([`motion`]): the attitude `G = g~ + Id`, the deflections, `||X||` and `V`.
 //!
@@ -83,13 +85,18 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let mut text = String::new();
     let _ = writeln!(
         text,
-        "spec `{}`: {} plate(s){}, {} of {} eigenvalues animated{}",
+        "spec `{}`: {} plate(s){}{}, {} of {} eigenvalues animated{}",
         spec.name,
         spec.plates.len(),
         if spec.beams.is_empty() {
             String::new()
         } else {
             format!(", {} beam(s)", spec.beams.len())
+        },
+        if spec.modals.is_empty() {
+            String::new()
+        } else {
+            format!(", {} appendage(s) from modal data", spec.modals.len())
         },
         modes.shown.len(),
         modes.total,

@@ -1,7 +1,8 @@
 //! The modes the page animates: the eigenvalues of `analyze` with their participation shares,
 //! and for each the shape of its eigenvector, the body's rotation `theta`, every plate's
-//! deflection `w_p = sum_k q_k phi_k` at the mesh nodes and every beam's `(w_2, w_3)` at its
-//! nodes.
+//! deflection `w_p = sum_k q_k phi_k` at the mesh nodes, every beam's `(w_2, w_3)` at its
+//! nodes and, for every appendage from modal data, `sqrt(m_k / m) q_k` per mode (the
+//! root-mean-square displacement of its mass; the data give no shape to draw).
 //!
 //! The list and its order are [`crate::analyze::analyze`]'s (slowest decay first). The
 //! eigenvectors come from the very solve that `analyze` classified
@@ -10,10 +11,13 @@
 //! smallest `|lambda|` (the slowest motions; `analyze` lists them all), so that the page stays
 //! small at `N = 4096`.
 //!
-//! A shape is scaled so that its largest entry, among `reach |theta_i|` and the deflections
-//! (the plates' and each bending plane's of the beams), is 1 and real (`reach` the vehicle's size, [`super::scene::Scene::reach`]): at phase 0 the
+//! A shape is scaled so that its largest entry, among `reach |theta_i|`, the deflections (the
+//! plates' and each bending plane's of the beams) and the modal appendages' displacements, is
+//! 1 and real (`reach` the vehicle's size, [`super::scene::Scene::reach`]): at phase 0 the
 //! page shows the mode's largest displacement, and the amplitude slider is in units of the
-//! vehicle's size.
+//! vehicle's size. The modal appendages' displacements count although they are not drawn:
+//! otherwise a mode of a modal appendage alone would be scaled up until its small body
+//! rotation filled the amplitude.
 
 use super::scene::Scene;
 use crate::Failure;
@@ -37,6 +41,9 @@ pub struct Mode {
     /// Per beam, `w_2` at its nodes then `w_3` ([`super::scene::BeamLine::deflection`],
     /// scaled alike).
     pub beam_deflections: Vec<Vec<Complex64>>,
+    /// Per appendage from modal data, `sqrt(m_k / m) q_k` per mode
+    /// ([`super::scene::ModalBody::displacements`], scaled alike).
+    pub modal_displacements: Vec<Vec<Complex64>>,
 }
 
 /// The animated modes of a spec.
@@ -114,50 +121,112 @@ pub fn modes(
             scene.plates.iter().map(|p| p.deflection(q)).collect();
         let beam_deflections: Vec<Vec<Complex64>> =
             scene.beams.iter().map(|b| b.deflection(q)).collect();
-        let (theta, deflections, beam_deflections) =
-            normalised(theta, deflections, beam_deflections, scene.reach);
+        let modal_displacements: Vec<Vec<Complex64>> =
+            scene.modals.iter().map(|m| m.displacements(q)).collect();
+        let (theta, [deflections, beam_deflections, modal_displacements]) = normalised(
+            theta,
+            [deflections, beam_deflections, modal_displacements],
+            scene.reach,
+        );
         list.push(Mode {
             number: i + 1,
             eigenvalue,
             theta,
             deflections,
             beam_deflections,
+            modal_displacements,
         });
     }
     Ok(Modes { total, shown: list })
 }
 
-/// A mode's shape: `theta`, the plates' deflections, the beams'.
-type Shape = ([Complex64; 3], Vec<Vec<Complex64>>, Vec<Vec<Complex64>>);
+/// Per appendage, its list of displacements (lengths).
+type Lists = Vec<Vec<Complex64>>;
 
-/// The shape divided by its largest entry among `reach theta_i` and the deflections (plates'
-/// and beams'), so that that entry is 1 and every other at most 1 in magnitude.
+/// The shape divided by its largest entry among `reach theta_i` and the displacements (the
+/// plates' deflections, the beams', the modal appendages'), so that that entry is 1 and every
+/// other at most 1 in magnitude.
 fn normalised(
     theta: [Complex64; 3],
-    deflections: Vec<Vec<Complex64>>,
-    beam_deflections: Vec<Vec<Complex64>>,
+    lists: [Lists; 3],
     reach: f64,
-) -> Shape {
+) -> ([Complex64; 3], [Lists; 3]) {
     let largest = theta
         .iter()
         .map(|t| t * reach)
-        .chain(deflections.iter().flatten().copied())
-        .chain(beam_deflections.iter().flatten().copied())
+        .chain(lists.iter().flatten().flatten().copied())
         .fold(Complex64::new(0.0, 0.0), |a, b| {
             if b.norm() > a.norm() { b } else { a }
         });
     if largest.norm() == 0.0 {
-        return (theta, deflections, beam_deflections);
+        return (theta, lists);
     }
     let scale = Complex64::new(1.0, 0.0) / largest;
-    let scaled = |list: Vec<Vec<Complex64>>| -> Vec<Vec<Complex64>> {
+    let scaled = |list: Lists| -> Lists {
         list.into_iter()
             .map(|d| d.into_iter().map(|w| w * scale).collect())
             .collect()
     };
-    (
-        theta.map(|t| t * scale),
-        scaled(deflections),
-        scaled(beam_deflections),
-    )
+    (theta.map(|t| t * scale), lists.map(scaled))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// In `fe-array`, every shape's largest entry is 1, the modal appendage's displacements
+    /// included; a mode almost all in the mast's modal coordinates has its largest entry there,
+    /// not in the small rotation of the body it drags along.
+    #[test]
+    fn modes_of_a_modal_appendage_are_scaled_by_its_displacement() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../model-spec/fe-array.toml");
+        let spec = model_spec::load(&path).unwrap().0;
+        let scene = Scene::new(&spec).unwrap();
+        let modes = modes(&spec, &scene, spec.formulation, spec.control.k).unwrap();
+        let name = &spec.modals[0].name;
+        let mut mast_modes = 0;
+        for mode in &modes.shown {
+            let drawn = mode
+                .theta
+                .iter()
+                .map(|t| t.norm() * scene.reach)
+                .chain(mode.deflections.iter().flatten().map(|w| w.norm()))
+                .chain(mode.beam_deflections.iter().flatten().map(|w| w.norm()))
+                .fold(0.0, f64::max);
+            let modal = mode
+                .modal_displacements
+                .iter()
+                .flatten()
+                .map(|w| w.norm())
+                .fold(0.0, f64::max);
+            assert!(
+                (drawn.max(modal) - 1.0).abs() <= 1e-12,
+                "mode {}: largest entry {}",
+                mode.number,
+                drawn.max(modal)
+            );
+            let in_mast: f64 = mode
+                .eigenvalue
+                .participation
+                .iter()
+                .filter(|p| p.coordinate.starts_with(&format!("{name} mode ")))
+                .map(|p| p.share)
+                .sum();
+            if in_mast >= 0.95 {
+                mast_modes += 1;
+                assert!(
+                    (modal - 1.0).abs() <= 1e-12,
+                    "mode {} ({in_mast} in the mast): largest displacement {modal}",
+                    mode.number
+                );
+                assert!(
+                    drawn < 0.5,
+                    "mode {}: drawn entries up to {drawn}",
+                    mode.number
+                );
+            }
+        }
+        assert!(mast_modes > 0, "no mode of fe-array lies in the mast");
+    }
 }

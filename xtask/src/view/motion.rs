@@ -4,7 +4,8 @@
 //!
 //! Each frame holds the attitude `G = g~ + Id` (rows `g_i`, so that a body point `r` is at `G r`
 //! in the frame of the initial axes), each plate's deflection `w_p = sum_k q_k phi_k` at its
-//! mesh nodes and each beam's `(w_2, w_3)` at its nodes. At most [`MAX_FRAMES`] frames, and
+//! mesh nodes and each beam's `(w_2, w_3)` at its nodes (an appendage from modal data moves
+//! with the attitude alone: its data give no mode shapes). At most [`MAX_FRAMES`] frames, and
 //! fewer when the appendages have many nodes, so
 //! that the frames hold at most [`FRAME_NUMBERS`] numbers; the page interpolates between them.
 //! `||X(t)||` and `V(t)` are kept at every output sample for the plots.
@@ -62,6 +63,7 @@ pub fn motion(
     debug_assert!(
         plan.spec.plates == spec.plates
             && plan.spec.beams == spec.beams
+            && plan.spec.modals == spec.modals
             && plan.alpha == spec.control.alpha
     );
     let show_progress = std::io::IsTerminal::is_terminal(&std::io::stderr());

@@ -7,7 +7,10 @@
 //! decimals, `||X||` and `V` to 6 significant digits, the participation shares to 4 decimals,
 //! and deflections as integers in `[-QUANTUM, QUANTUM]` of the largest one (a mode's shape is
 //! scaled to 1 already; a motion's by its largest deflection, stated in the data). A beam's
-//! deflections are one list per beam: `w_2` at its nodes, then `w_3`, next to the plates'. The JSON is
+//! deflections are one list per beam: `w_2` at its nodes, then `w_3`, next to the plates'; an
+//! appendage from modal data has one list of `sqrt(m_k / m) q_k` per mode, quantised alike
+//! (not drawn: its data give no mode shapes), and in the geometry its interface point, frame,
+//! mass, centre of mass and the covariance of its mass about that centre. The JSON is
 //! put inside a `<script type="application/json">` element with every `<` escaped, so that
 //! no name in a spec can end the element.
 
@@ -39,6 +42,10 @@ pub const PLATE_COLOURS: [&str; 8] = [
 pub const BEAM_COLOURS: [&str; 6] = [
     "#e6a100", "#00917c", "#b0177f", "#6b6b00", "#1a2b6b", "#c0500a",
 ];
+
+/// The colours of the appendages from modal data, in spec order (repeated after four): none a
+/// plate's or a beam's, red, green or grey.
+pub const MODAL_COLOURS: [&str; 4] = ["#4a148c", "#ff6f61", "#283593", "#f06292"];
 
 /// The whole page.
 pub fn render(
@@ -139,6 +146,29 @@ fn spec_data(spec: &Spec, scene: &Scene, formulation: Formulation, k: f64) -> Va
             })
         })
         .collect();
+    let modals: Vec<Value> = spec
+        .modals
+        .iter()
+        .zip(&scene.modals)
+        .enumerate()
+        .map(|(a, (modal, body))| {
+            json!({
+                "name": modal.name,
+                "data": modal.data_file,
+                "interface": modal.data.interface,
+                "attach": modal.attach,
+                "rotation": body.rotation,
+                "determinant": modal.determinant().round(),
+                "modes": modal.modes,
+                "mass": body.mass,
+                "offset": body.offset,
+                "centre": body.centre,
+                "gyration": body.gyration,
+                "radius_of_gyration": body.radius_of_gyration(),
+                "colour": MODAL_COLOURS[a % MODAL_COLOURS.len()],
+            })
+        })
+        .collect();
     json!({
         "name": spec.name,
         "formulation": formulation.as_str(),
@@ -150,6 +180,7 @@ fn spec_data(spec: &Spec, scene: &Scene, formulation: Formulation, k: f64) -> Va
         "reach": scene.reach,
         "plates": plates,
         "beams": beams,
+        "modals": modals,
     })
 }
 
@@ -192,6 +223,7 @@ fn mode_data(mode: &Mode) -> Value {
         "theta": mode.theta.map(|t| [decimals(t.re, 6), decimals(t.im, 6)]),
         "deflections": deflections(&mode.deflections),
         "beams": deflections(&mode.beam_deflections),
+        "modals": deflections(&mode.modal_displacements),
     })
 }
 

@@ -1,7 +1,8 @@
 //! The vehicle as the page draws it: each plate's frame `R_p`, offset `d_p`, size, edge
 //! conditions and the mesh of points `x = (x1, x2)` of its domain at which deflections are
 //! sampled, with the plate's mode shapes `phi_k(x)` at those points; each beam's root, axes,
-//! length and the nodes `s` along it ([`BeamLine`]) with its mode shapes there.
+//! length and the nodes `s` along it ([`BeamLine`]) with its mode shapes there; each appendage
+//! from modal data as the rigid body its data describe ([`ModalBody`]).
 //!
 //! A plate point is `r0(x) = R_p (d_p + (x1, x2, 0))` and its deflection moves it along the
 //! normal `n_p = R_p e3` (README, "The model"); the page applies exactly that, with `R_p` and
@@ -23,9 +24,23 @@
 //! [`derive::appendage::beam::beam_modes`] (the tip body included), evaluated without the
 //! cancellation of `cosh - sigma sinh` at large `lambda` ([`BeamShape`]). A beam has
 //! [`BEAM_CELLS`] segments.
+//!
+//! An appendage from modal data has no geometry beyond its interface point A, its frame `R`
+//! (the FE basic axes in body coordinates, `det R = -1` allowed) and its rigid-body mass
+//! matrix `M_A^all` about A in the FE frame. From that matrix ([`modal_body`]): the mass `m`
+//! (the translational block is `m Id`), the centre of mass `c` (the coupling block is
+//! `M_tr = -m [c - A]x`, [`crate::import::rigid::centre`]) and the second moment of the mass
+//! about c, `E_c = tr(J_A)/2 Id - J_A - m (c - A)(c - A)^T` (`J_A` the rotational block:
+//! `J = int(|r|^2 Id - r r^T) dm` gives `int r r^T dm = tr(J)/2 Id - J`). `E_c / m`, turned
+//! into body coordinates by `R . R^T`, is the covariance of the mass about c: its ellipsoid
+//! (the ellipsoid of gyration) has the root-mean-square distances of the mass from c along
+//! its principal axes as semi-axes. The data give no mode shapes, so the page moves the
+//! appendage rigidly with the body; its modal coordinate `q_k` displaces its mass by
+//! `sqrt(m_k / m) |q_k|` in the root-mean-square ([`ModalBody::mode_scales`]), which is what
+//! the modes compare with the other appendages' deflections.
 
 use crate::Failure;
-use model_spec::{Beam, Plate, Spec};
+use model_spec::{Beam, Modal, Plate, Spec};
 use std::f64::consts::PI;
 
 /// Fewest mesh cells along a plate side.
@@ -149,14 +164,64 @@ impl BeamLine {
     }
 }
 
-/// Every plate's mesh and mode shapes, every beam's nodes and mode shapes, and the size of the
-/// vehicle.
+/// One appendage from modal data as the page draws it: a rigid body at its interface point
+/// (module docs).
+pub struct ModalBody {
+    /// The interface point A, body coordinates.
+    pub attach: [f64; 3],
+    /// `R` row-major (columns: the FE basic axes in body coordinates), as [`Modal::rotation`].
+    pub rotation: [[f64; 3]; 3],
+    /// The total mass `m`, the mean of the diagonal of `M_A^all`'s translational block.
+    pub mass: f64,
+    /// `c - A` in the FE frame.
+    pub offset: [f64; 3],
+    /// The centre of mass `c = A + R (c - A)`, body coordinates.
+    pub centre: [f64; 3],
+    /// The covariance of the mass about c, `R (E_c / m) R^T`, body coordinates (m^2).
+    pub gyration: [[f64; 3]; 3],
+    /// Per retained mode (state order), `sqrt(m_k / m)`: the root-mean-square displacement of
+    /// the appendage's mass per unit of `q_k` (the modes are mass-orthogonal).
+    pub mode_scales: Vec<f64>,
+    /// Index of the appendage's first modal coordinate in `q`.
+    pub first_mode: usize,
+}
+
+impl ModalBody {
+    /// The radius of gyration about c, `sqrt(tr(E_c) / m)`: the root-mean-square distance of
+    /// the mass from c, at least the largest semi-axis of the ellipsoid of gyration.
+    pub fn radius_of_gyration(&self) -> f64 {
+        (0..3)
+            .map(|i| self.gyration[i][i])
+            .sum::<f64>()
+            .max(0.0)
+            .sqrt()
+    }
+
+    /// `sqrt(m_k / m) q_k` per mode for the appendage's slice of a modal vector `q` (all
+    /// modal coordinates, state order).
+    pub fn displacements<T>(&self, q: &[T]) -> Vec<T>
+    where
+        T: Copy + std::ops::Mul<f64, Output = T>,
+    {
+        self.mode_scales
+            .iter()
+            .enumerate()
+            .map(|(k, &s)| q[self.first_mode + k] * s)
+            .collect()
+    }
+}
+
+/// Every plate's mesh and mode shapes, every beam's nodes and mode shapes, every appendage
+/// from modal data as a rigid body, and the size of the vehicle.
 pub struct Scene {
     /// One per plate, in spec order.
     pub plates: Vec<PlateMesh>,
     /// One per beam, in spec order.
     pub beams: Vec<BeamLine>,
-    /// The largest distance of a plate corner or a beam's root or tip from the centre `O` (1
+    /// One per appendage from modal data, in spec order.
+    pub modals: Vec<ModalBody>,
+    /// The largest distance from the centre `O` of a plate corner, a beam's root or tip, an
+    /// interface point A or the sphere of the radius of gyration about a centre of mass (1
     /// without appendages): the length unit of the page (camera, axes, amplitudes).
     pub reach: f64,
 }
@@ -172,8 +237,7 @@ impl Scene {
             first_mode += plate.mode_count();
             for corner in [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]] {
                 let x = [corner[0] * plate.size[0], corner[1] * plate.size[1]];
-                let r = point(plate, x);
-                reach = reach.max((r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt());
+                reach = reach.max(norm(point(plate, x)));
             }
             plates.push(mesh);
         }
@@ -182,15 +246,86 @@ impl Scene {
             let line = beam_line(beam, first_mode);
             first_mode += beam.mode_count();
             for r in [line.point(0.0), line.point(beam.length)] {
-                reach = reach.max((r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt());
+                reach = reach.max(norm(r));
             }
             beams.push(line);
+        }
+        let mut modals = Vec::new();
+        for modal in &spec.modals {
+            let body = modal_body(modal, first_mode);
+            first_mode += modal.modes;
+            reach = reach
+                .max(norm(body.attach))
+                .max(norm(body.centre) + body.radius_of_gyration());
+            modals.push(body);
         }
         Ok(Scene {
             plates,
             beams,
+            modals,
             reach: if reach > 0.0 { reach } else { 1.0 },
         })
+    }
+}
+
+/// `|r|`.
+fn norm(r: [f64; 3]) -> f64 {
+    (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
+}
+
+/// The rigid body of one appendage from modal data (module docs).
+pub fn modal_body(modal: &Modal, first_mode: usize) -> ModalBody {
+    let all = &modal.data.mass_all;
+    let mass = (all[0][0] + all[1][1] + all[2][2]) / 3.0;
+    let r = modal.rotation();
+    // Without mass (data no FE model gives, but the reader accepts) the centre is A and
+    // nothing has a size.
+    let (offset, second) = if mass > 0.0 {
+        let d = crate::import::rigid::centre(all, mass);
+        let trace = all[3][3] + all[4][4] + all[5][5];
+        let mut e = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                let about_a = if i == j { trace / 2.0 } else { 0.0 } - all[3 + i][3 + j];
+                e[i][j] = (about_a - mass * d[i] * d[j]) / mass;
+            }
+        }
+        (d, e)
+    } else {
+        ([0.0; 3], [[0.0; 3]; 3])
+    };
+    let turned = |v: [f64; 3]| [0, 1, 2].map(|i| (0..3).map(|j| r[i][j] * v[j]).sum::<f64>());
+    let centre = turned(offset);
+    let gyration = [0, 1, 2].map(|i| {
+        [0, 1, 2].map(|j| {
+            (0..3)
+                .map(|k| {
+                    (0..3)
+                        .map(|l| r[i][k] * second[k][l] * r[j][l])
+                        .sum::<f64>()
+                })
+                .sum()
+        })
+    });
+    ModalBody {
+        attach: modal.attach,
+        rotation: r,
+        mass,
+        offset,
+        centre: [0, 1, 2].map(|i| modal.attach[i] + centre[i]),
+        gyration,
+        mode_scales: modal
+            .retained()
+            .iter()
+            .map(|m| {
+                if mass > 0.0 {
+                    (m.generalized_mass / mass).sqrt()
+                } else {
+                    0.0
+                }
+            })
+            .collect(),
+        first_mode,
     }
 }
 
@@ -292,8 +427,162 @@ mod tests {
         )
     }
 
-    fn norm(r: [f64; 3]) -> f64 {
-        (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
+    fn fe_array() -> Spec {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../model-spec/fe-array.toml");
+        model_spec::load(&path)
+            .unwrap_or_else(|e| panic!("{}: {e:?}", path.display()))
+            .0
+    }
+
+    fn close(got: [f64; 3], want: [f64; 3], what: &str) {
+        for i in 0..3 {
+            assert!(
+                (got[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(1.0),
+                "{what}: {got:?}, expected {want:?}"
+            );
+        }
+    }
+
+    /// The mast of `fe-array`: its mass, centre of mass and mode scales as the numbers of its
+    /// data file give them, read here as plain TOML: the entries `M(T1,R2) = m c_3`,
+    /// `M(T3,R1) = m c_2`, `M(T2,R3) = m c_1` of `M_tr = -m [c]x` (the file is in m and kg),
+    /// turned into body coordinates by the spec's axes and moved to its `attach`.
+    #[test]
+    fn the_mast_of_fe_array_sits_where_its_data_file_puts_its_mass() {
+        let spec = fe_array();
+        let scene = Scene::new(&spec).unwrap();
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../model-spec");
+        let text = |name: &str| -> toml::Table {
+            toml::from_str(&std::fs::read_to_string(root.join(name)).unwrap()).unwrap()
+        };
+        let spec_file = text("fe-array.toml");
+        let entry = &spec_file["modal"].as_array().unwrap()[0];
+        let data = text(entry["data"].as_str().unwrap());
+        assert_eq!(data["units"]["length"].as_str(), Some("m"));
+        assert_eq!(data["units"]["mass"].as_str(), Some("kg"));
+        let number = |v: &toml::Value| v.as_float().unwrap();
+        let all: Vec<Vec<f64>> = data["mass"]["all"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|row| row.as_array().unwrap().iter().map(number).collect())
+            .collect();
+        let vector = |v: &toml::Value| -> [f64; 3] {
+            let a = v.as_array().unwrap();
+            [0, 1, 2].map(|i| number(&a[i]))
+        };
+        let attach = vector(&entry["attach"]);
+        let axes: Vec<[f64; 3]> = entry["axes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(vector)
+            .collect();
+        let m = all[0][0];
+        let local = [all[1][5] / m, all[2][3] / m, all[0][4] / m];
+        let want =
+            [0, 1, 2].map(|i| attach[i] + (0..3).map(|j| axes[j][i] * local[j]).sum::<f64>());
+
+        assert_eq!(scene.modals.len(), 1);
+        let mast = &scene.modals[0];
+        assert!((mast.mass - m).abs() <= 1e-14 * m, "mass {}", mast.mass);
+        close(mast.offset, local, "c - A in the FE frame");
+        close(mast.centre, want, "the centre of mass");
+        // The mast stands along e3 above A, so its centre is above A.
+        assert!(mast.centre[2] > attach[2]);
+        assert!(scene.reach >= norm(mast.centre) + mast.radius_of_gyration());
+        assert!(scene.reach >= norm(attach));
+        // Plates first in the state order; sqrt(m_k / m) of the file's first `modes` modes.
+        assert_eq!(
+            mast.first_mode,
+            spec.plates.iter().map(Plate::mode_count).sum::<usize>()
+        );
+        let modes = data["mode"].as_array().unwrap();
+        let retained = entry["modes"].as_integer().unwrap() as usize;
+        assert_eq!(mast.mode_scales.len(), retained);
+        for (scale, mode) in mast.mode_scales.iter().zip(modes) {
+            let want = (number(&mode["generalized_mass"]) / m).sqrt();
+            assert!((scale - want).abs() <= 1e-14 * want, "{scale} vs {want}");
+        }
+    }
+
+    /// Point masses about A in a mirrored FE frame (`det R = -1`) off the body's axes: the
+    /// mass, the centre of mass and the covariance of the mass about it, in body
+    /// coordinates, are those of the points placed in the body by `A + R r_j`; and the
+    /// vehicle's size reaches the sphere of gyration when it is the farthest part.
+    #[test]
+    fn point_masses_in_a_mirrored_frame_give_their_centre_and_spread() {
+        let mut spec = fe_array();
+        let points = [
+            (2.0, [0.5, 0.1, -0.2]),
+            (3.0, [1.5, -0.4, 0.3]),
+            (1.0, [-0.3, 0.8, 0.6]),
+        ];
+        // M_A = sum m D^T D, D = [Id, -[r]x]: the translation of a point at r from A under
+        // the rigid motion (u, theta) at A is u - [r]x theta.
+        let mut all = [[0.0; 6]; 6];
+        for &(m, r) in &points {
+            let skew = [[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]];
+            let mut d = [[0.0; 6]; 3];
+            for i in 0..3 {
+                d[i][i] = 1.0;
+                for j in 0..3 {
+                    d[i][3 + j] = -skew[i][j];
+                }
+            }
+            for a in 0..6 {
+                for b in 0..6 {
+                    all[a][b] += m * (0..3).map(|i| d[i][a] * d[i][b]).sum::<f64>();
+                }
+            }
+        }
+        let modal = &mut spec.modals[0];
+        modal.data.mass_all = all;
+        modal.axes = [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]];
+        modal.attach = [0.3, -0.2, 4.5];
+        assert_eq!(modal.determinant(), -1.0);
+        let (attach, axes) = (modal.attach, modal.axes);
+        let placed: Vec<(f64, [f64; 3])> = points
+            .iter()
+            .map(|&(m, r)| {
+                let p =
+                    [0, 1, 2].map(|i| attach[i] + (0..3).map(|j| axes[j][i] * r[j]).sum::<f64>());
+                (m, p)
+            })
+            .collect();
+        let mass: f64 = points.iter().map(|p| p.0).sum();
+        let centre = [0, 1, 2].map(|i| placed.iter().map(|(m, p)| m * p[i]).sum::<f64>() / mass);
+        let scene = Scene::new(&spec).unwrap();
+        let body = &scene.modals[0];
+        assert!((body.mass - mass).abs() <= 1e-14 * mass);
+        close(body.centre, centre, "the centre of mass");
+        for i in 0..3 {
+            for j in 0..3 {
+                let want: f64 = placed
+                    .iter()
+                    .map(|(m, p)| m * (p[i] - centre[i]) * (p[j] - centre[j]))
+                    .sum::<f64>()
+                    / mass;
+                let got = body.gyration[i][j];
+                assert!(
+                    (got - want).abs() <= 1e-12,
+                    "covariance ({i}, {j}): {got} vs {want}"
+                );
+            }
+        }
+        let mut bare = spec.clone();
+        bare.modals.clear();
+        let farthest = norm(body.centre) + body.radius_of_gyration();
+        assert!(farthest > Scene::new(&bare).unwrap().reach && farthest > norm(attach));
+        assert_eq!(scene.reach, farthest);
+        // A modal coordinate displaces the mass by sqrt(m_k / m) per unit, and only its own.
+        let mut q = vec![0.0; spec.modal_count()];
+        q[body.first_mode + 2] = -0.5;
+        let d = body.displacements(&q);
+        let m2 = spec.modals[0].retained()[2].generalized_mass;
+        assert_eq!(d[2], -0.5 * (m2 / mass).sqrt());
+        assert!(d.iter().enumerate().all(|(k, &x)| k == 2 || x == 0.0));
     }
 
     /// The last node of every beam is its tip `r_b + l e'_1`, the first its root, and each

@@ -1,6 +1,6 @@
 // The renderer and the controls of `cargo xtask view`: a Canvas-2D drawing of the vehicle with
-// an orthographic camera and depth-sorted polygons and lines (plates, beams), the mode animation and the playback of the
-// closed-loop motion. Every number it draws comes from the JSON document #data written by the
+// an orthographic camera and depth-sorted polygons and lines (plates, beams, appendages from
+// modal data), the mode animation and the playback of the closed-loop motion. Every number it draws comes from the JSON document #data written by the
 // generator; this script only places, interpolates and colours them.
 "use strict";
 (function () {
@@ -19,6 +19,7 @@
   const length = (a) => Math.sqrt(dot(a, a));
   const apply = (m, v) => [dot(m[0], v), dot(m[1], v), dot(m[2], v)];
   const IDENTITY = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+  const vector = (v) => "(" + v.map((x) => number(x, 4)).join(", ") + ")";
 
   // The rotation exp([theta]x) (Rodrigues), theta in radians.
   function rotation(theta) {
@@ -77,7 +78,6 @@
     const axis = (j) => [R[0][j], R[1][j], R[2][j]];
     const e1 = axis(0);
     const nodes = Array.from({ length: b.nodes }, (_, k) => add(b.root, mul(e1, b.length * k / (b.nodes - 1))));
-    const vector = (v) => "(" + v.map((x) => number(x, 4)).join(", ") + ")";
     return {
       index, spec: b, nodes, e1, e2: axis(1), e3: axis(2),
       colour: b.colour,
@@ -86,6 +86,33 @@
         (b.tip ? "tip body m_t = " + b.tip.mass + ", j_t = " + b.tip.inertia : "no tip body") +
         ", det R = " + (b.determinant < 0 ? "-1 (a reflected frame)" : "+1"),
       tipDescription: b.tip ? b.name + ": tip body at s = l, m_t = " + b.tip.mass + ", j_t = " + b.tip.inertia : null,
+    };
+  });
+
+  // The appendages from modal data in body coordinates: the interface point A, the FE frame's
+  // axes (the columns of R, a mirrored frame as it is), the centre of mass c and the
+  // covariance of the mass about c (the ellipsoid of gyration). The data give no mode shapes:
+  // they move rigidly with the body, and their modal coordinates only name a displacement.
+  const FE_AXES = ["x", "y", "z"];
+  const modals = (spec.modals || []).map(function (a, index) {
+    const R = a.rotation;
+    const axes = [0, 1, 2].map((j) => [R[0][j], R[1][j], R[2][j]]);
+    const about = a.name + ": modal data " + a.data + " (interface " + a.interface + ")";
+    return {
+      index, spec: a, axes,
+      colour: a.colour,
+      description: about + ", " + a.modes + " fixed-interface modes, attached at A = " + vector(a.attach) +
+        ", FE frame det R = " + (a.determinant < 0 ? "-1 (a mirrored FE model)" : "+1") + "; mass m = " +
+        number(a.mass, 4) + ", centre of mass c = " + vector(a.centre) + ", radius of gyration about c " +
+        number(a.radius_of_gyration, 3) + "; rigid with the body: the data give no mode shapes, so its " +
+        "elastic motion is not drawn",
+      attachDescription: a.name + ": interface point A = " + vector(a.attach) + " (" + a.interface + ")",
+      centreDescription: a.name + ": centre of mass c = " + vector(a.centre) + ", m = " + number(a.mass, 4),
+      gyrationDescription: a.name + ": ellipsoid of gyration about c (semi-axes: the root-mean-square " +
+        "distances of its mass from c along its principal axes; radius of gyration " +
+        number(a.radius_of_gyration, 3) + ")",
+      axisDescription: (j) => a.name + ": FE axis " + FE_AXES[j] + " = " + vector(axes[j]) + " at A (det R = " +
+        (a.determinant < 0 ? "-1, mirrored)" : "+1)"),
     };
   });
 
@@ -176,11 +203,14 @@
       const values = atPhase(mode.deflections);
       const beamValues = atPhase(mode.beams || []);
       const colourScale = largest > 0 ? QUANTUM / largest : 0;
+      // The modal appendages' root-mean-square displacement at this phase (not drawn).
+      const modalValues = atPhase(mode.modals || []);
       return {
         attitude: rotation(theta),
         deflections: values.map((v) => v.map((x) => x * size)),
         colours: values.map((v) => v.map((x) => x * colourScale)),
         beams: beams.map((b) => beamValues[b.index].map((x) => x * size)),
+        modals: modals.map((a) => size * Math.sqrt(modalValues[a.index].reduce((t, x) => t + x * x, 0))),
       };
     }
     if (state.view === "motion" && data.motion) {
@@ -201,14 +231,16 @@
         deflections: values.map((v) => v.map((x) => x * size)),
         colours: values,
         beams: beams.map((b) => beamValues[b.index].map((x) => x * size)),
+        modals: modals.map(() => null),
       };
     }
     return { attitude: IDENTITY, deflections: plates.map(() => null), colours: plates.map(() => null),
-      beams: beams.map(() => null) };
+      beams: beams.map(() => null), modals: modals.map(() => null) };
   }
 
   let drawMilliseconds = 0;  // the duration of the last frame, for the smoothness check
   let lastBeams = { segments: 0, nodes: [] };  // the beams the last frame drew (canvas pixels)
+  let lastModals = [];  // per modal appendage, A and c as the last frame drew them (canvas pixels)
   function draw() {
     const started = performance.now();
     const frame = cameraFrame();
@@ -302,6 +334,60 @@
       beamNodes.push(screen.map((p) => [p[0], p[1]]));
     }
 
+    // The appendages from modal data, rigid with the body: the ellipsoid of gyration about c,
+    // the line from A to c, a disc at c, the FE axes at A and a square marker at A on top of
+    // its own parts, the name beyond c.
+    const modalPoints = [];
+    for (const a of modals) {
+      const attach = shown(a.spec.attach);
+      const centre = shown(a.spec.centre);
+      const pa = project(attach), pc = project(centre);
+      // The ellipsoid's outline: the projection of the covariance S' = G S G^T onto the screen
+      // axes (x right, y down), its eigenvalues the squared semi-axes of the ellipse.
+      const S = a.spec.gyration;
+      const turned = [0, 1, 2].map((i) => [0, 1, 2].map((j) => dot(G[i], apply(S, G[j]))));
+      const u = frame.right, v = mul(frame.up, -1);
+      const su = apply(turned, u), sv = apply(turned, v);
+      const sxx = dot(u, su), sxy = dot(u, sv), syy = dot(v, sv);
+      const mean = (sxx + syy) / 2, spread = Math.hypot((sxx - syy) / 2, sxy);
+      const radii = [mean + spread, mean - spread].map((l) => frame.scale * Math.sqrt(Math.max(0, l)));
+      if (radii[0] >= 1) {
+        primitives.push({ kind: "ellipse", points: [pc], radii: [radii[0], Math.max(radii[1], 1)],
+          angle: 0.5 * Math.atan2(2 * sxy, sxx - syy), depth: pc[2] - 1e-6, fill: a.colour, alpha: 0.12,
+          stroke: a.colour, part: a.gyrationDescription });
+      }
+      const displacement = config.modals[a.index];
+      const elastic = displacement === null ? "" : "; in this mode its modal coordinates displace its mass by " +
+        number(displacement, 3) + " (root-mean-square, at this phase), not drawn: the data give no mode shapes";
+      const line = { kind: "line", points: [pa, pc], depth: (pa[2] + pc[2]) / 2 + 2e-6, colour: a.colour, width: 2.5,
+        cap: "round", part: a.description + elastic };
+      primitives.push(line);
+      primitives.push({ kind: "disc", points: [pc], radius: 6, depth: pc[2] + 3e-6, fill: a.colour, stroke: "#222222",
+        part: a.centreDescription + elastic });
+      let front = line.depth;
+      a.axes.forEach(function (axis, j) {
+        const tip = project(add(attach, mul(apply(G, axis), 0.15 * reach)));
+        const arrow = { kind: "arrow", points: [pa, tip], depth: (pa[2] + tip[2]) / 2 + 2e-6, colour: AXIS_COLOURS[j],
+          width: 1.5, part: a.axisDescription(j) };
+        primitives.push(arrow);
+        front = Math.max(front, arrow.depth);
+        labels.push({ at: tip, text: FE_AXES[j], colour: AXIS_COLOURS[j], font: "italic 11px sans-serif", offset: [5, -5] });
+      });
+      const h = 5;
+      primitives.push({ kind: "polygon", points: [[pa[0] - h, pa[1] - h], [pa[0] + h, pa[1] - h], [pa[0] + h, pa[1] + h],
+        [pa[0] - h, pa[1] + h]], depth: front + 1e-6, fill: a.colour, stroke: "#222222", part: a.attachDescription });
+      // The name beside c, across the line from A (which the ellipsoid often follows), on its
+      // right-hand side on the screen; to the right when c is at A.
+      const away = [pc[0] - pa[0], pc[1] - pa[1]];
+      const gap = Math.hypot(away[0], away[1]);
+      let side = gap > 1e-6 ? [-away[1] / gap, away[0] / gap] : [1, 0];
+      if (side[0] < 0) { side = [-side[0], -side[1]]; }
+      const beside = 12 + 3.5 * a.spec.name.length;
+      labels.push({ at: [pc[0] + beside * side[0], pc[1] + beside * side[1], pc[2]], text: a.spec.name,
+        colour: a.colour, font: "bold 12px sans-serif" });
+      modalPoints.push({ attach: [pa[0], pa[1]], centre: [pc[0], pc[1]] });
+    }
+
     // The body frame.
     const origin = project(shown([0, 0, 0]));
     for (let i = 0; i < 3; i++) {
@@ -321,6 +407,18 @@
     context.lineJoin = "round";
     for (const p of primitives) {
       context.beginPath();
+      if (p.kind === "ellipse") {
+        context.ellipse(p.points[0][0], p.points[0][1], p.radii[0], p.radii[1], p.angle, 0, TAU);
+        context.globalAlpha = p.alpha;
+        context.fillStyle = p.fill;
+        context.fill();
+        context.globalAlpha = 1;
+        context.setLineDash([5, 4]);
+        context.lineWidth = 1;
+        context.strokeStyle = p.stroke;
+        context.stroke();
+        continue;
+      }
       if (p.kind === "disc") {
         context.arc(p.points[0][0], p.points[0][1], p.radius, 0, TAU);
         context.fillStyle = p.fill;
@@ -367,6 +465,7 @@
     context.lineCap = "butt";
     drawn = primitives;
     lastBeams = { segments: beamSegments, nodes: beamNodes };
+    lastModals = modalPoints;
     document.getElementById("view-state").textContent = viewText();
     drawMilliseconds = performance.now() - started;
   }
@@ -422,7 +521,8 @@
   // The header, the legend, the mode list.
   document.getElementById("title").textContent = "spec " + spec.name;
   document.getElementById("summary").textContent = spec.plates.length + " plate(s)" +
-    (beams.length ? ", " + beams.length + " beam(s)" : "") + ", N = " + spec.modal +
+    (beams.length ? ", " + beams.length + " beam(s)" : "") +
+    (modals.length ? ", " + modals.length + " appendage(s) from modal data" : "") + ", N = " + spec.modal +
     " modal coordinates, dim X = " + spec.dim + ", formulation " + spec.formulation + ", k = " + spec.k +
     ", alpha = (" + spec.alpha.join(", ") + "); body frame e1 e2 e3 at the centre O; lengths as in the spec.";
   const legend = document.getElementById("legend");
@@ -438,11 +538,18 @@
   AXIS_COLOURS.forEach((c, i) => legendItem(c, "body axis e" + (i + 1)));
   plates.forEach((p) => legendItem(p.colour, p.description));
   beams.forEach((b) => legendItem(b.colour, b.description));
+  modals.forEach((a) => legendItem(a.colour, a.description));
   legendItem("#ffffff", "edges: C thick line, S dashed, F thin; n: the plate normal R_p e3; " +
     "deflection colours: blue negative, red positive (along n)");
   if (beams.length) {
     legendItem("#ffffff", "beams: a thick line from the root r_b along e'1 (in the beam's colour), a disc its " +
       "tip body; deflected by w_2 e'2 + w_3 e'3");
+  }
+  if (modals.length) {
+    legendItem("#ffffff", "appendages from modal data: a square at the interface point A with the FE axes x y z " +
+      "(red, green, black), a line to the centre of mass c (a disc) and the ellipsoid of gyration about c (dashed); " +
+      "they move rigidly with the body: the data give no mode shapes, so their elastic motion is not drawn (a mode's " +
+      "tooltip gives the displacement of their mass)");
   }
 
   const shownModes = data.modes.shown;
@@ -635,7 +742,8 @@
       const p = drawn[k];
       const hit = p.kind === "polygon" ? inside(p.points, x, y)
         : p.kind === "disc" ? Math.hypot(p.points[0][0] - x, p.points[0][1] - y) <= p.radius
-          : nearLine(p.points, x, y);
+          : p.kind === "ellipse" ? insideEllipse(p, x, y)
+            : nearLine(p.points, x, y);
       if (hit) { return p.part; }
     }
     return null;
@@ -647,6 +755,12 @@
       if ((yi > y) !== (yj > y) && x < (xj - xi) * (y - yi) / (yj - yi) + xi) { result = !result; }
     }
     return result;
+  }
+  function insideEllipse(p, x, y) {
+    const dx = x - p.points[0][0], dy = y - p.points[0][1];
+    const c = Math.cos(p.angle), s = Math.sin(p.angle);
+    const a = (c * dx + s * dy) / p.radii[0], b = (-s * dx + c * dy) / p.radii[1];
+    return a * a + b * b <= 1;
   }
   function nearLine(points, x, y) {
     for (let k = 1; k < points.length; k++) {
@@ -681,7 +795,8 @@
 
   // The status a headless browser reads: errors, what is shown, the camera that maps a body
   // point p to the page pixel (left + centre_x + scale p.right, top + centre_y - scale p.up), and
-  // the beams the last frame drew (segment count; per beam its nodes in canvas pixels).
+  // the beams the last frame drew (segment count; per beam its nodes in canvas pixels) and the
+  // appendages from modal data (per appendage A and c in canvas pixels).
   function pageBox(e) {
     const box = e.getBoundingClientRect();
     return { left: box.left + window.scrollX, top: box.top + window.scrollY, width: e.width, height: e.height };
@@ -698,6 +813,7 @@
       draw_ms: drawMilliseconds,
       beam_segments: lastBeams.segments,
       beam_nodes: lastBeams.nodes,
+      modal_points: lastModals,
       camera: { right: frame.right, up: frame.up, toward: frame.toward, scale: frame.scale, centre: frame.centre,
         azimuth: state.camera.azimuth, elevation: state.camera.elevation },
       canvas: pageBox(canvas),
