@@ -436,17 +436,23 @@ impl Scheme for Ark<'_> {
         // The estimate filtered by (I - h gamma L)^-1, as in Hairer's RADAU5: its stiff
         // components, which the L-stable method damps anyway, do not shrink the step.
         self.solver.solve(self.part, &self.r, &mut self.f_new);
-        // A norm-wise relative error in the units of the body's rate: a modal error counts by
-        // the rate it gives the body (qdot_j by |A^-1 b_j|, q_j by omega_j |A^-1 b_j|, what it
-        // rings with), relative to the largest coordinate of the state in the same units. The
-        // step is thus paced by what the body feels, not by each vibration's own (tiny) size.
+        // The body's coordinates are measured each against itself, as DOP853 measures every
+        // coordinate (so that `rtol` means the same on the body for both). A modal error counts
+        // by the rate it gives the body (qdot_j by |A^-1 b_j|, q_j by omega_j |A^-1 b_j|, what
+        // it rings with), relative to the largest coordinate of the state in the same units:
+        // the step is paced by what the body feels, not by each vibration's own (tiny) size.
         let mut size: f64 = 0.0;
         for ((&w, &yo), &yn) in self.weight.iter().zip(y).zip(&self.y_new) {
             size = size.max(w * yo.abs()).max(w * yn.abs());
         }
-        let sk = tol.atol + tol.rtol * size;
+        let modal_scale = tol.atol + tol.rtol * size;
         let mut err = 0.0;
-        for (&e, &w) in self.f_new.iter().zip(&self.weight) {
+        for (i, (&e, &w)) in self.f_new.iter().zip(&self.weight).enumerate() {
+            let sk = if i < crate::linear_part::BODY {
+                tol.atol + tol.rtol * y[i].abs().max(self.y_new[i].abs())
+            } else {
+                modal_scale
+            };
             err += (w * e / sk) * (w * e / sk);
         }
         let err = (err / n as f64).sqrt();
