@@ -148,6 +148,15 @@ def open_page(browser: str, work: pathlib.Path, page: pathlib.Path, fragment: st
     return status, Image.open(shot).convert("RGB")
 
 
+def run_view(xtask: str, spec_file: pathlib.Path, work: pathlib.Path, *options: str) -> None:
+    """`xtask view --spec SPEC [options] --out WORK`; fails the check on a non-zero exit."""
+    run = subprocess.run([xtask, "view", "--spec", str(spec_file), *options, "--out", str(work)],
+                         cwd=ROOT, capture_output=True, text=True)
+    if run.returncode != 0:
+        fail(f"xtask view --spec {spec_file}: exit {run.returncode}\n{run.stderr}")
+    print(run.stdout.strip())
+
+
 def page_data(page: pathlib.Path) -> dict:
     html = page.read_text()
     marker = '<script type="application/json" id="data">'
@@ -420,11 +429,7 @@ def check_beams(browser: str, xtask: str, work: pathlib.Path) -> None:
     """boom-craft: the beams drawn where the spec puts them, a beam mode and the motion move them."""
     spec_name, model = "boom-craft", "boom_craft"
     spec_file = ROOT / "model-spec" / f"{spec_name}.toml"
-    run = subprocess.run([xtask, "view", "--spec", str(spec_file), "--simulate", "--out", str(work)],
-                         cwd=ROOT, capture_output=True, text=True)
-    if run.returncode != 0:
-        fail(f"xtask view --spec {spec_file}: exit {run.returncode}\n{run.stderr}")
-    print(run.stdout.strip())
+    run_view(xtask, spec_file, work, "--simulate")
     page = work / f"{model}.html"
     data = page_data(page)
     plates, beams = spec_plates(spec_file), spec_beams(spec_file)
@@ -490,11 +495,7 @@ def check_beams(browser: str, xtask: str, work: pathlib.Path) -> None:
 def check_beams_without_plates(browser: str, xtask: str, work: pathlib.Path) -> None:
     """boom-array (four beams, no plate): the page works without plates, the beams in place."""
     spec_file = ROOT / "model-spec" / "boom-array.toml"
-    run = subprocess.run([xtask, "view", "--spec", str(spec_file), "--out", str(work)],
-                         cwd=ROOT, capture_output=True, text=True)
-    if run.returncode != 0:
-        fail(f"xtask view --spec {spec_file}: exit {run.returncode}\n{run.stderr}")
-    print(run.stdout.strip())
+    run_view(xtask, spec_file, work)
     page = work / "boom_array.html"
     data = page_data(page)
     beams = spec_beams(spec_file)
@@ -629,11 +630,7 @@ def check_modal(browser: str, xtask: str, work: pathlib.Path) -> None:
     spec_name, model = "fe-array", "fe_array"
     spec_file = ROOT / "model-spec" / f"{spec_name}.toml"
     # The oracle's engine: the motion is the view's concern here, not the generated code's.
-    run = subprocess.run([xtask, "view", "--spec", str(spec_file), "--simulate", "--engine", "interp",
-                          "--out", str(work)], cwd=ROOT, capture_output=True, text=True)
-    if run.returncode != 0:
-        fail(f"xtask view --spec {spec_file}: exit {run.returncode}\n{run.stderr}")
-    print(run.stdout.strip())
+    run_view(xtask, spec_file, work, "--simulate", "--engine", "interp")
     page = work / f"{model}.html"
     data = page_data(page)
     plates, modals = spec_plates(spec_file), spec_modals(spec_file)
@@ -706,11 +703,7 @@ def check_modal(browser: str, xtask: str, work: pathlib.Path) -> None:
     mirrored_spec.write_text(text)
     for entry in tomllib.loads(text).get("modal", []):
         shutil.copy(spec_file.parent / entry["data"], mirrored_dir / entry["data"])
-    run = subprocess.run([xtask, "view", "--spec", str(mirrored_spec), "--out", str(work)], cwd=ROOT,
-                         capture_output=True, text=True)
-    if run.returncode != 0:
-        fail(f"xtask view --spec {mirrored_spec}: exit {run.returncode}\n{run.stderr}")
-    print(run.stdout.strip())
+    run_view(xtask, mirrored_spec, work)
     page = work / "fe_array_mirrored.html"
     data = page_data(page)
     mirrored = spec_modals(mirrored_spec)
@@ -733,11 +726,7 @@ def check_modal(browser: str, xtask: str, work: pathlib.Path) -> None:
 def check_large_model(browser: str, xtask: str, work: pathlib.Path) -> None:
     """four-plates (N = 4096): the page stays small and a frame of a mode draws quickly."""
     spec_file = ROOT / "model-spec" / "four-plates.toml"
-    run = subprocess.run([xtask, "view", "--spec", str(spec_file), "--out", str(work)],
-                         cwd=ROOT, capture_output=True, text=True)
-    if run.returncode != 0:
-        fail(f"xtask view --spec {spec_file}: exit {run.returncode}\n{run.stderr}")
-    print(run.stdout.strip())
+    run_view(xtask, spec_file, work)
     page = work / "four_plates.html"
     size = page.stat().st_size
     if size >= 2 << 20:
@@ -775,11 +764,7 @@ def main() -> None:
         work = pathlib.Path(tmp)
         for spec_name, model in (("paper", "paper"), ("mixed-spacecraft", "mixed_spacecraft")):
             spec_file = ROOT / "model-spec" / f"{spec_name}.toml"
-            run = subprocess.run([xtask, "view", "--spec", str(spec_file), "--simulate", "--out", str(work)],
-                                 cwd=ROOT, capture_output=True, text=True)
-            if run.returncode != 0:
-                fail(f"xtask view --spec {spec_file}: exit {run.returncode}\n{run.stderr}")
-            print(run.stdout.strip())
+            run_view(xtask, spec_file, work, "--simulate")
             page = work / f"{model}.html"
             data = page_data(page)
             plates = spec_plates(spec_file)

@@ -79,32 +79,34 @@ pub fn symmetric(m: &M6) -> M6 {
     out
 }
 
+/// Point masses about P, by the definition in the module docs (for the tests of this module
+/// and of the view).
+#[cfg(test)]
+pub(crate) fn about(points: &[(f64, [f64; 3])], p: [f64; 3]) -> M6 {
+    let mut m = [[0.0; 6]; 6];
+    for &(mass, x) in points {
+        let r = [x[0] - p[0], x[1] - p[1], x[2] - p[2]];
+        // Rows of D: the point's translation from (u, theta) at P is u - [r]x theta.
+        let k = skew(r);
+        let mut d = [[0.0; 6]; 3];
+        for i in 0..3 {
+            d[i][i] = 1.0;
+            for j in 0..3 {
+                d[i][3 + j] = -k[i][j];
+            }
+        }
+        for a in 0..6 {
+            for b in 0..6 {
+                m[a][b] += mass * (0..3).map(|i| d[i][a] * d[i][b]).sum::<f64>();
+            }
+        }
+    }
+    m
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Point masses about P, by the definition in the module docs.
-    fn about(points: &[(f64, [f64; 3])], p: [f64; 3]) -> M6 {
-        let mut m = [[0.0; 6]; 6];
-        for &(mass, x) in points {
-            let r = [x[0] - p[0], x[1] - p[1], x[2] - p[2]];
-            // Rows of D: the point's translation from (u, theta) at P is u - [r]x theta.
-            let k = skew(r);
-            let mut d = [[0.0; 6]; 3];
-            for i in 0..3 {
-                d[i][i] = 1.0;
-                for j in 0..3 {
-                    d[i][3 + j] = -k[i][j];
-                }
-            }
-            for a in 0..6 {
-                for b in 0..6 {
-                    m[a][b] += mass * (0..3).map(|i| d[i][a] * d[i][b]).sum::<f64>();
-                }
-            }
-        }
-        m
-    }
 
     #[test]
     fn moving_the_reference_point_matches_the_definition() {

@@ -519,24 +519,8 @@ mod tests {
             (3.0, [1.5, -0.4, 0.3]),
             (1.0, [-0.3, 0.8, 0.6]),
         ];
-        // M_A = sum m D^T D, D = [Id, -[r]x]: the translation of a point at r from A under
-        // the rigid motion (u, theta) at A is u - [r]x theta.
-        let mut all = [[0.0; 6]; 6];
-        for &(m, r) in &points {
-            let skew = [[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]];
-            let mut d = [[0.0; 6]; 3];
-            for i in 0..3 {
-                d[i][i] = 1.0;
-                for j in 0..3 {
-                    d[i][3 + j] = -skew[i][j];
-                }
-            }
-            for a in 0..6 {
-                for b in 0..6 {
-                    all[a][b] += m * (0..3).map(|i| d[i][a] * d[i][b]).sum::<f64>();
-                }
-            }
-        }
+        // M_A of the points about A (in the FE frame), by its definition.
+        let all = crate::import::rigid::about(&points, [0.0; 3]);
         let modal = &mut spec.modals[0];
         modal.data.mass_all = all;
         modal.axes = [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]];
