@@ -96,14 +96,7 @@ pub fn compile_as(spec: &Spec, form: Form) -> Compiled {
 
 /// Derives and lowers a spec as `emission` asks.
 pub fn compile_with(spec: &Spec, emission: &Emission) -> Compiled {
-    // A modal appendage's couplings span all three body axes, the table form's groups two
-    // directions: models with modal data are emitted straight-line.
-    let form = if spec.modals.is_empty() {
-        emission.form
-    } else {
-        Form::StraightLine
-    };
-    match form {
+    match emission.form {
         Form::StraightLine => {
             let mut arena = Arena::new();
             let mechanics = mechanics::derive(&mut arena, spec);
@@ -285,8 +278,8 @@ impl Compiled {
         let used = Compiled::modal_sums_read(&self.closed_loop);
         for t in &tables.groups {
             for b in &t.coupled {
-                let comps = (0..2).filter(|&c| b.components[c]).count();
-                let sums = (0..2)
+                let comps = (0..t.width()).filter(|&c| b.components[c]).count();
+                let sums = (0..t.width())
                     .filter(|&c| b.components[c])
                     .filter(|&c| t.elastic_sum[c].is_some_and(|i| used.contains(&i)))
                     .count();
@@ -308,24 +301,27 @@ impl Compiled {
     }
 }
 
-/// The group Gram matrices `G_g` (entries 11, 12, 22) at the spec's parameter values, as
-/// `Model::new` sums them (by interpreting the table-filling programs in the same order);
-/// empty for the straight-line form, which has no such symbols.
-pub fn group_grams(c: &Compiled) -> Vec<[f64; 3]> {
+/// The group Gram matrices `G_g` (their upper triangles row by row: 11, 12, 22 for two
+/// components, 11, 12, 13, 22, 23, 33 for three; [`modal::GroupTables::gram_entries`]) at the
+/// spec's parameter values, as `Model::new` sums them (by interpreting the table-filling
+/// programs in the same order); empty for the straight-line form, which has no such symbols.
+pub fn group_grams(c: &Compiled) -> Vec<Vec<f64>> {
     let Some(tables) = &c.tables else {
         return Vec::new();
     };
-    let mut out = vec![[0.0; 3]; tables.groups.len()];
+    let mut out = vec![Vec::new(); tables.groups.len()];
     for t in &tables.groups {
-        let mut gram = [0.0; 3];
+        let n = t.width();
+        let mut gram = vec![0.0; n * (n + 1) / 2];
+        let entries = t.gram_entries();
         for b in &t.coupled {
             for row in b.rows.indices() {
                 for col in b.cols.indices() {
                     let v = modal::fill_values(&t.fill_coupled, &c.spec, t, row + 1, col + 1);
-                    // Outputs: beta (2), elastic (2), inertial (2).
-                    gram[0] += v[0] * v[4];
-                    gram[1] += v[0] * v[5];
-                    gram[2] += v[1] * v[5];
+                    // Outputs: beta (n), elastic (n), inertial (n).
+                    for &(entry, a, b) in &entries {
+                        gram[entry] += v[a] * v[2 * n + b];
+                    }
                 }
             }
         }
@@ -357,8 +353,34 @@ pub fn model_constants(
     constants: &Program,
     formulation: model_spec::Formulation,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
+    constants_with_grams(spec, mass, constants, formulation, &[])
+}
+
+/// As [`model_constants`] for either form of `c`: in the table form the mass program reads the
+/// group Gram matrices, summed as `Model::new` sums them ([`group_grams`]).
+pub fn compiled_constants(
+    c: &Compiled,
+    formulation: model_spec::Formulation,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let grams = group_grams(c);
+    constants_with_grams(&c.spec, &c.mass, &c.constant_program, formulation, &grams)
+}
+
+/// [`model_constants`] with the Gram entries `grams[group][entry]` (NaN where absent).
+fn constants_with_grams(
+    spec: &Spec,
+    mass: &Program,
+    constants: &Program,
+    formulation: model_spec::Formulation,
+    grams: &[Vec<f64>],
+) -> Option<(Vec<f64>, Vec<f64>)> {
     let param = |op: Operand| match op {
         Operand::Param(p) => p.value(spec),
+        Operand::Gram(group, entry) => grams
+            .get(group)
+            .and_then(|g| g.get(entry))
+            .copied()
+            .unwrap_or(f64::NAN),
         _ => f64::NAN,
     };
     let masses = crate::lower::interpret(mass, param);

@@ -21,9 +21,16 @@
 //! are never read there; rows without any coupling would form uncoupled blocks, which run only
 //! the restoring term. Inside a coupled row the zero entries (`n` even) stay in the tables, in
 //! the SIMD lane beside a nonzero one ([`row_blocks`]).
+//!
+//! Every other kind of appendage is a group of the same shape ([`TableGroup`]) with its own
+//! directions: a beam's bending plane couples on two body vectors (`r x e'_c`, `e'_1 x e'_c`),
+//! an appendage from modal data on the three body axes (its couplings `b_k = T^T L_k` span
+//! them all). A group with `n` directions has up to `n` elastic and `n` momentum sums, `n`
+//! projections of `wdot` and the `n (n + 1) / 2` entries of its Gram matrix; the coupling
+//! tables are as wide as the widest group.
 
-// Index loops over the two plate-frame components and the three body axes read like the
-// formulas they transcribe.
+// Index loops over a group's components and the three body axes read like the formulas they
+// transcribe.
 #![allow(clippy::needless_range_loop)]
 
 pub use crate::appendage::{ClosedForms, TableGroup};
@@ -180,7 +187,7 @@ pub fn progressions(sorted: &[usize]) -> Vec<Progression> {
 }
 
 /// A rectangle of a plate's mode grid: rows `m - 1` in `rows`, columns `n - 1` in `cols`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Block {
     /// Row indices `m - 1`.
     pub rows: Progression,
@@ -189,9 +196,10 @@ pub struct Block {
     /// Where the block's entries start in the coupling tables (row-major inside the block);
     /// unused for uncoupled blocks.
     pub table_offset: usize,
-    /// Whether plate-frame component `c` of the coupling is nonzero somewhere in the block
-    /// (a component that vanishes on the whole block is left out of its loops).
-    pub components: [bool; 2],
+    /// Whether component `c` of the coupling (on the group's direction `c`) is nonzero
+    /// somewhere in the block (a component that vanishes on the whole block is left out of
+    /// its loops).
+    pub components: Vec<bool>,
 }
 
 impl Block {
@@ -224,10 +232,10 @@ impl Block {
 /// stride of 2. In SIMD registers of two lanes a zero multiplies in the lane beside a nonzero
 /// entry at no extra instruction, while gathering strided lanes costs a shuffle per pair (README,
 /// "Performance").
-pub fn row_blocks(row_components: &[[bool; 2]], m2: usize) -> (Vec<Block>, Vec<Block>) {
-    let mut groups: std::collections::BTreeMap<[bool; 2], Vec<usize>> = Default::default();
+pub fn row_blocks(row_components: &[Vec<bool>], m2: usize) -> (Vec<Block>, Vec<Block>) {
+    let mut groups: std::collections::BTreeMap<&[bool], Vec<usize>> = Default::default();
     for (r, comps) in row_components.iter().enumerate() {
-        groups.entry(*comps).or_default().push(r);
+        groups.entry(comps).or_default().push(r);
     }
     let (mut coupled, mut uncoupled) = (Vec::new(), Vec::new());
     for (components, rows) in &groups {
@@ -240,7 +248,7 @@ pub fn row_blocks(row_components: &[[bool; 2]], m2: usize) -> (Vec<Block>, Vec<B
                     count: m2,
                 },
                 table_offset: 0,
-                components: *components,
+                components: components.to_vec(),
             };
             if components.iter().any(|&c| c) {
                 coupled.push(b);
@@ -259,8 +267,8 @@ pub fn row_blocks(row_components: &[[bool; 2]], m2: usize) -> (Vec<Block>, Vec<B
     (coupled, uncoupled)
 }
 
-/// The tables of one group of modes ([`TableGroup`]: a plate, a beam's bending plane) and
-/// the programs that fill them.
+/// The tables of one group of modes ([`TableGroup`]: a plate, a beam's bending plane, an
+/// appendage from modal data) and the programs that fill them.
 #[derive(Clone, Debug)]
 pub struct GroupTables {
     /// Index of the group (state order).
@@ -286,23 +294,25 @@ pub struct GroupTables {
     pub coupled: Vec<Block>,
     /// Blocks of whole rows whose coupling is exactly zero.
     pub uncoupled: Vec<Block>,
-    /// Whether plate-frame component `c` of the coupling is nonzero for some mode.
-    pub components: [bool; 2],
-    /// Modal sum index of `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k`.
-    pub elastic_sum: [Option<usize>; 2],
-    /// Modal sum index of `H_pc = sum_k beta_kc qdot_k`.
-    pub momentum_sum: [Option<usize>; 2],
+    /// Whether component `c` of the coupling (on the group's direction `c`: two for a plate
+    /// or a beam plane, three for modal data) is nonzero for some mode.
+    pub components: Vec<bool>,
+    /// Modal sum index of `S_pc = sum_k (kappa_k / mu_k) beta_kc q_k`, per component.
+    pub elastic_sum: Vec<Option<usize>>,
+    /// Modal sum index of `H_pc = sum_k beta_kc qdot_k`, per component.
+    pub momentum_sum: Vec<Option<usize>>,
     /// Per mode (state order), outputs `kappa_k / mu_k`, `mu_k` (and `d_k / mu_k` in a damped
     /// model), in `m`, `n`, the mode data and the parameters.
     pub fill_modes: Program,
-    /// Per entry of a coupled row, outputs `beta_k1, beta_k2, (kappa/mu) beta_k1, (kappa/mu) beta_k2,
-    /// beta_k1 / mu_k, beta_k2 / mu_k` (and `(d/mu) beta_k1, (d/mu) beta_k2` in a damped
-    /// model; 0 for an absent component).
+    /// Per entry of a coupled row, outputs `beta_kc` for every component `c`, then
+    /// `(kappa/mu) beta_kc`, then `beta_kc / mu_k` (and `(d/mu) beta_kc` in a damped model; 0
+    /// for an absent component): `4 n` or `3 n` outputs for `n` components.
     pub fill_coupled: Program,
     /// Per mode of the group (state order), the columns of [`SymbolKind::ModeData`]: for a
     /// Ritz basis `lambda, omega, ∫ phi, ∫ x1 phi, ∫ x2 phi` (`omega = sqrt(lambda)`), for a
-    /// beam plane `lambda, sigma, phi(l), l phi'(l)`, then the damping profile if there is one;
-    /// empty rows for sine modes without one.
+    /// beam plane `lambda, sigma, phi(l), l phi'(l)`, for modal data `omega, m` and the
+    /// participation factors that are not zero for every mode, then the damping profile if
+    /// there is one; empty rows for sine modes without one.
     pub mode_data: Vec<Vec<f64>>,
 }
 
@@ -310,6 +320,24 @@ impl GroupTables {
     /// Number of the plate's modes in uncoupled blocks.
     pub fn uncoupled_count(&self) -> usize {
         self.uncoupled.iter().map(Block::len).sum()
+    }
+
+    /// Number of components of its couplings (its directions).
+    pub fn width(&self) -> usize {
+        self.components.len()
+    }
+
+    /// The pairs `(a, b)`, `a <= b`, of components whose Gram entry `G_ab` is not exactly
+    /// zero, with the entry's index in the upper triangle (row by row: `11, 12, 22` for two
+    /// components, `11, 12, 13, 22, 23, 33` for three).
+    pub fn gram_entries(&self) -> Vec<(usize, usize, usize)> {
+        let n = self.width();
+        let pairs = (0..n).flat_map(|a| (a..n).map(move |b| (a, b)));
+        pairs
+            .enumerate()
+            .filter(|&(_, (a, b))| self.components[a] && self.components[b])
+            .map(|(entry, (a, b))| (entry, a, b))
+            .collect()
     }
 }
 
@@ -322,6 +350,9 @@ pub struct Tables {
     pub closed_forms: Vec<ClosedForms>,
     /// Entries of each coupling table (the coupled blocks of all plates, padded).
     pub coupled: usize,
+    /// Number of coupling tables of each kind: the most components of any group (2 unless an
+    /// appendage from modal data has 3); a group with fewer leaves the rest of its entries 0.
+    pub width: usize,
     /// Number of modal sums.
     pub sums: usize,
     /// Modal sum index of `E = sum_k mu_k (qdot_k^2 + (kappa_k / mu_k) q_k^2)`.
@@ -434,18 +465,24 @@ pub fn layout(arena: &mut Arena, groups: &[TableGroup]) -> Tables {
     for (gi, g) in groups.iter().enumerate() {
         let grid = g.grid;
         let nonzero = &g.nonzero;
-        let row_components: Vec<[bool; 2]> = (0..grid[0])
-            .map(|r| [0, 1].map(|c| nonzero[c][r * grid[1]..][..grid[1]].iter().any(|&v| v)))
+        let row_components: Vec<Vec<bool>> = (0..grid[0])
+            .map(|r| {
+                nonzero
+                    .iter()
+                    .map(|nz| nz[r * grid[1]..][..grid[1]].iter().any(|&v| v))
+                    .collect()
+            })
             .collect();
-        let components = [0, 1].map(|c| nonzero[c].iter().any(|&v| v));
+        let components: Vec<bool> = nonzero.iter().map(|nz| nz.iter().any(|&v| v)).collect();
+        let width = components.len();
         let (mut coupled, uncoupled) = row_blocks(&row_components, grid[1]);
         for b in &mut coupled {
             b.table_offset += first_coupled;
         }
         let coupled_count: usize = coupled.iter().map(Block::table_len).sum();
-        let mut elastic_sum = [None; 2];
-        let mut momentum_sum = [None; 2];
-        for c in 0..2 {
+        let mut elastic_sum = vec![None; width];
+        let mut momentum_sum = vec![None; width];
+        for c in 0..width {
             if components[c] {
                 elastic_sum[c] = Some(sums);
                 momentum_sum[c] = Some(sums + 1);
@@ -461,10 +498,15 @@ pub fn layout(arena: &mut Arena, groups: &[TableGroup]) -> Tables {
         let fill_modes = constant_program(arena, &per_mode);
         let fill_coupled = {
             let zero = arena.int(0);
-            let beta = [0, 1].map(|c| if components[c] { cf.coupling[c] } else { zero });
-            let elastic = beta.map(|b| arena.mul2(cf.frequency_squared, b));
+            let beta: Vec<Id> = (0..width)
+                .map(|c| if components[c] { cf.coupling[c] } else { zero })
+                .collect();
+            let elastic: Vec<Id> = beta
+                .iter()
+                .map(|&b| arena.mul2(cf.frequency_squared, b))
+                .collect();
             let inv_mu = arena.pow(cf.modal_mass, -1);
-            let inertial = beta.map(|b| arena.mul2(b, inv_mu));
+            let inertial: Vec<Id> = beta.iter().map(|&b| arena.mul2(b, inv_mu)).collect();
             let mut roots: Vec<Id> = beta
                 .iter()
                 .chain(&elastic)
@@ -472,7 +514,7 @@ pub fn layout(arena: &mut Arena, groups: &[TableGroup]) -> Tables {
                 .copied()
                 .collect();
             if damped {
-                roots.extend(beta.map(|b| arena.mul2(cf.damping_rate, b)));
+                roots.extend(beta.iter().map(|&b| arena.mul2(cf.damping_rate, b)));
             }
             constant_program(arena, &roots)
         };
@@ -500,6 +542,7 @@ pub fn layout(arena: &mut Arena, groups: &[TableGroup]) -> Tables {
         first_coupled += coupled_count;
     }
     Tables {
+        width: out.iter().map(GroupTables::width).max().unwrap_or(2).max(2),
         groups: out,
         closed_forms: forms,
         coupled: first_coupled,
@@ -514,10 +557,10 @@ pub fn layout(arena: &mut Arena, groups: &[TableGroup]) -> Tables {
 /// The modal sums as symbols, for the equations of [`crate::mechanics::equations`].
 pub struct SummedModes<'a> {
     tables: &'a Tables,
-    /// Per group, its two directions (body vectors).
-    directions: Vec<[Vec3; 2]>,
-    elastic: Vec<[Option<Id>; 2]>,
-    momentum: Vec<[Option<Id>; 2]>,
+    /// Per group, its directions (body vectors).
+    directions: Vec<Vec<Vec3>>,
+    elastic: Vec<Vec<Option<Id>>>,
+    momentum: Vec<Vec<Option<Id>>>,
     energy: Id,
 }
 
@@ -531,7 +574,7 @@ impl<'a> SummedModes<'a> {
             .iter()
             .zip(self.elastic.iter().zip(&self.momentum))
         {
-            for c in 0..2 {
+            for c in 0..t.width() {
                 if let (Some(i), Some(id)) = (t.elastic_sum[c], e[c]) {
                     out[i] = id;
                 }
@@ -549,19 +592,24 @@ impl<'a> SummedModes<'a> {
         let mut momentum = Vec::new();
         for t in &tables.groups {
             let tag = &t.tag;
-            elastic.push([0, 1].map(|c| {
-                t.elastic_sum[c]
-                    .map(|i| arena.symbol(&format!("S{tag}_{}", c + 1), SymbolKind::ModalSum(i)))
-            }));
-            momentum.push([0, 1].map(|c| {
-                t.momentum_sum[c]
-                    .map(|i| arena.symbol(&format!("H{tag}_{}", c + 1), SymbolKind::ModalSum(i)))
-            }));
+            let sum = |arena: &mut Arena, what: &str, index: &[Option<usize>]| -> Vec<Option<Id>> {
+                index
+                    .iter()
+                    .enumerate()
+                    .map(|(c, i)| {
+                        i.map(|i| {
+                            arena.symbol(&format!("{what}{tag}_{}", c + 1), SymbolKind::ModalSum(i))
+                        })
+                    })
+                    .collect()
+            };
+            elastic.push(sum(arena, "S", &t.elastic_sum));
+            momentum.push(sum(arena, "H", &t.momentum_sum));
         }
         let energy = arena.symbol("E", SymbolKind::ModalSum(tables.energy_sum));
         SummedModes {
             tables,
-            directions: groups.iter().map(|g| g.directions).collect(),
+            directions: groups.iter().map(|g| g.directions.clone()).collect(),
             elastic,
             momentum,
             energy,
@@ -569,11 +617,11 @@ impl<'a> SummedModes<'a> {
     }
 
     /// `sum_g sum_c e_gc[i] sums[g][c]`: body component `i` of the groups' sums.
-    fn to_body(&self, arena: &mut Arena, sums: &[[Option<Id>; 2]], i: usize) -> Vec<Id> {
+    fn to_body(&self, arena: &mut Arena, sums: &[Vec<Option<Id>>], i: usize) -> Vec<Id> {
         let mut terms = Vec::new();
         for (g, s) in sums.iter().enumerate() {
-            for c in 0..2 {
-                if let Some(v) = s[c] {
+            for (c, sum) in s.iter().enumerate() {
+                if let Some(v) = *sum {
                     terms.push(arena.mul2(self.directions[g][c][i], v));
                 }
             }
@@ -623,7 +671,7 @@ impl ModalTerms for SummedModes<'_> {
 /// `sum_g D_g G_g D_g^T` with the entries of the group Gram matrices
 /// `G_g = sum_k beta_k beta_k^T / mu_k` as symbols (zero for absent components) and `D_g` the
 /// group's directions as columns: the modal part of the Schur complement, summed numerically
-/// by `Model::new`.
+/// by `Model::new`. Entry `(a, b)`, `a <= b`, of `G_g` is [`GroupTables::gram_entries`]'s.
 pub fn modal_gram(
     arena: &mut Arena,
     tables: &Tables,
@@ -632,15 +680,12 @@ pub fn modal_gram(
     let zero = arena.int(0);
     let mut out = [[zero; 3]; 3];
     for t in &tables.groups {
-        let d = groups[t.group].directions;
+        let d = &groups[t.group].directions;
+        let entries = t.gram_entries();
         let g = |arena: &mut Arena, a: usize, b: usize| {
-            if !(t.components[a] && t.components[b]) {
+            let (lo, hi) = (a.min(b), a.max(b));
+            let Some(&(entry, _, _)) = entries.iter().find(|e| (e.1, e.2) == (lo, hi)) else {
                 return arena.int(0);
-            }
-            let entry = match (a.min(b), a.max(b)) {
-                (0, 0) => 0,
-                (0, 1) => 1,
-                _ => 2,
             };
             arena.symbol(
                 &format!("G{}_{}{}", t.tag, a.min(b) + 1, a.max(b) + 1),
@@ -653,8 +698,8 @@ pub fn modal_gram(
         for i in 0..3 {
             for j in 0..3 {
                 let mut terms = vec![out[i][j]];
-                for a in 0..2 {
-                    for b in 0..2 {
+                for a in 0..t.width() {
+                    for b in 0..t.width() {
                         let gab = g(arena, a, b);
                         terms.push(arena.mul(&[d[a][i], gab, d[b][j]]));
                     }
@@ -705,7 +750,8 @@ mod tests {
             [true, true],
             [false, false],
             [true, true],
-        ];
+        ]
+        .map(|r| r.to_vec());
         let (coupled, uncoupled) = row_blocks(&rows, 3);
         assert_eq!(coupled.len(), 2);
         assert_eq!(

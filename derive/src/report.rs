@@ -136,7 +136,10 @@ enters `S` as `R_p G_p R_p^T`. Each plate's mode grid is covered by blocks of wh
 are nonzero in them, and the loops run over the blocks: a component that vanishes on a block
 is not read there, and rows without any coupling run only the restoring term. Inside a coupled
 row, the entries whose coupling is zero stay in the tables as zeros, beside nonzero ones in the
-same two-lane register.
+same two-lane register.{% if modal_tables %} An appendage from modal data is one row of its modes
+whose couplings are on the body axes, `b_k = (beta_1, beta_2, beta_3)`, closed forms in the
+columns of its data (`omega`, `m`, the participation factors `MPF`, the damping ratios `zeta`)
+and in the interface point; its `G` is in the body frame.{% endif %}
 
 | plate | quantity | closed form in `m`, `n` |
 |---|---|---|
@@ -161,7 +164,7 @@ For the table form these are the straight-line core only (the loops come on top)
 #[derive(Serialize)]
 struct TableForm {
     plate: String,
-    what: &'static str,
+    what: String,
     form: String,
 }
 
@@ -672,16 +675,20 @@ pub fn report(c: &Compiled, command: &str) -> Result<String, crate::Error> {
                 Some((_, plane)) => format!("{} (e{plane})", appendage_name(spec, pt.appendage)),
                 None => appendage_name(spec, pt.appendage),
             };
+            let betas = cf
+                .coupling
+                .iter()
+                .enumerate()
+                .map(|(c, &id)| (format!("beta_{}", c + 1), id));
+            let damping = t.damped.then(|| ("d / mu".to_string(), cf.damping_rate));
             for (what, id) in [
-                ("kappa / mu", cf.frequency_squared),
-                ("mu", cf.modal_mass),
-                ("beta_1", cf.coupling[0]),
-                ("beta_2", cf.coupling[1]),
-                ("d / mu", cf.damping_rate),
-            ] {
-                if what == "d / mu" && !t.damped {
-                    continue;
-                }
+                ("kappa / mu".to_string(), cf.frequency_squared),
+                ("mu".to_string(), cf.modal_mass),
+            ]
+            .into_iter()
+            .chain(betas)
+            .chain(damping)
+            {
                 forms.push(TableForm {
                     plate: plate.clone(),
                     what,
@@ -699,6 +706,10 @@ pub fn report(c: &Compiled, command: &str) -> Result<String, crate::Error> {
         }
     }
     ctx.insert("table_form", &c.tables.is_some());
+    ctx.insert(
+        "modal_tables",
+        &(c.tables.is_some() && !spec.modals.is_empty()),
+    );
     ctx.insert("table_forms", &forms);
     ctx.insert("table_blocks", &blocks);
     ctx.insert("table_flops", &c.closed_loop_flops());

@@ -15,6 +15,8 @@ pub mod cantilever_pair_8x8;
 #[rustfmt::skip]
 pub mod fe_array;
 #[rustfmt::skip]
+pub mod fe_mast;
+#[rustfmt::skip]
 pub mod four_plates;
 #[rustfmt::skip]
 pub mod mixed_spacecraft;

@@ -254,6 +254,12 @@ pub mod specs {
         load("fe-array.toml")
     }
 
+    /// `fe-mast.toml`: a panel, a boom and a mast from finite-element modal data of 32 modes
+    /// (N = 40, the table form).
+    pub fn fe_mast() -> Spec {
+        load("fe-mast.toml")
+    }
+
     /// `boom-array.toml`: four booms of 10 + 10 modes (N = 80, the table form).
     pub fn boom_array() -> Spec {
         load("boom-array.toml")
@@ -261,12 +267,13 @@ pub mod specs {
 }
 
 pub mod interpreter {
-    //! The lowered straight-line programs of `derive::compile::compile`, run by
-    //! `derive::lower::interpret`: the constant slots and the state functions, without the
-    //! emitted Rust.
+    //! The lowered programs of `derive::compile::compile`, run by `derive::lower::interpret`:
+    //! the constant slots and the state functions, without the emitted Rust; in the table form
+    //! with the tables and loops of the emitted `Model` ([`TableModel`]).
 
     use derive::compile::Compiled;
     use derive::lower::{Operand, Program, interpret};
+    use derive::modal::Tables;
     use model_spec::Formulation;
 
     /// The mass program's outputs (the upper triangles of `L`, 0..6, and `S`, 6..12, with the
@@ -285,6 +292,173 @@ pub mod interpreter {
             Operand::Constant(i) => constants[i],
             other => panic!("unexpected operand {other:?} in a state program"),
         })
+    }
+
+    /// A table-form model run by interpretation, as the emitted `Model` runs it: the tables
+    /// filled by the programs of `Model::new` ([`derive::modal::fill_values`]), the group Gram
+    /// matrices and constants as `Model::new` sums them
+    /// ([`derive::compile::compiled_constants`]), the modal sums and the accelerations
+    /// `qddot_k = -(kappa_k q_k + d_k qdot_k) / mu_k - (beta_k / mu_k) . v_g` as its loops
+    /// compute them (block by block, only a block's components), and the core programs by
+    /// [`interpret`].
+    pub struct TableModel<'a> {
+        compiled: &'a Compiled,
+        tables: &'a Tables,
+        constants: Vec<f64>,
+        /// `-kappa_k / mu_k`, `-d_k / mu_k`, `mu_k`, state order.
+        restoring: Vec<f64>,
+        damper: Vec<f64>,
+        modal_mass: Vec<f64>,
+        entries: Vec<TableEntry>,
+    }
+
+    /// One entry of the coupling tables: its mode, group, the components its block reads,
+    /// and per component `beta`, `(kappa / mu) beta`, `beta / mu`, `(d / mu) beta`.
+    struct TableEntry {
+        mode: usize,
+        group: usize,
+        components: Vec<bool>,
+        coupling: Vec<f64>,
+        elastic: Vec<f64>,
+        inertial: Vec<f64>,
+        damped: Vec<f64>,
+    }
+
+    impl<'a> TableModel<'a> {
+        /// The model of `c` (compiled in the table form) for `formulation` at the spec's
+        /// parameter values.
+        pub fn new(c: &'a Compiled, formulation: Formulation) -> TableModel<'a> {
+            let tables = c.tables.as_ref().expect("a table-form model");
+            let (_, constants) = derive::compile::compiled_constants(c, formulation)
+                .expect("A is positive definite");
+            let n = c.spec.modal_count();
+            let (mut restoring, mut damper, mut modal_mass) =
+                (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            let mut entries = Vec::new();
+            for t in &tables.groups {
+                let fill = |program, m, n| derive::modal::fill_values(program, &c.spec, t, m, n);
+                for m in 1..=t.grid[0] {
+                    for n in 1..=t.grid[1] {
+                        let k = t.first_mode + (m - 1) * t.grid[1] + (n - 1);
+                        let v = fill(&t.fill_modes, m, n);
+                        restoring[k] = -v[0];
+                        modal_mass[k] = v[1];
+                        damper[k] = if tables.damped { -v[2] } else { 0.0 };
+                    }
+                }
+                let w = t.width();
+                for b in &t.coupled {
+                    for row in b.rows.indices() {
+                        for col in b.cols.indices() {
+                            let v = fill(&t.fill_coupled, row + 1, col + 1);
+                            let part = |i: usize| v.get(i * w..(i + 1) * w).unwrap_or(&[]).to_vec();
+                            entries.push(TableEntry {
+                                mode: t.first_mode + row * t.grid[1] + col,
+                                group: t.group,
+                                components: b.components.clone(),
+                                coupling: part(0),
+                                elastic: part(1),
+                                inertial: part(2),
+                                damped: if tables.damped { part(3) } else { vec![0.0; w] },
+                            });
+                        }
+                    }
+                }
+            }
+            TableModel {
+                compiled: c,
+                tables,
+                constants,
+                restoring,
+                damper,
+                modal_mass,
+                entries,
+            }
+        }
+
+        /// The modal sums at `x`: per group and component `S = sum_k beta_k (kappa_k q_k +
+        /// d_k qdot_k) / mu_k` and `H = sum_k beta_k qdot_k`, and the energy
+        /// `E = sum_k mu_k (qdot_k^2 + (kappa_k / mu_k) q_k^2)`.
+        fn sums(&self, x: &[f64]) -> Vec<f64> {
+            let n = self.restoring.len();
+            let (q, qdot) = x[12..].split_at(n);
+            let mut s = vec![0.0; self.tables.sums];
+            for e in &self.entries {
+                let t = &self.tables.groups[e.group];
+                let k = e.mode;
+                for c in (0..t.width()).filter(|&c| e.components[c]) {
+                    if let Some(i) = t.elastic_sum[c] {
+                        s[i] += e.elastic[c] * q[k] + e.damped[c] * qdot[k];
+                    }
+                    if let Some(i) = t.momentum_sum[c] {
+                        s[i] += e.coupling[c] * qdot[k];
+                    }
+                }
+            }
+            for k in 0..n {
+                s[self.tables.energy_sum] +=
+                    self.modal_mass[k] * (qdot[k] * qdot[k] - self.restoring[k] * (q[k] * q[k]));
+            }
+            s
+        }
+
+        /// A core program at `x`, `f` with the modal sums.
+        fn core(&self, program: &Program, x: &[f64], f: &[f64; 3]) -> Vec<f64> {
+            let sums = self.sums(x);
+            interpret(program, |op| match op {
+                Operand::State(i) => x[i],
+                Operand::Torque(i) => f[i],
+                Operand::Constant(i) => self.constants[i],
+                Operand::Modal(i) => sums[i],
+                other => panic!("unexpected operand {other:?} in a core program"),
+            })
+        }
+
+        /// `dX/dt` from a core program's outputs (`dg~`, `wdot`, then the projections).
+        fn derivative(&self, core: &[f64], x: &[f64]) -> Vec<f64> {
+            let n = self.restoring.len();
+            let mut dx = vec![0.0; x.len()];
+            dx[..12].copy_from_slice(&core[..12]);
+            dx[12..12 + n].copy_from_slice(&x[12 + n..]);
+            let v = &core[12..];
+            for k in 0..n {
+                dx[12 + n + k] = self.restoring[k] * x[12 + k] + self.damper[k] * x[12 + n + k];
+            }
+            for e in &self.entries {
+                let pull: f64 = self
+                    .tables
+                    .projections
+                    .iter()
+                    .enumerate()
+                    .filter(|&(_, &(g, c))| g == e.group && e.components[c])
+                    .map(|(j, &(_, c))| e.inertial[c] * v[j])
+                    .sum();
+                dx[12 + n + e.mode] -= pull;
+            }
+            dx
+        }
+
+        /// The open loop `Phi(X)` under `f`.
+        pub fn rhs(&self, x: &[f64], f: &[f64; 3]) -> Vec<f64> {
+            let core = self.core(&self.compiled.rhs, x, f);
+            self.derivative(&core, x)
+        }
+
+        /// The closed loop.
+        pub fn closed_loop(&self, x: &[f64]) -> Vec<f64> {
+            let core = self.core(&self.compiled.closed_loop, x, &[0.0; 3]);
+            self.derivative(&core, x)
+        }
+
+        /// The feedback `G(X)`.
+        pub fn control(&self, x: &[f64]) -> Vec<f64> {
+            self.core(&self.compiled.control, x, &[0.0; 3])
+        }
+
+        /// The Lyapunov functional `V(X)`.
+        pub fn lyapunov(&self, x: &[f64]) -> f64 {
+            self.core(&self.compiled.lyapunov, x, &[0.0; 3])[0]
+        }
     }
 }
 
@@ -322,6 +496,25 @@ pub mod modal_export {
             tip_inertia: 0.01,
             tip_axial_inertia: 0.004,
             damping: Damping::uniform(0.01),
+        }
+    }
+
+    /// The mast of `model-spec/fe-mast.toml`: 6 m with a tip body, 16 + 16 modes (N = 32, so
+    /// that its model is in the table form), damping ratios that rise with the mode from
+    /// 0.2 % to 1.75 % (one ratio per mode in the file).
+    pub fn long_mast() -> Beam {
+        Beam {
+            name: "mast".into(),
+            root: [0.2, -0.1, 0.6],
+            axes: [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            length: 6.0,
+            mass_per_length: 0.25,
+            bending_stiffness: [20.0, 14.0],
+            modes: [16, 16],
+            tip_mass: 0.5,
+            tip_inertia: 0.02,
+            tip_axial_inertia: 0.005,
+            damping: Damping::per_mode((0..32).map(|k| 0.002 + 0.0005 * k as f64).collect()),
         }
     }
 

@@ -279,6 +279,14 @@ differential!(
     specs::fe_array(),
     0x1F83_D9AB_FB41_BD6B
 );
+// Modal data of 32 modes beside a plate and a beam: the table form, the modal appendage one
+// group coupled on all three body axes.
+differential!(
+    fe_mast_matches_oracle,
+    fe_mast,
+    specs::fe_mast(),
+    0x5BE0_CD19_137E_2179
+);
 differential!(
     mixed_spacecraft_matches_oracle,
     mixed_spacecraft,
@@ -421,6 +429,7 @@ refuses_negative_inertia!(
     boom_array,
     specs::boom_array()
 );
+refuses_negative_inertia!(fe_mast_refuses_negative_inertia, fe_mast, specs::fe_mast());
 refuses_negative_inertia!(
     four_plates_refuses_negative_inertia,
     four_plates,

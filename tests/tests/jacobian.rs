@@ -343,6 +343,11 @@ check_table_model!(
     specs::boom_array()
 );
 check_table_model!(
+    fe_mast_jacobians_match_the_oracle,
+    fe_mast,
+    specs::fe_mast()
+);
+check_table_model!(
     three_plates_6x6_jacobians_match_the_oracle,
     three_plates_6x6,
     specs::three_plates_6x6()

@@ -279,19 +279,27 @@ fn a_body_with_modal_data_has_the_data_eigenvalues() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The committed example `model-spec/fe-array.modal.toml` is the modal data of a tip-loaded
-/// mast written by [`beam_as_modal_data`]: regenerated here, byte for byte.
+/// The committed examples `model-spec/fe-array.modal.toml` and `fe-mast.modal.toml` are the
+/// modal data of tip-loaded masts written by [`beam_as_modal_data`]: regenerated here, byte for
+/// byte.
 #[test]
 fn the_committed_modal_data_is_reproducible() {
-    let written = beam_as_modal_data(&plate_tests::modal_export::example_mast());
-    let committed = std::fs::read_to_string(specs::path("fe-array.modal.toml")).unwrap();
-    if std::env::var_os("PLATES_WRITE_MODAL_EXAMPLE").is_some() {
-        std::fs::write(specs::path("fe-array.modal.toml"), &written).unwrap();
+    use plate_tests::modal_export::{example_mast, long_mast};
+    for (file, mast) in [
+        ("fe-array.modal.toml", example_mast()),
+        ("fe-mast.modal.toml", long_mast()),
+    ] {
+        let written = beam_as_modal_data(&mast);
+        let path = specs::path(file);
+        if std::env::var_os("PLATES_WRITE_MODAL_EXAMPLE").is_some() {
+            std::fs::write(&path, &written).unwrap();
+        }
+        let committed = std::fs::read_to_string(&path).unwrap_or_default();
+        assert_eq!(
+            committed, written,
+            "{file}: regenerate with PLATES_WRITE_MODAL_EXAMPLE=1"
+        );
     }
-    assert_eq!(
-        committed, written,
-        "regenerate with PLATES_WRITE_MODAL_EXAMPLE=1"
-    );
 }
 
 /// The paper's plate 2 written as modal data about the centre of mass (`r_A = 0`, the body
@@ -387,4 +395,108 @@ fn a_plate_written_as_modal_data_is_the_same_model() {
         );
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A state for `dim = 12 + 2N`: `g~` from a random rotation, rates up to 10, `|q_k| <= 0.1`,
+/// `|qdot_k| <= 1`.
+fn random_state(rng: &mut plate_tests::random::Rng, dim: usize) -> Vec<f64> {
+    let g = plate_tests::random::rotation(rng);
+    let mut x = vec![0.0; dim];
+    for i in 0..3 {
+        for j in 0..3 {
+            x[3 * i + j] = g[i][j] - if i == j { 1.0 } else { 0.0 };
+        }
+    }
+    for v in &mut x[9..12] {
+        *v = rng.uniform(-10.0, 10.0);
+    }
+    let n = (dim - 12) / 2;
+    for k in 0..n {
+        x[12 + k] = rng.uniform(-0.1, 0.1);
+        x[12 + n + k] = rng.uniform(-1.0, 1.0);
+    }
+    x
+}
+
+/// The table form of models with modal data (the appendage one group of its modes, coupled
+/// on the body axes) is their straight-line form: both lowered from the same spec by
+/// `compile_as` and run by the interpreter (`plate_tests::interpreter`, the table form with
+/// the tables `Model::new` fills and the loops of its state functions), `rhs`, `control`,
+/// `closed_loop` and `lyapunov` at random states in both formulations, to 1e-12 relative.
+/// Cases: fe-mast (three components, one damping ratio per mode from the file, a skew frame,
+/// beside a damped plate and a damped beam), the same mirrored (`det R = -1`) with one ratio
+/// for every mode and another interface point, and fe-array (its mast couples on two body
+/// axes only: the third component is absent).
+#[test]
+fn the_table_form_of_modal_data_is_the_straight_line_form() {
+    use derive::compile::compile_as;
+    use derive::modal::Form;
+    use plate_tests::compare::relative_max_error;
+    use plate_tests::interpreter::{TableModel, run};
+    const STATES: usize = 300;
+    let mut mirrored = specs::fe_mast();
+    let mast = &mut mirrored.modals[0];
+    mast.axes[2] = mast.axes[2].map(|v| -v);
+    mast.damping = model_spec::Damping::uniform(0.02);
+    mast.attach = [-0.3, 0.25, 0.5];
+    assert!(mast.determinant() < 0.0);
+    let cases = [
+        ("fe_mast", specs::fe_mast()),
+        ("fe_mast mirrored", mirrored),
+        ("fe_array", specs::fe_array()),
+    ];
+    let mut rng = plate_tests::random::Rng::new(0x7A3D_19C2_55E1_04B7);
+    for (name, spec) in &cases {
+        let straight = compile_as(spec, Form::StraightLine);
+        let tables = compile_as(spec, Form::Tables);
+        let layout = tables.tables.as_ref().expect("the table form");
+        assert!(straight.tables.is_none());
+        let mast = layout
+            .groups
+            .iter()
+            .find(|g| g.appendage == spec.modal_number(0))
+            .expect("the modal appendage is a group");
+        assert_eq!(mast.grid, [1, spec.modals[0].modes]);
+        eprintln!(
+            "{name}: the mast's components on the body axes: {:?}",
+            mast.components
+        );
+        for formulation in Formulation::ALL {
+            let (_, constants) =
+                derive::compile::compiled_constants(&straight, formulation).expect("A is PD");
+            let model = TableModel::new(&tables, formulation);
+            let mut worst = [0.0f64; 4];
+            for _ in 0..STATES {
+                let x = random_state(&mut rng, spec.dim());
+                let f = plate_tests::random::torque(&mut rng);
+                let pairs = [
+                    (model.rhs(&x, &f), run(&straight.rhs, &x, &f, &constants)),
+                    (
+                        model.closed_loop(&x),
+                        run(&straight.closed_loop, &x, &f, &constants),
+                    ),
+                    (
+                        model.control(&x),
+                        run(&straight.control, &x, &f, &constants),
+                    ),
+                    (
+                        vec![model.lyapunov(&x)],
+                        run(&straight.lyapunov, &x, &f, &constants),
+                    ),
+                ];
+                for (w, (table, line)) in worst.iter_mut().zip(&pairs) {
+                    *w = w.max(relative_max_error(table, line));
+                }
+            }
+            eprintln!(
+                "{name} ({formulation}): tables vs straight-line over {STATES} states: rhs \
+                 {:.1e}, closed_loop {:.1e}, control {:.1e}, lyapunov {:.1e}",
+                worst[0], worst[1], worst[2], worst[3]
+            );
+            assert!(
+                worst.iter().all(|&w| w <= 1e-12),
+                "{name} ({formulation}): {worst:?}"
+            );
+        }
+    }
 }

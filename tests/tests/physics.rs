@@ -259,6 +259,10 @@ fn damped_appendages_dissipate_exactly() {
                 tol
             ),
         ),
+        (
+            "fe_mast",
+            dissipation_defects!(fe_mast, specs::fe_mast(), Formulation::Consistent, 27, tol),
+        ),
     ];
     for (name, (defects, scaled, _, rising)) in cases {
         let max = defects.iter().fold(0.0f64, |m, v| m.max(*v));

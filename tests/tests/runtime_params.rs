@@ -3,7 +3,8 @@
 //! constant taken from the spec's values instead, or a parameter read from the wrong plate,
 //! would pass every test that uses `Params::default()`. Here every runtime field (inertia,
 //! gains, sizes of plates simply supported all round, nonzero offsets, densities,
-//! stiffnesses, nonzero damping scales) is scaled by a random factor in
+//! stiffnesses, nonzero damping scales; of beams and of appendages from modal data, with
+//! `beams`, `modals`, their roots and interface points too) is scaled by a random factor in
 //! [0.8, 1.25], the oracle is built from the spec with the same values, and `rhs`,
 //! `closed_loop`, `lyapunov` are compared at random states in both formulations, to the
 //! differential test's 1e-10 (relative, max norm). 200 parameter sets x 5 states per model
@@ -21,11 +22,52 @@ const PARAMETER_SETS: usize = 200;
 const STATES: usize = 5;
 const TOLERANCE: f64 = 1e-10;
 
+/// Scales the runtime parameters of one kind of appendage in `spec` and `params` alike.
+macro_rules! perturb {
+    // Beams: the root, the bending stiffness and the damping always; the length and mass per
+    // length of a beam without a tip body (with one, its modes were solved for them), the
+    // tip's axial inertia.
+    (beams, $spec:ident, $params:ident, $factor:ident) => {
+        for (sb, pb) in $spec.beams.iter_mut().zip($params.beams.iter_mut()) {
+            for a in 0..3 {
+                sb.root[a] *= $factor();
+            }
+            for c in 0..2 {
+                sb.bending_stiffness[c] *= $factor();
+            }
+            if !sb.has_tip_body() {
+                sb.length *= $factor();
+                sb.mass_per_length *= $factor();
+            }
+            sb.tip_axial_inertia *= $factor();
+            sb.damping.scale *= $factor();
+            pb.root = sb.root;
+            pb.bending_stiffness = sb.bending_stiffness;
+            pb.length = sb.length;
+            pb.mass_per_length = sb.mass_per_length;
+            pb.tip_axial_inertia = sb.tip_axial_inertia;
+            pb.damping = sb.damping.scale;
+        }
+    };
+    // Modal data: the interface point (a zero component is a structural zero) and the
+    // damping scale; the data and the frame are constants.
+    (modals, $spec:ident, $params:ident, $factor:ident) => {
+        for (sm, pm) in $spec.modals.iter_mut().zip($params.modals.iter_mut()) {
+            for a in 0..3 {
+                sm.attach[a] *= $factor();
+            }
+            sm.damping.scale *= $factor();
+            pm.attach = sm.attach;
+            pm.damping = sm.damping.scale;
+        }
+    };
+}
+
 macro_rules! runtime_parameters {
     ($test:ident, $module:ident, $spec:expr, $seed:expr) => {
         runtime_parameters!($test, $module, $spec, $seed, PARAMETER_SETS);
     };
-    ($test:ident, $module:ident, $spec:expr, $seed:expr, $sets:expr $(, $beams:ident)?) => {
+    ($test:ident, $module:ident, $spec:expr, $seed:expr, $sets:expr $(, $kind:ident)*) => {
         #[test]
         fn $test() {
             let sets: usize = $sets;
@@ -66,32 +108,8 @@ macro_rules! runtime_parameters {
                     pp.stiffness = sp.stiffness;
                     pp.damping = sp.damping.scale;
                 }
-                // A model with beams (`beams` given): the root, the bending stiffness and the
-                // damping always; the length and mass per length of a beam without a tip body
-                // (with one, its modes were solved for them), the tip's axial inertia.
-                $(
-                    let _ = stringify!($beams);
-                    for (sb, pb) in spec.beams.iter_mut().zip(params.beams.iter_mut()) {
-                        for a in 0..3 {
-                            sb.root[a] *= factor();
-                        }
-                        for c in 0..2 {
-                            sb.bending_stiffness[c] *= factor();
-                        }
-                        if !sb.has_tip_body() {
-                            sb.length *= factor();
-                            sb.mass_per_length *= factor();
-                        }
-                        sb.tip_axial_inertia *= factor();
-                        sb.damping.scale *= factor();
-                        pb.root = sb.root;
-                        pb.bending_stiffness = sb.bending_stiffness;
-                        pb.length = sb.length;
-                        pb.mass_per_length = sb.mass_per_length;
-                        pb.tip_axial_inertia = sb.tip_axial_inertia;
-                        pb.damping = sb.damping.scale;
-                    }
-                )?
+                // The other kinds of appendage the model has (`beams`, `modals`).
+                $( perturb!($kind, spec, params, factor); )*
                 for (fi, formulation) in Formulation::ALL.into_iter().enumerate() {
                     params.formulation = to_generated!(m, formulation);
                     let model = m::Model::new(&params).expect("perturbed parameters are valid");
@@ -245,4 +263,21 @@ runtime_parameters!(
     0x6A09_E667_F3BC_C908,
     50,
     beams
+);
+runtime_parameters!(
+    fe_array_follows_its_parameters,
+    fe_array,
+    specs::fe_array(),
+    0x3C6E_F372_FE94_F82B,
+    PARAMETER_SETS,
+    modals
+);
+runtime_parameters!(
+    fe_mast_follows_its_parameters,
+    fe_mast,
+    specs::fe_mast(),
+    0xBB67_AE85_84CA_A73B,
+    PARAMETER_SETS,
+    beams,
+    modals
 );

@@ -241,7 +241,7 @@ impl BeamSymbols {
         ClosedForms {
             frequency_squared,
             modal_mass,
-            coupling: [p, q],
+            coupling: vec![p, q],
             damping_rate,
         }
     }
@@ -441,8 +441,8 @@ pub(super) fn table_groups(
             tag: tag.clone(),
             data_name: format!("BEAM{}_E{}_MODE_DATA", a + 1, c + 2),
             grid: [1, count],
-            directions,
-            nonzero: [vec![arm; count], vec![true; count]],
+            directions: directions.to_vec(),
+            nonzero: vec![vec![arm; count], vec![true; count]],
             coupled_modes: count,
             forms,
             mode_data,

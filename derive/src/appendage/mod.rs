@@ -1,5 +1,6 @@
 //! The elastic appendages, one module per kind: [`plate`] (Kirchhoff plates, sine and Ritz
-//! modes) and [`beam`] (cantilevered Euler–Bernoulli beams with a tip body).
+//! modes), [`beam`] (cantilevered Euler–Bernoulli beams with a tip body) and [`modal`]
+//! (finite-element modal data).
 //!
 //! Every kind enters the equations of motion only through the same quantities (README, "The
 //! model"): its frozen inertia `J_a`, its complete coupling `C_a` (the rotational inertia of
@@ -8,7 +9,8 @@
 //! over every appendage in state order ([`model_spec::Spec::appendages`]: plates, then beams);
 //! the mechanics above ([`crate::mechanics`]) and the table form ([`crate::modal`]) name no
 //! kind. For the table form each kind also describes its modes as [`TableGroup`]s: rows of
-//! closed forms whose couplings lie in the span of two fixed body vectors.
+//! closed forms whose couplings lie in the span of a few fixed body vectors (two for a plate
+//! or a beam's bending plane, three for modal data).
 
 // Index loops over 3x3 matrices read like the formulas they transcribe.
 #![allow(clippy::needless_range_loop)]
@@ -79,6 +81,9 @@ impl Derivation {
         for (b, sym) in self.beams.iter().enumerate() {
             out.extend(beam::table_groups(arena, spec, b, sym));
         }
+        for (n, sym) in self.modals.iter().enumerate() {
+            out.push(modal::table_group(arena, spec, n, sym));
+        }
         out
     }
 }
@@ -134,15 +139,16 @@ pub struct ClosedForms {
     pub frequency_squared: Id,
     /// `mu`.
     pub modal_mass: Id,
-    /// The coefficients `beta_1, beta_2` of the coupling `b = beta_1 e_1 + beta_2 e_2` on the
-    /// group's two directions.
-    pub coupling: [Id; 2],
+    /// The coefficients `beta_c` of the coupling `b = sum_c beta_c e_c` on the group's
+    /// directions `e_c` (two for a plate or a beam plane, three for modal data).
+    pub coupling: Vec<Id>,
     /// `d / mu = 2 zeta omega` (0 for an undamped group).
     pub damping_rate: Id,
 }
 
-/// Modes of one appendage whose couplings lie in the span of two fixed body vectors, laid out
-/// as a grid of rows (a plate: all its modes, coupling in its plane; a beam: one bending plane).
+/// Modes of one appendage whose couplings lie in the span of a few fixed body vectors, laid
+/// out as a grid of rows (a plate: all its modes, coupling in its plane; a beam: one bending
+/// plane; modal data: all its modes, coupling on the body axes).
 #[derive(Clone, Debug)]
 pub struct TableGroup {
     /// The appendage's number (state order).
@@ -154,10 +160,10 @@ pub struct TableGroup {
     pub data_name: String,
     /// Rows and columns: `M1, M2` of a sine plate, `1, n` otherwise (modes by frequency).
     pub grid: [usize; 2],
-    /// The two body vectors the couplings are combinations of.
-    pub directions: [Vec3; 2],
-    /// Per mode (state order) and direction, whether its coefficient is not exactly zero.
-    pub nonzero: [Vec<bool>; 2],
+    /// The body vectors the couplings are combinations of (two or three).
+    pub directions: Vec<Vec3>,
+    /// Per direction and mode (state order), whether its coefficient is not exactly zero.
+    pub nonzero: Vec<Vec<bool>>,
     /// The number of modes whose coupling is not exactly zero.
     pub coupled_modes: usize,
     /// The closed forms, in the mode numbers (`m`, `n`) or the mode data columns.

@@ -8,11 +8,16 @@
 //!
 //! The data's numbers are literals of the model (named after the appendage and the mode); the
 //! interface point `r_A` and the damping scale are runtime parameters, the frame is fixed.
+//!
+//! In the table form ([`table_group`]) the appendage is one group of all its modes whose
+//! couplings are on the three body axes: `beta_kp = (T^T L_k)_p`, closed forms in the data's
+//! columns (`omega`, `m`, the participation factors, the damping ratios) and in `r_A`, so the
+//! interface point stays a parameter that `Model::new` reads.
 
 // Index loops over 3x3 and 6x3 matrices read like the formulas they transcribe.
 #![allow(clippy::needless_range_loop)]
 
-use super::{Derivation, Mode};
+use super::{ClosedForms, Derivation, Mode, TableGroup};
 use crate::expr::{Arena, Id, SymbolKind};
 use crate::mechanics::{Mat3, Vec3};
 use crate::params::{Param, symbol};
@@ -159,4 +164,118 @@ pub(super) fn derive(
 /// The fixed-interface frequencies of a modal appendage's retained modes (rad/s).
 pub fn fixed_body_frequencies(modal: &model_spec::Modal) -> Vec<f64> {
     modal.retained().iter().map(|m| m.frequency).collect()
+}
+
+/// Modal appendage `n`'s retained modes as one group of the table form: one row of them in the
+/// file's order, coupling on the body axes `e_1, e_2, e_3` (`b_k = T^T L_k` spans all three,
+/// and unit directions keep `T`, with the parameter `r_A`, inside the closed forms of the
+/// tables), `beta_k = T^T (m_k MPF_k)`. The data's numbers are the columns `omega, m`, the
+/// participation factors `MPF_1 .. MPF_6` that are not zero in every retained mode (the others
+/// are exact zeros, so they leave the closed forms) and the damping profile.
+pub(super) fn table_group(
+    arena: &mut Arena,
+    spec: &Spec,
+    n: usize,
+    sym: &ModalSymbols,
+) -> TableGroup {
+    let modal = &spec.modals[n];
+    let a = sym.appendage;
+    let modes = modal.retained();
+    let count = modes.len();
+    let tag = format!("{}", a + 1);
+    let mut columns: Vec<Vec<f64>> = Vec::new();
+    let mut data = |arena: &mut Arena, name: &str, values: Vec<f64>| {
+        let id = arena.symbol(
+            &format!("{name}_{tag}[k]"),
+            SymbolKind::ModeData(columns.len()),
+        );
+        columns.push(values);
+        id
+    };
+    let omega = data(arena, "omega", modes.iter().map(|m| m.frequency).collect());
+    let mass = data(
+        arena,
+        "m",
+        modes.iter().map(|m| m.generalized_mass).collect(),
+    );
+    let participation: Vec<Id> = (0..6)
+        .map(|i| {
+            let values: Vec<f64> = modes.iter().map(|m| m.participation[i]).collect();
+            if values.iter().all(|&v| v == 0.0) {
+                arena.int(0)
+            } else {
+                data(arena, &format!("MPF{}", i + 1), values)
+            }
+        })
+        .collect();
+    let zeta = match &modal.damping.profile {
+        Some(profile) if !arena.is_zero(sym.damping) => {
+            let profile = &profile[..count];
+            if profile.iter().all(|&z| z == 0.0) {
+                arena.int(0)
+            } else {
+                let shape = data(arena, "zeta", profile.to_vec());
+                arena.mul2(sym.damping, shape)
+            }
+        }
+        _ => sym.damping,
+    };
+    // L_k = m_k MPF_k, b_k = T^T L_k
+    let moments: Vec<Id> = participation.iter().map(|&p| arena.mul2(p, mass)).collect();
+    let coupling: Vec<Id> = (0..3)
+        .map(|p| {
+            let terms: Vec<Id> = (0..6)
+                .map(|i| arena.mul2(sym.transform[i][p], moments[i]))
+                .collect();
+            arena.add(&terms)
+        })
+        .collect();
+    // d / mu = 2 zeta omega
+    let damping_rate = if arena.is_zero(zeta) {
+        arena.int(0)
+    } else {
+        let two = arena.int(2);
+        arena.mul(&[two, zeta, omega])
+    };
+    let forms = ClosedForms {
+        frequency_squared: arena.pow(omega, 2),
+        modal_mass: mass,
+        coupling,
+        damping_rate,
+    };
+    // Component p of b_k vanishes exactly when every term T_ip L_ki does.
+    let nonzero: Vec<Vec<bool>> = (0..3)
+        .map(|p| {
+            modes
+                .iter()
+                .map(|m| {
+                    (0..6).any(|i| !arena.is_zero(sym.transform[i][p]) && m.participation[i] != 0.0)
+                })
+                .collect()
+        })
+        .collect();
+    let coupled_modes = (0..count)
+        .filter(|&k| nonzero.iter().any(|nz| nz[k]))
+        .count();
+    let (zero, one) = (arena.int(0), arena.int(1));
+    let directions = (0..3)
+        .map(|p| {
+            let mut e = [zero; 3];
+            e[p] = one;
+            e
+        })
+        .collect();
+    TableGroup {
+        appendage: a,
+        tag,
+        data_name: format!("MODAL{}_MODE_DATA", a + 1),
+        grid: [1, count],
+        directions,
+        nonzero,
+        coupled_modes,
+        forms,
+        mode_data: (0..count)
+            .map(|k| columns.iter().map(|col| col[k]).collect())
+            .collect(),
+    }
 }

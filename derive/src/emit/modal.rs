@@ -56,7 +56,7 @@ fn sum_loops(tables: &Tables, used: &BTreeSet<usize>) -> TokenStream {
         // elastic sums gain `(d_k / mu_k) beta_k qdot_k`.
         type Terms = Vec<(TokenStream, bool)>;
         let mut plate_parts: Vec<(usize, usize, Terms)> = Vec::new();
-        for c in 0..2 {
+        for c in 0..t.width() {
             let ci = idx(c);
             if let Some(i) = t.elastic_sum[c].filter(|i| used.contains(i)) {
                 let mut terms = vec![(quote!(self.elastic[#ci]), true)];
@@ -522,16 +522,21 @@ fn fill_tables(tables: &Tables) -> TokenStream {
             .collect();
         let n_blocks = idx(t.coupled.len());
         let (fill_coupled, out) = fill(&t.fill_coupled, "f", quote!(m), quote!(n), &data);
-        let stores: Vec<TokenStream> = ["coupling", "elastic", "inertial", "damped"]
+        // The outputs come table by table, one per component of the group (a narrower group
+        // than the tables leaves its last table's entries 0).
+        let width = t.width();
+        let mut stores: Vec<TokenStream> = Vec::new();
+        for (k, name) in ["coupling", "elastic", "inertial", "damped"]
             .iter()
-            .take(out.len() / 2)
+            .take(out.len() / width)
             .enumerate()
-            .flat_map(|(k, name)| {
-                let name = format_ident!("{}", name);
-                let (a, b) = (&out[2 * k], &out[2 * k + 1]);
-                [quote!(#name[0][t] = #a;), quote!(#name[1][t] = #b;)]
-            })
-            .collect();
+        {
+            let name = format_ident!("{}", name);
+            for c in 0..width {
+                let (ci, value) = (idx(c), &out[width * k + c]);
+                stores.push(quote!(#name[#ci][t] = #value;));
+            }
+        }
         if !t.coupled.is_empty() {
             body.extend(quote! {
                 let blocks: [[usize; 7]; #n_blocks] = [#(#blocks),*];
@@ -551,10 +556,7 @@ fn fill_tables(tables: &Tables) -> TokenStream {
         // G_p = sum_k beta_k beta_k^T / mu_k over the plate's table entries (the zeros of
         // coupled rows and the padding add exact zeros).
         let (lo, hi) = (idx(t.first_coupled), idx(t.first_coupled + t.coupled_count));
-        for (entry, (ca, cb)) in [(0usize, 0usize), (0, 1), (1, 1)].into_iter().enumerate() {
-            if !(t.components[ca] && t.components[cb]) {
-                continue;
-            }
+        for (entry, ca, cb) in t.gram_entries() {
             let g = format_ident!("gram{}_{}", t.group + 1, entry);
             let (ca, cb) = (idx(ca), idx(cb));
             body.extend(quote! {
@@ -577,10 +579,21 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
         const_names,
     } = k;
     let coupled = idx(tables.coupled);
+    let width = idx(tables.width);
     let lanes = idx(LANES);
     let n_sums = idx(tables.sums);
     let n_projections = idx(tables.projections.len());
     let helper_fns = helpers(tables);
+    // The tables of plates and beams have two components; modal data adds a third.
+    let coupling_doc = if tables.width == 2 {
+        " `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).".to_string()
+    } else {
+        format!(
+            " `beta_k` (components 1 to {} on the group's directions: a plate's in-plane axes, a \
+             beam plane's two, the body axes for modal data; `b_k = sum_c beta_kc e_c`).",
+            tables.width
+        )
+    };
     let core_rows = if c.core_jacobians.is_some() {
         quote! {
             /// Rows of the core: `dg~` (9), `wdot` (3), the projections.
@@ -597,11 +610,11 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
                 /// rate (stored negated, as `restoring`).
                 damper: Table<MODES>,
                 /// `(d_k / mu_k) beta_k`.
-                damped: [Table<COUPLED>; 2],
+                damped: [Table<COUPLED>; #width],
             },
             quote! {
                 let mut damper = [0.0f64; MODES];
-                let mut damped = [[0.0f64; COUPLED]; 2];
+                let mut damped = [[0.0f64; COUPLED]; #width];
             },
             quote!(damper: Table(damper), damped: damped.map(Table),),
         )
@@ -659,12 +672,12 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
             restoring: Table<MODES>,
             /// `mu_k`, state order.
             modal_mass: [f64; MODES],
-            /// `beta_k` (plate frame, components 1 and 2; `b_k = R_p beta_k`).
-            coupling: [Table<COUPLED>; 2],
+            #[doc = #coupling_doc]
+            coupling: [Table<COUPLED>; #width],
             /// `(kappa_k / mu_k) beta_k`.
-            elastic: [Table<COUPLED>; 2],
+            elastic: [Table<COUPLED>; #width],
             /// `beta_k / mu_k`.
-            inertial: [Table<COUPLED>; 2],
+            inertial: [Table<COUPLED>; #width],
             #damping_fields
         }
 
@@ -691,9 +704,9 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
                 #head
                 let mut restoring = [0.0f64; MODES];
                 let mut modal_mass = [0.0f64; MODES];
-                let mut coupling = [[0.0f64; COUPLED]; 2];
-                let mut elastic = [[0.0f64; COUPLED]; 2];
-                let mut inertial = [[0.0f64; COUPLED]; 2];
+                let mut coupling = [[0.0f64; COUPLED]; #width];
+                let mut elastic = [[0.0f64; COUPLED]; #width];
+                let mut inertial = [[0.0f64; COUPLED]; #width];
                 #damping_locals
                 #fill
                 #constants
@@ -771,7 +784,7 @@ pub(crate) fn model(c: &Compiled, tables: &Tables, k: &Constructor) -> TokenStre
 /// (elastic) or `qdot` (momentum).
 fn sum_meaning(tables: &Tables, i: usize) -> Option<(&GroupTables, usize, bool)> {
     tables.groups.iter().find_map(|t| {
-        (0..2).find_map(|c| {
+        (0..t.width()).find_map(|c| {
             if t.elastic_sum[c] == Some(i) {
                 Some((t, c, true))
             } else if t.momentum_sum[c] == Some(i) {

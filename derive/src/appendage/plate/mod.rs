@@ -400,7 +400,7 @@ fn closed_forms(
         ClosedForms {
             frequency_squared,
             modal_mass,
-            coupling,
+            coupling: coupling.to_vec(),
             damping_rate,
         },
         rows,
@@ -423,7 +423,7 @@ pub(super) fn table_group(
         [plate.modes[0] as usize, plate.modes[1] as usize]
     };
     let arm = plate_frame_arm(arena, sym);
-    let mut nonzero = [Vec::new(), Vec::new()];
+    let mut nonzero = vec![Vec::new(), Vec::new()];
     if sym.basis.is_some() {
         // The moments of a Ritz mode are numbers: no coupling is an exact zero.
         for (c, arm_c) in arm.iter().enumerate() {
@@ -455,7 +455,7 @@ pub(super) fn table_group(
         tag: format!("{}", p + 1),
         data_name: format!("PLATE{}_MODE_DATA", p + 1),
         grid,
-        directions: [0, 1].map(|c| [r[0][c], r[1][c], r[2][c]]),
+        directions: (0..2).map(|c| [r[0][c], r[1][c], r[2][c]]).collect(),
         nonzero,
         coupled_modes,
         forms,
