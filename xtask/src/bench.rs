@@ -36,9 +36,10 @@ pub struct Args {
     /// `paper` or `consistent`; default the spec's own formulation.
     #[arg(long, value_enum)]
     pub formulation: Option<Formulation>,
-    /// Comma-separated mode grids applied to every plate, e.g. `1x1,3x3,10x10`.
-    #[arg(long, default_value = "1x1,3x3,10x10,20x20", value_delimiter = ',', value_parser = model_spec::parse_modes)]
-    pub modes: Vec<[u32; 2]>,
+    /// Comma-separated mode grids applied to every plate, e.g. `1x1,3x3,10x10`; default
+    /// `1x1,3x3,10x10,20x20` for the paper's spec, and a spec given by `--spec` as it is written.
+    #[arg(long, value_delimiter = ',', value_parser = model_spec::parse_modes)]
+    pub modes: Option<Vec<[u32; 2]>>,
     /// Print `{"results": [...]}` instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -244,9 +245,14 @@ pub fn bench_state(n: usize) -> Vec<f64> {
     x
 }
 
+/// The grids of `cargo xtask bench` without `--modes` and `--spec`.
+pub const DEFAULT_GRIDS: [[u32; 2]; 4] = [[1, 1], [3, 3], [10, 10], [20, 20]];
+
 /// One measurement.
 struct Record {
-    modes: [u32; 2],
+    /// The size measured: the grid applied to every plate (`3x3`), or `spec` for the spec as
+    /// written.
+    size: String,
     /// The form of the generated code (`None` for the evaluator).
     form: Option<Form>,
     /// Seconds of `rustc -O` on the emitted module alone (generated engine only).
@@ -318,8 +324,8 @@ fn time_generated(
     state: &[f64],
     rustflags: Option<&str>,
     baked: bool,
+    size: &str,
 ) -> Result<(Record, Vec<f64>), Failure> {
-    let modes = spec.plates[0].modes;
     let started = Instant::now();
     let flops = Some(derive::compile::compile_as(spec, form).closed_loop_flops() as u64);
     let main = runner_main(form == Form::StraightLine);
@@ -335,8 +341,7 @@ fn time_generated(
         },
     )?;
     eprintln!(
-        "  {} ({}): generated and built in {:.1} s; timing",
-        grid(modes),
+        "  {size} ({}): generated and built in {:.1} s; timing",
         form.as_str(),
         started.elapsed().as_secs_f64()
     );
@@ -372,7 +377,7 @@ fn time_generated(
         return Err(Failure::other("the runner reported no batches"));
     }
     let record = Record {
-        modes,
+        size: size.to_string(),
         form: Some(form),
         compile_s: None,
         engine: if baked { "baked" } else { "generated" },
@@ -389,6 +394,7 @@ fn time_evaluator(
     spec: &Spec,
     formulation: Formulation,
     state: &[f64],
+    size: &str,
 ) -> Result<(Record, Vec<f64>), Failure> {
     use std::hint::black_box;
     let started = Instant::now();
@@ -400,8 +406,7 @@ fn time_evaluator(
         .closed_loop_into(state, &mut out)
         .map_err(|e| Failure::other(format!("evaluator: {e:?}")))?;
     eprintln!(
-        "  {}: evaluator set up in {:.1} s; timing",
-        grid(spec.plates[0].modes),
+        "  {size}: evaluator set up in {:.1} s; timing",
         started.elapsed().as_secs_f64()
     );
     let (size, per_call) = measure(
@@ -414,7 +419,7 @@ fn time_evaluator(
         MIN_BATCH_NS,
     );
     let record = Record {
-        modes: spec.plates[0].modes,
+        size: size.to_string(),
         form: None,
         compile_s: None,
         engine: "evaluator",
@@ -433,16 +438,40 @@ fn time_evaluator(
 pub fn run(args: &Args) -> Result<(), Failure> {
     let base = load_spec(&crate::options::spec_path(args.spec.as_deref()))?;
     let formulation = args.formulation.unwrap_or(base.formulation);
-    if args.modes.is_empty() {
-        return Err(Failure::input("--modes needs at least one grid"));
-    }
+    // The sizes to measure: grids applied to every plate, or the spec as written.
+    let sizes: Vec<(String, Spec)> = match (&args.modes, &args.spec) {
+        (Some(grids), _) => {
+            if grids.is_empty() {
+                return Err(Failure::input("--modes needs at least one grid"));
+            }
+            if base.plates.is_empty() {
+                return Err(Failure::input(format!(
+                    "--modes sets the plates' mode grids, and `{}` has no plate: leave it out to \
+                     bench the spec as written",
+                    base.name
+                )));
+            }
+            let mut out = Vec::new();
+            for &modes in grids {
+                out.push((grid(modes), base.with_modes(modes).map_err(Failure::input)?));
+            }
+            out
+        }
+        (None, None) => {
+            let mut out = Vec::new();
+            for modes in DEFAULT_GRIDS {
+                out.push((grid(modes), base.with_modes(modes).map_err(Failure::input)?));
+            }
+            out
+        }
+        (None, Some(_)) => vec![("spec".to_string(), base.clone())],
+    };
     let mut records = Vec::new();
-    for &modes in &args.modes {
-        let spec = base.with_modes(modes).map_err(Failure::input)?;
+    for (size, spec) in &sizes {
+        let (size, spec) = (size.as_str(), spec);
         let state = bench_state(spec.modal_count());
         eprintln!(
-            "bench {} ({} formulation, N = {}, DIM = {})",
-            grid(modes),
+            "bench {size} ({} formulation, N = {}, DIM = {})",
             formulation.as_str(),
             spec.modal_count(),
             spec.dim()
@@ -455,29 +484,24 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let rustflags = cpu.map(|c| format!("-C target-cpu={c}"));
         let rustflags = rustflags.as_deref();
         let mut outputs = Vec::new();
-        for form in args.form.for_spec(&spec) {
+        for form in args.form.for_spec(spec) {
             let compile_s = if args.no_compile_time {
                 None
             } else {
-                eprintln!(
-                    "  {} ({}): rustc -O on the module alone",
-                    grid(modes),
-                    form.as_str()
-                );
-                Some(compile_seconds(&spec, form)?)
+                eprintln!("  {size} ({}): rustc -O on the module alone", form.as_str());
+                Some(compile_seconds(spec, form)?)
             };
             let (mut generated, gen_out) =
-                time_generated(&spec, form, formulation, &state, rustflags, false)?;
+                time_generated(spec, form, formulation, &state, rustflags, false, size)?;
             generated.compile_s = compile_s;
             records.push(generated);
             if form == Form::StraightLine && formulation == spec.formulation {
                 // `Baked` holds the spec's default formulation only, in the straight-line form.
                 let (baked, baked_out) =
-                    time_generated(&spec, form, formulation, &state, rustflags, true)?;
+                    time_generated(spec, form, formulation, &state, rustflags, true, size)?;
                 if baked_out != gen_out {
                     return Err(Failure::other(format!(
-                        "Baked and Model disagree at {}: not benchmarking a wrong model",
-                        grid(modes)
+                        "Baked and Model disagree at {size}: not benchmarking a wrong model"
                     )));
                 }
                 records.push(baked);
@@ -485,19 +509,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             outputs.push((form, gen_out));
         }
         if !args.generated_only {
-            let (evaluated, eval_out) = time_evaluator(&spec, formulation, &state)?;
+            let (evaluated, eval_out) = time_evaluator(spec, formulation, &state, size)?;
             for (form, gen_out) in &outputs {
                 let diff = relative_difference(&eval_out, gen_out);
                 eprintln!(
-                    "  {} ({}): outputs agree to {diff:.1e} (relative)",
-                    grid(modes),
+                    "  {size} ({}): outputs agree to {diff:.1e} (relative)",
                     form.as_str()
                 );
                 if diff.is_nan() || diff >= 1e-9 {
                     return Err(Failure::other(format!(
-                        "generated ({}) and evaluator disagree at {} by {diff:e}: not benchmarking a wrong model",
-                        form.as_str(),
-                        grid(modes)
+                        "generated ({}) and evaluator disagree at {size} by {diff:e}: not benchmarking a wrong model",
+                        form.as_str()
                     )));
                 }
             }
@@ -517,7 +539,7 @@ fn json(records: &[Record]) -> String {
         .iter()
         .map(|r| {
             let mut v = serde_json::json!({
-                "modes": grid(r.modes),
+                "modes": r.size,
                 "engine": r.engine,
                 "ns_per_call": r.ns_per_call,
                 "modal_coordinates": r.modal,
@@ -563,10 +585,10 @@ fn table(records: &[Record], formulation: Formulation, name: &str) -> String {
     );
     let cell = |v: Option<String>| v.unwrap_or_else(|| "-".into());
     for generated in records.iter().filter(|r| r.engine == "generated") {
-        let g = generated.modes;
+        let g = &generated.size;
         let find = |engine: &str| {
             records.iter().find(|r| {
-                r.modes == g
+                r.size == *g
                     && r.engine == engine
                     && (engine == "evaluator" || r.form == generated.form)
             })
@@ -576,7 +598,7 @@ fn table(records: &[Record], formulation: Formulation, name: &str) -> String {
         let _ = writeln!(
             s,
             "{:>7} {:>5} {:>9} {:>10} {:>14.1} {:>10} {:>14} {:>9} {:>10.2} {:>9} {:>9}",
-            grid(g),
+            g,
             generated.modal,
             generated.form.map_or("-", Form::as_str),
             cell(generated.compile_s.map(|c| format!("{c:.2}"))),
@@ -609,8 +631,8 @@ fn table(records: &[Record], formulation: Formulation, name: &str) -> String {
             let _ = writeln!(
                 s,
                 "{} -> {} ({}): N x{:.1}, generated time x{:.1}",
-                grid(a.modes),
-                grid(b.modes),
+                a.size,
+                b.size,
                 form.as_str(),
                 b.modal as f64 / a.modal as f64,
                 b.ns_per_call / a.ns_per_call

@@ -851,3 +851,23 @@ fn view_takes_alpha() {
     assert!(page.contains("\"alpha\":[0.5,1.0,2.0]"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `bench` on a spec without plates: `--modes` (which sets the plates' grids) is refused with
+/// the reason and exit status 2, instead of a panic.
+#[test]
+fn bench_refuses_mode_grids_without_plates() {
+    let out = xtask(
+        &repository(),
+        &[
+            "bench",
+            "--spec",
+            "model-spec/boom-array.toml",
+            "--modes",
+            "2x2",
+        ],
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("has no plate"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
