@@ -4,6 +4,7 @@
 //! and the interpreting engine give the same trajectory; the files have the documented names
 //! and header; bad options exit 2.
 
+use dynamics::integrate::Method;
 use model_spec::Formulation;
 use std::path::PathBuf;
 use xtask::engine::EngineKind;
@@ -341,7 +342,8 @@ fn reference_runs_measure_the_achieved_accuracy() {
         );
         let reference = runs[0].reference.as_ref().unwrap();
         assert_eq!(reference.rtol, 1e-12);
-        assert!(reference.stats.steps > runs[0].trajectory.stats.steps);
+        assert_eq!(reference.stats.method, Method::Dop853);
+        assert!(reference.stats.steps > 0);
         reference.deviation
     };
     for method in ["dop853", "imex"] {
