@@ -356,6 +356,17 @@ fn reference_runs_measure_the_achieved_accuracy() {
             "{loose:?} vs {tight:?}"
         );
     }
+    // Without a reference, a run of imex is printed with the note on what it loses.
+    let args = Args {
+        engine: EngineKind::Interp,
+        t_end: 2.0,
+        method: xtask::options::parse_method("imex").unwrap(),
+        ..paper_args()
+    };
+    let imex_plan = plan(&args).unwrap();
+    let runs = simulate_plan(&imex_plan, false).unwrap();
+    let text = xtask::simulate::summary(&imex_plan, &runs);
+    assert!(text.contains("note: imex damps the vibrations"), "{text}");
     let bad = Args {
         reference: Some(0.0),
         ..paper_args()

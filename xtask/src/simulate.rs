@@ -634,6 +634,17 @@ pub fn summary(plan: &Plan, runs: &[Run]) -> String {
         );
         let _ = writeln!(out, "{line}");
     }
+    let implicit = runs
+        .iter()
+        .any(|r| matches!(r.trajectory.stats.method, Method::Imex | Method::Imex4));
+    if implicit && runs.iter().all(|r| r.reference.is_none()) {
+        let _ = writeln!(
+            out,
+            "note: imex damps the vibrations its step does not resolve, and with them their share \
+             of w (README, \"Simulation paced by the body\"); --reference 1e-12 measures the \
+             deviation from DOP853"
+        );
+    }
     let compared: Vec<(&Run, &Reference)> = runs
         .iter()
         .filter_map(|r| r.reference.as_ref().map(|c| (r, c)))
