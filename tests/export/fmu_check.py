@@ -16,7 +16,9 @@ r2 of boom-1) is refused with the model's message in the log. And for `fe-array.
 and the appendage `mast` from finite-element modal data): it validates, declares `mast.attach.1..3`
 and `mast.damping` with the spec's values, its `norm` at t = 2.5, 5 for k = 5 equals `cargo
 xtask simulate --t-end 5` to 1e-6 relative, the damping of the mast changes the trajectory and
-a structural zero (the interface point's r1) is refused with the model's message.
+a structural zero (the interface point's r1) is refused with the model's message. The same for
+`fe-mast.toml` (its model in the table form, the interface point off every axis): there moving
+the interface point changes the trajectory instead.
 
     python tests/export/fmu_check.py target/release/xtask
 """
@@ -186,37 +188,48 @@ def check_beams(xtask: str, repo: str, tmp: pathlib.Path) -> int:
     return 0
 
 
-# The runtime parameters of the modal appendage of fe-array.toml and their spec values.
-MODAL_PARAMETERS = {"mast.attach.1": 0.0, "mast.attach.2": 0.0, "mast.attach.3": 0.6,
-                    "mast.damping": 1.0}
+# The runtime parameters of the modal appendage `mast` of each spec with modal data, and their
+# spec values; fe-array's interface point lies on e3 (r1 is a structural zero), fe-mast's
+# (emitted in the table form) off every axis.
+MODAL_SPECS = {
+    "fe-array": {"mast.attach.1": 0.0, "mast.attach.2": 0.0, "mast.attach.3": 0.6,
+                 "mast.damping": 1.0},
+    "fe-mast": {"mast.attach.1": 0.2, "mast.attach.2": -0.1, "mast.attach.3": 0.6,
+                "mast.damping": 1.0},
+}
 
 
-def check_modal(xtask: str, repo: str, tmp: pathlib.Path) -> int:
-    """The FMU of fe-array.toml (a plate and modal data); 0 if every check holds."""
-    subprocess.run([xtask, "export", "--spec", "model-spec/fe-array.toml", "--to", "fmu",
-                    "--out", str(tmp / "fe-fmu")], cwd=repo, check=True, capture_output=True)
-    fmu = str(tmp / "fe-fmu" / "fe_array.fmu")
+def check_modal(xtask: str, repo: str, tmp: pathlib.Path, spec: str) -> int:
+    """The FMU of a spec with modal data (`fe-array`, `fe-mast`); 0 if every check holds."""
+    model = spec.replace("-", "_")
+    spec_file = f"model-spec/{spec}.toml"
+    parameters = MODAL_SPECS[spec]
+    subprocess.run([xtask, "export", "--spec", spec_file, "--to", "fmu",
+                    "--out", str(tmp / f"{spec}-fmu")], cwd=repo, check=True,
+                   capture_output=True)
+    fmu = str(tmp / f"{spec}-fmu" / f"{model}.fmu")
     problems = validate_fmu(fmu)
     if problems:
-        print("FAIL: FMPy finds problems in fe_array.fmu:", *problems, sep="\n  ",
+        print(f"FAIL: FMPy finds problems in {model}.fmu:", *problems, sep="\n  ",
               file=sys.stderr)
         return 1
     md = read_model_description(fmu)
     declared = {v.name: v for v in md.modelVariables}
-    for name, value in MODAL_PARAMETERS.items():
+    for name, value in parameters.items():
         v = declared.get(name)
         if v is None or v.causality != "parameter" or float(v.start) != value:
             print(f"FAIL: {name} is not a parameter with start {value}: "
                   f"{v and (v.causality, v.start)}", file=sys.stderr)
             return 1
-    if "structural zero" not in (declared["mast.attach.1"].description or ""):
+    structural_zero = parameters["mast.attach.1"] == 0.0
+    if structural_zero and "structural zero" not in (declared["mast.attach.1"].description or ""):
         print("FAIL: the description of mast.attach.1 does not say it is a structural zero",
               file=sys.stderr)
         return 1
-    subprocess.run([xtask, "simulate", "--spec", "model-spec/fe-array.toml", "--k", "5",
-                    "--t-end", "5", "--out", str(tmp / "fe-sim")],
+    subprocess.run([xtask, "simulate", "--spec", spec_file, "--k", "5",
+                    "--t-end", "5", "--out", str(tmp / f"{spec}-sim")],
                    cwd=repo, check=True, capture_output=True)
-    with open(tmp / "fe-sim" / "consistent-k5.csv") as f:
+    with open(tmp / f"{spec}-sim" / "consistent-k5.csv") as f:
         reference = {float(r["t"]): float(r["norm"]) for r in csv.DictReader(f)}
     runs = {}
     for label, start in [("spec", {"k": 5.0}), ("damped", {"k": 5.0, "mast.damping": 10.0})]:
@@ -229,7 +242,7 @@ def check_modal(xtask: str, repo: str, tmp: pathlib.Path) -> int:
         got = float(runs["spec"]["norm"][i])
         rel = abs(got - want) / abs(want)
         worst = max(worst, rel)
-        print(f"fe-array, k = 5, t = {t:>4}: FMU {got:.10e}, simulate {want:.10e}, "
+        print(f"{spec}, k = 5, t = {t:>4}: FMU {got:.10e}, simulate {want:.10e}, "
               f"relative difference {rel:.2e}")
         if rel > TOLERANCE:
             print(f"FAIL: above {TOLERANCE}", file=sys.stderr)
@@ -237,13 +250,23 @@ def check_modal(xtask: str, repo: str, tmp: pathlib.Path) -> int:
     if np.array_equal(runs["spec"]["norm"], runs["damped"]["norm"]):
         print("FAIL: mast.damping = 10 does not change the trajectory", file=sys.stderr)
         return 1
-    if not refused_parameter(fmu, md, "mast.attach.1", 0.1,
-                             ["interface point r1 of mast", "structural zero"]):
+    if structural_zero and not refused_parameter(fmu, md, "mast.attach.1", 0.1,
+                                                 ["interface point r1 of mast",
+                                                  "structural zero"]):
         return 1
-    print(f"ok: fe_array.fmu validates with no problems; its {len(MODAL_PARAMETERS)} modal "
+    if not structural_zero:
+        # Off every axis, the interface point is free: moving it changes the trajectory.
+        moved = simulate_fmu(fmu, stop_time=BEAM_TIMES[-1], relative_tolerance=1e-10,
+                             output_interval=0.05, output=["norm"],
+                             start_values={"k": 5.0, "mast.attach.1": 0.3})
+        if np.array_equal(runs["spec"]["norm"], moved["norm"]):
+            print("FAIL: mast.attach.1 = 0.3 does not change the trajectory", file=sys.stderr)
+            return 1
+    print(f"ok: {model}.fmu validates with no problems; its {len(parameters)} modal "
           f"parameters are declared with the spec's values; norm at t = 2.5, 5 for k = 5 "
-          f"within {worst:.1e} relative of simulate; the mast's damping takes effect, a "
-          f"structural zero is refused with the model's message")
+          f"within {worst:.1e} relative of simulate; the mast's damping takes effect"
+          + (", a structural zero is refused with the model's message" if structural_zero
+             else ", so does its interface point"))
     return 0
 
 
@@ -292,8 +315,9 @@ def main() -> int:
               f"t = 5, 10, 20, 40 for k = 1, 5 within {worst:.1e} relative of simulate")
         if check_beams(xtask, repo, tmp):
             return 1
-        if check_modal(xtask, repo, tmp):
-            return 1
+        for spec in MODAL_SPECS:
+            if check_modal(xtask, repo, tmp, spec):
+                return 1
     return 0
 
 
