@@ -30,7 +30,9 @@ For fe-array the same, with `modals`: rhs, control, closed_loop and lyapunov equ
 model bit for bit, solve_ivp reproduces `simulate --k 5 --t-end 5`, the spec's `modals` given
 back give the same model, a changed interface point or damping changes it, a structural zero
 of the interface point and a negative damping raise ValueError with the Rust message, and the
-signature and docstrings show `modals`. Its wheel costs about a minute to build (PyO3 and
+signature and docstrings show `modals`. Then fe-mast, whose model is in the table form: its
+outputs equal those of `eval` (whose runner is straight-line at this size) to 1e-12, and a
+moved interface point changes them. Each wheel costs about a minute to build (PyO3 and
 rust-numpy compiled once more, in the model's own target directory), so this check runs only
 with `--modal` (or PLATES_CHECK_MODAL=1); without it, fe-array's Python wrapper is checked
 without building by `tests/tests/export_c.rs` (the `modals` keyword, its validation, the
@@ -301,21 +303,8 @@ def check_beams(xtask, repo, tmp) -> int:
         m.state_names
     # Bit for bit against the Rust model (the generated module through `xtask eval`).
     rng = np.random.default_rng(3)
-    for case in range(3):
-        x = rng.uniform(-1, 1, 48)
-        f = rng.uniform(-1, 1, 3)
-        state = tmp / f"boom-state-{case}.json"
-        state.write_text(json.dumps({"x": x.tolist(), "f": f.tolist()}))
-        run = subprocess.run([xtask, "eval", "--spec", BOOM_CRAFT, "--engine", "generated",
-                              "--state", str(state)], cwd=repo, check=True, capture_output=True,
-                             text=True)
-        want = json.loads(run.stdout)
-        for name, got in [("rhs", m.rhs(x, f)), ("control", m.control(x)),
-                          ("closed_loop", m.closed_loop(x)), ("lyapunov", m.lyapunov(x))]:
-            if not np.array_equal(np.asarray(got), np.asarray(want[name])):
-                print(f"FAIL: boom_craft {name} differs from the Rust model at state {case}",
-                      file=sys.stderr)
-                return 1
+    if not same_as_rust(xtask, repo, tmp, BOOM_CRAFT, m, "boom_craft", 48, rng):
+        return 1
     # The closed loop against `simulate`.
     subprocess.run([xtask, "simulate", "--spec", BOOM_CRAFT, "--k", "5", "--t-end", "5",
                     "--out", str(tmp / "boom-sim")], cwd=repo, check=True, capture_output=True)
@@ -386,9 +375,10 @@ FE_ARRAY = "model-spec/fe-array.toml"
 FE_ARRAY_MODALS = [{"attach": [0.0, 0.0, 0.6], "damping": 1.0}]
 
 
-def same_as_rust(xtask, repo, tmp, spec, m, label, dim, rng) -> bool:
+def same_as_rust(xtask, repo, tmp, spec, m, label, dim, rng, tolerance=0.0) -> bool:
     """rhs, control, closed_loop and lyapunov of `m` equal `xtask eval --engine generated` of
-    `spec` bit for bit at 3 random states."""
+    `spec` at 3 random states: bit for bit, or with `tolerance > 0` to that relative size (of
+    the largest entry) where the two are emitted in different forms."""
     for case in range(3):
         x = rng.uniform(-1, 1, dim)
         f = rng.uniform(-1, 1, 3)
@@ -400,11 +390,42 @@ def same_as_rust(xtask, repo, tmp, spec, m, label, dim, rng) -> bool:
         want = json.loads(run.stdout)
         for name, got in [("rhs", m.rhs(x, f)), ("control", m.control(x)),
                           ("closed_loop", m.closed_loop(x)), ("lyapunov", m.lyapunov(x))]:
-            if not np.array_equal(np.asarray(got), np.asarray(want[name])):
+            got, expected = np.asarray(got), np.asarray(want[name])
+            scale = max(np.max(np.abs(expected)), 1e-300)
+            if not (np.array_equal(got, expected) if tolerance == 0.0
+                    else np.max(np.abs(got - expected)) <= tolerance * scale):
                 print(f"FAIL: {label} {name} differs from the Rust model at state {case}",
                       file=sys.stderr)
                 return False
     return True
+
+
+FE_MAST = "model-spec/fe-mast.toml"
+
+
+def check_modal_tables(xtask, repo, tmp) -> int:
+    """The Python module of fe-mast.toml (a plate, a beam and modal data, its model in the table
+    form): the Rust model's outputs bit for bit, and the interface point takes effect."""
+    install(xtask, repo, tmp, spec=FE_MAST)
+    fm = importlib.import_module("fe_mast")
+    m = fm.Model()
+    dim = m.dim
+    assert dim == 12 + 2 * fm.MODES, (dim, fm.MODES)
+    rng = np.random.default_rng(9)
+    # The wheel carries the Jacobians, so at N = 40 its model is in the table form; `eval`'s
+    # runner has none and is straight-line up to N = 64 (README, "Which form, by measurement"):
+    # the same model, equal to rounding.
+    if not same_as_rust(xtask, repo, tmp, FE_MAST, m, "fe_mast", dim, rng, tolerance=1e-12):
+        return 1
+    xs = rng.uniform(-1, 1, (5, dim))
+    moved = fm.Model(modals=[{"attach": [0.3, -0.1, 0.6]}])
+    if np.array_equal(moved.closed_loop(xs), m.closed_loop(xs)):
+        print("FAIL: fe_mast: moving the interface point does not change the model",
+              file=sys.stderr)
+        return 1
+    print(f"ok: fe_mast (table form, dim X = {dim}): rhs, control, closed_loop, lyapunov equal "
+          f"the Rust model's straight-line runner to 1e-12; the interface point is a parameter")
+    return 0
 
 
 def check_modal(xtask, repo, tmp) -> int:
@@ -543,7 +564,7 @@ def main() -> int:
         if check_beams(xtask, repo, tmp):
             return 1
         if ("--modal" in sys.argv[2:] or os.environ.get("PLATES_CHECK_MODAL") == "1") \
-                and check_modal(xtask, repo, tmp):
+                and (check_modal(xtask, repo, tmp) or check_modal_tables(xtask, repo, tmp)):
             return 1
 
         install(xtask, repo, tmp, "3x3")
