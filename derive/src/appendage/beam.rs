@@ -24,7 +24,7 @@
 // Index loops over 3x3 matrices read like the formulas they transcribe.
 #![allow(clippy::needless_range_loop)]
 
-use super::{ClosedForms, Derivation, Mode, TableGroup, add_outer, cross};
+use super::{ClosedForms, Derivation, Mode, ModeColumns, TableGroup, add_outer, cross};
 use crate::expr::{Arena, Id, SymbolKind};
 use crate::mechanics::{Mat3, Vec3};
 use crate::params::{Param, symbol};
@@ -403,15 +403,9 @@ pub(super) fn table_groups(
             continue;
         }
         let tag = format!("{}e{}", a + 1, c + 2);
-        let mut columns: Vec<Vec<f64>> = Vec::new();
-        let mut data = |arena: &mut Arena, name: &str, values: Vec<f64>| {
-            let id = arena.symbol(
-                &format!("{name}_{tag}[k]"),
-                SymbolKind::ModeData(columns.len()),
-            );
-            columns.push(values);
-            id
-        };
+        let mut columns = ModeColumns::new(tag.clone());
+        let mut data =
+            |arena: &mut Arena, name: &str, values: Vec<f64>| columns.column(arena, name, values);
         let modes = &sym.modes[..count];
         let numbers = [
             data(arena, "lambda", modes.iter().map(|m| m.lambda).collect()),
@@ -433,9 +427,7 @@ pub(super) fn table_groups(
         let forms = sym.closed_forms(arena, c, numbers, zeta);
         let directions = sym.directions(arena, c);
         let arm = directions[0].iter().any(|&x| !arena.is_zero(x));
-        let mode_data = (0..count)
-            .map(|k| columns.iter().map(|col| col[k]).collect())
-            .collect();
+        let mode_data = columns.rows(count);
         out.push(TableGroup {
             appendage: a,
             tag: tag.clone(),

@@ -172,6 +172,42 @@ pub struct TableGroup {
     pub mode_data: Vec<Vec<f64>>,
 }
 
+/// The mode data of one table group as its closed forms read them: per mode a row of numbers,
+/// built column by column, each column a [`SymbolKind::ModeData`] symbol named
+/// `<name>_<tag>[k]`. Symbols are found by name: the group's tag keeps one group's column from
+/// standing for another's.
+pub(crate) struct ModeColumns {
+    tag: String,
+    columns: Vec<Vec<f64>>,
+}
+
+impl ModeColumns {
+    /// No columns yet, for the group tagged `tag` ([`TableGroup::tag`]).
+    pub(crate) fn new(tag: String) -> ModeColumns {
+        ModeColumns {
+            tag,
+            columns: Vec::new(),
+        }
+    }
+
+    /// Adds the column `values` (one per mode, state order) and returns its symbol.
+    pub(crate) fn column(&mut self, arena: &mut Arena, name: &str, values: Vec<f64>) -> Id {
+        let id = arena.symbol(
+            &format!("{name}_{}[k]", self.tag),
+            SymbolKind::ModeData(self.columns.len()),
+        );
+        self.columns.push(values);
+        id
+    }
+
+    /// The rows of the first `count` modes ([`TableGroup::mode_data`]).
+    pub(crate) fn rows(&self, count: usize) -> Vec<Vec<f64>> {
+        (0..count)
+            .map(|k| self.columns.iter().map(|col| col[k]).collect())
+            .collect()
+    }
+}
+
 /// Reads a frame entry as an exact rational when it is one with a small denominator
 /// (0, ±1, 3/5, ...), so that zeros vanish and products stay exact; otherwise as a named
 /// floating-point literal.

@@ -17,7 +17,7 @@
 // Index loops over 3x3 and 6x3 matrices read like the formulas they transcribe.
 #![allow(clippy::needless_range_loop)]
 
-use super::{ClosedForms, Derivation, Mode, TableGroup};
+use super::{ClosedForms, Derivation, Mode, ModeColumns, TableGroup};
 use crate::expr::{Arena, Id, SymbolKind};
 use crate::mechanics::{Mat3, Vec3};
 use crate::params::{Param, symbol};
@@ -183,15 +183,9 @@ pub(super) fn table_group(
     let modes = modal.retained();
     let count = modes.len();
     let tag = format!("{}", a + 1);
-    let mut columns: Vec<Vec<f64>> = Vec::new();
-    let mut data = |arena: &mut Arena, name: &str, values: Vec<f64>| {
-        let id = arena.symbol(
-            &format!("{name}_{tag}[k]"),
-            SymbolKind::ModeData(columns.len()),
-        );
-        columns.push(values);
-        id
-    };
+    let mut columns = ModeColumns::new(tag.clone());
+    let mut data =
+        |arena: &mut Arena, name: &str, values: Vec<f64>| columns.column(arena, name, values);
     let omega = data(arena, "omega", modes.iter().map(|m| m.frequency).collect());
     let mass = data(
         arena,
@@ -274,8 +268,6 @@ pub(super) fn table_group(
         nonzero,
         coupled_modes,
         forms,
-        mode_data: (0..count)
-            .map(|k| columns.iter().map(|col| col[k]).collect())
-            .collect(),
+        mode_data: columns.rows(count),
     }
 }

@@ -11,7 +11,7 @@ pub mod integrals;
 pub mod poly;
 pub mod ritz;
 
-use super::{ClosedForms, Derivation, Mode, TableGroup};
+use super::{ClosedForms, Derivation, Mode, ModeColumns, TableGroup};
 use crate::expr::{Arena, Id, SymbolKind};
 use crate::mechanics::Mat3;
 use crate::params::{Param, symbol};
@@ -334,15 +334,9 @@ fn closed_forms(
     let area = arena.mul2(l[0], l[1]);
     let quarter = arena.rational(1, 4);
     let modal_mass = arena.mul(&[quarter, sym.density, area]);
-    let mut columns: Vec<Vec<f64>> = Vec::new();
-    // Symbols are found by name: the plate in the name keeps one plate's column from
-    // standing for another's.
-    let mut data = |arena: &mut Arena, name: &str, values: Vec<f64>| {
-        let name = format!("{name}_{}[k]", p + 1);
-        let id = arena.symbol(&name, SymbolKind::ModeData(columns.len()));
-        columns.push(values);
-        id
-    };
+    let mut columns = ModeColumns::new(format!("{}", p + 1));
+    let mut data =
+        |arena: &mut Arena, name: &str, values: Vec<f64>| columns.column(arena, name, values);
     let (frequency_squared, coupling, omega_hat) = if let Some(basis) = &sym.basis {
         let column = |f: &dyn Fn(&ritz::RitzMode) -> f64| -> Vec<f64> {
             basis.modes.iter().map(f).collect()
@@ -393,9 +387,7 @@ fn closed_forms(
     let two = arena.int(2);
     let damping_rate = arena.mul(&[two, zeta, sym.stiffness, omega_hat]);
     let count = spec.plates[p].mode_count();
-    let rows = (0..count)
-        .map(|k| columns.iter().map(|c| c[k]).collect())
-        .collect();
+    let rows = columns.rows(count);
     (
         ClosedForms {
             frequency_squared,
