@@ -475,7 +475,7 @@ fn the_python_and_fmu_exports_of_modal_data_declare_the_modal_parameters() {
     let wrapper = xtask::export::python::wrapper(&spec, true);
     for text in [
         "\"modals\" => {",
-        "if list.len() != model::MODALS {",
+        "appendage_list(&value, \"modals\", \"modal appendage\", model::MODALS)?",
         "\"attach\" => q.attach = three(&v, \"attach\")?,",
         "\"damping\" => q.damping = v.extract()?,",
         "(expected attach, damping)",

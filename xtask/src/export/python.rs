@@ -540,24 +540,11 @@ fn modals_arm(spec: &Spec) -> &'static str {
         return "";
     }
     r#"                "modals" => {
-                    // Any sequence (a list, a tuple), but not a string.
-                    let list: Vec<Bound<'_, PyAny>> = value.extract().map_err(|_| {
-                        PyValueError::new_err("modals must be a list of dicts, one per modal appendage")
-                    })?;
-                    if list.len() != model::MODALS {
-                        return Err(PyValueError::new_err(format!(
-                            "modals must have {} entries, found {}",
-                            model::MODALS,
-                            list.len()
-                        )));
-                    }
-                    for (i, modal) in list.iter().enumerate() {
-                        if modal.is_none() {
+                    let list = appendage_list(&value, "modals", "modal appendage", model::MODALS)?;
+                    for (i, entry) in list.iter().enumerate() {
+                        let Some(d) = appendage_dict(entry, "modals", i)? else {
                             continue;
-                        }
-                        let d = modal.cast::<PyDict>().map_err(|_| {
-                            PyValueError::new_err(format!("modals[{i}] must be a dict"))
-                        })?;
+                        };
                         let q = &mut p.modals[i];
                         for (k, v) in d.iter() {
                             let k: String = k.extract()?;
@@ -585,24 +572,11 @@ fn beams_arm(spec: &Spec) -> &'static str {
         return "";
     }
     r#"                "beams" => {
-                    // Any sequence (a list, a tuple), but not a string.
-                    let list: Vec<Bound<'_, PyAny>> = value.extract().map_err(|_| {
-                        PyValueError::new_err("beams must be a list of dicts, one per beam")
-                    })?;
-                    if list.len() != model::BEAMS {
-                        return Err(PyValueError::new_err(format!(
-                            "beams must have {} entries, found {}",
-                            model::BEAMS,
-                            list.len()
-                        )));
-                    }
-                    for (i, beam) in list.iter().enumerate() {
-                        if beam.is_none() {
+                    let list = appendage_list(&value, "beams", "beam", model::BEAMS)?;
+                    for (i, entry) in list.iter().enumerate() {
+                        let Some(d) = appendage_dict(entry, "beams", i)? else {
                             continue;
-                        }
-                        let d = beam.cast::<PyDict>().map_err(|_| {
-                            PyValueError::new_err(format!("beams[{i}] must be a dict"))
-                        })?;
+                        };
                         let q = &mut p.beams[i];
                         for (k, v) in d.iter() {
                             let k: String = k.extract()?;
@@ -798,6 +772,32 @@ fn three(value: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 3]> {{
         .map_err(|v: Vec<f64>| PyValueError::new_err(format!("{{what}} must be 3 numbers, found {{}}", v.len())))
 }}
 
+/// The keyword `what` of one kind of appendage: any sequence (a list, a tuple), but not a
+/// string, of `count` entries, one per `each`.
+fn appendage_list<'py>(value: &Bound<'py, PyAny>, what: &str, each: &str, count: usize) -> PyResult<Vec<Bound<'py, PyAny>>> {{
+    let list: Vec<Bound<'py, PyAny>> = value.extract().map_err(|_| {{
+        PyValueError::new_err(format!("{{what}} must be a list of dicts, one per {{each}}"))
+    }})?;
+    if list.len() != count {{
+        return Err(PyValueError::new_err(format!(
+            "{{what}} must have {{count}} entries, found {{}}",
+            list.len()
+        )));
+    }}
+    Ok(list)
+}}
+
+/// Entry `i` of such a list: a dict, or None (the spec's values stay).
+fn appendage_dict<'a, 'py>(entry: &'a Bound<'py, PyAny>, what: &str, i: usize) -> PyResult<Option<&'a Bound<'py, PyDict>>> {{
+    if entry.is_none() {{
+        return Ok(None);
+    }}
+    entry
+        .cast::<PyDict>()
+        .map(Some)
+        .map_err(|_| PyValueError::new_err(format!("{{what}}[{{i}}] must be a dict")))
+}}
+
 {class_doc}#[pyclass(name = "Model", frozen, module = "{name}")]
 struct PyModel {{
     inner: model::Model,
@@ -826,24 +826,11 @@ impl PyModel {{
                 "k" => p.k = value.extract()?,
                 "alpha" => p.alpha = three(&value, "alpha")?,
                 "plates" => {{
-                    // Any sequence (a list, a tuple), but not a string.
-                    let list: Vec<Bound<'_, PyAny>> = value.extract().map_err(|_| {{
-                        PyValueError::new_err("plates must be a list of dicts, one per plate")
-                    }})?;
-                    if list.len() != model::PLATES {{
-                        return Err(PyValueError::new_err(format!(
-                            "plates must have {{}} entries, found {{}}",
-                            model::PLATES,
-                            list.len()
-                        )));
-                    }}
-                    for (i, plate) in list.iter().enumerate() {{
-                        if plate.is_none() {{
+                    let list = appendage_list(&value, "plates", "plate", model::PLATES)?;
+                    for (i, entry) in list.iter().enumerate() {{
+                        let Some(d) = appendage_dict(entry, "plates", i)? else {{
                             continue;
-                        }}
-                        let d = plate.cast::<PyDict>().map_err(|_| {{
-                            PyValueError::new_err(format!("plates[{{i}}] must be a dict"))
-                        }})?;
+                        }};
                         let q = &mut p.plates[i];
                         for (k, v) in d.iter() {{
                             let k: String = k.extract()?;
