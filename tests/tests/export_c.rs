@@ -185,6 +185,37 @@ fn the_fmu_is_deterministic() {
     let _ = std::fs::remove_dir_all(&base);
 }
 
+/// The input of a C check program and the lines it must print for them: `CASES` random
+/// states and torques per formulation (seeded), each line the formulation's code and the
+/// numbers' bit patterns, with `expected` of each case.
+fn random_cases<const DIM: usize>(
+    seed: u64,
+    expected: fn(Formulation, &[f64; DIM], &[f64; 3]) -> String,
+) -> (String, Vec<String>) {
+    const CASES: usize = 10;
+    let mut rng = Rng::new(seed);
+    let mut input = format!("{}\n", 2 * CASES);
+    let mut want = Vec::new();
+    for formulation in Formulation::ALL {
+        for _ in 0..CASES {
+            let x: [f64; DIM] = random::state(
+                &mut rng,
+                Attitude::Rotation,
+                Amplitudes::Uniform,
+                ModalRates::Uniform,
+            );
+            let f = random::torque(&mut rng);
+            let code = match formulation {
+                Formulation::Paper => 0,
+                Formulation::Consistent => 1,
+            };
+            input.push_str(&format!("{code}{}\n", bits(&[&x[..], &f[..]].concat())));
+            want.push(expected(formulation, &x, &f));
+        }
+    }
+    (input, want)
+}
+
 /// The hex bit patterns of `values`, each after a space.
 fn bits(values: &[f64]) -> String {
     values
@@ -249,27 +280,7 @@ fn the_c_interface_of_a_model_with_beams_gives_the_rust_numbers_bit_for_bit() {
     }
     compile_both(&dir, "boom_craft_check.c", "boom_craft");
 
-    let mut rng = Rng::new(2025);
-    const CASES: usize = 10;
-    let mut input = format!("{}\n", 2 * CASES);
-    let mut want = Vec::new();
-    for formulation in Formulation::ALL {
-        for _ in 0..CASES {
-            let x: [f64; b::DIM] = random::state(
-                &mut rng,
-                Attitude::Rotation,
-                Amplitudes::Uniform,
-                ModalRates::Uniform,
-            );
-            let f = random::torque(&mut rng);
-            let code = match formulation {
-                Formulation::Paper => 0,
-                Formulation::Consistent => 1,
-            };
-            input.push_str(&format!("{code}{}\n", bits(&[&x[..], &f[..]].concat())));
-            want.push(expected_boom(formulation, &x, &f));
-        }
-    }
+    let (input, mut want) = random_cases::<{ b::DIM }>(2025, expected_boom);
     // The defaults in the order of the C struct.
     let p = b::Params::default();
     let formulation = match p.formulation {
@@ -411,27 +422,7 @@ fn the_c_interface_of_a_model_with_modal_data_gives_the_rust_numbers_bit_for_bit
     }
     compile_both(&dir, "fe_array_check.c", "fe_array");
 
-    let mut rng = Rng::new(2026);
-    const CASES: usize = 10;
-    let mut input = format!("{}\n", 2 * CASES);
-    let mut want = Vec::new();
-    for formulation in Formulation::ALL {
-        for _ in 0..CASES {
-            let x: [f64; fe::DIM] = random::state(
-                &mut rng,
-                Attitude::Rotation,
-                Amplitudes::Uniform,
-                ModalRates::Uniform,
-            );
-            let f = random::torque(&mut rng);
-            let code = match formulation {
-                Formulation::Paper => 0,
-                Formulation::Consistent => 1,
-            };
-            input.push_str(&format!("{code}{}\n", bits(&[&x[..], &f[..]].concat())));
-            want.push(expected_fe(formulation, &x, &f));
-        }
-    }
+    let (input, mut want) = random_cases::<{ fe::DIM }>(2026, expected_fe);
     // The defaults in the order of the C struct.
     let p = fe::Params::default();
     let formulation = match p.formulation {
