@@ -48,6 +48,29 @@ pub struct ParseError {
     pub message: String,
 }
 
+/// The table of `slot`, opened at `line` by its heading if it was not yet.
+fn open<R>(slot: &mut Option<Table<R>>, line: usize) -> &mut Table<R> {
+    slot.get_or_insert(Table {
+        line,
+        rows: Vec::new(),
+    })
+}
+
+/// Appends a row (at `line`) to the table `name` of `slot`, refusing more than [`MAX_ROWS`].
+fn push_row<R>(
+    slot: &mut Option<Table<R>>,
+    line: usize,
+    name: &str,
+    row: R,
+) -> Result<(), ParseError> {
+    let table = open(slot, line);
+    if table.rows.len() >= MAX_ROWS {
+        return error(line, format!("more than {MAX_ROWS} modes in {name}"));
+    }
+    table.rows.push(row);
+    Ok(())
+}
+
 fn error<T>(line: usize, message: impl Into<String>) -> Result<T, ParseError> {
     Err(ParseError {
         line,
@@ -334,24 +357,15 @@ pub fn parse(text: &str) -> Result<F06, ParseError> {
             state = match h {
                 Heading::CaseControl => State::CaseControl,
                 Heading::Eigen => {
-                    tables.eigenvalues.get_or_insert(Table {
-                        line: n,
-                        rows: vec![],
-                    });
+                    open(&mut tables.eigenvalues, n);
                     State::Rows(RowTable::Eigen)
                 }
                 Heading::Participation => {
-                    tables.participation.get_or_insert(Table {
-                        line: n,
-                        rows: vec![],
-                    });
+                    open(&mut tables.participation, n);
                     State::Rows(RowTable::Participation)
                 }
                 Heading::Effective => {
-                    tables.effective_mass.get_or_insert(Table {
-                        line: n,
-                        rows: vec![],
-                    });
+                    open(&mut tables.effective_mass, n);
                     State::Rows(RowTable::Effective)
                 }
                 Heading::ASet => State::Matrix {
@@ -571,20 +585,18 @@ fn row(tables: &mut Subcase, which: RowTable, t: &str, n: usize) -> Result<State
                 "GENERALIZED STIFFNESS",
             ];
             let v = numbers(&tokens[2..], n, EIGENVALUES, &cols)?;
-            let table = tables.eigenvalues.get_or_insert(Table {
-                line: n,
-                rows: vec![],
-            });
-            if table.rows.len() >= MAX_ROWS {
-                return error(n, format!("more than {MAX_ROWS} modes in {EIGENVALUES}"));
-            }
-            table.rows.push(EigenRow {
-                line: n,
-                mode,
-                radians: v[1],
-                cycles: v[2],
-                generalized_mass: v[3],
-            });
+            push_row(
+                &mut tables.eigenvalues,
+                n,
+                EIGENVALUES,
+                EigenRow {
+                    line: n,
+                    mode,
+                    radians: v[1],
+                    cycles: v[2],
+                    generalized_mass: v[3],
+                },
+            )?;
         }
         RowTable::Participation | RowTable::Effective => {
             let name = if which == RowTable::Participation {
@@ -609,19 +621,17 @@ fn row(tables: &mut Subcase, which: RowTable, t: &str, n: usize) -> Result<State
             } else {
                 &mut tables.effective_mass
             };
-            let table = slot.get_or_insert(Table {
-                line: n,
-                rows: vec![],
-            });
-            if table.rows.len() >= MAX_ROWS {
-                return error(n, format!("more than {MAX_ROWS} modes in {name}"));
-            }
-            table.rows.push(ModeRow {
-                line: n,
-                mode,
-                cycles: v[0],
-                values: [v[1], v[2], v[3], v[4], v[5], v[6]],
-            });
+            push_row(
+                slot,
+                n,
+                name,
+                ModeRow {
+                    line: n,
+                    mode,
+                    cycles: v[0],
+                    values: [v[1], v[2], v[3], v[4], v[5], v[6]],
+                },
+            )?;
         }
     }
     same
