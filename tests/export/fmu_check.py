@@ -132,6 +132,36 @@ def refused_parameter(fmu: str, md, name: str, value: float, words) -> bool:
     return True
 
 
+def norms_match_simulate(xtask: str, repo: str, tmp: pathlib.Path, spec: str, fmu: str,
+                         changed: dict) -> tuple[float, dict] | None:
+    """`norm` of the FMU at BEAM_TIMES (k = 5) against `cargo xtask simulate --spec
+    model-spec/SPEC.toml --t-end 5`, printed per time; also the run with the start values
+    `changed`. Returns the worst relative difference and both runs, or None (after saying why)
+    when a difference is above TOLERANCE."""
+    subprocess.run([xtask, "simulate", "--spec", f"model-spec/{spec}.toml", "--k", "5",
+                    "--t-end", "5", "--out", str(tmp / f"{spec}-sim")],
+                   cwd=repo, check=True, capture_output=True)
+    with open(tmp / f"{spec}-sim" / "consistent-k5.csv") as f:
+        reference = {float(r["t"]): float(r["norm"]) for r in csv.DictReader(f)}
+    runs = {}
+    for label, start in [("spec", {"k": 5.0}), ("changed", {"k": 5.0, **changed})]:
+        runs[label] = simulate_fmu(fmu, stop_time=BEAM_TIMES[-1], relative_tolerance=1e-10,
+                                   output_interval=0.05, output=["norm"], start_values=start)
+    worst = 0.0
+    for t in BEAM_TIMES:
+        i = int(np.argmin(np.abs(runs["spec"]["time"] - t)))
+        want = next(v for s, v in reference.items() if abs(s - t) < 1e-9)
+        got = float(runs["spec"]["norm"][i])
+        rel = abs(got - want) / abs(want)
+        worst = max(worst, rel)
+        print(f"{spec}, k = 5, t = {t:>4}: FMU {got:.10e}, simulate {want:.10e}, "
+              f"relative difference {rel:.2e}")
+        if rel > TOLERANCE:
+            print(f"FAIL: above {TOLERANCE}", file=sys.stderr)
+            return None
+    return worst, runs
+
+
 def check_beams(xtask: str, repo: str, tmp: pathlib.Path) -> int:
     """The FMU of boom-craft.toml (plates and beams); 0 if every check holds."""
     subprocess.run([xtask, "export", "--spec", "model-spec/boom-craft.toml", "--to", "fmu",
@@ -150,29 +180,11 @@ def check_beams(xtask: str, repo: str, tmp: pathlib.Path) -> int:
             print(f"FAIL: {name} is not a parameter with start {value}: "
                   f"{v and (v.causality, v.start)}", file=sys.stderr)
             return 1
-    subprocess.run([xtask, "simulate", "--spec", "model-spec/boom-craft.toml", "--k", "5",
-                    "--t-end", "5", "--out", str(tmp / "boom-sim")],
-                   cwd=repo, check=True, capture_output=True)
-    with open(tmp / "boom-sim" / "consistent-k5.csv") as f:
-        reference = {float(r["t"]): float(r["norm"]) for r in csv.DictReader(f)}
-    runs = {}
-    for label, start in [("spec", {"k": 5.0}), ("damped", {"k": 5.0, "boom-2.damping": 0.05})]:
-        result = simulate_fmu(fmu, stop_time=BEAM_TIMES[-1], relative_tolerance=1e-10,
-                              output_interval=0.05, output=["norm"], start_values=start)
-        runs[label] = result
-    worst = 0.0
-    for t in BEAM_TIMES:
-        i = int(np.argmin(np.abs(runs["spec"]["time"] - t)))
-        want = next(v for s, v in reference.items() if abs(s - t) < 1e-9)
-        got = float(runs["spec"]["norm"][i])
-        rel = abs(got - want) / abs(want)
-        worst = max(worst, rel)
-        print(f"boom-craft, k = 5, t = {t:>4}: FMU {got:.10e}, simulate {want:.10e}, "
-              f"relative difference {rel:.2e}")
-        if rel > TOLERANCE:
-            print(f"FAIL: above {TOLERANCE}", file=sys.stderr)
-            return 1
-    if np.array_equal(runs["spec"]["norm"], runs["damped"]["norm"]):
+    compared = norms_match_simulate(xtask, repo, tmp, "boom-craft", fmu, {"boom-2.damping": 0.05})
+    if compared is None:
+        return 1
+    worst, runs = compared
+    if np.array_equal(runs["spec"]["norm"], runs["changed"]["norm"]):
         print("FAIL: boom-2.damping = 0.05 does not change the trajectory", file=sys.stderr)
         return 1
     if not refused_parameter(fmu, md, "boom-1.length", 2.5,
@@ -226,28 +238,11 @@ def check_modal(xtask: str, repo: str, tmp: pathlib.Path, spec: str) -> int:
         print("FAIL: the description of mast.attach.1 does not say it is a structural zero",
               file=sys.stderr)
         return 1
-    subprocess.run([xtask, "simulate", "--spec", spec_file, "--k", "5",
-                    "--t-end", "5", "--out", str(tmp / f"{spec}-sim")],
-                   cwd=repo, check=True, capture_output=True)
-    with open(tmp / f"{spec}-sim" / "consistent-k5.csv") as f:
-        reference = {float(r["t"]): float(r["norm"]) for r in csv.DictReader(f)}
-    runs = {}
-    for label, start in [("spec", {"k": 5.0}), ("damped", {"k": 5.0, "mast.damping": 10.0})]:
-        runs[label] = simulate_fmu(fmu, stop_time=BEAM_TIMES[-1], relative_tolerance=1e-10,
-                                   output_interval=0.05, output=["norm"], start_values=start)
-    worst = 0.0
-    for t in BEAM_TIMES:
-        i = int(np.argmin(np.abs(runs["spec"]["time"] - t)))
-        want = next(v for s, v in reference.items() if abs(s - t) < 1e-9)
-        got = float(runs["spec"]["norm"][i])
-        rel = abs(got - want) / abs(want)
-        worst = max(worst, rel)
-        print(f"{spec}, k = 5, t = {t:>4}: FMU {got:.10e}, simulate {want:.10e}, "
-              f"relative difference {rel:.2e}")
-        if rel > TOLERANCE:
-            print(f"FAIL: above {TOLERANCE}", file=sys.stderr)
-            return 1
-    if np.array_equal(runs["spec"]["norm"], runs["damped"]["norm"]):
+    compared = norms_match_simulate(xtask, repo, tmp, spec, fmu, {"mast.damping": 10.0})
+    if compared is None:
+        return 1
+    worst, runs = compared
+    if np.array_equal(runs["spec"]["norm"], runs["changed"]["norm"]):
         print("FAIL: mast.damping = 10 does not change the trajectory", file=sys.stderr)
         return 1
     if structural_zero and not refused_parameter(fmu, md, "mast.attach.1", 0.1,
