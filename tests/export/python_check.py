@@ -293,6 +293,31 @@ def raises(call, kind, *words):
     return False
 
 
+def solve_ivp_matches_simulate(xtask, repo, tmp, spec, m, label):
+    """SciPy's DOP853 on `m.closed_loop` from the paper's X(0) against the norms of `cargo xtask
+    simulate --k 5 --t-end 5` at t = 2.5 and 5: the worst relative difference, or None (after
+    saying why) above 1e-6."""
+    subprocess.run([xtask, "simulate", "--spec", spec, "--k", "5", "--t-end", "5",
+                    "--out", str(tmp / f"{label}-sim")], cwd=repo, check=True,
+                   capture_output=True)
+    with open(tmp / f"{label}-sim" / "consistent-k5.csv") as f:
+        reference = {float(r["t"]): float(r["norm"]) for r in csv.DictReader(f)}
+    x0 = np.zeros(m.dim)
+    x0[[4, 5, 7, 8]] = [-1.0, 1.0, -1.0, -1.0]
+    sol = solve_ivp(lambda t, x: m.closed_loop(x), (0.0, 5.0), x0, method="DOP853",
+                    rtol=1e-10, atol=1e-13, t_eval=[2.5, 5.0])
+    assert sol.success, sol.message
+    worst = 0.0
+    for t, x in zip(sol.t, sol.y.T):
+        want = next(v for s, v in reference.items() if abs(s - t) < 1e-9)
+        rel = abs(np.linalg.norm(x) - want) / want
+        worst = max(worst, rel)
+        if rel > 1e-6:
+            print(f"FAIL: {label}, t = {t}: {np.linalg.norm(x)} vs {want}", file=sys.stderr)
+            return None
+    return worst
+
+
 def check_beams(xtask, repo, tmp) -> int:
     """The Python module of boom-craft.toml (plates and beams); 0 if every check holds."""
     install(xtask, repo, tmp, spec=BOOM_CRAFT)
@@ -306,23 +331,9 @@ def check_beams(xtask, repo, tmp) -> int:
     if not same_as_rust(xtask, repo, tmp, BOOM_CRAFT, m, "boom_craft", 48, rng):
         return 1
     # The closed loop against `simulate`.
-    subprocess.run([xtask, "simulate", "--spec", BOOM_CRAFT, "--k", "5", "--t-end", "5",
-                    "--out", str(tmp / "boom-sim")], cwd=repo, check=True, capture_output=True)
-    with open(tmp / "boom-sim" / "consistent-k5.csv") as f:
-        reference = {float(r["t"]): float(r["norm"]) for r in csv.DictReader(f)}
-    x0 = np.zeros(48)
-    x0[[4, 5, 7, 8]] = [-1.0, 1.0, -1.0, -1.0]
-    sol = solve_ivp(lambda t, x: m.closed_loop(x), (0.0, 5.0), x0, method="DOP853",
-                    rtol=1e-10, atol=1e-13, t_eval=[2.5, 5.0])
-    assert sol.success, sol.message
-    worst = 0.0
-    for t, x in zip(sol.t, sol.y.T):
-        want = next(v for s, v in reference.items() if abs(s - t) < 1e-9)
-        rel = abs(np.linalg.norm(x) - want) / want
-        worst = max(worst, rel)
-        if rel > 1e-6:
-            print(f"FAIL: boom_craft, t = {t}: {np.linalg.norm(x)} vs {want}", file=sys.stderr)
-            return 1
+    worst = solve_ivp_matches_simulate(xtask, repo, tmp, BOOM_CRAFT, m, "boom_craft")
+    if worst is None:
+        return 1
     # The parameters of the beams.
     xs = rng.uniform(-1, 1, (5, 48))
     same = [boom.Model(beams=BOOM_CRAFT_BEAMS), boom.Model(beams=[None, {}]),
@@ -438,23 +449,9 @@ def check_modal(xtask, repo, tmp) -> int:
     rng = np.random.default_rng(5)
     if not same_as_rust(xtask, repo, tmp, FE_ARRAY, m, "fe_array", 40, rng):
         return 1
-    subprocess.run([xtask, "simulate", "--spec", FE_ARRAY, "--k", "5", "--t-end", "5",
-                    "--out", str(tmp / "fe-sim")], cwd=repo, check=True, capture_output=True)
-    with open(tmp / "fe-sim" / "consistent-k5.csv") as f:
-        reference = {float(r["t"]): float(r["norm"]) for r in csv.DictReader(f)}
-    x0 = np.zeros(40)
-    x0[[4, 5, 7, 8]] = [-1.0, 1.0, -1.0, -1.0]
-    sol = solve_ivp(lambda t, x: m.closed_loop(x), (0.0, 5.0), x0, method="DOP853",
-                    rtol=1e-10, atol=1e-13, t_eval=[2.5, 5.0])
-    assert sol.success, sol.message
-    worst = 0.0
-    for t, x in zip(sol.t, sol.y.T):
-        want = next(v for s, v in reference.items() if abs(s - t) < 1e-9)
-        rel = abs(np.linalg.norm(x) - want) / want
-        worst = max(worst, rel)
-        if rel > 1e-6:
-            print(f"FAIL: fe_array, t = {t}: {np.linalg.norm(x)} vs {want}", file=sys.stderr)
-            return 1
+    worst = solve_ivp_matches_simulate(xtask, repo, tmp, FE_ARRAY, m, "fe_array")
+    if worst is None:
+        return 1
     xs = rng.uniform(-1, 1, (5, 40))
     same = [fe.Model(modals=FE_ARRAY_MODALS), fe.Model(modals=[None]),
             fe.Model(modals=({"attach": None},))]
