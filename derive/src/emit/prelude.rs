@@ -40,12 +40,12 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
         })
         .collect();
 
-    let BeamItems {
+    let AppendageItems {
         field: beam_field,
         items: beam_items,
         default: beam_default,
     } = beams(c);
-    let BeamItems {
+    let AppendageItems {
         field: modal_field,
         items: modal_items,
         default: modal_default,
@@ -260,22 +260,21 @@ pub(super) fn prelude(c: &Compiled) -> TokenStream {
     }
 }
 
-/// The emitted pieces of a model with beams (all empty without): `BeamParams`, the field
-/// `beams` of `Params` and its default, and the `sqrt` of `Model::new`.
-struct BeamItems {
+/// The emitted pieces of one kind of appendage with its own parameters (all empty when the
+/// spec has none of that kind): its field of `Params`, its items, and the field's default.
+#[derive(Default)]
+struct AppendageItems {
     field: Option<TokenStream>,
     items: Option<TokenStream>,
     default: Option<TokenStream>,
 }
 
-fn beams(c: &Compiled) -> BeamItems {
+/// The beams' pieces: `BeamParams`, the field `beams` of `Params` and its default, and the
+/// `sqrt` of `Model::new`.
+fn beams(c: &Compiled) -> AppendageItems {
     let spec = &c.spec;
     if spec.beams.is_empty() {
-        return BeamItems {
-            field: None,
-            items: None,
-            default: None,
-        };
+        return AppendageItems::default();
     }
     let count = idx(spec.beams.len());
     let defaults: Vec<TokenStream> = spec
@@ -360,7 +359,7 @@ fn beams(c: &Compiled) -> BeamItems {
             }
         }
     });
-    BeamItems {
+    AppendageItems {
         field: Some(quote! {
             /// The beams, in state order after the plates.
             pub beams: [BeamParams; BEAMS],
@@ -400,14 +399,10 @@ fn beams(c: &Compiled) -> BeamItems {
 
 /// The emitted pieces of a model with modal-data appendages (all empty without):
 /// `ModalParams`, the field `modals` of `Params` and its default.
-fn modals(c: &Compiled) -> BeamItems {
+fn modals(c: &Compiled) -> AppendageItems {
     let spec = &c.spec;
     if spec.modals.is_empty() {
-        return BeamItems {
-            field: None,
-            items: None,
-            default: None,
-        };
+        return AppendageItems::default();
     }
     let count = idx(spec.modals.len());
     let defaults: Vec<TokenStream> = spec
@@ -422,7 +417,7 @@ fn modals(c: &Compiled) -> BeamItems {
             })
         })
         .collect();
-    BeamItems {
+    AppendageItems {
         field: Some(quote! {
             /// The appendages from finite-element modal data, in state order after the beams.
             pub modals: [ModalParams; MODALS],
