@@ -437,7 +437,8 @@ pub(crate) trait Scheme {
 /// Entries of a state handled together by the stage combinations: the block of the result
 /// stays in the L1 cache while every stage's block is added to it, so each stage derivative
 /// is read once per step instead of the result being read and written once per stage (at
-/// `N = 4096` the sixteen stages of DOP853 are 1 MB, more than the L2 cache).
+/// `N = 4096` the sixteen stages of DOP853 are 1 MB, more than the L2 cache). Within a block
+/// the stages are added four per pass (`add_stages`).
 pub(crate) const BLOCK: usize = 256;
 
 /// ys = y + h Σ a_j k_j over the sparse row (j, a_j); k holds the stages
@@ -452,14 +453,8 @@ pub(crate) fn stage_input(
 ) {
     let mut start = 0;
     for (out, y) in ys.chunks_mut(BLOCK).zip(y.chunks(BLOCK)) {
-        out.copy_from_slice(y);
         let end = start + out.len();
-        for &(j, a) in row {
-            let ha = h * a;
-            for (v, kj) in out.iter_mut().zip(&k[j * n + start..j * n + end]) {
-                *v += ha * kj;
-            }
-        }
+        add_stages(out, Some(y), row, h, k, n, start, end);
         start = end;
     }
 }
@@ -482,11 +477,86 @@ pub(crate) fn combine_block(
     n: usize,
     start: usize,
 ) {
-    out.fill(0.0);
     let end = start + out.len();
-    for &(j, c) in w {
-        for (v, kj) in out.iter_mut().zip(&k[j * n + start..j * n + end]) {
-            *v += c * kj;
+    add_stages(out, None, w, 1.0, k, n, start, end);
+}
+
+/// `out = base + Σ (scale a_j) k_j[start..end]` over `row` (`base` absent: `0.0`), the terms
+/// added one after the other to each entry, in the order of `row`. Up to four terms are added
+/// per pass over `out`, so that its entries are loaded and stored once per four stages, not
+/// once per stage; the first pass reads `base` instead of `out`. Each entry is the same
+/// sequence of roundings as one pass per term.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn add_stages(
+    out: &mut [f64],
+    base: Option<&[f64]>,
+    row: &[(usize, f64)],
+    scale: f64,
+    k: &[f64],
+    n: usize,
+    start: usize,
+    end: usize,
+) {
+    let stage = |j: usize| &k[j * n + start..j * n + end];
+    let mut first = true;
+    for group in row.chunks(4) {
+        // One pass adds the group to `out`; the first adds it to `base` (or zero) instead.
+        macro_rules! pass {
+            ($($w:ident $s:ident),+) => {{
+                let len = out.len();
+                $( let $s = &$s[..len]; )+
+                if !first {
+                    for i in 0..len {
+                        let mut v = out[i];
+                        $( v += $w * $s[i]; )+
+                        out[i] = v;
+                    }
+                } else if let Some(b) = base {
+                    let b = &b[..len];
+                    for i in 0..len {
+                        let mut v = b[i];
+                        $( v += $w * $s[i]; )+
+                        out[i] = v;
+                    }
+                } else {
+                    for i in 0..len {
+                        let mut v = 0.0;
+                        $( v += $w * $s[i]; )+
+                        out[i] = v;
+                    }
+                }
+            }};
+        }
+        match *group {
+            [(j0, a0), (j1, a1), (j2, a2), (j3, a3)] => {
+                let (w0, w1, w2, w3) = (scale * a0, scale * a1, scale * a2, scale * a3);
+                let (s0, s1, s2, s3) = (stage(j0), stage(j1), stage(j2), stage(j3));
+                pass!(w0 s0, w1 s1, w2 s2, w3 s3);
+            }
+            [(j0, a0), (j1, a1), (j2, a2)] => {
+                let (w0, w1, w2) = (scale * a0, scale * a1, scale * a2);
+                let (s0, s1, s2) = (stage(j0), stage(j1), stage(j2));
+                pass!(w0 s0, w1 s1, w2 s2);
+            }
+            [(j0, a0), (j1, a1)] => {
+                let (w0, w1) = (scale * a0, scale * a1);
+                let (s0, s1) = (stage(j0), stage(j1));
+                pass!(w0 s0, w1 s1);
+            }
+            [(j0, a0)] => {
+                let (w0, s0) = (scale * a0, stage(j0));
+                pass!(w0 s0);
+            }
+            _ => unreachable!("chunks of one to four"),
+        }
+        first = false;
+    }
+    if first {
+        // No terms: the base alone.
+        match base {
+            Some(b) => out.copy_from_slice(b),
+            None => out.fill(0.0),
         }
     }
 }

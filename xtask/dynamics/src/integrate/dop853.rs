@@ -327,12 +327,21 @@ impl Scheme for Dop853 {
                 *v -= l;
             }
             combine_block(&mut e5[..len], &ER, k, n, start);
-            for i in start..end {
-                if !self.y_new[i].is_finite() {
-                    return f64::NAN;
-                }
-                let sk = tol.atol + tol.rtol * y[i].abs().max(self.y_new[i].abs());
-                let (a, b) = (e3[i - start] / sk, e5[i - start] / sk);
+            // The scaled errors in one loop without branches (its divisions run two to a
+            // register), their squares summed in order in another.
+            let mut finite = true;
+            let (e3, e5) = (&mut e3[..len], &mut e5[..len]);
+            let (y, y_new) = (&y[start..end], &self.y_new[start..end]);
+            for i in 0..len {
+                finite &= y_new[i].is_finite();
+                let sk = tol.atol + tol.rtol * y[i].abs().max(y_new[i].abs());
+                e3[i] /= sk;
+                e5[i] /= sk;
+            }
+            if !finite {
+                return f64::NAN;
+            }
+            for (a, b) in e3.iter().zip(e5.iter()) {
                 err3 += a * a;
                 err5 += b * b;
             }

@@ -137,16 +137,20 @@ impl Scheme for Dopri5 {
 
         // ys is free now: reuse it for the error vector.
         combine(&mut self.ys, &E, &self.k, n);
-        let k6 = &self.k[6 * n..7 * n];
-        let mut sum = 0.0;
+        // The scaled errors in one loop without branches (its divisions run two to a
+        // register), their squares summed in order in another.
+        let (k6, y_new, y) = (&self.k[6 * n..7 * n], &self.y_new[..n], &y[..n]);
+        let e = &mut self.ys[..n];
+        let mut finite = true;
         for i in 0..n {
-            if !(self.y_new[i].is_finite() && k6[i].is_finite()) {
-                return f64::NAN;
-            }
-            let sk = tol.atol + tol.rtol * y[i].abs().max(self.y_new[i].abs());
-            let e = h * self.ys[i] / sk;
-            sum += e * e;
+            finite &= y_new[i].is_finite() & k6[i].is_finite();
+            let sk = tol.atol + tol.rtol * y[i].abs().max(y_new[i].abs());
+            e[i] = h * e[i] / sk;
         }
+        if !finite {
+            return f64::NAN;
+        }
+        let sum = e.iter().fold(0.0, |sum, e| sum + e * e);
         (sum / n as f64).sqrt()
     }
 

@@ -4,7 +4,7 @@
 
 use super::dop853::{self, Dop853};
 use super::dopri5::{self, Dopri5};
-use super::{Rhs, Scheme, Tolerance};
+use super::{Rhs, Scheme, Tolerance, combine, combine_block, stage_input};
 
 /// The explicit pairs, whose work space depends on the dimension alone.
 trait Fresh: Scheme {
@@ -743,4 +743,56 @@ fn ark_quintic_dense_output_is_exact_to_degree_five() {
     };
     let ratio = err(0.2) / err(0.1);
     assert!(ratio > 40.0 && ratio < 90.0, "error ratio {ratio}");
+}
+
+/// The stage combinations add up to four stages per pass; each entry must be the sum of the
+/// one-stage-at-a-time loop, rounding for rounding, for every number of terms (including none
+/// and more than four) and for lengths that are not a multiple of the block.
+#[test]
+fn stage_combinations_round_as_one_stage_at_a_time() {
+    // Entries of mixed magnitude and sign, so that a change of order changes the rounding.
+    let value = |i: usize| ((i * 7919 % 1009) as f64 - 504.5) * 10f64.powi((i % 13) as i32 - 6);
+    for n in [1, 5, 255, 256, 257, 700] {
+        let stages = 13;
+        let k: Vec<f64> = (0..stages * n).map(value).collect();
+        let y: Vec<f64> = (0..n).map(|i| value(i + 31)).collect();
+        for terms in 0..=stages {
+            // Stages out of order, so that the order of the row is what counts.
+            let row: Vec<(usize, f64)> = (0..terms)
+                .map(|t| ((t * 5) % stages, value(t + 3) / 997.0))
+                .collect();
+            let h = 0.0137;
+            let mut ys = vec![f64::NAN; n];
+            stage_input(&mut ys, &y, h, &row, &k, n);
+            let mut out = vec![f64::NAN; n];
+            combine(&mut out, &row, &k, n);
+            let tail = n - n.min(3);
+            let mut part = vec![f64::NAN; n - tail];
+            combine_block(&mut part, &row, &k, n, tail);
+            for i in 0..n {
+                let (mut with_base, mut sum) = (y[i], 0.0);
+                for &(j, a) in &row {
+                    with_base += h * a * k[j * n + i];
+                    sum += a * k[j * n + i];
+                }
+                assert_eq!(
+                    ys[i].to_bits(),
+                    with_base.to_bits(),
+                    "stage_input n={n} terms={terms} i={i}"
+                );
+                assert_eq!(
+                    out[i].to_bits(),
+                    sum.to_bits(),
+                    "combine n={n} terms={terms} i={i}"
+                );
+            }
+            for (p, i) in part.iter().zip(tail..n) {
+                assert_eq!(
+                    p.to_bits(),
+                    out[i].to_bits(),
+                    "combine_block n={n} terms={terms}"
+                );
+            }
+        }
+    }
 }
