@@ -301,6 +301,13 @@ fn bad_options_exit_2() {
         ),
         (
             Args {
+                threads: Some(0),
+                ..paper_args()
+            },
+            "--threads must be at least 1",
+        ),
+        (
+            Args {
                 x0: Some(broken.clone()),
                 ..paper_args()
             },
@@ -317,6 +324,48 @@ fn bad_options_exit_2() {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--threads`: runs integrated at once come back in the plan's order with the same trajectories,
+/// bit for bit, and the same references as runs one after another.
+#[test]
+fn runs_at_once_equal_runs_one_after_another() {
+    let simulate = |threads: usize| {
+        let args = Args {
+            formulation: Formulation::ALL.to_vec(),
+            k: Some("1,2.5,5".into()),
+            engine: EngineKind::Interp,
+            t_end: 3.0,
+            reference: Some(1e-11),
+            threads: Some(threads),
+            ..paper_args()
+        };
+        simulate_plan(&plan(&args).unwrap(), false).unwrap()
+    };
+    let (alone, together) = (simulate(1), simulate(4));
+    assert_eq!(alone.len(), 6);
+    assert_eq!(together.len(), alone.len());
+    for (a, b) in alone.iter().zip(&together) {
+        assert_eq!(a.label(), b.label());
+        assert_eq!(a.trajectory.samples, b.trajectory.samples, "{}", a.label());
+        assert_eq!(a.trajectory.stats.steps, b.trajectory.stats.steps);
+        let (ra, rb) = (a.reference.as_ref().unwrap(), b.reference.as_ref().unwrap());
+        assert_eq!(ra.deviation, rb.deviation, "{}", a.label());
+        assert!(ra.deviation.worst() > 0.0, "{}", a.label());
+    }
+    // The plan's order: formulations outermost, then the gains as typed.
+    let labels: Vec<String> = together.iter().map(Run::label).collect();
+    assert_eq!(
+        labels,
+        [
+            "paper, k = 1",
+            "paper, k = 2.5",
+            "paper, k = 5",
+            "consistent, k = 1",
+            "consistent, k = 2.5",
+            "consistent, k = 5"
+        ]
+    );
 }
 
 /// `--reference`: every run is measured against DOP853 at the given tolerance on the same

@@ -8,6 +8,8 @@
 //! `dV/dt = -k |w|^2`), as the README's quick start does. Every (formulation, k) is one run of
 //! [`dynamics::simulate`], in process with the interpreting engine or inside the generated
 //! model's scratch runner. `--k` and `--alpha` set the feedback's gains as for `eval`.
+//! The runs go one per core at a time (`--threads`), each followed by its reference; they come
+//! back in the plan's order, the same bit for bit as one after another.
 //!
 //! The files go into `target/simulate/<model name>/` unless `--out` says otherwise, so that
 //! the runs of two specs do not mix; the summary ends with the paths written.
@@ -84,6 +86,10 @@ pub struct Args {
     /// both wall times: the achieved accuracy of the method and tolerance asked for.
     #[arg(long, value_name = "RTOL")]
     pub reference: Option<f64>,
+    /// How many runs (formulation, k) are integrated at once, each with its reference;
+    /// default: one per core. `--threads 1` for wall times measured without a neighbour.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
 }
 
 impl Default for Args {
@@ -102,6 +108,7 @@ impl Default for Args {
             engine: EngineKind::Generated,
             out: None,
             reference: None,
+            threads: None,
         }
     }
 }
@@ -178,6 +185,8 @@ pub struct Plan {
     pub engine: EngineKind,
     /// The relative tolerance of the DOP853 reference runs, if asked for.
     pub reference: Option<f64>,
+    /// Runs integrated at once (at least 1).
+    pub threads: usize,
 }
 
 /// Runs the task.
@@ -311,6 +320,11 @@ pub fn plan(args: &Args) -> Result<Plan, Failure> {
             "--reference must be a relative tolerance in (0, 1), found {r}"
         )));
     }
+    let threads = match args.threads {
+        Some(0) => return Err(Failure::input("--threads must be at least 1, found 0")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
     let x0 = match &args.x0 {
         Some(path) => read_initial_state(path, spec.dim())?,
         None => paper_initial_state(spec.dim()),
@@ -328,20 +342,47 @@ pub fn plan(args: &Args) -> Result<Plan, Failure> {
         method: args.method,
         engine: args.engine,
         reference: args.reference,
+        threads,
     })
 }
 
-/// A single updating line on stderr, drawn only once a run has taken more than a second.
+/// The progress of the runs under way, drawn as one updating line on stderr once the
+/// command has run for more than a second, at most ten times a second.
 struct Progress {
     enabled: bool,
-    label: String,
     t_end: f64,
     start: Instant,
     last: Option<Instant>,
+    /// (id, label, latest t) of every run under way, in the order they started.
+    active: Vec<(usize, String, f64)>,
+    /// The id of the next run to begin.
+    next_id: usize,
 }
 
 impl Progress {
-    fn update(&mut self, t: f64) {
+    fn new(enabled: bool, t_end: f64) -> Progress {
+        Progress {
+            enabled,
+            t_end,
+            start: Instant::now(),
+            last: None,
+            active: Vec::new(),
+            next_id: 0,
+        }
+    }
+
+    /// A run begins; its id for `update` and `end`.
+    fn begin(&mut self, label: &str) -> usize {
+        let id = self.next_id;
+        self.next_id += 1;
+        self.active.push((id, label.to_string(), 0.0));
+        id
+    }
+
+    fn update(&mut self, id: usize, t: f64) {
+        if let Some(run) = self.active.iter_mut().find(|(i, ..)| *i == id) {
+            run.2 = t;
+        }
         if !self.enabled || self.start.elapsed() < Duration::from_secs(1) {
             return;
         }
@@ -352,91 +393,131 @@ impl Progress {
             return;
         }
         self.last = Some(Instant::now());
+        let runs: Vec<String> = self
+            .active
+            .iter()
+            .map(|(_, label, t)| format!("{label}: t = {t:.1} / {}", self.t_end))
+            .collect();
         let mut err = std::io::stderr().lock();
-        let _ = write!(
-            err,
-            "\r\x1b[Ksimulating {}: t = {t:.1} / {}",
-            self.label, self.t_end
-        );
+        let _ = write!(err, "\r\x1b[Ksimulating {}", runs.join(", "));
         let _ = err.flush();
     }
 
-    fn finish(&self) {
-        if self.last.is_some() {
+    fn end(&mut self, id: usize) {
+        self.active.retain(|(i, ..)| *i != id);
+        if self.active.is_empty() && self.last.is_some() {
             eprint!("\r\x1b[K");
+            self.last = None;
         }
     }
 }
 
-/// Simulates every (formulation, k) of the plan, in order; `show_progress` draws the
-/// progress line on stderr for long runs.
+/// Simulates every (formulation, k) of the plan, `plan.threads` at a time, each run followed by
+/// its reference; the runs come back in the plan's order, and the first failure in that
+/// order is the error. `show_progress` draws the progress line on stderr for long runs.
 pub fn simulate_plan(plan: &Plan, show_progress: bool) -> Result<Vec<Run>, Failure> {
-    let mut runs = Vec::new();
-    for &formulation in &plan.formulations {
-        for gain in &plan.gains {
-            let mut request = SimulateRequest {
-                formulation,
-                k: gain.value,
-                alpha: plan.alpha,
-                x0: plan.x0.clone(),
-                t_end: plan.t_end,
-                dt: plan.dt,
-                rtol: plan.rtol,
-                atol: plan.atol,
-                method: plan.method,
-                progress: show_progress,
+    let tasks: Vec<(Formulation, &Gain)> = plan
+        .formulations
+        .iter()
+        .flat_map(|&f| plan.gains.iter().map(move |g| (f, g)))
+        .collect();
+    let progress = std::sync::Mutex::new(Progress::new(show_progress, plan.t_end));
+    let results: Vec<std::sync::Mutex<Option<Result<Run, Failure>>>> =
+        tasks.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let work = || {
+        loop {
+            let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let Some(&(formulation, gain)) = tasks.get(i) else {
+                break;
             };
-            let label = format!("{formulation} k={}", gain.label);
-            let trajectory = simulate_one(plan, &request, &label, show_progress)?;
-            let reference = match plan.reference {
-                Some(rtol) => {
-                    request.method = Method::Dop853;
-                    request.rtol = rtol;
-                    request.atol = rtol * 1e-3;
-                    let label = format!("{label} (reference, dop853 rtol {})", short(rtol));
-                    let reference = simulate_one(plan, &request, &label, show_progress)?;
-                    let deviation = trajectory.deviation_from(&reference).ok_or_else(|| {
-                        Failure::other(format!(
-                            "simulating {label}: its output grid differs from the run's"
-                        ))
-                    })?;
-                    Some(Reference {
-                        rtol,
-                        stats: reference.stats,
-                        deviation,
-                    })
-                }
-                None => None,
-            };
-            runs.push(Run {
-                formulation,
-                gain: gain.clone(),
-                trajectory,
-                reference,
-            });
+            let run = simulate_run(plan, formulation, gain, &progress, show_progress);
+            *results[i].lock().unwrap_or_else(|p| p.into_inner()) = Some(run);
         }
+    };
+    let workers = plan.threads.clamp(1, tasks.len().max(1));
+    if workers == 1 {
+        work();
+    } else {
+        std::thread::scope(|scope| {
+            for _ in 0..workers {
+                scope.spawn(work);
+            }
+        });
     }
-    Ok(runs)
+    results
+        .into_iter()
+        .map(|r| {
+            r.into_inner()
+                .unwrap_or_else(|p| p.into_inner())
+                .unwrap_or_else(|| Err(Failure::other("a simulation run did not finish")))
+        })
+        .collect()
 }
 
-/// One integration of the plan's engine, with the progress line; errors name the run.
+/// One (formulation, k) and, with `--reference`, its reference run.
+fn simulate_run(
+    plan: &Plan,
+    formulation: Formulation,
+    gain: &Gain,
+    progress: &std::sync::Mutex<Progress>,
+    show_progress: bool,
+) -> Result<Run, Failure> {
+    let mut request = SimulateRequest {
+        formulation,
+        k: gain.value,
+        alpha: plan.alpha,
+        x0: plan.x0.clone(),
+        t_end: plan.t_end,
+        dt: plan.dt,
+        rtol: plan.rtol,
+        atol: plan.atol,
+        method: plan.method,
+        progress: show_progress,
+    };
+    let label = format!("{formulation} k={}", gain.label);
+    let trajectory = simulate_one(plan, &request, &label, progress)?;
+    let reference = match plan.reference {
+        Some(rtol) => {
+            request.method = Method::Dop853;
+            request.rtol = rtol;
+            request.atol = rtol * 1e-3;
+            let label = format!("{label} (reference, dop853 rtol {})", short(rtol));
+            let reference = simulate_one(plan, &request, &label, progress)?;
+            let deviation = trajectory.deviation_from(&reference).ok_or_else(|| {
+                Failure::other(format!(
+                    "simulating {label}: its output grid differs from the run's"
+                ))
+            })?;
+            Some(Reference {
+                rtol,
+                stats: reference.stats,
+                deviation,
+            })
+        }
+        None => None,
+    };
+    Ok(Run {
+        formulation,
+        gain: gain.clone(),
+        trajectory,
+        reference,
+    })
+}
+
+/// One integration of the plan's engine, shown on the progress line; errors name the run.
 fn simulate_one(
     plan: &Plan,
     request: &SimulateRequest,
     label: &str,
-    show_progress: bool,
+    progress: &std::sync::Mutex<Progress>,
 ) -> Result<Trajectory, Failure> {
-    let mut progress = Progress {
-        enabled: show_progress,
-        label: label.to_string(),
-        t_end: plan.t_end,
-        start: Instant::now(),
-        last: None,
-    };
+    let lock = || progress.lock().unwrap_or_else(|p| p.into_inner());
+    let id = lock().begin(label);
     let result = engine::simulate(&plan.spec, plan.engine, request, &mut |t| {
-        progress.update(t)
+        lock().update(id, t)
     });
-    progress.finish();
+    lock().end(id);
     result.map_err(|f| Failure {
         status: f.status,
         message: format!("simulating {label}: {}", f.message),
