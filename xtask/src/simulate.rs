@@ -23,6 +23,7 @@ use dynamics::plot::{Figure, PlotKind, Series, write_png, write_svg};
 use dynamics::runner::SimulateRequest;
 use dynamics::trajectory::{Deviation, Trajectory};
 use model_spec::{Formulation, Spec};
+use rayon::prelude::*;
 use serde::Deserialize;
 use std::fmt::Write as _;
 use std::io::{IsTerminal, Write as _};
@@ -422,37 +423,17 @@ pub fn simulate_plan(plan: &Plan, show_progress: bool) -> Result<Vec<Run>, Failu
         .flat_map(|&f| plan.gains.iter().map(move |g| (f, g)))
         .collect();
     let progress = std::sync::Mutex::new(Progress::new(show_progress, plan.t_end));
-    let results: Vec<std::sync::Mutex<Option<Result<Run, Failure>>>> =
-        tasks.iter().map(|_| std::sync::Mutex::new(None)).collect();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let work = || {
-        loop {
-            let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            let Some(&(formulation, gain)) = tasks.get(i) else {
-                break;
-            };
-            let run = simulate_run(plan, formulation, gain, &progress, show_progress);
-            *results[i].lock().unwrap_or_else(|p| p.into_inner()) = Some(run);
-        }
-    };
-    let workers = plan.threads.clamp(1, tasks.len().max(1));
-    if workers == 1 {
-        work();
-    } else {
-        std::thread::scope(|scope| {
-            for _ in 0..workers {
-                scope.spawn(work);
-            }
-        });
-    }
-    results
-        .into_iter()
-        .map(|r| {
-            r.into_inner()
-                .unwrap_or_else(|p| p.into_inner())
-                .unwrap_or_else(|| Err(Failure::other("a simulation run did not finish")))
-        })
-        .collect()
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(plan.threads)
+        .build()
+        .map_err(|e| Failure::other(format!("cannot start the worker threads: {e}")))?;
+    let runs: Vec<Result<Run, Failure>> = pool.install(|| {
+        tasks
+            .par_iter()
+            .map(|&(formulation, gain)| simulate_run(plan, formulation, gain, &progress))
+            .collect()
+    });
+    runs.into_iter().collect()
 }
 
 /// One (formulation, k) and, with `--reference`, its reference run.
@@ -461,8 +442,8 @@ fn simulate_run(
     formulation: Formulation,
     gain: &Gain,
     progress: &std::sync::Mutex<Progress>,
-    show_progress: bool,
 ) -> Result<Run, Failure> {
+    let show_progress = progress.lock().is_ok_and(|p| p.enabled);
     let mut request = SimulateRequest {
         formulation,
         k: gain.value,

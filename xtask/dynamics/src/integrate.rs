@@ -453,9 +453,8 @@ pub(crate) fn stage_input(
 ) {
     let mut start = 0;
     for (out, y) in ys.chunks_mut(BLOCK).zip(y.chunks(BLOCK)) {
-        let end = start + out.len();
-        add_stages(out, Some(y), row, h, k, n, start, end);
-        start = end;
+        add_stages(out, Some(y), row, h, k, n, start);
+        start += out.len();
     }
 }
 
@@ -477,17 +476,15 @@ pub(crate) fn combine_block(
     n: usize,
     start: usize,
 ) {
-    let end = start + out.len();
-    add_stages(out, None, w, 1.0, k, n, start, end);
+    add_stages(out, None, w, 1.0, k, n, start);
 }
 
-/// `out = base + Σ (scale a_j) k_j[start..end]` over `row` (`base` absent: `0.0`), the terms
+/// `out = base + Σ (scale a_j) k_j[start..start + out.len()]` over `row` (`base` absent: `0.0`), the terms
 /// added one after the other to each entry, in the order of `row`. Up to four terms are added
 /// per pass over `out`, so that its entries are loaded and stored once per four stages, not
 /// once per stage; the first pass reads `base` instead of `out`. Each entry is the same
 /// sequence of roundings as one pass per term.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn add_stages(
     out: &mut [f64],
     base: Option<&[f64]>,
@@ -496,8 +493,8 @@ fn add_stages(
     k: &[f64],
     n: usize,
     start: usize,
-    end: usize,
 ) {
+    let end = start + out.len();
     let stage = |j: usize| &k[j * n + start..j * n + end];
     let mut first = true;
     for group in row.chunks(4) {
