@@ -340,7 +340,7 @@ pub fn generated_runner(spec: &Spec) -> Result<PathBuf, Failure> {
     if let Some(path) = built.as_ref().and_then(|m| m.get(&key)) {
         return Ok(path.clone());
     }
-    let dependencies = runner_dependencies(false);
+    let dependencies = runner_dependencies(true);
     let binary = scratch::build(
         spec,
         &scratch::Runner {

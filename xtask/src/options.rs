@@ -81,10 +81,11 @@ pub fn parse_method(text: &str) -> Result<dynamics::integrate::Method, String> {
         Method::Auto,
         Method::Imex,
         Method::Imex4,
+        Method::Condensed,
         Method::Dop853,
         Method::Dopri5,
     ]
     .into_iter()
     .find(|m| m.as_str() == text)
-    .ok_or_else(|| format!("`{text}` is not one of auto, imex, imex4, dop853, dopri5"))
+    .ok_or_else(|| format!("`{text}` is not one of auto, imex, imex4, condensed, dop853, dopri5"))
 }

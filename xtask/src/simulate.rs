@@ -70,6 +70,11 @@ pub struct Args {
     /// omega_max * t_end > 2e4, else dop853).
     #[arg(long, default_value = "dop853", value_parser = crate::options::parse_method)]
     pub method: Method,
+    /// With `--method condensed`: carry the eigen-coordinates above this frequency (rad/s) in
+    /// closed form; default: the lowest frequency at which their free vibration turns the
+    /// body by at most 1e3 * rtol radians.
+    #[arg(long, value_name = "OMEGA")]
+    pub condense_above: Option<f64>,
     /// Output grid spacing.
     #[arg(long, default_value_t = DEFAULT_DT)]
     pub dt: f64,
@@ -104,6 +109,7 @@ impl Default for Args {
             t_end: DEFAULT_T_END,
             rtol: DEFAULT_RTOL,
             method: Method::Dop853,
+            condense_above: None,
             dt: DEFAULT_DT,
             x0: None,
             engine: EngineKind::Generated,
@@ -182,6 +188,8 @@ pub struct Plan {
     pub atol: f64,
     /// The integrator as asked for (`auto` is resolved per run).
     pub method: Method,
+    /// `--condense-above`.
+    pub split_frequency: Option<f64>,
     /// Engine.
     pub engine: EngineKind,
     /// The relative tolerance of the DOP853 reference runs, if asked for.
@@ -321,6 +329,19 @@ pub fn plan(args: &Args) -> Result<Plan, Failure> {
             "--reference must be a relative tolerance in (0, 1), found {r}"
         )));
     }
+    if let Some(omega) = args.condense_above {
+        if args.method != Method::Condensed {
+            return Err(Failure::input(format!(
+                "--condense-above needs --method condensed (the method is {})",
+                args.method.as_str()
+            )));
+        }
+        if !(omega.is_finite() && omega >= 0.0) {
+            return Err(Failure::input(format!(
+                "--condense-above must be a frequency >= 0 in rad/s, found {omega}"
+            )));
+        }
+    }
     let threads = match args.threads {
         Some(0) => return Err(Failure::input("--threads must be at least 1, found 0")),
         Some(n) => n,
@@ -341,6 +362,7 @@ pub fn plan(args: &Args) -> Result<Plan, Failure> {
         rtol: args.rtol,
         atol: args.rtol * 1e-3,
         method: args.method,
+        split_frequency: args.condense_above,
         engine: args.engine,
         reference: args.reference,
         threads,
@@ -455,6 +477,7 @@ fn simulate_run(
         atol: plan.atol,
         method: plan.method,
         progress: show_progress,
+        split_frequency: plan.split_frequency,
     };
     let label = format!("{formulation} k={}", gain.label);
     let trajectory = simulate_one(plan, &request, &label, progress)?;
@@ -695,6 +718,15 @@ pub fn summary(plan: &Plan, runs: &[Run]) -> String {
             tr.max_orthogonality()
         );
         let _ = writeln!(out, "{line}");
+    }
+    for run in runs {
+        if let Some(c) = run.trajectory.stats.condensed {
+            let _ = writeln!(
+                out,
+                "condensed {} k={}: omega_c = {:.1} rad/s, {} eigen-coordinates integrated, {} in closed form",
+                run.formulation, run.gain.label, c.split_frequency, c.integrated, c.closed_form
+            );
+        }
     }
     let implicit = runs
         .iter()

@@ -49,6 +49,10 @@ pub enum Method {
     /// ARK4(3)6L[2]SA, the 4th-order pair of the same family (6 evaluations per step), kept for
     /// comparison.
     Imex4,
+    /// DOP853 on the closed loop with the modes above a split frequency condensed out
+    /// (quasi-static in the integrated equations, their free vibration added from its exact
+    /// linear flow: [`crate::condensed`]); closed loop only, needs the model's linear part.
+    Condensed,
     /// Dormand–Prince 5(4), 6 evaluations per step; good for loose tolerances.
     Dopri5,
     /// Dormand–Prince 8(5,3), 12 evaluations per step (+3 on steps that need
@@ -80,6 +84,7 @@ impl Method {
             Method::Auto => "auto",
             Method::Imex => "imex",
             Method::Imex4 => "imex4",
+            Method::Condensed => "condensed",
             Method::Dopri5 => "dopri5",
             Method::Dop853 => "dop853",
         }
@@ -105,6 +110,9 @@ pub struct Options {
     pub h_max: f64,
     /// Maximum number of attempted (accepted + rejected) steps.
     pub max_steps: usize,
+    /// [`Method::Condensed`]: the split frequency `omega_c` (rad/s); `None` chooses it from
+    /// `rtol` ([`crate::condensed::SPLIT_ROTATION`]).
+    pub split_frequency: Option<f64>,
 }
 
 impl Default for Options {
@@ -117,6 +125,7 @@ impl Default for Options {
             h_min: 0.0,
             h_max: f64::INFINITY,
             max_steps: 1_000_000,
+            split_frequency: None,
         }
     }
 }
@@ -299,7 +308,10 @@ where
         .resolve(part.map(LinearPart::omega_max), t_end - t0)
     {
         Method::Dopri5 => run(problem, dopri5::Dopri5::new(n), f, output, progress),
-        Method::Dop853 | Method::Auto => run(problem, dop853::Dop853::new(n), f, output, progress),
+        // The condensed closed loop's rest is integrated by DOP853 (crate::condensed).
+        Method::Dop853 | Method::Auto | Method::Condensed => {
+            run(problem, dop853::Dop853::new(n), f, output, progress)
+        }
         Method::Imex => run(problem, implicit(&ark::ARK548)?, f, output, progress),
         Method::Imex4 => run(problem, implicit(&ark::ARK436)?, f, output, progress),
     }

@@ -7,6 +7,8 @@
 //! spectrum of the linearised closed loop ([`spectrum`], feature `study`) and line/scatter plots
 //! ([`plot`], feature `plot`); both features are on by default.
 
+#[cfg(feature = "study")]
+pub mod condensed;
 pub mod engine;
 pub mod integrate;
 pub mod linear_part;

@@ -87,6 +87,9 @@ pub struct SimulateRequest {
     /// Report the time reached on stderr.
     #[serde(default)]
     pub progress: bool,
+    /// The condensed method's split frequency (rad/s); `None`: chosen from `rtol`.
+    #[serde(default)]
+    pub split_frequency: Option<f64>,
 }
 
 impl SimulateRequest {
@@ -96,6 +99,7 @@ impl SimulateRequest {
             method: self.method,
             rtol: self.rtol,
             atol: self.atol,
+            split_frequency: self.split_frequency,
             ..Options::default()
         }
     }

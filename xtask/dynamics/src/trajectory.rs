@@ -49,6 +49,21 @@ pub struct RunStats {
     /// The method that integrated ([`Method::Auto`] resolved).
     #[serde(default)]
     pub method: Method,
+    /// [`Method::Condensed`]: the split frequency `omega_c` (rad/s) and how many
+    /// eigen-coordinates were integrated and carried in closed form.
+    #[serde(default)]
+    pub condensed: Option<CondensedStats>,
+}
+
+/// What [`Method::Condensed`] split.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CondensedStats {
+    /// `omega_c`, rad/s.
+    pub split_frequency: f64,
+    /// Eigen-coordinates integrated (the complex ones counted once).
+    pub integrated: usize,
+    /// Eigen-coordinates carried in closed form.
+    pub closed_form: usize,
 }
 
 /// The attitude coordinates `g~11 .. g~33` are `X[..ATTITUDE]`, the body's rate `w` follows.
@@ -189,6 +204,9 @@ pub fn simulate(
         // Auto without a readable linear part falls back to DOP853.
         Method::Auto => LinearPart::closed_loop_of(engine).ok(),
         Method::Dop853 | Method::Dopri5 => None,
+        Method::Condensed => {
+            return condensed_simulate(engine, x0, t_end, dt_output, options, progress, start);
+        }
     };
     let method = options
         .method
@@ -236,6 +254,84 @@ pub fn simulate(
             wall_seconds: start.elapsed().as_secs_f64(),
             rhs_seconds: rhs_time.as_secs_f64() * TIMING_STRIDE as f64,
             method,
+            condensed: None,
+        },
+    })
+}
+
+/// [`simulate`] with [`Method::Condensed`].
+fn condensed_simulate(
+    engine: &dyn Engine,
+    x0: &[f64],
+    t_end: f64,
+    dt_output: f64,
+    options: &Options,
+    progress: &mut dyn FnMut(f64),
+    start: Instant,
+) -> Result<Trajectory, Error> {
+    use crate::condensed::{Condensation, Split};
+    let invalid = |reason: String| Error::InvalidInput { reason };
+    let part = LinearPart::closed_loop_of(engine).map_err(invalid)?;
+    let split = match options.split_frequency {
+        Some(omega) => Split::At(omega),
+        None => Split::ByTolerance { rtol: options.rtol },
+    };
+    // The samples' modal coordinates leave out free-vibration entries below rtol.
+    let (split, y0) = Condensation::new(engine, &part, x0, split, options.rtol).map_err(invalid)?;
+    let condensed = CondensedStats {
+        split_frequency: split.omega_c,
+        integrated: split.integrated_coordinates(),
+        closed_form: split.fast_coordinates(),
+    };
+    let dim = engine.dim();
+    let mut samples = Vec::new();
+    let mut calls = 0usize;
+    let mut rhs_time = std::time::Duration::ZERO;
+    let rhs = |_t: f64, y: &[f64], dy: &mut [f64]| {
+        calls += 1;
+        let timer = calls.is_multiple_of(TIMING_STRIDE).then(Instant::now);
+        split.rhs(y, dy);
+        if let Some(timer) = timer {
+            rhs_time += timer.elapsed();
+        }
+    };
+    let output = |t: f64, y: &[f64]| {
+        let mut x = vec![0.0; dim];
+        split.full_state(t, y, &mut x);
+        samples.push(Sample {
+            t,
+            norm: norm(&x),
+            lyapunov: engine.lyapunov(&x),
+            control: engine.control(&x),
+            orthogonality: orthogonality_error(&x),
+            x,
+        })
+    };
+    let rest_options = Options {
+        method: Method::Condensed,
+        ..options.clone()
+    };
+    let stats = integrate_with_progress(
+        rhs,
+        0.0,
+        &y0,
+        t_end,
+        dt_output,
+        &rest_options,
+        output,
+        progress,
+    )?;
+    Ok(Trajectory {
+        dim,
+        samples,
+        stats: RunStats {
+            steps: stats.steps,
+            rejected: stats.rejected,
+            rhs_calls: stats.rhs_calls,
+            wall_seconds: start.elapsed().as_secs_f64(),
+            rhs_seconds: rhs_time.as_secs_f64() * TIMING_STRIDE as f64,
+            method: Method::Condensed,
+            condensed: Some(condensed),
         },
     })
 }
