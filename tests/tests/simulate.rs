@@ -313,6 +313,22 @@ fn bad_options_exit_2() {
             },
             "line 2 column",
         ),
+        (
+            Args {
+                condense_above: Some(100.0),
+                method: Method::Dop853,
+                ..paper_args()
+            },
+            "--condense-above needs --method condensed",
+        ),
+        (
+            Args {
+                condense_above: Some(-1.0),
+                method: Method::Condensed,
+                ..paper_args()
+            },
+            "--condense-above must be a frequency",
+        ),
     ];
     for (args, needle) in cases {
         let f = plan(&args).unwrap_err();
@@ -324,6 +340,57 @@ fn bad_options_exit_2() {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--method condensed` on the paper's spec at 6 x 6 modes (interpreting engine): both
+/// formulations within 1e-6 of DOP853 at 1e-12 over [0, 20] in `w`, `g~` and `||X||`, at fewer
+/// steps than DOP853 at the same rtol; `omega_c` and the counts in the summary; V never rises in
+/// the consistent formulation.
+#[test]
+fn condensed_follows_the_reference_at_fewer_steps() {
+    let run = |method: Method| {
+        let args = Args {
+            model: ModelOptions {
+                spec: Some(plate_tests::specs::path("paper.toml")),
+                modes: Some([6, 6]),
+            },
+            formulation: Formulation::ALL.to_vec(),
+            k: Some("5".into()),
+            engine: EngineKind::Interp,
+            t_end: 20.0,
+            rtol: 1e-9,
+            method,
+            reference: Some(1e-12),
+            threads: Some(1),
+            ..Args::default()
+        };
+        let plan = plan(&args).unwrap();
+        let runs = simulate_plan(&plan, false).unwrap();
+        let text = xtask::simulate::summary(&plan, &runs);
+        (runs, text)
+    };
+    let (condensed, text) = run(Method::Condensed);
+    let (explicit, _) = run(Method::Dop853);
+    assert!(
+        text.contains("condensed consistent k=5: omega_c = "),
+        "{text}"
+    );
+    for (c, e) in condensed.iter().zip(&explicit) {
+        let deviation = c.reference.as_ref().unwrap().deviation;
+        assert!(deviation.worst() < 1e-6, "{}: {deviation:?}", c.label());
+        let stats = c.trajectory.stats.condensed.unwrap();
+        assert!(stats.closed_form > 0 && stats.integrated > 0, "{stats:?}");
+        assert!(
+            c.trajectory.stats.steps < e.trajectory.stats.steps,
+            "{}: {} vs {}",
+            c.label(),
+            c.trajectory.stats.steps,
+            e.trajectory.stats.steps
+        );
+        if c.formulation == Formulation::Consistent {
+            assert!(c.trajectory.max_lyapunov_increase() <= 0.0, "{}", c.label());
+        }
+    }
 }
 
 /// `--threads`: runs integrated at once come back in the plan's order with the same trajectories,

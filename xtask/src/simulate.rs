@@ -65,10 +65,11 @@ pub struct Args {
     /// Relative tolerance (absolute tolerance: rtol * 1e-3).
     #[arg(long, default_value_t = DEFAULT_RTOL)]
     pub rtol: f64,
-    /// The integrator: `dop853`, `dopri5`, `imex` (implicit in the stiff modal part, its step
-    /// paced by the body; experimental, see the README), or `auto` (imex when
-    /// omega_max * t_end > 2e4, else dop853).
-    #[arg(long, default_value = "dop853", value_parser = crate::options::parse_method)]
+    /// The integrator: `auto` (`condensed` when omega_max * t_end > 1e4 and the closed loop has
+    /// the structure it needs, else `dop853`), `condensed` (the fast eigen-coordinates in closed
+    /// form, the step paced by the body), `dop853`, `dopri5`, or `imex` (implicit in the stiff
+    /// modal part; experimental, see the README).
+    #[arg(long, default_value = "auto", value_parser = crate::options::parse_method)]
     pub method: Method,
     /// With `--method condensed`: carry the eigen-coordinates above this frequency (rad/s) in
     /// closed form; default: the lowest frequency at which their free vibration turns the
@@ -108,7 +109,7 @@ impl Default for Args {
             alpha: None,
             t_end: DEFAULT_T_END,
             rtol: DEFAULT_RTOL,
-            method: Method::Dop853,
+            method: Method::Auto,
             condense_above: None,
             dt: DEFAULT_DT,
             x0: None,
@@ -330,9 +331,9 @@ pub fn plan(args: &Args) -> Result<Plan, Failure> {
         )));
     }
     if let Some(omega) = args.condense_above {
-        if args.method != Method::Condensed {
+        if !matches!(args.method, Method::Condensed | Method::Auto) {
             return Err(Failure::input(format!(
-                "--condense-above needs --method condensed (the method is {})",
+                "--condense-above needs --method condensed or auto (the method is {})",
                 args.method.as_str()
             )));
         }

@@ -97,9 +97,10 @@ pub struct StudyArgs {
     /// Final time of --simulate.
     #[arg(long, default_value_t = crate::simulate::DEFAULT_T_END, requires = "simulate")]
     pub t_end: f64,
-    /// The integrator of --simulate: `dop853`, `dopri5`, `imex` (experimental), `auto` (imex
-    /// when omega_max * t_end > 2e4).
-    #[arg(long, default_value = "dop853", value_parser = crate::options::parse_method, requires = "simulate")]
+    /// The integrator of --simulate: `auto` (`condensed` when omega_max * t_end > 1e4 and the
+    /// closed loop has the structure it needs, else `dop853`), `condensed`, `dop853`, `dopri5`,
+    /// `imex` (experimental).
+    #[arg(long, default_value = "auto", value_parser = crate::options::parse_method, requires = "simulate")]
     pub method: dynamics::integrate::Method,
     /// Evaluate only the slice I of N of the points (1 <= I <= N); join with `sweep merge`.
     #[arg(long, value_name = "I/N", value_parser = space::parse_shard)]

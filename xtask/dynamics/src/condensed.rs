@@ -27,17 +27,22 @@
 //!
 //! **Condensed.** The coordinates with `|lambda_k| <= omega_c`, and `g~`, are integrated (by
 //! DOP853: the step is paced by `omega_c` and the body, not by `omega_max`). A coordinate above
-//! `omega_c` is carried in closed form: its free motion `e^(lambda t) (xi_k(0) - r_k(0))` and its
-//! quasi-static response `r_k = -beta_k . tau / lambda_k` to the slowly varying torque. The
-//! response's share of `w` is a fixed 3 x 3 matrix times `tau`; the free motion's share of `w`
-//! is left out of the Poisson equations (it turns the body by about its share of `w` over its
-//! frequency) and added to every sample, with the attitude it gives, `g_i x theta_v` for the
-//! actual rows `g_i`. What this neglects: the response's dynamic part, `beta . tau' /
-//! lambda^2`, and the free motion's effect on the Poisson term; both are of the order of
-//! `1 / omega_c` times a fast mode's share of the body's motion.
+//! `omega_c`, and one that does not reach the body, is carried in closed form: its free motion
+//! `e^(lambda t) (xi_k(0) - r_k(0))` and its quasi-static response
+//! `r_k = -beta_k . tau / lambda_k - beta_k . tau' / lambda_k^2` to the slowly varying torque.
+//! The response's share of `w` is a fixed 3 x 3 matrix times `tau` and one times `tau'`. The
+//! free motion's share of `w` is left out of the Poisson equations and added to every sample,
+//! with the rotation it gives, `g_i x theta_v(t)` on the actual rows `g_i`; the integrated
+//! attitude starts turned back by `theta_v(0)`, so the controller sees the free motion's mean
+//! rotation as in the whole model. What this neglects, the free motion's effect on the Poisson
+//! term and the response's terms beyond `tau'`, is of the order of the free vibration's rotation
+//! of the body: [`Split::ByTolerance`] puts `omega_c` where that rotation is
+//! [`SPLIT_ROTATION`]` * rtol`. No integrated coordinate is faster than `omega_c`, and no
+//! closed-form one is stepped, so a step can meet no resonance with an unresolved vibration.
 //!
-//! **Samples.** The modal coordinates of a sample are `Re sum_k xi_k q_k`, `O(entries)`: the
-//! entries of an eigenvector below [`NEGLIGIBLE`] times its largest one are dropped.
+//! **Samples.** The modal coordinates of a sample are `Re sum_k xi_k q_k`: a dense product for
+//! the integrated coordinates, a `3 x N` one for the responses (per unit `tau` and `tau'`), and
+//! the free motion's entries whose largest contribution reaches the cut (`rtol`).
 
 // Index loops over the body's axes read like the formulas they transcribe.
 #![allow(clippy::needless_range_loop)]
@@ -72,6 +77,8 @@ struct Coordinate {
 #[derive(Clone, Debug)]
 struct Fast {
     value: Complex64,
+    /// The eigenvalue of the free motion: `lambda_k` shifted by the attitude stiffness.
+    free_value: Complex64,
     weight: f64,
     theta: [Complex64; 3],
     /// The free amplitude `xi_k(0) - r_k(0)`.
@@ -223,7 +230,7 @@ impl Condensation {
         }
         only_poisson_is_nonlinear(engine, part)?;
         let (model, torque) = linear_model(part)?;
-        if !(model.gain > 0.0) {
+        if model.gain.is_nan() || model.gain <= 0.0 {
             return Err(format!(
                 "the condensed method needs a damping gain k > 0, found {}",
                 model.gain
@@ -289,8 +296,18 @@ impl Condensation {
                 }
             }
             split.kept_entries += free.len();
+            // The attitude stiffness acting on the coordinate's own rotation shifts its
+            // frequency (the torque tau = T g~ of theta_k at G = Id): first order,
+            // delta lambda = beta_k . T g~(theta_k). Over many periods that is phase.
+            let t = c.theta;
+            let z = Complex64::new(0.0, 0.0);
+            let turned = [z, -t[2], t[1], t[2], z, -t[0], -t[1], t[0], z];
+            let own_torque: [Complex64; 3] =
+                std::array::from_fn(|r| (0..RATE).map(|k| turned[k] * split.torque[r][k]).sum());
+            let shift: Complex64 = (0..3).map(|r| c.gain[r] * own_torque[r]).sum();
             split.fast.push(Fast {
                 value: s,
+                free_value: s + shift,
                 weight: c.weight,
                 theta: c.theta,
                 start: c.free,
@@ -392,7 +409,7 @@ impl Condensation {
         // The fast free motion, its rotation theta_v(t) and its rate.
         let mut theta = [0.0; 3];
         for c in &self.fast {
-            let free = c.start * (c.value * t).exp() * c.weight;
+            let free = c.start * (c.free_value * t).exp() * c.weight;
             for e in &c.free {
                 let j = e.mode as usize;
                 q[j] += e.q.re * free.re - e.q.im * free.im;
@@ -552,38 +569,47 @@ fn apply9(m: &[[f64; RATE]; 3], g: &[f64]) -> [f64; 3] {
     std::array::from_fn(|r| (0..RATE).map(|c| m[r][c] * g[c]).sum())
 }
 
-/// Fails unless the engine's closed loop is `L X` on every row but the Poisson ones, and those
-/// are [`poisson`]: checked at a state with every coordinate set.
+/// Fails unless the engine's closed loop is linear on every row but the Poisson ones, and those
+/// are [`poisson`]. Every term of the models is at most quadratic, so the even part
+/// `f(y) + f(-y) - 2 f(0)` holds their quadratic terms exactly (the linear ones cancel to
+/// rounding): checked at a state with every coordinate set.
 fn only_poisson_is_nonlinear(engine: &dyn Engine, part: &LinearPart) -> Result<(), String> {
     let dim = part.dim();
-    let x: Vec<f64> = (0..dim)
-        .map(|i| 1e-3 * (1.0 + (i as f64 * 0.618_033_988_7).fract()))
+    let y: Vec<f64> = (0..dim)
+        .map(|i| {
+            let size = if i < BODY { 0.5 } else { 1e-3 };
+            size * (1.0 + (i as f64 * 0.618_033_988_7).fract())
+        })
         .collect();
-    let mut f = vec![0.0; dim];
-    let mut l = vec![0.0; dim];
-    engine.closed_loop(&x, &mut f);
-    part.apply(&x, &mut l);
-    let scale = l.iter().chain(&f).fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut kinematics = [0.0; RATE];
-    poisson(
-        &x[..RATE],
-        &[x[RATE], x[RATE + 1], x[RATE + 2]],
-        &mut kinematics,
-    );
-    for i in 0..RATE {
-        if (f[i] - kinematics[i]).abs() > 1e-12 * scale {
+    let minus: Vec<f64> = y.iter().map(|v| -v).collect();
+    let (mut plus_f, mut minus_f, mut zero_f) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
+    engine.closed_loop(&y, &mut plus_f);
+    engine.closed_loop(&minus, &mut minus_f);
+    engine.closed_loop(&vec![0.0; dim], &mut zero_f);
+    for i in RATE..dim {
+        let even = plus_f[i] + minus_f[i] - 2.0 * zero_f[i];
+        let size = plus_f[i].abs() + minus_f[i].abs() + zero_f[i].abs();
+        if even.is_nan() || even.abs() > 1e-10 * size + f64::MIN_POSITIVE {
             return Err(format!(
-                "the model's attitude row {i} is not the Poisson equation (differs by {:e})",
-                f[i] - kinematics[i]
+                "the condensed method needs a closed loop whose only nonlinear terms are the \
+                 Poisson equations; row {i} has a quadratic part {:e}",
+                0.5 * even
             ));
         }
     }
-    for i in RATE..dim {
-        if (f[i] - l[i]).abs() > 1e-9 * scale {
+    let mut kinematics = [0.0; RATE];
+    poisson(
+        &y[..RATE],
+        &[y[RATE], y[RATE + 1], y[RATE + 2]],
+        &mut kinematics,
+    );
+    let scale = kinematics.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for i in 0..RATE {
+        let defect = plus_f[i] - kinematics[i];
+        if defect.is_nan() || defect.abs() > 1e-12 * scale {
             return Err(format!(
-                "the condensed method needs a closed loop whose only nonlinear terms are the \
-                 Poisson equations; row {i} differs from its linear part by {:e}",
-                f[i] - l[i]
+                "the model's attitude row {i} is not the Poisson equation (differs by {:e})",
+                defect
             ));
         }
     }
@@ -626,3 +652,6 @@ fn linear_model(part: &LinearPart) -> Result<(LinearModel, [[f64; RATE]; 3]), St
         torque,
     ))
 }
+
+#[cfg(test)]
+mod tests;

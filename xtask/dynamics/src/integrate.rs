@@ -39,9 +39,10 @@ use std::fmt;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
-    /// [`Method::Imex`] where the explicit methods' stability limit would set the step
-    /// (`omega_max * (t_end - t0) > `[`AUTO_IMEX_ABOVE`]), otherwise [`Method::Dop853`]; without a
-    /// known linear part ([`integrate`]) always DOP853.
+    /// For a closed-loop simulation ([`crate::trajectory::simulate`]): [`Method::Condensed`]
+    /// where the fastest mode would pace an explicit method
+    /// (`omega_max * (t_end - t0) > `[`AUTO_CONDENSED_ABOVE`]) and the model has its structure,
+    /// otherwise [`Method::Dop853`]; in [`integrate`] and [`integrate_split`] always DOP853.
     Auto,
     /// ARK5(4)8L[2]SAb, implicit in the model's stiff linear part and explicit in the rest:
     /// 8 evaluations and 7 `O(N)` solves per step; needs [`integrate_split`].
@@ -62,17 +63,18 @@ pub enum Method {
 }
 
 /// Above this `omega_max * (t_end - t0)` (the number of radians the fastest mode turns through,
-/// which sets DOP853's step count) [`Method::Auto`] chooses [`Method::Imex`]. Provisional: set
-/// from one comparison on the paper's spec at 20 x 20 modes (README, "Simulation paced by the
-/// body"), not yet from a break-even measurement.
-pub const AUTO_IMEX_ABOVE: f64 = 2.0e4;
+/// which sets DOP853's step count) [`Method::Auto`] chooses [`Method::Condensed`]. Measured on the
+/// paper's spec (consistent, `k = 5`, `t_end = 40`, README "Simulation paced by the body"):
+/// condensed took 1.5 times DOP853's wall time at 3 x 3 modes (`omega_max t_end` about 2e3),
+/// 0.8 times at 6 x 6 (about 9e3) and 0.44 times at 10 x 10 (about 2.5e4).
+pub const AUTO_CONDENSED_ABOVE: f64 = 1.0e4;
 
 impl Method {
     /// The method [`Method::Auto`] stands for, given the fastest frequency of the linear part
     /// (`None`: not known) and the time span; any other method is itself.
     pub fn resolve(self, omega_max: Option<f64>, span: f64) -> Method {
         match (self, omega_max) {
-            (Method::Auto, Some(w)) if w * span > AUTO_IMEX_ABOVE => Method::Imex,
+            (Method::Auto, Some(w)) if w * span > AUTO_CONDENSED_ABOVE => Method::Condensed,
             (Method::Auto, _) => Method::Dop853,
             (m, _) => m,
         }

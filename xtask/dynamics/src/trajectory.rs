@@ -198,19 +198,26 @@ pub fn simulate(
     }
     let start = Instant::now();
     let part = match options.method {
-        Method::Imex | Method::Imex4 => Some(
+        Method::Imex | Method::Imex4 | Method::Condensed => Some(
             LinearPart::closed_loop_of(engine).map_err(|reason| Error::InvalidInput { reason })?,
         ),
         // Auto without a readable linear part falls back to DOP853.
         Method::Auto => LinearPart::closed_loop_of(engine).ok(),
         Method::Dop853 | Method::Dopri5 => None,
-        Method::Condensed => {
-            return condensed_simulate(engine, x0, t_end, dt_output, options, progress, start);
-        }
     };
-    let method = options
+    let mut method = options
         .method
         .resolve(part.as_ref().map(LinearPart::omega_max), t_end);
+    if let (Method::Condensed, Some(part)) = (method, &part) {
+        match condensed_simulate(engine, part, x0, t_end, dt_output, options, progress, start) {
+            Ok(trajectory) => return Ok(trajectory),
+            // Auto falls back to DOP853 on a model without the structure (or k = 0).
+            Err(Error::InvalidInput { .. }) if options.method == Method::Auto => {
+                method = Method::Dop853;
+            }
+            Err(e) => return Err(e),
+        }
+    }
     let options = Options {
         method,
         ..options.clone()
@@ -260,8 +267,10 @@ pub fn simulate(
 }
 
 /// [`simulate`] with [`Method::Condensed`].
+#[allow(clippy::too_many_arguments)]
 fn condensed_simulate(
     engine: &dyn Engine,
+    part: &LinearPart,
     x0: &[f64],
     t_end: f64,
     dt_output: f64,
@@ -271,13 +280,12 @@ fn condensed_simulate(
 ) -> Result<Trajectory, Error> {
     use crate::condensed::{Condensation, Split};
     let invalid = |reason: String| Error::InvalidInput { reason };
-    let part = LinearPart::closed_loop_of(engine).map_err(invalid)?;
     let split = match options.split_frequency {
         Some(omega) => Split::At(omega),
         None => Split::ByTolerance { rtol: options.rtol },
     };
     // The samples' modal coordinates leave out free-vibration entries below rtol.
-    let (split, y0) = Condensation::new(engine, &part, x0, split, options.rtol).map_err(invalid)?;
+    let (split, y0) = Condensation::new(engine, part, x0, split, options.rtol).map_err(invalid)?;
     let condensed = CondensedStats {
         split_frequency: split.omega_c,
         integrated: split.integrated_coordinates(),
