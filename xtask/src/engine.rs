@@ -181,16 +181,12 @@ fn main() {
 }
 "#;
 
-/// The `[dependencies]` of the runners: the integrators and protocols, and the spec types;
-/// with `study`, the metrics of design studies (they pull in nalgebra).
-fn runner_dependencies(study: bool) -> Vec<String> {
+/// The `[dependencies]` of the runners: the integrators and protocols with `study` (the metrics
+/// of design studies and the condensed integrator's spectrum, which pull in nalgebra; no plots:
+/// the runners only integrate, and plotters is the slowest dependency), and the spec types.
+fn runner_dependencies() -> Vec<String> {
     let root = workspace::root();
-    // No plots in the runners: they only integrate, and plotters is the slowest dependency.
-    let features = if study {
-        r#", features = ["study"]"#
-    } else {
-        ""
-    };
+    let features = r#", features = ["study"]"#;
     vec![
         format!(
             "dynamics = {{ path = {:?}, default-features = false{features} }}",
@@ -263,7 +259,7 @@ pub fn sweep_runner(spec: &Spec) -> Result<PathBuf, Failure> {
         &scratch::Runner {
             purpose: "sweep",
             main: &main,
-            dependencies: &runner_dependencies(true),
+            dependencies: &runner_dependencies(),
             rustflags: None,
             form: None,
             jacobians: false,
@@ -340,7 +336,7 @@ pub fn generated_runner(spec: &Spec) -> Result<PathBuf, Failure> {
     if let Some(path) = built.as_ref().and_then(|m| m.get(&key)) {
         return Ok(path.clone());
     }
-    let dependencies = runner_dependencies(true);
+    let dependencies = runner_dependencies();
     let binary = scratch::build(
         spec,
         &scratch::Runner {

@@ -48,8 +48,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::engine::Engine;
-use crate::linear_part::{BODY, LinearPart};
-use crate::spectrum::{self, Complex64, LinearMode, LinearModel};
+use crate::linear_part::{BODY, LinearPart, inverse3};
+use crate::spectrum::{self, Complex64, LinearModel};
 
 /// Index of `w1` in the state.
 const RATE: usize = 9;
@@ -135,35 +135,6 @@ fn cdot3(a: &[Complex64; 3], b: &[f64; 3]) -> Complex64 {
 
 fn apply3(m: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
     std::array::from_fn(|i| dot3(&m[i], v))
-}
-
-/// The inverse of a 3 x 3 matrix by Gauss–Jordan with partial pivoting.
-fn inverse3(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
-    let mut a = *m;
-    let mut inv = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    for col in 0..3 {
-        let p = (col..3).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
-        if !(a[p][col].abs() > 0.0 && a[p][col].is_finite()) {
-            return None;
-        }
-        a.swap(col, p);
-        inv.swap(col, p);
-        let pivot = a[col][col];
-        for c in 0..3 {
-            a[col][c] /= pivot;
-            inv[col][c] /= pivot;
-        }
-        for r in 0..3 {
-            if r != col {
-                let f = a[r][col];
-                for c in 0..3 {
-                    a[r][c] -= f * a[col][c];
-                    inv[r][c] -= f * inv[col][c];
-                }
-            }
-        }
-    }
-    Some(inv)
 }
 
 fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
@@ -626,31 +597,7 @@ fn linear_model(part: &LinearPart) -> Result<(LinearModel, [[f64; RATE]; 3]), St
     });
     let gain = -rows[0][RATE];
     let torque = std::array::from_fn(|r| std::array::from_fn(|c| rows[r][c]));
-    let modes = part
-        .modes
-        .iter()
-        .map(|m| {
-            let b = apply3(&a, &m.stiffness_load).map(|v| v / m.omega_squared);
-            let norm = |v: &[f64; 3]| dot3(v, v).sqrt();
-            let c = norm(&m.coupling);
-            LinearMode {
-                omega_squared: m.omega_squared,
-                damping_rate: m.damping_rate.max(0.0),
-                mass: if c > 0.0 { norm(&b) / c } else { 1.0 },
-                coupling: b,
-            }
-        })
-        .collect();
-    let mass = std::array::from_fn(|i| std::array::from_fn(|j| 0.5 * (a[i][j] + a[j][i])));
-    Ok((
-        LinearModel {
-            mass,
-            gain,
-            spring: [0.0; 3],
-            modes,
-        },
-        torque,
-    ))
+    Ok((crate::study::linear_model(part, gain, [0.0; 3])?, torque))
 }
 
 #[cfg(test)]

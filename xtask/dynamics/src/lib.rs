@@ -2,7 +2,9 @@
 //! integration with dense output ([`integrate`]), the stiff linear part of a model read from its
 //! engine and its `O(N)` implicit solves ([`linear_part`]), the engine-agnostic model
 //! interface ([`engine`]), the closed-loop simulation task ([`trajectory`]),
-//! the JSON request/response protocol of compiled model runners ([`runner`]), the metrics
+//! the closed loop in the eigen-coordinates of its linear part with the fast ones in closed form
+//! ([`condensed`], feature `study`), the JSON request/response protocol of compiled model
+//! runners ([`runner`]), the metrics
 //! of design studies and the sweep runner ([`study`], feature `study`), the structured
 //! spectrum of the linearised closed loop ([`spectrum`], feature `study`) and line/scatter plots
 //! ([`plot`], feature `plot`); both features are on by default.

@@ -4,8 +4,10 @@
 //! SO(3). Both the in-process (interpreted) path and the compiled runner call [`simulate`],
 //! so the two engines differ in nothing but their right-hand sides.
 //!
-//! [`Method::Imex`] (and [`Method::Auto`], which needs `omega_max`) read the closed loop's
-//! linear part from the engine first ([`LinearPart::closed_loop_of`], `2N + 29` evaluations).
+//! [`Method::Imex`], [`Method::Condensed`] (and [`Method::Auto`], which needs `omega_max`) read
+//! the closed loop's linear part from the engine first ([`LinearPart::closed_loop_of`],
+//! `2N + 29` evaluations); [`Method::Condensed`] then integrates the closed loop in its
+//! eigen-coordinates ([`crate::condensed`]) and rebuilds every sample's state from them.
 
 use crate::engine::{Engine, norm, orthogonality_error};
 use crate::integrate::{Error, Method, Options, integrate_split, integrate_with_progress};
@@ -28,6 +30,20 @@ pub struct Sample {
     pub control: [f64; 3],
     /// `max |G G^T - Id|`, `G = g~ + Id`.
     pub orthogonality: f64,
+}
+
+impl Sample {
+    /// The sample of state `x` at time `t`, with its diagnostics from `engine`.
+    fn of(engine: &dyn Engine, t: f64, x: Vec<f64>) -> Sample {
+        Sample {
+            t,
+            norm: norm(&x),
+            lyapunov: engine.lyapunov(&x),
+            control: engine.control(&x),
+            orthogonality: orthogonality_error(&x),
+            x,
+        }
+    }
 }
 
 /// Work counters and wall time of one simulation.
@@ -53,6 +69,27 @@ pub struct RunStats {
     /// eigen-coordinates were integrated and carried in closed form.
     #[serde(default)]
     pub condensed: Option<CondensedStats>,
+}
+
+impl RunStats {
+    /// The statistics of an integration that started at `start` and spent `rhs_time` (sampled
+    /// every [`TIMING_STRIDE`]th call) in the right-hand side.
+    fn of(
+        stats: &crate::integrate::Stats,
+        start: Instant,
+        rhs_time: std::time::Duration,
+        method: Method,
+    ) -> RunStats {
+        RunStats {
+            steps: stats.steps,
+            rejected: stats.rejected,
+            rhs_calls: stats.rhs_calls,
+            wall_seconds: start.elapsed().as_secs_f64(),
+            rhs_seconds: rhs_time.as_secs_f64() * TIMING_STRIDE as f64,
+            method,
+            condensed: None,
+        }
+    }
 }
 
 /// What [`Method::Condensed`] split.
@@ -235,34 +272,18 @@ pub fn simulate(
             engine.closed_loop(x, dx);
         }
     };
-    let output = |t: f64, x: &[f64]| {
-        samples.push(Sample {
-            t,
-            x: x.to_vec(),
-            norm: norm(x),
-            lyapunov: engine.lyapunov(x),
-            control: engine.control(x),
-            orthogonality: orthogonality_error(x),
-        })
-    };
+    let output = |t: f64, x: &[f64]| samples.push(Sample::of(engine, t, x.to_vec()));
     let stats = match &part {
         Some(part) if matches!(method, Method::Imex | Method::Imex4) => integrate_split(
             rhs, part, 0.0, x0, t_end, dt_output, &options, output, progress,
         ),
         _ => integrate_with_progress(rhs, 0.0, x0, t_end, dt_output, &options, output, progress),
     }?;
+    let stats = RunStats::of(&stats, start, rhs_time, method);
     Ok(Trajectory {
         dim,
         samples,
-        stats: RunStats {
-            steps: stats.steps,
-            rejected: stats.rejected,
-            rhs_calls: stats.rhs_calls,
-            wall_seconds: start.elapsed().as_secs_f64(),
-            rhs_seconds: rhs_time.as_secs_f64() * TIMING_STRIDE as f64,
-            method,
-            condensed: None,
-        },
+        stats,
     })
 }
 
@@ -306,14 +327,7 @@ fn condensed_simulate(
     let output = |t: f64, y: &[f64]| {
         let mut x = vec![0.0; dim];
         split.full_state(t, y, &mut x);
-        samples.push(Sample {
-            t,
-            norm: norm(&x),
-            lyapunov: engine.lyapunov(&x),
-            control: engine.control(&x),
-            orthogonality: orthogonality_error(&x),
-            x,
-        })
+        samples.push(Sample::of(engine, t, x))
     };
     let rest_options = Options {
         method: Method::Condensed,
@@ -329,18 +343,14 @@ fn condensed_simulate(
         output,
         progress,
     )?;
+    let stats = RunStats {
+        condensed: Some(condensed),
+        ..RunStats::of(&stats, start, rhs_time, Method::Condensed)
+    };
     Ok(Trajectory {
         dim,
         samples,
-        stats: RunStats {
-            steps: stats.steps,
-            rejected: stats.rejected,
-            rhs_calls: stats.rhs_calls,
-            wall_seconds: start.elapsed().as_secs_f64(),
-            rhs_seconds: rhs_time.as_secs_f64() * TIMING_STRIDE as f64,
-            method: Method::Condensed,
-            condensed: Some(condensed),
-        },
+        stats,
     })
 }
 
