@@ -179,6 +179,20 @@ pub enum Split {
 /// 600 rad/s (README, "Simulation paced by the body").
 pub const SPLIT_ROTATION: f64 = 1e3;
 
+/// [`Split::ByTolerance`] keeps `omega_c` at least this many times the body's own frequency
+/// ([`body_frequency`]): the quasi-static response is good for a torque that varies slowly on
+/// the coordinate's time scale, whatever the tolerance.
+pub const BODY_MARGIN: f64 = 10.0;
+
+/// The rates at which the feedback moves the rigid body: `k |A^-1|` and `sqrt(|T| |A^-1|)`
+/// (Frobenius norms; `T` the attitude torque per unit `g~`), the larger.
+fn body_frequency(part: &LinearPart, torque: &[[f64; RATE]; 3], gain: f64) -> f64 {
+    let frobenius = |rows: &mut dyn Iterator<Item = f64>| rows.map(|v| v * v).sum::<f64>().sqrt();
+    let inverse = frobenius(&mut part.inverse_mass.iter().flatten().copied());
+    let stiffness = frobenius(&mut torque.iter().flatten().copied());
+    (gain * inverse).max((stiffness * inverse).sqrt())
+}
+
 impl Condensation {
     /// Splits the closed loop of `engine` (whose linear part is `part`) from the initial state
     /// `x0` where `split` says. Returns the condensation and the integrated initial state
@@ -211,7 +225,8 @@ impl Condensation {
         let starts = starts(&model, &spectrum, &torque, x0)?;
         let omega_c = match split {
             Split::At(omega) => omega,
-            Split::ByTolerance { rtol } => split_frequency(&starts, SPLIT_ROTATION * rtol),
+            Split::ByTolerance { rtol } => split_frequency(&starts, SPLIT_ROTATION * rtol)
+                .max(BODY_MARGIN * body_frequency(part, &torque, model.gain)),
         };
         let mut split = Condensation {
             modes: n,

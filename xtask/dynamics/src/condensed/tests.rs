@@ -193,6 +193,17 @@ fn split_frequency_follows_the_tolerance() {
     );
     assert!(l.split_frequency < t.split_frequency, "{l:?} {t:?}");
     assert!(l.closed_form > t.closed_form, "{l:?} {t:?}");
+    // However loose: the body and the slow modes (3 to 12 rad/s) stay integrated, at least
+    // BODY_MARGIN times the body's frequency.
+    let loosest = run(&toy, Method::Condensed, 1e-2, None)
+        .stats
+        .condensed
+        .unwrap();
+    assert_eq!(loosest.integrated, 3 + 3, "{loosest:?}");
+    assert!(
+        loosest.split_frequency >= 12.0 && loosest.split_frequency < 400.0,
+        "{loosest:?}"
+    );
 }
 
 /// A model whose closed loop has another nonlinear term, or no damping gain, is refused.
