@@ -186,10 +186,9 @@ fn main() {
 /// the runners only integrate, and plotters is the slowest dependency), and the spec types.
 fn runner_dependencies() -> Vec<String> {
     let root = workspace::root();
-    let features = r#", features = ["study"]"#;
     vec![
         format!(
-            "dynamics = {{ path = {:?}, default-features = false{features} }}",
+            "dynamics = {{ path = {:?}, default-features = false, features = [\"study\"] }}",
             root.join("xtask/dynamics").display().to_string()
         ),
         format!(

@@ -121,8 +121,6 @@ pub struct Condensation {
     /// Their lag: the share of `w` per unit `tau'` (the response's next term,
     /// `-beta . tau' / lambda^2`).
     fast_rate_lag: [[f64; 3]; 3],
-    /// The modal entries kept, summed over the coordinates.
-    pub kept_entries: usize,
 }
 
 fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
@@ -237,8 +235,9 @@ impl Condensation {
             response: vec![Response::default(); n],
             fast_rate: [[0.0; 3]; 3],
             fast_rate_lag: [[0.0; 3]; 3],
-            kept_entries: 0,
         };
+        // The eigenvectors again (O(N) each, as in `starts`): all of them at once would be
+        // N^2 numbers, and which are integrated is known only now.
         for c in &starts {
             let v = spectrum.vector(&model, c.pair);
             let q = &v[6..6 + n];
@@ -281,7 +280,6 @@ impl Condensation {
                     });
                 }
             }
-            split.kept_entries += free.len();
             // The attitude stiffness acting on the coordinate's own rotation shifts its
             // frequency (the torque tau = T g~ of theta_k at G = Id): first order,
             // delta lambda = beta_k . T g~(theta_k). Over many periods that is phase.

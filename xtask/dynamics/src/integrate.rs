@@ -50,9 +50,10 @@ pub enum Method {
     /// ARK4(3)6L[2]SA, the 4th-order pair of the same family (6 evaluations per step), kept for
     /// comparison.
     Imex4,
-    /// DOP853 on the closed loop with the modes above a split frequency condensed out
-    /// (quasi-static in the integrated equations, their free vibration added from its exact
-    /// linear flow: [`crate::condensed`]); closed loop only, needs the model's linear part.
+    /// For a closed-loop simulation ([`crate::trajectory::simulate`]): DOP853 on the
+    /// eigen-coordinates of the linear part up to a split frequency, the faster ones in closed
+    /// form ([`crate::condensed`]); in [`integrate`] and [`integrate_split`], which have no
+    /// engine to split, DOP853.
     Condensed,
     /// Dormand–Prince 5(4), 6 evaluations per step; good for loose tolerances.
     Dopri5,
@@ -310,7 +311,7 @@ where
         .resolve(part.map(LinearPart::omega_max), t_end - t0)
     {
         Method::Dopri5 => run(problem, dopri5::Dopri5::new(n), f, output, progress),
-        // The condensed closed loop's rest is integrated by DOP853 (crate::condensed).
+        // Without an engine there is nothing to condense (Method::Condensed).
         Method::Dop853 | Method::Auto | Method::Condensed => {
             run(problem, dop853::Dop853::new(n), f, output, progress)
         }

@@ -129,6 +129,27 @@ impl Deviation {
 /// Every how many right-hand side calls one is timed.
 const TIMING_STRIDE: usize = 16;
 
+/// The time spent in the right-hand side, sampled: every [`TIMING_STRIDE`]th call is timed.
+#[derive(Default)]
+struct RhsClock {
+    calls: usize,
+    /// The sampled calls' time (scaled by [`RunStats::of`]).
+    spent: std::time::Duration,
+}
+
+impl RhsClock {
+    fn time(&mut self, rhs: impl FnOnce()) {
+        self.calls += 1;
+        if self.calls.is_multiple_of(TIMING_STRIDE) {
+            let timer = Instant::now();
+            rhs();
+            self.spent += timer.elapsed();
+        } else {
+            rhs();
+        }
+    }
+}
+
 /// A simulated closed-loop trajectory.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Trajectory {
@@ -260,18 +281,8 @@ pub fn simulate(
         ..options.clone()
     };
     let mut samples = Vec::new();
-    let mut calls = 0usize;
-    let mut rhs_time = std::time::Duration::ZERO;
-    let rhs = |_t: f64, x: &[f64], dx: &mut [f64]| {
-        calls += 1;
-        if calls.is_multiple_of(TIMING_STRIDE) {
-            let timer = Instant::now();
-            engine.closed_loop(x, dx);
-            rhs_time += timer.elapsed();
-        } else {
-            engine.closed_loop(x, dx);
-        }
-    };
+    let mut clock = RhsClock::default();
+    let rhs = |_t: f64, x: &[f64], dx: &mut [f64]| clock.time(|| engine.closed_loop(x, dx));
     let output = |t: f64, x: &[f64]| samples.push(Sample::of(engine, t, x.to_vec()));
     let stats = match &part {
         Some(part) if matches!(method, Method::Imex | Method::Imex4) => integrate_split(
@@ -279,7 +290,7 @@ pub fn simulate(
         ),
         _ => integrate_with_progress(rhs, 0.0, x0, t_end, dt_output, &options, output, progress),
     }?;
-    let stats = RunStats::of(&stats, start, rhs_time, method);
+    let stats = RunStats::of(&stats, start, clock.spent, method);
     Ok(Trajectory {
         dim,
         samples,
@@ -314,23 +325,15 @@ fn condensed_simulate(
     };
     let dim = engine.dim();
     let mut samples = Vec::new();
-    let mut calls = 0usize;
-    let mut rhs_time = std::time::Duration::ZERO;
-    let rhs = |_t: f64, y: &[f64], dy: &mut [f64]| {
-        calls += 1;
-        let timer = calls.is_multiple_of(TIMING_STRIDE).then(Instant::now);
-        split.rhs(y, dy);
-        if let Some(timer) = timer {
-            rhs_time += timer.elapsed();
-        }
-    };
+    let mut clock = RhsClock::default();
+    let rhs = |_t: f64, y: &[f64], dy: &mut [f64]| clock.time(|| split.rhs(y, dy));
     let output = |t: f64, y: &[f64]| {
         let mut x = vec![0.0; dim];
         split.full_state(t, y, &mut x);
         samples.push(Sample::of(engine, t, x))
     };
     let rest_options = Options {
-        method: Method::Condensed,
+        method: Method::Dop853,
         ..options.clone()
     };
     let stats = integrate_with_progress(
@@ -345,7 +348,7 @@ fn condensed_simulate(
     )?;
     let stats = RunStats {
         condensed: Some(condensed),
-        ..RunStats::of(&stats, start, rhs_time, Method::Condensed)
+        ..RunStats::of(&stats, start, clock.spent, Method::Condensed)
     };
     Ok(Trajectory {
         dim,
